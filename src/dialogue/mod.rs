@@ -1,0 +1,1 @@
+//! Module `dialogue` (see ARCHITECTURE.md).

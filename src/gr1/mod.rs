@@ -1,0 +1,1 @@
+//! The symbolic GR(1) solver (see ARCHITECTURE.md).

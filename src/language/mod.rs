@@ -1,0 +1,1 @@
+//! Module `language` (see ARCHITECTURE.md).

@@ -1,0 +1,1 @@
+//! Module `protocol` (see ARCHITECTURE.md).

@@ -1,0 +1,1 @@
+//! Module `repair` (see ARCHITECTURE.md).

@@ -1,0 +1,193 @@
+//! The specification syntax tree shared by the slugsin and structured-slugs front ends.
+
+use std::fmt;
+
+/// A Boolean formula over the specification's variables, as slugsin expresses it.
+#[derive(Clone, Debug, PartialEq, Eq, Hash)]
+pub enum Expr {
+    /// The constant `1`.
+    True,
+    /// The constant `0`.
+    False,
+    /// A variable; `next` is true for the primed (next-state) copy `x'`.
+    Var {
+        /// Variable name as declared in `[INPUT]` or `[OUTPUT]`.
+        name: String,
+        /// Whether this is the primed copy.
+        next: bool,
+    },
+    /// `! a`
+    Not(Box<Expr>),
+    /// `& a b`
+    And(Box<Expr>, Box<Expr>),
+    /// `| a b`
+    Or(Box<Expr>, Box<Expr>),
+    /// `^ a b`
+    Xor(Box<Expr>, Box<Expr>),
+    /// A memory buffer `$ N e0 … e(N-1)`: the elements are evaluated in order, each may recall
+    /// earlier ones with [`Expr::Recall`], and the buffer's value is its last element.
+    Memory(Vec<Expr>),
+    /// `? i`: the value of element `i` of the innermost enclosing memory buffer.
+    Recall(usize),
+}
+
+impl Expr {
+    /// The current-state variable `name`.
+    pub fn var(name: impl Into<String>) -> Expr {
+        Expr::Var { name: name.into(), next: false }
+    }
+    /// The next-state (primed) variable `name'`.
+    pub fn next(name: impl Into<String>) -> Expr {
+        Expr::Var { name: name.into(), next: true }
+    }
+    /// `!self`
+    pub fn not(self) -> Expr {
+        Expr::Not(Box::new(self))
+    }
+    /// `self & other`
+    pub fn and(self, other: Expr) -> Expr {
+        Expr::And(Box::new(self), Box::new(other))
+    }
+    /// `self | other`
+    pub fn or(self, other: Expr) -> Expr {
+        Expr::Or(Box::new(self), Box::new(other))
+    }
+    /// `self ^ other`
+    pub fn xor(self, other: Expr) -> Expr {
+        Expr::Xor(Box::new(self), Box::new(other))
+    }
+    /// `self -> other`, written `| ! self other`.
+    pub fn implies(self, other: Expr) -> Expr {
+        self.not().or(other)
+    }
+    /// `self <-> other`, written `! ^ self other`.
+    pub fn iff(self, other: Expr) -> Expr {
+        self.xor(other).not()
+    }
+    /// Conjunction of all items (`1` when empty).
+    pub fn all(items: impl IntoIterator<Item = Expr>) -> Expr {
+        let mut it = items.into_iter();
+        match it.next() {
+            None => Expr::True,
+            Some(first) => it.fold(first, Expr::and),
+        }
+    }
+    /// Disjunction of all items (`0` when empty).
+    pub fn any(items: impl IntoIterator<Item = Expr>) -> Expr {
+        let mut it = items.into_iter();
+        match it.next() {
+            None => Expr::False,
+            Some(first) => it.fold(first, Expr::or),
+        }
+    }
+}
+
+/// The eight sections of a slugs specification.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Section {
+    /// `[INPUT]`: environment-controlled variables.
+    Input,
+    /// `[OUTPUT]`: system-controlled variables.
+    Output,
+    /// `[ENV_INIT]`
+    EnvInit,
+    /// `[SYS_INIT]`
+    SysInit,
+    /// `[ENV_TRANS]`
+    EnvTrans,
+    /// `[SYS_TRANS]`
+    SysTrans,
+    /// `[ENV_LIVENESS]`
+    EnvLiveness,
+    /// `[SYS_LIVENESS]`
+    SysLiveness,
+}
+
+impl Section {
+    /// All sections in the order the writer prints them.
+    pub const ALL: [Section; 8] = [
+        Section::Input,
+        Section::Output,
+        Section::EnvInit,
+        Section::SysInit,
+        Section::EnvTrans,
+        Section::SysTrans,
+        Section::EnvLiveness,
+        Section::SysLiveness,
+    ];
+
+    /// The header as written in the file, e.g. `[ENV_TRANS]`.
+    pub fn header(self) -> &'static str {
+        match self {
+            Section::Input => "[INPUT]",
+            Section::Output => "[OUTPUT]",
+            Section::EnvInit => "[ENV_INIT]",
+            Section::SysInit => "[SYS_INIT]",
+            Section::EnvTrans => "[ENV_TRANS]",
+            Section::SysTrans => "[SYS_TRANS]",
+            Section::EnvLiveness => "[ENV_LIVENESS]",
+            Section::SysLiveness => "[SYS_LIVENESS]",
+        }
+    }
+
+    /// Parses a header such as `[SYS_TRANS]`.
+    pub fn from_header(s: &str) -> Option<Section> {
+        Section::ALL.into_iter().find(|sec| sec.header() == s)
+    }
+}
+
+impl fmt::Display for Section {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.header())
+    }
+}
+
+/// A GR(1) specification in slugs' form: `env_init ∧ □env_trans ∧ ⋀□◇env_liveness →
+/// sys_init ∧ □sys_trans ∧ ⋀□◇sys_liveness`, with slugs' Mealy turn order.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct Spec {
+    /// Environment variables, in declaration order.
+    pub inputs: Vec<String>,
+    /// System variables, in declaration order.
+    pub outputs: Vec<String>,
+    /// Lines of `[ENV_INIT]` (conjoined).
+    pub env_init: Vec<Expr>,
+    /// Lines of `[SYS_INIT]` (conjoined).
+    pub sys_init: Vec<Expr>,
+    /// Lines of `[ENV_TRANS]` (conjoined).
+    pub env_trans: Vec<Expr>,
+    /// Lines of `[SYS_TRANS]` (conjoined).
+    pub sys_trans: Vec<Expr>,
+    /// Lines of `[ENV_LIVENESS]`, each a separate goal; empty means the single goal `1`.
+    pub env_liveness: Vec<Expr>,
+    /// Lines of `[SYS_LIVENESS]`, each a separate goal; empty means the single goal `1`.
+    pub sys_liveness: Vec<Expr>,
+}
+
+impl Spec {
+    /// The formulas of one section (not for `Input`/`Output`, which hold names).
+    pub fn section(&self, s: Section) -> &[Expr] {
+        match s {
+            Section::EnvInit => &self.env_init,
+            Section::SysInit => &self.sys_init,
+            Section::EnvTrans => &self.env_trans,
+            Section::SysTrans => &self.sys_trans,
+            Section::EnvLiveness => &self.env_liveness,
+            Section::SysLiveness => &self.sys_liveness,
+            Section::Input | Section::Output => &[],
+        }
+    }
+
+    /// Mutable access to the formulas of one section.
+    pub fn section_mut(&mut self, s: Section) -> Option<&mut Vec<Expr>> {
+        Some(match s {
+            Section::EnvInit => &mut self.env_init,
+            Section::SysInit => &mut self.sys_init,
+            Section::EnvTrans => &mut self.env_trans,
+            Section::SysTrans => &mut self.sys_trans,
+            Section::EnvLiveness => &mut self.env_liveness,
+            Section::SysLiveness => &mut self.sys_liveness,
+            Section::Input | Section::Output => return None,
+        })
+    }
+}

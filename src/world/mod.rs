@@ -1,0 +1,1 @@
+//! Module `world` (see ARCHITECTURE.md).
