@@ -1,1 +1,172 @@
-fn main() {}
+//! The `specrepair` command line. Only this file, `protocol` and `adapters` do IO.
+
+use clap::{Parser, Subcommand};
+use specrepair::gr1::{self, Outcome, Semantics};
+use specrepair::spec;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::time::Duration;
+
+#[derive(Parser)]
+#[command(name = "specrepair", version, about = "GR(1) synthesis with dialogue-based specification repair for Astrobee")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Synthesize a controller, as `slugs` does (same options, RESULT lines and outputs).
+    Synth(SynthArgs),
+    /// Compile a .structuredslugs file to .slugsin on stdout.
+    Compile {
+        /// The .structuredslugs file.
+        file: PathBuf,
+    },
+    /// Write `DIR/bin/slugs` and `DIR/tools/StructuredSlugsParser/compiler.py` launchers so
+    /// that tools which call slugs (TuLiP, LTLMoP) run specrepair instead.
+    SlugsShim {
+        /// Folder to create the launchers in.
+        dir: PathBuf,
+    },
+}
+
+#[derive(clap::Args)]
+struct SynthArgs {
+    /// Input specification (.slugsin, or .structuredslugs) and optional output file.
+    #[arg(num_args = 1..=2, required = true)]
+    files: Vec<PathBuf>,
+    /// Print an explicit-state strategy (slugs' text format).
+    #[arg(long = "explicitStrategy")]
+    explicit_strategy: bool,
+    /// With --explicitStrategy: print slugs' JSON format.
+    #[arg(long = "jsonOutput")]
+    json_output: bool,
+    /// Print the strategy as Graphviz DOT.
+    #[arg(long = "dotOutput")]
+    dot_output: bool,
+    /// Robotics initial semantics: every admissible initial state must be winning.
+    #[arg(long = "sysInitRoboticsSemantics")]
+    robotics: bool,
+    /// The system must not win by blocking the environment.
+    #[arg(long = "cooperativeGR1Strategy")]
+    cooperative: bool,
+    /// For unrealizable specs, print an environment counterstrategy.
+    #[arg(long = "counterStrategy")]
+    counter_strategy: bool,
+    /// Only decide realizability (the default unless a strategy option or OUTFILE is given).
+    #[arg(long = "onlyRealizability")]
+    only_realizability: bool,
+    /// Node budget for the BDD table.
+    #[arg(long = "nodeLimit", default_value_t = 1 << 25)]
+    node_limit: usize,
+    /// Time budget in seconds.
+    #[arg(long = "timeLimit")]
+    time_limit: Option<f64>,
+}
+
+fn load_spec(path: &Path) -> Result<spec::Spec, String> {
+    let bytes = std::fs::read(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+    let text = String::from_utf8(bytes).map_err(|e| format!("{}: not valid UTF-8 ({e})", path.display()))?;
+    let name = path.to_string_lossy();
+    if name.ends_with(".structuredslugs") || name.ends_with(".structureslugs") {
+        spec::structured_to_spec(&text).map_err(|e| format!("{}: {e}", path.display()))
+    } else {
+        spec::slugsin::parse(&text).map_err(|e| format!("{}: {e}", path.display()))
+    }
+}
+
+fn synth(a: SynthArgs) -> Result<(), String> {
+    let spec = load_spec(&a.files[0])?;
+    let opts = gr1::Options {
+        semantics: if a.robotics { Semantics::Robotics } else { Semantics::Standard },
+        cooperative: a.cooperative,
+        node_limit: a.node_limit,
+        time_limit: a.time_limit.map(Duration::from_secs_f64),
+    };
+    let outfile = a.files.get(1);
+    // LTLMoP's call pattern: a second file and no strategy option means "write the text
+    // strategy there" (old slugs behaviour).
+    let want_strategy = (a.explicit_strategy || a.dot_output || outfile.is_some()) && !a.only_realizability;
+    let outcome = gr1::synthesize(&spec, &opts);
+    let text = match &outcome {
+        Outcome::BudgetExceeded { exceeded, seconds, .. } => {
+            return Err(format!("budget exceeded ({exceeded:?}) after {seconds:.3} s"));
+        }
+        Outcome::Realizable(s) => {
+            eprintln!("RESULT: Specification is realizable.");
+            if want_strategy {
+                let st = s.strategy().map_err(|e| format!("budget exceeded ({e:?}) during strategy extraction"))?;
+                Some(if a.dot_output {
+                    st.to_dot()
+                } else if a.json_output {
+                    st.to_slugs_json()
+                } else {
+                    st.to_slugs_text()
+                })
+            } else {
+                None
+            }
+        }
+        Outcome::Unrealizable(s) => {
+            eprintln!("RESULT: Specification is unrealizable.");
+            if a.counter_strategy {
+                let cs = s.counterstrategy().map_err(|e| format!("budget exceeded ({e:?}) during counterstrategy extraction"))?;
+                Some(cs.to_slugs_text())
+            } else {
+                None
+            }
+        }
+    };
+    if let Some(text) = text {
+        match outfile {
+            Some(p) => std::fs::write(p, text).map_err(|e| format!("cannot write {}: {e}", p.display()))?,
+            None => print!("{text}"),
+        }
+    }
+    Ok(())
+}
+
+fn shim(dir: &Path) -> Result<(), String> {
+    let exe = std::env::current_exe().map_err(|e| format!("cannot locate the specrepair binary: {e}"))?;
+    let exe = exe.display().to_string().replace('\'', "'\\''");
+    let bin = dir.join("bin");
+    let tools = dir.join("tools").join("StructuredSlugsParser");
+    for d in [&bin, &tools] {
+        std::fs::create_dir_all(d).map_err(|e| format!("cannot create {}: {e}", d.display()))?;
+    }
+    let slugs = format!("#!/bin/sh\n# Launcher written by `specrepair slugs-shim`: slugs' command line, served by specrepair.\nexec '{exe}' synth \"$@\"\n");
+    let compiler = format!(
+        "#!/usr/bin/env python3\n# Launcher written by `specrepair slugs-shim`: slugs' structured compiler, served by specrepair.\nimport os, sys\nos.execv('{exe}', ['{exe}', 'compile'] + sys.argv[1:])\n"
+    );
+    let write = |p: PathBuf, text: String| -> Result<(), String> {
+        std::fs::write(&p, text).map_err(|e| format!("cannot write {}: {e}", p.display()))?;
+        #[cfg(unix)]
+        {
+            use std::os::unix::fs::PermissionsExt;
+            std::fs::set_permissions(&p, std::fs::Permissions::from_mode(0o755)).map_err(|e| format!("cannot chmod {}: {e}", p.display()))?;
+        }
+        Ok(())
+    };
+    write(bin.join("slugs"), slugs)?;
+    write(tools.join("compiler.py"), compiler)?;
+    println!("wrote {} and {}", bin.join("slugs").display(), tools.join("compiler.py").display());
+    println!("put {} first on PATH to use specrepair as slugs", bin.display());
+    Ok(())
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let r = match cli.command {
+        Command::Synth(a) => synth(a),
+        Command::Compile { file } => load_spec(&file).map(|s| print!("{}", spec::slugsin::write(&s))),
+        Command::SlugsShim { dir } => shim(&dir),
+    };
+    match r {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}

@@ -1,1 +1,119 @@
-//! The symbolic GR(1) solver (see ARCHITECTURE.md).
+//! The symbolic GR(1) solver.
+//!
+//! **Architecture invariant:** `gr1` knows nothing of tokio, English, worlds or robots; it
+//! takes a [`Spec`] and returns an [`Outcome`]. Only `gr1::bdd` names the BDD library.
+//!
+//! ```
+//! use specrepair::{gr1, spec};
+//! let s = spec::slugsin::parse("[INPUT]\nx\n[OUTPUT]\ny\n[SYS_TRANS]\n! ^ x' y'\n").unwrap();
+//! let out = gr1::synthesize(&s, &gr1::Options::default());
+//! assert!(out.is_realizable());
+//! ```
+
+pub mod bdd;
+pub mod counter;
+pub mod explicit;
+pub mod solve;
+pub mod strategy;
+
+pub use bdd::Exceeded;
+pub use counter::CounterStrategy;
+pub use solve::{Options, Semantics};
+pub use strategy::{Node, Strategy};
+
+use crate::spec::Spec;
+use std::time::Instant;
+
+/// A solved game, kept so that strategies can be extracted on demand.
+pub struct Solved {
+    /// The symbolic game.
+    pub game: solve::Game,
+    /// The system's winning region and preferred transitions.
+    pub winning: solve::Winning,
+    semantics: Semantics,
+}
+
+/// How synthesis ended. Running out of budget is an outcome, not an error.
+pub enum Outcome {
+    /// Every admissible environment can be answered; a strategy can be extracted.
+    Realizable(Solved),
+    /// Some environment defeats every system; a counterstrategy can be extracted.
+    Unrealizable(Solved),
+    /// The node or time budget ran out first.
+    BudgetExceeded {
+        /// Which budget.
+        exceeded: Exceeded,
+        /// Live BDD nodes when it stopped (0 if unknown).
+        nodes: usize,
+        /// Seconds spent.
+        seconds: f64,
+    },
+}
+
+impl Outcome {
+    /// Whether the verdict is "realizable".
+    pub fn is_realizable(&self) -> bool {
+        matches!(self, Outcome::Realizable(_))
+    }
+
+    /// `Some(true)` realizable, `Some(false)` unrealizable, `None` budget exceeded.
+    pub fn verdict(&self) -> Option<bool> {
+        match self {
+            Outcome::Realizable(_) => Some(true),
+            Outcome::Unrealizable(_) => Some(false),
+            Outcome::BudgetExceeded { .. } => None,
+        }
+    }
+}
+
+/// Decides realizability of `spec` (and prepares strategy extraction).
+pub fn synthesize(spec: &Spec, opts: &Options) -> Outcome {
+    let start = Instant::now();
+    let run = || -> bdd::R<Outcome> {
+        let mut game = solve::Game::new(spec, opts)?;
+        let winning = if opts.cooperative {
+            solve::winning_cooperative(&mut game)?
+        } else {
+            solve::winning_standard(&game, true)?
+        };
+        let ok = solve::initially_winning(&game, &winning.positions, opts.semantics)?;
+        let solved = Solved { game, winning, semantics: opts.semantics };
+        Ok(if ok { Outcome::Realizable(solved) } else { Outcome::Unrealizable(solved) })
+    };
+    match run() {
+        Ok(o) => o,
+        Err(e) => Outcome::BudgetExceeded { exceeded: e, nodes: 0, seconds: start.elapsed().as_secs_f64() },
+    }
+}
+
+/// Decides realizability only (no strategy data kept; faster).
+pub fn realizable(spec: &Spec, opts: &Options) -> Result<bool, Exceeded> {
+    let mut game = solve::Game::new(spec, opts)?;
+    let w = if opts.cooperative {
+        solve::winning_cooperative(&mut game)?
+    } else {
+        solve::winning_standard(&game, false)?
+    };
+    solve::initially_winning(&game, &w.positions, opts.semantics)
+}
+
+impl Solved {
+    /// The explicit-state strategy (meaningful when realizable).
+    pub fn strategy(&self) -> Result<Strategy, Exceeded> {
+        strategy::extract(&self.game, &self.winning)
+    }
+
+    /// The explicit counterstrategy (meaningful when unrealizable). It is computed on the
+    /// standard (non-cooperative) game, as slugs does.
+    pub fn counterstrategy(&self) -> Result<CounterStrategy, Exceeded> {
+        let w = counter::env_winning(&self.game)?;
+        counter::extract(&self.game, &w)
+    }
+
+    /// Whether the environment's own fixpoint agrees that it wins (a self-check of the
+    /// solver: always `!realizable` for a correct implementation).
+    pub fn environment_wins(&self) -> Result<bool, Exceeded> {
+        let w = counter::env_winning(&self.game)?;
+        counter::env_wins_initially(&self.game, &w.positions, self.semantics)
+    }
+}

@@ -41,6 +41,7 @@ impl Expr {
         Expr::Var { name: name.into(), next: true }
     }
     /// `!self`
+    #[allow(clippy::should_implement_trait)]
     pub fn not(self) -> Expr {
         Expr::Not(Box::new(self))
     }

@@ -1,0 +1,231 @@
+//! Counterstrategies for unrealizable specifications (slugs' `--counterStrategy`): the dual
+//! fixpoint
+//!
+//! ```text
+//! W_env = μZ. ⋁_j νY. ⋀_i μX. cox_env( (Z' ∨ ¬G_j) ∧ Y' ∧ (X' ∨ A_i) )
+//! ```
+//!
+//! with `cox_env(T) = ∃x'. ρe ∧ ∀y'. (ρs → T)`, and an explicit environment strategy that
+//! picks one input per state and answers every system reply.
+
+use super::bdd::ops::Ops;
+use super::bdd::{F, R};
+use super::solve::{Game, Semantics};
+use std::collections::{HashMap, VecDeque};
+use std::fmt::Write as _;
+
+/// The environment's winning region and the transitions it prefers, per (assumption,
+/// guarantee) pair.
+pub struct EnvWinning {
+    /// Positions from which the environment wins.
+    pub positions: F,
+    data: Vec<(usize, usize, F)>,
+}
+
+/// Computes the environment's winning region.
+pub fn env_winning(g: &Game) -> R<EnvWinning> {
+    let b = &g.b;
+    let mut z = b.f();
+    let mut data: Vec<(usize, usize, F)> = Vec::new();
+    loop {
+        b.tick()?;
+        let old = data.clone();
+        let mut next = b.f();
+        let z_post = b.swap(&z)?;
+        for (j, gj) in g.guarantees.iter().enumerate() {
+            let mut live = gj.not()?.or(&z_post)?;
+            let mut y = b.t();
+            loop {
+                b.tick()?;
+                data = old.clone();
+                live = live.and(&b.swap(&y)?)?;
+                let mut good = y.clone();
+                for (i, ai) in g.assumptions.iter().enumerate() {
+                    let mut x = b.f();
+                    loop {
+                        b.tick()?;
+                        let found = live.and(&b.swap(&x)?.or(ai)?)?;
+                        let found = b.forall(&g.safety_env.and(&g.safety_sys.imp(&found)?)?, &b.cube_post_out)?;
+                        let nx = b.exists(&found, &b.cube_post_in)?;
+                        data.push((i, j, found));
+                        if nx == x {
+                            break;
+                        }
+                        x = nx;
+                    }
+                    good = good.and(&x)?;
+                }
+                if good == y {
+                    break;
+                }
+                y = good;
+            }
+            next = next.or(&y)?;
+        }
+        if next == z {
+            return Ok(EnvWinning { positions: z, data });
+        }
+        z = next;
+    }
+}
+
+/// Whether the environment wins from the initial condition under `sem`.
+pub fn env_wins_initially(g: &Game, w: &F, sem: Semantics) -> R<bool> {
+    let b = &g.b;
+    let r = match sem {
+        Semantics::Robotics => b.exists(&g.init_env.and(&g.init_sys)?.and(w)?, &b.cube_pre)?,
+        Semantics::Standard => {
+            let all_y = b.imp_forall(&g.init_sys, w, &b.cube_pre_out)?;
+            b.exists(&g.init_env.and(&all_y)?, &b.cube_pre_in)?
+        }
+    };
+    Ok(b.valid(&r))
+}
+
+/// One state of a counterstrategy.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct CounterNode {
+    /// (assumption the environment works towards, guarantee it prevents).
+    pub rank: (usize, usize),
+    /// Values of all variables; for a deadlock node only the inputs are meaningful.
+    pub state: Vec<bool>,
+    /// Successors.
+    pub succ: Vec<usize>,
+    /// The system has no legal reply to the inputs of this node.
+    pub deadlock: bool,
+}
+
+/// An explicit environment strategy that defeats every system.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct CounterStrategy {
+    /// Variable names (inputs first).
+    pub variables: Vec<String>,
+    /// Number of inputs.
+    pub n_inputs: usize,
+    /// The nodes.
+    pub nodes: Vec<CounterNode>,
+}
+
+/// Extracts an explicit counterstrategy (slugs' `XExtractExplicitCounterStrategy`).
+pub fn extract(g: &Game, w: &EnvWinning) -> R<CounterStrategy> {
+    let b = &g.b;
+    let n_a = g.assumptions.len();
+    let n_g = g.guarantees.len();
+    let mut pos: Vec<Vec<F>> = vec![vec![b.f(); n_g + 1]; n_a];
+    for (i, j, bf) in &w.data {
+        let add = b.forall(bf, &b.cube_post_out)?.and(&b.exists(&pos[*i][*j], &b.cube_post)?.not()?)?;
+        pos[*i][*j] = pos[*i][*j].or(&add)?;
+    }
+    let mut lookup: HashMap<(Vec<bool>, usize, usize), usize> = HashMap::new();
+    let mut nodes: Vec<CounterNode> = Vec::new();
+    let mut todo = VecDeque::new();
+    let mut init = w.positions.and(&g.init_env)?.and(&g.init_sys)?;
+    while b.sat(&init) {
+        b.tick()?;
+        let c = b.determinize(&init, &b.pre)?;
+        let mut jj = 0;
+        for (j, p) in pos[0].iter().enumerate().take(n_g) {
+            if b.sat(&c.and(p)?) {
+                jj = j;
+                break;
+            }
+        }
+        let vals = b.pre_values(&c)?;
+        let id = nodes.len();
+        lookup.insert((vals.clone(), 0, jj), id);
+        nodes.push(CounterNode { rank: (0, jj), state: vals, succ: vec![], deadlock: false });
+        todo.push_back(id);
+        init = init.and(&c.not()?)?;
+    }
+    let post_in: Vec<F> = b.post[..b.n_inputs].to_vec();
+    let post_out: Vec<F> = b.post[b.n_inputs..].to_vec();
+    while let Some(id) = todo.pop_front() {
+        b.tick()?;
+        let (i, mut j) = nodes[id].rank;
+        let cur = b.pre_minterm(&nodes[id].state)?;
+        let mut succ = Vec::new();
+        let dead = b.forall(&cur.and(&g.safety_env)?.and(&g.safety_sys.not()?)?, &b.cube_post_out)?;
+        if b.sat(&dead) {
+            let c = b.determinize(&dead, &b.post)?;
+            let mut vals = b.post_values(&c)?;
+            for v in vals.iter_mut().skip(b.n_inputs) {
+                *v = false;
+            }
+            let key = (vals, i, j);
+            let tn = *lookup.entry(key.clone()).or_insert_with(|| {
+                nodes.push(CounterNode { rank: (i, j), state: key.0.clone(), succ: vec![], deadlock: true });
+                nodes.len() - 1
+            });
+            succ.push(tn);
+        } else {
+            let mut guard = 0;
+            while !b.sat(&cur.and(&pos[i][j])?) && guard <= n_g {
+                j = (j + 1) % n_g;
+                guard += 1;
+            }
+            let mut rem = cur.and(&pos[i][j])?;
+            let avoid = rem.and(&g.guarantees[j].not()?)?;
+            if b.sat(&avoid) {
+                rem = avoid;
+            }
+            rem = b.determinize(&rem, &post_in)?;
+            loop {
+                let safe = rem.and(&g.safety_sys)?;
+                if !b.sat(&safe) {
+                    break;
+                }
+                let comb = b.determinize(&safe, &post_out)?;
+                let mut ni = i;
+                let mut first = true;
+                while (ni != i || first) && b.sat(&g.assumptions[ni].and(&comb)?) {
+                    ni = (ni + 1) % n_a;
+                    first = false;
+                }
+                rem = rem.and(&comb.not()?)?;
+                let vals = b.post_values(&comb)?;
+                let key = (vals, ni, j);
+                let tn = match lookup.get(&key) {
+                    Some(&t) => t,
+                    None => {
+                        let t = nodes.len();
+                        nodes.push(CounterNode { rank: (ni, j), state: key.0.clone(), succ: vec![], deadlock: false });
+                        lookup.insert(key, t);
+                        todo.push_back(t);
+                        t
+                    }
+                };
+                succ.push(tn);
+            }
+        }
+        nodes[id].rank = (i, j);
+        nodes[id].succ = succ;
+    }
+    Ok(CounterStrategy { variables: b.names.clone(), n_inputs: b.n_inputs, nodes })
+}
+
+impl CounterStrategy {
+    /// slugs' counterstrategy text format (deadlock states list only the inputs and say
+    /// "With no successors.").
+    pub fn to_slugs_text(&self) -> String {
+        let mut out = String::new();
+        for (k, n) in self.nodes.iter().enumerate() {
+            let _ = write!(out, "State {k} with rank ({},{}) -> <", n.rank.0, n.rank.1);
+            let shown = if n.deadlock { self.n_inputs } else { self.variables.len() };
+            let parts: Vec<String> = self
+                .variables
+                .iter()
+                .zip(&n.state)
+                .take(shown)
+                .map(|(v, b)| format!("{v}:{}", u8::from(*b)))
+                .collect();
+            out.push_str(&parts.join(", "));
+            if n.deadlock {
+                out.push_str(">\n\tWith no successors.\n");
+            } else {
+                let s: Vec<String> = n.succ.iter().map(usize::to_string).collect();
+                let _ = writeln!(out, ">\n\tWith successors : {}", s.join(", "));
+            }
+        }
+        out
+    }
+}

@@ -1,0 +1,256 @@
+//! Realizability: the Piterman–Pnueli–Sa'ar fixpoint in slugs' transition form,
+//!
+//! ```text
+//! W = νZ. ⋀_j μY. ⋁_i νX. cox( G_j ∧ Z' ∨ Y' ∨ ¬A_i ∧ X' )
+//! ```
+//!
+//! where `cox(T) = ∀x'. (ρ_e → ∃y'. ρ_s ∧ T)`: the environment moves first and the system
+//! answers having seen the move (Mealy). `G_j` are the system goals (liveness guarantees),
+//! `A_i` the environment goals (liveness assumptions), `ρ_e`/`ρ_s` the transition relations.
+//! With `cooperative`, slugs' `--cooperativeGR1Strategy` variant is computed instead: the
+//! system may only use transitions after which the environment can still move, and it must
+//! keep a way open for the environment to reach its own goals.
+
+use super::bdd::ops::Ops;
+use super::bdd::{Bdds, F, R};
+use crate::spec::Spec;
+use std::time::Duration;
+
+/// How initial states are quantified.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Semantics {
+    /// slugs' default: `∀x0. θe(x0) → ∃y0. θs(x0,y0) ∧ W(x0,y0)`.
+    #[default]
+    Standard,
+    /// `--sysInitRoboticsSemantics`: `∀x0 ∀y0. θe(x0) ∧ θs(x0,y0) → W(x0,y0)`.
+    Robotics,
+}
+
+/// Solver configuration. `Options::default()` is slugs' default behaviour.
+#[derive(Clone, Debug)]
+pub struct Options {
+    /// Initial-state semantics (default: [`Semantics::Standard`]).
+    pub semantics: Semantics,
+    /// slugs' `--cooperativeGR1Strategy` (default: false).
+    pub cooperative: bool,
+    /// Maximum number of BDD nodes (default: 2^25, about 1 GiB of node table).
+    pub node_limit: usize,
+    /// Wall-clock budget (default: none).
+    pub time_limit: Option<Duration>,
+}
+
+impl Default for Options {
+    fn default() -> Self {
+        Options { semantics: Semantics::Standard, cooperative: false, node_limit: 1 << 25, time_limit: None }
+    }
+}
+
+/// The symbolic game built from a specification.
+pub struct Game {
+    /// Manager and variable bookkeeping.
+    pub b: Bdds,
+    /// θe
+    pub init_env: F,
+    /// θs
+    pub init_sys: F,
+    /// ρe
+    pub safety_env: F,
+    /// ρs
+    pub safety_sys: F,
+    /// Environment goals (at least one).
+    pub assumptions: Vec<F>,
+    /// System goals (at least one; the cooperative variant appends one per assumption).
+    pub guarantees: Vec<F>,
+}
+
+impl Game {
+    /// Builds the BDDs of `spec`.
+    pub fn new(spec: &Spec, opts: &Options) -> R<Game> {
+        let b = Bdds::new(spec, opts.node_limit, opts.time_limit)?;
+        let goals = |es: &[crate::spec::Expr]| -> R<Vec<F>> {
+            if es.is_empty() { Ok(vec![b.t()]) } else { es.iter().map(|e| b.expr(e)).collect() }
+        };
+        let assumptions = goals(&spec.env_liveness)?;
+        let guarantees = goals(&spec.sys_liveness)?;
+        Ok(Game {
+            init_env: b.conj(&spec.env_init)?,
+            init_sys: b.conj(&spec.sys_init)?,
+            safety_env: b.conj(&spec.env_trans)?,
+            safety_sys: b.conj(&spec.sys_trans)?,
+            assumptions,
+            guarantees,
+            b,
+        })
+    }
+}
+
+/// The result of the fixpoint computation.
+pub struct Winning {
+    /// The winning positions `W` (over current variables).
+    pub positions: F,
+    /// slugs' `strategyDumpingData`: preferred transitions per goal, best first.
+    pub data: Vec<(usize, F)>,
+}
+
+/// Standard GR(1) fixpoint. With `keep`, records the transitions for strategy extraction.
+pub fn winning_standard(g: &Game, keep: bool) -> R<Winning> {
+    let b = &g.b;
+    let not_a: Vec<F> = g.assumptions.iter().map(|a| a.not()).collect::<R<_>>()?;
+    let mut z = b.t();
+    loop {
+        b.tick()?;
+        let mut data = Vec::new();
+        let mut next_z = b.t();
+        let z_post = b.swap(&z)?;
+        for (j, gj) in g.guarantees.iter().enumerate() {
+            let mut live = gj.and(&z_post)?;
+            let mut y = b.f();
+            loop {
+                b.tick()?;
+                live = live.or(&b.swap(&y)?)?;
+                let mut good = y.clone();
+                for na in &not_a {
+                    let mut x = b.t();
+                    loop {
+                        b.tick()?;
+                        let paths = live.or(&b.swap(&x)?.and(na)?)?;
+                        let ex = b.and_exists(&paths, &g.safety_sys, &b.cube_post_out)?;
+                        let nx = b.imp_forall(&g.safety_env, &ex, &b.cube_post_in)?;
+                        if nx == x {
+                            break;
+                        }
+                        x = nx;
+                    }
+                    if keep {
+                        let paths = live.or(&b.swap(&x)?.and(na)?)?.and(&g.safety_sys)?;
+                        data.push((j, paths));
+                    }
+                    good = good.or(&x)?;
+                }
+                if good == y {
+                    break;
+                }
+                y = good;
+            }
+            next_z = next_z.and(&y)?;
+        }
+        if next_z == z {
+            return Ok(Winning { positions: z, data });
+        }
+        z = next_z;
+    }
+}
+
+/// slugs' cooperative variant (`extensionCooperativeGR1Strategy`). Appends one goal per
+/// assumption to `g.guarantees` (as slugs does), weakened at the end so that it is satisfied
+/// whenever the environment leaves the paths towards its goal.
+pub fn winning_cooperative(g: &mut Game) -> R<Winning> {
+    let b = &g.b;
+    let n_g = g.guarantees.len();
+    let n_a = g.assumptions.len();
+    let env_can_move = b.swap(&b.exists(&g.safety_env, &b.cube_post)?)?;
+    let nde_sys = g.safety_sys.and(&env_can_move)?;
+    let nde_env = nde_sys.and(&g.safety_env)?;
+    let not_a: Vec<F> = g.assumptions.iter().map(|a| a.not()).collect::<R<_>>()?;
+    let mut towards: Vec<F> = vec![b.f(); n_a];
+    let mut z = b.t();
+    let mut data;
+    loop {
+        b.tick()?;
+        data = Vec::new();
+        let mut next_z = b.t();
+        let z_post = b.swap(&z)?;
+        for j in 0..n_g {
+            let mut live = g.guarantees[j].and(&z_post)?;
+            let mut y = b.f();
+            loop {
+                b.tick()?;
+                live = live.or(&b.swap(&y)?)?;
+                let mut good = y.clone();
+                for na in &not_a {
+                    let mut x = b.t();
+                    let mut found;
+                    let mut progress;
+                    loop {
+                        b.tick()?;
+                        let mut coop = b.f();
+                        progress = vec![live.clone()];
+                        loop {
+                            b.tick()?;
+                            found = live.or(&b.swap(&x.and(&coop)?)?.and(na)?)?.and(&nde_env)?;
+                            progress.push(found.clone());
+                            let nc = b.and_exists(&g.safety_env, &found, &b.cube_post)?;
+                            if nc == coop {
+                                break;
+                            }
+                            coop = nc;
+                        }
+                        let ex = b.exists(&found, &b.cube_post_out)?;
+                        let nx = b.imp_forall(&g.safety_env, &ex, &b.cube_post_in)?;
+                        if nx == x {
+                            break;
+                        }
+                        x = nx;
+                    }
+                    good = good.or(&x)?;
+                    for p in &progress {
+                        data.push((j, found.and(p)?));
+                    }
+                }
+                if good == y {
+                    break;
+                }
+                y = good;
+            }
+            next_z = next_z.and(&y)?;
+        }
+        for (k, a) in g.assumptions.iter().enumerate() {
+            let j = n_g + k;
+            let mut mu = b.f();
+            let nz_post = b.swap(&next_z)?;
+            let mut good = a.and(&nde_env)?.and(&next_z)?.and(&nz_post)?;
+            loop {
+                b.tick()?;
+                data.push((j, good.clone()));
+                let ws = b.exists(&good, &b.cube_post)?;
+                good = good.or(&b.swap(&ws)?.and(&nde_env)?.and(&next_z)?)?;
+                let nm = ws.or(&mu)?;
+                if nm == mu {
+                    break;
+                }
+                mu = nm;
+            }
+            next_z = next_z.and(&mu)?;
+            towards[k] = good;
+            data.push((j, nde_sys.and(&z_post)?));
+        }
+        if next_z == z {
+            break;
+        }
+        z = next_z;
+    }
+    let extra: Vec<F> = g
+        .assumptions
+        .iter()
+        .zip(&towards)
+        .map(|(a, t)| a.or(&t.not()?))
+        .collect::<R<_>>()?;
+    g.guarantees.extend(extra);
+    Ok(Winning { positions: z, data })
+}
+
+/// Whether the initial condition is inside the winning region, under `sem`.
+pub fn initially_winning(g: &Game, w: &F, sem: Semantics) -> R<bool> {
+    let b = &g.b;
+    let r = match sem {
+        Semantics::Standard => {
+            let sys = b.and_exists(w, &g.init_sys, &b.cube_pre_out)?;
+            b.imp_forall(&g.init_env, &sys, &b.cube_pre_in)?
+        }
+        Semantics::Robotics => {
+            let both = g.init_env.and(&g.init_sys)?;
+            b.imp_forall(&both, w, &b.cube_pre)?
+        }
+    };
+    Ok(b.valid(&r))
+}

@@ -1,0 +1,82 @@
+//! Conformance: every decided row of the slugs corpus (`../shared/conformance/slugs`) must get
+//! slugs' verdict from our solver. Rows slugs could not decide are solved and reported.
+
+use specrepair::gr1::{self, Semantics};
+use specrepair::spec;
+use std::path::PathBuf;
+use std::time::{Duration, Instant};
+
+fn corpus() -> PathBuf {
+    PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/conformance/slugs"))
+}
+
+struct Row {
+    file: String,
+    semantics: Semantics,
+    expected: Option<bool>,
+    slugs_seconds: Option<f64>,
+}
+
+fn rows() -> Vec<Row> {
+    let text = std::fs::read_to_string(corpus().join("expected.tsv")).expect("expected.tsv is readable");
+    text.lines()
+        .skip(1)
+        .filter(|l| !l.trim().is_empty())
+        .map(|l| {
+            let c: Vec<&str> = l.split('\t').collect();
+            Row {
+                file: c[0].to_string(),
+                semantics: if c[1] == "robotics" { Semantics::Robotics } else { Semantics::Standard },
+                expected: match c[2] {
+                    "realizable" => Some(true),
+                    "unrealizable" => Some(false),
+                    _ => None,
+                },
+                slugs_seconds: c.get(3).and_then(|s| s.parse().ok()),
+            }
+        })
+        .collect()
+}
+
+fn load(file: &str) -> spec::Spec {
+    let path = corpus().join(file);
+    let text = std::fs::read_to_string(&path).expect("spec readable");
+    if file.ends_with(".slugsin") || file.ends_with(".txt") {
+        spec::slugsin::parse(&text).unwrap_or_else(|e| panic!("{file}: {e}"))
+    } else {
+        spec::structured_to_spec(&text).unwrap_or_else(|e| panic!("{file}: {e}"))
+    }
+}
+
+/// Rows whose slugs time is at most this run in the test; the rest run in the benchmark.
+const TEST_BUDGET_S: f64 = 30.0;
+
+#[test]
+fn every_decided_row_agrees_with_slugs() {
+    let mut failures = Vec::new();
+    let mut report = Vec::new();
+    for row in rows() {
+        if row.file.contains(".structure") && spec::structured_to_spec("[INPUT]\n").is_err() {
+            report.push(format!("skipped (structured compiler pending) {}", row.file));
+            continue;
+        }
+        let heavy = row.slugs_seconds.is_none_or(|s| s > TEST_BUDGET_S);
+        if heavy && std::env::var_os("SPECREPAIR_FULL_CONFORMANCE").is_none() {
+            report.push(format!("skipped (slugs took {:?} s; run the bench) {}", row.slugs_seconds, row.file));
+            continue;
+        }
+        let s = load(&row.file);
+        let opts = gr1::Options { semantics: row.semantics, time_limit: Some(Duration::from_secs(120)), ..Default::default() };
+        let t = Instant::now();
+        let got = gr1::realizable(&s, &opts).ok();
+        let secs = t.elapsed().as_secs_f64();
+        report.push(format!("{:?}\t{:?}\t{:.3}s\t{}", row.semantics, got, secs, row.file));
+        match (row.expected, got) {
+            (Some(e), Some(g)) if e != g => failures.push(format!("{} {:?}: slugs says {e}, we say {g}", row.file, row.semantics)),
+            (Some(_), None) => failures.push(format!("{} {:?}: budget exceeded", row.file, row.semantics)),
+            _ => {}
+        }
+    }
+    println!("{}", report.join("\n"));
+    assert!(failures.is_empty(), "disagreements:\n{}", failures.join("\n"));
+}
