@@ -4,3 +4,4 @@
 pub mod ast;
 
 pub use ast::{Expr, Section, Spec};
+pub mod structured;
