@@ -48,8 +48,11 @@ use thiserror::Error;
 /// before the parser gives up with [`ErrorKind::TooDeep`].
 pub const MAX_DEPTH: usize = 200;
 
+/// How deeply a slugsin (Polish notation) line may nest.
+const MAX_POLISH_DEPTH: usize = 2_000;
+
 /// The largest compiled formula (in syntax-tree nodes) one line may produce.
-const MAX_NODES: usize = 5_000_000;
+const MAX_NODES: usize = 1_000_000;
 
 /// The widest integer variable, in bits.
 const MAX_BITS: u32 = 62;
@@ -509,8 +512,8 @@ fn parse_polish(l: &Line<'_>, decls: &Decls) -> Result<Expr, StructuredError> {
             }
         }
         fn expr(&mut self, depth: usize) -> Result<Expr, StructuredError> {
-            if depth > MAX_DEPTH * 50 {
-                return Err(self.err(ErrorKind::TooDeep(MAX_DEPTH * 50)));
+            if depth > MAX_POLISH_DEPTH {
+                return Err(self.err(ErrorKind::TooDeep(MAX_POLISH_DEPTH)));
             }
             let Some((t, _)) = self.toks.get(self.pos) else {
                 return Err(self.err(ErrorKind::Syntax("unexpected end of formula".into())));
