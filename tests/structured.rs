@@ -692,6 +692,47 @@ fn write_round_trips_a_boolean_example() {
     assert_eq!(structured::parse(&text).unwrap(), spec);
 }
 
+#[test]
+fn write_round_trips_the_corpus() {
+    let mut list = Vec::new();
+    files(
+        Path::new(CORPUS),
+        &["structuredslugs", "structureslugs"],
+        &mut list,
+    );
+    let mut r = Rng(0x9e37_79b9_7f4a_7c15);
+    for path in &list {
+        let src = std::fs::read_to_string(path).unwrap();
+        let spec = structured::parse(&src).unwrap();
+        let text = structured::write(&spec);
+        let back =
+            structured::parse(&text).unwrap_or_else(|e| panic!("{}: {e}\n{text}", path.display()));
+        assert_eq!(back.inputs, spec.inputs, "{}", path.display());
+        assert_eq!(back.outputs, spec.outputs, "{}", path.display());
+        let names: Vec<&String> = spec.inputs.iter().chain(&spec.outputs).collect();
+        for sec in &Section::ALL[2..] {
+            let (x, y) = (spec.section(*sec), back.section(*sec));
+            assert_eq!(x.len(), y.len(), "{} {sec}", path.display());
+            for _ in 0..16 {
+                let vals: HashMap<(&str, bool), bool> = names
+                    .iter()
+                    .flat_map(|n| [(n.as_str(), false), (n.as_str(), true)])
+                    .map(|k| (k, r.below(2) == 1))
+                    .collect();
+                let val = |n: &str, nx: bool| vals[&(n, nx)];
+                for (i, (e1, e2)) in x.iter().zip(y).enumerate() {
+                    assert_eq!(
+                        eval(e1, &val, &[]),
+                        eval(e2, &val, &[]),
+                        "{} {sec} line {i}",
+                        path.display()
+                    );
+                }
+            }
+        }
+    }
+}
+
 // ---------------------------------------------------------------------------------------------
 // Robustness
 // ---------------------------------------------------------------------------------------------

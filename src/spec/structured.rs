@@ -282,7 +282,7 @@ impl Decls {
             Some((n, r)) => (n.trim(), Some(r)),
             None => (t, None),
         };
-        if !is_identifier(name) {
+        if !is_declarable(name) {
             return Err(l.err(
                 0,
                 ErrorKind::Syntax(format!("invalid variable name `{name}`")),
@@ -402,6 +402,19 @@ const KEYWORDS: [&str; 9] = [
     "LEASTSIGNIFICANTBITOVERWRITES",
 ];
 
+/// Names slugs accepts in a declaration: anything without blanks, `'`, `@` that cannot be
+/// mistaken for a slugsin operator or constant. (Keywords such as `X` are allowed, as in slugs,
+/// but can then only be used in slugsin lines.)
+fn is_declarable(s: &str) -> bool {
+    !s.is_empty()
+        && !s.contains(|c: char| c.is_whitespace() || matches!(c, '\'' | '@' | ':' | '#'))
+        && !s.chars().all(|c| c.is_ascii_digit())
+        && !matches!(s, "!" | "&" | "|" | "^" | "$" | "?")
+        && !s.starts_with('[')
+}
+
+/// Names the infix lexer reads back as one identifier (letters, digits, `_ . ' @`, not starting
+/// with a digit, not a keyword).
 fn is_identifier(s: &str) -> bool {
     let mut cs = s.chars();
     cs.next().is_some_and(is_ident_start) && cs.all(is_ident_char) && !KEYWORDS.contains(&s)
@@ -1303,25 +1316,58 @@ impl Compiler<'_> {
 // Exporter
 // ---------------------------------------------------------------------------------------------
 
-/// Prints a Boolean [`Spec`] as readable `.structuredslugs`: every variable declared as a
-/// Boolean, every formula in infix with primes for next-state variables and parentheses only
-/// where slugs' precedence needs them. Memory buffers are expanded inline. Compiling the result
+/// Prints a [`Spec`] as readable `.structuredslugs`.
+///
+/// Variables are declared as Booleans, except that a run of bit variables `x@0.MIN.MAX`, `x@1`,
+/// …, as [`compile`] produces them, is declared again as the integer `x:MIN...MAX` (and the range
+/// constraints `compile` would add for it are left out, since compiling adds them back). Each
+/// formula is printed in infix with primes for next-state variables and parentheses only where
+/// slugs' precedence needs them, memory buffers expanded inline; a formula that mentions a name
+/// the infix lexer cannot read back (e.g. `x@0.-2.5`, or a keyword such as `X`) is printed in
+/// slugsin (Polish) notation instead, which the compiler passes through. Compiling the result
 /// with [`parse`] gives an equivalent specification (the same formulas up to associativity of
-/// `&`, `|`, `^`), provided every variable name is a structuredslugs identifier (letters, digits,
-/// `_`, `.`, not starting with a digit, not a keyword such as `X` or `next`).
+/// `&`, `|`, `^` and the expansion of memory buffers).
 pub fn write(spec: &Spec) -> String {
+    let mut spec = spec.clone();
     let mut out = String::new();
-    for (sec, names) in [
-        (Section::Input, &spec.inputs),
-        (Section::Output, &spec.outputs),
-    ] {
+    let mut ints = Vec::new();
+    for is_input in [true, false] {
+        let (sec, names) = if is_input {
+            (Section::Input, &spec.inputs)
+        } else {
+            (Section::Output, &spec.outputs)
+        };
         out.push_str(sec.header());
         out.push('\n');
-        for n in names {
-            out.push_str(n);
-            out.push('\n');
+        let mut i = 0;
+        while i < names.len() {
+            if let Some(v) = int_group(&names[i..], is_input) {
+                out.push_str(&format!("{}:{}...{}\n", v.name, v.min, v.max));
+                i += v.bits.len();
+                ints.push(v);
+            } else {
+                out.push_str(&names[i]);
+                out.push('\n');
+                i += 1;
+            }
         }
         out.push('\n');
+    }
+    for v in &ints {
+        let Some((init, trans)) = range_constraints(v) else {
+            continue;
+        };
+        let (si, st) = if v.is_input {
+            (Section::EnvInit, Section::EnvTrans)
+        } else {
+            (Section::SysInit, Section::SysTrans)
+        };
+        for (sec, e) in [(si, init), (st, trans)] {
+            let lines = spec.section_mut(sec).expect("formula section");
+            if let Some(k) = lines.iter().rposition(|x| *x == e) {
+                lines.remove(k);
+            }
+        }
     }
     for sec in &Section::ALL[2..] {
         let lines = spec.section(*sec);
@@ -1331,13 +1377,126 @@ pub fn write(spec: &Spec) -> String {
         out.push_str(sec.header());
         out.push('\n');
         for e in lines {
-            let e = expand(e, &[]);
-            infix(&e, 0, &mut out);
+            if all_names(e, &|n| is_identifier(n)) && expanded_size(e, &[]) <= MAX_INLINE {
+                infix(&expand(e, &[]), 0, &mut out);
+            } else {
+                polish(e, &mut out);
+            }
             out.push('\n');
         }
         out.push('\n');
     }
     out
+}
+
+/// Recognises `x@0.MIN.MAX`, `x@1`, … at the start of `names` as an integer variable.
+fn int_group(names: &[String], is_input: bool) -> Option<IntVar> {
+    let (base, rest) = names.first()?.split_once('@')?;
+    let rest = rest.strip_prefix("0.")?;
+    // MIN may be negative: split at the '.' that follows MIN's digits.
+    let k = rest.char_indices().skip(1).find(|&(_, c)| c == '.')?.0;
+    let (min, max) = (
+        rest[..k].parse::<i64>().ok()?,
+        rest[k + 1..].parse::<i64>().ok()?,
+    );
+    if base.is_empty() || min > max || format!("{base}@0.{min}.{max}") != names[0] {
+        return None;
+    }
+    let span = max as i128 - min as i128;
+    let n = (0..=MAX_BITS).find(|&n| (1i128 << n) > span)? as usize;
+    let bits: Vec<String> = (0..n)
+        .map(|i| {
+            if i == 0 {
+                names[0].clone()
+            } else {
+                format!("{base}@{i}")
+            }
+        })
+        .collect();
+    if n == 0 || names.len() < n || names[..n] != bits[..] || !is_declarable(base) {
+        return None;
+    }
+    Some(IntVar {
+        name: base.to_string(),
+        min,
+        max,
+        bits,
+        is_input,
+    })
+}
+
+/// The largest formula (in nodes) [`write`] prints in infix after expanding memory buffers.
+const MAX_INLINE: usize = 2_000;
+
+/// The size `expand(e, ..)` would have, saturating.
+fn expanded_size(e: &Expr, env: &[usize]) -> usize {
+    match e {
+        Expr::Not(a) => expanded_size(a, env).saturating_add(1),
+        Expr::And(a, b) | Expr::Or(a, b) | Expr::Xor(a, b) => expanded_size(a, env)
+            .saturating_add(expanded_size(b, env))
+            .saturating_add(1),
+        Expr::Memory(v) => {
+            let mut sizes = Vec::with_capacity(v.len());
+            for x in v {
+                let n = expanded_size(x, &sizes);
+                sizes.push(n);
+            }
+            sizes.pop().unwrap_or(1)
+        }
+        Expr::Recall(i) => env.get(*i).copied().unwrap_or(1),
+        _ => 1,
+    }
+}
+
+/// Whether every variable in `e` satisfies `ok`.
+fn all_names(e: &Expr, ok: &dyn Fn(&str) -> bool) -> bool {
+    match e {
+        Expr::Var { name, .. } => ok(name),
+        Expr::Not(a) => all_names(a, ok),
+        Expr::And(a, b) | Expr::Or(a, b) | Expr::Xor(a, b) => all_names(a, ok) && all_names(b, ok),
+        Expr::Memory(v) => v.iter().all(|x| all_names(x, ok)),
+        _ => true,
+    }
+}
+
+/// One formula in slugsin's Polish notation.
+fn polish(e: &Expr, out: &mut String) {
+    let sep = |out: &mut String| {
+        if !out.is_empty() && !out.ends_with('\n') {
+            out.push(' ');
+        }
+    };
+    sep(out);
+    match e {
+        Expr::True => out.push('1'),
+        Expr::False => out.push('0'),
+        Expr::Var { name, next } => {
+            out.push_str(name);
+            if *next {
+                out.push('\'');
+            }
+        }
+        Expr::Not(a) => {
+            out.push('!');
+            polish(a, out);
+        }
+        Expr::And(a, b) | Expr::Or(a, b) | Expr::Xor(a, b) => {
+            out.push(match e {
+                Expr::And(..) => '&',
+                Expr::Or(..) => '|',
+                _ => '^',
+            });
+            polish(a, out);
+            polish(b, out);
+        }
+        Expr::Memory(v) => {
+            out.push_str(&format!("$ {}", v.len()));
+            for x in v {
+                polish(x, out);
+            }
+        }
+        Expr::Recall(i) => out.push_str(&format!("? {i}")),
+    }
 }
 
 /// Replaces every memory buffer by its value, with `? i` substituted.
