@@ -693,6 +693,16 @@ fn write_round_trips_a_boolean_example() {
 }
 
 #[test]
+fn snapshot_write_of_compiled_integers() {
+    let src =
+        "[INPUT]\nt:-3...2\nb\n[OUTPUT]\nx:0...2\n[SYS_TRANS]\nx' = 2 | b\nx' >= x\nt = 0 + 1\n";
+    let spec = structured::parse(src).unwrap();
+    insta::with_settings!({snapshot_path => "../snapshots"}, {
+        insta::assert_snapshot!("structured_write_integers", structured::write(&spec));
+    });
+}
+
+#[test]
 fn write_round_trips_the_corpus() {
     let mut list = Vec::new();
     files(
