@@ -797,6 +797,7 @@ fn deep_nesting_is_an_error_not_a_crash() {
         format!("{}a{}", "[".repeat(n), "]".repeat(n)),
         format!("{}a", "! ".repeat(n)),
         format!("{}a a", "& ".repeat(n)),
+        format!("a{}", " & a".repeat(n)),
     ];
     for c in &cases {
         let r = structured::parse(&format!("{hdr}{c}\n"));

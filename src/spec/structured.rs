@@ -48,6 +48,9 @@ use thiserror::Error;
 /// before the parser gives up with [`ErrorKind::TooDeep`].
 pub const MAX_DEPTH: usize = 200;
 
+/// The longest `&`, `|` or `^` chain on one line; slugs folds it into a tree this deep.
+const MAX_CHAIN: usize = 20_000;
+
 /// How deeply a slugsin (Polish notation) line may nest.
 const MAX_POLISH_DEPTH: usize = 2_000;
 
@@ -860,6 +863,9 @@ impl Parser<'_, '_> {
         let f = self.want_bool(first)?;
         flatten(&mut items, f);
         while self.eat_any(ops) {
+            if items.len() >= MAX_CHAIN {
+                return Err(self.err(ErrorKind::TooDeep(MAX_CHAIN)));
+            }
             let v = sub(self)?;
             let f = self.want_bool(v)?;
             flatten(&mut items, f);
