@@ -3,11 +3,11 @@
 
 pub mod ast;
 pub mod slugsin;
+pub mod structured;
 
 pub use ast::{Expr, Section, Spec};
 
-/// Compiles `.structuredslugs` text to a [`Spec`].
-pub fn structured_to_spec(text: &str) -> Result<Spec, String> {
-    let _ = text;
-    Err("the structured-slugs compiler is not merged yet".to_string())
+/// Compiles `.structuredslugs` text to a [`Spec`] (slugs' bit encoding for integers).
+pub fn structured_to_spec(text: &str) -> Result<Spec, structured::StructuredError> {
+    structured::compile(text).map(|c| c.spec)
 }
