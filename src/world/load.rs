@@ -1,0 +1,179 @@
+//! Reading a [`World`] from TOML (`specs/worlds/*.toml`).
+//!
+//! ```toml
+//! name = "kibo-harmony-columbus"
+//! robot = "kibo"                      # optional: the robot's region
+//!
+//! [[region]]                          # file order is the world's region order
+//! id = "kibo"
+//! name = "kibo capsule"               # spoken name, without determiner
+//! position_iss = [10.93, -7.16, 4.85] # optional centroid, ISS frame, metres
+//!
+//! [[object]]
+//! id = "laptop"
+//! name = "laptop"
+//! region = "kibo"                     # optional: known location
+//!
+//! [[connection]]                      # optional known connectivity
+//! between = ["kibo", "harmony"]
+//! connected = true
+//! ```
+
+use std::path::{Path, PathBuf};
+
+use serde::Deserialize;
+
+use super::fact::{Atom, Fact};
+use super::model::{Object, Region, World};
+
+/// Why a world could not be built or loaded.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum WorldError {
+    /// Reading or parsing a world file failed; `reason` has line and column where the TOML
+    /// parser gave them.
+    #[error("{}: {reason}", path.display())]
+    Load {
+        /// The file.
+        path: PathBuf,
+        /// What went wrong.
+        reason: String,
+    },
+    /// The world's content is inconsistent (duplicate id, unknown region, …).
+    #[error("invalid world: {reason}")]
+    Invalid {
+        /// What went wrong.
+        reason: String,
+    },
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct WorldFile {
+    name: String,
+    #[serde(default)]
+    robot: Option<String>,
+    #[serde(default)]
+    region: Vec<RegionEntry>,
+    #[serde(default)]
+    object: Vec<ObjectEntry>,
+    #[serde(default)]
+    connection: Vec<ConnectionEntry>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RegionEntry {
+    id: String,
+    name: String,
+    #[serde(default)]
+    position_iss: Option<[f64; 3]>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ObjectEntry {
+    id: String,
+    name: String,
+    #[serde(default)]
+    region: Option<String>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ConnectionEntry {
+    between: [String; 2],
+    connected: bool,
+}
+
+/// 1-based line and column of a byte offset.
+fn line_column(text: &str, offset: usize) -> (usize, usize) {
+    let prefix = text.get(..offset.min(text.len())).unwrap_or(text);
+    let line = prefix.matches('\n').count() + 1;
+    let column = prefix.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+    (line, column)
+}
+
+impl World {
+    /// Load a world file. Errors carry the path and the reason (with line and column for TOML
+    /// syntax and schema errors).
+    pub fn load(path: impl AsRef<Path>) -> Result<World, WorldError> {
+        let path = path.as_ref();
+        let text = std::fs::read_to_string(path).map_err(|e| WorldError::Load {
+            path: path.to_path_buf(),
+            reason: e.to_string(),
+        })?;
+        World::from_toml(&text).map_err(|e| WorldError::Load {
+            path: path.to_path_buf(),
+            reason: match e {
+                WorldError::Invalid { reason } | WorldError::Load { reason, .. } => reason,
+            },
+        })
+    }
+
+    /// Parse a world from TOML text (the format of [`World::load`]).
+    pub fn from_toml(text: &str) -> Result<World, WorldError> {
+        let file: WorldFile = toml::from_str(text).map_err(|e| {
+            let reason = match e.span() {
+                Some(span) => {
+                    let (line, column) = line_column(text, span.start);
+                    format!("line {line}, column {column}: {}", e.message())
+                }
+                None => e.message().to_string(),
+            };
+            WorldError::Invalid { reason }
+        })?;
+        let regions = file
+            .region
+            .into_iter()
+            .map(|r| Region {
+                id: r.id,
+                name: r.name,
+                position_iss: r.position_iss,
+            })
+            .collect();
+        let objects = file
+            .object
+            .into_iter()
+            .map(|o| Object {
+                id: o.id,
+                name: o.name,
+                region: o.region,
+            })
+            .collect();
+        let mut world = World::new(file.name, regions, objects)?;
+        for c in file.connection {
+            let [a, b] = c.between;
+            let fact = Fact {
+                atom: Atom::Connected(a, b),
+                holds: c.connected,
+            };
+            world
+                .add_fact(&fact)
+                .map_err(|e| WorldError::Invalid {
+                    reason: format!("connection {}: {e}", fact.atom),
+                })?;
+        }
+        if let Some(r) = file.robot {
+            world
+                .set_robot_region(&r)
+                .map_err(|e| WorldError::Invalid {
+                    reason: format!("robot: {e}"),
+                })?;
+        }
+        Ok(world)
+    }
+
+    /// The paper's world (`specs/worlds/kibo-harmony-columbus.toml`, compiled in): kibo,
+    /// harmony, columbus in that order, no connection known, robot in kibo.
+    pub fn kibo_harmony_columbus() -> World {
+        World::from_toml(include_str!("../../specs/worlds/kibo-harmony-columbus.toml"))
+            .expect("the shipped world file is valid (tested)")
+    }
+
+    /// The default world (`specs/worlds/iss.toml`, compiled in): the seven US-segment modules
+    /// with centroids, no connection known.
+    pub fn iss() -> World {
+        World::from_toml(include_str!("../../specs/worlds/iss.toml"))
+            .expect("the shipped world file is valid (tested)")
+    }
+}

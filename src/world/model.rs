@@ -1,0 +1,320 @@
+//! Regions, objects and the [`World`] that holds what the robot knows about them.
+
+use std::collections::{BTreeMap, BTreeSet};
+use std::sync::Arc;
+
+use super::fact::{Atom, Fact, FactError, Knowledge, Update};
+use super::kripke::Kripke;
+use super::load::WorldError;
+
+/// A region the robot can be in (an ISS module).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Region {
+    /// Stable identifier, lowercase, used in specs (`in_kibo`, `go_kibo`): e.g. `"kibo"`.
+    pub id: String,
+    /// The name the robot uses when it speaks, without determiner: e.g. `"kibo capsule"`.
+    pub name: String,
+    /// Centroid in the ISS world frame, metres; `None` where the world has no geometry.
+    pub position_iss: Option<[f64; 3]>,
+}
+
+/// An entity in the world (e.g. a laptop).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Object {
+    /// Stable identifier: e.g. `"laptop"`.
+    pub id: String,
+    /// The name the robot uses when it speaks, without determiner: e.g. `"laptop"`.
+    pub name: String,
+    /// The region (id) the object is known to be in; `None`: unknown.
+    pub region: Option<String>,
+}
+
+/// The robot's model of the world: fixed regions and objects plus three-valued knowledge of
+/// connectivity (unordered region pairs) and object locations, and the robot's region.
+///
+/// Cloning is cheap (regions are shared; knowledge is a few small maps), so a hypothetical world
+/// is `world.with_fact(fact)`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct World {
+    name: String,
+    regions: Arc<[Region]>,
+    objects: Vec<Object>,
+    /// Key `(i, j)` with `i < j`, indices into `regions`.
+    connected: BTreeMap<(usize, usize), bool>,
+    /// `(object index, region index)` known *not* to hold.
+    not_in: BTreeSet<(usize, usize)>,
+    robot: Option<usize>,
+}
+
+impl World {
+    /// A world with these regions and objects, no connection known and the robot nowhere.
+    ///
+    /// Errors when ids repeat (regions and objects share one namespace) or an object's region
+    /// is not one of `regions`.
+    pub fn new(
+        name: impl Into<String>,
+        regions: Vec<Region>,
+        objects: Vec<Object>,
+    ) -> Result<World, WorldError> {
+        let invalid = |reason: String| Err(WorldError::Invalid { reason });
+        let mut seen = BTreeSet::new();
+        for id in regions.iter().map(|r| &r.id).chain(objects.iter().map(|o| &o.id)) {
+            if id.is_empty() {
+                return invalid("an id is empty".to_string());
+            }
+            if !seen.insert(id.clone()) {
+                return invalid(format!("id \"{id}\" is declared twice"));
+            }
+        }
+        for o in &objects {
+            if let Some(r) = &o.region
+                && !regions.iter().any(|x| &x.id == r)
+            {
+                return invalid(format!("object \"{}\" is in unknown region \"{r}\"", o.id));
+            }
+        }
+        Ok(World {
+            name: name.into(),
+            regions: regions.into(),
+            objects,
+            connected: BTreeMap::new(),
+            not_in: BTreeSet::new(),
+            robot: None,
+        })
+    }
+
+    /// The world's name (from its file).
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// Regions in the world's order (file order); this order drives the candidate queue.
+    pub fn regions(&self) -> &[Region] {
+        &self.regions
+    }
+
+    /// Objects in file order, each with its currently known region.
+    pub fn objects(&self) -> &[Object] {
+        &self.objects
+    }
+
+    /// The region with this id.
+    pub fn region(&self, id: &str) -> Option<&Region> {
+        self.regions.iter().find(|r| r.id == id)
+    }
+
+    /// Index of the region in [`World::regions`].
+    pub fn region_index(&self, id: &str) -> Option<usize> {
+        self.regions.iter().position(|r| r.id == id)
+    }
+
+    /// The region's spoken name, e.g. `"kibo capsule"`.
+    pub fn region_name(&self, id: &str) -> Option<&str> {
+        self.region(id).map(|r| r.name.as_str())
+    }
+
+    /// The object with this id.
+    pub fn object(&self, id: &str) -> Option<&Object> {
+        self.objects.iter().find(|o| o.id == id)
+    }
+
+    /// The object's spoken name, e.g. `"laptop"`.
+    pub fn object_name(&self, id: &str) -> Option<&str> {
+        self.object(id).map(|o| o.name.as_str())
+    }
+
+    /// The region (id) the robot is in, if known.
+    pub fn robot_region(&self) -> Option<&str> {
+        self.robot.map(|i| self.regions[i].id.as_str())
+    }
+
+    /// Put the robot in a region.
+    pub fn set_robot_region(&mut self, id: &str) -> Result<(), FactError> {
+        self.robot = Some(self.index(id)?);
+        Ok(())
+    }
+
+    fn index(&self, id: &str) -> Result<usize, FactError> {
+        self.region_index(id)
+            .ok_or_else(|| FactError::UnknownRegion(id.to_string()))
+    }
+
+    fn object_index(&self, id: &str) -> Result<usize, FactError> {
+        self.objects
+            .iter()
+            .position(|o| o.id == id)
+            .ok_or_else(|| FactError::UnknownObject(id.to_string()))
+    }
+
+    fn pair(&self, a: &str, b: &str) -> Result<(usize, usize), FactError> {
+        let (i, j) = (self.index(a)?, self.index(b)?);
+        Ok((i.min(j), i.max(j)))
+    }
+
+    /// What the robot knows about an atom. A region is always connected to itself.
+    pub fn knowledge(&self, atom: &Atom) -> Result<Knowledge, FactError> {
+        match atom {
+            Atom::Connected(a, b) => {
+                let (i, j) = self.pair(a, b)?;
+                if i == j {
+                    return Ok(Knowledge::True);
+                }
+                Ok(match self.connected.get(&(i, j)) {
+                    Some(true) => Knowledge::True,
+                    Some(false) => Knowledge::False,
+                    None => Knowledge::Unknown,
+                })
+            }
+            Atom::ObjectIn(o, r) => {
+                let (oi, ri) = (self.object_index(o)?, self.index(r)?);
+                Ok(match &self.objects[oi].region {
+                    Some(known) if known == r => Knowledge::True,
+                    Some(_) => Knowledge::False,
+                    None if self.not_in.contains(&(oi, ri)) => Knowledge::False,
+                    None => Knowledge::Unknown,
+                })
+            }
+        }
+    }
+
+    /// Add what a sentence or an answer said. An object is in one region at a time, so
+    /// `ObjectIn(o, r)` holding makes every other region of `o` known false. A fact that
+    /// contradicts what the world knew replaces it ([`Update::Revised`]).
+    pub fn add_fact(&mut self, fact: &Fact) -> Result<Update, FactError> {
+        let before = self.knowledge(&fact.atom)?;
+        match &fact.atom {
+            Atom::Connected(a, b) => {
+                let key = self.pair(a, b)?;
+                if key.0 == key.1 {
+                    return Err(FactError::SameRegion(a.clone()));
+                }
+                self.connected.insert(key, fact.holds);
+            }
+            Atom::ObjectIn(o, r) => {
+                let (oi, ri) = (self.object_index(o)?, self.index(r)?);
+                if fact.holds {
+                    self.not_in.retain(|&(x, _)| x != oi);
+                    self.objects[oi].region = Some(r.clone());
+                } else {
+                    if self.objects[oi].region.as_deref() == Some(r.as_str()) {
+                        self.objects[oi].region = None;
+                    }
+                    self.not_in.insert((oi, ri));
+                }
+            }
+        }
+        Ok(match before.as_bool() {
+            None => Update::Added,
+            Some(b) if b == fact.holds => Update::Unchanged,
+            Some(_) => Update::Revised,
+        })
+    }
+
+    /// A copy of this world with one more fact: a hypothetical world.
+    pub fn with_fact(&self, fact: &Fact) -> Result<World, FactError> {
+        let mut w = self.clone();
+        w.add_fact(fact)?;
+        Ok(w)
+    }
+
+    /// Unknown connectivity atoms, the paper's candidate queue: pairs `(i, j)`, `i < j`, of
+    /// region indices in lexicographic order `(0,1), (0,2), …, (1,2), …`; each atom names the
+    /// regions in world order.
+    pub fn unknown_connections(&self) -> Vec<Atom> {
+        let n = self.regions.len();
+        let mut out = Vec::new();
+        for i in 0..n {
+            for j in i + 1..n {
+                if !self.connected.contains_key(&(i, j)) {
+                    out.push(Atom::connected(&self.regions[i].id, &self.regions[j].id));
+                }
+            }
+        }
+        out
+    }
+
+    /// Every unknown atom: [`World::unknown_connections`], then for each object (file order)
+    /// with an unknown region, `ObjectIn(object, region)` for each region (world order) not
+    /// known false.
+    pub fn unknown_atoms(&self) -> Vec<Atom> {
+        let mut out = self.unknown_connections();
+        for (oi, o) in self.objects.iter().enumerate() {
+            if o.region.is_some() {
+                continue;
+            }
+            for (ri, r) in self.regions.iter().enumerate() {
+                if !self.not_in.contains(&(oi, ri)) {
+                    out.push(Atom::object_in(&o.id, &r.id));
+                }
+            }
+        }
+        out
+    }
+
+    /// Every atom the world can express (known or not), in the order of
+    /// [`World::unknown_atoms`]: all region pairs, then all object–region pairs.
+    pub fn atoms(&self) -> Vec<Atom> {
+        let n = self.regions.len();
+        let mut out = Vec::new();
+        for i in 0..n {
+            for j in i + 1..n {
+                out.push(Atom::connected(&self.regions[i].id, &self.regions[j].id));
+            }
+        }
+        for o in self.objects.iter() {
+            for r in self.regions.iter() {
+                out.push(Atom::object_in(&o.id, &r.id));
+            }
+        }
+        out
+    }
+
+    /// Everything known, as facts: connections (pair order), then object locations.
+    pub fn known_facts(&self) -> Vec<Fact> {
+        let mut out: Vec<Fact> = self
+            .connected
+            .iter()
+            .map(|(&(i, j), &holds)| Fact {
+                atom: Atom::connected(&self.regions[i].id, &self.regions[j].id),
+                holds,
+            })
+            .collect();
+        for (oi, o) in self.objects.iter().enumerate() {
+            if let Some(r) = &o.region {
+                out.push(Atom::object_in(&o.id, r).holds());
+            }
+            for &(_, ri) in self.not_in.iter().filter(|(x, _)| *x == oi) {
+                out.push(Atom::object_in(&o.id, &self.regions[ri].id).fails());
+            }
+        }
+        out
+    }
+
+    /// Whether the region has a known-true connection to some other region ("given"
+    /// information in the given-before-new order of generated questions).
+    pub fn has_known_connection(&self, id: &str) -> bool {
+        let Some(i) = self.region_index(id) else {
+            return false;
+        };
+        self.connected
+            .iter()
+            .any(|(&(a, b), &holds)| holds && (a == i || b == i))
+    }
+
+    /// The permitted moves: from each region to itself and to every region it is known to be
+    /// connected to.
+    pub fn kripke(&self) -> Kripke {
+        let n = self.regions.len();
+        let mut successors: Vec<Vec<usize>> = (0..n).map(|i| vec![i]).collect();
+        for (&(i, j), &holds) in &self.connected {
+            if holds {
+                successors[i].push(j);
+                successors[j].push(i);
+            }
+        }
+        for s in &mut successors {
+            s.sort_unstable();
+        }
+        Kripke::new(self.regions.iter().map(|r| r.id.clone()).collect(), successors)
+    }
+}
