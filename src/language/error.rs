@@ -1,0 +1,122 @@
+//! Errors of the language layer: out-of-grammar input, grounding failures, bad grammar files.
+
+use std::fmt;
+use std::path::PathBuf;
+
+/// What the parser expected where it failed: descriptions from the grammar files, in the order
+/// the grammar tried them. Displays as "a, b, or c".
+#[derive(Debug, Clone, PartialEq, Eq, Default)]
+pub struct Expected(pub Vec<String>);
+
+impl fmt::Display for Expected {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self.0.as_slice() {
+            [] => write!(f, "nothing more"),
+            [one] => write!(f, "{one}"),
+            [a, b] => write!(f, "{a} or {b}"),
+            [init @ .., last] => write!(f, "{}, or {last}", init.join(", ")),
+        }
+    }
+}
+
+/// Why an utterance was not understood. Columns are 1-based character columns of the input.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum LanguageError {
+    /// Nothing but whitespace and punctuation.
+    #[error("empty sentence: expected {expected}")]
+    Empty {
+        /// What a sentence may start with.
+        expected: Expected,
+    },
+    /// A character that is neither part of a word nor punctuation.
+    #[error("invalid character {ch:?} at column {column}")]
+    InvalidCharacter {
+        /// The character.
+        ch: char,
+        /// Its column.
+        column: usize,
+    },
+    /// More words than the parser takes.
+    #[error("sentence too long: {words} words, at most {limit} are understood")]
+    TooLong {
+        /// Words in the input (at least).
+        words: usize,
+        /// The limit.
+        limit: usize,
+    },
+    /// A word the lexicon does not have.
+    #[error("unknown word \"{word}\" at column {column}: expected {expected}")]
+    UnknownWord {
+        /// The word as written.
+        word: String,
+        /// Its column.
+        column: usize,
+        /// What the grammar allows there.
+        expected: Expected,
+    },
+    /// A known word where the grammar does not allow it.
+    #[error("unexpected word \"{word}\" at column {column}: expected {expected}")]
+    UnexpectedWord {
+        /// The word as written.
+        word: String,
+        /// Its column.
+        column: usize,
+        /// What the grammar allows there.
+        expected: Expected,
+    },
+    /// The sentence stops before it is complete.
+    #[error("incomplete sentence after \"{after}\": expected {expected}")]
+    Incomplete {
+        /// The input as written (trimmed).
+        after: String,
+        /// What the grammar allows next.
+        expected: Expected,
+    },
+    /// A noun phrase that names no region or object of this world.
+    #[error("\"{phrase}\" at column {column} is not a region or object this world knows")]
+    NotInWorld {
+        /// The noun phrase as written.
+        phrase: String,
+        /// Its column.
+        column: usize,
+    },
+    /// A region where an object is needed, a list where one region is needed, and the like.
+    #[error("\"{phrase}\" at column {column}: expected {expected}")]
+    WrongKind {
+        /// The phrase as written.
+        phrase: String,
+        /// Its column.
+        column: usize,
+        /// What was needed, e.g. "a region".
+        expected: String,
+    },
+    /// "yes it isn't", "no it is".
+    #[error("\"{phrase}\" contradicts itself: answer yes or no")]
+    Contradiction {
+        /// The answer as written.
+        phrase: String,
+    },
+}
+
+/// A grammar directory that could not be read.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("{}{}: {reason}", path.display(), line.map(|l| format!(":{l}")).unwrap_or_default())]
+pub struct GrammarError {
+    /// The file (or directory).
+    pub path: PathBuf,
+    /// 1-based line, where known.
+    pub line: Option<usize>,
+    /// What went wrong.
+    pub reason: String,
+}
+
+/// No phrase the grammar can produce says the symbol (it names something the world lacks, or
+/// the templates do not cover it).
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("cannot say {what}: {reason}")]
+pub struct GenerationError {
+    /// The symbol, in words for a log.
+    pub what: String,
+    /// Why.
+    pub reason: String,
+}

@@ -1,0 +1,213 @@
+//! Language generation by inverting grounding (the paper's NLG section): candidate phrases come
+//! from the templates of `generation.toml` filled with referring expressions; the chosen phrase
+//! is the first whose own parse and grounding is exactly the intended symbol.
+
+use super::error::GenerationError;
+use super::grammar::Grammar;
+use super::ground::{Command, QueryKind, Symbol, Target};
+use super::parse::Vocabulary;
+use super::understand_with;
+use crate::world::{Atom, Fact, World};
+
+/// Referring expressions for a region or object, in order of preference.
+fn referring(grammar: &Grammar, world: &World, target: &Target) -> Vec<String> {
+    let (name, phrases, templates) = match target {
+        Target::Region(id) => (
+            world.region_name(id).unwrap_or(id),
+            grammar.region_phrases(id),
+            &grammar.templates.referring.region,
+        ),
+        Target::Object(id) => (
+            world.object_name(id).unwrap_or(id),
+            grammar.object_phrases(id),
+            &grammar.templates.referring.object,
+        ),
+    };
+    let mut out: Vec<String> = Vec::new();
+    for t in templates {
+        let filled: Vec<String> = if t.contains("{phrase}") {
+            phrases.iter().map(|p| t.replace("{phrase}", p)).collect()
+        } else {
+            vec![t.replace("{name}", name)]
+        };
+        for f in filled {
+            if !out.contains(&f) {
+                out.push(f);
+            }
+        }
+    }
+    out
+}
+
+/// Fill every template with every combination of slot values (first slot varies slowest).
+fn fill(templates: &[String], slots: &[(&str, Vec<String>)]) -> Vec<String> {
+    let mut out: Vec<String> = templates.to_vec();
+    for (name, values) in slots {
+        let key = format!("{{{name}}}");
+        out = out
+            .iter()
+            .flat_map(|t| {
+                if t.contains(&key) {
+                    values.iter().map(|v| t.replace(&key, v)).collect()
+                } else {
+                    vec![t.clone()]
+                }
+            })
+            .collect();
+    }
+    out
+}
+
+/// The region of a connection to mention first: the one with a known-true connection ("given")
+/// before the other ("new"); if both or neither, the world's region order.
+fn given_first<'a>(world: &World, a: &'a str, b: &'a str) -> (&'a str, &'a str) {
+    match (world.has_known_connection(a), world.has_known_connection(b)) {
+        (true, false) => (a, b),
+        (false, true) => (b, a),
+        _ => match (world.region_index(a), world.region_index(b)) {
+            (Some(i), Some(j)) if j < i => (b, a),
+            _ => (a, b),
+        },
+    }
+}
+
+fn region(grammar: &Grammar, world: &World, id: &str) -> Vec<String> {
+    referring(grammar, world, &Target::Region(id.to_string()))
+}
+
+fn object(grammar: &Grammar, world: &World, id: &str) -> Vec<String> {
+    referring(grammar, world, &Target::Object(id.to_string()))
+}
+
+/// Candidate phrases for a symbol, in order of preference (unchecked).
+fn candidates(grammar: &Grammar, world: &World, symbol: &Symbol) -> Vec<String> {
+    let t = &grammar.templates;
+    match symbol {
+        Symbol::Ask(Atom::Connected(a, b)) => {
+            let (a, b) = given_first(world, a, b);
+            fill(
+                &t.question.connected,
+                &[("a", region(grammar, world, a)), ("b", region(grammar, world, b))],
+            )
+        }
+        Symbol::Ask(Atom::ObjectIn(o, r)) => fill(
+            &t.question.object_in,
+            &[
+                ("object", object(grammar, world, o)),
+                ("region", region(grammar, world, r)),
+            ],
+        ),
+        Symbol::Query(QueryKind::WhereAreYou) => t.question.where_are_you.clone(),
+        Symbol::Declare(Fact { atom, holds }) => match atom {
+            Atom::Connected(a, b) => fill(
+                if *holds {
+                    &t.statement.connected
+                } else {
+                    &t.statement.not_connected
+                },
+                &[("a", region(grammar, world, a)), ("b", region(grammar, world, b))],
+            ),
+            Atom::ObjectIn(o, r) => fill(
+                if *holds {
+                    &t.statement.object_in
+                } else {
+                    &t.statement.not_object_in
+                },
+                &[
+                    ("object", object(grammar, world, o)),
+                    ("region", region(grammar, world, r)),
+                ],
+            ),
+        },
+        Symbol::Answer(true) => t.answer.yes.clone(),
+        Symbol::Answer(false) => t.answer.no.clone(),
+        Symbol::Command(c) => {
+            let list = |ts: &[Target], conj: &str| -> Vec<String> {
+                // Preferred expression of each target only: lists multiply quickly.
+                let parts: Vec<String> = ts
+                    .iter()
+                    .filter_map(|x| referring(grammar, world, x).into_iter().next())
+                    .collect();
+                vec![parts.join(&format!(" {conj} "))]
+            };
+            match c {
+                Command::GoTo(x) => fill(
+                    &t.command.go_to,
+                    &[("target", referring(grammar, world, x))],
+                ),
+                Command::Visit(xs) => fill(
+                    &t.command.visit,
+                    &[("targets", list(xs, &t.command.visit_conjunction))],
+                ),
+                Command::Patrol(xs) => fill(
+                    &t.command.patrol,
+                    &[("targets", list(xs, &t.command.patrol_conjunction))],
+                ),
+                Command::Avoid(r) => fill(&t.command.avoid, &[("region", region(grammar, world, r))]),
+                Command::Stay(r) => fill(&t.command.stay, &[("region", region(grammar, world, r))]),
+            }
+        }
+    }
+}
+
+/// Say a symbol: the first candidate phrase whose parse and grounding is exactly `symbol`.
+pub fn generate(grammar: &Grammar, world: &World, symbol: &Symbol) -> Result<String, GenerationError> {
+    let vocab = Vocabulary::new(grammar, world);
+    let cands = candidates(grammar, world, symbol);
+    for c in &cands {
+        if understand_with(grammar, &vocab, world, c).as_ref() == Ok(symbol) {
+            return Ok(c.clone());
+        }
+    }
+    Err(GenerationError {
+        what: format!("{symbol:?}"),
+        reason: match cands.first() {
+            Some(c) => format!("no candidate grounds back to it (first: {c:?})"),
+            None => "no template covers it".to_string(),
+        },
+    })
+}
+
+/// The robot's question about a hypothesised atom, e.g. "is the kibo capsule connected to the
+/// columbus capsule?": regions in given-before-new order, checked by parsing it back. Falls
+/// back to the unchecked first candidate if no candidate grounds back (only possible for an
+/// atom naming something the world lacks); [`try_generate_question`] reports that instead.
+pub fn generate_question(grammar: &Grammar, world: &World, atom: &Atom) -> String {
+    try_generate_question(grammar, world, atom).unwrap_or_else(|_| {
+        candidates(grammar, world, &Symbol::Ask(atom.clone()))
+            .into_iter()
+            .next()
+            .unwrap_or_else(|| format!("is it true that {atom}?"))
+    })
+}
+
+/// [`generate_question`], with an error instead of the fallback.
+pub fn try_generate_question(
+    grammar: &Grammar,
+    world: &World,
+    atom: &Atom,
+) -> Result<String, GenerationError> {
+    generate(grammar, world, &Symbol::Ask(atom.clone()))
+}
+
+/// A declarative the robot may say, e.g. "the kibo capsule is connected to the harmony
+/// capsule" (regions in the fact's order), checked by parsing it back.
+pub fn generate_statement(
+    grammar: &Grammar,
+    world: &World,
+    fact: &Fact,
+) -> Result<String, GenerationError> {
+    generate(grammar, world, &Symbol::Declare(fact.clone()))
+}
+
+/// The robot's reply to "where are you?": "i am in the kibo capsule", or that it does not know.
+pub fn describe_location(grammar: &Grammar, world: &World) -> String {
+    let r = &grammar.templates.reply;
+    match world.robot_region() {
+        Some(id) => {
+            let e = region(grammar, world, id).into_iter().next().unwrap_or_default();
+            r.location.replace("{region}", &e)
+        }
+        None => r.unknown_location.clone(),
+    }
+}

@@ -1,0 +1,448 @@
+//! The grammar: phrase rules (`grammar.txt`, read with nom), the lexicon (`lexicon.toml`) and
+//! the generation templates (`generation.toml`). Words and phrase structure live in those files;
+//! the code only knows the labels and word classes that grounding reads.
+
+use std::collections::{BTreeMap, HashMap};
+use std::path::{Path, PathBuf};
+
+use nom::{
+    IResult, Parser,
+    branch::alt,
+    bytes::complete::{tag, take_till, take_while1},
+    character::complete::{char, one_of, space0, space1},
+    combinator::{opt, rest},
+    multi::many1,
+    sequence::{delimited, preceded},
+};
+use serde::Deserialize;
+
+use super::error::GrammarError;
+use super::tokens::phrase_words;
+
+/// How often an item of a rule may occur.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Repeat {
+    One,
+    Optional,
+    OneOrMore,
+}
+
+/// What an item matches.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub(crate) enum ItemKind {
+    /// Index into `Grammar::rules`.
+    Rule(usize),
+    /// A word class of the lexicon.
+    Class(String),
+}
+
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub(crate) struct Item {
+    pub kind: ItemKind,
+    pub repeat: Repeat,
+}
+
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub(crate) struct Rule {
+    pub name: String,
+    pub label: String,
+    pub alternatives: Vec<Vec<Item>>,
+    pub describe: Option<String>,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct ClassEntry {
+    pub tag: String,
+    #[serde(default)]
+    pub describe: Option<String>,
+    #[serde(default)]
+    pub words: Vec<String>,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct NameEntry {
+    pub words: Vec<String>,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct Lexicon {
+    pub class: BTreeMap<String, ClassEntry>,
+    #[serde(default)]
+    pub region: BTreeMap<String, NameEntry>,
+    #[serde(default)]
+    pub object: BTreeMap<String, NameEntry>,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct Referring {
+    pub region: Vec<String>,
+    pub object: Vec<String>,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct Questions {
+    pub connected: Vec<String>,
+    pub object_in: Vec<String>,
+    pub where_are_you: Vec<String>,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct Statements {
+    pub connected: Vec<String>,
+    pub not_connected: Vec<String>,
+    pub object_in: Vec<String>,
+    pub not_object_in: Vec<String>,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct Commands {
+    pub go_to: Vec<String>,
+    pub visit: Vec<String>,
+    pub patrol: Vec<String>,
+    pub avoid: Vec<String>,
+    pub stay: Vec<String>,
+    pub visit_conjunction: String,
+    pub patrol_conjunction: String,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct Answers {
+    pub yes: Vec<String>,
+    pub no: Vec<String>,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct Replies {
+    pub location: String,
+    pub unknown_location: String,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct Templates {
+    pub referring: Referring,
+    pub question: Questions,
+    pub statement: Statements,
+    pub command: Commands,
+    pub answer: Answers,
+    pub reply: Replies,
+}
+
+/// The structured-English grammar: phrase rules, lexicon and generation templates.
+///
+/// Load a directory with [`Grammar::load`] or use the shipped `grammar/` with
+/// [`Grammar::builtin`]. A grammar is independent of any world; parsing takes the world so that
+/// region and object names of the world are words too.
+#[derive(Debug, Clone)]
+pub struct Grammar {
+    pub(crate) rules: Vec<Rule>,
+    pub(crate) start: usize,
+    pub(crate) lexicon: Lexicon,
+    /// Lexicon phrases split into words, per class (regions/objects: per id, in file order).
+    pub(crate) class_words: HashMap<String, Vec<Vec<String>>>,
+    pub(crate) region_words: Vec<(String, Vec<Vec<String>>)>,
+    pub(crate) object_words: Vec<(String, Vec<Vec<String>>)>,
+    pub(crate) templates: Templates,
+}
+
+/// Classes grounding reads; a lexicon must declare them.
+const REQUIRED_CLASSES: &[&str] = &[
+    "region", "object", "unknown", "head", "cc", "goto", "visit", "patrol", "avoid", "stay",
+    "neg", "in", "yes", "no",
+];
+
+/// File names inside a grammar directory.
+pub const GRAMMAR_FILE: &str = "grammar.txt";
+/// See [`GRAMMAR_FILE`].
+pub const LEXICON_FILE: &str = "lexicon.toml";
+/// See [`GRAMMAR_FILE`].
+pub const GENERATION_FILE: &str = "generation.toml";
+
+enum Line<'a> {
+    Rule {
+        name: &'a str,
+        label: Option<&'a str>,
+        items: Vec<(bool, &'a str, Option<char>)>,
+    },
+    Describe {
+        name: &'a str,
+        text: &'a str,
+    },
+}
+
+fn ident(i: &str) -> IResult<&str, &str> {
+    take_while1(|c: char| c.is_ascii_alphanumeric() || c == '_').parse(i)
+}
+
+fn item(i: &str) -> IResult<&str, (bool, &str, Option<char>)> {
+    (opt(char('@')), ident, opt(one_of("?+")))
+        .map(|(at, name, rep)| (at.is_some(), name, rep))
+        .parse(i)
+}
+
+fn describe_line(i: &str) -> IResult<&str, Line<'_>> {
+    (
+        tag("describe"),
+        space1,
+        ident,
+        space1,
+        delimited(char('"'), take_till(|c| c == '"'), char('"')),
+    )
+        .map(|(_, _, name, _, text)| Line::Describe { name, text })
+        .parse(i)
+}
+
+fn rule_line(i: &str) -> IResult<&str, Line<'_>> {
+    (
+        ident,
+        opt(preceded(char(':'), ident)),
+        space0,
+        tag("->"),
+        many1(preceded(space1, item)),
+    )
+        .map(|(name, label, _, _, items)| Line::Rule { name, label, items })
+        .parse(i)
+}
+
+fn line(i: &str) -> IResult<&str, Line<'_>> {
+    let (rest, parsed) = alt((describe_line, rule_line)).parse(i)?;
+    let (rest, _) = (space0, rest_if_blank).parse(rest)?;
+    Ok((rest, parsed))
+}
+
+fn rest_if_blank(i: &str) -> IResult<&str, &str> {
+    let (r, s) = rest.parse(i)?;
+    if s.trim().is_empty() {
+        Ok((r, s))
+    } else {
+        Err(nom::Err::Error(nom::error::Error::new(
+            i,
+            nom::error::ErrorKind::Eof,
+        )))
+    }
+}
+
+fn strip_comment(l: &str) -> &str {
+    let mut in_quote = false;
+    for (i, c) in l.char_indices() {
+        match c {
+            '"' => in_quote = !in_quote,
+            '#' if !in_quote => return &l[..i],
+            _ => {}
+        }
+    }
+    l
+}
+
+fn parse_rules(
+    text: &str,
+    path: &Path,
+    lexicon: &Lexicon,
+) -> Result<(Vec<Rule>, usize), GrammarError> {
+    let err = |line: Option<usize>, reason: String| GrammarError {
+        path: path.to_path_buf(),
+        line,
+        reason,
+    };
+    let mut parsed = Vec::new();
+    for (n, raw) in text.lines().enumerate() {
+        let l = strip_comment(raw).trim();
+        if l.is_empty() {
+            continue;
+        }
+        match line(l) {
+            Ok((_, p)) => parsed.push((n + 1, p)),
+            Err(_) => {
+                return Err(err(
+                    Some(n + 1),
+                    format!(
+                        "cannot read {l:?}: expected `NAME -> item ...` or `describe NAME \"text\"`"
+                    ),
+                ));
+            }
+        }
+    }
+    let mut rules: Vec<Rule> = Vec::new();
+    let mut index: HashMap<String, usize> = HashMap::new();
+    for (n, p) in &parsed {
+        if let Line::Rule { name, label, .. } = p {
+            let label = label.unwrap_or(name).to_string();
+            match index.get(*name) {
+                Some(&i) if rules[i].label != label => {
+                    return Err(err(
+                        Some(*n),
+                        format!("rule {name} has two labels: {} and {label}", rules[i].label),
+                    ));
+                }
+                Some(_) => {}
+                None => {
+                    index.insert(name.to_string(), rules.len());
+                    rules.push(Rule {
+                        name: name.to_string(),
+                        label,
+                        alternatives: Vec::new(),
+                        describe: None,
+                    });
+                }
+            }
+        }
+    }
+    for (n, p) in parsed {
+        match p {
+            Line::Describe { name, text } => match index.get(name) {
+                Some(&i) => rules[i].describe = Some(text.to_string()),
+                None => return Err(err(Some(n), format!("describe: no rule {name}"))),
+            },
+            Line::Rule { name, items, .. } => {
+                let mut alt = Vec::new();
+                for (is_class, item_name, rep) in items {
+                    let kind = if is_class {
+                        if !lexicon.class.contains_key(item_name) {
+                            return Err(err(
+                                Some(n),
+                                format!("@{item_name} is not a class of {LEXICON_FILE}"),
+                            ));
+                        }
+                        ItemKind::Class(item_name.to_string())
+                    } else {
+                        match index.get(item_name) {
+                            Some(&i) => ItemKind::Rule(i),
+                            None => return Err(err(Some(n), format!("no rule {item_name}"))),
+                        }
+                    };
+                    let repeat = match rep {
+                        Some('?') => Repeat::Optional,
+                        Some('+') => Repeat::OneOrMore,
+                        _ => Repeat::One,
+                    };
+                    alt.push(Item { kind, repeat });
+                }
+                rules[index[name]].alternatives.push(alt);
+            }
+        }
+    }
+    let start = *index
+        .get("S")
+        .ok_or_else(|| err(None, "no rule S (the sentence)".to_string()))?;
+    Ok((rules, start))
+}
+
+impl Grammar {
+    /// Load `grammar.txt`, `lexicon.toml` and `generation.toml` from a directory. Errors carry
+    /// the file and, where known, the line.
+    pub fn load(dir: impl AsRef<Path>) -> Result<Grammar, GrammarError> {
+        let dir = dir.as_ref();
+        let read = |name: &str| -> Result<(PathBuf, String), GrammarError> {
+            let path = dir.join(name);
+            std::fs::read_to_string(&path)
+                .map(|t| (path.clone(), t))
+                .map_err(|e| GrammarError {
+                    path,
+                    line: None,
+                    reason: e.to_string(),
+                })
+        };
+        let g = read(GRAMMAR_FILE)?;
+        let l = read(LEXICON_FILE)?;
+        let t = read(GENERATION_FILE)?;
+        Grammar::from_texts((&g.0, &g.1), (&l.0, &l.1), (&t.0, &t.1))
+    }
+
+    /// The shipped grammar (`grammar/`, compiled in).
+    pub fn builtin() -> Grammar {
+        Grammar::from_texts(
+            (Path::new("grammar/grammar.txt"), include_str!("../../grammar/grammar.txt")),
+            (Path::new("grammar/lexicon.toml"), include_str!("../../grammar/lexicon.toml")),
+            (
+                Path::new("grammar/generation.toml"),
+                include_str!("../../grammar/generation.toml"),
+            ),
+        )
+        .expect("the shipped grammar is valid (tested)")
+    }
+
+    fn from_texts(
+        grammar: (&Path, &str),
+        lexicon: (&Path, &str),
+        generation: (&Path, &str),
+    ) -> Result<Grammar, GrammarError> {
+        let toml_err = |path: &Path, text: &str, e: toml::de::Error| GrammarError {
+            path: path.to_path_buf(),
+            line: e
+                .span()
+                .map(|s| text[..s.start.min(text.len())].matches('\n').count() + 1),
+            reason: e.message().to_string(),
+        };
+        let lex: Lexicon =
+            toml::from_str(lexicon.1).map_err(|e| toml_err(lexicon.0, lexicon.1, e))?;
+        for c in REQUIRED_CLASSES {
+            if !lex.class.contains_key(*c) {
+                return Err(GrammarError {
+                    path: lexicon.0.to_path_buf(),
+                    line: None,
+                    reason: format!("class {c} is missing (grounding reads it)"),
+                });
+            }
+        }
+        let templates: Templates =
+            toml::from_str(generation.1).map_err(|e| toml_err(generation.0, generation.1, e))?;
+        let (rules, start) = parse_rules(grammar.1, grammar.0, &lex)?;
+        let split = |ws: &[String]| -> Vec<Vec<String>> {
+            ws.iter()
+                .map(|w| phrase_words(w))
+                .filter(|w| !w.is_empty())
+                .collect()
+        };
+        let class_words = lex
+            .class
+            .iter()
+            .map(|(k, v)| (k.clone(), split(&v.words)))
+            .collect();
+        let region_words = lex
+            .region
+            .iter()
+            .map(|(k, v)| (k.clone(), split(&v.words)))
+            .collect();
+        let object_words = lex
+            .object
+            .iter()
+            .map(|(k, v)| (k.clone(), split(&v.words)))
+            .collect();
+        Ok(Grammar {
+            rules,
+            start,
+            lexicon: lex,
+            class_words,
+            region_words,
+            object_words,
+            templates,
+        })
+    }
+
+    /// Lexicon phrases for a region id (as written in `lexicon.toml`; empty if none).
+    pub fn region_phrases(&self, id: &str) -> &[String] {
+        self.lexicon
+            .region
+            .get(id)
+            .map(|e| e.words.as_slice())
+            .unwrap_or(&[])
+    }
+
+    /// Lexicon phrases for an object id (as written in `lexicon.toml`; empty if none).
+    pub fn object_phrases(&self, id: &str) -> &[String] {
+        self.lexicon
+            .object
+            .get(id)
+            .map(|e| e.words.as_slice())
+            .unwrap_or(&[])
+    }
+}

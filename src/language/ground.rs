@@ -1,0 +1,276 @@
+//! Grounding: from a parse tree to exactly one semantic symbol of the world.
+//!
+//! Reads node labels (S, VP, NP, PP, ADJP, INTJ, SQ, SBARQ) and word classes (see
+//! `grammar/grammar.txt`); checks every region and object against the world.
+
+use super::error::LanguageError;
+use super::parse::{ParseTree, Word};
+use crate::world::{Atom, Category, Fact, World};
+
+/// Where a command sends the robot.
+#[derive(Debug, Clone, PartialEq, Eq, Hash)]
+pub enum Target {
+    /// A region id.
+    Region(String),
+    /// An object id (the robot goes to the object's region).
+    Object(String),
+}
+
+/// An action for the robot.
+#[derive(Debug, Clone, PartialEq, Eq, Hash)]
+pub enum Command {
+    /// "go to A" (one target).
+    GoTo(Target),
+    /// "visit A and then B": reach each target, in order ("go to A and then B" too).
+    Visit(Vec<Target>),
+    /// "patrol A and B": reach each target infinitely often.
+    Patrol(Vec<Target>),
+    /// "avoid A": never enter the region (id).
+    Avoid(String),
+    /// "stay in A": reach the region (id) and remain there.
+    Stay(String),
+}
+
+/// A question the human asks the robot.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum QueryKind {
+    /// "where are you?"
+    WhereAreYou,
+}
+
+/// The one semantic symbol an utterance grounds to.
+#[derive(Debug, Clone, PartialEq, Eq, Hash)]
+pub enum Symbol {
+    /// Declarative knowledge: "the kibo capsule is connected to the harmony capsule".
+    Declare(Fact),
+    /// An action: "go to the columbus capsule".
+    Command(Command),
+    /// A reply to the robot's question: "yes", "no it isn't".
+    Answer(bool),
+    /// A question to the robot: "where are you?".
+    Query(QueryKind),
+    /// A yes/no question about an atom: "is the kibo capsule connected to the columbus
+    /// capsule?" (what the robot asks; it parses so that generated questions can be checked).
+    Ask(Atom),
+}
+
+impl Symbol {
+    /// The paper's symbol category, where it has one (answers and queries have none).
+    pub fn category(&self) -> Option<Category> {
+        match self {
+            Symbol::Declare(f) => Some(f.atom.category()),
+            Symbol::Ask(a) => Some(a.category()),
+            Symbol::Command(_) => Some(Category::Action),
+            Symbol::Answer(_) | Symbol::Query(_) => None,
+        }
+    }
+}
+
+struct Grounder<'a> {
+    world: &'a World,
+    input: &'a str,
+}
+
+fn children_labels(t: &ParseTree) -> Vec<&str> {
+    t.children().iter().map(ParseTree::label).collect()
+}
+
+fn find_word<'t>(t: &'t ParseTree, classes: &[&str]) -> Option<&'t Word> {
+    t.children()
+        .iter()
+        .filter_map(ParseTree::word)
+        .find(|w| classes.contains(&w.class.as_str()))
+}
+
+fn find_child<'t>(t: &'t ParseTree, label: &str) -> Option<&'t ParseTree> {
+    t.children().iter().find(|c| c.label() == label)
+}
+
+fn has_class(t: &ParseTree, class: &str) -> bool {
+    find_word(t, &[class]).is_some()
+}
+
+const VERBS: &[&str] = &["goto", "visit", "patrol", "avoid", "stay"];
+
+impl Grounder<'_> {
+    fn text(&self, t: &ParseTree) -> String {
+        let s = t.span();
+        self.input.get(s.start..s.end).unwrap_or_default().to_string()
+    }
+
+    fn ungroundable(&self, t: &ParseTree, expected: &str) -> LanguageError {
+        LanguageError::WrongKind {
+            phrase: self.text(t),
+            column: t.span().column,
+            expected: expected.to_string(),
+        }
+    }
+
+    fn sentence(&self, s: &ParseTree) -> Result<Symbol, LanguageError> {
+        let kids = s.children();
+        match children_labels(s).as_slice() {
+            ["VP"] => self.command(&kids[0]).map(Symbol::Command),
+            ["NP", "VP"] => self
+                .relation(&kids[0], &kids[1])
+                .map(|(atom, holds)| Symbol::Declare(Fact { atom, holds })),
+            ["INTJ"] => self.answer(&kids[0], None, s),
+            ["INTJ", "S"] => self.answer(&kids[0], Some(&kids[1]), s),
+            ["SQ"] => {
+                let sq = &kids[0];
+                let (np, rest) = match sq.children() {
+                    [_, np, rest] => (np, rest),
+                    _ => return Err(self.ungroundable(sq, "a yes/no question")),
+                };
+                let (atom, _) = self.relation(np, rest)?;
+                Ok(Symbol::Ask(atom))
+            }
+            ["SBARQ"] => Ok(Symbol::Query(QueryKind::WhereAreYou)),
+            _ => Err(self.ungroundable(s, "a command, a statement, a question, or yes/no")),
+        }
+    }
+
+    fn answer(
+        &self,
+        intj: &ParseTree,
+        tag: Option<&ParseTree>,
+        s: &ParseTree,
+    ) -> Result<Symbol, LanguageError> {
+        let yes = has_class(intj, "yes");
+        if let Some(tag) = tag
+            && has_class(tag, "neg") == yes
+        {
+            return Err(LanguageError::Contradiction {
+                phrase: self.text(s),
+            });
+        }
+        Ok(Symbol::Answer(yes))
+    }
+
+    /// `subject` and the predicate (`VP` of a declarative, or `ADJP`/`PP` of a question).
+    fn relation(
+        &self,
+        subject: &ParseTree,
+        pred: &ParseTree,
+    ) -> Result<(Atom, bool), LanguageError> {
+        let holds = !has_class(pred, "neg");
+        let rel = if pred.label() == "VP" {
+            pred.children()
+                .iter()
+                .find(|c| matches!(c.label(), "ADJP" | "PP"))
+                .ok_or_else(|| self.ungroundable(pred, "\"connected to\" or \"in\""))?
+        } else {
+            pred
+        };
+        let subj = self.single(subject)?;
+        match rel.label() {
+            "ADJP" => {
+                let pp = find_child(rel, "PP")
+                    .ok_or_else(|| self.ungroundable(rel, "\"connected to\""))?;
+                let np = find_child(pp, "NP").ok_or_else(|| self.ungroundable(pp, "a region"))?;
+                let other = self.single(np)?;
+                let a = self.region_of(subject, subj)?;
+                let b = self.region_of(np, other)?;
+                Ok((Atom::Connected(a, b), holds))
+            }
+            _ => {
+                let np = find_child(rel, "NP").ok_or_else(|| self.ungroundable(rel, "a region"))?;
+                let where_ = self.single(np)?;
+                let o = match subj {
+                    Target::Object(o) => o,
+                    Target::Region(_) => return Err(self.ungroundable(subject, "an object")),
+                };
+                let r = self.region_of(np, where_)?;
+                Ok((Atom::ObjectIn(o, r), holds))
+            }
+        }
+    }
+
+    fn region_of(&self, np: &ParseTree, t: Target) -> Result<String, LanguageError> {
+        match t {
+            Target::Region(r) => Ok(r),
+            Target::Object(_) => Err(self.ungroundable(np, "a region")),
+        }
+    }
+
+    fn command(&self, vp: &ParseTree) -> Result<Command, LanguageError> {
+        let verb = find_word(vp, VERBS).ok_or_else(|| self.ungroundable(vp, "a command verb"))?;
+        let np = match find_child(vp, "PP") {
+            Some(pp) => find_child(pp, "NP"),
+            None => find_child(vp, "NP"),
+        }
+        .ok_or_else(|| self.ungroundable(vp, "a noun phrase"))?;
+        let targets = self.targets(np)?;
+        let one_region = |what: &str| -> Result<String, LanguageError> {
+            match targets.as_slice() {
+                [Target::Region(r)] => Ok(r.clone()),
+                _ => Err(self.ungroundable(np, what)),
+            }
+        };
+        Ok(match verb.class.as_str() {
+            "goto" if targets.len() == 1 => Command::GoTo(targets[0].clone()),
+            "goto" | "visit" => Command::Visit(targets),
+            "patrol" => Command::Patrol(targets),
+            "avoid" => Command::Avoid(one_region("one region")?),
+            _ => Command::Stay(one_region("one region")?),
+        })
+    }
+
+    /// A coordinated noun phrase: each base noun phrase in order.
+    fn targets(&self, np: &ParseTree) -> Result<Vec<Target>, LanguageError> {
+        let mut out = Vec::new();
+        let mut cur = np;
+        loop {
+            match children_labels(cur).as_slice() {
+                ["NP", "CC", "NP"] => {
+                    out.push(self.base(&cur.children()[0])?);
+                    cur = &cur.children()[2];
+                }
+                ["NP"] => cur = &cur.children()[0],
+                _ => {
+                    out.push(self.base(cur)?);
+                    return Ok(out);
+                }
+            }
+        }
+    }
+
+    fn single(&self, np: &ParseTree) -> Result<Target, LanguageError> {
+        let ts = self.targets(np)?;
+        match <[Target; 1]>::try_from(ts) {
+            Ok([t]) => Ok(t),
+            Err(_) => Err(self.ungroundable(np, "one region or object")),
+        }
+    }
+
+    /// A base noun phrase: determiner, region or object name, head noun.
+    fn base(&self, np: &ParseTree) -> Result<Target, LanguageError> {
+        let not_known = || LanguageError::NotInWorld {
+            phrase: self.text(np),
+            column: np.span().column,
+        };
+        if let Some(w) = find_word(np, &["region"]) {
+            let id = w.sense.as_deref().unwrap_or_default();
+            return match self.world.region(id) {
+                Some(_) => Ok(Target::Region(id.to_string())),
+                None => Err(not_known()),
+            };
+        }
+        if let Some(w) = find_word(np, &["object"]) {
+            let id = w.sense.as_deref().unwrap_or_default();
+            return match self.world.object(id) {
+                Some(_) => Ok(Target::Object(id.to_string())),
+                None => Err(not_known()),
+            };
+        }
+        Err(not_known())
+    }
+}
+
+/// Ground a parse tree of `input` (spans of the tree index into it) to one symbol.
+pub fn ground(world: &World, input: &str, tree: &ParseTree) -> Result<Symbol, LanguageError> {
+    let g = Grounder { world, input };
+    match tree.label() {
+        "S" => g.sentence(tree),
+        _ => Err(g.ungroundable(tree, "a sentence")),
+    }
+}

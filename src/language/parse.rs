@@ -1,0 +1,475 @@
+//! Parsing tokens into constituency trees with the grammar's phrase rules: a backtracking,
+//! memoising (packrat) interpreter of `grammar.txt` that returns every parse in rule order and,
+//! on failure, the furthest word reached and what the grammar expected there.
+
+use std::collections::{HashMap, HashSet};
+use std::fmt;
+use std::rc::Rc;
+
+use super::error::{Expected, LanguageError};
+use super::grammar::{Grammar, ItemKind, Repeat};
+use super::tokens::{Span, Token, phrase_words, tokenize};
+use crate::world::World;
+
+/// At most this many parses are kept per rule and position (bounds work on odd input).
+const MAX_PARSES: usize = 32;
+
+/// One word (or multi-word phrase) of the sentence: a leaf of the parse tree.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Word {
+    /// Part-of-speech label from the lexicon class, e.g. `"NNP"`.
+    pub tag: String,
+    /// The lexicon class, e.g. `"region"`, `"goto"`, `"det"`.
+    pub class: String,
+    /// The words, lowercased, joined by single spaces, e.g. `"node 2"`.
+    pub text: String,
+    /// For `region` and `object` leaves: the id referred to, e.g. `"harmony"`.
+    pub sense: Option<String>,
+    /// Where the words are in the utterance.
+    pub span: Span,
+}
+
+/// A constituency parse tree: phrases labelled by the grammar (S, NP, VP, PP, …) over words.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum ParseTree {
+    /// An inner node.
+    Phrase {
+        /// The label, e.g. `"NP"`.
+        label: String,
+        /// Constituents, in sentence order (never empty).
+        children: Vec<ParseTree>,
+    },
+    /// A leaf.
+    Word(Word),
+}
+
+impl ParseTree {
+    /// The node label, or the word's part-of-speech tag.
+    pub fn label(&self) -> &str {
+        match self {
+            ParseTree::Phrase { label, .. } => label,
+            ParseTree::Word(w) => &w.tag,
+        }
+    }
+
+    /// Constituents (empty for a word).
+    pub fn children(&self) -> &[ParseTree] {
+        match self {
+            ParseTree::Phrase { children, .. } => children,
+            ParseTree::Word(_) => &[],
+        }
+    }
+
+    /// The leaf, if this is one.
+    pub fn word(&self) -> Option<&Word> {
+        match self {
+            ParseTree::Word(w) => Some(w),
+            ParseTree::Phrase { .. } => None,
+        }
+    }
+
+    /// The span from the first to the last word.
+    pub fn span(&self) -> Span {
+        match self {
+            ParseTree::Word(w) => w.span,
+            ParseTree::Phrase { children, .. } => {
+                let first = children.first().map(ParseTree::span);
+                let last = children.last().map(ParseTree::span);
+                match (first, last) {
+                    (Some(f), Some(l)) => Span {
+                        start: f.start,
+                        end: l.end,
+                        column: f.column,
+                    },
+                    _ => Span {
+                        start: 0,
+                        end: 0,
+                        column: 1,
+                    },
+                }
+            }
+        }
+    }
+
+    /// Every leaf, in sentence order.
+    pub fn words(&self) -> Vec<&Word> {
+        match self {
+            ParseTree::Word(w) => vec![w],
+            ParseTree::Phrase { children, .. } => {
+                children.iter().flat_map(ParseTree::words).collect()
+            }
+        }
+    }
+}
+
+impl fmt::Display for ParseTree {
+    /// Penn-Treebank brackets: `(S (VP (VB go) (PP (TO to) (NP (DT the) (NNP kibo)))))`.
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            ParseTree::Word(w) => write!(f, "({} {})", w.tag, w.text),
+            ParseTree::Phrase { label, children } => {
+                write!(f, "({label}")?;
+                for c in children {
+                    write!(f, " {c}")?;
+                }
+                write!(f, ")")
+            }
+        }
+    }
+}
+
+/// The words a class can match in one parse: lexicon phrases, plus world names for regions and
+/// objects.
+pub(crate) struct Vocabulary {
+    /// class → (phrase words, sense)
+    entries: HashMap<String, Vec<(Vec<String>, Option<String>)>>,
+    known: HashSet<String>,
+}
+
+impl Vocabulary {
+    pub(crate) fn new(grammar: &Grammar, world: &World) -> Vocabulary {
+        let mut entries: HashMap<String, Vec<(Vec<String>, Option<String>)>> = HashMap::new();
+        for (class, phrases) in &grammar.class_words {
+            entries.insert(
+                class.clone(),
+                phrases.iter().map(|p| (p.clone(), None)).collect(),
+            );
+        }
+        let heads: Vec<Vec<String>> = grammar.class_words.get("head").cloned().unwrap_or_default();
+        let strip_head = |name: &str| -> Vec<String> {
+            let mut w = phrase_words(name);
+            if w.len() > 1 && w.last().is_some_and(|l| heads.iter().any(|h| h == &[l.clone()]))
+            {
+                w.pop();
+            }
+            w
+        };
+        let named = |in_world: Vec<(&str, &str)>,
+                     lexicon: &[(String, Vec<Vec<String>>)]|
+         -> Vec<(Vec<String>, Option<String>)> {
+            let mut out: Vec<(Vec<String>, Option<String>)> = Vec::new();
+            let mut push = |p: Vec<String>, id: &str| {
+                if !p.is_empty() && !out.iter().any(|(q, s)| q == &p && s.as_deref() == Some(id))
+                {
+                    out.push((p, Some(id.to_string())));
+                }
+            };
+            for (id, name) in &in_world {
+                if let Some((_, ps)) = lexicon.iter().find(|(k, _)| k == id) {
+                    for p in ps {
+                        push(p.clone(), id);
+                    }
+                }
+                push(strip_head(name), id);
+            }
+            for (id, ps) in lexicon {
+                if !in_world.iter().any(|(w, _)| w == id) {
+                    for p in ps {
+                        push(p.clone(), id);
+                    }
+                }
+            }
+            out
+        };
+        let regions = named(
+            world
+                .regions()
+                .iter()
+                .map(|r| (r.id.as_str(), r.name.as_str()))
+                .collect(),
+            &grammar.region_words,
+        );
+        let objects = named(
+            world
+                .objects()
+                .iter()
+                .map(|o| (o.id.as_str(), o.name.as_str()))
+                .collect(),
+            &grammar.object_words,
+        );
+        entries.insert("region".to_string(), regions);
+        entries.insert("object".to_string(), objects);
+        let known = entries
+            .values()
+            .flatten()
+            .flat_map(|(p, _)| p.iter().cloned())
+            .collect();
+        Vocabulary { entries, known }
+    }
+
+    pub(crate) fn is_known(&self, word: &str) -> bool {
+        self.known.contains(word)
+    }
+}
+
+/// The furthest position where the grammar failed, and what it expected there.
+#[derive(Debug, Clone, Default)]
+struct Failure {
+    pos: usize,
+    expected: Vec<String>,
+}
+
+impl Failure {
+    fn record(&mut self, pos: usize, what: &str) {
+        if self.expected.is_empty() || pos > self.pos {
+            self.pos = pos;
+            self.expected = vec![what.to_string()];
+        } else if pos == self.pos && !self.expected.iter().any(|e| e == what) {
+            self.expected.push(what.to_string());
+        }
+    }
+
+    fn merge(&mut self, other: &Failure) {
+        for e in &other.expected {
+            self.record(other.pos, e);
+        }
+    }
+}
+
+type Parses = Rc<Vec<(ParseTree, usize)>>;
+
+struct Parser<'a> {
+    grammar: &'a Grammar,
+    vocab: &'a Vocabulary,
+    tokens: &'a [Token],
+    memo: HashMap<(usize, usize), (Parses, Failure)>,
+    failure: Failure,
+}
+
+impl Parser<'_> {
+    fn describe_class(&self, class: &str) -> String {
+        self.grammar
+            .lexicon
+            .class
+            .get(class)
+            .and_then(|c| c.describe.clone())
+            .unwrap_or_else(|| format!("@{class}"))
+    }
+
+    fn match_class(&mut self, class: &str, pos: usize) -> Vec<(ParseTree, usize)> {
+        let tag = self
+            .grammar
+            .lexicon
+            .class
+            .get(class)
+            .map(|c| c.tag.clone())
+            .unwrap_or_default();
+        let mut out: Vec<(ParseTree, usize)> = Vec::new();
+        let leaf = |end: usize, sense: Option<String>, tokens: &[Token]| {
+            let ws = &tokens[pos..end];
+            let span = Span {
+                start: ws[0].span.start,
+                end: ws[ws.len() - 1].span.end,
+                column: ws[0].span.column,
+            };
+            ParseTree::Word(Word {
+                tag: tag.clone(),
+                class: class.to_string(),
+                text: ws.iter().map(|t| t.text.as_str()).collect::<Vec<_>>().join(" "),
+                sense,
+                span,
+            })
+        };
+        if class == "unknown" {
+            if let Some(t) = self.tokens.get(pos)
+                && !self.vocab.is_known(&t.text)
+            {
+                out.push((leaf(pos + 1, None, self.tokens), pos + 1));
+            }
+        } else if let Some(entries) = self.vocab.entries.get(class) {
+            let mut matches: Vec<(usize, Option<String>)> = entries
+                .iter()
+                .filter(|(p, _)| {
+                    pos + p.len() <= self.tokens.len()
+                        && p.iter().zip(&self.tokens[pos..]).all(|(w, t)| *w == t.text)
+                })
+                .map(|(p, s)| (pos + p.len(), s.clone()))
+                .collect();
+            // Longest phrase first; ties keep lexicon order.
+            matches.sort_by_key(|(end, _)| std::cmp::Reverse(*end));
+            matches.dedup();
+            for (end, sense) in matches {
+                out.push((leaf(end, sense, self.tokens), end));
+            }
+        }
+        if out.is_empty() {
+            let what = self.describe_class(class);
+            self.failure.record(pos, &what);
+        }
+        out
+    }
+
+    fn parse_rule(&mut self, rule: usize, pos: usize) -> Parses {
+        if let Some((parses, failure)) = self.memo.get(&(rule, pos)) {
+            let (parses, failure) = (parses.clone(), failure.clone());
+            self.failure.merge(&failure);
+            return parses;
+        }
+        let outer = std::mem::take(&mut self.failure);
+        let r = &self.grammar.rules[rule];
+        let label = r.label.clone();
+        let describe = r.describe.clone();
+        let alternatives = r.alternatives.clone();
+        let mut out = Vec::new();
+        for alt in &alternatives {
+            for (children, end) in self.parse_seq(alt, 0, pos) {
+                if out.len() < MAX_PARSES && !children.is_empty() {
+                    out.push((
+                        ParseTree::Phrase {
+                            label: label.clone(),
+                            children,
+                        },
+                        end,
+                    ));
+                }
+            }
+        }
+        let mut inner = std::mem::replace(&mut self.failure, outer);
+        if let Some(d) = describe
+            && (inner.expected.is_empty() || inner.pos <= pos)
+        {
+            inner = Failure::default();
+            if out.is_empty() {
+                inner.record(pos, &d);
+            }
+        }
+        self.failure.merge(&inner);
+        let parses = Rc::new(out);
+        self.memo.insert((rule, pos), (parses.clone(), inner));
+        parses
+    }
+
+    fn parse_one(&mut self, kind: &ItemKind, pos: usize) -> Vec<(ParseTree, usize)> {
+        match kind {
+            ItemKind::Rule(r) => (*self.parse_rule(*r, pos)).clone(),
+            ItemKind::Class(c) => self.match_class(c, pos),
+        }
+    }
+
+    /// Parses of `items[i..]` from `pos`: constituents and end position.
+    fn parse_seq(
+        &mut self,
+        items: &[super::grammar::Item],
+        i: usize,
+        pos: usize,
+    ) -> Vec<(Vec<ParseTree>, usize)> {
+        let Some(item) = items.get(i) else {
+            return vec![(Vec::new(), pos)];
+        };
+        // Each way to match this item: the trees it contributes and where it ends.
+        let mut heads: Vec<(Vec<ParseTree>, usize)> = Vec::new();
+        match item.repeat {
+            Repeat::One => {
+                for (t, e) in self.parse_one(&item.kind, pos) {
+                    heads.push((vec![t], e));
+                }
+            }
+            Repeat::Optional => {
+                for (t, e) in self.parse_one(&item.kind, pos) {
+                    heads.push((vec![t], e));
+                }
+                heads.push((Vec::new(), pos));
+            }
+            Repeat::OneOrMore => {
+                let mut frontier: Vec<(Vec<ParseTree>, usize)> = vec![(Vec::new(), pos)];
+                while let Some((ts, p)) = frontier.pop() {
+                    for (t, e) in self.parse_one(&item.kind, p) {
+                        if e > p && heads.len() < MAX_PARSES {
+                            let mut more = ts.clone();
+                            more.push(t);
+                            heads.push((more.clone(), e));
+                            frontier.push((more, e));
+                        }
+                    }
+                }
+                // Longest repetition first.
+                heads.sort_by_key(|(_, e)| std::cmp::Reverse(*e));
+            }
+        }
+        let mut out = Vec::new();
+        for (ts, e) in heads {
+            for (rest, end) in self.parse_seq(items, i + 1, e) {
+                if out.len() >= MAX_PARSES {
+                    return out;
+                }
+                let mut all = ts.clone();
+                all.extend(rest);
+                out.push((all, end));
+            }
+        }
+        out
+    }
+}
+
+/// Parse an utterance into every parse tree of rule `S` that spans all of its words, in rule
+/// order (at least one), or say where and why it is out of the grammar.
+pub fn parse_all(
+    grammar: &Grammar,
+    world: &World,
+    input: &str,
+) -> Result<Vec<ParseTree>, LanguageError> {
+    let vocab = Vocabulary::new(grammar, world);
+    parse_with(grammar, &vocab, input)
+}
+
+pub(crate) fn parse_with(
+    grammar: &Grammar,
+    vocab: &Vocabulary,
+    input: &str,
+) -> Result<Vec<ParseTree>, LanguageError> {
+    let tokens = tokenize(input)?;
+    let mut p = Parser {
+        grammar,
+        vocab,
+        tokens: &tokens,
+        memo: HashMap::new(),
+        failure: Failure::default(),
+    };
+    let parses = p.parse_rule(grammar.start, 0);
+    let n = tokens.len();
+    let mut complete = Vec::new();
+    for (t, end) in parses.iter() {
+        if *end == n {
+            complete.push(t.clone());
+        } else {
+            p.failure.record(*end, "the end of the sentence");
+        }
+    }
+    if !complete.is_empty() {
+        return Ok(complete);
+    }
+    let expected = Expected(p.failure.expected.clone());
+    if n == 0 {
+        return Err(LanguageError::Empty { expected });
+    }
+    match tokens.get(p.failure.pos) {
+        None => Err(LanguageError::Incomplete {
+            after: input.trim().to_string(),
+            expected,
+        }),
+        Some(t) => {
+            let word = input
+                .get(t.span.start..t.span.end)
+                .unwrap_or(&t.text)
+                .to_string();
+            if vocab.is_known(&t.text) {
+                Err(LanguageError::UnexpectedWord {
+                    word,
+                    column: t.span.column,
+                    expected,
+                })
+            } else {
+                Err(LanguageError::UnknownWord {
+                    word,
+                    column: t.span.column,
+                    expected,
+                })
+            }
+        }
+    }
+}
+
+/// The first parse of [`parse_all`].
+pub fn parse(grammar: &Grammar, world: &World, input: &str) -> Result<ParseTree, LanguageError> {
+    parse_all(grammar, world, input).map(|mut v| v.swap_remove(0))
+}

@@ -1,0 +1,142 @@
+//! Splitting an utterance into lowercase words with their character columns (nom 8).
+
+use nom::{
+    IResult, Parser,
+    bytes::complete::{take_while, take_while1},
+};
+
+use super::error::LanguageError;
+
+/// At most this many words are parsed; longer input is [`LanguageError::TooLong`].
+pub const MAX_WORDS: usize = 40;
+
+/// Where a word or phrase is in the original utterance.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct Span {
+    /// Byte offset of the first character.
+    pub start: usize,
+    /// Byte offset one past the last character.
+    pub end: usize,
+    /// 1-based character column of the first character.
+    pub column: usize,
+}
+
+/// One word of an utterance.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Token {
+    /// Lowercased text (curly apostrophes made straight).
+    pub text: String,
+    /// Where it is in the utterance.
+    pub span: Span,
+}
+
+fn is_word_char(c: char) -> bool {
+    c.is_alphanumeric() || c == '\'' || c == '\u{2019}'
+}
+
+fn is_separator(c: char) -> bool {
+    c.is_whitespace()
+        || matches!(
+            c,
+            '.' | ',' | ';' | ':' | '!' | '?' | '"' | '(' | ')' | '[' | ']' | '-' | '_' | '/'
+                | '\'' | '\u{2019}' | '\u{201c}' | '\u{201d}'
+        )
+}
+
+fn separators(i: &str) -> IResult<&str, &str> {
+    take_while(is_separator).parse(i)
+}
+
+/// A word starts with a letter or digit; inner apostrophes belong to it.
+fn word(i: &str) -> IResult<&str, &str> {
+    let (rest, first) = take_while1(char::is_alphanumeric).parse(i)?;
+    let (rest, more) = take_while(is_word_char).parse(rest)?;
+    Ok((rest, &i[..first.len() + more.len()]))
+}
+
+/// Split `input` into words. Splits a trailing "n't" off ("isn't" → "is", "n't"). Errors on a
+/// character that is neither part of a word nor punctuation, and on more than [`MAX_WORDS`]
+/// words.
+pub fn tokenize(input: &str) -> Result<Vec<Token>, LanguageError> {
+    let mut tokens = Vec::new();
+    let mut rest = input;
+    let mut column = 1;
+    loop {
+        let before = rest;
+        if let Ok((r, sep)) = separators(rest) {
+            column += sep.chars().count();
+            rest = r;
+        }
+        if rest.is_empty() {
+            return Ok(tokens);
+        }
+        let start = input.len() - rest.len();
+        match word(rest) {
+            Ok((r, w)) => {
+                if tokens.len() >= MAX_WORDS {
+                    let words = tokens.len() + input[start..].split_whitespace().count();
+                    return Err(LanguageError::TooLong {
+                        words,
+                        limit: MAX_WORDS,
+                    });
+                }
+                let text = w.to_lowercase().replace('\u{2019}', "'");
+                let text = text.trim_end_matches('\'').to_string();
+                let chars = w.chars().count();
+                let cs: Vec<char> = w.chars().collect();
+                let negated = chars > 3
+                    && matches!(cs[chars - 3], 'n' | 'N')
+                    && matches!(cs[chars - 2], '\'' | '\u{2019}')
+                    && matches!(cs[chars - 1], 't' | 'T');
+                match negated {
+                    true => {
+                        let stem_chars = chars - 3;
+                        let stem_bytes: usize = cs[..stem_chars].iter().map(|c| c.len_utf8()).sum();
+                        let stem = w[..stem_bytes].to_lowercase();
+                        tokens.push(Token {
+                            text: stem,
+                            span: Span {
+                                start,
+                                end: start + stem_bytes,
+                                column,
+                            },
+                        });
+                        tokens.push(Token {
+                            text: "n't".to_string(),
+                            span: Span {
+                                start: start + stem_bytes,
+                                end: start + w.len(),
+                                column: column + stem_chars,
+                            },
+                        });
+                    }
+                    false => tokens.push(Token {
+                        text,
+                        span: Span {
+                            start,
+                            end: start + w.len(),
+                            column,
+                        },
+                    }),
+                }
+                column += chars;
+                rest = r;
+            }
+            Err(_) => {
+                let ch = rest.chars().next().unwrap_or('\u{fffd}');
+                return Err(LanguageError::InvalidCharacter { ch, column });
+            }
+        }
+        if rest.len() == before.len() {
+            // No progress is impossible (a separator or a word was consumed), but never loop.
+            return Ok(tokens);
+        }
+    }
+}
+
+/// Split a lexicon phrase into words the way [`tokenize`] splits input (errors become no words).
+pub fn phrase_words(phrase: &str) -> Vec<String> {
+    tokenize(phrase)
+        .map(|t| t.into_iter().map(|t| t.text).collect())
+        .unwrap_or_default()
+}
