@@ -86,8 +86,15 @@ fn find_child<'t>(t: &'t ParseTree, label: &str) -> Option<&'t ParseTree> {
     t.children().iter().find(|c| c.label() == label)
 }
 
+/// Whether a word of the class is among the constituents, or one level below in a VP (the
+/// negation of "no, it isn't" sits in the tag's VP).
 fn has_class(t: &ParseTree, class: &str) -> bool {
     find_word(t, &[class]).is_some()
+        || t
+            .children()
+            .iter()
+            .filter(|c| c.label() == "VP")
+            .any(|c| find_word(c, &[class]).is_some())
 }
 
 const VERBS: &[&str] = &["goto", "visit", "patrol", "avoid", "stay"];

@@ -314,13 +314,20 @@ impl Parser<'_> {
         for alt in &alternatives {
             for (children, end) in self.parse_seq(alt, 0, pos) {
                 if out.len() < MAX_PARSES && !children.is_empty() {
-                    out.push((
-                        ParseTree::Phrase {
+                    // A phrase whose only constituent is a phrase of the same label is that
+                    // phrase: no (NP (NP ...)) chains.
+                    let tree = match <[ParseTree; 1]>::try_from(children) {
+                        Ok([only]) if only.label() == label && only.word().is_none() => only,
+                        Ok([only]) => ParseTree::Phrase {
+                            label: label.clone(),
+                            children: vec![only],
+                        },
+                        Err(children) => ParseTree::Phrase {
                             label: label.clone(),
                             children,
                         },
-                        end,
-                    ));
+                    };
+                    out.push((tree, end));
                 }
             }
         }
