@@ -1,0 +1,295 @@
+//! Language: understanding (data-driven one-liners), error messages, generation round trips
+//! and snapshots of parse trees and generated questions.
+
+use specrepair::language::*;
+use specrepair::world::*;
+
+fn show(s: &Symbol) -> String {
+    let t = |x: &Target| match x {
+        Target::Region(r) => r.clone(),
+        Target::Object(o) => format!("object {o}"),
+    };
+    let list = |xs: &[Target]| xs.iter().map(t).collect::<Vec<_>>().join(", ");
+    match s {
+        Symbol::Declare(f) => format!("declare {f}"),
+        Symbol::Ask(a) => format!("ask {a}"),
+        Symbol::Answer(b) => format!("answer {b}"),
+        Symbol::Query(QueryKind::WhereAreYou) => "query where".to_string(),
+        Symbol::Command(Command::GoTo(x)) => format!("go {}", t(x)),
+        Symbol::Command(Command::Visit(xs)) => format!("visit {}", list(xs)),
+        Symbol::Command(Command::Patrol(xs)) => format!("patrol {}", list(xs)),
+        Symbol::Command(Command::Avoid(r)) => format!("avoid {r}"),
+        Symbol::Command(Command::Stay(r)) => format!("stay {r}"),
+    }
+}
+
+fn understood(world: &World, input: &str) -> String {
+    match understand(&Grammar::builtin(), world, input) {
+        Ok(s) => show(&s),
+        Err(e) => format!("error: {e}"),
+    }
+}
+
+/// Understand `input` in the ISS world and compare with `expected`.
+#[track_caller]
+fn check(input: &str, expected: &str) {
+    assert_eq!(understood(&World::iss(), input), expected, "input: {input:?}");
+}
+
+/// The same in the paper's three-module world.
+#[track_caller]
+fn check_paper(input: &str, expected: &str) {
+    assert_eq!(understood(&World::kibo_harmony_columbus(), input), expected, "input: {input:?}");
+}
+
+#[test]
+fn declaratives() {
+    check("the kibo capsule is connected to the harmony capsule", "declare connected(kibo, harmony)");
+    check("The Kibo capsule is connected to the Harmony capsule.", "declare connected(kibo, harmony)");
+    check("the harmony capsule is connected to the columbus capsule", "declare connected(harmony, columbus)");
+    check("the kibo capsule is not connected to the columbus capsule", "declare !connected(kibo, columbus)");
+    check("the kibo capsule isn't connected to the columbus capsule", "declare !connected(kibo, columbus)");
+    check("the kibo capsule isn’t connected to the columbus capsule", "declare !connected(kibo, columbus)");
+    check("jem is connected to node 2", "declare connected(kibo, harmony)");
+    check("the kibo module is joined to harmony", "declare connected(kibo, harmony)");
+    check("the japanese experiment module is linked with node two", "declare connected(kibo, harmony)");
+    check("the lab is connected to node 1", "declare connected(destiny, unity)");
+    check("the u.s. lab is connected to the unity node", "declare connected(destiny, unity)");
+    check("node 3 is connected to the cupola", "declare connected(tranquility, cupola)");
+    check("the laptop is in the kibo capsule", "declare in(laptop, kibo)");
+    check("the laptop is not in the columbus capsule", "declare !in(laptop, columbus)");
+    check("the computer is inside jem", "declare in(laptop, kibo)");
+    check("  THE   LAPTOP is in   the Columbus Capsule!!! ", "declare in(laptop, columbus)");
+}
+
+#[test]
+fn commands() {
+    check("go to the columbus capsule", "go columbus");
+    check("Go to the Columbus capsule.", "go columbus");
+    check("please fly to node 2", "go harmony");
+    check("go to the laptop", "go object laptop");
+    check("move into the cupola", "go cupola");
+    check("go to the dock", "go object dock");
+    check("visit the kibo capsule and then the columbus capsule", "visit kibo, columbus");
+    check("visit kibo then harmony and then the lab", "visit kibo, harmony, destiny");
+    check("go to jem and then the laptop", "visit kibo, object laptop");
+    check("visit the laptop", "visit object laptop");
+    check("patrol the kibo capsule and the harmony capsule", "patrol kibo, harmony");
+    check("patrol node 1 and node 2 and node 3", "patrol unity, harmony, tranquility");
+    check("avoid the columbus capsule", "avoid columbus");
+    check("stay out of the columbus capsule", "avoid columbus");
+    check("keep out of the lab", "avoid destiny");
+    check("stay in the kibo capsule", "stay kibo");
+    check("remain in node 2", "stay harmony");
+}
+
+#[test]
+fn answers_and_queries() {
+    check("yes", "answer true");
+    check("Yes.", "answer true");
+    check("yep", "answer true");
+    check("yes it is", "answer true");
+    check("yes, they are", "answer true");
+    check("no", "answer false");
+    check("nope", "answer false");
+    check("No, it isn't.", "answer false");
+    check("no it is not", "answer false");
+    check("where are you?", "query where");
+    check("Where are you", "query where");
+    check("is the kibo capsule connected to the columbus capsule?", "ask connected(kibo, columbus)");
+    check("is the laptop in the kibo capsule?", "ask in(laptop, kibo)");
+}
+
+#[test]
+fn errors_say_which_word_and_what_was_expected() {
+    check(
+        "teleport to kibo",
+        "error: unknown word \"teleport\" at column 1: expected a command verb (go, visit, patrol, avoid, stay), a noun phrase, yes/no, or a question",
+    );
+    check("go to the bridge", "error: \"the bridge\" at column 7 is not a region or object this world knows");
+    check("go to the Bridge of the ship", "error: unexpected word \"of\" at column 18: expected a word, \"and\", or the end of the sentence");
+    check("go to", "error: incomplete sentence after \"go to\": expected a noun phrase");
+    check("go kibo", "error: unexpected word \"kibo\" at column 4: expected \"to\"");
+    check("", "error: empty sentence: expected a command verb (go, visit, patrol, avoid, stay), a noun phrase, yes/no, or a question");
+    check("?!.", "error: empty sentence: expected a command verb (go, visit, patrol, avoid, stay), a noun phrase, yes/no, or a question");
+    check("go to the kibo capsule now", "error: unknown word \"now\" at column 24: expected \"and\" or the end of the sentence");
+    check("the kibo capsule is blah", "error: unknown word \"blah\" at column 21: expected \"not\", \"connected\", or \"in\"");
+    check("go to kibo @ once", "error: invalid character '@' at column 12");
+    check("the kibo capsule is in the harmony capsule", "error: \"the kibo capsule\" at column 1: expected an object");
+    check("the laptop is connected to kibo", "error: \"the laptop\" at column 1: expected a region");
+    check("avoid the laptop", "error: \"the laptop\" at column 7: expected one region");
+    check("stay in kibo and harmony", "error: \"kibo and harmony\" at column 9: expected one region");
+    check("yes it isn't", "error: \"yes it isn't\" contradicts itself: answer yes or no");
+    check("no it is", "error: \"no it is\" contradicts itself: answer yes or no");
+    check_paper("go to the cupola", "error: \"the cupola\" at column 7 is not a region or object this world knows");
+    check_paper("go to the laptop", "error: \"the laptop\" at column 7 is not a region or object this world knows");
+    let long = "go ".repeat(100);
+    check(&long, "error: sentence too long: 100 words, at most 40 are understood");
+}
+
+#[test]
+fn world_names_are_words_without_a_lexicon_entry() {
+    let w = World::from_toml(
+        "name = \"w\"\n[[region]]\nid = \"galley\"\nname = \"galley module\"\n[[region]]\nid = \"hold\"\nname = \"cargo hold\"\n[[object]]\nid = \"wrench\"\nname = \"red wrench\"\n",
+    )
+    .unwrap();
+    assert_eq!(understood(&w, "go to the galley module"), "go galley");
+    assert_eq!(understood(&w, "the galley is connected to the cargo hold"), "declare connected(galley, hold)");
+    assert_eq!(understood(&w, "go to the red wrench"), "go object wrench");
+    let g = Grammar::builtin();
+    assert_eq!(
+        generate_question(&g, &w, &Atom::connected("galley", "hold")),
+        "is the galley module connected to the cargo hold?"
+    );
+}
+
+fn paper_with(facts: &[(&str, &str)]) -> World {
+    let mut w = World::kibo_harmony_columbus();
+    for (a, b) in facts {
+        w.add_fact(&Atom::connected(*a, *b).holds()).unwrap();
+    }
+    w
+}
+
+#[test]
+fn paper_e2_questions() {
+    let g = Grammar::builtin();
+    let mut w = paper_with(&[("kibo", "harmony")]);
+    let queue = w.unknown_connections();
+    assert_eq!(generate_question(&g, &w, &queue[0]), "is the kibo capsule connected to the columbus capsule?");
+    w.add_fact(&queue[0].clone().fails()).unwrap();
+    assert_eq!(generate_question(&g, &w, &queue[1]), "is the harmony capsule connected to the columbus capsule?");
+}
+
+#[test]
+fn paper_e3_question() {
+    let g = Grammar::builtin();
+    let w = paper_with(&[("harmony", "columbus")]);
+    let queue = w.unknown_connections();
+    assert_eq!(generate_question(&g, &w, &queue[0]), "is the harmony capsule connected to the kibo capsule?");
+}
+
+#[test]
+fn given_before_new_otherwise_world_order() {
+    let g = Grammar::builtin();
+    let w = World::kibo_harmony_columbus();
+    let q = |w: &World, a: &str, b: &str| generate_question(&g, w, &Atom::connected(a, b));
+    assert_eq!(q(&w, "columbus", "kibo"), "is the kibo capsule connected to the columbus capsule?");
+    let w2 = paper_with(&[("columbus", "harmony"), ("kibo", "harmony")]);
+    assert_eq!(q(&w2, "columbus", "kibo"), "is the kibo capsule connected to the columbus capsule?");
+    let w3 = paper_with(&[("columbus", "harmony")]);
+    assert_eq!(q(&w3, "kibo", "columbus"), "is the columbus capsule connected to the kibo capsule?");
+    let iss = World::iss();
+    assert_eq!(
+        generate_question(&g, &iss, &Atom::object_in("laptop", "kibo")),
+        "is the laptop in the kibo capsule?"
+    );
+}
+
+/// Every atom of both worlds, in several states of knowledge: the question and both statements
+/// understand back to exactly the symbol they say.
+#[test]
+fn generation_round_trips_for_every_atom() {
+    let g = Grammar::builtin();
+    let worlds = [
+        World::kibo_harmony_columbus(),
+        paper_with(&[("kibo", "harmony")]),
+        paper_with(&[("harmony", "columbus")]),
+        World::iss(),
+        World::iss()
+            .with_fact(&Atom::connected("destiny", "unity").holds())
+            .unwrap(),
+    ];
+    for w in &worlds {
+        for atom in w.atoms() {
+            let q = try_generate_question(&g, w, &atom).unwrap();
+            assert_eq!(understand(&g, w, &q), Ok(Symbol::Ask(atom.clone())), "{q}");
+            for holds in [true, false] {
+                let fact = Fact { atom: atom.clone(), holds };
+                let s = generate_statement(&g, w, &fact).unwrap();
+                assert_eq!(understand(&g, w, &s), Ok(Symbol::Declare(fact)), "{s}");
+            }
+        }
+    }
+}
+
+#[test]
+fn statements_and_replies() {
+    let g = Grammar::builtin();
+    let w = World::iss();
+    let say = |f: Fact| generate_statement(&g, &w, &f).unwrap();
+    assert_eq!(say(Atom::connected("kibo", "harmony").holds()), "the kibo capsule is connected to the harmony capsule");
+    assert_eq!(say(Atom::connected("harmony", "kibo").fails()), "the harmony capsule is not connected to the kibo capsule");
+    assert_eq!(say(Atom::object_in("laptop", "cupola").holds()), "the laptop is in the cupola");
+    assert_eq!(describe_location(&g, &w), "i am in the kibo capsule");
+    let cmd = |c: Command| generate(&g, &w, &Symbol::Command(c)).unwrap();
+    let r = |x: &str| Target::Region(x.to_string());
+    assert_eq!(cmd(Command::GoTo(Target::Object("laptop".into()))), "go to the laptop");
+    assert_eq!(cmd(Command::Visit(vec![r("kibo"), r("cupola")])), "visit the kibo capsule and then the cupola");
+    assert_eq!(cmd(Command::Patrol(vec![r("kibo"), r("unity")])), "patrol the kibo capsule and the unity capsule");
+    assert_eq!(cmd(Command::Avoid("columbus".into())), "avoid the columbus capsule");
+    assert_eq!(cmd(Command::Stay("destiny".into())), "stay in the destiny capsule");
+    assert_eq!(generate(&g, &w, &Symbol::Answer(false)).unwrap(), "no");
+    assert_eq!(generate(&g, &w, &Symbol::Query(QueryKind::WhereAreYou)).unwrap(), "where are you?");
+    assert!(generate(&g, &w, &Symbol::Command(Command::Avoid("bridge".into()))).is_err());
+    assert!(try_generate_question(&g, &w, &Atom::connected("kibo", "bridge")).is_err());
+}
+
+#[test]
+fn grammar_directory_loads_like_builtin() {
+    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/grammar");
+    let g = Grammar::load(dir).unwrap();
+    let w = World::iss();
+    let s = "visit jem and then the laptop";
+    assert_eq!(understand(&g, &w, s), understand(&Grammar::builtin(), &w, s));
+    let e = Grammar::load("/nonexistent").unwrap_err().to_string();
+    assert!(e.starts_with("/nonexistent/grammar.txt: "), "{e}");
+}
+
+const CORPUS: &[&str] = &[
+    "the kibo capsule is connected to the harmony capsule",
+    "the harmony capsule is not connected to the columbus capsule",
+    "the laptop is in the kibo capsule",
+    "go to the columbus capsule",
+    "please go to the laptop",
+    "visit jem and then node 2",
+    "patrol the kibo capsule and the harmony capsule",
+    "avoid the columbus capsule",
+    "stay out of the lab",
+    "stay in the kibo capsule",
+    "yes",
+    "no it isn't",
+    "where are you?",
+    "is the kibo capsule connected to the columbus capsule?",
+    "is the laptop in the cupola?",
+    "go to the bridge",
+];
+
+#[test]
+fn parse_tree_snapshots() {
+    let g = Grammar::builtin();
+    let w = World::iss();
+    let mut out = String::new();
+    for s in CORPUS {
+        let tree = parse(&g, &w, s).map(|t| t.to_string()).unwrap_or_else(|e| e.to_string());
+        out.push_str(&format!("{s}\n  {tree}\n  {}\n", understood(&w, s)));
+    }
+    insta::with_settings!({snapshot_path => "../snapshots"}, {
+        insta::assert_snapshot!("parse_trees", out);
+    });
+}
+
+#[test]
+fn question_snapshots() {
+    let g = Grammar::builtin();
+    let mut out = String::new();
+    for w in [World::kibo_harmony_columbus(), paper_with(&[("kibo", "harmony")]), World::iss()] {
+        out.push_str(&format!("# {} known: {:?}\n", w.name(), w.known_facts().iter().map(ToString::to_string).collect::<Vec<_>>()));
+        for a in w.unknown_atoms() {
+            out.push_str(&format!("{a}: {}\n", generate_question(&g, &w, &a)));
+        }
+    }
+    insta::with_settings!({snapshot_path => "../snapshots"}, {
+        insta::assert_snapshot!("questions", out);
+    });
+}
