@@ -33,33 +33,86 @@ fn understood(world: &World, input: &str) -> String {
 /// Understand `input` in the ISS world and compare with `expected`.
 #[track_caller]
 fn check(input: &str, expected: &str) {
-    assert_eq!(understood(&World::iss(), input), expected, "input: {input:?}");
+    assert_eq!(
+        understood(&World::iss(), input),
+        expected,
+        "input: {input:?}"
+    );
 }
 
 /// The same in the paper's three-module world.
 #[track_caller]
 fn check_paper(input: &str, expected: &str) {
-    assert_eq!(understood(&World::kibo_harmony_columbus(), input), expected, "input: {input:?}");
+    assert_eq!(
+        understood(&World::kibo_harmony_columbus(), input),
+        expected,
+        "input: {input:?}"
+    );
 }
 
 #[test]
 fn declaratives() {
-    check("the kibo capsule is connected to the harmony capsule", "declare connected(kibo, harmony)");
-    check("The Kibo capsule is connected to the Harmony capsule.", "declare connected(kibo, harmony)");
-    check("the harmony capsule is connected to the columbus capsule", "declare connected(harmony, columbus)");
-    check("the kibo capsule is not connected to the columbus capsule", "declare !connected(kibo, columbus)");
-    check("the kibo capsule isn't connected to the columbus capsule", "declare !connected(kibo, columbus)");
-    check("the kibo capsule isn’t connected to the columbus capsule", "declare !connected(kibo, columbus)");
-    check("jem is connected to node 2", "declare connected(kibo, harmony)");
-    check("the kibo module is joined to harmony", "declare connected(kibo, harmony)");
-    check("the japanese experiment module is linked with node two", "declare connected(kibo, harmony)");
-    check("the lab is connected to node 1", "declare connected(destiny, unity)");
-    check("the u.s. lab is connected to the unity node", "declare connected(destiny, unity)");
-    check("node 3 is connected to the cupola", "declare connected(tranquility, cupola)");
-    check("the laptop is in the kibo capsule", "declare in(laptop, kibo)");
-    check("the laptop is not in the columbus capsule", "declare !in(laptop, columbus)");
+    check(
+        "the kibo capsule is connected to the harmony capsule",
+        "declare connected(kibo, harmony)",
+    );
+    check(
+        "The Kibo capsule is connected to the Harmony capsule.",
+        "declare connected(kibo, harmony)",
+    );
+    check(
+        "the harmony capsule is connected to the columbus capsule",
+        "declare connected(harmony, columbus)",
+    );
+    check(
+        "the kibo capsule is not connected to the columbus capsule",
+        "declare !connected(kibo, columbus)",
+    );
+    check(
+        "the kibo capsule isn't connected to the columbus capsule",
+        "declare !connected(kibo, columbus)",
+    );
+    check(
+        "the kibo capsule isn’t connected to the columbus capsule",
+        "declare !connected(kibo, columbus)",
+    );
+    check(
+        "jem is connected to node 2",
+        "declare connected(kibo, harmony)",
+    );
+    check(
+        "the kibo module is joined to harmony",
+        "declare connected(kibo, harmony)",
+    );
+    check(
+        "the japanese experiment module is linked with node two",
+        "declare connected(kibo, harmony)",
+    );
+    check(
+        "the lab is connected to node 1",
+        "declare connected(destiny, unity)",
+    );
+    check(
+        "the u.s. lab is connected to the unity node",
+        "declare connected(destiny, unity)",
+    );
+    check(
+        "node 3 is connected to the cupola",
+        "declare connected(tranquility, cupola)",
+    );
+    check(
+        "the laptop is in the kibo capsule",
+        "declare in(laptop, kibo)",
+    );
+    check(
+        "the laptop is not in the columbus capsule",
+        "declare !in(laptop, columbus)",
+    );
     check("the computer is inside jem", "declare in(laptop, kibo)");
-    check("  THE   LAPTOP is in   the Columbus Capsule!!! ", "declare in(laptop, columbus)");
+    check(
+        "  THE   LAPTOP is in   the Columbus Capsule!!! ",
+        "declare in(laptop, columbus)",
+    );
 }
 
 #[test]
@@ -70,12 +123,24 @@ fn commands() {
     check("go to the laptop", "go object laptop");
     check("move into the cupola", "go cupola");
     check("go to the dock", "go object dock");
-    check("visit the kibo capsule and then the columbus capsule", "visit kibo, columbus");
-    check("visit kibo then harmony and then the lab", "visit kibo, harmony, destiny");
+    check(
+        "visit the kibo capsule and then the columbus capsule",
+        "visit kibo, columbus",
+    );
+    check(
+        "visit kibo then harmony and then the lab",
+        "visit kibo, harmony, destiny",
+    );
     check("go to jem and then the laptop", "visit kibo, object laptop");
     check("visit the laptop", "visit object laptop");
-    check("patrol the kibo capsule and the harmony capsule", "patrol kibo, harmony");
-    check("patrol node 1 and node 2 and node 3", "patrol unity, harmony, tranquility");
+    check(
+        "patrol the kibo capsule and the harmony capsule",
+        "patrol kibo, harmony",
+    );
+    check(
+        "patrol node 1 and node 2 and node 3",
+        "patrol unity, harmony, tranquility",
+    );
     check("avoid the columbus capsule", "avoid columbus");
     check("stay out of the columbus capsule", "avoid columbus");
     check("keep out of the lab", "avoid destiny");
@@ -96,7 +161,10 @@ fn answers_and_queries() {
     check("no it is not", "answer false");
     check("where are you?", "query where");
     check("Where are you", "query where");
-    check("is the kibo capsule connected to the columbus capsule?", "ask connected(kibo, columbus)");
+    check(
+        "is the kibo capsule connected to the columbus capsule?",
+        "ask connected(kibo, columbus)",
+    );
     check("is the laptop in the kibo capsule?", "ask in(laptop, kibo)");
 }
 
@@ -106,25 +174,79 @@ fn errors_say_which_word_and_what_was_expected() {
         "teleport to kibo",
         "error: unknown word \"teleport\" at column 1: expected a command verb (go, visit, patrol, avoid, stay), a noun phrase, yes/no, or a question",
     );
-    check("go to the bridge", "error: \"the bridge\" at column 7 is not a region or object this world knows");
-    check("go to the Bridge of the ship", "error: unexpected word \"of\" at column 18: expected a word, \"and\", or the end of the sentence");
-    check("go to", "error: incomplete sentence after \"go to\": expected a noun phrase");
-    check("go kibo", "error: unexpected word \"kibo\" at column 4: expected \"to\"");
-    check("", "error: empty sentence: expected a command verb (go, visit, patrol, avoid, stay), a noun phrase, yes/no, or a question");
-    check("?!.", "error: empty sentence: expected a command verb (go, visit, patrol, avoid, stay), a noun phrase, yes/no, or a question");
-    check("go to the kibo capsule now", "error: unknown word \"now\" at column 24: expected \"and\" or the end of the sentence");
-    check("the kibo capsule is blah", "error: unknown word \"blah\" at column 21: expected \"not\", \"connected\", or \"in\"");
-    check("go to kibo @ once", "error: invalid character '@' at column 12");
-    check("the kibo capsule is in the harmony capsule", "error: \"the kibo capsule\" at column 1: expected an object");
-    check("the laptop is connected to kibo", "error: \"the laptop\" at column 1: expected a region");
-    check("avoid the laptop", "error: \"the laptop\" at column 7: expected one region");
-    check("stay in kibo and harmony", "error: \"kibo and harmony\" at column 9: expected one region");
-    check("yes it isn't", "error: \"yes it isn't\" contradicts itself: answer yes or no");
-    check("no it is", "error: \"no it is\" contradicts itself: answer yes or no");
-    check_paper("go to the cupola", "error: \"the cupola\" at column 7 is not a region or object this world knows");
-    check_paper("go to the laptop", "error: \"the laptop\" at column 7 is not a region or object this world knows");
+    check(
+        "go to the bridge",
+        "error: \"the bridge\" at column 7 is not a region or object this world knows",
+    );
+    check(
+        "go to the Bridge of the ship",
+        "error: unexpected word \"of\" at column 18: expected a word, \"and\", or the end of the sentence",
+    );
+    check(
+        "go to",
+        "error: incomplete sentence after \"go to\": expected a noun phrase",
+    );
+    check(
+        "go kibo",
+        "error: unexpected word \"kibo\" at column 4: expected \"to\"",
+    );
+    check(
+        "",
+        "error: empty sentence: expected a command verb (go, visit, patrol, avoid, stay), a noun phrase, yes/no, or a question",
+    );
+    check(
+        "?!.",
+        "error: empty sentence: expected a command verb (go, visit, patrol, avoid, stay), a noun phrase, yes/no, or a question",
+    );
+    check(
+        "go to the kibo capsule now",
+        "error: unknown word \"now\" at column 24: expected \"and\" or the end of the sentence",
+    );
+    check(
+        "the kibo capsule is blah",
+        "error: unknown word \"blah\" at column 21: expected \"not\", \"connected\", or \"in\"",
+    );
+    check(
+        "go to kibo @ once",
+        "error: invalid character '@' at column 12",
+    );
+    check(
+        "the kibo capsule is in the harmony capsule",
+        "error: \"the kibo capsule\" at column 1: expected an object",
+    );
+    check(
+        "the laptop is connected to kibo",
+        "error: \"the laptop\" at column 1: expected a region",
+    );
+    check(
+        "avoid the laptop",
+        "error: \"the laptop\" at column 7: expected one region",
+    );
+    check(
+        "stay in kibo and harmony",
+        "error: \"kibo and harmony\" at column 9: expected one region",
+    );
+    check(
+        "yes it isn't",
+        "error: \"yes it isn't\" contradicts itself: answer yes or no",
+    );
+    check(
+        "no it is",
+        "error: \"no it is\" contradicts itself: answer yes or no",
+    );
+    check_paper(
+        "go to the cupola",
+        "error: \"the cupola\" at column 7 is not a region or object this world knows",
+    );
+    check_paper(
+        "go to the laptop",
+        "error: \"the laptop\" at column 7 is not a region or object this world knows",
+    );
     let long = "go ".repeat(100);
-    check(&long, "error: sentence too long: 100 words, at most 40 are understood");
+    check(
+        &long,
+        "error: sentence too long: 100 words, at most 40 are understood",
+    );
 }
 
 #[test]
@@ -134,7 +256,10 @@ fn world_names_are_words_without_a_lexicon_entry() {
     )
     .unwrap();
     assert_eq!(understood(&w, "go to the galley module"), "go galley");
-    assert_eq!(understood(&w, "the galley is connected to the cargo hold"), "declare connected(galley, hold)");
+    assert_eq!(
+        understood(&w, "the galley is connected to the cargo hold"),
+        "declare connected(galley, hold)"
+    );
     assert_eq!(understood(&w, "go to the red wrench"), "go object wrench");
     let g = Grammar::builtin();
     assert_eq!(
@@ -156,9 +281,15 @@ fn paper_e2_questions() {
     let g = Grammar::builtin();
     let mut w = paper_with(&[("kibo", "harmony")]);
     let queue = w.unknown_connections();
-    assert_eq!(generate_question(&g, &w, &queue[0]), "is the kibo capsule connected to the columbus capsule?");
+    assert_eq!(
+        generate_question(&g, &w, &queue[0]),
+        "is the kibo capsule connected to the columbus capsule?"
+    );
     w.add_fact(&queue[0].clone().fails()).unwrap();
-    assert_eq!(generate_question(&g, &w, &queue[1]), "is the harmony capsule connected to the columbus capsule?");
+    assert_eq!(
+        generate_question(&g, &w, &queue[1]),
+        "is the harmony capsule connected to the columbus capsule?"
+    );
 }
 
 #[test]
@@ -166,7 +297,10 @@ fn paper_e3_question() {
     let g = Grammar::builtin();
     let w = paper_with(&[("harmony", "columbus")]);
     let queue = w.unknown_connections();
-    assert_eq!(generate_question(&g, &w, &queue[0]), "is the harmony capsule connected to the kibo capsule?");
+    assert_eq!(
+        generate_question(&g, &w, &queue[0]),
+        "is the harmony capsule connected to the kibo capsule?"
+    );
 }
 
 #[test]
@@ -174,11 +308,20 @@ fn given_before_new_otherwise_world_order() {
     let g = Grammar::builtin();
     let w = World::kibo_harmony_columbus();
     let q = |w: &World, a: &str, b: &str| generate_question(&g, w, &Atom::connected(a, b));
-    assert_eq!(q(&w, "columbus", "kibo"), "is the kibo capsule connected to the columbus capsule?");
+    assert_eq!(
+        q(&w, "columbus", "kibo"),
+        "is the kibo capsule connected to the columbus capsule?"
+    );
     let w2 = paper_with(&[("columbus", "harmony"), ("kibo", "harmony")]);
-    assert_eq!(q(&w2, "columbus", "kibo"), "is the kibo capsule connected to the columbus capsule?");
+    assert_eq!(
+        q(&w2, "columbus", "kibo"),
+        "is the kibo capsule connected to the columbus capsule?"
+    );
     let w3 = paper_with(&[("columbus", "harmony")]);
-    assert_eq!(q(&w3, "kibo", "columbus"), "is the columbus capsule connected to the kibo capsule?");
+    assert_eq!(
+        q(&w3, "kibo", "columbus"),
+        "is the columbus capsule connected to the kibo capsule?"
+    );
     let iss = World::iss();
     assert_eq!(
         generate_question(&g, &iss, &Atom::object_in("laptop", "kibo")),
@@ -205,7 +348,10 @@ fn generation_round_trips_for_every_atom() {
             let q = try_generate_question(&g, w, &atom).unwrap();
             assert_eq!(understand(&g, w, &q), Ok(Symbol::Ask(atom.clone())), "{q}");
             for holds in [true, false] {
-                let fact = Fact { atom: atom.clone(), holds };
+                let fact = Fact {
+                    atom: atom.clone(),
+                    holds,
+                };
                 let s = generate_statement(&g, w, &fact).unwrap();
                 assert_eq!(understand(&g, w, &s), Ok(Symbol::Declare(fact)), "{s}");
             }
@@ -218,19 +364,46 @@ fn statements_and_replies() {
     let g = Grammar::builtin();
     let w = World::iss();
     let say = |f: Fact| generate_statement(&g, &w, &f).unwrap();
-    assert_eq!(say(Atom::connected("kibo", "harmony").holds()), "the kibo capsule is connected to the harmony capsule");
-    assert_eq!(say(Atom::connected("harmony", "kibo").fails()), "the harmony capsule is not connected to the kibo capsule");
-    assert_eq!(say(Atom::object_in("laptop", "cupola").holds()), "the laptop is in the cupola");
+    assert_eq!(
+        say(Atom::connected("kibo", "harmony").holds()),
+        "the kibo capsule is connected to the harmony capsule"
+    );
+    assert_eq!(
+        say(Atom::connected("harmony", "kibo").fails()),
+        "the harmony capsule is not connected to the kibo capsule"
+    );
+    assert_eq!(
+        say(Atom::object_in("laptop", "cupola").holds()),
+        "the laptop is in the cupola"
+    );
     assert_eq!(describe_location(&g, &w), "i am in the kibo capsule");
     let cmd = |c: Command| generate(&g, &w, &Symbol::Command(c)).unwrap();
     let r = |x: &str| Target::Region(x.to_string());
-    assert_eq!(cmd(Command::GoTo(Target::Object("laptop".into()))), "go to the laptop");
-    assert_eq!(cmd(Command::Visit(vec![r("kibo"), r("cupola")])), "visit the kibo capsule and then the cupola");
-    assert_eq!(cmd(Command::Patrol(vec![r("kibo"), r("unity")])), "patrol the kibo capsule and the unity capsule");
-    assert_eq!(cmd(Command::Avoid("columbus".into())), "avoid the columbus capsule");
-    assert_eq!(cmd(Command::Stay("destiny".into())), "stay in the destiny capsule");
+    assert_eq!(
+        cmd(Command::GoTo(Target::Object("laptop".into()))),
+        "go to the laptop"
+    );
+    assert_eq!(
+        cmd(Command::Visit(vec![r("kibo"), r("cupola")])),
+        "visit the kibo capsule and then the cupola"
+    );
+    assert_eq!(
+        cmd(Command::Patrol(vec![r("kibo"), r("unity")])),
+        "patrol the kibo capsule and the unity capsule"
+    );
+    assert_eq!(
+        cmd(Command::Avoid("columbus".into())),
+        "avoid the columbus capsule"
+    );
+    assert_eq!(
+        cmd(Command::Stay("destiny".into())),
+        "stay in the destiny capsule"
+    );
     assert_eq!(generate(&g, &w, &Symbol::Answer(false)).unwrap(), "no");
-    assert_eq!(generate(&g, &w, &Symbol::Query(QueryKind::WhereAreYou)).unwrap(), "where are you?");
+    assert_eq!(
+        generate(&g, &w, &Symbol::Query(QueryKind::WhereAreYou)).unwrap(),
+        "where are you?"
+    );
     assert!(generate(&g, &w, &Symbol::Command(Command::Avoid("bridge".into()))).is_err());
     assert!(try_generate_question(&g, &w, &Atom::connected("kibo", "bridge")).is_err());
 }
@@ -241,7 +414,10 @@ fn grammar_directory_loads_like_builtin() {
     let g = Grammar::load(dir).unwrap();
     let w = World::iss();
     let s = "visit jem and then the laptop";
-    assert_eq!(understand(&g, &w, s), understand(&Grammar::builtin(), &w, s));
+    assert_eq!(
+        understand(&g, &w, s),
+        understand(&Grammar::builtin(), &w, s)
+    );
     let e = Grammar::load("/nonexistent").unwrap_err().to_string();
     assert!(e.starts_with("/nonexistent/grammar.txt: "), "{e}");
 }
@@ -271,7 +447,9 @@ fn parse_tree_snapshots() {
     let w = World::iss();
     let mut out = String::new();
     for s in CORPUS {
-        let tree = parse(&g, &w, s).map(|t| t.to_string()).unwrap_or_else(|e| e.to_string());
+        let tree = parse(&g, &w, s)
+            .map(|t| t.to_string())
+            .unwrap_or_else(|e| e.to_string());
         out.push_str(&format!("{s}\n  {tree}\n  {}\n", understood(&w, s)));
     }
     insta::with_settings!({snapshot_path => "../snapshots"}, {
@@ -283,8 +461,19 @@ fn parse_tree_snapshots() {
 fn question_snapshots() {
     let g = Grammar::builtin();
     let mut out = String::new();
-    for w in [World::kibo_harmony_columbus(), paper_with(&[("kibo", "harmony")]), World::iss()] {
-        out.push_str(&format!("# {} known: {:?}\n", w.name(), w.known_facts().iter().map(ToString::to_string).collect::<Vec<_>>()));
+    for w in [
+        World::kibo_harmony_columbus(),
+        paper_with(&[("kibo", "harmony")]),
+        World::iss(),
+    ] {
+        out.push_str(&format!(
+            "# {} known: {:?}\n",
+            w.name(),
+            w.known_facts()
+                .iter()
+                .map(ToString::to_string)
+                .collect::<Vec<_>>()
+        ));
         for a in w.unknown_atoms() {
             out.push_str(&format!("{a}: {}\n", generate_question(&g, &w, &a)));
         }

@@ -87,7 +87,10 @@ fn candidates(grammar: &Grammar, world: &World, symbol: &Symbol) -> Vec<String> 
             let (a, b) = given_first(world, a, b);
             fill(
                 &t.question.connected,
-                &[("a", region(grammar, world, a)), ("b", region(grammar, world, b))],
+                &[
+                    ("a", region(grammar, world, a)),
+                    ("b", region(grammar, world, b)),
+                ],
             )
         }
         Symbol::Ask(Atom::ObjectIn(o, r)) => fill(
@@ -105,7 +108,10 @@ fn candidates(grammar: &Grammar, world: &World, symbol: &Symbol) -> Vec<String> 
                 } else {
                     &t.statement.not_connected
                 },
-                &[("a", region(grammar, world, a)), ("b", region(grammar, world, b))],
+                &[
+                    ("a", region(grammar, world, a)),
+                    ("b", region(grammar, world, b)),
+                ],
             ),
             Atom::ObjectIn(o, r) => fill(
                 if *holds {
@@ -143,7 +149,9 @@ fn candidates(grammar: &Grammar, world: &World, symbol: &Symbol) -> Vec<String> 
                     &t.command.patrol,
                     &[("targets", list(xs, &t.command.patrol_conjunction))],
                 ),
-                Command::Avoid(r) => fill(&t.command.avoid, &[("region", region(grammar, world, r))]),
+                Command::Avoid(r) => {
+                    fill(&t.command.avoid, &[("region", region(grammar, world, r))])
+                }
                 Command::Stay(r) => fill(&t.command.stay, &[("region", region(grammar, world, r))]),
             }
         }
@@ -151,7 +159,11 @@ fn candidates(grammar: &Grammar, world: &World, symbol: &Symbol) -> Vec<String> 
 }
 
 /// Say a symbol: the first candidate phrase whose parse and grounding is exactly `symbol`.
-pub fn generate(grammar: &Grammar, world: &World, symbol: &Symbol) -> Result<String, GenerationError> {
+pub fn generate(
+    grammar: &Grammar,
+    world: &World,
+    symbol: &Symbol,
+) -> Result<String, GenerationError> {
     let vocab = Vocabulary::new(grammar, world);
     let cands = candidates(grammar, world, symbol);
     for c in &cands {
@@ -205,7 +217,10 @@ pub fn describe_location(grammar: &Grammar, world: &World) -> String {
     let r = &grammar.templates.reply;
     match world.robot_region() {
         Some(id) => {
-            let e = region(grammar, world, id).into_iter().next().unwrap_or_default();
+            let e = region(grammar, world, id)
+                .into_iter()
+                .next()
+                .unwrap_or_default();
             r.location.replace("{region}", &e)
         }
         None => r.unknown_location.clone(),

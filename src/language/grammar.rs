@@ -156,8 +156,8 @@ pub struct Grammar {
 
 /// Classes grounding reads; a lexicon must declare them.
 const REQUIRED_CLASSES: &[&str] = &[
-    "region", "object", "unknown", "head", "cc", "goto", "visit", "patrol", "avoid", "stay",
-    "neg", "in", "yes", "no",
+    "region", "object", "unknown", "head", "cc", "goto", "visit", "patrol", "avoid", "stay", "neg",
+    "in", "yes", "no",
 ];
 
 /// File names inside a grammar directory.
@@ -360,8 +360,14 @@ impl Grammar {
     /// The shipped grammar (`grammar/`, compiled in).
     pub fn builtin() -> Grammar {
         Grammar::from_texts(
-            (Path::new("grammar/grammar.txt"), include_str!("../../grammar/grammar.txt")),
-            (Path::new("grammar/lexicon.toml"), include_str!("../../grammar/lexicon.toml")),
+            (
+                Path::new("grammar/grammar.txt"),
+                include_str!("../../grammar/grammar.txt"),
+            ),
+            (
+                Path::new("grammar/lexicon.toml"),
+                include_str!("../../grammar/lexicon.toml"),
+            ),
             (
                 Path::new("grammar/generation.toml"),
                 include_str!("../../grammar/generation.toml"),

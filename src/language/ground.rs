@@ -90,8 +90,7 @@ fn find_child<'t>(t: &'t ParseTree, label: &str) -> Option<&'t ParseTree> {
 /// negation of "no, it isn't" sits in the tag's VP).
 fn has_class(t: &ParseTree, class: &str) -> bool {
     find_word(t, &[class]).is_some()
-        || t
-            .children()
+        || t.children()
             .iter()
             .filter(|c| c.label() == "VP")
             .any(|c| find_word(c, &[class]).is_some())
@@ -102,7 +101,10 @@ const VERBS: &[&str] = &["goto", "visit", "patrol", "avoid", "stay"];
 impl Grounder<'_> {
     fn text(&self, t: &ParseTree) -> String {
         let s = t.span();
-        self.input.get(s.start..s.end).unwrap_or_default().to_string()
+        self.input
+            .get(s.start..s.end)
+            .unwrap_or_default()
+            .to_string()
     }
 
     fn ungroundable(&self, t: &ParseTree, expected: &str) -> LanguageError {

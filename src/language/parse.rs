@@ -118,17 +118,20 @@ impl fmt::Display for ParseTree {
     }
 }
 
+/// A phrase (its words) and, for regions and objects, the id it refers to.
+type Entry = (Vec<String>, Option<String>);
+
 /// The words a class can match in one parse: lexicon phrases, plus world names for regions and
 /// objects.
 pub(crate) struct Vocabulary {
     /// class → (phrase words, sense)
-    entries: HashMap<String, Vec<(Vec<String>, Option<String>)>>,
+    entries: HashMap<String, Vec<Entry>>,
     known: HashSet<String>,
 }
 
 impl Vocabulary {
     pub(crate) fn new(grammar: &Grammar, world: &World) -> Vocabulary {
-        let mut entries: HashMap<String, Vec<(Vec<String>, Option<String>)>> = HashMap::new();
+        let mut entries: HashMap<String, Vec<Entry>> = HashMap::new();
         for (class, phrases) in &grammar.class_words {
             entries.insert(
                 class.clone(),
@@ -138,7 +141,9 @@ impl Vocabulary {
         let heads: Vec<Vec<String>> = grammar.class_words.get("head").cloned().unwrap_or_default();
         let strip_head = |name: &str| -> Vec<String> {
             let mut w = phrase_words(name);
-            if w.len() > 1 && w.last().is_some_and(|l| heads.iter().any(|h| h == &[l.clone()]))
+            if w.len() > 1
+                && w.last()
+                    .is_some_and(|l| heads.iter().any(|h| h == std::slice::from_ref(l)))
             {
                 w.pop();
             }
@@ -146,11 +151,10 @@ impl Vocabulary {
         };
         let named = |in_world: Vec<(&str, &str)>,
                      lexicon: &[(String, Vec<Vec<String>>)]|
-         -> Vec<(Vec<String>, Option<String>)> {
-            let mut out: Vec<(Vec<String>, Option<String>)> = Vec::new();
+         -> Vec<Entry> {
+            let mut out: Vec<Entry> = Vec::new();
             let mut push = |p: Vec<String>, id: &str| {
-                if !p.is_empty() && !out.iter().any(|(q, s)| q == &p && s.as_deref() == Some(id))
-                {
+                if !p.is_empty() && !out.iter().any(|(q, s)| q == &p && s.as_deref() == Some(id)) {
                     out.push((p, Some(id.to_string())));
                 }
             };
@@ -265,7 +269,11 @@ impl Parser<'_> {
             ParseTree::Word(Word {
                 tag: tag.clone(),
                 class: class.to_string(),
-                text: ws.iter().map(|t| t.text.as_str()).collect::<Vec<_>>().join(" "),
+                text: ws
+                    .iter()
+                    .map(|t| t.text.as_str())
+                    .collect::<Vec<_>>()
+                    .join(" "),
                 sense,
                 span,
             })

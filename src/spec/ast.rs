@@ -34,11 +34,17 @@ pub enum Expr {
 impl Expr {
     /// The current-state variable `name`.
     pub fn var(name: impl Into<String>) -> Expr {
-        Expr::Var { name: name.into(), next: false }
+        Expr::Var {
+            name: name.into(),
+            next: false,
+        }
     }
     /// The next-state (primed) variable `name'`.
     pub fn next(name: impl Into<String>) -> Expr {
-        Expr::Var { name: name.into(), next: true }
+        Expr::Var {
+            name: name.into(),
+            next: true,
+        }
     }
     /// `!self`
     pub fn not(self) -> Expr {

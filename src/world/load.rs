@@ -147,11 +147,9 @@ impl World {
                 atom: Atom::Connected(a, b),
                 holds: c.connected,
             };
-            world
-                .add_fact(&fact)
-                .map_err(|e| WorldError::Invalid {
-                    reason: format!("connection {}: {e}", fact.atom),
-                })?;
+            world.add_fact(&fact).map_err(|e| WorldError::Invalid {
+                reason: format!("connection {}: {e}", fact.atom),
+            })?;
         }
         if let Some(r) = file.robot {
             world
@@ -166,8 +164,10 @@ impl World {
     /// The paper's world (`specs/worlds/kibo-harmony-columbus.toml`, compiled in): kibo,
     /// harmony, columbus in that order, no connection known, robot in kibo.
     pub fn kibo_harmony_columbus() -> World {
-        World::from_toml(include_str!("../../specs/worlds/kibo-harmony-columbus.toml"))
-            .expect("the shipped world file is valid (tested)")
+        World::from_toml(include_str!(
+            "../../specs/worlds/kibo-harmony-columbus.toml"
+        ))
+        .expect("the shipped world file is valid (tested)")
     }
 
     /// The default world (`specs/worlds/iss.toml`, compiled in): the seven US-segment modules

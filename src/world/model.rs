@@ -58,7 +58,11 @@ impl World {
     ) -> Result<World, WorldError> {
         let invalid = |reason: String| Err(WorldError::Invalid { reason });
         let mut seen = BTreeSet::new();
-        for id in regions.iter().map(|r| &r.id).chain(objects.iter().map(|o| &o.id)) {
+        for id in regions
+            .iter()
+            .map(|r| &r.id)
+            .chain(objects.iter().map(|o| &o.id))
+        {
             if id.is_empty() {
                 return invalid("an id is empty".to_string());
             }
@@ -315,6 +319,9 @@ impl World {
         for s in &mut successors {
             s.sort_unstable();
         }
-        Kripke::new(self.regions.iter().map(|r| r.id.clone()).collect(), successors)
+        Kripke::new(
+            self.regions.iter().map(|r| r.id.clone()).collect(),
+            successors,
+        )
     }
 }

@@ -1,0 +1,125 @@
+//! Property tests: the parser never panics, and every sentence the robot can generate
+//! understands back to the symbol it says.
+
+use proptest::prelude::*;
+use specrepair::language::*;
+use specrepair::world::*;
+
+fn world() -> World {
+    World::iss()
+}
+
+/// Words the grammar knows, mixed with noise, so random input reaches deep into the grammar.
+const WORDS: &[&str] = &[
+    "the",
+    "kibo",
+    "capsule",
+    "is",
+    "not",
+    "n't",
+    "connected",
+    "to",
+    "in",
+    "go",
+    "visit",
+    "and",
+    "then",
+    "patrol",
+    "avoid",
+    "stay",
+    "yes",
+    "no",
+    "it",
+    "where",
+    "are",
+    "you",
+    "laptop",
+    "node",
+    "2",
+    "jem",
+    "bridge",
+    "?",
+    ".",
+    "isn't",
+    "please",
+    "out",
+    "of",
+    "cupola",
+    "lab",
+    "xyzzy",
+];
+
+fn target() -> impl Strategy<Value = Target> {
+    let w = world();
+    let regions: Vec<String> = w.regions().iter().map(|r| r.id.clone()).collect();
+    let objects: Vec<String> = w.objects().iter().map(|o| o.id.clone()).collect();
+    prop_oneof![
+        prop::sample::select(regions).prop_map(Target::Region),
+        prop::sample::select(objects).prop_map(Target::Object),
+    ]
+}
+
+fn region() -> impl Strategy<Value = String> {
+    prop::sample::select(
+        world()
+            .regions()
+            .iter()
+            .map(|r| r.id.clone())
+            .collect::<Vec<_>>(),
+    )
+}
+
+fn atom() -> impl Strategy<Value = Atom> {
+    let w = world();
+    let objects: Vec<String> = w.objects().iter().map(|o| o.id.clone()).collect();
+    prop_oneof![
+        (region(), region())
+            .prop_filter("distinct", |(a, b)| a != b)
+            .prop_map(|(a, b)| Atom::Connected(a, b)),
+        (prop::sample::select(objects), region()).prop_map(|(o, r)| Atom::ObjectIn(o, r)),
+    ]
+}
+
+fn symbol() -> impl Strategy<Value = Symbol> {
+    prop_oneof![
+        (atom(), any::<bool>()).prop_map(|(atom, holds)| Symbol::Declare(Fact { atom, holds })),
+        atom().prop_map(Symbol::Ask),
+        any::<bool>().prop_map(Symbol::Answer),
+        Just(Symbol::Query(QueryKind::WhereAreYou)),
+        target().prop_map(|t| Symbol::Command(Command::GoTo(t))),
+        prop::collection::vec(target(), 1..5).prop_map(|t| Symbol::Command(Command::Visit(t))),
+        prop::collection::vec(target(), 1..5).prop_map(|t| Symbol::Command(Command::Patrol(t))),
+        region().prop_map(|r| Symbol::Command(Command::Avoid(r))),
+        region().prop_map(|r| Symbol::Command(Command::Stay(r))),
+    ]
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(512))]
+
+    #[test]
+    fn arbitrary_strings_never_panic(s in any::<String>()) {
+        let _ = understand(&Grammar::builtin(), &world(), &s);
+    }
+
+    #[test]
+    fn word_salad_never_panics(words in prop::collection::vec(prop::sample::select(WORDS), 0..60)) {
+        let s = words.join(" ");
+        let g = Grammar::builtin();
+        match understand(&g, &world(), &s) {
+            Ok(_) => {}
+            Err(e) => prop_assert!(!e.to_string().is_empty()),
+        }
+    }
+
+    #[test]
+    fn generated_sentences_parse_back(sym in symbol()) {
+        let g = Grammar::builtin();
+        let w = world();
+        let s = generate(&g, &w, &sym).map_err(|e| TestCaseError::fail(e.to_string()))?;
+        prop_assert_eq!(understand(&g, &w, &s), Ok(sym), "{}", s);
+        // Case and punctuation do not matter.
+        let shouted = format!("{}.", s.to_uppercase());
+        prop_assert!(understand(&g, &w, &shouted).is_ok(), "{}", shouted);
+    }
+}
