@@ -482,3 +482,51 @@ fn question_snapshots() {
         insta::assert_snapshot!("questions", out);
     });
 }
+
+#[test]
+fn adversarial_input_is_fast() {
+    let g = Grammar::builtin();
+    let w = World::iss();
+    let inputs = [
+        format!("visit {}kibo", "kibo and ".repeat(19)),
+        format!("visit {}kibo", "the kibo capsule and then ".repeat(9)),
+        format!("go to the {}", "bridge ".repeat(37)),
+        format!("the {} is connected to the kibo capsule", "x ".repeat(33)),
+        "and ".repeat(40),
+        "the ".repeat(40),
+    ];
+    for s in &inputs {
+        let t = std::time::Instant::now();
+        let _ = understand(&g, &w, s);
+        assert!(t.elapsed().as_millis() < 500, "{s}: {:?}", t.elapsed());
+    }
+}
+
+#[test]
+fn grammar_file_errors_name_file_and_line() {
+    let dir = std::env::temp_dir().join(format!("specrepair-grammar-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let src = concat!(env!("CARGO_MANIFEST_DIR"), "/grammar");
+    for f in ["lexicon.toml", "generation.toml"] {
+        std::fs::copy(format!("{src}/{f}"), dir.join(f)).unwrap();
+    }
+    let cases = [
+        (
+            "S -> NP\nNP -> @nosuch\n",
+            "grammar.txt:2: @nosuch is not a class of lexicon.toml",
+        ),
+        ("S -> NQ\n", "grammar.txt:1: no rule NQ"),
+        ("S = NP\n", "grammar.txt:1: cannot read"),
+        ("NP -> @det\n", "no rule S"),
+        (
+            "S -> NP\nNP -> @det\ndescribe X \"x\"\n",
+            "grammar.txt:3: describe: no rule X",
+        ),
+    ];
+    for (text, want) in cases {
+        std::fs::write(dir.join("grammar.txt"), text).unwrap();
+        let e = Grammar::load(&dir).unwrap_err().to_string();
+        assert!(e.contains(want), "{text:?}: {e}");
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}

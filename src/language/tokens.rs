@@ -155,3 +155,52 @@ pub fn phrase_words(phrase: &str) -> Vec<String> {
         .map(|t| t.into_iter().map(|t| t.text).collect())
         .unwrap_or_default()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn words(s: &str) -> Vec<(String, usize)> {
+        tokenize(s)
+            .unwrap()
+            .into_iter()
+            .map(|t| (t.text, t.span.column))
+            .collect()
+    }
+
+    #[test]
+    fn columns_are_characters_and_nt_splits() {
+        assert_eq!(
+            words("No, it isn't."),
+            [
+                ("no".into(), 1),
+                ("it".into(), 5),
+                ("is".into(), 8),
+                ("n't".into(), 10)
+            ]
+        );
+        assert_eq!(words("é kibo"), [("é".into(), 1), ("kibo".into(), 3)]);
+        assert_eq!(
+            words("u.s. lab"),
+            [("u".into(), 1), ("s".into(), 3), ("lab".into(), 6)]
+        );
+        assert_eq!(
+            words("'kibo' node_2"),
+            [("kibo".into(), 2), ("node".into(), 8), ("2".into(), 13)]
+        );
+        assert!(words("").is_empty());
+    }
+
+    #[test]
+    fn bad_characters_and_long_input() {
+        assert_eq!(
+            tokenize("go @"),
+            Err(LanguageError::InvalidCharacter { ch: '@', column: 4 })
+        );
+        assert!(matches!(
+            tokenize(&"a ".repeat(MAX_WORDS + 1)),
+            Err(LanguageError::TooLong { .. })
+        ));
+        assert_eq!(tokenize(&"a ".repeat(MAX_WORDS)).unwrap().len(), MAX_WORDS);
+    }
+}
