@@ -357,7 +357,8 @@ impl Grammar {
         Grammar::from_texts((&g.0, &g.1), (&l.0, &l.1), (&t.0, &t.1))
     }
 
-    /// The shipped grammar (`grammar/`, compiled in).
+    /// The shipped grammar (`grammar/`, compiled in). Reads the files on every call (about a
+    /// millisecond): build it once and share it.
     pub fn builtin() -> Grammar {
         Grammar::from_texts(
             (
