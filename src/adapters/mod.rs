@@ -1,6 +1,8 @@
 //! Simulator adapters: the [`Simulator`] trait that the executor flies, with the built-in
 //! dynamics simulator and the out-of-process PyBullet bridge as implementations.
 
+pub mod pybullet;
+
 use crate::sim::RigidState;
 
 /// Number of propulsion nozzles on Astrobee (6 per propulsion module).
