@@ -104,7 +104,11 @@ fn missing_interpreter_is_unavailable() {
     config.python = PathBuf::from("/nonexistent/bin/python3");
     match PyBulletSim::start(&config) {
         Err(SimError::Unavailable(m)) => {
-            assert!(m.contains("not found") && m.contains("/nonexistent/bin/python3"), "{m}")
+            println!("{m}");
+            assert!(
+                m.contains("not found") && m.contains("/nonexistent/bin/python3"),
+                "{m}"
+            )
         }
         Err(e) => panic!("wrong error: {e}"),
         Ok(_) => panic!("started without an interpreter"),
@@ -142,7 +146,10 @@ impl Drop for TempDir {
 fn pybullet_not_importable_is_unavailable_with_the_bridge_message() {
     // A `pybullet` module that fails to import shadows the real one.
     let dir = TempDir::new("noimport");
-    dir.write("pybullet.py", "raise ImportError('no pybullet in this test')\n");
+    dir.write(
+        "pybullet.py",
+        "raise ImportError('no pybullet in this test')\n",
+    );
     let python = specrepair::adapters::pybullet::python_from_env();
     let wrapper = dir.write(
         "python",
@@ -157,7 +164,11 @@ fn pybullet_not_importable_is_unavailable_with_the_bridge_message() {
     config.python = wrapper;
     match PyBulletSim::start(&config) {
         Err(SimError::Unavailable(m)) => {
-            assert!(m.contains("not importable") && m.contains("no pybullet in this test"), "{m}")
+            println!("{m}");
+            assert!(
+                m.contains("not importable") && m.contains("no pybullet in this test"),
+                "{m}"
+            )
         }
         Err(e) => panic!("wrong error: {e}"),
         Ok(_) => panic!("started without pybullet"),
@@ -173,19 +184,30 @@ fn make_executable(path: &PathBuf) {
 fn protocol_violations_are_reported() {
     let dir = TempDir::new("protocol");
     let cases = [
-        ("garbage.py", "print('hello there', flush=True)\nimport sys; sys.stdin.read()\n", "not JSON"),
+        (
+            "garbage.py",
+            "print('hello there', flush=True)\nimport sys; sys.stdin.read()\n",
+            "not JSON",
+        ),
         (
             "future.py",
             "import json, sys\nfor l in sys.stdin:\n    print(json.dumps({'ok': True, 'protocol': 99}), flush=True)\n",
-            "protocol Some(99)",
+            "protocol 99, this build expects 1",
         ),
-        ("crash.py", "import sys\nsys.stderr.write('bridge exploded\\n')\nsys.exit(7)\n", "exit status 7"),
+        (
+            "crash.py",
+            "import sys\nsys.stderr.write('bridge exploded\\n')\nsys.exit(7)\n",
+            "exit status 7",
+        ),
     ];
     for (name, source, expect) in cases {
         let mut config = PyBulletConfig::new(urdf());
         config.bridge_script = Some(dir.write(name, source));
         match PyBulletSim::start(&config) {
-            Err(SimError::Unavailable(m)) => assert!(m.contains(expect), "{name}: {m}"),
+            Err(SimError::Unavailable(m)) => {
+                println!("{name}: {m}");
+                assert!(m.contains(expect), "{name}: {m}")
+            }
             Err(e) => panic!("{name}: wrong error: {e}"),
             Ok(_) => panic!("{name}: started"),
         }
@@ -206,11 +228,17 @@ fn bridge_killed_mid_run_gives_failed() {
         .unwrap();
     assert!(status.success());
     match sim.step(&[0.0; NOZZLES], DT_S) {
-        Err(SimError::Failed(m)) => assert!(m.contains("died") && m.contains("signal 9"), "{m}"),
+        Err(SimError::Failed(m)) => {
+            println!("{m}");
+            assert!(m.contains("died") && m.contains("signal 9"), "{m}")
+        }
         other => panic!("expected Failed, got {other:?}"),
     }
     // Stays failed, and the last good state is still there.
-    assert!(matches!(sim.step(&[0.0; NOZZLES], DT_S), Err(SimError::Failed(_))));
+    assert!(matches!(
+        sim.step(&[0.0; NOZZLES], DT_S),
+        Err(SimError::Failed(_))
+    ));
     assert_eq!(sim.state(), before);
 }
 
@@ -229,7 +257,11 @@ fn free_floating_conserves_momentum_with_zero_thrust() {
     assert!((s0.position_iss - start_state.position_iss).norm() < 1e-12);
     assert!((s0.velocity_iss - start_state.velocity_iss).norm() < 1e-12);
     assert!((s0.omega_body - start_state.omega_body).norm() < 1e-12);
-    let (p0, v0, h0) = (com_iss(&s0), com_velocity_iss(&s0), angular_momentum_iss(&s0));
+    let (p0, v0, h0) = (
+        com_iss(&s0),
+        com_velocity_iss(&s0),
+        angular_momentum_iss(&s0),
+    );
     let e0 = 0.5 * s0.omega_body.dot(&(inertia() * s0.omega_body));
     let (mut max_dv, mut max_dp, mut max_dh, mut max_de) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
     let steps = (10.0 / DT_S).round() as usize;
@@ -277,11 +309,16 @@ fn constant_force_through_the_com_matches_the_analytic_trajectory() {
         max_dv = max_dv.max((s.velocity_iss - (v0 + a * t)).norm());
         max_rot = max_rot.max(s.attitude_iss_from_body.angle_to(&q) + s.omega_body.norm());
     }
-    println!("constant force, 10 s: |dp| {max_dp:.2e} m, |dv| {max_dv:.2e} m/s, rotation {max_rot:.2e}");
+    println!(
+        "constant force, 10 s: |dp| {max_dp:.2e} m, |dv| {max_dv:.2e} m/s, rotation {max_rot:.2e}"
+    );
     // Semi-implicit Euler with h = 8 ms is off by a h t / 2 = 0.9 mm at 10 s.
     assert!(max_dp < 2e-3, "position off by {max_dp}");
     assert!(max_dv < 1e-9, "velocity off by {max_dv}");
-    assert!(max_rot < 1e-9, "a force through the CoM rotated the body by {max_rot}");
+    assert!(
+        max_rot < 1e-9,
+        "a force through the CoM rotated the body by {max_rot}"
+    );
 }
 
 #[test]
@@ -359,14 +396,18 @@ fn station_json_parsing_errors() {
     .unwrap();
     assert_eq!(
         ok,
-        vec![KeepinBox { min_m: Vector3::zeros(), max_m: Vector3::new(1.0, 2.0, 3.0) }]
+        vec![KeepinBox {
+            min_m: Vector3::zeros(),
+            max_m: Vector3::new(1.0, 2.0, 3.0)
+        }]
     );
 }
 
 #[test]
 fn sixty_second_flight_runs_faster_than_real_time() {
     let mut sim = start();
-    sim.reset(&RigidState::at_rest(Vector3::new(2.0, 0.0, 4.8))).unwrap();
+    sim.reset(&RigidState::at_rest(Vector3::new(2.0, 0.0, 4.8)))
+        .unwrap();
     let thrusts = allocate(Vector3::new(0.05, 0.0, 0.0), Vector3::new(0.0, 0.0, 0.002));
     let steps = (60.0 / DT_S).round() as usize;
     let t0 = Instant::now();

@@ -111,9 +111,14 @@ pub fn keepin_boxes_from_station_json(text: &str) -> Result<Vec<KeepinBox>, Stri
     };
     let mut boxes = Vec::new();
     for list in lists {
-        for b in list.as_array().ok_or("station json: keepin_boxes is not a list")? {
+        for b in list
+            .as_array()
+            .ok_or("station json: keepin_boxes is not a list")?
+        {
             let (Some(min_m), Some(max_m)) = (vec3(b.get("min_m")), vec3(b.get("max_m"))) else {
-                return Err(format!("station json: keep-in box without min_m/max_m: {b}"));
+                return Err(format!(
+                    "station json: keep-in box without min_m/max_m: {b}"
+                ));
             };
             boxes.push(KeepinBox { min_m, max_m });
         }
@@ -268,20 +273,22 @@ impl PyBulletSim {
             SimError::Failed(m) => SimError::Unavailable(m),
             other => other,
         };
-        let hello = sim.request(&json!({"cmd": "hello"})).map_err(to_unavailable)?;
+        let hello = sim
+            .request(&json!({"cmd": "hello"}))
+            .map_err(to_unavailable)?;
         let protocol = hello.get("protocol").and_then(Value::as_u64);
         if protocol != Some(PROTOCOL_VERSION) {
             return Err(SimError::Unavailable(format!(
-                "PyBullet bridge speaks protocol {protocol:?}, this build expects \
-                 {PROTOCOL_VERSION} (reply: {hello})"
+                "PyBullet bridge speaks protocol {}, this build expects \
+                 {PROTOCOL_VERSION} (reply: {hello})",
+                protocol.map_or("(none)".to_owned(), |p| p.to_string())
             )));
         }
         sim.info.pybullet_version = str_field(&hello, "pybullet");
         sim.info.python_version = str_field(&hello, "python");
 
-        let urdf = std::fs::canonicalize(&config.urdf).map_err(|e| {
-            SimError::Unavailable(format!("URDF {}: {e}", config.urdf.display()))
-        })?;
+        let urdf = std::fs::canonicalize(&config.urdf)
+            .map_err(|e| SimError::Unavailable(format!("URDF {}: {e}", config.urdf.display())))?;
         let walls: Vec<Value> = config
             .walls
             .iter()
@@ -335,27 +342,30 @@ impl PyBulletSim {
         line.push('\n');
         // A write error means the bridge is gone; reading below then finds the pipe closed
         // (or finds the bridge's last words, e.g. the import error line).
-        let write_ok = self
-            .stdin
-            .as_mut()
-            .is_some_and(|w| w.write_all(line.as_bytes()).and_then(|()| w.flush()).is_ok());
+        let write_ok = self.stdin.as_mut().is_some_and(|w| {
+            w.write_all(line.as_bytes())
+                .and_then(|()| w.flush())
+                .is_ok()
+        });
         let reply = match self.replies.recv_timeout(self.timeout) {
             Ok(reply) => reply,
             Err(RecvTimeoutError::Timeout) => {
-                let _ = self.child.kill();
-                return Err(self.die(format!(
+                return Err(self.kill_and_die(format!(
                     "PyBullet bridge gave no reply to `{cmd}` within {:?}",
                     self.timeout
                 )));
             }
             Err(RecvTimeoutError::Disconnected) => {
-                let how = if write_ok { "" } else { " (its stdin is closed)" };
+                let how = if write_ok {
+                    ""
+                } else {
+                    " (its stdin is closed)"
+                };
                 return Err(self.die(format!("PyBullet bridge died during `{cmd}`{how}")));
             }
         };
         let value: Value = serde_json::from_str(&reply).map_err(|e| {
-            let _ = self.child.kill();
-            self.die(format!(
+            self.kill_and_die(format!(
                 "PyBullet bridge protocol violation: reply to `{cmd}` is not JSON ({e}): {reply:.200}"
             ))
         })?;
@@ -376,23 +386,36 @@ impl PyBulletSim {
                     )))
                 }
             }
-            None => {
-                let _ = self.child.kill();
-                Err(self.die(format!(
-                    "PyBullet bridge protocol violation: reply to `{cmd}` has no `ok`: {reply:.200}"
-                )))
-            }
+            None => Err(self.kill_and_die(format!(
+                "PyBullet bridge protocol violation: reply to `{cmd}` has no `ok`: {reply:.200}"
+            ))),
         }
+    }
+
+    /// Kills the bridge (it hung or broke the protocol) and builds the error.
+    fn kill_and_die(&mut self, what: String) -> SimError {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+        self.finish_death(what, "killed by the adapter".into())
     }
 
     /// Marks the bridge dead and builds the error: what happened, exit status, stderr tail.
     fn die(&mut self, what: String) -> SimError {
         self.stdin = None;
         let status = wait_with_timeout(&mut self.child, Duration::from_secs(2));
-        if status.is_none() {
-            let _ = self.child.kill();
-            let _ = self.child.wait();
-        }
+        let status = match status {
+            Some(s) => describe_status(s),
+            None => {
+                let _ = self.child.kill();
+                let _ = self.child.wait();
+                "did not exit, killed".into()
+            }
+        };
+        self.finish_death(what, status)
+    }
+
+    fn finish_death(&mut self, what: String, status: String) -> SimError {
+        self.stdin = None;
         if let Some(t) = self.stderr_thread.take() {
             let _ = t.join();
         }
@@ -401,10 +424,6 @@ impl PyBulletSim {
             String::from_utf8_lossy(&tail.iter().copied().collect::<Vec<u8>>()).into_owned()
         };
         let tail = tail.trim();
-        let status = match status {
-            Some(s) => describe_status(s),
-            None => "did not exit, killed".into(),
-        };
         let msg = if tail.is_empty() {
             format!("{what}; {status}; stderr empty")
         } else {
@@ -475,10 +494,12 @@ impl Simulator for PyBulletSim {
 
 impl Drop for PyBulletSim {
     fn drop(&mut self) {
-        if self.dead.is_none() {
-            if let Some(w) = self.stdin.as_mut() {
-                let _ = w.write_all(b"{\"cmd\": \"quit\"}\n").and_then(|()| w.flush());
-            }
+        if self.dead.is_none()
+            && let Some(w) = self.stdin.as_mut()
+        {
+            let _ = w
+                .write_all(b"{\"cmd\": \"quit\"}\n")
+                .and_then(|()| w.flush());
         }
         self.stdin = None; // EOF also ends the bridge
         if wait_with_timeout(&mut self.child, Duration::from_secs(2)).is_none() {
