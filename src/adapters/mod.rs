@@ -28,3 +28,4 @@ pub trait Simulator {
     /// The current state.
     fn state(&self) -> RigidState;
 }
+pub mod builtin;

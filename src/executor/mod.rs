@@ -26,3 +26,4 @@ pub trait Plant {
     /// the location is returned unchanged.
     fn advance(&mut self, target: &str) -> Result<String, ExecError>;
 }
+pub mod physical;

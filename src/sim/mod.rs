@@ -3,3 +3,11 @@
 pub mod state;
 
 pub use state::RigidState;
+pub mod allocation;
+pub mod control;
+pub mod dynamics;
+pub mod error;
+pub mod plot;
+pub mod propulsion;
+pub mod robot;
+pub mod station;

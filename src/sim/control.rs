@@ -1,0 +1,429 @@
+//! Position and attitude control with NASA's law and gains, and a waypoint reference that obeys
+//! the flight mode's velocity and acceleration limits. Numbers from NASA Astrobee flight software
+//! (Apache-2.0), read from `specs/robots/astrobee_gnc.json` (sources: `astrobee/config/worlds/iss.config`,
+//! `gnc/ctl/src/ctl.cc`, `gnc/gnc_autocode/include/gnc_autocode/ctl.h`).
+//!
+//! Law (`ctl.cc`), per axis:
+//! `v_err = v_ref + (pos_kp/vel_kd) e_p + I_p - v`, `F_body = sat_norm(m (vel_kd R v_err + R a_ref), 100 N)`;
+//! `e_q = vec(conj(q) q_cmd)`, `w_err = w_ref + I_q + (att_kp/omega_kd) e_q - w`,
+//! `tau_body = J alpha_ref + (omega_kd diag J) w_err + w x (J w)`.
+
+use std::path::{Path, PathBuf};
+
+use nalgebra::{Matrix3, UnitQuaternion, Vector3, Vector6};
+use serde::Deserialize;
+
+use super::RigidState;
+use super::dynamics::Drag;
+use super::error::{LoadError, all_finite, read_json};
+
+/// Controller gains (identical in all five ISS flight modes).
+#[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
+pub struct Gains {
+    /// Attitude proportional gain per axis.
+    pub att_kp: [f64; 3],
+    /// Attitude integral gain per axis.
+    pub att_ki: [f64; 3],
+    /// Angular-rate derivative gain per axis.
+    pub omega_kd: [f64; 3],
+    /// Position proportional gain per axis.
+    pub pos_kp: [f64; 3],
+    /// Position integral gain per axis.
+    pub pos_ki: [f64; 3],
+    /// Velocity derivative gain per axis.
+    pub vel_kd: [f64; 3],
+}
+
+/// One flight mode's limits (`iss.config` `world_flight_modes`).
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+pub struct FlightMode {
+    /// Name (`off`, `nominal`, `difficult`, `quiet`, `precision`).
+    pub name: String,
+    /// Impeller speed command (0 off .. 3 aggressive).
+    pub speed_cmd: usize,
+    /// Velocity limit [m/s].
+    pub hard_limit_vel_m_s: f64,
+    /// Acceleration limit [m/s^2].
+    pub hard_limit_accel_m_s2: f64,
+    /// Angular-rate limit [rad/s].
+    pub hard_limit_omega_rad_s: f64,
+    /// Angular-acceleration limit [rad/s^2].
+    pub hard_limit_alpha_rad_s2: f64,
+    /// Position tolerance [m].
+    pub tolerance_pos_m: f64,
+    /// Attitude tolerance [rad].
+    pub tolerance_att_rad: f64,
+    /// Planning collision radius [m].
+    pub collision_radius_m: f64,
+}
+
+#[derive(Deserialize)]
+struct DragFile {
+    drag_coefficient: f64,
+    area_m2: f64,
+    air_density_kg_m3: f64,
+}
+
+#[derive(Deserialize)]
+struct GncFile {
+    rate_hz: f64,
+    gains: Gains,
+    position_integrator_sat_m_s: f64,
+    attitude_integrator_sat_rad_s: f64,
+    linear_force_limit_n: f64,
+    stopping_vel_thresh_m_s: f64,
+    stopping_omega_thresh_rad_s: f64,
+    default_flight_mode: String,
+    flight_modes: Vec<FlightMode>,
+    drag: DragFile,
+}
+
+/// GNC constants: control rate, gains, saturations, flight modes, drag.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GncConfig {
+    /// Control rate [Hz] (62.5).
+    pub rate_hz: f64,
+    /// Gains.
+    pub gains: Gains,
+    /// Position integrator clamp per axis [m/s].
+    pub position_integrator_sat_m_s: f64,
+    /// Attitude integrator clamp per axis [rad/s].
+    pub attitude_integrator_sat_rad_s: f64,
+    /// Norm limit of the commanded force [N].
+    pub linear_force_limit_n: f64,
+    /// Speed below which the robot counts as stopped [m/s].
+    pub stopping_vel_thresh_m_s: f64,
+    /// Rate below which the robot counts as stopped [rad/s].
+    pub stopping_omega_thresh_rad_s: f64,
+    /// Name of the default flight mode (`nominal`).
+    pub default_flight_mode: String,
+    /// All flight modes.
+    pub flight_modes: Vec<FlightMode>,
+    /// NASA's drag model.
+    pub drag: Drag,
+}
+
+impl GncConfig {
+    /// Path of the GNC file shipped with the crate.
+    pub fn default_path() -> PathBuf {
+        PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/specs/robots/astrobee_gnc.json"))
+    }
+
+    /// Loads the shipped GNC constants.
+    pub fn default_astrobee() -> Result<GncConfig, LoadError> {
+        GncConfig::load(&GncConfig::default_path())
+    }
+
+    /// Loads a GNC JSON file (see `specs/robots/astrobee_gnc.json`).
+    pub fn load(path: &Path) -> Result<GncConfig, LoadError> {
+        let f: GncFile = read_json(path)?;
+        let g = &f.gains;
+        let gains_ok = [g.att_kp, g.att_ki, g.omega_kd, g.pos_kp, g.pos_ki, g.vel_kd]
+            .iter()
+            .all(|v| all_finite(v) && v.iter().all(|x| *x >= 0.0))
+            && g.vel_kd.iter().chain(g.omega_kd.iter()).all(|x| *x > 0.0);
+        if !gains_ok {
+            return Err(LoadError::invalid(path, "gains must be finite, kd gains positive"));
+        }
+        if !(f.rate_hz.is_finite() && f.rate_hz > 0.0) {
+            return Err(LoadError::invalid(path, "rate_hz must be positive"));
+        }
+        for m in &f.flight_modes {
+            let v = [m.hard_limit_vel_m_s, m.hard_limit_accel_m_s2, m.hard_limit_omega_rad_s, m.hard_limit_alpha_rad_s2];
+            if !all_finite(&v) || v.iter().any(|x| *x <= 0.0) {
+                return Err(LoadError::invalid(path, format!("flight mode {}: limits must be positive", m.name)));
+            }
+        }
+        if !f.flight_modes.iter().any(|m| m.name == f.default_flight_mode) {
+            return Err(LoadError::invalid(path, format!("default flight mode {} is not defined", f.default_flight_mode)));
+        }
+        Ok(GncConfig {
+            rate_hz: f.rate_hz,
+            gains: f.gains,
+            position_integrator_sat_m_s: f.position_integrator_sat_m_s,
+            attitude_integrator_sat_rad_s: f.attitude_integrator_sat_rad_s,
+            linear_force_limit_n: f.linear_force_limit_n,
+            stopping_vel_thresh_m_s: f.stopping_vel_thresh_m_s,
+            stopping_omega_thresh_rad_s: f.stopping_omega_thresh_rad_s,
+            default_flight_mode: f.default_flight_mode,
+            flight_modes: f.flight_modes,
+            drag: Drag {
+                drag_coefficient: f.drag.drag_coefficient,
+                area_m2: f.drag.area_m2,
+                air_density_kg_m3: f.drag.air_density_kg_m3,
+            },
+        })
+    }
+
+    /// A flight mode by name.
+    pub fn flight_mode(&self, name: &str) -> Option<&FlightMode> {
+        self.flight_modes.iter().find(|m| m.name == name)
+    }
+
+    /// The control period [s] (0.016).
+    pub fn dt_s(&self) -> f64 {
+        1.0 / self.rate_hz
+    }
+}
+
+/// Reference the controller tracks (trajectory setpoint).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Reference {
+    /// Body-origin position [m, ISS].
+    pub position_iss: Vector3<f64>,
+    /// Velocity [m/s, ISS].
+    pub velocity_iss: Vector3<f64>,
+    /// Acceleration feed-forward [m/s^2, ISS].
+    pub accel_iss: Vector3<f64>,
+    /// Commanded attitude (body to ISS).
+    pub attitude_iss_from_body: UnitQuaternion<f64>,
+    /// Angular-rate feed-forward [rad/s, body].
+    pub omega_body: Vector3<f64>,
+    /// Angular-acceleration feed-forward [rad/s^2, body].
+    pub alpha_body: Vector3<f64>,
+}
+
+impl Reference {
+    /// Hold still at a position with body axes aligned to the ISS frame.
+    pub fn hold(position_iss: Vector3<f64>) -> Reference {
+        Reference {
+            position_iss,
+            velocity_iss: Vector3::zeros(),
+            accel_iss: Vector3::zeros(),
+            attitude_iss_from_body: UnitQuaternion::identity(),
+            omega_body: Vector3::zeros(),
+            alpha_body: Vector3::zeros(),
+        }
+    }
+}
+
+/// NASA's position/attitude controller with its integrators.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Controller {
+    gains: Gains,
+    mass_kg: f64,
+    inertia_body_kg_m2: Matrix3<f64>,
+    dt_s: f64,
+    pos_sat: f64,
+    att_sat: f64,
+    force_limit_n: f64,
+    integral_pos: Vector3<f64>,
+    integral_att: Vector3<f64>,
+}
+
+fn v3(a: [f64; 3]) -> Vector3<f64> {
+    Vector3::from(a)
+}
+
+impl Controller {
+    /// A controller for a body of the given mass and inertia.
+    pub fn new(gnc: &GncConfig, mass_kg: f64, inertia_body_kg_m2: Matrix3<f64>) -> Controller {
+        Controller {
+            gains: gnc.gains,
+            mass_kg,
+            inertia_body_kg_m2,
+            dt_s: gnc.dt_s(),
+            pos_sat: gnc.position_integrator_sat_m_s,
+            att_sat: gnc.attitude_integrator_sat_rad_s,
+            force_limit_n: gnc.linear_force_limit_n,
+            integral_pos: Vector3::zeros(),
+            integral_att: Vector3::zeros(),
+        }
+    }
+
+    /// Clears the integrators.
+    pub fn reset(&mut self) {
+        self.integral_pos = Vector3::zeros();
+        self.integral_att = Vector3::zeros();
+    }
+
+    /// One control tick: the body wrench `[force_body_n; torque_body_nm]` (torque about the CoM).
+    pub fn step(&mut self, state: &RigidState, r: &Reference) -> Vector6<f64> {
+        let g = &self.gains;
+        let q = state.attitude_iss_from_body;
+        let e_p = r.position_iss - state.position_iss;
+        let ki_p = v3(g.pos_ki).component_div(&v3(g.vel_kd));
+        self.integral_pos = (self.integral_pos + ki_p.component_mul(&e_p) * self.dt_s)
+            .map(|x| x.clamp(-self.pos_sat, self.pos_sat));
+        let kp_p = v3(g.pos_kp).component_div(&v3(g.vel_kd));
+        let v_err = r.velocity_iss + kp_p.component_mul(&e_p) + self.integral_pos - state.velocity_iss;
+        let to_body = q.inverse();
+        let mut force = (v3(g.vel_kd).component_mul(&(to_body * v_err)) + to_body * r.accel_iss) * self.mass_kg;
+        if force.norm() > self.force_limit_n {
+            force *= self.force_limit_n / force.norm();
+        }
+        let mut q_e = q.inverse() * r.attitude_iss_from_body;
+        if q_e.w < 0.0 {
+            q_e = UnitQuaternion::new_unchecked(-q_e.into_inner());
+        }
+        let e_q = q_e.imag();
+        let ki_q = v3(g.att_ki).component_div(&v3(g.omega_kd));
+        self.integral_att = (self.integral_att + ki_q.component_mul(&e_q) * self.dt_s)
+            .map(|x| x.clamp(-self.att_sat, self.att_sat));
+        let kp_q = v3(g.att_kp).component_div(&v3(g.omega_kd));
+        let w = state.omega_body;
+        let w_err = r.omega_body + self.integral_att + kp_q.component_mul(&e_q) - w;
+        let j = &self.inertia_body_kg_m2;
+        let kd_j = v3(g.omega_kd).component_mul(&j.diagonal());
+        let torque = j * r.alpha_body + kd_j.component_mul(&w_err) + w.cross(&(j * w));
+        Vector6::new(force.x, force.y, force.z, torque.x, torque.y, torque.z)
+    }
+}
+
+/// One straight, rest-to-rest leg with a trapezoidal (or triangular) speed profile.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Leg {
+    from_iss: Vector3<f64>,
+    to_iss: Vector3<f64>,
+    start_s: f64,
+    accel_s: f64,
+    cruise_s: f64,
+    peak_m_s: f64,
+    accel_m_s2: f64,
+}
+
+impl Leg {
+    fn new(from_iss: Vector3<f64>, to_iss: Vector3<f64>, start_s: f64, v_max: f64, a_max: f64) -> Leg {
+        let d = (to_iss - from_iss).norm();
+        let (accel_s, cruise_s, peak) = if d <= v_max * v_max / a_max {
+            let ta = (d / a_max).sqrt();
+            (ta, 0.0, a_max * ta)
+        } else {
+            let ta = v_max / a_max;
+            (ta, (d - v_max * ta) / v_max, v_max)
+        };
+        Leg { from_iss, to_iss, start_s, accel_s, cruise_s, peak_m_s: peak, accel_m_s2: a_max }
+    }
+
+    fn end_s(&self) -> f64 {
+        self.start_s + 2.0 * self.accel_s + self.cruise_s
+    }
+
+    fn sample(&self, t_s: f64) -> Reference {
+        let dir = (self.to_iss - self.from_iss).try_normalize(1e-12).unwrap_or_else(Vector3::zeros);
+        let t = (t_s - self.start_s).clamp(0.0, 2.0 * self.accel_s + self.cruise_s);
+        let (a, ta, tc) = (self.accel_m_s2, self.accel_s, self.cruise_s);
+        let (s, v, acc) = if t < ta {
+            (0.5 * a * t * t, a * t, a)
+        } else if t < ta + tc {
+            (0.5 * a * ta * ta + self.peak_m_s * (t - ta), self.peak_m_s, 0.0)
+        } else {
+            let td = t - ta - tc;
+            let s0 = 0.5 * a * ta * ta + self.peak_m_s * tc;
+            (s0 + self.peak_m_s * td - 0.5 * a * td * td, self.peak_m_s - a * td, -a)
+        };
+        let mut r = Reference::hold(self.from_iss + dir * s);
+        if t_s - self.start_s >= 2.0 * ta + tc {
+            r.position_iss = self.to_iss;
+            return r;
+        }
+        r.velocity_iss = dir * v.max(0.0);
+        r.accel_iss = dir * acc;
+        r
+    }
+}
+
+/// A reference through waypoints: straight legs, stopping at each waypoint, speed and
+/// acceleration within the flight mode's limits; attitude held aligned with the ISS frame.
+#[derive(Clone, Debug, PartialEq)]
+pub struct WaypointReference {
+    legs: Vec<Leg>,
+    end_iss: Vector3<f64>,
+    end_s: f64,
+    v_max_m_s: f64,
+    a_max_m_s2: f64,
+}
+
+impl WaypointReference {
+    /// Holding at `position_iss` from time `now_s`, with the given limits.
+    pub fn new(position_iss: Vector3<f64>, now_s: f64, v_max_m_s: f64, a_max_m_s2: f64) -> WaypointReference {
+        WaypointReference { legs: Vec::new(), end_iss: position_iss, end_s: now_s, v_max_m_s, a_max_m_s2 }
+    }
+
+    /// Appends a leg from the current end point to `waypoint_iss`, starting when the previous
+    /// leg ends (or at `now_s` if that is later). Zero-length legs are skipped.
+    pub fn push(&mut self, waypoint_iss: Vector3<f64>, now_s: f64) {
+        if (waypoint_iss - self.end_iss).norm() < 1e-9 {
+            return;
+        }
+        let start = self.end_s.max(now_s);
+        let leg = Leg::new(self.end_iss, waypoint_iss, start, self.v_max_m_s, self.a_max_m_s2);
+        self.end_s = leg.end_s();
+        self.end_iss = waypoint_iss;
+        self.legs.push(leg);
+    }
+
+    /// Final waypoint.
+    pub fn end_iss(&self) -> Vector3<f64> {
+        self.end_iss
+    }
+
+    /// Time the last leg ends [s].
+    pub fn end_s(&self) -> f64 {
+        self.end_s
+    }
+
+    /// The setpoint at time `t_s`.
+    pub fn sample(&self, t_s: f64) -> Reference {
+        // Legs are few (< 10); drop finished ones lazily via search from the back.
+        match self.legs.iter().find(|l| t_s < l.end_s()) {
+            Some(l) => l.sample(t_s),
+            None => Reference::hold(self.end_iss),
+        }
+    }
+
+    /// Drops legs finished before `t_s` (keeps sampling O(1)).
+    pub fn prune(&mut self, t_s: f64) {
+        self.legs.retain(|l| l.end_s() > t_s);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn gnc_file_has_nasa_numbers() {
+        let g = GncConfig::default_astrobee().unwrap();
+        assert_eq!(g.rate_hz, 62.5);
+        assert!((g.dt_s() - 0.016).abs() < 1e-15);
+        assert_eq!(g.gains.att_kp, [4.0; 3]);
+        assert_eq!(g.gains.omega_kd, [3.2; 3]);
+        assert_eq!(g.gains.pos_kp, [0.6; 3]);
+        assert_eq!(g.gains.vel_kd, [1.2; 3]);
+        let m = g.flight_mode("nominal").unwrap();
+        assert_eq!((m.speed_cmd, m.hard_limit_vel_m_s, m.hard_limit_accel_m_s2), (2, 0.2, 0.0175));
+        assert_eq!(g.drag.drag_coefficient, 1.05);
+    }
+
+    #[test]
+    fn reference_respects_limits_and_arrives() {
+        let mut r = WaypointReference::new(Vector3::zeros(), 0.0, 0.2, 0.0175);
+        r.push(Vector3::new(5.0, 0.0, 0.0), 0.0);
+        r.push(Vector3::new(5.0, 0.5, 0.0), 0.0);
+        let mut t = 0.0;
+        while t < r.end_s() + 1.0 {
+            let s = r.sample(t);
+            assert!(s.velocity_iss.norm() <= 0.2 + 1e-12);
+            assert!(s.accel_iss.norm() <= 0.0175 + 1e-12);
+            t += 0.016;
+        }
+        assert_eq!(r.sample(r.end_s() + 1.0).position_iss, Vector3::new(5.0, 0.5, 0.0));
+        let mid = r.sample(0.5 * (r.legs[0].end_s()));
+        assert!((mid.position_iss.x - 2.5).abs() < 1e-9);
+    }
+
+    #[test]
+    fn controller_pushes_toward_the_setpoint() {
+        let g = GncConfig::default_astrobee().unwrap();
+        let mut c = Controller::new(&g, 9.583788668, Matrix3::from_diagonal(&Vector3::new(0.153, 0.143, 0.162)));
+        let s = RigidState::at_rest(Vector3::zeros());
+        let w = c.step(&s, &Reference::hold(Vector3::new(1.0, 0.0, 0.0)));
+        // F = m vel_kd (pos_kp/vel_kd) e = m pos_kp e (+ tiny integral).
+        assert!((w[0] - 9.583788668 * 0.6).abs() < 1e-3);
+        let mut r = Reference::hold(Vector3::zeros());
+        r.attitude_iss_from_body = UnitQuaternion::from_euler_angles(0.0, 0.0, 0.2);
+        let w = c.step(&s, &r);
+        assert!(w[5] > 0.0 && w[3].abs() < 1e-9);
+    }
+}
