@@ -6,12 +6,15 @@ use std::io::Write;
 use std::path::PathBuf;
 use std::time::Instant;
 
-use nalgebra::{DMatrix, DVector, Matrix3, UnitQuaternion, Vector3};
-use specrepair::adapters::pybullet::{
-    KeepinBox, NozzleGeometry, PyBulletConfig, PyBulletSim, keepin_boxes_from_station_json,
-};
+use nalgebra::{Matrix3, UnitQuaternion, Vector3, Vector6};
+use specrepair::adapters::builtin::BuiltinSim;
+use specrepair::adapters::pybullet::{PyBulletConfig, PyBulletSim, station_keepin_boxes};
 use specrepair::adapters::{NOZZLES, SimError, Simulator};
 use specrepair::sim::RigidState;
+use specrepair::sim::allocation::{nasa_fam_unclamped, pseudo_inverse};
+use specrepair::sim::propulsion::Propulsion;
+use specrepair::sim::robot::RobotModel;
+use specrepair::sim::station::{Aabb, Station};
 
 // Flight mass properties, numbers from NASA Astrobee flight software (Apache-2.0),
 // astrobee/config/worlds/iss.config (world_inertia_*), via shared/reference/astrobee.json.
@@ -21,12 +24,16 @@ const INERTIA_DIAG: [f64; 3] = [0.153427995, 0.14271405, 0.162302759];
 /// Control period, 62.5 Hz (astrobee/config/hw/pmc_actuator.config).
 const DT_S: f64 = 0.016;
 
-fn urdf() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/astrobee_minimal.urdf")
+fn config() -> PyBulletConfig {
+    PyBulletConfig::astrobee().expect("shipped Astrobee model")
 }
 
 fn start() -> PyBulletSim {
-    match PyBulletSim::start(&PyBulletConfig::new(urdf())) {
+    start_with(&config())
+}
+
+fn start_with(config: &PyBulletConfig) -> PyBulletSim {
+    match PyBulletSim::start(config) {
         Ok(sim) => sim,
         Err(e) => panic!(
             "PyBullet bridge did not start: {e}\n(run `export SPECREPAIR_PYTHON=\"$(adapters/pybullet/setup.sh)\"`)"
@@ -55,31 +62,23 @@ fn angular_momentum_iss(s: &RigidState) -> Vector3<f64> {
     s.attitude_iss_from_body * (inertia() * s.omega_body)
 }
 
-/// Nozzle thrusts for a body-frame wrench about the CoM: the pseudo-inverse of the 6x12
-/// wrench matrix, then NASA's null-space shift per axis group so that all thrusts are >= 0.
+/// Nozzle thrusts for a body-frame wrench about the CoM: NASA's FAM without its clamp
+/// (pseudo-inverse, then the null-space shift that makes every thrust >= 0).
 fn allocate(force_body: Vector3<f64>, torque_body: Vector3<f64>) -> [f64; NOZZLES] {
-    let g = NozzleGeometry::astrobee();
-    let mut b = DMatrix::<f64>::zeros(6, NOZZLES);
-    for i in 0..NOZZLES {
-        let d = g.force_dirs_body[i];
-        let tau = (g.positions_body_m[i] - com()).cross(&d);
-        for k in 0..3 {
-            b[(k, i)] = d[k];
-            b[(k + 3, i)] = tau[k];
-        }
-    }
-    let w = DVector::from_iterator(6, force_body.iter().chain(torque_body.iter()).copied());
-    let t = b.clone().pseudo_inverse(1e-12).unwrap() * &w;
-    let mut out = [0.0; NOZZLES];
-    for group in [[0, 1, 6, 7], [2, 3, 8, 9], [4, 5, 10, 11]] {
-        let min = group.iter().map(|&i| t[i]).fold(f64::INFINITY, f64::min);
-        for &i in &group {
-            out[i] = t[i] - min.min(0.0);
-        }
-    }
-    let achieved = &b * DVector::from_column_slice(&out);
-    assert!((achieved - w).norm() < 1e-12, "allocation failed");
-    out
+    let propulsion = Propulsion::default_astrobee().unwrap();
+    let b = propulsion.wrench_matrix(&com());
+    let w = Vector6::new(
+        force_body.x,
+        force_body.y,
+        force_body.z,
+        torque_body.x,
+        torque_body.y,
+        torque_body.z,
+    );
+    let (_, thrusts) = nasa_fam_unclamped(&pseudo_inverse(&b), &w);
+    assert!((propulsion.wrench(&thrusts, &com()) - w).norm() < 1e-12);
+    assert!(thrusts.iter().all(|&u| u >= 0.0));
+    thrusts
 }
 
 #[test]
@@ -100,7 +99,7 @@ fn handshake_reports_versions_and_mass_properties() {
 
 #[test]
 fn missing_interpreter_is_unavailable() {
-    let mut config = PyBulletConfig::new(urdf());
+    let mut config = config();
     config.python = PathBuf::from("/nonexistent/bin/python3");
     match PyBulletSim::start(&config) {
         Err(SimError::Unavailable(m)) => {
@@ -160,7 +159,7 @@ fn pybullet_not_importable_is_unavailable_with_the_bridge_message() {
         ),
     );
     make_executable(&wrapper);
-    let mut config = PyBulletConfig::new(urdf());
+    let mut config = config();
     config.python = wrapper;
     match PyBulletSim::start(&config) {
         Err(SimError::Unavailable(m)) => {
@@ -201,7 +200,7 @@ fn protocol_violations_are_reported() {
         ),
     ];
     for (name, source, expect) in cases {
-        let mut config = PyBulletConfig::new(urdf());
+        let mut config = config();
         config.bridge_script = Some(dir.write(name, source));
         match PyBulletSim::start(&config) {
             Err(SimError::Unavailable(m)) => {
@@ -353,16 +352,21 @@ fn constant_torque_spins_about_the_com() {
 
 #[test]
 fn keepin_walls_stop_the_robot() {
-    let station = r#"{"modules": [{"id": "box", "keepin_boxes": [
-        {"min_m": [-1.0, -1.0, -1.0], "max_m": [1.0, 1.0, 1.0]},
-        {"min_m": [1.0, -0.4, -0.4], "max_m": [2.0, 0.4, 0.4]}]}]}"#;
-    let walls = keepin_boxes_from_station_json(station).unwrap();
-    assert_eq!(walls.len(), 2);
-    let mut config = PyBulletConfig::new(urdf());
+    let walls = vec![
+        Aabb {
+            min_iss: Vector3::new(-1.0, -1.0, -1.0),
+            max_iss: Vector3::new(1.0, 1.0, 1.0),
+        },
+        Aabb {
+            min_iss: Vector3::new(1.0, -0.4, -0.4),
+            max_iss: Vector3::new(2.0, 0.4, 0.4),
+        },
+    ];
+    let mut config = config();
     config.walls = walls;
-    let mut sim = PyBulletSim::start(&config).unwrap();
-    // 6 faces of the small box minus its open end, 6 faces of the big one with a hole.
-    assert!(sim.info().wall_slabs >= 10, "{:?}", sim.info());
+    let mut sim = start_with(&config);
+    // The big box's +x face has a hole for the passage: 5 faces + 4 pieces, small box 5.
+    assert_eq!(sim.info().wall_slabs, 14, "{:?}", sim.info());
     let mut s0 = RigidState::at_rest(Vector3::zeros());
     s0.velocity_iss = Vector3::new(0.0, 0.3, 0.0);
     sim.reset(&s0).unwrap();
@@ -385,22 +389,27 @@ fn keepin_walls_stop_the_robot() {
 }
 
 #[test]
-fn station_json_parsing_errors() {
-    assert!(keepin_boxes_from_station_json("{}").is_err());
-    assert!(keepin_boxes_from_station_json("not json").is_err());
-    let e = keepin_boxes_from_station_json(r#"{"keepin_boxes": [{"min_m": [0, 0]}]}"#).unwrap_err();
-    assert!(e.contains("min_m"), "{e}");
-    let ok = keepin_boxes_from_station_json(
-        r#"{"keepin_boxes": [{"min_m": [0, 0, 0], "max_m": [1, 2, 3]}]}"#,
-    )
-    .unwrap();
-    assert_eq!(
-        ok,
-        vec![KeepinBox {
-            min_m: Vector3::zeros(),
-            max_m: Vector3::new(1.0, 2.0, 3.0)
-        }]
-    );
+fn iss_walls_keep_the_robot_in_the_us_lab() {
+    let station = Station::default_iss().unwrap();
+    let mut config = config();
+    config.walls = station_keepin_boxes(&station);
+    let mut sim = start_with(&config);
+    println!("ISS keep-in walls: {} slabs", sim.info().wall_slabs);
+    assert!(sim.info().wall_slabs > config.walls.len());
+    let lab = station.centroid("us_lab").unwrap();
+    let mut s0 = RigidState::at_rest(lab);
+    s0.velocity_iss = Vector3::new(0.0, 0.2, 0.1); // toward the starboard wall and deck
+    sim.reset(&s0).unwrap();
+    let mut contacts = 0;
+    for _ in 0..(20.0 / DT_S) as usize {
+        let s = sim.step(&[0.0; NOZZLES], DT_S).unwrap();
+        contacts += sim.last_contacts().min(1);
+        assert!(
+            station.contains_point(&s.position_iss),
+            "left the keep-in volume: {s:?}"
+        );
+    }
+    assert!(contacts > 0, "never touched a wall");
 }
 
 #[test]
@@ -421,4 +430,69 @@ fn sixty_second_flight_runs_faster_than_real_time() {
         wall / steps as f64 * 1e6
     );
     assert!(ratio > 1.0, "slower than real time: {ratio}");
+}
+
+/// The same open-loop thrust sequence in the built-in simulator (RK4) and in PyBullet
+/// (semi-implicit Euler) from the same spinning, moving start: the trajectories agree.
+#[test]
+fn builtin_and_pybullet_agree_open_loop_over_ten_seconds() {
+    let robot = RobotModel::default_astrobee().unwrap();
+    let propulsion = Propulsion::default_astrobee().unwrap();
+    let start = RigidState {
+        time_s: 0.0,
+        position_iss: Vector3::new(2.0, 0.0, 4.8),
+        attitude_iss_from_body: UnitQuaternion::from_euler_angles(0.1, 0.2, -0.4),
+        velocity_iss: Vector3::new(0.02, -0.01, 0.0),
+        omega_body: Vector3::new(0.02, -0.03, 0.05),
+    };
+    // Every nozzle on and off at its own rate, 0 .. 0.06 N.
+    let thrusts = |k: usize| -> [f64; NOZZLES] {
+        let t = k as f64 * DT_S;
+        std::array::from_fn(|i| 0.03 * (1.0 + (0.7 * t * (1.0 + 0.3 * i as f64) + i as f64).sin()))
+    };
+    let run = |substep: f64| {
+        let mut builtin = BuiltinSim::new(&robot, &propulsion);
+        let mut config = config();
+        config.max_substep_s = substep;
+        let mut pyb = start_with(&config);
+        builtin.reset(&start).unwrap();
+        pyb.reset(&start).unwrap();
+        let (mut dp, mut dv, mut dq, mut dw) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
+        let mut travelled = 0.0f64;
+        for k in 0..(10.0 / DT_S).round() as usize {
+            let a = builtin.step(&thrusts(k), DT_S).unwrap();
+            let b = pyb.step(&thrusts(k), DT_S).unwrap();
+            assert!((a.time_s - b.time_s).abs() < 1e-9);
+            dp = dp.max((a.position_iss - b.position_iss).norm());
+            dv = dv.max((a.velocity_iss - b.velocity_iss).norm());
+            dq = dq.max(a.attitude_iss_from_body.angle_to(&b.attitude_iss_from_body));
+            dw = dw.max((a.omega_body - b.omega_body).norm());
+            travelled = travelled.max((a.position_iss - start.position_iss).norm());
+        }
+        let turned = builtin
+            .state()
+            .attitude_iss_from_body
+            .angle_to(&start.attitude_iss_from_body);
+        println!(
+            "cross-check, PyBullet substep {:.0} ms, 10 s: max |dp| {dp:.2e} m, |dv| {dv:.2e} m/s, \
+             |dq| {dq:.2e} rad, |dw| {dw:.2e} rad/s (moved {travelled:.3} m, turned {turned:.3} rad)",
+            substep * 1e3
+        );
+        (dp, dv, dq, dw)
+    };
+    let (dp, dv, dq, dw) = run(0.008);
+    assert!(
+        dp < 5e-3 && dv < 1e-3,
+        "translation diverged: {dp} m, {dv} m/s"
+    );
+    assert!(
+        dq < 5e-3 && dw < 1e-3,
+        "rotation diverged: {dq} rad, {dw} rad/s"
+    );
+    // The difference is PyBullet's first-order integrator: it shrinks with the substep.
+    let (dp1, _, dq1, _) = run(0.001);
+    assert!(
+        dp1 < dp / 4.0 && dq1 < dq / 4.0,
+        "no convergence: {dp1} m, {dq1} rad"
+    );
 }

@@ -26,6 +26,9 @@ use serde_json::{Value, json};
 
 use super::{NOZZLES, SimError, Simulator};
 use crate::sim::RigidState;
+use crate::sim::propulsion::Propulsion;
+use crate::sim::robot::RobotModel;
+use crate::sim::station::{Aabb, Station};
 
 /// Protocol version this adapter speaks; the bridge reports its own in `hello`.
 pub const PROTOCOL_VERSION: u64 = 1;
@@ -57,76 +60,30 @@ pub struct NozzleGeometry {
 }
 
 impl NozzleGeometry {
-    /// Astrobee's 12 nozzles in NASA's order (PMC1 = starboard: #1..#6, PMC2 = port:
-    /// #7..#12). Numbers from NASA Astrobee flight software (Apache-2.0),
-    /// `gnc/pmc/src/shared.cc`, as tabulated in `shared/reference/astrobee.json`.
-    pub fn astrobee() -> NozzleGeometry {
-        #[rustfmt::skip]
-        const TABLE: [([f64; 3], [f64; 3]); NOZZLES] = [
-            ([0.1524, 0.101854, -0.039624], [-1.0, 0.0, 0.0]),    // #1 Rx+
-            ([-0.1524, 0.101854, 0.039624], [1.0, 0.0, 0.0]),     // #2 Rx-
-            ([0.071882, 0.1524, 0.071882], [0.0, -1.0, 0.0]),     // #3 Fy+
-            ([-0.071882, 0.1524, -0.071882], [0.0, -1.0, 0.0]),   // #4 Ay+
-            ([-0.067564, 0.101854, 0.1524], [0.0, 0.0, -1.0]),    // #5 Rz+
-            ([0.067564, 0.101854, -0.1524], [0.0, 0.0, 1.0]),     // #6 Rz-
-            ([-0.1524, -0.101854, -0.039624], [1.0, 0.0, 0.0]),   // #7 Lx-
-            ([0.1524, -0.101854, 0.039624], [-1.0, 0.0, 0.0]),    // #8 Lx+
-            ([-0.071882, -0.1524, 0.071882], [0.0, 1.0, 0.0]),    // #9 Ay-
-            ([0.071882, -0.1524, -0.071882], [0.0, 1.0, 0.0]),    // #10 Fy-
-            ([0.067564, -0.101854, 0.1524], [0.0, 0.0, -1.0]),    // #11 Lz+
-            ([-0.067564, -0.101854, -0.1524], [0.0, 0.0, 1.0]),   // #12 Lz-
-        ];
-        NozzleGeometry {
-            positions_body_m: TABLE.map(|(r, _)| Vector3::from(r)),
-            force_dirs_body: TABLE.map(|(_, d)| Vector3::from(d)),
+    /// The nozzle geometry of a propulsion model (NASA's order: PMC1 = starboard #1..#6,
+    /// PMC2 = port #7..#12 for Astrobee).
+    pub fn from_propulsion(propulsion: &Propulsion) -> Result<NozzleGeometry, SimError> {
+        if propulsion.nozzles.len() != NOZZLES {
+            return Err(SimError::Unavailable(format!(
+                "propulsion model has {} nozzles, the simulator interface has {NOZZLES}",
+                propulsion.nozzles.len()
+            )));
         }
+        let n = &propulsion.nozzles;
+        Ok(NozzleGeometry {
+            positions_body_m: std::array::from_fn(|i| n[i].position_body_m),
+            force_dirs_body: std::array::from_fn(|i| n[i].force_dir_body),
+        })
     }
 }
 
-/// An axis-aligned keep-in (free-space) box of the station, ISS frame [m].
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct KeepinBox {
-    /// Lower corner.
-    pub min_m: Vector3<f64>,
-    /// Upper corner.
-    pub max_m: Vector3<f64>,
-}
-
-/// Reads the keep-in boxes of every module from a station description in the format of
-/// `iss.json` (`modules[].keepin_boxes[].{min_m,max_m}`; a top-level `keepin_boxes` list is
-/// accepted too).
-pub fn keepin_boxes_from_station_json(text: &str) -> Result<Vec<KeepinBox>, String> {
-    let root: Value = serde_json::from_str(text).map_err(|e| format!("station json: {e}"))?;
-    let mut lists: Vec<&Value> = Vec::new();
-    if let Some(modules) = root.get("modules").and_then(Value::as_array) {
-        lists.extend(modules.iter().filter_map(|m| m.get("keepin_boxes")));
-    }
-    if let Some(top) = root.get("keepin_boxes") {
-        lists.push(top);
-    }
-    let vec3 = |v: Option<&Value>| -> Option<Vector3<f64>> {
-        let a = v?.as_array()?;
-        (a.len() == 3).then_some(())?;
-        Some(Vector3::new(a[0].as_f64()?, a[1].as_f64()?, a[2].as_f64()?))
-    };
-    let mut boxes = Vec::new();
-    for list in lists {
-        for b in list
-            .as_array()
-            .ok_or("station json: keepin_boxes is not a list")?
-        {
-            let (Some(min_m), Some(max_m)) = (vec3(b.get("min_m")), vec3(b.get("max_m"))) else {
-                return Err(format!(
-                    "station json: keep-in box without min_m/max_m: {b}"
-                ));
-            };
-            boxes.push(KeepinBox { min_m, max_m });
-        }
-    }
-    if boxes.is_empty() {
-        return Err("station json: no keep-in boxes found".into());
-    }
-    Ok(boxes)
+/// The keep-in boxes of every module of a station, for [`PyBulletConfig::walls`].
+pub fn station_keepin_boxes(station: &Station) -> Vec<Aabb> {
+    station
+        .modules
+        .iter()
+        .flat_map(|m| m.keepin_boxes.iter().copied())
+        .collect()
 }
 
 /// How to start the bridge and what world it builds.
@@ -140,8 +97,9 @@ pub struct PyBulletConfig {
     pub urdf: PathBuf,
     /// Nozzle geometry, body frame.
     pub nozzles: NozzleGeometry,
-    /// Keep-in boxes to enclose with static collision walls; empty for free space.
-    pub walls: Vec<KeepinBox>,
+    /// Keep-in (free-space) boxes, ISS frame, to enclose with static collision walls;
+    /// empty for free space.
+    pub walls: Vec<Aabb>,
     /// Thickness of the wall slabs [m].
     pub wall_thickness_m: f64,
     /// Longest PyBullet step [s]; each `step` is split into equal substeps no longer
@@ -152,13 +110,25 @@ pub struct PyBulletConfig {
 }
 
 impl PyBulletConfig {
-    /// Astrobee nozzles, no walls, interpreter from [`python_from_env`], embedded bridge.
-    pub fn new(urdf: impl Into<PathBuf>) -> PyBulletConfig {
+    /// The shipped Astrobee (`specs/robots/astrobee.urdf` and its propulsion model) in free
+    /// space; see [`PyBulletConfig::new`] for the other defaults.
+    pub fn astrobee() -> Result<PyBulletConfig, SimError> {
+        let propulsion = Propulsion::default_astrobee()
+            .map_err(|e| SimError::Unavailable(format!("Astrobee propulsion model: {e}")))?;
+        Ok(PyBulletConfig::new(
+            RobotModel::default_path(),
+            NozzleGeometry::from_propulsion(&propulsion)?,
+        ))
+    }
+
+    /// A robot in free space (no walls), interpreter from [`python_from_env`], embedded
+    /// bridge, 0.008 s substeps, 30 s reply timeout.
+    pub fn new(urdf: impl Into<PathBuf>, nozzles: NozzleGeometry) -> PyBulletConfig {
         PyBulletConfig {
             python: python_from_env(),
             bridge_script: None,
             urdf: urdf.into(),
-            nozzles: NozzleGeometry::astrobee(),
+            nozzles,
             walls: Vec::new(),
             wall_thickness_m: 0.05,
             max_substep_s: 0.008,
@@ -292,7 +262,7 @@ impl PyBulletSim {
         let walls: Vec<Value> = config
             .walls
             .iter()
-            .map(|b| json!({"min_m": v3(&b.min_m), "max_m": v3(&b.max_m)}))
+            .map(|b| json!({"min_m": v3(&b.min_iss), "max_m": v3(&b.max_iss)}))
             .collect();
         let configured = sim
             .request(&json!({
@@ -476,9 +446,16 @@ impl Simulator for PyBulletSim {
     }
 
     fn step(&mut self, thrusts_n: &[f64; NOZZLES], dt_s: f64) -> Result<RigidState, SimError> {
-        if !(dt_s.is_finite() && dt_s > 0.0) || thrusts_n.iter().any(|t| !t.is_finite()) {
+        if !(dt_s.is_finite() && dt_s > 0.0) {
             return Err(SimError::Failed(format!(
-                "invalid step: dt {dt_s} s, thrusts {thrusts_n:?}"
+                "step length {dt_s} s is not positive"
+            )));
+        }
+        if let Some(i) = thrusts_n.iter().position(|u| !(u.is_finite() && *u >= 0.0)) {
+            return Err(SimError::Failed(format!(
+                "nozzle {} thrust {} N is negative or not finite",
+                i + 1,
+                thrusts_n[i]
             )));
         }
         let reply = self.request(&json!({"cmd": "step", "thrusts_n": thrusts_n, "dt_s": dt_s}))?;
