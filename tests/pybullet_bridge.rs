@@ -482,11 +482,11 @@ fn builtin_and_pybullet_agree_open_loop_over_ten_seconds() {
     };
     let (dp, dv, dq, dw) = run(0.008);
     assert!(
-        dp < 5e-3 && dv < 1e-3,
+        dp < 5e-4 && dv < 1e-4,
         "translation diverged: {dp} m, {dv} m/s"
     );
     assert!(
-        dq < 5e-3 && dw < 1e-3,
+        dq < 2e-3 && dw < 1e-4,
         "rotation diverged: {dq} rad, {dw} rad/s"
     );
     // The difference is PyBullet's first-order integrator: it shrinks with the substep.
