@@ -199,8 +199,15 @@ fn protocol_violations_are_reported() {
             "exit status 7",
         ),
     ];
-    for (name, source, expect) in cases {
+    let hang = (
+        "hang.py",
+        "import json, sys, time\nsys.stdin.readline()\n\
+         print(json.dumps({'ok': True, 'protocol': 1}), flush=True)\ntime.sleep(60)\n",
+        "no reply to `configure` within 300ms; killed by the adapter",
+    );
+    for (name, source, expect) in cases.into_iter().chain([hang]) {
         let mut config = config();
+        config.reply_timeout = std::time::Duration::from_millis(300);
         config.bridge_script = Some(dir.write(name, source));
         match PyBulletSim::start(&config) {
             Err(SimError::Unavailable(m)) => {
