@@ -39,7 +39,7 @@ pub const BRIDGE_SOURCE: &str = include_str!("../../adapters/pybullet/bridge.py"
 /// Environment variable naming the Python interpreter (see `adapters/pybullet/setup.sh`).
 pub const PYTHON_ENV: &str = "SPECREPAIR_PYTHON";
 
-/// How much of the bridge's stderr is kept for error messages [bytes].
+/// How much of the bridge's stderr is kept for error messages \[bytes\].
 const STDERR_TAIL_BYTES: usize = 4096;
 
 /// The interpreter named by `SPECREPAIR_PYTHON`, or `python3`.
@@ -53,7 +53,7 @@ pub fn python_from_env() -> PathBuf {
 /// Where the nozzles sit and which way they push, in the body frame.
 #[derive(Clone, Debug, PartialEq)]
 pub struct NozzleGeometry {
-    /// Nozzle positions relative to the body origin [m].
+    /// Nozzle positions relative to the body origin \[m\].
     pub positions_body_m: [Vector3<f64>; NOZZLES],
     /// Unit direction of the force each nozzle exerts on the robot (opposite its exhaust).
     pub force_dirs_body: [Vector3<f64>; NOZZLES],
@@ -100,9 +100,9 @@ pub struct PyBulletConfig {
     /// Keep-in (free-space) boxes, ISS frame, to enclose with static collision walls;
     /// empty for free space.
     pub walls: Vec<Aabb>,
-    /// Thickness of the wall slabs [m].
+    /// Thickness of the wall slabs \[m\].
     pub wall_thickness_m: f64,
-    /// Longest PyBullet step [s]; each `step` is split into equal substeps no longer
+    /// Longest PyBullet step \[s\]; each `step` is split into equal substeps no longer
     /// than this. The default 0.008 s is the Gazebo physics step of NASA's ISS world.
     pub max_substep_s: f64,
     /// How long to wait for any one reply before declaring the bridge hung.
@@ -144,11 +144,11 @@ pub struct BridgeInfo {
     pub pybullet_version: String,
     /// Python version running the bridge.
     pub python_version: String,
-    /// Mass PyBullet uses [kg].
+    /// Mass PyBullet uses \[kg\].
     pub mass_kg: f64,
-    /// Centre of mass PyBullet uses, body frame [m].
+    /// Centre of mass PyBullet uses, body frame \[m\].
     pub com_body_m: Vector3<f64>,
-    /// Principal moments of inertia PyBullet uses [kg m^2].
+    /// Principal moments of inertia PyBullet uses \[kg m^2\].
     pub inertia_diag_kg_m2: Vector3<f64>,
     /// Number of static wall slabs built from the keep-in boxes.
     pub wall_slabs: usize,
