@@ -64,7 +64,8 @@ fi
 
 if "$py" -c 'import sys; sys.exit(sys.version_info < (3, 12))' 2>/dev/null; then
     log "Python $("$py" -c 'import sys; print(sys.version.split()[0])') has no pybullet==$want wheel;" \
-        "pip compiles it from source (about 5-10 minutes, needs a C++ compiler)"
+        "pip compiles it from source (about 6 minutes on 2 cores; needs g++ and the Python" \
+        "headers, e.g. apt-get install g++ python3-dev)"
 fi
 log "installing $(grep -v '^#' "$req" | xargs) into $venv"
 "$py" -m pip install --disable-pip-version-check -q -r "$req" >&2
