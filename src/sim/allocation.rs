@@ -52,12 +52,15 @@ pub struct QpConfig {
     /// Regularisation eps on `||u||^2` (default 1e-6): picks the least-thrust solution
     /// among exact ones without moving the wrench noticeably.
     pub eps: f64,
+    /// Clarabel's absolute and relative gap and feasibility tolerance (default 1e-7; Clarabel's
+    /// own default 1e-8 costs one or two more interior-point iterations per tick).
+    pub tolerance: f64,
 }
 
 impl Default for QpConfig {
     fn default() -> QpConfig {
         let t = 1.0 / 0.1524;
-        QpConfig { weights: [1.0, 1.0, 1.0, t, t, t], eps: 1e-6 }
+        QpConfig { weights: [1.0, 1.0, 1.0, t, t, t], eps: 1e-6, tolerance: 1e-7 }
     }
 }
 
@@ -142,6 +145,10 @@ impl QpAllocator {
             .verbose(false)
             .presolve_enable(false)
             .max_iter(100)
+            .tol_gap_abs(config.tolerance)
+            .tol_gap_rel(config.tolerance)
+            .tol_feas(config.tolerance)
+            .iterative_refinement_enable(false)
             .build()
             .map_err(|e| AllocError(e.to_string()))?;
         let q = vec![0.0; NOZZLES];

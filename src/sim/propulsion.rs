@@ -121,7 +121,7 @@ fn bisect(mut lo: f64, mut hi: f64, f: impl Fn(f64) -> f64, target: f64) -> f64 
     if target >= f(hi) {
         return hi;
     }
-    for _ in 0..60 {
+    for _ in 0..48 {
         let mid = 0.5 * (lo + hi);
         if f(mid) < target {
             lo = mid;

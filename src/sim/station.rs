@@ -203,6 +203,14 @@ impl Station {
     /// points at distance `radius_m` along the box axes, edge and corner diagonals must each lie
     /// in some keep-in box (the union of boxes is not convex, so no single box need hold all).
     pub fn is_free(&self, p: &Vector3<f64>, radius_m: f64) -> bool {
+        // Fast path: one box holds the whole sphere.
+        let r = Vector3::repeat(radius_m);
+        let inside_one = self.modules.iter().flat_map(|m| &m.keepin_boxes).any(|b| {
+            Aabb { min_iss: b.min_iss + r, max_iss: b.max_iss - r }.contains(p)
+        });
+        if inside_one {
+            return true;
+        }
         if !self.contains_point(p) {
             return false;
         }

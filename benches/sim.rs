@@ -1,0 +1,82 @@
+//! Benchmarks of the built-in simulator: the allocation QP per control tick (against NASA's
+//! pseudo-inverse FAM), one full control tick of the plant, and the E2 route
+//! (kibo -> harmony -> columbus, then settle) with its simulated-time / wall-time ratio.
+
+use std::hint::black_box;
+use std::time::{Duration, Instant};
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use nalgebra::Vector6;
+use specrepair::executor::Plant;
+use specrepair::executor::physical::{PhysicalConfig, PhysicalPlant};
+use specrepair::sim::allocation::{QpAllocator, QpConfig, nasa_fam, pseudo_inverse};
+use specrepair::sim::propulsion::Propulsion;
+use specrepair::sim::robot::RobotModel;
+
+fn wrenches() -> Vec<Vector6<f64>> {
+    // Deterministic spread of feasible and saturated requests.
+    (0..64)
+        .map(|k| {
+            let a = k as f64 * 0.7;
+            Vector6::new(0.2 * a.sin(), 0.15 * (1.3 * a).cos(), 0.1 * (0.7 * a).sin(), 0.01 * a.cos(), 0.008 * (2.1 * a).sin(), 0.012 * (0.4 * a).cos())
+        })
+        .collect()
+}
+
+fn e2() -> (f64, Duration) {
+    let start = Instant::now();
+    let mut plant = PhysicalPlant::builtin("kibo", PhysicalConfig::default()).expect("plant");
+    for t in ["harmony", "columbus", "columbus"] {
+        plant.advance(t).expect("advance");
+    }
+    (plant.state().time_s, start.elapsed())
+}
+
+fn benches(c: &mut Criterion) {
+    let robot = RobotModel::default_astrobee().expect("robot");
+    let p = Propulsion::default_astrobee().expect("propulsion");
+    let b = p.wrench_matrix(&robot.com_body_m);
+    let limits = p.limits(p.impeller_speed_rad_s(2).expect("speed"));
+    let pmc = std::array::from_fn(|i| p.nozzles[i].pmc);
+    let cd = std::array::from_fn(|i| p.nozzles[i].discharge_coeff);
+    let mut qp = QpAllocator::new(&b, &limits, &pmc, &cd, QpConfig::default()).expect("qp");
+    let pinv = pseudo_inverse(&b);
+    let ws = wrenches();
+    let mut k = 0;
+    c.bench_function("qp_allocate_per_tick", |bench| {
+        bench.iter(|| {
+            k = (k + 1) % ws.len();
+            black_box(qp.allocate(black_box(&ws[k])))
+        })
+    });
+    c.bench_function("nasa_fam_per_tick", |bench| {
+        bench.iter(|| {
+            k = (k + 1) % ws.len();
+            black_box(nasa_fam(&b, &pinv, &limits, black_box(&ws[k])))
+        })
+    });
+    let mut cmd = [0.0; 12];
+    cmd[1] = 0.05;
+    cmd[9] = 0.03;
+    let w = p.impeller_speed_rad_s(2).expect("speed");
+    c.bench_function("plenum_model_per_tick", |bench| bench.iter(|| black_box(p.delivered_thrusts_n(black_box(&cmd), w))));
+
+    let (sim_s, wall) = e2();
+    println!(
+        "E2 route kibo->harmony->columbus (+settle): simulated {sim_s:.1} s in {:.3} s wall, ratio {:.0}x, {:.1} us per tick",
+        wall.as_secs_f64(),
+        sim_s / wall.as_secs_f64(),
+        wall.as_secs_f64() * 1e6 / (sim_s * 62.5)
+    );
+    let mut g = c.benchmark_group("route");
+    g.sample_size(10);
+    g.bench_function("e2_kibo_harmony_columbus", |bench| bench.iter(|| black_box(e2())));
+    g.finish();
+}
+
+criterion_group! {
+    name = sim;
+    config = Criterion::default().measurement_time(Duration::from_secs(3)).warm_up_time(Duration::from_millis(500));
+    targets = benches
+}
+criterion_main!(sim);
