@@ -1,0 +1,59 @@
+//! Benchmark: CPU time per spec on the slugs conformance corpus (both semantics), next to
+//! slugs' own times from `expected.tsv`. Run with `cargo bench --bench corpus`; set
+//! `CORPUS_FILTER=substring` to run a subset and `CORPUS_LIMIT_S` for the per-spec budget
+//! (default 300 s).
+
+use specrepair::gr1::{self, Semantics};
+use specrepair::spec;
+use std::path::PathBuf;
+use std::time::{Duration, Instant};
+
+fn cpu_seconds() -> f64 {
+    // getrusage via /proc/self/stat: utime + stime in clock ticks (100 Hz on Linux).
+    let stat = std::fs::read_to_string("/proc/self/stat").unwrap_or_default();
+    let after = stat.rsplit(')').next().unwrap_or("");
+    let f: Vec<&str> = after.split_whitespace().collect();
+    let ticks: f64 = f.get(11).and_then(|s| s.parse::<f64>().ok()).unwrap_or(0.0) + f.get(12).and_then(|s| s.parse::<f64>().ok()).unwrap_or(0.0);
+    ticks / 100.0
+}
+
+fn main() {
+    let root = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/conformance/slugs"));
+    let filter = std::env::var("CORPUS_FILTER").unwrap_or_default();
+    let limit: f64 = std::env::var("CORPUS_LIMIT_S").ok().and_then(|s| s.parse().ok()).unwrap_or(300.0);
+    let tsv = std::fs::read_to_string(root.join("expected.tsv")).expect("expected.tsv");
+    println!("file\tsemantics\texpected\tours\tour_cpu_s\tour_wall_s\tslugs_s\tspeedup");
+    for line in tsv.lines().skip(1) {
+        let c: Vec<&str> = line.split('\t').collect();
+        if c.len() < 3 || !c[0].contains(&filter) || std::env::args().any(|a| a == "--list") {
+            continue;
+        }
+        let text = std::fs::read_to_string(root.join(c[0])).expect("spec");
+        let s = if c[0].ends_with(".slugsin") || c[0].ends_with(".txt") {
+            spec::slugsin::parse(&text).map_err(|e| e.to_string())
+        } else {
+            spec::structured_to_spec(&text).map_err(|e| e.to_string())
+        };
+        let s = match s {
+            Ok(s) => s,
+            Err(e) => {
+                println!("{}\t{}\t{}\terror: {e}", c[0], c[1], c[2]);
+                continue;
+            }
+        };
+        let sem = if c[1] == "robotics" { Semantics::Robotics } else { Semantics::Standard };
+        let opts = gr1::Options { semantics: sem, time_limit: Some(Duration::from_secs_f64(limit)), ..Default::default() };
+        let (c0, t0) = (cpu_seconds(), Instant::now());
+        let v = gr1::realizable(&s, &opts);
+        let (cpu, wall) = (cpu_seconds() - c0, t0.elapsed().as_secs_f64());
+        let ours = match v {
+            Ok(true) => "realizable",
+            Ok(false) => "unrealizable",
+            Err(_) => "budget",
+        };
+        let slugs: Option<f64> = c.get(3).and_then(|x| x.parse().ok());
+        let speed = slugs.map(|t| format!("{:.2}", t / cpu.max(0.01))).unwrap_or_default();
+        let flag = if c[2] != "unknown" && ours != c[2] { "\tMISMATCH" } else { "" };
+        println!("{}\t{}\t{}\t{ours}\t{cpu:.3}\t{wall:.3}\t{}\t{speed}{flag}", c[0], c[1], c[2], c.get(3).unwrap_or(&""));
+    }
+}
