@@ -13,14 +13,18 @@ fn cpu_seconds() -> f64 {
     let stat = std::fs::read_to_string("/proc/self/stat").unwrap_or_default();
     let after = stat.rsplit(')').next().unwrap_or("");
     let f: Vec<&str> = after.split_whitespace().collect();
-    let ticks: f64 = f.get(11).and_then(|s| s.parse::<f64>().ok()).unwrap_or(0.0) + f.get(12).and_then(|s| s.parse::<f64>().ok()).unwrap_or(0.0);
+    let ticks: f64 = f.get(11).and_then(|s| s.parse::<f64>().ok()).unwrap_or(0.0)
+        + f.get(12).and_then(|s| s.parse::<f64>().ok()).unwrap_or(0.0);
     ticks / 100.0
 }
 
 fn main() {
     let root = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/conformance/slugs"));
     let filter = std::env::var("CORPUS_FILTER").unwrap_or_default();
-    let limit: f64 = std::env::var("CORPUS_LIMIT_S").ok().and_then(|s| s.parse().ok()).unwrap_or(300.0);
+    let limit: f64 = std::env::var("CORPUS_LIMIT_S")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(300.0);
     let tsv = std::fs::read_to_string(root.join("expected.tsv")).expect("expected.tsv");
     println!("file\tsemantics\texpected\tours\tour_cpu_s\tour_wall_s\tslugs_s\tspeedup");
     for line in tsv.lines().skip(1) {
@@ -41,8 +45,16 @@ fn main() {
                 continue;
             }
         };
-        let sem = if c[1] == "robotics" { Semantics::Robotics } else { Semantics::Standard };
-        let opts = gr1::Options { semantics: sem, time_limit: Some(Duration::from_secs_f64(limit)), ..Default::default() };
+        let sem = if c[1] == "robotics" {
+            Semantics::Robotics
+        } else {
+            Semantics::Standard
+        };
+        let opts = gr1::Options {
+            semantics: sem,
+            time_limit: Some(Duration::from_secs_f64(limit)),
+            ..Default::default()
+        };
         let (c0, t0) = (cpu_seconds(), Instant::now());
         let v = gr1::realizable(&s, &opts);
         let (cpu, wall) = (cpu_seconds() - c0, t0.elapsed().as_secs_f64());
@@ -53,7 +65,17 @@ fn main() {
         };
         let slugs: Option<f64> = c.get(3).and_then(|x| x.parse().ok());
         let speed = slugs.map(|t| format!("{:.2}", t / cpu.max(0.01))).unwrap_or_default();
-        let flag = if c[2] != "unknown" && ours != c[2] { "\tMISMATCH" } else { "" };
-        println!("{}\t{}\t{}\t{ours}\t{cpu:.3}\t{wall:.3}\t{}\t{speed}{flag}", c[0], c[1], c[2], c.get(3).unwrap_or(&""));
+        let flag = if c[2] != "unknown" && ours != c[2] {
+            "\tMISMATCH"
+        } else {
+            ""
+        };
+        println!(
+            "{}\t{}\t{}\t{ours}\t{cpu:.3}\t{wall:.3}\t{}\t{speed}{flag}",
+            c[0],
+            c[1],
+            c[2],
+            c.get(3).unwrap_or(&"")
+        );
     }
 }

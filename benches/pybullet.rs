@@ -53,9 +53,7 @@ fn bench(c: &mut Criterion) {
         &RobotModel::default_astrobee().unwrap(),
         &Propulsion::default_astrobee().unwrap(),
     );
-    group.bench_function("builtin", |b| {
-        b.iter(|| black_box(flight(&mut builtin, &start)))
-    });
+    group.bench_function("builtin", |b| b.iter(|| black_box(flight(&mut builtin, &start))));
     group.finish();
 }
 

@@ -8,7 +8,11 @@ use std::process::ExitCode;
 use std::time::Duration;
 
 #[derive(Parser)]
-#[command(name = "specrepair", version, about = "GR(1) synthesis with dialogue-based specification repair for Astrobee")]
+#[command(
+    name = "specrepair",
+    version,
+    about = "GR(1) synthesis with dialogue-based specification repair for Astrobee"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -29,6 +33,46 @@ enum Command {
         /// Folder to create the launchers in.
         dir: PathBuf,
     },
+    /// Talk to the robot: utterances on stdin, replies on stdout.
+    Serve(ServeArgs),
+    /// Draw a trajectory CSV (from `serve --trajectory`) over the station's modules, top view.
+    Plot {
+        /// The trajectory CSV.
+        file: PathBuf,
+        /// The SVG to write.
+        #[arg(short = 'o', long = "output")]
+        output: PathBuf,
+    },
+}
+
+#[derive(clap::Args)]
+struct ServeArgs {
+    /// World model (TOML); default: specs/worlds/iss.toml, the seven US-segment modules.
+    #[arg(long)]
+    world: Option<PathBuf>,
+    /// Region the robot starts in (default: the world's robot region).
+    #[arg(long)]
+    start: Option<String>,
+    /// One JSON object per output line instead of text.
+    #[arg(long)]
+    json: bool,
+    /// Execute in a simulator: `builtin` (Rust dynamics) or `pybullet`; default: the world
+    /// model itself.
+    #[arg(long, value_parser = ["none", "builtin", "pybullet"], default_value = "none")]
+    sim: String,
+    /// Python interpreter with pybullet, for `--sim pybullet` (default: $SPECREPAIR_PYTHON or
+    /// python3).
+    #[arg(long)]
+    python: Option<PathBuf>,
+    /// Write the flown trajectory (time, position, attitude, velocities, 12 thrusts) here.
+    #[arg(long)]
+    trajectory: Option<PathBuf>,
+    /// Pace the simulation at this multiple of real time (0 = as fast as possible).
+    #[arg(long, default_value_t = 0.0)]
+    speed: f64,
+    /// Ask in the paper's order (world region order) instead of nearest modules first.
+    #[arg(long = "paper-order")]
+    paper_order: bool,
 }
 
 #[derive(clap::Args)]
@@ -79,7 +123,11 @@ fn load_spec(path: &Path) -> Result<spec::Spec, String> {
 fn synth(a: SynthArgs) -> Result<(), String> {
     let spec = load_spec(&a.files[0])?;
     let opts = gr1::Options {
-        semantics: if a.robotics { Semantics::Robotics } else { Semantics::Standard },
+        semantics: if a.robotics {
+            Semantics::Robotics
+        } else {
+            Semantics::Standard
+        },
         cooperative: a.cooperative,
         node_limit: a.node_limit,
         time_limit: a.time_limit.map(Duration::from_secs_f64),
@@ -96,7 +144,9 @@ fn synth(a: SynthArgs) -> Result<(), String> {
         Outcome::Realizable(s) => {
             eprintln!("RESULT: Specification is realizable.");
             if want_strategy {
-                let st = s.strategy().map_err(|e| format!("budget exceeded ({e:?}) during strategy extraction"))?;
+                let st = s
+                    .strategy()
+                    .map_err(|e| format!("budget exceeded ({e:?}) during strategy extraction"))?;
                 Some(if a.dot_output {
                     st.to_dot()
                 } else if a.json_output {
@@ -111,7 +161,9 @@ fn synth(a: SynthArgs) -> Result<(), String> {
         Outcome::Unrealizable(s) => {
             eprintln!("RESULT: Specification is unrealizable.");
             if a.counter_strategy {
-                let cs = s.counterstrategy().map_err(|e| format!("budget exceeded ({e:?}) during counterstrategy extraction"))?;
+                let cs = s
+                    .counterstrategy()
+                    .map_err(|e| format!("budget exceeded ({e:?}) during counterstrategy extraction"))?;
                 Some(cs.to_slugs_text())
             } else {
                 None
@@ -135,7 +187,9 @@ fn shim(dir: &Path) -> Result<(), String> {
     for d in [&bin, &tools] {
         std::fs::create_dir_all(d).map_err(|e| format!("cannot create {}: {e}", d.display()))?;
     }
-    let slugs = format!("#!/bin/sh\n# Launcher written by `specrepair slugs-shim`: slugs' command line, served by specrepair.\nexec '{exe}' synth \"$@\"\n");
+    let slugs = format!(
+        "#!/bin/sh\n# Launcher written by `specrepair slugs-shim`: slugs' command line, served by specrepair.\nexec '{exe}' synth \"$@\"\n"
+    );
     let compiler = format!(
         "#!/usr/bin/env python3\n# Launcher written by `specrepair slugs-shim`: slugs' structured compiler, served by specrepair.\nimport os, sys\nos.execv('{exe}', ['{exe}', 'compile'] + sys.argv[1:])\n"
     );
@@ -144,15 +198,74 @@ fn shim(dir: &Path) -> Result<(), String> {
         #[cfg(unix)]
         {
             use std::os::unix::fs::PermissionsExt;
-            std::fs::set_permissions(&p, std::fs::Permissions::from_mode(0o755)).map_err(|e| format!("cannot chmod {}: {e}", p.display()))?;
+            std::fs::set_permissions(&p, std::fs::Permissions::from_mode(0o755))
+                .map_err(|e| format!("cannot chmod {}: {e}", p.display()))?;
         }
         Ok(())
     };
     write(bin.join("slugs"), slugs)?;
     write(tools.join("compiler.py"), compiler)?;
-    println!("wrote {} and {}", bin.join("slugs").display(), tools.join("compiler.py").display());
+    println!(
+        "wrote {} and {}",
+        bin.join("slugs").display(),
+        tools.join("compiler.py").display()
+    );
     println!("put {} first on PATH to use specrepair as slugs", bin.display());
     Ok(())
+}
+
+fn serve(a: ServeArgs) -> Result<(), String> {
+    use specrepair::adapters::{SimKind, SimPlantFactory};
+    use specrepair::{dialogue::Dialogue, language::Grammar, protocol, repair, world::World};
+    let world_path = a
+        .world
+        .unwrap_or_else(|| PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/specs/worlds/iss.toml")));
+    let world = World::load(&world_path).map_err(|e| e.to_string())?;
+    if !(a.speed >= 0.0 && a.speed.is_finite()) {
+        return Err(format!("--speed must be a non-negative number, not {}", a.speed));
+    }
+    let mut d = Dialogue::new(Grammar::builtin(), world, a.start.as_deref())?.with_repair(repair::Config {
+        physical_prior: !a.paper_order,
+        ..repair::Config::default()
+    });
+    let kind = match a.sim.as_str() {
+        "builtin" => Some(SimKind::Builtin),
+        "pybullet" => {
+            let python = a.python.unwrap_or_else(specrepair::adapters::pybullet::python_from_env);
+            // Check the bridge at start-up, so a missing Python or pybullet is reported now.
+            let cfg = specrepair::adapters::pybullet::PyBulletConfig {
+                python: python.clone(),
+                ..specrepair::adapters::pybullet::PyBulletConfig::astrobee().map_err(|e| e.to_string())?
+            };
+            specrepair::adapters::pybullet::PyBulletSim::start(&cfg).map_err(|e| format!("--sim pybullet: {e}"))?;
+            Some(SimKind::PyBullet { python })
+        }
+        _ => None,
+    };
+    if let Some(kind) = kind {
+        d = d.with_plants(Box::new(SimPlantFactory::new(kind, a.speed, a.trajectory)));
+    } else if a.trajectory.is_some() {
+        return Err("--trajectory needs --sim builtin or --sim pybullet".into());
+    }
+    let format = if a.json {
+        protocol::Format::Json
+    } else {
+        protocol::Format::Text
+    };
+    let rt = tokio::runtime::Builder::new_current_thread()
+        .enable_all()
+        .build()
+        .map_err(|e| e.to_string())?;
+    rt.block_on(protocol::serve(d, tokio::io::stdin(), tokio::io::stdout(), format))
+        .map_err(|e| e.to_string())
+}
+
+fn plot(file: &Path, output: &Path) -> Result<(), String> {
+    use specrepair::sim::{plot::plot_svg, station::Station};
+    let csv = std::fs::read_to_string(file).map_err(|e| format!("cannot read {}: {e}", file.display()))?;
+    let station = Station::default_iss().map_err(|e| e.to_string())?;
+    let svg = plot_svg(&station, &csv).map_err(|e| format!("{}: {e}", file.display()))?;
+    std::fs::write(output, svg).map_err(|e| format!("cannot write {}: {e}", output.display()))
 }
 
 fn main() -> ExitCode {
@@ -161,6 +274,8 @@ fn main() -> ExitCode {
         Command::Synth(a) => synth(a),
         Command::Compile { file } => load_spec(&file).map(|s| print!("{}", spec::slugsin::write(&s))),
         Command::SlugsShim { dir } => shim(&dir),
+        Command::Serve(a) => serve(a),
+        Command::Plot { file, output } => plot(&file, &output),
     };
     match r {
         Ok(()) => ExitCode::SUCCESS,

@@ -26,7 +26,11 @@ fn rows() -> Vec<Row> {
             let c: Vec<&str> = l.split('\t').collect();
             Row {
                 file: c[0].to_string(),
-                semantics: if c[1] == "robotics" { Semantics::Robotics } else { Semantics::Standard },
+                semantics: if c[1] == "robotics" {
+                    Semantics::Robotics
+                } else {
+                    Semantics::Standard
+                },
                 expected: match c[2] {
                     "realizable" => Some(true),
                     "unrealizable" => Some(false),
@@ -62,17 +66,26 @@ fn every_decided_row_agrees_with_slugs() {
         }
         let heavy = row.slugs_seconds.is_none_or(|s| s > TEST_BUDGET_S);
         if heavy && std::env::var_os("SPECREPAIR_FULL_CONFORMANCE").is_none() {
-            report.push(format!("skipped (slugs took {:?} s; run the bench) {}", row.slugs_seconds, row.file));
+            report.push(format!(
+                "skipped (slugs took {:?} s; run the bench) {}",
+                row.slugs_seconds, row.file
+            ));
             continue;
         }
         let s = load(&row.file);
-        let opts = gr1::Options { semantics: row.semantics, time_limit: Some(Duration::from_secs(120)), ..Default::default() };
+        let opts = gr1::Options {
+            semantics: row.semantics,
+            time_limit: Some(Duration::from_secs(120)),
+            ..Default::default()
+        };
         let t = Instant::now();
         let got = gr1::realizable(&s, &opts).ok();
         let secs = t.elapsed().as_secs_f64();
         report.push(format!("{:?}\t{:?}\t{:.3}s\t{}", row.semantics, got, secs, row.file));
         match (row.expected, got) {
-            (Some(e), Some(g)) if e != g => failures.push(format!("{} {:?}: slugs says {e}, we say {g}", row.file, row.semantics)),
+            (Some(e), Some(g)) if e != g => {
+                failures.push(format!("{} {:?}: slugs says {e}, we say {g}", row.file, row.semantics))
+            }
             (Some(_), None) => failures.push(format!("{} {:?}: budget exceeded", row.file, row.semantics)),
             _ => {}
         }

@@ -33,11 +33,7 @@ fn understood(world: &World, input: &str) -> String {
 /// Understand `input` in the ISS world and compare with `expected`.
 #[track_caller]
 fn check(input: &str, expected: &str) {
-    assert_eq!(
-        understood(&World::iss(), input),
-        expected,
-        "input: {input:?}"
-    );
+    assert_eq!(understood(&World::iss(), input), expected, "input: {input:?}");
 }
 
 /// The same in the paper's three-module world.
@@ -76,10 +72,7 @@ fn declaratives() {
         "the kibo capsule isn’t connected to the columbus capsule",
         "declare !connected(kibo, columbus)",
     );
-    check(
-        "jem is connected to node 2",
-        "declare connected(kibo, harmony)",
-    );
+    check("jem is connected to node 2", "declare connected(kibo, harmony)");
     check(
         "the kibo module is joined to harmony",
         "declare connected(kibo, harmony)",
@@ -88,10 +81,7 @@ fn declaratives() {
         "the japanese experiment module is linked with node two",
         "declare connected(kibo, harmony)",
     );
-    check(
-        "the lab is connected to node 1",
-        "declare connected(destiny, unity)",
-    );
+    check("the lab is connected to node 1", "declare connected(destiny, unity)");
     check(
         "the u.s. lab is connected to the unity node",
         "declare connected(destiny, unity)",
@@ -100,10 +90,7 @@ fn declaratives() {
         "node 3 is connected to the cupola",
         "declare connected(tranquility, cupola)",
     );
-    check(
-        "the laptop is in the kibo capsule",
-        "declare in(laptop, kibo)",
-    );
+    check("the laptop is in the kibo capsule", "declare in(laptop, kibo)");
     check(
         "the laptop is not in the columbus capsule",
         "declare !in(laptop, columbus)",
@@ -206,10 +193,7 @@ fn errors_say_which_word_and_what_was_expected() {
         "the kibo capsule is blah",
         "error: unknown word \"blah\" at column 21: expected \"not\", \"connected\", or \"in\"",
     );
-    check(
-        "go to kibo @ once",
-        "error: invalid character '@' at column 12",
-    );
+    check("go to kibo @ once", "error: invalid character '@' at column 12");
     check(
         "the kibo capsule is in the harmony capsule",
         "error: \"the kibo capsule\" at column 1: expected an object",
@@ -230,10 +214,7 @@ fn errors_say_which_word_and_what_was_expected() {
         "yes it isn't",
         "error: \"yes it isn't\" contradicts itself: answer yes or no",
     );
-    check(
-        "no it is",
-        "error: \"no it is\" contradicts itself: answer yes or no",
-    );
+    check("no it is", "error: \"no it is\" contradicts itself: answer yes or no");
     check_paper(
         "go to the cupola",
         "error: \"the cupola\" at column 7 is not a region or object this world knows",
@@ -243,10 +224,7 @@ fn errors_say_which_word_and_what_was_expected() {
         "error: \"the laptop\" at column 7 is not a region or object this world knows",
     );
     let long = "go ".repeat(100);
-    check(
-        &long,
-        "error: sentence too long: 100 words, at most 40 are understood",
-    );
+    check(&long, "error: sentence too long: 100 words, at most 40 are understood");
 }
 
 #[test]
@@ -379,10 +357,7 @@ fn statements_and_replies() {
     assert_eq!(describe_location(&g, &w), "i am in the kibo capsule");
     let cmd = |c: Command| generate(&g, &w, &Symbol::Command(c)).unwrap();
     let r = |x: &str| Target::Region(x.to_string());
-    assert_eq!(
-        cmd(Command::GoTo(Target::Object("laptop".into()))),
-        "go to the laptop"
-    );
+    assert_eq!(cmd(Command::GoTo(Target::Object("laptop".into()))), "go to the laptop");
     assert_eq!(
         cmd(Command::Visit(vec![r("kibo"), r("cupola")])),
         "visit the kibo capsule and then the cupola"
@@ -391,14 +366,8 @@ fn statements_and_replies() {
         cmd(Command::Patrol(vec![r("kibo"), r("unity")])),
         "patrol the kibo capsule and the unity capsule"
     );
-    assert_eq!(
-        cmd(Command::Avoid("columbus".into())),
-        "avoid the columbus capsule"
-    );
-    assert_eq!(
-        cmd(Command::Stay("destiny".into())),
-        "stay in the destiny capsule"
-    );
+    assert_eq!(cmd(Command::Avoid("columbus".into())), "avoid the columbus capsule");
+    assert_eq!(cmd(Command::Stay("destiny".into())), "stay in the destiny capsule");
     assert_eq!(generate(&g, &w, &Symbol::Answer(false)).unwrap(), "no");
     assert_eq!(
         generate(&g, &w, &Symbol::Query(QueryKind::WhereAreYou)).unwrap(),
@@ -414,10 +383,7 @@ fn grammar_directory_loads_like_builtin() {
     let g = Grammar::load(dir).unwrap();
     let w = World::iss();
     let s = "visit jem and then the laptop";
-    assert_eq!(
-        understand(&g, &w, s),
-        understand(&Grammar::builtin(), &w, s)
-    );
+    assert_eq!(understand(&g, &w, s), understand(&Grammar::builtin(), &w, s));
     let e = Grammar::load("/nonexistent").unwrap_err().to_string();
     assert!(e.starts_with("/nonexistent/grammar.txt: "), "{e}");
 }
@@ -469,10 +435,7 @@ fn question_snapshots() {
         out.push_str(&format!(
             "# {} known: {:?}\n",
             w.name(),
-            w.known_facts()
-                .iter()
-                .map(ToString::to_string)
-                .collect::<Vec<_>>()
+            w.known_facts().iter().map(ToString::to_string).collect::<Vec<_>>()
         ));
         for a in w.unknown_atoms() {
             out.push_str(&format!("{a}: {}\n", generate_question(&g, &w, &a)));

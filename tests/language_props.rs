@@ -60,13 +60,7 @@ fn target() -> impl Strategy<Value = Target> {
 }
 
 fn region() -> impl Strategy<Value = String> {
-    prop::sample::select(
-        world()
-            .regions()
-            .iter()
-            .map(|r| r.id.clone())
-            .collect::<Vec<_>>(),
-    )
+    prop::sample::select(world().regions().iter().map(|r| r.id.clone()).collect::<Vec<_>>())
 }
 
 fn atom() -> impl Strategy<Value = Atom> {

@@ -104,10 +104,7 @@ fn missing_interpreter_is_unavailable() {
     match PyBulletSim::start(&config) {
         Err(SimError::Unavailable(m)) => {
             println!("{m}");
-            assert!(
-                m.contains("not found") && m.contains("/nonexistent/bin/python3"),
-                "{m}"
-            )
+            assert!(m.contains("not found") && m.contains("/nonexistent/bin/python3"), "{m}")
         }
         Err(e) => panic!("wrong error: {e}"),
         Ok(_) => panic!("started without an interpreter"),
@@ -145,10 +142,7 @@ impl Drop for TempDir {
 fn pybullet_not_importable_is_unavailable_with_the_bridge_message() {
     // A `pybullet` module that fails to import shadows the real one.
     let dir = TempDir::new("noimport");
-    dir.write(
-        "pybullet.py",
-        "raise ImportError('no pybullet in this test')\n",
-    );
+    dir.write("pybullet.py", "raise ImportError('no pybullet in this test')\n");
     let python = specrepair::adapters::pybullet::python_from_env();
     let wrapper = dir.write(
         "python",
@@ -241,10 +235,7 @@ fn bridge_killed_mid_run_gives_failed() {
         other => panic!("expected Failed, got {other:?}"),
     }
     // Stays failed, and the last good state is still there.
-    assert!(matches!(
-        sim.step(&[0.0; NOZZLES], DT_S),
-        Err(SimError::Failed(_))
-    ));
+    assert!(matches!(sim.step(&[0.0; NOZZLES], DT_S), Err(SimError::Failed(_))));
     assert_eq!(sim.state(), before);
 }
 
@@ -263,11 +254,7 @@ fn free_floating_conserves_momentum_with_zero_thrust() {
     assert!((s0.position_iss - start_state.position_iss).norm() < 1e-12);
     assert!((s0.velocity_iss - start_state.velocity_iss).norm() < 1e-12);
     assert!((s0.omega_body - start_state.omega_body).norm() < 1e-12);
-    let (p0, v0, h0) = (
-        com_iss(&s0),
-        com_velocity_iss(&s0),
-        angular_momentum_iss(&s0),
-    );
+    let (p0, v0, h0) = (com_iss(&s0), com_velocity_iss(&s0), angular_momentum_iss(&s0));
     let e0 = 0.5 * s0.omega_body.dot(&(inertia() * s0.omega_body));
     let (mut max_dv, mut max_dp, mut max_dh, mut max_de) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
     let steps = (10.0 / DT_S).round() as usize;
@@ -315,16 +302,11 @@ fn constant_force_through_the_com_matches_the_analytic_trajectory() {
         max_dv = max_dv.max((s.velocity_iss - (v0 + a * t)).norm());
         max_rot = max_rot.max(s.attitude_iss_from_body.angle_to(&q) + s.omega_body.norm());
     }
-    println!(
-        "constant force, 10 s: |dp| {max_dp:.2e} m, |dv| {max_dv:.2e} m/s, rotation {max_rot:.2e}"
-    );
+    println!("constant force, 10 s: |dp| {max_dp:.2e} m, |dv| {max_dv:.2e} m/s, rotation {max_rot:.2e}");
     // Semi-implicit Euler with h = 8 ms is off by a h t / 2 = 0.9 mm at 10 s.
     assert!(max_dp < 2e-3, "position off by {max_dp}");
     assert!(max_dv < 1e-9, "velocity off by {max_dv}");
-    assert!(
-        max_rot < 1e-9,
-        "a force through the CoM rotated the body by {max_rot}"
-    );
+    assert!(max_rot < 1e-9, "a force through the CoM rotated the body by {max_rot}");
 }
 
 #[test]
@@ -422,8 +404,7 @@ fn iss_walls_keep_the_robot_in_the_us_lab() {
 #[test]
 fn sixty_second_flight_runs_faster_than_real_time() {
     let mut sim = start();
-    sim.reset(&RigidState::at_rest(Vector3::new(2.0, 0.0, 4.8)))
-        .unwrap();
+    sim.reset(&RigidState::at_rest(Vector3::new(2.0, 0.0, 4.8))).unwrap();
     let thrusts = allocate(Vector3::new(0.05, 0.0, 0.0), Vector3::new(0.0, 0.0, 0.002));
     let steps = (60.0 / DT_S).round() as usize;
     let t0 = Instant::now();
@@ -488,18 +469,9 @@ fn builtin_and_pybullet_agree_open_loop_over_ten_seconds() {
         (dp, dv, dq, dw)
     };
     let (dp, dv, dq, dw) = run(0.008);
-    assert!(
-        dp < 5e-4 && dv < 1e-4,
-        "translation diverged: {dp} m, {dv} m/s"
-    );
-    assert!(
-        dq < 2e-3 && dw < 1e-4,
-        "rotation diverged: {dq} rad, {dw} rad/s"
-    );
+    assert!(dp < 5e-4 && dv < 1e-4, "translation diverged: {dp} m, {dv} m/s");
+    assert!(dq < 2e-3 && dw < 1e-4, "rotation diverged: {dq} rad, {dw} rad/s");
     // The difference is PyBullet's first-order integrator: it shrinks with the substep.
     let (dp1, _, dq1, _) = run(0.001);
-    assert!(
-        dp1 < dp / 4.0 && dq1 < dq / 4.0,
-        "no convergence: {dp1} m, {dq1} rad"
-    );
+    assert!(dp1 < dp / 4.0 && dq1 < dq / 4.0, "no convergence: {dp1} m, {dq1} rad");
 }

@@ -29,24 +29,43 @@ fn fly(route: &[&str]) -> (PhysicalPlant<specrepair::adapters::builtin::BuiltinS
     results.push(plant.advance(goal).unwrap());
     let c = plant.station().centroid(goal).unwrap();
     let end = plant.state();
-    assert!((end.position_iss - c).norm() <= 0.2, "settled {:?} vs {c:?}", end.position_iss);
+    assert!(
+        (end.position_iss - c).norm() <= 0.2,
+        "settled {:?} vs {c:?}",
+        end.position_iss
+    );
     check_invariants(&plant);
     let sensed_changes = plant.region_changes().iter().map(|c| c.region.clone()).collect();
-    (plant, RouteReport { results, sensed_changes })
+    (
+        plant,
+        RouteReport {
+            results,
+            sensed_changes,
+        },
+    )
 }
 
 fn check_invariants(plant: &PhysicalPlant<specrepair::adapters::builtin::BuiltinSim>) {
     let st = plant.station();
     let lim = plant.limits();
     for row in plant.trajectory() {
-        assert!(st.is_free(&row.state.position_iss, st.robot_collision_radius_m), "left keep-in at {:?}", row.state);
+        assert!(
+            st.is_free(&row.state.position_iss, st.robot_collision_radius_m),
+            "left keep-in at {:?}",
+            row.state
+        );
         for (i, (&c, &a)) in row.commanded_n.iter().zip(&row.applied_n).enumerate() {
             assert!((0.0..=lim.u_max_n[i] + 1e-9).contains(&c), "nozzle {i} commanded {c}");
             assert!((0.0..=lim.u_max_n[i] + 1e-9).contains(&a), "nozzle {i} applied {a}");
         }
-        let nozzles = specrepair::sim::propulsion::Propulsion::default_astrobee().unwrap().nozzles;
+        let nozzles = specrepair::sim::propulsion::Propulsion::default_astrobee()
+            .unwrap()
+            .nozzles;
         for pmc in 0..2 {
-            let s: f64 = (0..12).filter(|&i| nozzles[i].pmc == pmc).map(|i| row.commanded_n[i] / nozzles[i].discharge_coeff).sum();
+            let s: f64 = (0..12)
+                .filter(|&i| nozzles[i].pmc == pmc)
+                .map(|i| row.commanded_n[i] / nozzles[i].discharge_coeff)
+                .sum();
             assert!(s <= lim.pmc_limit_n + 1e-9, "PMC {pmc} row {s}");
         }
     }
@@ -72,7 +91,12 @@ fn e2_kibo_harmony_columbus() {
 
 #[test]
 fn no_passage_between_modules_without_a_hatch() {
-    let cases = [("kibo", "columbus"), ("columbus", "destiny"), ("kibo", "cupola"), ("kibo", "mars")];
+    let cases = [
+        ("kibo", "columbus"),
+        ("columbus", "destiny"),
+        ("kibo", "cupola"),
+        ("kibo", "mars"),
+    ];
     for (from, to) in cases {
         let mut plant = PhysicalPlant::builtin(from, PhysicalConfig::default()).unwrap();
         match plant.advance(to) {

@@ -18,11 +18,7 @@ fn polish(e: &Expr, out: &mut Vec<String>) {
     match e {
         Expr::True => out.push("1".into()),
         Expr::False => out.push("0".into()),
-        Expr::Var { name, next } => out.push(if *next {
-            format!("{name}'")
-        } else {
-            name.clone()
-        }),
+        Expr::Var { name, next } => out.push(if *next { format!("{name}'") } else { name.clone() }),
         Expr::Not(a) => {
             out.push("!".into());
             polish(a, out);
@@ -150,11 +146,7 @@ fn eval(e: &Expr, val: &dyn Fn(&str, bool) -> bool, mem: &[bool]) -> bool {
 #[test]
 fn benchmarks_match_slugs_compiler_output() {
     let mut list = Vec::new();
-    files(
-        &Path::new(CORPUS).join("benchmarks"),
-        &["structuredslugs"],
-        &mut list,
-    );
+    files(&Path::new(CORPUS).join("benchmarks"), &["structuredslugs"], &mut list);
     assert!(list.len() >= 40, "corpus missing? found {}", list.len());
     for path in &list {
         let src = std::fs::read_to_string(path).unwrap();
@@ -219,23 +211,20 @@ fn snap(name: &str, src: &str) {
 
 #[test]
 fn snapshot_maximally_permissive() {
-    let src = std::fs::read_to_string(format!(
-        "{CORPUS}/examples/maximallyPermissiveTest.structuredslugs"
-    ))
-    .unwrap();
+    let src = std::fs::read_to_string(format!("{CORPUS}/examples/maximallyPermissiveTest.structuredslugs")).unwrap();
     snap("structured_maximallyPermissiveTest", &src);
 }
 
 #[test]
 fn snapshot_water_reservoir() {
-    let src = std::fs::read_to_string(format!("{CORPUS}/examples/water_reservoir.structuredslugs"))
-        .unwrap();
+    let src = std::fs::read_to_string(format!("{CORPUS}/examples/water_reservoir.structuredslugs")).unwrap();
     snap("structured_water_reservoir", &src);
 }
 
 #[test]
 fn snapshot_negative_bounds_and_xor() {
-    let src = "[INPUT]\nt:-3...2\nb\n\n[OUTPUT]\nu:-1...-1\nv:-2...5\n\n[SYS_TRANS]\nv' = t + 1 ^ b\nnext(v < u) | v >= t\n";
+    let src =
+        "[INPUT]\nt:-3...2\nb\n\n[OUTPUT]\nu:-1...-1\nv:-2...5\n\n[SYS_TRANS]\nv' = t + 1 ^ b\nnext(v < u) | v >= t\n";
     snap("structured_negative_bounds", src);
 }
 
@@ -244,13 +233,7 @@ fn snapshot_negative_bounds_and_xor() {
 // ---------------------------------------------------------------------------------------------
 
 /// Integer variables of the semantic test: name, min, max.
-const INTS: [(&str, i64, i64); 5] = [
-    ("a", 0, 5),
-    ("b", 3, 10),
-    ("c", -4, 3),
-    ("d", 2, 2),
-    ("e", -7, -2),
-];
+const INTS: [(&str, i64, i64); 5] = [("a", 0, 5), ("b", 3, 10), ("c", -4, 3), ("d", 2, 2), ("e", -7, -2)];
 const BOOLS: [&str; 2] = ["p", "q"];
 
 #[derive(Clone, Debug)]
@@ -290,10 +273,7 @@ impl Rng {
 fn gen_n(r: &mut Rng, depth: u32, primes: bool) -> TN {
     match r.below(if depth == 0 { 2 } else { 3 }) {
         0 => TN::Const(r.below(12)),
-        1 => TN::Var(
-            r.below(INTS.len() as u64) as usize,
-            primes && r.below(2) == 0,
-        ),
+        1 => TN::Var(r.below(INTS.len() as u64) as usize, primes && r.below(2) == 0),
         _ => TN::Add(
             Box::new(gen_n(r, depth - 1, primes)),
             Box::new(gen_n(r, depth - 1, primes)),
@@ -305,15 +285,8 @@ fn gen_f(r: &mut Rng, depth: u32, primes: bool) -> TF {
     let k = if depth == 0 { r.below(3) } else { r.below(8) };
     match k {
         0 => TF::Const(r.below(2) == 0),
-        1 => TF::Bool(
-            r.below(BOOLS.len() as u64) as usize,
-            primes && r.below(2) == 0,
-        ),
-        2 => TF::Cmp(
-            r.below(6) as usize,
-            gen_n(r, 2, primes),
-            gen_n(r, 2, primes),
-        ),
+        1 => TF::Bool(r.below(BOOLS.len() as u64) as usize, primes && r.below(2) == 0),
+        2 => TF::Cmp(r.below(6) as usize, gen_n(r, 2, primes), gen_n(r, 2, primes)),
         3 => TF::Not(Box::new(gen_f(r, depth - 1, primes))),
         4 if primes => TF::Next(Box::new(gen_f(r, depth - 1, false))),
         _ => TF::Bin(
@@ -516,11 +489,7 @@ fn range_constraints_are_exact() {
         let c = structured::compile(&src).unwrap();
         let x = &c.integers[0];
         let n = x.bits.len();
-        assert_eq!(
-            n,
-            (0..).find(|k| (1i64 << k) > hi - lo).unwrap(),
-            "{lo}...{hi}"
-        );
+        assert_eq!(n, (0..).find(|k| (1i64 << k) > hi - lo).unwrap(), "{lo}...{hi}");
         let exact = 1i64 << n == hi - lo + 1;
         assert_eq!(c.spec.env_init.len(), usize::from(!exact));
         assert_eq!(c.spec.env_trans.len(), usize::from(!exact));
@@ -556,10 +525,7 @@ fn precedence_matches_slugs() {
     let one = |f: &str| structured::parse(&format!("{hdr}{f}\n")).unwrap().sys_trans[0].clone();
     let (a, b, c) = (Expr::var("a"), Expr::var("b"), Expr::var("c"));
     // `->` is left-associative in slugs' grammar.
-    assert_eq!(
-        one("a -> b -> c"),
-        a.clone().not().or(b.clone()).not().or(c.clone())
-    );
+    assert_eq!(one("a -> b -> c"), a.clone().not().or(b.clone()).not().or(c.clone()));
     // `^` binds looser than `|`.
     assert_eq!(one("a | b ^ c"), a.clone().or(b.clone()).xor(c.clone()));
     // Nested conjunctions are flattened into one left fold.
@@ -576,10 +542,7 @@ fn precedence_matches_slugs() {
     assert_eq!(one("a & 1"), a.clone().and(Expr::True));
     assert_eq!(
         one("a <-> b"),
-        a.clone()
-            .not()
-            .and(b.clone().not())
-            .or(a.clone().and(b.clone()))
+        a.clone().not().and(b.clone().not()).or(a.clone().and(b.clone()))
     );
 }
 
@@ -625,11 +588,7 @@ fn gen_expr(r: &mut Rng, depth: u32, mem: usize) -> Expr {
         0 | 1 => {
             let names: Vec<&str> = RT_IN.iter().chain(RT_OUT.iter()).copied().collect();
             let n = names[r.below(5) as usize];
-            if r.below(2) == 0 {
-                Expr::var(n)
-            } else {
-                Expr::next(n)
-            }
+            if r.below(2) == 0 { Expr::var(n) } else { Expr::next(n) }
         }
         2 => Expr::True,
         3 => Expr::False,
@@ -694,8 +653,7 @@ fn write_round_trips_a_boolean_example() {
 
 #[test]
 fn snapshot_write_of_compiled_integers() {
-    let src =
-        "[INPUT]\nt:-3...2\nb\n[OUTPUT]\nx:0...2\n[SYS_TRANS]\nx' = 2 | b\nx' >= x\nt = 0 + 1\n";
+    let src = "[INPUT]\nt:-3...2\nb\n[OUTPUT]\nx:0...2\n[SYS_TRANS]\nx' = 2 | b\nx' >= x\nt = 0 + 1\n";
     let spec = structured::parse(src).unwrap();
     insta::with_settings!({snapshot_path => "../snapshots"}, {
         insta::assert_snapshot!("structured_write_integers", structured::write(&spec));
@@ -705,18 +663,13 @@ fn snapshot_write_of_compiled_integers() {
 #[test]
 fn write_round_trips_the_corpus() {
     let mut list = Vec::new();
-    files(
-        Path::new(CORPUS),
-        &["structuredslugs", "structureslugs"],
-        &mut list,
-    );
+    files(Path::new(CORPUS), &["structuredslugs", "structureslugs"], &mut list);
     let mut r = Rng(0x9e37_79b9_7f4a_7c15);
     for path in &list {
         let src = std::fs::read_to_string(path).unwrap();
         let spec = structured::parse(&src).unwrap();
         let text = structured::write(&spec);
-        let back =
-            structured::parse(&text).unwrap_or_else(|e| panic!("{}: {e}\n{text}", path.display()));
+        let back = structured::parse(&text).unwrap_or_else(|e| panic!("{}: {e}\n{text}", path.display()));
         assert_eq!(back.inputs, spec.inputs, "{}", path.display());
         assert_eq!(back.outputs, spec.outputs, "{}", path.display());
         let names: Vec<&String> = spec.inputs.iter().chain(&spec.outputs).collect();
@@ -752,10 +705,7 @@ fn check_error_position(src: &str) {
         Ok(_) => {}
         Err(e) => {
             let lines: Vec<&str> = src.lines().collect();
-            assert!(
-                e.line >= 1 && e.line <= lines.len().max(1),
-                "{e:?} for {src:?}"
-            );
+            assert!(e.line >= 1 && e.line <= lines.len().max(1), "{e:?} for {src:?}");
             let len = lines.get(e.line - 1).map_or(0, |l| l.chars().count());
             assert!(e.column >= 1 && e.column <= len + 1, "{e:?} for {src:?}");
         }

@@ -17,10 +17,7 @@ fn shipped_worlds_load_from_disk_like_builtin() {
         World::load(format!("{dir}/kibo-harmony-columbus.toml")).unwrap(),
         paper()
     );
-    assert_eq!(
-        World::load(format!("{dir}/iss.toml")).unwrap(),
-        World::iss()
-    );
+    assert_eq!(World::load(format!("{dir}/iss.toml")).unwrap(), World::iss());
 }
 
 #[test]
@@ -51,10 +48,7 @@ fn iss_world_has_seven_modules_with_centroids() {
         ]
     );
     assert!(w.regions().iter().all(|r| r.position_iss.is_some()));
-    assert_eq!(
-        w.region("kibo").unwrap().position_iss,
-        Some([10.9329, -7.1647, 4.8506])
-    );
+    assert_eq!(w.region("kibo").unwrap().position_iss, Some([10.9329, -7.1647, 4.8506]));
     assert_eq!(w.object("laptop").unwrap().region, None);
     assert_eq!(w.object("dock").unwrap().region.as_deref(), Some("kibo"));
     assert_eq!(w.unknown_connections().len(), 21);
@@ -72,15 +66,13 @@ fn candidate_queue_is_pairs_in_lexicographic_index_order() {
         ]
     );
     // E2: kibo-harmony known; E3: harmony-columbus known.
-    w.add_fact(&Atom::connected("harmony", "kibo").holds())
-        .unwrap();
+    w.add_fact(&Atom::connected("harmony", "kibo").holds()).unwrap();
     assert_eq!(
         ids(&w.unknown_connections()),
         ["connected(kibo, columbus)", "connected(harmony, columbus)"]
     );
     let mut w = paper();
-    w.add_fact(&Atom::connected("harmony", "columbus").holds())
-        .unwrap();
+    w.add_fact(&Atom::connected("harmony", "columbus").holds()).unwrap();
     assert_eq!(
         ids(&w.unknown_connections()),
         ["connected(kibo, harmony)", "connected(kibo, columbus)"]
@@ -92,12 +84,8 @@ fn connected_is_unordered() {
     assert_eq!(Atom::connected("a", "b"), Atom::connected("b", "a"));
     assert_ne!(Atom::connected("a", "b"), Atom::object_in("a", "b"));
     let mut w = paper();
-    w.add_fact(&Atom::connected("columbus", "kibo").fails())
-        .unwrap();
-    assert_eq!(
-        w.knowledge(&Atom::connected("kibo", "columbus")),
-        Ok(Knowledge::False)
-    );
+    w.add_fact(&Atom::connected("columbus", "kibo").fails()).unwrap();
+    assert_eq!(w.knowledge(&Atom::connected("kibo", "columbus")), Ok(Knowledge::False));
 }
 
 #[test]
@@ -105,10 +93,7 @@ fn knowledge_and_updates() {
     let mut w = paper();
     let kh = Atom::connected("kibo", "harmony");
     assert_eq!(w.knowledge(&kh), Ok(Knowledge::Unknown));
-    assert_eq!(
-        w.knowledge(&Atom::connected("kibo", "kibo")),
-        Ok(Knowledge::True)
-    );
+    assert_eq!(w.knowledge(&Atom::connected("kibo", "kibo")), Ok(Knowledge::True));
     assert_eq!(w.add_fact(&kh.clone().holds()), Ok(Update::Added));
     assert_eq!(w.add_fact(&kh.clone().holds()), Ok(Update::Unchanged));
     assert_eq!(w.knowledge(&kh), Ok(Knowledge::True));
@@ -140,19 +125,9 @@ fn an_object_is_in_one_region() {
     assert!(w.unknown_atoms().contains(&lc));
     assert_eq!(w.add_fact(&lc.clone().holds()), Ok(Update::Added));
     assert_eq!(w.knowledge(&lk), Ok(Knowledge::False));
-    assert_eq!(
-        w.knowledge(&Atom::object_in("laptop", "cupola")),
-        Ok(Knowledge::False)
-    );
-    assert_eq!(
-        w.object("laptop").unwrap().region.as_deref(),
-        Some("columbus")
-    );
-    assert!(
-        !w.unknown_atoms()
-            .iter()
-            .any(|a| matches!(a, Atom::ObjectIn(..)))
-    );
+    assert_eq!(w.knowledge(&Atom::object_in("laptop", "cupola")), Ok(Knowledge::False));
+    assert_eq!(w.object("laptop").unwrap().region.as_deref(), Some("columbus"));
+    assert!(!w.unknown_atoms().iter().any(|a| matches!(a, Atom::ObjectIn(..))));
     assert_eq!(w.add_fact(&lk.clone().holds()), Ok(Update::Revised));
     assert_eq!(w.knowledge(&lc), Ok(Knowledge::False));
 }
@@ -160,17 +135,12 @@ fn an_object_is_in_one_region() {
 #[test]
 fn hypothetical_world_leaves_the_original_alone() {
     let w = paper();
-    let h = w
-        .with_fact(&Atom::connected("kibo", "columbus").holds())
-        .unwrap();
+    let h = w.with_fact(&Atom::connected("kibo", "columbus").holds()).unwrap();
     assert_eq!(
         w.knowledge(&Atom::connected("kibo", "columbus")),
         Ok(Knowledge::Unknown)
     );
-    assert_eq!(
-        h.knowledge(&Atom::connected("kibo", "columbus")),
-        Ok(Knowledge::True)
-    );
+    assert_eq!(h.knowledge(&Atom::connected("kibo", "columbus")), Ok(Knowledge::True));
 }
 
 #[test]
@@ -180,17 +150,11 @@ fn kripke_has_self_loops_and_known_edges() {
     assert_eq!(k.states(), ["kibo", "harmony", "columbus"]);
     assert_eq!(k.successors("kibo"), Some(vec!["kibo"]));
     assert!(k.edges().is_empty());
-    w.add_fact(&Atom::connected("kibo", "harmony").holds())
-        .unwrap();
-    w.add_fact(&Atom::connected("harmony", "columbus").holds())
-        .unwrap();
-    w.add_fact(&Atom::connected("kibo", "columbus").fails())
-        .unwrap();
+    w.add_fact(&Atom::connected("kibo", "harmony").holds()).unwrap();
+    w.add_fact(&Atom::connected("harmony", "columbus").holds()).unwrap();
+    w.add_fact(&Atom::connected("kibo", "columbus").fails()).unwrap();
     let k = w.kripke();
-    assert_eq!(
-        k.successors("harmony"),
-        Some(vec!["kibo", "harmony", "columbus"])
-    );
+    assert_eq!(k.successors("harmony"), Some(vec!["kibo", "harmony", "columbus"]));
     assert_eq!(k.successor_indices(0), [0, 1]);
     assert!(k.permits("columbus", "harmony"));
     assert!(!k.permits("kibo", "columbus"));
@@ -224,10 +188,7 @@ fn load_errors_say_where_and_why() {
             "name = \"w\"\n[[region]]\nid = \"a\"\n",
             "line 2, column 1: missing field `name`",
         ),
-        (
-            "name = \"w\"\nbogus = 1\n",
-            "line 2, column 1: unknown field `bogus`",
-        ),
+        ("name = \"w\"\nbogus = 1\n", "line 2, column 1: unknown field `bogus`"),
         (
             "name = \"w\"\n[[region]]\nid = \"a\"\nname = \"a\"\n[[region]]\nid = \"a\"\nname = \"b\"\n",
             "id \"a\" is declared twice",

@@ -51,7 +51,12 @@ impl BuiltinSim {
 impl Simulator for BuiltinSim {
     fn reset(&mut self, state: &RigidState) -> Result<(), SimError> {
         let finite = state.time_s.is_finite()
-            && state.position_iss.iter().chain(state.velocity_iss.iter()).chain(state.omega_body.iter()).all(|v| v.is_finite())
+            && state
+                .position_iss
+                .iter()
+                .chain(state.velocity_iss.iter())
+                .chain(state.omega_body.iter())
+                .all(|v| v.is_finite())
             && state.attitude_iss_from_body.coords.iter().all(|v| v.is_finite());
         if !finite {
             return Err(SimError::Failed("reset state is not finite".into()));
@@ -65,7 +70,11 @@ impl Simulator for BuiltinSim {
             return Err(SimError::Failed(format!("step length {dt_s} s is not positive")));
         }
         if let Some(i) = thrusts_n.iter().position(|u| !(u.is_finite() && *u >= 0.0)) {
-            return Err(SimError::Failed(format!("nozzle {} thrust {} N is negative or not finite", i + 1, thrusts_n[i])));
+            return Err(SimError::Failed(format!(
+                "nozzle {} thrust {} N is negative or not finite",
+                i + 1,
+                thrusts_n[i]
+            )));
         }
         let w = self.wrench_matrix * SVector::<f64, NOZZLES>::from(*thrusts_n);
         let force = Vector3::new(w[0], w[1], w[2]);
@@ -90,7 +99,10 @@ mod tests {
     use super::*;
 
     fn sim() -> BuiltinSim {
-        BuiltinSim::new(&RobotModel::default_astrobee().unwrap(), &Propulsion::default_astrobee().unwrap())
+        BuiltinSim::new(
+            &RobotModel::default_astrobee().unwrap(),
+            &Propulsion::default_astrobee().unwrap(),
+        )
     }
 
     #[test]

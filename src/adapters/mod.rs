@@ -31,3 +31,82 @@ pub trait Simulator {
     fn state(&self) -> RigidState;
 }
 pub mod builtin;
+
+use crate::dialogue::PlantFactory;
+use crate::executor::physical::{PhysicalConfig, PhysicalPlant};
+use crate::executor::{ExecError, Plant};
+use std::path::PathBuf;
+
+/// Which physics engine flies the robot.
+#[derive(Clone, Debug, PartialEq)]
+pub enum SimKind {
+    /// The built-in Rust simulator.
+    Builtin,
+    /// PyBullet through the bridge, with this Python interpreter.
+    PyBullet {
+        /// Interpreter that has pybullet installed.
+        python: PathBuf,
+    },
+}
+
+/// Makes simulator-backed plants for the dialogue, and writes each run's trajectory.
+pub struct SimPlantFactory {
+    kind: SimKind,
+    config: PhysicalConfig,
+    trajectory: Option<PathBuf>,
+}
+
+impl SimPlantFactory {
+    /// A factory for `kind`, pacing runs at `speed` times real time (0 = as fast as possible)
+    /// and writing the trajectory CSV to `trajectory` after every run.
+    pub fn new(kind: SimKind, speed: f64, trajectory: Option<PathBuf>) -> SimPlantFactory {
+        SimPlantFactory {
+            kind,
+            config: PhysicalConfig {
+                speed,
+                ..PhysicalConfig::default()
+            },
+            trajectory,
+        }
+    }
+}
+
+fn sim_err(e: impl std::fmt::Display) -> ExecError {
+    ExecError::Sim(e.to_string())
+}
+
+impl PlantFactory for SimPlantFactory {
+    fn make(&mut self, start: &str) -> Result<Box<dyn Plant + Send>, ExecError> {
+        match &self.kind {
+            SimKind::Builtin => Ok(Box::new(PhysicalPlant::builtin(start, self.config.clone())?)),
+            SimKind::PyBullet { python } => {
+                use crate::sim::{control::GncConfig, propulsion::Propulsion, robot::RobotModel, station::Station};
+                let robot = RobotModel::default_astrobee().map_err(sim_err)?;
+                let propulsion = Propulsion::default_astrobee().map_err(sim_err)?;
+                let gnc = GncConfig::default_astrobee().map_err(sim_err)?;
+                let station = Station::default_iss().map_err(sim_err)?;
+                let mut cfg = pybullet::PyBulletConfig::astrobee().map_err(sim_err)?;
+                cfg.python = python.clone();
+                cfg.walls = pybullet::station_keepin_boxes(&station);
+                let sim = pybullet::PyBulletSim::start(&cfg).map_err(sim_err)?;
+                Ok(Box::new(PhysicalPlant::new(
+                    sim,
+                    station,
+                    &robot,
+                    propulsion,
+                    &gnc,
+                    start,
+                    self.config.clone(),
+                )?))
+            }
+        }
+    }
+
+    fn after_run(&mut self, plant: &dyn Plant) {
+        if let (Some(path), Some(csv)) = (&self.trajectory, plant.trajectory_csv()) {
+            if let Err(e) = std::fs::write(path, csv) {
+                tracing::warn!("cannot write trajectory {}: {e}", path.display());
+            }
+        }
+    }
+}

@@ -178,9 +178,7 @@ impl PyBulletSim {
             Some(path) => cmd.arg(path),
             None => cmd.arg("-c").arg(BRIDGE_SOURCE),
         };
-        cmd.stdin(Stdio::piped())
-            .stdout(Stdio::piped())
-            .stderr(Stdio::piped());
+        cmd.stdin(Stdio::piped()).stdout(Stdio::piped()).stderr(Stdio::piped());
         let python = config.python.display().to_string();
         let mut child = cmd.spawn().map_err(|e| {
             SimError::Unavailable(if e.kind() == ErrorKind::NotFound {
@@ -243,9 +241,7 @@ impl PyBulletSim {
             SimError::Failed(m) => SimError::Unavailable(m),
             other => other,
         };
-        let hello = sim
-            .request(&json!({"cmd": "hello"}))
-            .map_err(to_unavailable)?;
+        let hello = sim.request(&json!({"cmd": "hello"})).map_err(to_unavailable)?;
         let protocol = hello.get("protocol").and_then(Value::as_u64);
         if protocol != Some(PROTOCOL_VERSION) {
             return Err(SimError::Unavailable(format!(
@@ -279,8 +275,7 @@ impl PyBulletSim {
             .map_err(to_unavailable)?;
         sim.info.mass_kg = configured["mass_kg"].as_f64().unwrap_or(f64::NAN);
         sim.info.com_body_m = vec3_field(&configured, "com_body_m").map_err(to_unavailable)?;
-        sim.info.inertia_diag_kg_m2 =
-            vec3_field(&configured, "inertia_diag_kg_m2").map_err(to_unavailable)?;
+        sim.info.inertia_diag_kg_m2 = vec3_field(&configured, "inertia_diag_kg_m2").map_err(to_unavailable)?;
         sim.info.wall_slabs = configured["wall_slabs"].as_u64().unwrap_or(0) as usize;
         let state = sim.state;
         sim.reset(&state).map_err(to_unavailable)?;
@@ -312,11 +307,10 @@ impl PyBulletSim {
         line.push('\n');
         // A write error means the bridge is gone; reading below then finds the pipe closed
         // (or finds the bridge's last words, e.g. the import error line).
-        let write_ok = self.stdin.as_mut().is_some_and(|w| {
-            w.write_all(line.as_bytes())
-                .and_then(|()| w.flush())
-                .is_ok()
-        });
+        let write_ok = self
+            .stdin
+            .as_mut()
+            .is_some_and(|w| w.write_all(line.as_bytes()).and_then(|()| w.flush()).is_ok());
         let reply = match self.replies.recv_timeout(self.timeout) {
             Ok(reply) => reply,
             Err(RecvTimeoutError::Timeout) => {
@@ -326,11 +320,7 @@ impl PyBulletSim {
                 )));
             }
             Err(RecvTimeoutError::Disconnected) => {
-                let how = if write_ok {
-                    ""
-                } else {
-                    " (its stdin is closed)"
-                };
+                let how = if write_ok { "" } else { " (its stdin is closed)" };
                 return Err(self.die(format!("PyBullet bridge died during `{cmd}`{how}")));
             }
         };
@@ -418,9 +408,7 @@ impl PyBulletSim {
         Ok(RigidState {
             time_s: s["time_s"].as_f64().ok_or_else(|| bad("time_s"))?,
             position_iss: vec3_field(s, "position_iss_m")?,
-            attitude_iss_from_body: UnitQuaternion::from_quaternion(Quaternion::new(
-                q[3], q[0], q[1], q[2],
-            )),
+            attitude_iss_from_body: UnitQuaternion::from_quaternion(Quaternion::new(q[3], q[0], q[1], q[2])),
             velocity_iss: vec3_field(s, "velocity_iss_m_s")?,
             omega_body: vec3_field(s, "omega_body_rad_s")?,
         })
@@ -447,9 +435,7 @@ impl Simulator for PyBulletSim {
 
     fn step(&mut self, thrusts_n: &[f64; NOZZLES], dt_s: f64) -> Result<RigidState, SimError> {
         if !(dt_s.is_finite() && dt_s > 0.0) {
-            return Err(SimError::Failed(format!(
-                "step length {dt_s} s is not positive"
-            )));
+            return Err(SimError::Failed(format!("step length {dt_s} s is not positive")));
         }
         if let Some(i) = thrusts_n.iter().position(|u| !(u.is_finite() && *u >= 0.0)) {
             return Err(SimError::Failed(format!(
@@ -474,9 +460,7 @@ impl Drop for PyBulletSim {
         if self.dead.is_none()
             && let Some(w) = self.stdin.as_mut()
         {
-            let _ = w
-                .write_all(b"{\"cmd\": \"quit\"}\n")
-                .and_then(|()| w.flush());
+            let _ = w.write_all(b"{\"cmd\": \"quit\"}\n").and_then(|()| w.flush());
         }
         self.stdin = None; // EOF also ends the bridge
         if wait_with_timeout(&mut self.child, Duration::from_secs(2)).is_none() {
@@ -491,10 +475,7 @@ fn v3(v: &Vector3<f64>) -> [f64; 3] {
 }
 
 fn str_field(v: &Value, key: &str) -> String {
-    v.get(key)
-        .and_then(Value::as_str)
-        .unwrap_or_default()
-        .to_owned()
+    v.get(key).and_then(Value::as_str).unwrap_or_default().to_owned()
 }
 
 fn vec3_field(v: &Value, key: &str) -> Result<Vector3<f64>, SimError> {

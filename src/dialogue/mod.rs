@@ -1,1 +1,451 @@
-//! Module `dialogue` (see ARCHITECTURE.md).
+//! The dialogue state machine: one utterance in, replies out. It holds the world model, the
+//! pending question and the last specification and controller; it understands utterances
+//! with `language`, repairs with `repair`, and executes with `executor`.
+//!
+//! **Invariant:** no IO here. Replies go to a callback; the `protocol` module prints them.
+
+use crate::executor::{self, AbstractPlant, ExecError, Plant};
+use crate::gr1::{self, Outcome, Strategy};
+use crate::language::{self, Command, Grammar, QueryKind, Symbol};
+use crate::repair::{self, Diagnosis, Task};
+use crate::spec::{self, Spec};
+use crate::world::{Atom, Fact, Knowledge, World};
+
+/// The kind of a reply, as the JSON protocol names it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Kind {
+    /// A declarative fact was understood and recorded.
+    Ack,
+    /// The robot asks a yes/no question.
+    Question,
+    /// The robot answers (a query, or why a command cannot be done).
+    Answer,
+    /// The robot has a controller and starts executing it.
+    Plan,
+    /// A state change during execution.
+    Event,
+    /// The command's goal holds.
+    Done,
+    /// Bad input or a failure; the session goes on.
+    Error,
+    /// Anything else (help, listings, specs).
+    Info,
+}
+
+/// One line the robot says.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Reply {
+    /// What kind of line.
+    pub kind: Kind,
+    /// The text (for `event`, the true propositions, e.g. `in_harmony go_kibo`).
+    pub text: String,
+    /// For `event`: the true inputs.
+    pub inputs: Vec<String>,
+    /// For `event`: the true outputs.
+    pub outputs: Vec<String>,
+}
+
+impl Reply {
+    fn new(kind: Kind, text: impl Into<String>) -> Reply {
+        Reply {
+            kind,
+            text: text.into(),
+            inputs: vec![],
+            outputs: vec![],
+        }
+    }
+}
+
+/// Makes the plant commands are executed on.
+pub trait PlantFactory: Send {
+    /// A fresh plant with the robot in region `start`.
+    fn make(&mut self, start: &str) -> Result<Box<dyn Plant + Send>, ExecError>;
+    /// Called after each command's run with the plant, e.g. to write its trajectory.
+    fn after_run(&mut self, _plant: &dyn Plant) {}
+}
+
+struct Pending {
+    task: Task,
+    asking: Fact,
+}
+
+/// Longest utterance accepted, in bytes.
+pub const MAX_LINE_BYTES: usize = 4096;
+
+/// A conversation with the robot.
+pub struct Dialogue {
+    grammar: Grammar,
+    initial: World,
+    world: World,
+    location: String,
+    avoid: Vec<String>,
+    pending: Option<Pending>,
+    last_spec: Option<Spec>,
+    last_strategy: Option<Strategy>,
+    factory: Option<Box<dyn PlantFactory>>,
+    plant: Option<Box<dyn Plant + Send>>,
+    config: repair::Config,
+    quit: bool,
+}
+
+const HELP: &str = "say a fact (\"the kibo capsule is connected to the harmony capsule\"), a command (\"go to the columbus capsule\", \"visit A and then B\", \"patrol A and B\", \"avoid A\", \"stay in A\"), answer yes/no, or ask \"where are you?\". Commands: :help :world :spec :export structuredslugs :strategy dot :reset :quit";
+
+impl Dialogue {
+    /// A dialogue in `world`, robot in `start` (default: the world's robot region or its first
+    /// region), executing on the abstract world model.
+    pub fn new(grammar: Grammar, world: World, start: Option<&str>) -> Result<Dialogue, String> {
+        let location = match start {
+            Some(s) => s.to_string(),
+            None => world
+                .robot_region()
+                .map(str::to_string)
+                .or_else(|| world.regions().first().map(|r| r.id.clone()))
+                .ok_or("the world has no regions")?,
+        };
+        let mut world = world;
+        world
+            .set_robot_region(&location)
+            .map_err(|e| format!("start region: {e}"))?;
+        Ok(Dialogue {
+            grammar,
+            initial: world.clone(),
+            world,
+            location,
+            avoid: vec![],
+            pending: None,
+            last_spec: None,
+            last_strategy: None,
+            factory: None,
+            plant: None,
+            config: repair::Config::default(),
+            quit: false,
+        })
+    }
+
+    /// Execute commands on plants made by `factory` (e.g. a simulator) instead of the world
+    /// model.
+    pub fn with_plants(mut self, factory: Box<dyn PlantFactory>) -> Dialogue {
+        self.factory = Some(factory);
+        self
+    }
+
+    /// Use these repair settings.
+    pub fn with_repair(mut self, config: repair::Config) -> Dialogue {
+        self.config = config;
+        self
+    }
+
+    /// The current world model.
+    pub fn world(&self) -> &World {
+        &self.world
+    }
+
+    /// Where the robot is.
+    pub fn location(&self) -> &str {
+        &self.location
+    }
+
+    /// Whether `:quit` was said.
+    pub fn wants_quit(&self) -> bool {
+        self.quit
+    }
+
+    /// Handles one raw input line (any bytes), sending replies to `emit`.
+    pub fn handle_bytes(&mut self, line: &[u8], emit: &mut dyn FnMut(Reply)) {
+        if line.len() > MAX_LINE_BYTES {
+            emit(Reply::new(
+                Kind::Error,
+                format!("line too long ({} bytes; at most {MAX_LINE_BYTES})", line.len()),
+            ));
+            return;
+        }
+        match std::str::from_utf8(line) {
+            Ok(s) => self.handle(s, emit),
+            Err(e) => emit(Reply::new(
+                Kind::Error,
+                format!("input is not valid UTF-8 (byte {})", e.valid_up_to() + 1),
+            )),
+        }
+    }
+
+    /// Handles one utterance or `:` command, sending replies to `emit`.
+    pub fn handle(&mut self, line: &str, emit: &mut dyn FnMut(Reply)) {
+        let line = line.trim();
+        if line.is_empty() {
+            emit(Reply::new(Kind::Error, "empty line: say something, or :help"));
+            return;
+        }
+        if line.len() > MAX_LINE_BYTES {
+            emit(Reply::new(
+                Kind::Error,
+                format!("line too long ({} bytes; at most {MAX_LINE_BYTES})", line.len()),
+            ));
+            return;
+        }
+        if let Some(cmd) = line.strip_prefix(':') {
+            self.colon(cmd.trim(), emit);
+            return;
+        }
+        match language::understand(&self.grammar, &self.world, line) {
+            Err(e) => emit(Reply::new(Kind::Error, e.to_string())),
+            Ok(sym) => self.symbol(sym, emit),
+        }
+    }
+
+    fn colon(&mut self, cmd: &str, emit: &mut dyn FnMut(Reply)) {
+        let words: Vec<&str> = cmd.split_whitespace().collect();
+        match words.as_slice() {
+            ["help"] => emit(Reply::new(Kind::Info, HELP)),
+            ["quit"] | ["exit"] => {
+                self.quit = true;
+                emit(Reply::new(Kind::Info, "bye"));
+            }
+            ["world"] => emit(Reply::new(Kind::Info, self.describe_world())),
+            ["spec"] => match &self.last_spec {
+                Some(s) => emit(Reply::new(Kind::Info, spec::slugsin::write(s))),
+                None => emit(Reply::new(Kind::Error, "no specification yet: give a command first")),
+            },
+            ["export", "structuredslugs"] => match &self.last_spec {
+                Some(s) => emit(Reply::new(Kind::Info, spec::structured::write(s))),
+                None => emit(Reply::new(Kind::Error, "no specification yet: give a command first")),
+            },
+            ["strategy", "dot"] => match &self.last_strategy {
+                Some(s) => emit(Reply::new(Kind::Info, s.to_dot())),
+                None => emit(Reply::new(
+                    Kind::Error,
+                    "no controller yet: give a command that can be done first",
+                )),
+            },
+            ["reset"] => {
+                self.world = self.initial.clone();
+                self.location = self.world.robot_region().unwrap_or_default().to_string();
+                self.avoid.clear();
+                self.pending = None;
+                self.last_spec = None;
+                self.last_strategy = None;
+                self.plant = None;
+                emit(Reply::new(Kind::Info, "reset: the world is as it was at the start"));
+            }
+            _ => emit(Reply::new(Kind::Error, format!("unknown command :{cmd} (try :help)"))),
+        }
+    }
+
+    fn describe_world(&self) -> String {
+        let mut lines = vec![format!(
+            "world {}: robot in the {}",
+            self.world.name(),
+            self.region_name(&self.location)
+        )];
+        lines.push(format!(
+            "regions: {}",
+            self.world
+                .regions()
+                .iter()
+                .map(|r| r.id.as_str())
+                .collect::<Vec<_>>()
+                .join(", ")
+        ));
+        for f in self.world.known_facts() {
+            if let Ok(s) = language::generate_statement(&self.grammar, &self.world, &f) {
+                lines.push(s);
+            }
+        }
+        lines.join("\n")
+    }
+
+    fn region_name(&self, id: &str) -> String {
+        self.world.region_name(id).unwrap_or(id).to_string()
+    }
+
+    fn symbol(&mut self, sym: Symbol, emit: &mut dyn FnMut(Reply)) {
+        match sym {
+            Symbol::Declare(fact) => {
+                match self.world.add_fact(&fact) {
+                    Err(e) => return emit(Reply::new(Kind::Error, e.to_string())),
+                    Ok(_) => {
+                        let text = language::generate_statement(&self.grammar, &self.world, &fact).unwrap_or_default();
+                        emit(Reply::new(Kind::Ack, format!("ok: {text}")));
+                    }
+                }
+                if let Some(p) = self.pending.take() {
+                    self.pursue(p.task, emit);
+                }
+            }
+            Symbol::Answer(yes) => match self.pending.take() {
+                None => emit(Reply::new(
+                    Kind::Error,
+                    "there is no question to answer: give a fact or a command",
+                )),
+                Some(p) => {
+                    let fact = Fact {
+                        atom: p.asking.atom.clone(),
+                        holds: yes == p.asking.holds,
+                    };
+                    if let Err(e) = self.world.add_fact(&fact) {
+                        return emit(Reply::new(Kind::Error, e.to_string()));
+                    }
+                    self.pursue(p.task, emit);
+                }
+            },
+            Symbol::Query(QueryKind::WhereAreYou) => {
+                emit(Reply::new(
+                    Kind::Answer,
+                    language::describe_location(&self.grammar, &self.world),
+                ));
+            }
+            Symbol::Ask(atom) => {
+                let text = match self.world.knowledge(&atom) {
+                    Ok(Knowledge::True) => "yes".to_string(),
+                    Ok(Knowledge::False) => "no".to_string(),
+                    _ => "i do not know".to_string(),
+                };
+                emit(Reply::new(Kind::Answer, text));
+            }
+            Symbol::Command(Command::Avoid(r)) => {
+                if !self.avoid.contains(&r) {
+                    self.avoid.push(r.clone());
+                }
+                emit(Reply::new(
+                    Kind::Ack,
+                    format!("ok: i will avoid the {} in the next command", self.region_name(&r)),
+                ));
+            }
+            Symbol::Command(command) => {
+                if self.pending.take().is_some() {
+                    emit(Reply::new(Kind::Info, "dropping my question: taking the new command"));
+                }
+                let task = Task {
+                    command,
+                    avoid: std::mem::take(&mut self.avoid),
+                };
+                if self
+                    .world
+                    .known_facts()
+                    .iter()
+                    .all(|f| !matches!(f.atom, Atom::Connected(..)))
+                {
+                    emit(Reply::new(Kind::Info, "i know no connections between the modules yet"));
+                }
+                self.pursue(task, emit);
+            }
+        }
+    }
+
+    /// Synthesize `task`; if unrealizable, ask about the next hypothesis or say why not.
+    fn pursue(&mut self, task: Task, emit: &mut dyn FnMut(Reply)) {
+        self.last_spec = Some(repair::spec_for(&self.world, &self.location, &task));
+        match repair::diagnose(&self.world, &self.location, &task, &self.config) {
+            Err(e) => emit(Reply::new(Kind::Error, format!("synthesis ran out of budget ({e:?})"))),
+            Ok(Diagnosis::Realizable) => self.execute(&task, emit),
+            Ok(Diagnosis::Hopeless(why)) => emit(Reply::new(Kind::Answer, why)),
+            Ok(Diagnosis::Ask(facts)) => {
+                let first = facts[0].clone();
+                let q = language::generate_question(&self.grammar, &self.world, &first.atom);
+                self.pending = Some(Pending { task, asking: first });
+                emit(Reply::new(Kind::Question, q));
+            }
+        }
+    }
+
+    fn execute(&mut self, task: &Task, emit: &mut dyn FnMut(Reply)) {
+        let spec = repair::spec_for(&self.world, &self.location, task);
+        let outcome = gr1::synthesize(&spec, &repair::solver_options());
+        let strategy = match &outcome {
+            Outcome::Realizable(s) => match s.strategy() {
+                Ok(st) => st,
+                Err(e) => {
+                    return emit(Reply::new(
+                        Kind::Error,
+                        format!("strategy extraction ran out of budget ({e:?})"),
+                    ));
+                }
+            },
+            _ => {
+                return emit(Reply::new(
+                    Kind::Error,
+                    "internal error: the specification stopped being realizable",
+                ));
+            }
+        };
+        let goals = spec.sys_liveness.clone();
+        // The plan: the run on the world model.
+        let mut route = vec![self.location.clone()];
+        let mut abstract_plant = AbstractPlant::new(&self.location, self.world.kripke());
+        let planned = executor::run(&strategy, &mut abstract_plant, &goals, &mut |ev| {
+            if let Some(r) = ev.inputs.first().map(|i| i.trim_start_matches("in_").to_string())
+                && route.last() != Some(&r)
+            {
+                route.push(r);
+            }
+        });
+        if let Err(e) = planned {
+            return emit(Reply::new(
+                Kind::Error,
+                format!("the controller does not reach the goal: {e}"),
+            ));
+        }
+        let names: Vec<String> = route.iter().map(|r| format!("the {}", self.region_name(r))).collect();
+        emit(Reply::new(
+            Kind::Plan,
+            format!("i can do that: {}", names.join(", then ")),
+        ));
+        self.last_spec = Some(spec);
+        // The run on the real plant.
+        let mut plant: Box<dyn Plant + Send> = match self.plant.take() {
+            Some(p) => p,
+            None => match &mut self.factory {
+                Some(f) => match f.make(&self.location) {
+                    Ok(p) => p,
+                    Err(e) => {
+                        self.last_strategy = Some(strategy);
+                        return emit(Reply::new(Kind::Error, e.to_string()));
+                    }
+                },
+                None => Box::new(AbstractPlant::new(&self.location, self.world.kripke())),
+            },
+        };
+        let result = executor::run(&strategy, plant.as_mut(), &goals, &mut |ev| {
+            emit(Reply {
+                kind: Kind::Event,
+                text: ev.to_string(),
+                inputs: ev.inputs.clone(),
+                outputs: ev.outputs.clone(),
+            })
+        });
+        if let Some(f) = &mut self.factory {
+            f.after_run(plant.as_ref());
+        }
+        self.last_strategy = Some(strategy);
+        match result {
+            Ok(()) => {
+                self.location = plant.location();
+                let _ = self.world.set_robot_region(&self.location);
+                emit(Reply::new(
+                    Kind::Done,
+                    format!("done: i am in the {}", self.region_name(&self.location)),
+                ));
+                if self.factory.is_some() {
+                    self.plant = Some(plant);
+                }
+            }
+            Err(e) => {
+                self.location = plant.location();
+                let _ = self.world.set_robot_region(&self.location);
+                // A failed plant (e.g. a dead simulator bridge) is dropped; the next command
+                // starts a fresh one.
+                let keep = matches!(e, executor::RunError::Exec(ExecError::NoPassage { .. }));
+                emit(Reply {
+                    kind: Kind::Event,
+                    text: format!("error: {e}"),
+                    inputs: vec![],
+                    outputs: vec![],
+                });
+                emit(Reply::new(Kind::Error, format!("stopped: {e}")));
+                if keep && self.factory.is_some() {
+                    self.plant = Some(plant);
+                }
+            }
+        }
+    }
+}

@@ -25,5 +25,162 @@ pub trait Plant {
     /// new location. With `target == location()` the robot settles at the region's centre and
     /// the location is returned unchanged.
     fn advance(&mut self, target: &str) -> Result<String, ExecError>;
+    /// The recorded trajectory as CSV, for plants that record one.
+    fn trajectory_csv(&self) -> Option<String> {
+        None
+    }
 }
 pub mod physical;
+
+use crate::gr1::Strategy;
+use crate::spec::Expr;
+use crate::world::Kripke;
+
+/// The abstract plant of the paper's figures: the world model itself, where every permitted
+/// move completes at once.
+pub struct AbstractPlant {
+    location: String,
+    kripke: Kripke,
+}
+
+impl AbstractPlant {
+    /// The robot in region `start` of a world whose permitted moves are `kripke`.
+    pub fn new(start: &str, kripke: Kripke) -> AbstractPlant {
+        AbstractPlant {
+            location: start.to_string(),
+            kripke,
+        }
+    }
+}
+
+impl Plant for AbstractPlant {
+    fn location(&self) -> String {
+        self.location.clone()
+    }
+
+    fn advance(&mut self, target: &str) -> Result<String, ExecError> {
+        if target != self.location && !self.kripke.permits(&self.location, target) {
+            return Err(ExecError::NoPassage {
+                from: self.location.clone(),
+                to: target.to_string(),
+            });
+        }
+        self.location = target.to_string();
+        Ok(self.location.clone())
+    }
+}
+
+/// A state change of the running controller: the true input and output propositions.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Event {
+    /// True inputs, e.g. `["in_harmony"]`.
+    pub inputs: Vec<String>,
+    /// True outputs, e.g. `["go_kibo"]`.
+    pub outputs: Vec<String>,
+}
+
+impl std::fmt::Display for Event {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let all: Vec<&str> = self.inputs.iter().chain(&self.outputs).map(String::as_str).collect();
+        f.write_str(&all.join(" "))
+    }
+}
+
+/// Why a run stopped early.
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    /// The plant failed to carry out a move.
+    #[error(transparent)]
+    Exec(#[from] ExecError),
+    /// The strategy has no initial state for where the robot is.
+    #[error("the controller has no initial state for region {0}")]
+    NoInitial(String),
+    /// The plant reported a location the controller did not expect.
+    #[error("the controller has no move for the robot sensed in {0}")]
+    Unexpected(String),
+    /// The goals were not all reached within the step limit.
+    #[error("the goal was not reached within {0} steps")]
+    Steps(usize),
+}
+
+/// Most controller steps one run may take.
+pub const MAX_STEPS: usize = 1000;
+
+/// Runs `strategy` on `plant` until every goal in `goals` (formulas over current
+/// propositions) has held at least once, calling `on_event` at the start and whenever the true
+/// propositions change. Moves are read from the `go_<region>` outputs; the sensed region from
+/// the plant sets the `in_<region>` inputs.
+pub fn run(
+    strategy: &Strategy,
+    plant: &mut dyn Plant,
+    goals: &[Expr],
+    on_event: &mut dyn FnMut(&Event),
+) -> Result<(), RunError> {
+    let idx: std::collections::HashMap<String, usize> = strategy
+        .variables
+        .iter()
+        .enumerate()
+        .map(|(k, n)| (n.clone(), k))
+        .collect();
+    let input_of = |node: usize| -> Option<String> {
+        let st = &strategy.nodes[node].state;
+        strategy.variables[..strategy.n_inputs]
+            .iter()
+            .zip(st)
+            .find(|(n, v)| **v && n.starts_with("in_"))
+            .map(|(n, _)| n.trim_start_matches("in_").to_string())
+    };
+    let event = |node: usize| -> Event {
+        let names = strategy.true_names(node);
+        let (i, o): (Vec<&str>, Vec<&str>) = names.into_iter().partition(|n| idx[*n] < strategy.n_inputs);
+        Event {
+            inputs: i.into_iter().map(str::to_string).collect(),
+            outputs: o
+                .into_iter()
+                .filter(|n| n.starts_with("go_"))
+                .map(str::to_string)
+                .collect(),
+        }
+    };
+    let start = plant.location();
+    let mut node = (0..strategy.initial)
+        .find(|&k| input_of(k).as_deref() == Some(start.as_str()))
+        .ok_or_else(|| RunError::NoInitial(start.clone()))?;
+    let mut reached = vec![false; goals.len()];
+    let check = |node: usize, reached: &mut Vec<bool>| {
+        let st = &strategy.nodes[node].state;
+        for (g, r) in goals.iter().zip(reached.iter_mut()) {
+            *r |= crate::gr1::explicit::eval(g, &idx, st, st);
+        }
+        reached.iter().all(|r| *r)
+    };
+    let mut last = event(node);
+    on_event(&last);
+    if check(node, &mut reached) {
+        return Ok(());
+    }
+    for _ in 0..MAX_STEPS {
+        let ev = event(node);
+        let target = ev
+            .outputs
+            .first()
+            .map(|o| o.trim_start_matches("go_").to_string())
+            .unwrap_or_else(|| plant.location());
+        let now = plant.advance(&target)?;
+        node = strategy.nodes[node]
+            .succ
+            .iter()
+            .copied()
+            .find(|&s| input_of(s).as_deref() == Some(now.as_str()))
+            .ok_or_else(|| RunError::Unexpected(now.clone()))?;
+        let ev = event(node);
+        if ev != last {
+            on_event(&ev);
+            last = ev;
+        }
+        if check(node, &mut reached) {
+            return Ok(());
+        }
+    }
+    Err(RunError::Steps(MAX_STEPS))
+}

@@ -39,7 +39,12 @@ pub struct PhysicalConfig {
 
 impl Default for PhysicalConfig {
     fn default() -> PhysicalConfig {
-        PhysicalConfig { flight_mode: "nominal".into(), speed: 0.0, plenum_model: true, max_advance_s: 900.0 }
+        PhysicalConfig {
+            flight_mode: "nominal".into(),
+            speed: 0.0,
+            plenum_model: true,
+            max_advance_s: 900.0,
+        }
     }
 }
 
@@ -127,7 +132,9 @@ impl<S: Simulator> PhysicalPlant<S> {
         start: &str,
         config: PhysicalConfig,
     ) -> Result<PhysicalPlant<S>, ExecError> {
-        let module = station.module(start).ok_or_else(|| sim_err(format!("unknown start module {start:?}")))?;
+        let module = station
+            .module(start)
+            .ok_or_else(|| sim_err(format!("unknown start module {start:?}")))?;
         let location = module.id.clone();
         let centroid = module.centroid_iss;
         let mode = gnc
@@ -156,7 +163,10 @@ impl<S: Simulator> PhysicalPlant<S> {
             stop_omega_rad_s: gnc.stopping_omega_thresh_rad_s,
             settle_pos_m: mode.tolerance_pos_m,
             config,
-            changes: vec![RegionChange { time_s: 0.0, region: location.clone() }],
+            changes: vec![RegionChange {
+                time_s: 0.0,
+                region: location.clone(),
+            }],
             location,
             station,
             propulsion,
@@ -209,13 +219,17 @@ impl<S: Simulator> PhysicalPlant<S> {
         }
         self.stats.max_residual = self.stats.max_residual.max(alloc.residual);
         let applied = if self.config.plenum_model {
-            self.propulsion.delivered_thrusts_n(&alloc.thrusts_n, self.impeller_rad_s)
+            self.propulsion
+                .delivered_thrusts_n(&alloc.thrusts_n, self.impeller_rad_s)
         } else {
             alloc.thrusts_n
         };
         let next = self.sim.step(&applied, self.dt_s).map_err(sim_err)?;
         self.stats.ticks += 1;
-        if !self.station.is_free(&next.position_iss, self.station.robot_collision_radius_m) {
+        if !self
+            .station
+            .is_free(&next.position_iss, self.station.robot_collision_radius_m)
+        {
             return Err(ExecError::Sim(format!(
                 "left the keep-in volume at t = {:.3} s, position {:?}",
                 next.time_s,
@@ -226,7 +240,10 @@ impl<S: Simulator> PhysicalPlant<S> {
             && m.id != self.location
         {
             self.location = m.id.clone();
-            self.changes.push(RegionChange { time_s: next.time_s, region: self.location.clone() });
+            self.changes.push(RegionChange {
+                time_s: next.time_s,
+                region: self.location.clone(),
+            });
         }
         self.trajectory.push(TrajectoryRow {
             state: next,
@@ -256,7 +273,9 @@ impl<S: Simulator> PhysicalPlant<S> {
     /// The trajectory as CSV: time, position (ISS), quaternion (x y z w, body to ISS),
     /// velocity (ISS), body rate, the 12 applied thrusts and the sensed region.
     pub fn csv(&self) -> String {
-        let mut out = String::from("time_s,x_iss_m,y_iss_m,z_iss_m,qx,qy,qz,qw,vx_iss_m_s,vy_iss_m_s,vz_iss_m_s,wx_body_rad_s,wy_body_rad_s,wz_body_rad_s");
+        let mut out = String::from(
+            "time_s,x_iss_m,y_iss_m,z_iss_m,qx,qy,qz,qw,vx_iss_m_s,vy_iss_m_s,vz_iss_m_s,wx_body_rad_s,wy_body_rad_s,wz_body_rad_s",
+        );
         for i in 1..=NOZZLES {
             let _ = write!(out, ",u{i}_n");
         }
@@ -267,8 +286,20 @@ impl<S: Simulator> PhysicalPlant<S> {
             let _ = write!(
                 out,
                 "{:.3},{:.6},{:.6},{:.6},{:.8},{:.8},{:.8},{:.8},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6}",
-                s.time_s, s.position_iss.x, s.position_iss.y, s.position_iss.z, q.i, q.j, q.k, q.w,
-                s.velocity_iss.x, s.velocity_iss.y, s.velocity_iss.z, s.omega_body.x, s.omega_body.y, s.omega_body.z
+                s.time_s,
+                s.position_iss.x,
+                s.position_iss.y,
+                s.position_iss.z,
+                q.i,
+                q.j,
+                q.k,
+                q.w,
+                s.velocity_iss.x,
+                s.velocity_iss.y,
+                s.velocity_iss.z,
+                s.omega_body.x,
+                s.omega_body.y,
+                s.omega_body.z
             );
             for u in &r.applied_n {
                 let _ = write!(out, ",{u:.6}");
@@ -289,10 +320,17 @@ impl<S: Simulator> Plant for PhysicalPlant<S> {
         self.location.clone()
     }
 
+    fn trajectory_csv(&self) -> Option<String> {
+        Some(self.csv())
+    }
+
     /// Unknown target names count as unreachable ([`ExecError::NoPassage`]).
     fn advance(&mut self, target: &str) -> Result<String, ExecError> {
         let from = self.location.clone();
-        let no_passage = || ExecError::NoPassage { from: from.clone(), to: target.to_string() };
+        let no_passage = || ExecError::NoPassage {
+            from: from.clone(),
+            to: target.to_string(),
+        };
         let goal = self.station.module(target).ok_or_else(no_passage)?.clone();
         let now = self.sim.state().time_s;
         let deadline = now + self.config.max_advance_s;
@@ -307,7 +345,10 @@ impl<S: Simulator> Plant for PhysicalPlant<S> {
                     return Ok(from);
                 }
                 if s.time_s > deadline {
-                    return Err(sim_err(format!("did not settle in {from} within {} s", self.config.max_advance_s)));
+                    return Err(sim_err(format!(
+                        "did not settle in {from} within {} s",
+                        self.config.max_advance_s
+                    )));
                 }
             }
         }
@@ -321,7 +362,10 @@ impl<S: Simulator> Plant for PhysicalPlant<S> {
                 return Ok(self.location.clone());
             }
             if s.time_s > deadline {
-                return Err(sim_err(format!("did not reach {} within {} s", goal.id, self.config.max_advance_s)));
+                return Err(sim_err(format!(
+                    "did not reach {} within {} s",
+                    goal.id, self.config.max_advance_s
+                )));
             }
         }
     }

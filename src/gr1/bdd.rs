@@ -10,7 +10,7 @@
 
 use crate::spec::{Expr, Spec};
 use oxidd::bcdd::{BCDDFunction, BCDDManagerRef};
-use oxidd::{BooleanFunction, BooleanFunctionQuant, BooleanOperator, Function, FunctionSubst, Manager, ManagerRef, Subst};
+use oxidd::{BooleanFunction, BooleanFunctionQuant, BooleanOperator, FunctionSubst, Manager, ManagerRef, Subst};
 use std::time::{Duration, Instant};
 
 /// A Boolean function over the game's variables.
@@ -285,7 +285,7 @@ pub mod ops {
         /// `a → b`
         fn imp(&self, b: &Self) -> R<Self>;
     }
-    
+
     impl Ops for F {
         fn and(&self, b: &Self) -> R<Self> {
             Ok(BooleanFunction::and(self, b)?)

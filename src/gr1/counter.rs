@@ -113,7 +113,9 @@ pub fn extract(g: &Game, w: &EnvWinning) -> R<CounterStrategy> {
     let n_g = g.guarantees.len();
     let mut pos: Vec<Vec<F>> = vec![vec![b.f(); n_g + 1]; n_a];
     for (i, j, bf) in &w.data {
-        let add = b.forall(bf, &b.cube_post_out)?.and(&b.exists(&pos[*i][*j], &b.cube_post)?.not()?)?;
+        let add = b
+            .forall(bf, &b.cube_post_out)?
+            .and(&b.exists(&pos[*i][*j], &b.cube_post)?.not()?)?;
         pos[*i][*j] = pos[*i][*j].or(&add)?;
     }
     let mut lookup: HashMap<(Vec<bool>, usize, usize), usize> = HashMap::new();
@@ -133,7 +135,12 @@ pub fn extract(g: &Game, w: &EnvWinning) -> R<CounterStrategy> {
         let vals = b.pre_values(&c)?;
         let id = nodes.len();
         lookup.insert((vals.clone(), 0, jj), id);
-        nodes.push(CounterNode { rank: (0, jj), state: vals, succ: vec![], deadlock: false });
+        nodes.push(CounterNode {
+            rank: (0, jj),
+            state: vals,
+            succ: vec![],
+            deadlock: false,
+        });
         todo.push_back(id);
         init = init.and(&c.not()?)?;
     }
@@ -153,7 +160,12 @@ pub fn extract(g: &Game, w: &EnvWinning) -> R<CounterStrategy> {
             }
             let key = (vals, i, j);
             let tn = *lookup.entry(key.clone()).or_insert_with(|| {
-                nodes.push(CounterNode { rank: (i, j), state: key.0.clone(), succ: vec![], deadlock: true });
+                nodes.push(CounterNode {
+                    rank: (i, j),
+                    state: key.0.clone(),
+                    succ: vec![],
+                    deadlock: true,
+                });
                 nodes.len() - 1
             });
             succ.push(tn);
@@ -188,7 +200,12 @@ pub fn extract(g: &Game, w: &EnvWinning) -> R<CounterStrategy> {
                     Some(&t) => t,
                     None => {
                         let t = nodes.len();
-                        nodes.push(CounterNode { rank: (ni, j), state: key.0.clone(), succ: vec![], deadlock: false });
+                        nodes.push(CounterNode {
+                            rank: (ni, j),
+                            state: key.0.clone(),
+                            succ: vec![],
+                            deadlock: false,
+                        });
                         lookup.insert(key, t);
                         todo.push_back(t);
                         t
@@ -200,7 +217,11 @@ pub fn extract(g: &Game, w: &EnvWinning) -> R<CounterStrategy> {
         nodes[id].rank = (i, j);
         nodes[id].succ = succ;
     }
-    Ok(CounterStrategy { variables: b.names.clone(), n_inputs: b.n_inputs, nodes })
+    Ok(CounterStrategy {
+        variables: b.names.clone(),
+        n_inputs: b.n_inputs,
+        nodes,
+    })
 }
 
 impl CounterStrategy {
@@ -210,7 +231,11 @@ impl CounterStrategy {
         let mut out = String::new();
         for (k, n) in self.nodes.iter().enumerate() {
             let _ = write!(out, "State {k} with rank ({},{}) -> <", n.rank.0, n.rank.1);
-            let shown = if n.deadlock { self.n_inputs } else { self.variables.len() };
+            let shown = if n.deadlock {
+                self.n_inputs
+            } else {
+                self.variables.len()
+            };
             let parts: Vec<String> = self
                 .variables
                 .iter()

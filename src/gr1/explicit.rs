@@ -75,7 +75,12 @@ impl Explicit {
             return None;
         }
         let idx = names.iter().enumerate().map(|(k, n)| ((*n).clone(), k)).collect();
-        Some(Explicit { n: names.len(), ni: spec.inputs.len(), idx, spec: spec.clone() })
+        Some(Explicit {
+            n: names.len(),
+            ni: spec.inputs.len(),
+            idx,
+            spec: spec.clone(),
+        })
     }
 
     fn goals(es: &[Expr]) -> Vec<Expr> {
@@ -105,7 +110,11 @@ impl Explicit {
         let as_ = Self::goals(&self.spec.env_liveness);
         let label = |es: &[Expr]| -> Vec<Vec<Vec<bool>>> {
             es.iter()
-                .map(|e| (0..ns).map(|s| (0..ns).map(|t| eval(e, &self.idx, &st[s], &st[t])).collect()).collect())
+                .map(|e| {
+                    (0..ns)
+                        .map(|s| (0..ns).map(|t| eval(e, &self.idx, &st[s], &st[t])).collect())
+                        .collect()
+                })
                 .collect()
         };
         let g = label(&gs);
@@ -113,10 +122,13 @@ impl Explicit {
         let cox = |live: &dyn Fn(usize, usize) -> bool| -> Vec<bool> {
             (0..ns)
                 .map(|s| {
-                    (0..nx).all(|x| !env_t[s][x] || (0..no).any(|y| {
-                        let t = x | y << self.ni;
-                        sys_t[s][t] && live(s, t)
-                    }))
+                    (0..nx).all(|x| {
+                        !env_t[s][x]
+                            || (0..no).any(|y| {
+                                let t = x | y << self.ni;
+                                sys_t[s][t] && live(s, t)
+                            })
+                    })
                 })
                 .collect()
         };
@@ -194,7 +206,8 @@ impl Explicit {
         let st = |k: usize| -> &Vec<bool> { &strat.nodes[k].state };
         let inits: Vec<usize> = (0..strat.initial).collect();
         for &k in &inits {
-            if !all(&self.spec.env_init, &self.idx, st(k), &none) || !all(&self.spec.sys_init, &self.idx, st(k), &none) {
+            if !all(&self.spec.env_init, &self.idx, st(k), &none) || !all(&self.spec.sys_init, &self.idx, st(k), &none)
+            {
                 return Err(format!("initial node {k} violates the initial conditions"));
             }
         }
@@ -245,7 +258,10 @@ impl Explicit {
                     continue;
                 }
                 if !node.succ.iter().any(|&t| st(t)[..self.ni] == post[..self.ni]) {
-                    return Err(format!("node {k} does not answer environment move {:?}", &post[..self.ni]));
+                    return Err(format!(
+                        "node {k} does not answer environment move {:?}",
+                        &post[..self.ni]
+                    ));
                 }
             }
         }
@@ -262,7 +278,11 @@ impl Explicit {
                     if !reach[k] {
                         return vec![];
                     }
-                    n.succ.iter().copied().filter(|&t| !eval(g, &self.idx, &n.state, st(t))).collect()
+                    n.succ
+                        .iter()
+                        .copied()
+                        .filter(|&t| !eval(g, &self.idx, &n.state, st(t)))
+                        .collect()
                 })
                 .collect();
             let comp = scc(&edges);
@@ -276,9 +296,14 @@ impl Explicit {
                 if inside.is_empty() {
                     continue;
                 }
-                let all_env = as_.iter().all(|a| inside.iter().any(|&(k, t)| eval(a, &self.idx, st(k), st(t))));
+                let all_env = as_
+                    .iter()
+                    .all(|a| inside.iter().any(|&(k, t)| eval(a, &self.idx, st(k), st(t))));
                 if all_env {
-                    return Err(format!("a reachable cycle through node {} satisfies every environment goal but never system goal {gi}", inside[0].0));
+                    return Err(format!(
+                        "a reachable cycle through node {} satisfies every environment goal but never system goal {gi}",
+                        inside[0].0
+                    ));
                 }
             }
         }

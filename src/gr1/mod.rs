@@ -77,12 +77,24 @@ pub fn synthesize(spec: &Spec, opts: &Options) -> Outcome {
             solve::winning_standard(&game, true)?
         };
         let ok = solve::initially_winning(&game, &winning.positions, opts.semantics)?;
-        let solved = Solved { game, winning, semantics: opts.semantics };
-        Ok(if ok { Outcome::Realizable(solved) } else { Outcome::Unrealizable(solved) })
+        let solved = Solved {
+            game,
+            winning,
+            semantics: opts.semantics,
+        };
+        Ok(if ok {
+            Outcome::Realizable(solved)
+        } else {
+            Outcome::Unrealizable(solved)
+        })
     };
     match run() {
         Ok(o) => o,
-        Err(e) => Outcome::BudgetExceeded { exceeded: e, nodes: 0, seconds: start.elapsed().as_secs_f64() },
+        Err(e) => Outcome::BudgetExceeded {
+            exceeded: e,
+            nodes: 0,
+            seconds: start.elapsed().as_secs_f64(),
+        },
     }
 }
 

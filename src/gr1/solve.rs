@@ -41,7 +41,12 @@ pub struct Options {
 
 impl Default for Options {
     fn default() -> Self {
-        Options { semantics: Semantics::Standard, cooperative: false, node_limit: 1 << 25, time_limit: None }
+        Options {
+            semantics: Semantics::Standard,
+            cooperative: false,
+            node_limit: 1 << 25,
+            time_limit: None,
+        }
     }
 }
 
@@ -68,7 +73,11 @@ impl Game {
     pub fn new(spec: &Spec, opts: &Options) -> R<Game> {
         let b = Bdds::new(spec, opts.node_limit, opts.time_limit)?;
         let goals = |es: &[crate::spec::Expr]| -> R<Vec<F>> {
-            if es.is_empty() { Ok(vec![b.t()]) } else { es.iter().map(|e| b.expr(e)).collect() }
+            if es.is_empty() {
+                Ok(vec![b.t()])
+            } else {
+                es.iter().map(|e| b.expr(e)).collect()
+            }
         };
         let assumptions = goals(&spec.env_liveness)?;
         let guarantees = goals(&spec.sys_liveness)?;

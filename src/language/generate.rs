@@ -87,10 +87,7 @@ fn candidates(grammar: &Grammar, world: &World, symbol: &Symbol) -> Vec<String> 
             let (a, b) = given_first(world, a, b);
             fill(
                 &t.question.connected,
-                &[
-                    ("a", region(grammar, world, a)),
-                    ("b", region(grammar, world, b)),
-                ],
+                &[("a", region(grammar, world, a)), ("b", region(grammar, world, b))],
             )
         }
         Symbol::Ask(Atom::ObjectIn(o, r)) => fill(
@@ -108,10 +105,7 @@ fn candidates(grammar: &Grammar, world: &World, symbol: &Symbol) -> Vec<String> 
                 } else {
                     &t.statement.not_connected
                 },
-                &[
-                    ("a", region(grammar, world, a)),
-                    ("b", region(grammar, world, b)),
-                ],
+                &[("a", region(grammar, world, a)), ("b", region(grammar, world, b))],
             ),
             Atom::ObjectIn(o, r) => fill(
                 if *holds {
@@ -137,21 +131,13 @@ fn candidates(grammar: &Grammar, world: &World, symbol: &Symbol) -> Vec<String> 
                 vec![parts.join(&format!(" {conj} "))]
             };
             match c {
-                Command::GoTo(x) => fill(
-                    &t.command.go_to,
-                    &[("target", referring(grammar, world, x))],
-                ),
-                Command::Visit(xs) => fill(
-                    &t.command.visit,
-                    &[("targets", list(xs, &t.command.visit_conjunction))],
-                ),
+                Command::GoTo(x) => fill(&t.command.go_to, &[("target", referring(grammar, world, x))]),
+                Command::Visit(xs) => fill(&t.command.visit, &[("targets", list(xs, &t.command.visit_conjunction))]),
                 Command::Patrol(xs) => fill(
                     &t.command.patrol,
                     &[("targets", list(xs, &t.command.patrol_conjunction))],
                 ),
-                Command::Avoid(r) => {
-                    fill(&t.command.avoid, &[("region", region(grammar, world, r))])
-                }
+                Command::Avoid(r) => fill(&t.command.avoid, &[("region", region(grammar, world, r))]),
                 Command::Stay(r) => fill(&t.command.stay, &[("region", region(grammar, world, r))]),
             }
         }
@@ -159,11 +145,7 @@ fn candidates(grammar: &Grammar, world: &World, symbol: &Symbol) -> Vec<String> 
 }
 
 /// Say a symbol: the first candidate phrase whose parse and grounding is exactly `symbol`.
-pub fn generate(
-    grammar: &Grammar,
-    world: &World,
-    symbol: &Symbol,
-) -> Result<String, GenerationError> {
+pub fn generate(grammar: &Grammar, world: &World, symbol: &Symbol) -> Result<String, GenerationError> {
     let vocab = Vocabulary::new(grammar, world);
     let cands = candidates(grammar, world, symbol);
     for c in &cands {
@@ -194,21 +176,13 @@ pub fn generate_question(grammar: &Grammar, world: &World, atom: &Atom) -> Strin
 }
 
 /// [`generate_question`], with an error instead of the fallback.
-pub fn try_generate_question(
-    grammar: &Grammar,
-    world: &World,
-    atom: &Atom,
-) -> Result<String, GenerationError> {
+pub fn try_generate_question(grammar: &Grammar, world: &World, atom: &Atom) -> Result<String, GenerationError> {
     generate(grammar, world, &Symbol::Ask(atom.clone()))
 }
 
 /// A declarative the robot may say, e.g. "the kibo capsule is connected to the harmony
 /// capsule" (regions in the fact's order), checked by parsing it back.
-pub fn generate_statement(
-    grammar: &Grammar,
-    world: &World,
-    fact: &Fact,
-) -> Result<String, GenerationError> {
+pub fn generate_statement(grammar: &Grammar, world: &World, fact: &Fact) -> Result<String, GenerationError> {
     generate(grammar, world, &Symbol::Declare(fact.clone()))
 }
 
@@ -217,10 +191,7 @@ pub fn describe_location(grammar: &Grammar, world: &World) -> String {
     let r = &grammar.templates.reply;
     match world.robot_region() {
         Some(id) => {
-            let e = region(grammar, world, id)
-                .into_iter()
-                .next()
-                .unwrap_or_default();
+            let e = region(grammar, world, id).into_iter().next().unwrap_or_default();
             r.location.replace("{region}", &e)
         }
         None => r.unknown_location.clone(),

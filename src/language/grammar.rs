@@ -156,8 +156,7 @@ pub struct Grammar {
 
 /// Classes grounding reads; a lexicon must declare them.
 const REQUIRED_CLASSES: &[&str] = &[
-    "region", "object", "unknown", "head", "cc", "goto", "visit", "patrol", "avoid", "stay", "neg",
-    "in", "yes", "no",
+    "region", "object", "unknown", "head", "cc", "goto", "visit", "patrol", "avoid", "stay", "neg", "in", "yes", "no",
 ];
 
 /// File names inside a grammar directory.
@@ -224,10 +223,7 @@ fn rest_if_blank(i: &str) -> IResult<&str, &str> {
     if s.trim().is_empty() {
         Ok((r, s))
     } else {
-        Err(nom::Err::Error(nom::error::Error::new(
-            i,
-            nom::error::ErrorKind::Eof,
-        )))
+        Err(nom::Err::Error(nom::error::Error::new(i, nom::error::ErrorKind::Eof)))
     }
 }
 
@@ -243,11 +239,7 @@ fn strip_comment(l: &str) -> &str {
     l
 }
 
-fn parse_rules(
-    text: &str,
-    path: &Path,
-    lexicon: &Lexicon,
-) -> Result<(Vec<Rule>, usize), GrammarError> {
+fn parse_rules(text: &str, path: &Path, lexicon: &Lexicon) -> Result<(Vec<Rule>, usize), GrammarError> {
     let err = |line: Option<usize>, reason: String| GrammarError {
         path: path.to_path_buf(),
         line,
@@ -264,9 +256,7 @@ fn parse_rules(
             Err(_) => {
                 return Err(err(
                     Some(n + 1),
-                    format!(
-                        "cannot read {l:?}: expected `NAME -> item ...` or `describe NAME \"text\"`"
-                    ),
+                    format!("cannot read {l:?}: expected `NAME -> item ...` or `describe NAME \"text\"`"),
                 ));
             }
         }
@@ -307,10 +297,7 @@ fn parse_rules(
                 for (is_class, item_name, rep) in items {
                     let kind = if is_class {
                         if !lexicon.class.contains_key(item_name) {
-                            return Err(err(
-                                Some(n),
-                                format!("@{item_name} is not a class of {LEXICON_FILE}"),
-                            ));
+                            return Err(err(Some(n), format!("@{item_name} is not a class of {LEXICON_FILE}")));
                         }
                         ItemKind::Class(item_name.to_string())
                     } else {
@@ -389,8 +376,7 @@ impl Grammar {
                 .map(|s| text[..s.start.min(text.len())].matches('\n').count() + 1),
             reason: e.message().to_string(),
         };
-        let lex: Lexicon =
-            toml::from_str(lexicon.1).map_err(|e| toml_err(lexicon.0, lexicon.1, e))?;
+        let lex: Lexicon = toml::from_str(lexicon.1).map_err(|e| toml_err(lexicon.0, lexicon.1, e))?;
         for c in REQUIRED_CLASSES {
             if !lex.class.contains_key(*c) {
                 return Err(GrammarError {
@@ -400,30 +386,14 @@ impl Grammar {
                 });
             }
         }
-        let templates: Templates =
-            toml::from_str(generation.1).map_err(|e| toml_err(generation.0, generation.1, e))?;
+        let templates: Templates = toml::from_str(generation.1).map_err(|e| toml_err(generation.0, generation.1, e))?;
         let (rules, start) = parse_rules(grammar.1, grammar.0, &lex)?;
         let split = |ws: &[String]| -> Vec<Vec<String>> {
-            ws.iter()
-                .map(|w| phrase_words(w))
-                .filter(|w| !w.is_empty())
-                .collect()
+            ws.iter().map(|w| phrase_words(w)).filter(|w| !w.is_empty()).collect()
         };
-        let class_words = lex
-            .class
-            .iter()
-            .map(|(k, v)| (k.clone(), split(&v.words)))
-            .collect();
-        let region_words = lex
-            .region
-            .iter()
-            .map(|(k, v)| (k.clone(), split(&v.words)))
-            .collect();
-        let object_words = lex
-            .object
-            .iter()
-            .map(|(k, v)| (k.clone(), split(&v.words)))
-            .collect();
+        let class_words = lex.class.iter().map(|(k, v)| (k.clone(), split(&v.words))).collect();
+        let region_words = lex.region.iter().map(|(k, v)| (k.clone(), split(&v.words))).collect();
+        let object_words = lex.object.iter().map(|(k, v)| (k.clone(), split(&v.words))).collect();
         Ok(Grammar {
             rules,
             start,
@@ -437,19 +407,11 @@ impl Grammar {
 
     /// Lexicon phrases for a region id (as written in `lexicon.toml`; empty if none).
     pub fn region_phrases(&self, id: &str) -> &[String] {
-        self.lexicon
-            .region
-            .get(id)
-            .map(|e| e.words.as_slice())
-            .unwrap_or(&[])
+        self.lexicon.region.get(id).map(|e| e.words.as_slice()).unwrap_or(&[])
     }
 
     /// Lexicon phrases for an object id (as written in `lexicon.toml`; empty if none).
     pub fn object_phrases(&self, id: &str) -> &[String] {
-        self.lexicon
-            .object
-            .get(id)
-            .map(|e| e.words.as_slice())
-            .unwrap_or(&[])
+        self.lexicon.object.get(id).map(|e| e.words.as_slice()).unwrap_or(&[])
     }
 }

@@ -101,10 +101,7 @@ const VERBS: &[&str] = &["goto", "visit", "patrol", "avoid", "stay"];
 impl Grounder<'_> {
     fn text(&self, t: &ParseTree) -> String {
         let s = t.span();
-        self.input
-            .get(s.start..s.end)
-            .unwrap_or_default()
-            .to_string()
+        self.input.get(s.start..s.end).unwrap_or_default().to_string()
     }
 
     fn ungroundable(&self, t: &ParseTree, expected: &str) -> LanguageError {
@@ -138,29 +135,18 @@ impl Grounder<'_> {
         }
     }
 
-    fn answer(
-        &self,
-        intj: &ParseTree,
-        tag: Option<&ParseTree>,
-        s: &ParseTree,
-    ) -> Result<Symbol, LanguageError> {
+    fn answer(&self, intj: &ParseTree, tag: Option<&ParseTree>, s: &ParseTree) -> Result<Symbol, LanguageError> {
         let yes = has_class(intj, "yes");
         if let Some(tag) = tag
             && has_class(tag, "neg") == yes
         {
-            return Err(LanguageError::Contradiction {
-                phrase: self.text(s),
-            });
+            return Err(LanguageError::Contradiction { phrase: self.text(s) });
         }
         Ok(Symbol::Answer(yes))
     }
 
     /// `subject` and the predicate (`VP` of a declarative, or `ADJP`/`PP` of a question).
-    fn relation(
-        &self,
-        subject: &ParseTree,
-        pred: &ParseTree,
-    ) -> Result<(Atom, bool), LanguageError> {
+    fn relation(&self, subject: &ParseTree, pred: &ParseTree) -> Result<(Atom, bool), LanguageError> {
         let holds = !has_class(pred, "neg");
         let rel = if pred.label() == "VP" {
             pred.children()
@@ -173,8 +159,7 @@ impl Grounder<'_> {
         let subj = self.single(subject)?;
         match rel.label() {
             "ADJP" => {
-                let pp = find_child(rel, "PP")
-                    .ok_or_else(|| self.ungroundable(rel, "\"connected to\""))?;
+                let pp = find_child(rel, "PP").ok_or_else(|| self.ungroundable(rel, "\"connected to\""))?;
                 let np = find_child(pp, "NP").ok_or_else(|| self.ungroundable(pp, "a region"))?;
                 let other = self.single(np)?;
                 let a = self.region_of(subject, subj)?;

@@ -95,9 +95,7 @@ impl ParseTree {
     pub fn words(&self) -> Vec<&Word> {
         match self {
             ParseTree::Word(w) => vec![w],
-            ParseTree::Phrase { children, .. } => {
-                children.iter().flat_map(ParseTree::words).collect()
-            }
+            ParseTree::Phrase { children, .. } => children.iter().flat_map(ParseTree::words).collect(),
         }
     }
 }
@@ -133,10 +131,7 @@ impl Vocabulary {
     pub(crate) fn new(grammar: &Grammar, world: &World) -> Vocabulary {
         let mut entries: HashMap<String, Vec<Entry>> = HashMap::new();
         for (class, phrases) in &grammar.class_words {
-            entries.insert(
-                class.clone(),
-                phrases.iter().map(|p| (p.clone(), None)).collect(),
-            );
+            entries.insert(class.clone(), phrases.iter().map(|p| (p.clone(), None)).collect());
         }
         let heads: Vec<Vec<String>> = grammar.class_words.get("head").cloned().unwrap_or_default();
         let strip_head = |name: &str| -> Vec<String> {
@@ -149,9 +144,7 @@ impl Vocabulary {
             }
             w
         };
-        let named = |in_world: Vec<(&str, &str)>,
-                     lexicon: &[(String, Vec<Vec<String>>)]|
-         -> Vec<Entry> {
+        let named = |in_world: Vec<(&str, &str)>, lexicon: &[(String, Vec<Vec<String>>)]| -> Vec<Entry> {
             let mut out: Vec<Entry> = Vec::new();
             let mut push = |p: Vec<String>, id: &str| {
                 if !p.is_empty() && !out.iter().any(|(q, s)| q == &p && s.as_deref() == Some(id)) {
@@ -269,11 +262,7 @@ impl Parser<'_> {
             ParseTree::Word(Word {
                 tag: tag.clone(),
                 class: class.to_string(),
-                text: ws
-                    .iter()
-                    .map(|t| t.text.as_str())
-                    .collect::<Vec<_>>()
-                    .join(" "),
+                text: ws.iter().map(|t| t.text.as_str()).collect::<Vec<_>>().join(" "),
                 sense,
                 span,
             })
@@ -288,8 +277,7 @@ impl Parser<'_> {
             let mut matches: Vec<(usize, Option<String>)> = entries
                 .iter()
                 .filter(|(p, _)| {
-                    pos + p.len() <= self.tokens.len()
-                        && p.iter().zip(&self.tokens[pos..]).all(|(w, t)| *w == t.text)
+                    pos + p.len() <= self.tokens.len() && p.iter().zip(&self.tokens[pos..]).all(|(w, t)| *w == t.text)
                 })
                 .map(|(p, s)| (pos + p.len(), s.clone()))
                 .collect();
@@ -362,12 +350,7 @@ impl Parser<'_> {
     }
 
     /// Parses of `items[i..]` from `pos`: constituents and end position.
-    fn parse_seq(
-        &mut self,
-        items: &[super::grammar::Item],
-        i: usize,
-        pos: usize,
-    ) -> Vec<(Vec<ParseTree>, usize)> {
+    fn parse_seq(&mut self, items: &[super::grammar::Item], i: usize, pos: usize) -> Vec<(Vec<ParseTree>, usize)> {
         let Some(item) = items.get(i) else {
             return vec![(Vec::new(), pos)];
         };
@@ -418,20 +401,12 @@ impl Parser<'_> {
 
 /// Parse an utterance into every parse tree of rule `S` that spans all of its words, in rule
 /// order (at least one), or say where and why it is out of the grammar.
-pub fn parse_all(
-    grammar: &Grammar,
-    world: &World,
-    input: &str,
-) -> Result<Vec<ParseTree>, LanguageError> {
+pub fn parse_all(grammar: &Grammar, world: &World, input: &str) -> Result<Vec<ParseTree>, LanguageError> {
     let vocab = Vocabulary::new(grammar, world);
     parse_with(grammar, &vocab, input)
 }
 
-pub(crate) fn parse_with(
-    grammar: &Grammar,
-    vocab: &Vocabulary,
-    input: &str,
-) -> Result<Vec<ParseTree>, LanguageError> {
+pub(crate) fn parse_with(grammar: &Grammar, vocab: &Vocabulary, input: &str) -> Result<Vec<ParseTree>, LanguageError> {
     let tokens = tokenize(input)?;
     let mut p = Parser {
         grammar,
@@ -463,10 +438,7 @@ pub(crate) fn parse_with(
             expected,
         }),
         Some(t) => {
-            let word = input
-                .get(t.span.start..t.span.end)
-                .unwrap_or(&t.text)
-                .to_string();
+            let word = input.get(t.span.start..t.span.end).unwrap_or(&t.text).to_string();
             if vocab.is_known(&t.text) {
                 Err(LanguageError::UnexpectedWord {
                     word,

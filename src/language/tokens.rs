@@ -172,18 +172,10 @@ mod tests {
     fn columns_are_characters_and_nt_splits() {
         assert_eq!(
             words("No, it isn't."),
-            [
-                ("no".into(), 1),
-                ("it".into(), 5),
-                ("is".into(), 8),
-                ("n't".into(), 10)
-            ]
+            [("no".into(), 1), ("it".into(), 5), ("is".into(), 8), ("n't".into(), 10)]
         );
         assert_eq!(words("é kibo"), [("é".into(), 1), ("kibo".into(), 3)]);
-        assert_eq!(
-            words("u.s. lab"),
-            [("u".into(), 1), ("s".into(), 3), ("lab".into(), 6)]
-        );
+        assert_eq!(words("u.s. lab"), [("u".into(), 1), ("s".into(), 3), ("lab".into(), 6)]);
         assert_eq!(
             words("'kibo' node_2"),
             [("kibo".into(), 2), ("node".into(), 8), ("2".into(), 13)]

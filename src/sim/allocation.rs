@@ -10,9 +10,7 @@
 //!   nozzle range. It does not optimise; a saturated request is distorted.
 
 use clarabel::algebra::CscMatrix;
-use clarabel::solver::{
-    DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT,
-};
+use clarabel::solver::{DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
 use nalgebra::{DMatrix, SMatrix, SVector, Vector6};
 
 use super::propulsion::{ThrustLimits, WrenchMatrix};
@@ -60,7 +58,11 @@ pub struct QpConfig {
 impl Default for QpConfig {
     fn default() -> QpConfig {
         let t = 1.0 / 0.1524;
-        QpConfig { weights: [1.0, 1.0, 1.0, t, t, t], eps: 1e-6, tolerance: 1e-7 }
+        QpConfig {
+            weights: [1.0, 1.0, 1.0, t, t, t],
+            eps: 1e-6,
+            tolerance: 1e-7,
+        }
     }
 }
 
@@ -200,7 +202,11 @@ impl QpAllocator {
         }
         let r = self.b * SVector::<f64, NOZZLES>::from(u) - wrench;
         let weighted = r.component_mul(&self.weights).norm();
-        let status = if weighted < EXACT_TOL { AllocStatus::Exact } else { AllocStatus::Saturated };
+        let status = if weighted < EXACT_TOL {
+            AllocStatus::Exact
+        } else {
+            AllocStatus::Saturated
+        };
         finish(&self.b, u, wrench, status)
     }
 }
@@ -208,7 +214,12 @@ impl QpAllocator {
 fn finish(b: &WrenchMatrix, u: [f64; NOZZLES], wrench: &Vector6<f64>, status: AllocStatus) -> Allocation {
     let achieved = b * SVector::<f64, NOZZLES>::from(u);
     let residual = (achieved - wrench).norm();
-    Allocation { thrusts_n: u, achieved, residual, status }
+    Allocation {
+        thrusts_n: u,
+        achieved,
+        residual,
+        status,
+    }
 }
 
 /// Axis groups of NASA's null-space shift (0-based): x {1,2,7,8}, y {3,4,9,10}, z {5,6,11,12}.
@@ -217,7 +228,9 @@ pub const FAM_AXIS_GROUPS: [[usize; 4]; 3] = [[0, 1, 6, 7], [2, 3, 8, 9], [4, 5,
 /// SVD pseudo-inverse of the wrench matrix (singular values below machine epsilon dropped).
 pub fn pseudo_inverse(b: &WrenchMatrix) -> SMatrix<f64, NOZZLES, 6> {
     let d = DMatrix::from_column_slice(6, NOZZLES, b.as_slice());
-    let pinv = d.pseudo_inverse(f64::EPSILON).unwrap_or_else(|_| DMatrix::zeros(NOZZLES, 6));
+    let pinv = d
+        .pseudo_inverse(f64::EPSILON)
+        .unwrap_or_else(|_| DMatrix::zeros(NOZZLES, 6));
     SMatrix::<f64, NOZZLES, 6>::from_column_slice(pinv.as_slice())
 }
 
@@ -239,11 +252,20 @@ pub fn nasa_fam_unclamped(pinv: &SMatrix<f64, NOZZLES, 6>, wrench: &Vector6<f64>
 }
 
 /// NASA's FAM with its only saturation, the nozzle clamp `0 <= u_i <= u_max_i`.
-pub fn nasa_fam(b: &WrenchMatrix, pinv: &SMatrix<f64, NOZZLES, 6>, limits: &ThrustLimits, wrench: &Vector6<f64>) -> Allocation {
+pub fn nasa_fam(
+    b: &WrenchMatrix,
+    pinv: &SMatrix<f64, NOZZLES, 6>,
+    limits: &ThrustLimits,
+    wrench: &Vector6<f64>,
+) -> Allocation {
     let (_, shifted) = nasa_fam_unclamped(pinv, wrench);
     let u: [f64; NOZZLES] = std::array::from_fn(|i| {
         let v = shifted[i];
-        if v.is_finite() { v.clamp(0.0, limits.u_max_n[i]) } else { 0.0 }
+        if v.is_finite() {
+            v.clamp(0.0, limits.u_max_n[i])
+        } else {
+            0.0
+        }
     });
     let clamped = u != shifted;
     let mut a = finish(b, u, wrench, AllocStatus::Exact);

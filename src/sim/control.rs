@@ -129,13 +129,24 @@ impl GncConfig {
             return Err(LoadError::invalid(path, "rate_hz must be positive"));
         }
         for m in &f.flight_modes {
-            let v = [m.hard_limit_vel_m_s, m.hard_limit_accel_m_s2, m.hard_limit_omega_rad_s, m.hard_limit_alpha_rad_s2];
+            let v = [
+                m.hard_limit_vel_m_s,
+                m.hard_limit_accel_m_s2,
+                m.hard_limit_omega_rad_s,
+                m.hard_limit_alpha_rad_s2,
+            ];
             if !all_finite(&v) || v.iter().any(|x| *x <= 0.0) {
-                return Err(LoadError::invalid(path, format!("flight mode {}: limits must be positive", m.name)));
+                return Err(LoadError::invalid(
+                    path,
+                    format!("flight mode {}: limits must be positive", m.name),
+                ));
             }
         }
         if !f.flight_modes.iter().any(|m| m.name == f.default_flight_mode) {
-            return Err(LoadError::invalid(path, format!("default flight mode {} is not defined", f.default_flight_mode)));
+            return Err(LoadError::invalid(
+                path,
+                format!("default flight mode {} is not defined", f.default_flight_mode),
+            ));
         }
         Ok(GncConfig {
             rate_hz: f.rate_hz,
@@ -243,8 +254,8 @@ impl Controller {
         let q = state.attitude_iss_from_body;
         let e_p = r.position_iss - state.position_iss;
         let ki_p = v3(g.pos_ki).component_div(&v3(g.vel_kd));
-        self.integral_pos = (self.integral_pos + ki_p.component_mul(&e_p) * self.dt_s)
-            .map(|x| x.clamp(-self.pos_sat, self.pos_sat));
+        self.integral_pos =
+            (self.integral_pos + ki_p.component_mul(&e_p) * self.dt_s).map(|x| x.clamp(-self.pos_sat, self.pos_sat));
         let kp_p = v3(g.pos_kp).component_div(&v3(g.vel_kd));
         let v_err = r.velocity_iss + kp_p.component_mul(&e_p) + self.integral_pos - state.velocity_iss;
         let to_body = q.inverse();
@@ -258,8 +269,8 @@ impl Controller {
         }
         let e_q = q_e.imag();
         let ki_q = v3(g.att_ki).component_div(&v3(g.omega_kd));
-        self.integral_att = (self.integral_att + ki_q.component_mul(&e_q) * self.dt_s)
-            .map(|x| x.clamp(-self.att_sat, self.att_sat));
+        self.integral_att =
+            (self.integral_att + ki_q.component_mul(&e_q) * self.dt_s).map(|x| x.clamp(-self.att_sat, self.att_sat));
         let kp_q = v3(g.att_kp).component_div(&v3(g.omega_kd));
         let w = state.omega_body;
         let w_err = r.omega_body + self.integral_att + kp_q.component_mul(&e_q) - w;
@@ -292,7 +303,15 @@ impl Leg {
             let ta = v_max / a_max;
             (ta, (d - v_max * ta) / v_max, v_max)
         };
-        Leg { from_iss, to_iss, start_s, accel_s, cruise_s, peak_m_s: peak, accel_m_s2: a_max }
+        Leg {
+            from_iss,
+            to_iss,
+            start_s,
+            accel_s,
+            cruise_s,
+            peak_m_s: peak,
+            accel_m_s2: a_max,
+        }
     }
 
     fn end_s(&self) -> f64 {
@@ -300,7 +319,9 @@ impl Leg {
     }
 
     fn sample(&self, t_s: f64) -> Reference {
-        let dir = (self.to_iss - self.from_iss).try_normalize(1e-12).unwrap_or_else(Vector3::zeros);
+        let dir = (self.to_iss - self.from_iss)
+            .try_normalize(1e-12)
+            .unwrap_or_else(Vector3::zeros);
         let t = (t_s - self.start_s).clamp(0.0, 2.0 * self.accel_s + self.cruise_s);
         let (a, ta, tc) = (self.accel_m_s2, self.accel_s, self.cruise_s);
         let (s, v, acc) = if t < ta {
@@ -337,7 +358,13 @@ pub struct WaypointReference {
 impl WaypointReference {
     /// Holding at `position_iss` from time `now_s`, with the given limits.
     pub fn new(position_iss: Vector3<f64>, now_s: f64, v_max_m_s: f64, a_max_m_s2: f64) -> WaypointReference {
-        WaypointReference { legs: Vec::new(), end_iss: position_iss, end_s: now_s, v_max_m_s, a_max_m_s2 }
+        WaypointReference {
+            legs: Vec::new(),
+            end_iss: position_iss,
+            end_s: now_s,
+            v_max_m_s,
+            a_max_m_s2,
+        }
     }
 
     /// Appends a leg from the current end point to `waypoint_iss`, starting when the previous
@@ -392,7 +419,10 @@ mod tests {
         assert_eq!(g.gains.pos_kp, [0.6; 3]);
         assert_eq!(g.gains.vel_kd, [1.2; 3]);
         let m = g.flight_mode("nominal").unwrap();
-        assert_eq!((m.speed_cmd, m.hard_limit_vel_m_s, m.hard_limit_accel_m_s2), (2, 0.2, 0.0175));
+        assert_eq!(
+            (m.speed_cmd, m.hard_limit_vel_m_s, m.hard_limit_accel_m_s2),
+            (2, 0.2, 0.0175)
+        );
         assert_eq!(g.drag.drag_coefficient, 1.05);
     }
 
@@ -416,7 +446,11 @@ mod tests {
     #[test]
     fn controller_pushes_toward_the_setpoint() {
         let g = GncConfig::default_astrobee().unwrap();
-        let mut c = Controller::new(&g, 9.583788668, Matrix3::from_diagonal(&Vector3::new(0.153, 0.143, 0.162)));
+        let mut c = Controller::new(
+            &g,
+            9.583788668,
+            Matrix3::from_diagonal(&Vector3::new(0.153, 0.143, 0.162)),
+        );
         let s = RigidState::at_rest(Vector3::zeros());
         let w = c.step(&s, &Reference::hold(Vector3::new(1.0, 0.0, 0.0)));
         // F = m vel_kd (pos_kp/vel_kd) e = m pos_kp e (+ tiny integral).

@@ -26,9 +26,7 @@ pub struct Drag {
 impl Drag {
     /// Drag force for a velocity, in the same frame as the velocity [N].
     pub fn force_n(&self, velocity_m_s: &Vector3<f64>) -> Vector3<f64> {
-        -0.5 * self.drag_coefficient * self.area_m2 * self.air_density_kg_m3
-            * velocity_m_s.norm()
-            * velocity_m_s
+        -0.5 * self.drag_coefficient * self.area_m2 * self.air_density_kg_m3 * velocity_m_s.norm() * velocity_m_s
     }
 }
 
@@ -76,7 +74,13 @@ impl RigidBody {
     /// must be invertible (the URDF loader checks positive definiteness).
     pub fn new(mass_kg: f64, com_body_m: Vector3<f64>, inertia_body_kg_m2: Matrix3<f64>) -> RigidBody {
         let inertia_inv = inertia_body_kg_m2.try_inverse().unwrap_or_else(Matrix3::zeros);
-        RigidBody { mass_kg, com_body_m, inertia_body_kg_m2, inertia_inv, drag: None }
+        RigidBody {
+            mass_kg,
+            com_body_m,
+            inertia_body_kg_m2,
+            inertia_inv,
+            drag: None,
+        }
     }
 
     /// With air drag.
@@ -142,8 +146,7 @@ impl RigidBody {
         next.v_com_iss += (k1.v_com_iss + 2.0 * k2.v_com_iss + 2.0 * k3.v_com_iss + k4.v_com_iss) * h6;
         next.q += (k1.q + k2.q * 2.0 + k3.q * 2.0 + k4.q) * h6;
         next.q = next.q.normalize();
-        next.omega_body +=
-            (k1.omega_body + 2.0 * k2.omega_body + 2.0 * k3.omega_body + k4.omega_body) * h6;
+        next.omega_body += (k1.omega_body + 2.0 * k2.omega_body + 2.0 * k3.omega_body + k4.omega_body) * h6;
         self.from_y(&next, state.time_s + dt_s)
     }
 
@@ -188,7 +191,11 @@ mod tests {
     fn torque_free_motion_conserves_energy_and_momentum() {
         let b = body();
         let s0 = tumbling();
-        let (e0, l0, p0) = (b.kinetic_energy_j(&s0), b.angular_momentum_iss(&s0), b.linear_momentum_iss(&s0));
+        let (e0, l0, p0) = (
+            b.kinetic_energy_j(&s0),
+            b.angular_momentum_iss(&s0),
+            b.linear_momentum_iss(&s0),
+        );
         let mut s = s0;
         for _ in 0..(100.0 / 0.016) as usize {
             s = b.step(&s, &Vector3::zeros(), &Vector3::zeros(), 0.016);
@@ -217,7 +224,11 @@ mod tests {
 
     #[test]
     fn drag_opposes_velocity() {
-        let d = Drag { drag_coefficient: 1.05, area_m2: 0.092903, air_density_kg_m3: 1.225 };
+        let d = Drag {
+            drag_coefficient: 1.05,
+            area_m2: 0.092903,
+            air_density_kg_m3: 1.225,
+        };
         let f = d.force_n(&Vector3::new(0.2, 0.0, 0.0));
         assert!((f.x + 0.5 * 1.05 * 0.092903 * 1.225 * 0.04).abs() < 1e-15);
         let b = body().with_drag(d);

@@ -50,10 +50,14 @@ impl RobotModel {
     /// Loads a single-link URDF with one inertial block and box collision geometry.
     /// Rotated inertial frames or boxes are rejected (the model assumes body-aligned axes).
     pub fn load(path: &Path) -> Result<RobotModel, LoadError> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|source| LoadError::Io { path: path.to_path_buf(), source })?;
-        let robot = urdf_rs::read_from_string(&text)
-            .map_err(|e| LoadError::Parse { path: path.to_path_buf(), reason: e.to_string() })?;
+        let text = std::fs::read_to_string(path).map_err(|source| LoadError::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        let robot = urdf_rs::read_from_string(&text).map_err(|e| LoadError::Parse {
+            path: path.to_path_buf(),
+            reason: e.to_string(),
+        })?;
         let link = match robot.links.as_slice() {
             [link] => link,
             links => {
@@ -66,7 +70,10 @@ impl RobotModel {
         let inertial = &link.inertial;
         let mass_kg = inertial.mass.value;
         if !(mass_kg.is_finite() && mass_kg > 0.0) {
-            return Err(LoadError::invalid(path, format!("mass must be positive, got {mass_kg}")));
+            return Err(LoadError::invalid(
+                path,
+                format!("mass must be positive, got {mass_kg}"),
+            ));
         }
         if inertial.origin.rpy.0 != [0.0; 3] {
             return Err(LoadError::invalid(path, "rotated inertial frame is not supported"));

@@ -2,6 +2,7 @@
 //! `.structuredslugs` compiler, and generation of robot specifications from a world model.
 
 pub mod ast;
+pub mod robot;
 pub mod slugsin;
 pub mod structured;
 

@@ -78,14 +78,20 @@ fn tokens(line: &str) -> Vec<Token<'_>> {
     for (i, c) in line.char_indices() {
         if c.is_whitespace() {
             if let Some(s) = start.take() {
-                out.push(Token { text: &line[s..i], column: line[..s].chars().count() + 1 });
+                out.push(Token {
+                    text: &line[s..i],
+                    column: line[..s].chars().count() + 1,
+                });
             }
         } else if start.is_none() {
             start = Some(i);
         }
     }
     if let Some(s) = start {
-        out.push(Token { text: &line[s..], column: line[..s].chars().count() + 1 });
+        out.push(Token {
+            text: &line[s..],
+            column: line[..s].chars().count() + 1,
+        });
     }
     out
 }
@@ -103,7 +109,11 @@ struct FormulaParser<'a, 'b> {
 
 impl FormulaParser<'_, '_> {
     fn err(&self, column: usize, reason: ParseErrorKind) -> ParseError {
-        ParseError { line: self.line, column, reason }
+        ParseError {
+            line: self.line,
+            column,
+            reason,
+        }
     }
 
     fn allowed(&self, kind: Kind, next: bool) -> bool {
@@ -126,7 +136,10 @@ impl FormulaParser<'_, '_> {
         match tok {
             None => Err(self.err(self.end_column, ParseErrorKind::PrematureEnd)),
             Some(t) => t.text.parse::<usize>().map_err(|_| {
-                self.err(t.column, ParseErrorKind::BadBuffer(format!("{what} must be a number, found '{}'", t.text)))
+                self.err(
+                    t.column,
+                    ParseErrorKind::BadBuffer(format!("{what} must be a number, found '{}'", t.text)),
+                )
             }),
         }
     }
@@ -160,7 +173,10 @@ impl FormulaParser<'_, '_> {
                 let n = self.number(self.toks.get(self.pos), "buffer size")?;
                 self.pos += 1;
                 if n == 0 {
-                    return Err(self.err(column, ParseErrorKind::BadBuffer("a buffer needs at least one element ($ 0)".into())));
+                    return Err(self.err(
+                        column,
+                        ParseErrorKind::BadBuffer("a buffer needs at least one element ($ 0)".into()),
+                    ));
                 }
                 self.buffers.push((n, 0));
                 let mut items = Vec::with_capacity(n.min(1024));
@@ -179,7 +195,10 @@ impl FormulaParser<'_, '_> {
                 self.pos += 1;
                 match self.buffers.last() {
                     None => {
-                        return Err(self.err(column, ParseErrorKind::BadBuffer("'?' outside of a memory buffer".into())));
+                        return Err(self.err(
+                            column,
+                            ParseErrorKind::BadBuffer("'?' outside of a memory buffer".into()),
+                        ));
                     }
                     Some(&(_, done)) if i >= done => {
                         return Err(self.err(
@@ -201,9 +220,14 @@ impl FormulaParser<'_, '_> {
                     None => return Err(self.err(column, ParseErrorKind::UnknownVariable(name.to_string()))),
                     Some(&kind) => {
                         if !self.allowed(kind, next) {
-                            return Err(self.err(column, ParseErrorKind::NotAllowedHere(name.to_string(), self.section)));
+                            return Err(
+                                self.err(column, ParseErrorKind::NotAllowedHere(name.to_string(), self.section))
+                            );
                         }
-                        Expr::Var { name: base.to_string(), next }
+                        Expr::Var {
+                            name: base.to_string(),
+                            next,
+                        }
                     }
                 }
             }
@@ -243,16 +267,28 @@ pub fn parse(text: &str) -> Result<Spec, ParseError> {
             continue;
         }
         let Some(sec) = section else {
-            return Err(ParseError { line: line_no, column: lead + 1, reason: ParseErrorKind::NoSection });
+            return Err(ParseError {
+                line: line_no,
+                column: lead + 1,
+                reason: ParseErrorKind::NoSection,
+            });
         };
         match sec {
             Section::Input | Section::Output => {
                 let name = line.to_string();
                 if !valid_name(&name) {
-                    return Err(ParseError { line: line_no, column: lead + 1, reason: ParseErrorKind::BadName(name) });
+                    return Err(ParseError {
+                        line: line_no,
+                        column: lead + 1,
+                        reason: ParseErrorKind::BadName(name),
+                    });
                 }
                 if vars.contains_key(&name) {
-                    return Err(ParseError { line: line_no, column: lead + 1, reason: ParseErrorKind::Duplicate(name) });
+                    return Err(ParseError {
+                        line: line_no,
+                        column: lead + 1,
+                        reason: ParseErrorKind::Duplicate(name),
+                    });
                 }
                 if sec == Section::Input {
                     vars.insert(name.clone(), Kind::Input);
@@ -265,10 +301,22 @@ pub fn parse(text: &str) -> Result<Spec, ParseError> {
             _ => {
                 let toks = tokens(raw);
                 let end_column = raw.chars().count() + 1;
-                let mut p = FormulaParser { toks: &toks, pos: 0, vars: &vars, section: sec, line: line_no, end_column, buffers: Vec::new() };
+                let mut p = FormulaParser {
+                    toks: &toks,
+                    pos: 0,
+                    vars: &vars,
+                    section: sec,
+                    line: line_no,
+                    end_column,
+                    buffers: Vec::new(),
+                };
                 let e = p.parse(0)?;
                 if let Some(t) = toks.get(p.pos) {
-                    return Err(ParseError { line: line_no, column: t.column, reason: ParseErrorKind::Stray(t.text.to_string()) });
+                    return Err(ParseError {
+                        line: line_no,
+                        column: t.column,
+                        reason: ParseErrorKind::Stray(t.text.to_string()),
+                    });
                 }
                 if let Some(v) = spec.section_mut(sec) {
                     v.push(e);
@@ -351,10 +399,18 @@ pub fn validate(spec: &Spec) -> Result<(), ParseError> {
     let mut seen = HashSet::new();
     for n in spec.inputs.iter().chain(&spec.outputs) {
         if !valid_name(n) {
-            return Err(ParseError { line: 0, column: 0, reason: ParseErrorKind::BadName(n.clone()) });
+            return Err(ParseError {
+                line: 0,
+                column: 0,
+                reason: ParseErrorKind::BadName(n.clone()),
+            });
         }
         if !seen.insert(n.as_str()) {
-            return Err(ParseError { line: 0, column: 0, reason: ParseErrorKind::Duplicate(n.clone()) });
+            return Err(ParseError {
+                line: 0,
+                column: 0,
+                reason: ParseErrorKind::Duplicate(n.clone()),
+            });
         }
     }
     // Round-trip through the text form: the writer is the reference for what is valid.

@@ -157,11 +157,7 @@ pub fn compile(src: &str) -> Result<Compiled, StructuredError> {
     let mut decls = Decls::default();
     let mut spec = Spec::default();
     for is_input in [true, false] {
-        let want = if is_input {
-            Section::Input
-        } else {
-            Section::Output
-        };
+        let want = if is_input { Section::Input } else { Section::Output };
         for l in lines.iter().filter(|l| l.section == want) {
             decls.declare(l, is_input, &mut spec)?;
         }
@@ -171,9 +167,7 @@ pub fn compile(src: &str) -> Result<Compiled, StructuredError> {
             continue;
         }
         let e = compile_line(l, &decls)?;
-        spec.section_mut(l.section)
-            .expect("formula section")
-            .push(e);
+        spec.section_mut(l.section).expect("formula section").push(e);
     }
     // Range constraints go after each section's own lines, as slugs appends them.
     for v in &decls.ints {
@@ -267,12 +261,7 @@ struct Decls {
 }
 
 impl Decls {
-    fn declare(
-        &mut self,
-        l: &Line<'_>,
-        is_input: bool,
-        spec: &mut Spec,
-    ) -> Result<(), StructuredError> {
+    fn declare(&mut self, l: &Line<'_>, is_input: bool, spec: &mut Spec) -> Result<(), StructuredError> {
         let t = l.text;
         if let Some(p) = t.find(['\'', '@']) {
             let c = t[..p].chars().count();
@@ -286,22 +275,12 @@ impl Decls {
             None => (t, None),
         };
         if !is_declarable(name) {
-            return Err(l.err(
-                0,
-                ErrorKind::Syntax(format!("invalid variable name `{name}`")),
-            ));
+            return Err(l.err(0, ErrorKind::Syntax(format!("invalid variable name `{name}`"))));
         }
         if self.bools.contains(name) || self.int_index.contains_key(name) {
-            return Err(l.err(
-                0,
-                ErrorKind::Syntax(format!("variable `{name}` declared twice")),
-            ));
+            return Err(l.err(0, ErrorKind::Syntax(format!("variable `{name}` declared twice"))));
         }
-        let names = if is_input {
-            &mut spec.inputs
-        } else {
-            &mut spec.outputs
-        };
+        let names = if is_input { &mut spec.inputs } else { &mut spec.outputs };
         let Some(range) = range else {
             self.bools.insert(name.to_string());
             names.push(name.to_string());
@@ -329,10 +308,7 @@ impl Decls {
         while (1i128 << n) <= span {
             n += 1;
             if n > MAX_BITS {
-                return Err(l.err(
-                    col,
-                    ErrorKind::ValueOutOfRange(format!("range {min}...{max} too wide")),
-                ));
+                return Err(l.err(col, ErrorKind::ValueOutOfRange(format!("range {min}...{max} too wide"))));
             }
         }
         let bits: Vec<String> = (0..n)
@@ -369,11 +345,7 @@ fn range_constraints(v: &IntVar) -> Option<(Expr, Expr)> {
     let build = |next: bool| {
         let mut acc = Expr::False;
         for (i, b) in v.bits.iter().enumerate() {
-            let bit = Expr::Var {
-                name: b.clone(),
-                next,
-            }
-            .not();
+            let bit = Expr::Var { name: b.clone(), next }.not();
             acc = if size & (1 << i) != 0 {
                 bit.or(acc)
             } else {
@@ -515,10 +487,7 @@ fn parse_polish(l: &Line<'_>, decls: &Decls) -> Result<Expr, StructuredError> {
             self.l.err(c, kind)
         }
         fn number(&mut self) -> Result<usize, StructuredError> {
-            let n = self
-                .toks
-                .get(self.pos)
-                .and_then(|t| t.0.parse::<usize>().ok());
+            let n = self.toks.get(self.pos).and_then(|t| t.0.parse::<usize>().ok());
             match n {
                 Some(n) => {
                     self.pos += 1;
@@ -734,18 +703,14 @@ impl Parser<'_, '_> {
 
     fn peek_punct(&self, k: usize) -> Option<char> {
         match self.toks.get(self.pos + k) {
-            Some(Token {
-                tok: Tok::Punct(c), ..
-            }) => Some(*c),
+            Some(Token { tok: Tok::Punct(c), .. }) => Some(*c),
             _ => None,
         }
     }
 
     /// Whether the next tokens are exactly the punctuation `s`.
     fn at(&self, s: &str) -> bool {
-        s.chars()
-            .enumerate()
-            .all(|(k, c)| self.peek_punct(k) == Some(c))
+        s.chars().enumerate().all(|(k, c)| self.peek_punct(k) == Some(c))
     }
 
     /// Consumes the first of `alts` that matches; returns whether one did.
@@ -843,21 +808,14 @@ impl Parser<'_, '_> {
     }
 
     /// A flattened left-associative chain of one n-ary operator.
-    fn chain(
-        &mut self,
-        ops: &[&str],
-        sub: fn(&mut Self) -> PResult<V>,
-        mk: fn(Vec<F>) -> F,
-    ) -> PResult<V> {
+    fn chain(&mut self, ops: &[&str], sub: fn(&mut Self) -> PResult<V>, mk: fn(Vec<F>) -> F) -> PResult<V> {
         let first = sub(self)?;
         if !ops.iter().any(|o| self.at(o)) {
             return Ok(first);
         }
         let mut items = Vec::new();
         let flatten = |items: &mut Vec<F>, f: F| match (mk(Vec::new()), f) {
-            (F::And(_), F::And(v)) | (F::Or(_), F::Or(v)) | (F::Xor(_), F::Xor(v)) => {
-                items.extend(v)
-            }
+            (F::And(_), F::And(v)) | (F::Or(_), F::Or(v)) | (F::Xor(_), F::Xor(v)) => items.extend(v),
             (_, f) => items.push(f),
         };
         let f = self.want_bool(first)?;
@@ -1027,9 +985,9 @@ impl Parser<'_, '_> {
                 Ok(V::B(F::False))
             }
             Tok::Num(s) => {
-                let v = s.parse::<u64>().map_err(|_| {
-                    self.err(ErrorKind::ValueOutOfRange(format!("numeral {s} too large")))
-                })?;
+                let v = s
+                    .parse::<u64>()
+                    .map_err(|_| self.err(ErrorKind::ValueOutOfRange(format!("numeral {s} too large"))))?;
                 self.pos += 1;
                 Ok(V::N(N::Const(v), col))
             }
@@ -1039,9 +997,7 @@ impl Parser<'_, '_> {
                     None => (name.as_str(), false),
                 };
                 if primed && self.in_next {
-                    return Err(self.err(ErrorKind::Syntax(format!(
-                        "`{name}` is primed inside a next operator"
-                    ))));
+                    return Err(self.err(ErrorKind::Syntax(format!("`{name}` is primed inside a next operator"))));
                 }
                 let next = primed || self.in_next;
                 let r = if self.decls.bools.contains(base) {
@@ -1131,9 +1087,7 @@ impl Compiler<'_> {
             N::Var(i, nx) => {
                 let min = self.decls.ints[*i].min;
                 match min.cmp(&0) {
-                    std::cmp::Ordering::Greater => {
-                        N::Add(Box::new(N::Var(*i, *nx)), Box::new(N::Const(min as u64)))
-                    }
+                    std::cmp::Ordering::Greater => N::Add(Box::new(N::Var(*i, *nx)), Box::new(N::Const(min as u64))),
                     std::cmp::Ordering::Less => {
                         *shift += (-(min as i128)) as u128;
                         N::Var(*i, *nx)
@@ -1141,20 +1095,13 @@ impl Compiler<'_> {
                     std::cmp::Ordering::Equal => N::Var(*i, *nx),
                 }
             }
-            N::Add(a, b) => N::Add(
-                Box::new(self.offsets(a, shift)?),
-                Box::new(self.offsets(b, shift)?),
-            ),
+            N::Add(a, b) => N::Add(Box::new(self.offsets(a, shift)?), Box::new(self.offsets(b, shift)?)),
             N::Lsb(a, b) => {
                 let before = *shift;
-                let r = N::Lsb(
-                    Box::new(self.offsets(a, shift)?),
-                    Box::new(self.offsets(b, shift)?),
-                );
+                let r = N::Lsb(Box::new(self.offsets(a, shift)?), Box::new(self.offsets(b, shift)?));
                 if *shift != before {
                     return Err(ErrorKind::Unsupported(
-                        "LEASTSIGNIFICANTBITOVERWRITES on a variable with a negative minimum"
-                            .into(),
+                        "LEASTSIGNIFICANTBITOVERWRITES on a variable with a negative minimum".into(),
                     ));
                 }
                 r
@@ -1186,11 +1133,7 @@ impl Compiler<'_> {
         let not = |e: &Expr| e.clone().not();
         let acc = match op {
             Cmp::Gt | Cmp::Ge => {
-                let mut acc = if op == Cmp::Gt {
-                    Expr::False
-                } else {
-                    Expr::True
-                };
+                let mut acc = if op == Cmp::Gt { Expr::False } else { Expr::True };
                 for i in 0..m {
                     acc = p1[i]
                         .clone()
@@ -1206,11 +1149,7 @@ impl Compiler<'_> {
                 acc
             }
             Cmp::Lt | Cmp::Le => {
-                let mut acc = if op == Cmp::Lt {
-                    Expr::False
-                } else {
-                    Expr::True
-                };
+                let mut acc = if op == Cmp::Lt { Expr::False } else { Expr::True };
                 for i in 0..m {
                     acc = not(&p1[i])
                         .and(p2[i].clone())
@@ -1309,8 +1248,7 @@ impl Compiler<'_> {
                     parts.push(b.clone().xor(c.clone()));
                     parts.push(b.clone().and(c));
                 }
-                let mut out: Vec<Expr> =
-                    (0..p2.len()).map(|i| Expr::Recall(start + 2 * i)).collect();
+                let mut out: Vec<Expr> = (0..p2.len()).map(|i| Expr::Recall(start + 2 * i)).collect();
                 out.push(Expr::Recall(parts.len() - 1));
                 out
             }
@@ -1401,10 +1339,7 @@ fn int_group(names: &[String], is_input: bool) -> Option<IntVar> {
     let rest = rest.strip_prefix("0.")?;
     // MIN may be negative: split at the '.' that follows MIN's digits.
     let k = rest.char_indices().skip(1).find(|&(_, c)| c == '.')?.0;
-    let (min, max) = (
-        rest[..k].parse::<i64>().ok()?,
-        rest[k + 1..].parse::<i64>().ok()?,
-    );
+    let (min, max) = (rest[..k].parse::<i64>().ok()?, rest[k + 1..].parse::<i64>().ok()?);
     if base.is_empty() || min > max || format!("{base}@0.{min}.{max}") != names[0] {
         return None;
     }

@@ -28,12 +28,7 @@ impl Kripke {
     /// unknown id.
     pub fn successors(&self, id: &str) -> Option<Vec<&str>> {
         let i = self.states.iter().position(|s| s == id)?;
-        Some(
-            self.successors[i]
-                .iter()
-                .map(|&j| self.states[j].as_str())
-                .collect(),
-        )
+        Some(self.successors[i].iter().map(|&j| self.states[j].as_str()).collect())
     }
 
     /// Whether one step from `from` to `to` is permitted.

@@ -152,11 +152,9 @@ impl World {
             })?;
         }
         if let Some(r) = file.robot {
-            world
-                .set_robot_region(&r)
-                .map_err(|e| WorldError::Invalid {
-                    reason: format!("robot: {e}"),
-                })?;
+            world.set_robot_region(&r).map_err(|e| WorldError::Invalid {
+                reason: format!("robot: {e}"),
+            })?;
         }
         Ok(world)
     }
@@ -164,16 +162,13 @@ impl World {
     /// The paper's world (`specs/worlds/kibo-harmony-columbus.toml`, compiled in): kibo,
     /// harmony, columbus in that order, no connection known, robot in kibo.
     pub fn kibo_harmony_columbus() -> World {
-        World::from_toml(include_str!(
-            "../../specs/worlds/kibo-harmony-columbus.toml"
-        ))
-        .expect("the shipped world file is valid (tested)")
+        World::from_toml(include_str!("../../specs/worlds/kibo-harmony-columbus.toml"))
+            .expect("the shipped world file is valid (tested)")
     }
 
     /// The default world (`specs/worlds/iss.toml`, compiled in): the seven US-segment modules
     /// with centroids, no connection known.
     pub fn iss() -> World {
-        World::from_toml(include_str!("../../specs/worlds/iss.toml"))
-            .expect("the shipped world file is valid (tested)")
+        World::from_toml(include_str!("../../specs/worlds/iss.toml")).expect("the shipped world file is valid (tested)")
     }
 }

@@ -51,18 +51,10 @@ impl World {
     ///
     /// Errors when ids repeat (regions and objects share one namespace) or an object's region
     /// is not one of `regions`.
-    pub fn new(
-        name: impl Into<String>,
-        regions: Vec<Region>,
-        objects: Vec<Object>,
-    ) -> Result<World, WorldError> {
+    pub fn new(name: impl Into<String>, regions: Vec<Region>, objects: Vec<Object>) -> Result<World, WorldError> {
         let invalid = |reason: String| Err(WorldError::Invalid { reason });
         let mut seen = BTreeSet::new();
-        for id in regions
-            .iter()
-            .map(|r| &r.id)
-            .chain(objects.iter().map(|o| &o.id))
-        {
+        for id in regions.iter().map(|r| &r.id).chain(objects.iter().map(|o| &o.id)) {
             if id.is_empty() {
                 return invalid("an id is empty".to_string());
             }
@@ -319,9 +311,6 @@ impl World {
         for s in &mut successors {
             s.sort_unstable();
         }
-        Kripke::new(
-            self.regions.iter().map(|r| r.id.clone()).collect(),
-            successors,
-        )
+        Kripke::new(self.regions.iter().map(|r| r.id.clone()).collect(), successors)
     }
 }

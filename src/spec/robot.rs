@@ -1,0 +1,212 @@
+//! Robot specifications generated from a world model and a command (the paper's
+//! "Kripke structure to slugs" step).
+//!
+//! Propositions: inputs `in_<region>` (the region the robot is sensed in, exactly one true),
+//! outputs `go_<region>` (the move it commands, exactly one true), and for sequenced visits
+//! one memory output `seen_<k>` per intermediate target.
+//!
+//! - `[ENV_INIT]`: the robot is in its current region. `[SYS_INIT]`: it commands to stay
+//!   there, no visit remembered.
+//! - `[ENV_TRANS]`: exactly one region is sensed next; a commanded move `go_t` from `r`
+//!   either is still under way (`in_r'`) or has completed (`in_t'`).
+//! - `[SYS_TRANS]`: exactly one move is commanded; from the sensed region only permitted
+//!   moves (Kripke successors, the region itself included); a completed move settles in the
+//!   region before the next one; avoided regions are never commanded; memory outputs record
+//!   visits.
+//! - `[ENV_LIVENESS]`: every commanded move eventually completes.
+//! - `[SYS_LIVENESS]`: the command's goals.
+//!
+//! Synthesis as in the paper: `--sysInitRoboticsSemantics --cooperativeGR1Strategy`.
+
+use super::ast::{Expr, Spec};
+use crate::world::{Knowledge, World};
+
+/// What the robot must achieve, with targets resolved to regions.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Goal {
+    /// Reach one of these regions and stay (more than one: an object's possible places).
+    Reach(Vec<String>),
+    /// Visit the stops in order; each stop is a set of alternative regions.
+    Sequence(Vec<Vec<String>>),
+    /// Visit each region infinitely often.
+    Patrol(Vec<String>),
+    /// Remain in (or get to and remain in) the region.
+    Stay(String),
+}
+
+/// The input proposition of a region.
+pub fn input(region: &str) -> String {
+    format!("in_{region}")
+}
+
+/// The output proposition of a region.
+pub fn output(region: &str) -> String {
+    format!("go_{region}")
+}
+
+fn exactly_one(names: &[String], next: bool) -> Expr {
+    let v = |n: &String| {
+        if next {
+            Expr::next(n.clone())
+        } else {
+            Expr::var(n.clone())
+        }
+    };
+    let some = Expr::any(names.iter().map(v));
+    let pairs = (0..names.len()).flat_map(|i| (i + 1..names.len()).map(move |j| (i, j)));
+    let at_most = Expr::all(pairs.map(|(i, j)| v(&names[i]).and(v(&names[j])).not()));
+    some.and(at_most)
+}
+
+fn in_any(regions: &[String], next: bool) -> Expr {
+    Expr::any(regions.iter().map(|r| {
+        if next {
+            Expr::next(input(r))
+        } else {
+            Expr::var(input(r))
+        }
+    }))
+}
+
+/// Builds the specification for `goal` in `world`, with the robot in `start` and the regions
+/// in `avoid` forbidden.
+pub fn generate(world: &World, start: &str, goal: &Goal, avoid: &[String]) -> Spec {
+    let regions: Vec<String> = world.regions().iter().map(|r| r.id.clone()).collect();
+    let ins: Vec<String> = regions.iter().map(|r| input(r)).collect();
+    let outs: Vec<String> = regions.iter().map(|r| output(r)).collect();
+    let kripke = world.kripke();
+    let mut spec = Spec {
+        inputs: ins.clone(),
+        ..Spec::default()
+    };
+    spec.outputs = outs.clone();
+
+    // Initial state: where the robot is, commanding to stay.
+    spec.env_init = regions
+        .iter()
+        .map(|r| {
+            if r == start {
+                Expr::var(input(r))
+            } else {
+                Expr::var(input(r)).not()
+            }
+        })
+        .collect();
+    spec.sys_init = regions
+        .iter()
+        .map(|r| {
+            if r == start {
+                Expr::var(output(r))
+            } else {
+                Expr::var(output(r)).not()
+            }
+        })
+        .collect();
+
+    // Environment: one sensed region; commanded moves are under way or complete.
+    spec.env_trans.push(exactly_one(&ins, true));
+    for r in &regions {
+        for t in &regions {
+            let now = Expr::var(input(r)).and(Expr::var(output(t)));
+            let next = if r == t {
+                Expr::next(input(r))
+            } else {
+                Expr::next(input(r)).or(Expr::next(input(t)))
+            };
+            spec.env_trans.push(now.implies(next));
+        }
+    }
+    // Environment goal: the commanded move completes.
+    spec.env_liveness.push(Expr::any(
+        regions.iter().map(|t| Expr::var(output(t)).and(Expr::next(input(t)))),
+    ));
+
+    // System: one command, only permitted moves from the sensed region.
+    spec.sys_trans.push(exactly_one(&outs, true));
+    for (i, r) in regions.iter().enumerate() {
+        let allowed: Vec<Expr> = kripke
+            .successor_indices(i)
+            .iter()
+            .filter(|&&k| !avoid.contains(&regions[k]) || regions[k] == *r)
+            .map(|&k| Expr::next(output(&regions[k])))
+            .collect();
+        spec.sys_trans.push(Expr::next(input(r)).implies(Expr::any(allowed)));
+    }
+    // A completed move settles at the region's centre before the next move (as the paper's
+    // robot does: `in_harmony go_harmony` before `in_harmony go_kibo`).
+    for t in &regions {
+        let arrived_now = Expr::var(output(t))
+            .and(Expr::var(input(t)).not())
+            .and(Expr::next(input(t)));
+        spec.sys_trans.push(arrived_now.implies(Expr::next(output(t))));
+    }
+    for a in avoid {
+        if regions.contains(a) {
+            spec.sys_trans
+                .push(Expr::next(output(a)).not().or(Expr::next(input(a))));
+        }
+    }
+
+    match goal {
+        Goal::Reach(targets) => {
+            spec.sys_liveness.push(arrived(targets));
+        }
+        Goal::Stay(r) => {
+            spec.sys_liveness.push(arrived(std::slice::from_ref(r)));
+            spec.sys_trans.push(
+                Expr::var(input(r))
+                    .and(Expr::var(output(r)))
+                    .implies(Expr::next(output(r))),
+            );
+        }
+        Goal::Patrol(rs) => {
+            for r in rs {
+                spec.sys_liveness.push(Expr::var(input(r)));
+            }
+        }
+        Goal::Sequence(stops) => {
+            // seen_k: stops 0..=k have been visited in order.
+            let n = stops.len();
+            for k in 0..n.saturating_sub(1) {
+                let name = format!("seen_{k}");
+                spec.outputs.push(name.clone());
+                spec.sys_init.push(Expr::var(name.clone()).not());
+                let prev = if k == 0 {
+                    Expr::True
+                } else {
+                    Expr::next(format!("seen_{}", k - 1))
+                };
+                let becomes = Expr::var(name.clone()).or(prev.and(in_any(&stops[k], true)));
+                spec.sys_trans.push(Expr::next(name).iff(becomes));
+            }
+            let last = arrived(&stops[n - 1]);
+            let goal = if n > 1 {
+                last.and(Expr::var(format!("seen_{}", n - 2)))
+            } else {
+                last
+            };
+            spec.sys_liveness.push(goal);
+        }
+    }
+    spec
+}
+
+/// "In one of the targets, commanding to stay there."
+fn arrived(targets: &[String]) -> Expr {
+    Expr::any(targets.iter().map(|t| Expr::var(input(t)).and(Expr::var(output(t)))))
+}
+
+/// The regions where `object` is known to be.
+pub fn object_regions(world: &World, object: &str) -> Vec<String> {
+    world
+        .regions()
+        .iter()
+        .filter(|r| {
+            world
+                .knowledge(&crate::world::Atom::object_in(object, r.id.clone()))
+                .map(|k| k == Knowledge::True)
+                .unwrap_or(false)
+        })
+        .map(|r| r.id.clone())
+        .collect()
+}

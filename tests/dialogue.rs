@@ -1,0 +1,222 @@
+//! The paper's experiments E1–E3 and more dialogues, as transcripts (insta snapshots under
+//! `snapshots/`) with the robot's questions checked word for word.
+
+use specrepair::dialogue::{Dialogue, Kind, Reply};
+use specrepair::language::Grammar;
+use specrepair::protocol::{Format, render};
+use specrepair::world::World;
+
+fn world(name: &str) -> World {
+    World::load(format!("{}/specs/worlds/{name}.toml", env!("CARGO_MANIFEST_DIR"))).expect("world loads")
+}
+
+/// Runs the human lines through a dialogue; returns the transcript and every reply.
+fn talk(world_name: &str, start: &str, lines: &[&str]) -> (String, Vec<Reply>) {
+    let mut d = Dialogue::new(Grammar::builtin(), world(world_name), Some(start)).expect("dialogue");
+    let mut out = String::new();
+    let mut all = Vec::new();
+    for l in lines {
+        out.push_str(&format!("human: {l}\n"));
+        d.handle(l, &mut |r| {
+            out.push_str(&render(&r, Format::Text, 0.0));
+            all.push(r);
+        });
+    }
+    (out, all)
+}
+
+fn questions(replies: &[Reply]) -> Vec<&str> {
+    replies
+        .iter()
+        .filter(|r| r.kind == Kind::Question)
+        .map(|r| r.text.as_str())
+        .collect()
+}
+
+fn events(replies: &[Reply]) -> Vec<&str> {
+    replies
+        .iter()
+        .filter(|r| r.kind == Kind::Event)
+        .map(|r| r.text.as_str())
+        .collect()
+}
+
+fn snap(name: &str, text: &str) {
+    insta::with_settings!({ snapshot_path => "../snapshots", prepend_module_to_snapshot => false }, {
+        insta::assert_snapshot!(name, text);
+    });
+}
+
+/// E1: two facts, then a command that is realizable at once.
+#[test]
+fn e1_paper() {
+    let (t, r) = talk(
+        "kibo-harmony-columbus",
+        "columbus",
+        &[
+            "the Kibo capsule is connected to the Harmony capsule",
+            "the Harmony capsule is connected to the Columbus capsule",
+            "go to the Kibo capsule",
+        ],
+    );
+    assert!(questions(&r).is_empty());
+    assert_eq!(
+        events(&r),
+        [
+            "in_columbus go_columbus",
+            "in_columbus go_harmony",
+            "in_harmony go_harmony",
+            "in_harmony go_kibo",
+            "in_kibo go_kibo"
+        ]
+    );
+    assert_eq!(r.last().map(|x| x.kind), Some(Kind::Done));
+    snap("dialogue_e1", &t);
+}
+
+/// E2: Table 2 word for word.
+#[test]
+fn e2_paper() {
+    let (t, r) = talk(
+        "kibo-harmony-columbus",
+        "kibo",
+        &[
+            "the Kibo capsule is connected to the Harmony capsule",
+            "go to the Columbus capsule",
+            "no",
+            "yes",
+        ],
+    );
+    assert_eq!(
+        questions(&r),
+        [
+            "is the kibo capsule connected to the columbus capsule?",
+            "is the harmony capsule connected to the columbus capsule?"
+        ]
+    );
+    assert_eq!(
+        events(&r),
+        [
+            "in_kibo go_kibo",
+            "in_kibo go_harmony",
+            "in_harmony go_harmony",
+            "in_harmony go_columbus",
+            "in_columbus go_columbus"
+        ]
+    );
+    snap("dialogue_e2", &t);
+}
+
+/// E3: Table 3 word for word.
+#[test]
+fn e3_paper() {
+    let (t, r) = talk(
+        "kibo-harmony-columbus",
+        "kibo",
+        &[
+            "the Harmony capsule is connected to the Columbus capsule",
+            "go to the Columbus capsule",
+            "yes",
+        ],
+    );
+    assert_eq!(questions(&r), ["is the harmony capsule connected to the kibo capsule?"]);
+    assert_eq!(events(&r).last(), Some(&"in_columbus go_columbus"));
+    snap("dialogue_e3", &t);
+}
+
+/// Data-driven dialogues in the seven-module world: (name, start, lines).
+#[test]
+fn iss_dialogues() {
+    let cases: &[(&str, &str, &[&str])] = &[
+        // Needs two facts: kibo-harmony and harmony-destiny; the person confirms both.
+        ("iss_two_facts", "kibo", &["go to the destiny capsule", "yes", "yes"]),
+        // The person says no, then yes.
+        (
+            "iss_no_then_yes",
+            "kibo",
+            &["go to the harmony capsule", "no", "yes", "yes"],
+        ),
+        // Cannot be repaired: every connection to the cupola is known false.
+        (
+            "iss_hopeless",
+            "kibo",
+            &[
+                "the cupola is not connected to the kibo capsule",
+                "the cupola is not connected to the harmony capsule",
+                "the cupola is not connected to the columbus capsule",
+                "the cupola is not connected to the destiny capsule",
+                "the cupola is not connected to the unity capsule",
+                "the cupola is not connected to the tranquility capsule",
+                "go to the cupola",
+            ],
+        ),
+        // A declarative while a question is pending is taken into account.
+        (
+            "iss_declarative_while_pending",
+            "kibo",
+            &[
+                "go to the destiny capsule",
+                "the harmony capsule is connected to the kibo capsule",
+                "yes",
+            ],
+        ),
+        // Bad input: each gets an error and the session goes on.
+        (
+            "iss_bad_input",
+            "kibo",
+            &[
+                "",
+                "teleport me",
+                "yes",
+                "go to the bridge",
+                ":nonsense",
+                "where are you?",
+            ],
+        ),
+        // Object location unknown: asked about.
+        (
+            "iss_object",
+            "kibo",
+            &[
+                "the kibo capsule is connected to the harmony capsule",
+                "go to the laptop",
+                "no",
+                "yes",
+            ],
+        ),
+        // Avoid, then a command.
+        (
+            "iss_avoid",
+            "kibo",
+            &[
+                "the kibo capsule is connected to the harmony capsule",
+                "the harmony capsule is connected to the destiny capsule",
+                "avoid the destiny capsule",
+                "go to the destiny capsule",
+            ],
+        ),
+        // Patrol two modules.
+        (
+            "iss_patrol",
+            "kibo",
+            &[
+                "the kibo capsule is connected to the harmony capsule",
+                "patrol the kibo capsule and the harmony capsule",
+            ],
+        ),
+        // Visit in sequence.
+        (
+            "iss_visit",
+            "harmony",
+            &[
+                "the kibo capsule is connected to the harmony capsule",
+                "the harmony capsule is connected to the columbus capsule",
+                "visit the kibo capsule and then the columbus capsule",
+            ],
+        ),
+    ];
+    for (name, start, lines) in cases {
+        let (t, _) = talk("iss", start, lines);
+        snap(name, &t);
+    }
+}
