@@ -118,7 +118,7 @@ pub fn extract(g: &Game, w: &EnvWinning) -> R<CounterStrategy> {
             .and(&b.exists(&pos[*i][*j], &b.cube_post)?.not()?)?;
         pos[*i][*j] = pos[*i][*j].or(&add)?;
     }
-    let mut lookup: HashMap<(Vec<bool>, usize, usize), usize> = HashMap::new();
+    let mut lookup: HashMap<(Vec<bool>, usize, usize, bool), usize> = HashMap::new();
     let mut nodes: Vec<CounterNode> = Vec::new();
     let mut todo = VecDeque::new();
     let mut init = w.positions.and(&g.init_env)?.and(&g.init_sys)?;
@@ -134,7 +134,7 @@ pub fn extract(g: &Game, w: &EnvWinning) -> R<CounterStrategy> {
         }
         let vals = b.pre_values(&c)?;
         let id = nodes.len();
-        lookup.insert((vals.clone(), 0, jj), id);
+        lookup.insert((vals.clone(), 0, jj, false), id);
         nodes.push(CounterNode {
             rank: (0, jj),
             state: vals,
@@ -158,7 +158,7 @@ pub fn extract(g: &Game, w: &EnvWinning) -> R<CounterStrategy> {
             for v in vals.iter_mut().skip(b.n_inputs) {
                 *v = false;
             }
-            let key = (vals, i, j);
+            let key = (vals, i, j, true);
             let tn = *lookup.entry(key.clone()).or_insert_with(|| {
                 nodes.push(CounterNode {
                     rank: (i, j),
@@ -195,7 +195,7 @@ pub fn extract(g: &Game, w: &EnvWinning) -> R<CounterStrategy> {
                 }
                 rem = rem.and(&comb.not()?)?;
                 let vals = b.post_values(&comb)?;
-                let key = (vals, ni, j);
+                let key = (vals, ni, j, false);
                 let tn = match lookup.get(&key) {
                     Some(&t) => t,
                     None => {

@@ -7,8 +7,12 @@ use super::strategy::Strategy;
 use crate::spec::{Expr, Spec};
 use std::collections::HashMap;
 
-/// Largest number of variables (inputs + outputs) the explicit solver accepts.
+/// Largest number of variables (inputs + outputs) the brute-force solver accepts.
 pub const MAX_VARS: usize = 12;
+
+/// Largest number of variables the strategy checker accepts (it enumerates inputs and
+/// initial states, not the whole game).
+pub const MAX_CHECK_VARS: usize = 22;
 
 /// Evaluates `e` with current values `pre` and next values `post` (indexed like `idx`).
 pub fn eval(e: &Expr, idx: &HashMap<String, usize>, pre: &[bool], post: &[bool]) -> bool {
@@ -68,10 +72,10 @@ fn all(es: &[Expr], idx: &HashMap<String, usize>, pre: &[bool], post: &[bool]) -
 }
 
 impl Explicit {
-    /// Builds the explicit game; `None` if the spec has more than [`MAX_VARS`] variables.
+    /// Builds the explicit game; `None` if the spec has more than [`MAX_CHECK_VARS`] variables.
     pub fn new(spec: &Spec) -> Option<Explicit> {
         let names: Vec<&String> = spec.inputs.iter().chain(&spec.outputs).collect();
-        if names.len() > MAX_VARS {
+        if names.len() > MAX_CHECK_VARS {
             return None;
         }
         let idx = names.iter().enumerate().map(|(k, n)| ((*n).clone(), k)).collect();
@@ -87,8 +91,12 @@ impl Explicit {
         if es.is_empty() { vec![Expr::True] } else { es.to_vec() }
     }
 
-    /// The system's winning states, by brute force over all states and moves.
-    pub fn winning(&self) -> Vec<bool> {
+    /// The system's winning states, by brute force over all states and moves; `None` for
+    /// more than [`MAX_VARS`] variables.
+    pub fn winning(&self) -> Option<Vec<bool>> {
+        if self.n > MAX_VARS {
+            return None;
+        }
         let ns = 1usize << self.n;
         let nx = 1usize << self.ni;
         let no = 1usize << (self.n - self.ni);
@@ -162,19 +170,19 @@ impl Explicit {
                 }
             }
             if nz == z {
-                return z;
+                return Some(z);
             }
             z = nz;
         }
     }
 
-    /// Realizability under `sem`, by brute force.
-    pub fn realizable(&self, sem: Semantics) -> bool {
-        let w = self.winning();
+    /// Realizability under `sem`, by brute force; `None` for more than [`MAX_VARS`] variables.
+    pub fn realizable(&self, sem: Semantics) -> Option<bool> {
+        let w = self.winning()?;
         let nx = 1usize << self.ni;
         let no = 1usize << (self.n - self.ni);
         let none: Vec<bool> = vec![false; self.n];
-        (0..nx).all(|x| {
+        Some((0..nx).all(|x| {
             let xs = bits(x, self.n);
             if !all(&self.spec.env_init, &self.idx, &xs, &none) {
                 return true;
@@ -194,7 +202,7 @@ impl Explicit {
                     !i || win
                 }),
             }
-        })
+        }))
     }
 
     /// Checks an extracted strategy against the spec: initial states covered (per `sem`),
