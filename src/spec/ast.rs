@@ -71,20 +71,24 @@ impl Expr {
     pub fn iff(self, other: Expr) -> Expr {
         self.xor(other).not()
     }
-    /// Conjunction of all items (`1` when empty).
+    /// Conjunction of all items (`1` when empty), as a balanced tree so that long lists stay
+    /// shallow.
     pub fn all(items: impl IntoIterator<Item = Expr>) -> Expr {
-        let mut it = items.into_iter();
-        match it.next() {
-            None => Expr::True,
-            Some(first) => it.fold(first, Expr::and),
-        }
+        balanced(items.into_iter().collect(), Expr::True, Expr::and)
     }
-    /// Disjunction of all items (`0` when empty).
+    /// Disjunction of all items (`0` when empty), as a balanced tree.
     pub fn any(items: impl IntoIterator<Item = Expr>) -> Expr {
-        let mut it = items.into_iter();
-        match it.next() {
-            None => Expr::False,
-            Some(first) => it.fold(first, Expr::or),
+        balanced(items.into_iter().collect(), Expr::False, Expr::or)
+    }
+}
+
+fn balanced(mut items: Vec<Expr>, empty: Expr, join: fn(Expr, Expr) -> Expr) -> Expr {
+    match items.len() {
+        0 => empty,
+        1 => items.pop().unwrap_or(empty),
+        n => {
+            let right = items.split_off(n / 2);
+            join(balanced(items, empty.clone(), join), balanced(right, empty, join))
         }
     }
 }

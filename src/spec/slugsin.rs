@@ -59,7 +59,7 @@ pub enum ParseErrorKind {
 }
 
 /// Deepest operator nesting accepted, so hostile input cannot overflow the stack.
-pub const MAX_DEPTH: usize = 10_000;
+pub const MAX_DEPTH: usize = 1_000;
 
 #[derive(Clone, Copy, PartialEq, Eq)]
 enum Kind {

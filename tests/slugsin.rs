@@ -1,0 +1,93 @@
+//! The `.slugsin` reader and writer: error positions and reasons (data-driven), round trips,
+//! and robustness on arbitrary input.
+
+use proptest::prelude::*;
+use specrepair::spec::slugsin::{self, ParseErrorKind};
+
+const DECL: &str = "[INPUT]\nx\n[OUTPUT]\ny\n";
+
+/// (text after the declarations, line, column, reason text fragment)
+fn check_err(body: &str, line: usize, column: usize, reason: &str) {
+    let text = format!("{DECL}{body}");
+    let e = slugsin::parse(&text).expect_err(body);
+    assert_eq!((e.line, e.column), (line, column), "position for {body:?}: {e}");
+    assert!(e.to_string().contains(reason), "{body:?}: {e} should mention {reason:?}");
+}
+
+#[test]
+fn errors_name_line_column_and_reason() {
+    check_err("[SYS_TRANS]\n& x z\n", 6, 5, "the variable z has not been declared");
+    check_err("[SYS_TRANS]\n& x\n", 6, 4, "premature end of line");
+    check_err("[SYS_TRANS]\nx y\n", 6, 3, "stray characters: 'y'");
+    check_err("[ENV_TRANS]\ny'\n", 6, 1, "the variable y' is not allowed in [ENV_TRANS]");
+    check_err("[ENV_INIT]\ny\n", 6, 1, "the variable y is not allowed in [ENV_INIT]");
+    check_err("[SYS_INIT]\nx'\n", 6, 1, "not allowed in [SYS_INIT]");
+    check_err("[SYS_TRANS]\n$ 0\n", 6, 1, "$ 0");
+    check_err("[SYS_TRANS]\n$ 2 ? 1 x\n", 6, 5, "not computed yet");
+    check_err("[SYS_TRANS]\n? 0\n", 6, 1, "outside of a memory buffer");
+    check_err("[SYS_TRANS]\n$ a x\n", 6, 3, "buffer size must be a number");
+    check_err("[BOGUS]\n", 5, 1, "unknown section [BOGUS]");
+    check_err("[INPUT]\nx\n", 6, 1, "used twice");
+    check_err("[OUTPUT]\nx\n", 6, 1, "used twice");
+    let e = slugsin::parse("x\n").unwrap_err();
+    assert_eq!(e.reason, ParseErrorKind::NoSection);
+}
+
+#[test]
+fn accepts_slugs_features() {
+    let ok = [
+        "[SYS_TRANS]\n$ 2 x ! ? 0\n",
+        "[SYS_TRANS]\n$ 1 $ 2 x ? 0\n",
+        "[SYS_TRANS]\n^ x' y'\n[SYS_TRANS]\n| x 0\n",
+        "# comment\n[ENV_LIVENESS]\nx'\n[SYS_LIVENESS]\n& x' y'\n",
+        "   [ENV_TRANS]  \n   ! x'   \n",
+    ];
+    for body in ok {
+        let text = format!("{DECL}{body}");
+        let s = slugsin::parse(&text).unwrap_or_else(|e| panic!("{body:?}: {e}"));
+        assert_eq!(slugsin::parse(&slugsin::write(&s)).unwrap(), s, "round trip of {body:?}");
+    }
+}
+
+#[test]
+fn whole_corpus_round_trips() {
+    let root = concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/conformance/slugs");
+    let tsv = std::fs::read_to_string(format!("{root}/expected.tsv")).unwrap();
+    let mut n = 0;
+    for line in tsv.lines().skip(1) {
+        let file = line.split('\t').next().unwrap();
+        if !(file.ends_with(".slugsin") || file.ends_with(".txt")) || !line.contains("\tstandard\t") {
+            continue;
+        }
+        let s = slugsin::parse(&std::fs::read_to_string(format!("{root}/{file}")).unwrap()).unwrap();
+        assert_eq!(slugsin::parse(&slugsin::write(&s)).unwrap(), s, "{file}");
+        n += 1;
+    }
+    assert!(n >= 40, "only {n} slugsin files found");
+}
+
+#[test]
+fn deep_nesting_is_an_error_not_a_crash() {
+    let deep = format!("{DECL}[SYS_TRANS]\n{}x\n", "! ".repeat(200_000));
+    let e = slugsin::parse(&deep).unwrap_err();
+    assert!(matches!(e.reason, ParseErrorKind::TooDeep(_)));
+}
+
+proptest! {
+    #[test]
+    fn arbitrary_text_never_panics(s in "\\PC{0,200}") {
+        let _ = slugsin::parse(&s);
+    }
+
+    #[test]
+    fn token_salad_errors_point_inside_the_input(toks in proptest::collection::vec(
+        prop_oneof![Just("!"), Just("&"), Just("|"), Just("^"), Just("$"), Just("?"), Just("1"), Just("0"),
+                    Just("2"), Just("x"), Just("y'"), Just("x'"), Just("z"), Just("\n"), Just("[SYS_TRANS]\n")], 0..40)) {
+        let text = format!("{DECL}[SYS_TRANS]\n{}", toks.join(" "));
+        if let Err(e) = slugsin::parse(&text) {
+            let lines: Vec<&str> = text.lines().collect();
+            prop_assert!(e.line >= 1 && e.line <= lines.len());
+            prop_assert!(e.column >= 1 && e.column <= lines[e.line - 1].chars().count() + 1);
+        }
+    }
+}
