@@ -1,0 +1,168 @@
+//! The command line as slugs' clients call it (TuLiP 1.4.0, LTLMoP), the slugs shim, and the
+//! `serve` protocol end to end through the binary.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+
+const BIN: &str = env!("CARGO_BIN_EXE_specrepair");
+
+fn corpus(f: &str) -> PathBuf {
+    PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/conformance/slugs")).join(f)
+}
+
+fn run(args: &[&str]) -> Output {
+    Command::new(BIN).args(args).output().expect("binary runs")
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("specrepair-cli-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn serve(args: &[&str], input: &[u8]) -> String {
+    let mut child = Command::new(BIN)
+        .arg("serve")
+        .args(args)
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    child.stdin.take().unwrap().write_all(input).unwrap();
+    let out = child.wait_with_output().unwrap();
+    assert!(out.status.success(), "serve failed: {}", String::from_utf8_lossy(&out.stderr));
+    String::from_utf8(out.stdout).unwrap()
+}
+
+/// Data-driven: (args, expected exit success, expected stderr RESULT line).
+#[test]
+fn synth_verdict_lines_and_exit_codes() {
+    let real = corpus("examples/firefighting.slugsin");
+    let unreal = corpus("examples/baby_network.slugsin");
+    let structured = corpus("examples/water_reservoir.structuredslugs");
+    let cases: Vec<(Vec<String>, bool, &str)> = vec![
+        (vec!["synth".into(), real.display().to_string()], true, "RESULT: Specification is realizable."),
+        (vec!["synth".into(), unreal.display().to_string()], true, "RESULT: Specification is unrealizable."),
+        (vec!["synth".into(), structured.display().to_string()], true, "RESULT: Specification is realizable."),
+        (vec!["synth".into(), "/nonexistent.slugsin".into()], false, "error: cannot read"),
+        (vec!["synth".into()], false, ""),
+    ];
+    for (args, ok, line) in cases {
+        let args: Vec<&str> = args.iter().map(String::as_str).collect();
+        let out = run(&args);
+        assert_eq!(out.status.success(), ok, "{args:?}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains(line), "{args:?}: stderr {err:?}");
+        if ok {
+            assert!(out.stdout.is_empty(), "no strategy without --explicitStrategy");
+        }
+    }
+}
+
+#[test]
+fn parse_errors_name_the_line() {
+    let d = tmp("bad");
+    let f = d.join("bad.slugsin");
+    std::fs::write(&f, "[INPUT]\nx\n[SYS_TRANS]\n& x\n").unwrap();
+    let out = run(&["synth", f.to_str().unwrap()]);
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("line 4, column 4: premature end of line"));
+}
+
+/// TuLiP 1.4.0: `slugs FILE --explicitStrategy --jsonOutput` (file first), reads `variables`
+/// and `nodes` (`state`, `trans`) from stdout JSON.
+#[test]
+fn tulip_call_pattern() {
+    let f = corpus("examples/simple_safety_example.slugsin");
+    let out = run(&["synth", f.to_str().unwrap(), "--explicitStrategy", "--jsonOutput"]);
+    assert!(out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("Specification is realizable"));
+    let j: serde_json::Value = serde_json::from_slice(&out.stdout).expect("stdout is JSON");
+    let vars = j["variables"].as_array().expect("variables");
+    let nodes = j["nodes"].as_object().expect("nodes");
+    assert!(!nodes.is_empty());
+    for (_, n) in nodes {
+        assert_eq!(n["state"].as_array().unwrap().len(), vars.len());
+        for t in n["trans"].as_array().unwrap() {
+            assert!(nodes.contains_key(&t.as_u64().unwrap().to_string()));
+        }
+    }
+}
+
+/// LTLMoP: `slugs --sysInitRoboticsSemantics IN.slugsin OUT.aut` writes the text strategy.
+#[test]
+fn ltlmop_call_pattern() {
+    let d = tmp("ltlmop");
+    let aut = d.join("out.aut");
+    let f = corpus("examples/firefighting.slugsin");
+    let out = run(&["synth", "--sysInitRoboticsSemantics", f.to_str().unwrap(), aut.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let text = std::fs::read_to_string(&aut).unwrap();
+    assert!(text.starts_with("State 0 with rank 0 -> <"), "{text}");
+    assert!(text.contains("\tWith successors : "));
+}
+
+#[test]
+fn counterstrategy_for_unrealizable() {
+    let f = corpus("examples/baby_network.slugsin");
+    let out = run(&["synth", "--counterStrategy", f.to_str().unwrap()]);
+    assert!(out.status.success());
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.starts_with("State 0 with rank (0,"), "{text}");
+}
+
+/// The shim puts specrepair where TuLiP and LTLMoP look for slugs and its compiler.
+#[test]
+fn slugs_shim_launchers_work() {
+    let d = tmp("shim");
+    assert!(run(&["slugs-shim", d.to_str().unwrap()]).status.success());
+    let slugs = d.join("bin/slugs");
+    let f = corpus("examples/firefighting.slugsin");
+    let out = Command::new(&slugs).arg(&f).output().unwrap();
+    assert!(String::from_utf8_lossy(&out.stderr).contains("RESULT: Specification is realizable."));
+    // TuLiP runs `python <slugs dir>/../tools/StructuredSlugsParser/compiler.py FILE`.
+    let compiler: PathBuf = slugs.parent().unwrap().join("../tools/StructuredSlugsParser/compiler.py");
+    let s = corpus("examples/water_reservoir.structuredslugs");
+    let out = Command::new("python3").arg(&compiler).arg(&s).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(text.contains("[INPUT]") && text.contains("@0."), "{text}");
+    // The compiled text is valid slugsin that our synth reads.
+    let compiled = d.join("water.slugsin");
+    std::fs::write(&compiled, &text).unwrap();
+    assert!(Path::new(&compiled).exists());
+    let out = Command::new(&slugs).arg(&compiled).output().unwrap();
+    assert!(String::from_utf8_lossy(&out.stderr).contains("RESULT: Specification is realizable."));
+}
+
+#[test]
+fn serve_json_protocol() {
+    let out = serve(
+        &["--world", concat!(env!("CARGO_MANIFEST_DIR"), "/specs/worlds/kibo-harmony-columbus.toml"), "--start", "kibo", "--json"],
+        b"the kibo capsule is connected to the harmony capsule\ngo to the columbus capsule\nno\nyes\n\xff\xfe\n:quit\n",
+    );
+    let lines: Vec<serde_json::Value> = out.lines().map(|l| serde_json::from_str(l).expect("JSON line")).collect();
+    let kinds: Vec<&str> = lines.iter().map(|l| l["kind"].as_str().unwrap()).collect();
+    assert_eq!(kinds[..3], ["ack", "question", "question"]);
+    assert!(kinds.contains(&"plan") && kinds.contains(&"done") && kinds.contains(&"error"));
+    let ev = lines.iter().find(|l| l["kind"] == "event").unwrap();
+    assert_eq!(ev["inputs"], serde_json::json!(["in_kibo"]));
+    assert_eq!(ev["outputs"], serde_json::json!(["go_kibo"]));
+    assert!(lines.iter().all(|l| l["elapsed_ms"].as_f64().is_some()));
+    assert_eq!(lines.last().unwrap()["text"], "bye");
+}
+
+#[test]
+fn serve_default_world_and_bad_input() {
+    let long = "go ".repeat(5000);
+    let input = format!("\n{long}\nwhere are you?\n:world\n");
+    let out = serve(&[], input.as_bytes());
+    let lines: Vec<&str> = out.lines().collect();
+    assert!(lines[0].starts_with("error: empty line"), "{out}");
+    assert!(lines[1].starts_with("error: line too long"), "{out}");
+    assert_eq!(lines[2], "robot: i am in the kibo capsule");
+    assert!(out.contains("regions: kibo, harmony, columbus, destiny, unity, tranquility, cupola"), "{out}");
+}
