@@ -1,0 +1,141 @@
+//! The paper's experiments flown in the simulators: the same dialogue and events as on the
+//! world model, the robot ends within 2.0 m of the goal centroid, and impossible moves stop
+//! with an error while the dialogue goes on.
+
+use specrepair::adapters::{SimKind, SimPlantFactory};
+use specrepair::dialogue::{Dialogue, Kind, Reply};
+use specrepair::language::Grammar;
+use specrepair::sim::station::Station;
+use specrepair::world::World;
+
+fn paper_world() -> World {
+    World::load(concat!(env!("CARGO_MANIFEST_DIR"), "/specs/worlds/kibo-harmony-columbus.toml")).unwrap()
+}
+
+fn talk(kind: Option<SimKind>, start: &str, lines: &[&str], trajectory: Option<std::path::PathBuf>) -> Vec<Reply> {
+    let mut d = Dialogue::new(Grammar::builtin(), paper_world(), Some(start)).unwrap();
+    if let Some(k) = kind {
+        d = d.with_plants(Box::new(SimPlantFactory::new(k, 0.0, trajectory)));
+    }
+    let mut all = Vec::new();
+    for l in lines {
+        d.handle(l, &mut |r| all.push(r));
+    }
+    all
+}
+
+fn events(r: &[Reply]) -> Vec<String> {
+    r.iter().filter(|x| x.kind == Kind::Event).map(|x| x.text.clone()).collect()
+}
+
+const E1: &[&str] = &[
+    "the kibo capsule is connected to the harmony capsule",
+    "the harmony capsule is connected to the columbus capsule",
+    "go to the kibo capsule",
+];
+const E2: &[&str] = &["the kibo capsule is connected to the harmony capsule", "go to the columbus capsule", "no", "yes"];
+
+fn last_position(csv: &str) -> [f64; 3] {
+    let last = csv.lines().last().unwrap();
+    let f: Vec<f64> = last.split(',').skip(1).take(3).map(|x| x.parse().unwrap()).collect();
+    [f[0], f[1], f[2]]
+}
+
+fn flown(kind: SimKind, name: &str, start: &str, lines: &[&str], goal: &str) {
+    let csv_path = std::env::temp_dir().join(format!("specrepair-{name}-{}.csv", std::process::id()));
+    let abstract_run = talk(None, start, lines, None);
+    let physical = talk(Some(kind), start, lines, Some(csv_path.clone()));
+    assert_eq!(events(&physical), events(&abstract_run), "{name}: same events as on the world model");
+    assert_eq!(physical.last().map(|r| r.kind), Some(Kind::Done), "{name}: {physical:?}");
+    let csv = std::fs::read_to_string(&csv_path).unwrap();
+    let p = last_position(&csv);
+    let c = Station::default_iss().unwrap().centroid(goal).unwrap();
+    let d = ((p[0] - c.x).powi(2) + (p[1] - c.y).powi(2) + (p[2] - c.z).powi(2)).sqrt();
+    assert!(d < 2.0, "{name}: ended {d:.3} m from the {goal} centroid");
+    let _ = std::fs::remove_file(csv_path);
+}
+
+#[test]
+fn e1_builtin() {
+    flown(SimKind::Builtin, "e1-builtin", "columbus", E1, "kibo");
+}
+
+#[test]
+fn e2_builtin() {
+    flown(SimKind::Builtin, "e2-builtin", "kibo", E2, "columbus");
+}
+
+#[test]
+fn e2_pybullet() {
+    let python = specrepair::adapters::pybullet::python_from_env();
+    flown(SimKind::PyBullet { python }, "e2-pybullet", "kibo", E2, "columbus");
+}
+
+/// The person claims a connection no hatch provides: the executor refuses to fly through the
+/// wall, says so, and the dialogue goes on.
+#[test]
+fn impossible_move_is_an_error_event() {
+    let r = talk(
+        Some(SimKind::Builtin),
+        "kibo",
+        &["the kibo capsule is connected to the columbus capsule", "go to the columbus capsule", "where are you?"],
+        None,
+    );
+    let ev = events(&r);
+    assert!(ev.iter().any(|e| e.contains("no hatch joins them")), "{r:?}");
+    assert!(r.iter().any(|x| x.kind == Kind::Error));
+    assert_eq!(r.last().unwrap().text, "i am in the kibo capsule");
+}
+
+/// A bridge that cannot start (no interpreter) is an error reply, not a crash.
+#[test]
+fn missing_python_is_reported() {
+    let r = talk(
+        Some(SimKind::PyBullet { python: "/nonexistent/python3".into() }),
+        "kibo",
+        &["the kibo capsule is connected to the harmony capsule", "go to the harmony capsule", "where are you?"],
+        None,
+    );
+    let err = r.iter().find(|x| x.kind == Kind::Error).expect("an error reply");
+    assert!(err.text.contains("/nonexistent/python3"), "{}", err.text);
+    assert_eq!(r.last().unwrap().text, "i am in the kibo capsule");
+}
+
+/// A plant that dies mid-run (like a killed bridge) gives an error event; the next command
+/// gets a fresh plant from the factory.
+#[test]
+fn dead_plant_is_replaced_on_next_command() {
+    use specrepair::dialogue::PlantFactory;
+    use specrepair::executor::{ExecError, Plant};
+    struct Flaky {
+        at: String,
+        dies: bool,
+    }
+    impl Plant for Flaky {
+        fn location(&self) -> String {
+            self.at.clone()
+        }
+        fn advance(&mut self, target: &str) -> Result<String, ExecError> {
+            if self.dies && target != self.at {
+                return Err(ExecError::Sim("simulator failed: bridge exited (signal 9)".into()));
+            }
+            self.at = target.to_string();
+            Ok(self.at.clone())
+        }
+    }
+    struct Factory(usize);
+    impl PlantFactory for Factory {
+        fn make(&mut self, start: &str) -> Result<Box<dyn Plant + Send>, ExecError> {
+            self.0 += 1;
+            Ok(Box::new(Flaky { at: start.to_string(), dies: self.0 == 1 }))
+        }
+    }
+    let mut d = Dialogue::new(Grammar::builtin(), paper_world(), Some("kibo")).unwrap().with_plants(Box::new(Factory(0)));
+    let mut r = Vec::new();
+    for l in ["the kibo capsule is connected to the harmony capsule", "go to the harmony capsule", "go to the harmony capsule"] {
+        d.handle(l, &mut |x| r.push(x));
+    }
+    assert!(events(&r).iter().any(|e| e.contains("bridge exited")), "{r:?}");
+    assert_eq!(r.last().unwrap().kind, Kind::Done, "{r:?}");
+    assert_eq!(d.location(), "harmony");
+}
