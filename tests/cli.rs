@@ -33,7 +33,11 @@ fn serve(args: &[&str], input: &[u8]) -> String {
         .unwrap();
     child.stdin.take().unwrap().write_all(input).unwrap();
     let out = child.wait_with_output().unwrap();
-    assert!(out.status.success(), "serve failed: {}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "serve failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     String::from_utf8(out.stdout).unwrap()
 }
 
@@ -44,10 +48,26 @@ fn synth_verdict_lines_and_exit_codes() {
     let unreal = corpus("examples/baby_network.slugsin");
     let structured = corpus("examples/water_reservoir.structuredslugs");
     let cases: Vec<(Vec<String>, bool, &str)> = vec![
-        (vec!["synth".into(), real.display().to_string()], true, "RESULT: Specification is realizable."),
-        (vec!["synth".into(), unreal.display().to_string()], true, "RESULT: Specification is unrealizable."),
-        (vec!["synth".into(), structured.display().to_string()], true, "RESULT: Specification is realizable."),
-        (vec!["synth".into(), "/nonexistent.slugsin".into()], false, "error: cannot read"),
+        (
+            vec!["synth".into(), real.display().to_string()],
+            true,
+            "RESULT: Specification is realizable.",
+        ),
+        (
+            vec!["synth".into(), unreal.display().to_string()],
+            true,
+            "RESULT: Specification is unrealizable.",
+        ),
+        (
+            vec!["synth".into(), structured.display().to_string()],
+            true,
+            "RESULT: Specification is realizable.",
+        ),
+        (
+            vec!["synth".into(), "/nonexistent.slugsin".into()],
+            false,
+            "error: cannot read",
+        ),
         (vec!["synth".into()], false, ""),
     ];
     for (args, ok, line) in cases {
@@ -98,7 +118,12 @@ fn ltlmop_call_pattern() {
     let d = tmp("ltlmop");
     let aut = d.join("out.aut");
     let f = corpus("examples/firefighting.slugsin");
-    let out = run(&["synth", "--sysInitRoboticsSemantics", f.to_str().unwrap(), aut.to_str().unwrap()]);
+    let out = run(&[
+        "synth",
+        "--sysInitRoboticsSemantics",
+        f.to_str().unwrap(),
+        aut.to_str().unwrap(),
+    ]);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let text = std::fs::read_to_string(&aut).unwrap();
     assert!(text.starts_with("State 0 with rank 0 -> <"), "{text}");
@@ -124,7 +149,10 @@ fn slugs_shim_launchers_work() {
     let out = Command::new(&slugs).arg(&f).output().unwrap();
     assert!(String::from_utf8_lossy(&out.stderr).contains("RESULT: Specification is realizable."));
     // TuLiP runs `python <slugs dir>/../tools/StructuredSlugsParser/compiler.py FILE`.
-    let compiler: PathBuf = slugs.parent().unwrap().join("../tools/StructuredSlugsParser/compiler.py");
+    let compiler: PathBuf = slugs
+        .parent()
+        .unwrap()
+        .join("../tools/StructuredSlugsParser/compiler.py");
     let s = corpus("examples/water_reservoir.structuredslugs");
     let out = Command::new("python3").arg(&compiler).arg(&s).output().unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
@@ -141,10 +169,19 @@ fn slugs_shim_launchers_work() {
 #[test]
 fn serve_json_protocol() {
     let out = serve(
-        &["--world", concat!(env!("CARGO_MANIFEST_DIR"), "/specs/worlds/kibo-harmony-columbus.toml"), "--start", "kibo", "--json"],
+        &[
+            "--world",
+            concat!(env!("CARGO_MANIFEST_DIR"), "/specs/worlds/kibo-harmony-columbus.toml"),
+            "--start",
+            "kibo",
+            "--json",
+        ],
         b"the kibo capsule is connected to the harmony capsule\ngo to the columbus capsule\nno\nyes\n\xff\xfe\n:quit\n",
     );
-    let lines: Vec<serde_json::Value> = out.lines().map(|l| serde_json::from_str(l).expect("JSON line")).collect();
+    let lines: Vec<serde_json::Value> = out
+        .lines()
+        .map(|l| serde_json::from_str(l).expect("JSON line"))
+        .collect();
     let kinds: Vec<&str> = lines.iter().map(|l| l["kind"].as_str().unwrap()).collect();
     assert_eq!(kinds[..3], ["ack", "question", "question"]);
     assert!(kinds.contains(&"plan") && kinds.contains(&"done") && kinds.contains(&"error"));
@@ -164,5 +201,8 @@ fn serve_default_world_and_bad_input() {
     assert!(lines[0].starts_with("error: empty line"), "{out}");
     assert!(lines[1].starts_with("error: line too long"), "{out}");
     assert_eq!(lines[2], "robot: i am in the kibo capsule");
-    assert!(out.contains("regions: kibo, harmony, columbus, destiny, unity, tranquility, cupola"), "{out}");
+    assert!(
+        out.contains("regions: kibo, harmony, columbus, destiny, unity, tranquility, cupola"),
+        "{out}"
+    );
 }

@@ -9,7 +9,11 @@ use specrepair::sim::station::Station;
 use specrepair::world::World;
 
 fn paper_world() -> World {
-    World::load(concat!(env!("CARGO_MANIFEST_DIR"), "/specs/worlds/kibo-harmony-columbus.toml")).unwrap()
+    World::load(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/specs/worlds/kibo-harmony-columbus.toml"
+    ))
+    .unwrap()
 }
 
 fn talk(kind: Option<SimKind>, start: &str, lines: &[&str], trajectory: Option<std::path::PathBuf>) -> Vec<Reply> {
@@ -25,7 +29,10 @@ fn talk(kind: Option<SimKind>, start: &str, lines: &[&str], trajectory: Option<s
 }
 
 fn events(r: &[Reply]) -> Vec<String> {
-    r.iter().filter(|x| x.kind == Kind::Event).map(|x| x.text.clone()).collect()
+    r.iter()
+        .filter(|x| x.kind == Kind::Event)
+        .map(|x| x.text.clone())
+        .collect()
 }
 
 const E1: &[&str] = &[
@@ -33,7 +40,12 @@ const E1: &[&str] = &[
     "the harmony capsule is connected to the columbus capsule",
     "go to the kibo capsule",
 ];
-const E2: &[&str] = &["the kibo capsule is connected to the harmony capsule", "go to the columbus capsule", "no", "yes"];
+const E2: &[&str] = &[
+    "the kibo capsule is connected to the harmony capsule",
+    "go to the columbus capsule",
+    "no",
+    "yes",
+];
 
 fn last_position(csv: &str) -> [f64; 3] {
     let last = csv.lines().last().unwrap();
@@ -45,8 +57,16 @@ fn flown(kind: SimKind, name: &str, start: &str, lines: &[&str], goal: &str) {
     let csv_path = std::env::temp_dir().join(format!("specrepair-{name}-{}.csv", std::process::id()));
     let abstract_run = talk(None, start, lines, None);
     let physical = talk(Some(kind), start, lines, Some(csv_path.clone()));
-    assert_eq!(events(&physical), events(&abstract_run), "{name}: same events as on the world model");
-    assert_eq!(physical.last().map(|r| r.kind), Some(Kind::Done), "{name}: {physical:?}");
+    assert_eq!(
+        events(&physical),
+        events(&abstract_run),
+        "{name}: same events as on the world model"
+    );
+    assert_eq!(
+        physical.last().map(|r| r.kind),
+        Some(Kind::Done),
+        "{name}: {physical:?}"
+    );
     let csv = std::fs::read_to_string(&csv_path).unwrap();
     let p = last_position(&csv);
     let c = Station::default_iss().unwrap().centroid(goal).unwrap();
@@ -78,7 +98,11 @@ fn impossible_move_is_an_error_event() {
     let r = talk(
         Some(SimKind::Builtin),
         "kibo",
-        &["the kibo capsule is connected to the columbus capsule", "go to the columbus capsule", "where are you?"],
+        &[
+            "the kibo capsule is connected to the columbus capsule",
+            "go to the columbus capsule",
+            "where are you?",
+        ],
         None,
     );
     let ev = events(&r);
@@ -91,9 +115,15 @@ fn impossible_move_is_an_error_event() {
 #[test]
 fn missing_python_is_reported() {
     let r = talk(
-        Some(SimKind::PyBullet { python: "/nonexistent/python3".into() }),
+        Some(SimKind::PyBullet {
+            python: "/nonexistent/python3".into(),
+        }),
         "kibo",
-        &["the kibo capsule is connected to the harmony capsule", "go to the harmony capsule", "where are you?"],
+        &[
+            "the kibo capsule is connected to the harmony capsule",
+            "go to the harmony capsule",
+            "where are you?",
+        ],
         None,
     );
     let err = r.iter().find(|x| x.kind == Kind::Error).expect("an error reply");
@@ -127,12 +157,21 @@ fn dead_plant_is_replaced_on_next_command() {
     impl PlantFactory for Factory {
         fn make(&mut self, start: &str) -> Result<Box<dyn Plant + Send>, ExecError> {
             self.0 += 1;
-            Ok(Box::new(Flaky { at: start.to_string(), dies: self.0 == 1 }))
+            Ok(Box::new(Flaky {
+                at: start.to_string(),
+                dies: self.0 == 1,
+            }))
         }
     }
-    let mut d = Dialogue::new(Grammar::builtin(), paper_world(), Some("kibo")).unwrap().with_plants(Box::new(Factory(0)));
+    let mut d = Dialogue::new(Grammar::builtin(), paper_world(), Some("kibo"))
+        .unwrap()
+        .with_plants(Box::new(Factory(0)));
     let mut r = Vec::new();
-    for l in ["the kibo capsule is connected to the harmony capsule", "go to the harmony capsule", "go to the harmony capsule"] {
+    for l in [
+        "the kibo capsule is connected to the harmony capsule",
+        "go to the harmony capsule",
+        "go to the harmony capsule",
+    ] {
         d.handle(l, &mut |x| r.push(x));
     }
     assert!(events(&r).iter().any(|e| e.contains("bridge exited")), "{r:?}");

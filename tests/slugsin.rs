@@ -11,7 +11,10 @@ fn check_err(body: &str, line: usize, column: usize, reason: &str) {
     let text = format!("{DECL}{body}");
     let e = slugsin::parse(&text).expect_err(body);
     assert_eq!((e.line, e.column), (line, column), "position for {body:?}: {e}");
-    assert!(e.to_string().contains(reason), "{body:?}: {e} should mention {reason:?}");
+    assert!(
+        e.to_string().contains(reason),
+        "{body:?}: {e} should mention {reason:?}"
+    );
 }
 
 #[test]
@@ -19,7 +22,12 @@ fn errors_name_line_column_and_reason() {
     check_err("[SYS_TRANS]\n& x z\n", 6, 5, "the variable z has not been declared");
     check_err("[SYS_TRANS]\n& x\n", 6, 4, "premature end of line");
     check_err("[SYS_TRANS]\nx y\n", 6, 3, "stray characters: 'y'");
-    check_err("[ENV_TRANS]\ny'\n", 6, 1, "the variable y' is not allowed in [ENV_TRANS]");
+    check_err(
+        "[ENV_TRANS]\ny'\n",
+        6,
+        1,
+        "the variable y' is not allowed in [ENV_TRANS]",
+    );
     check_err("[ENV_INIT]\ny\n", 6, 1, "the variable y is not allowed in [ENV_INIT]");
     check_err("[SYS_INIT]\nx'\n", 6, 1, "not allowed in [SYS_INIT]");
     check_err("[SYS_TRANS]\n$ 0\n", 6, 1, "$ 0");
@@ -45,7 +53,11 @@ fn accepts_slugs_features() {
     for body in ok {
         let text = format!("{DECL}{body}");
         let s = slugsin::parse(&text).unwrap_or_else(|e| panic!("{body:?}: {e}"));
-        assert_eq!(slugsin::parse(&slugsin::write(&s)).unwrap(), s, "round trip of {body:?}");
+        assert_eq!(
+            slugsin::parse(&slugsin::write(&s)).unwrap(),
+            s,
+            "round trip of {body:?}"
+        );
     }
 }
 

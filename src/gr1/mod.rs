@@ -66,10 +66,30 @@ impl Outcome {
     }
 }
 
+/// Smallest node table tried first: creating a manager costs time in proportion to its
+/// capacity, so small specs start small and the table grows (x16) when it fills up, up to
+/// `Options::node_limit`.
+const FIRST_CAPACITY: usize = 1 << 16;
+
+/// Runs `f` with growing node capacities until it succeeds or the node limit is reached.
+fn with_growing_table<T>(opts: &Options, mut f: impl FnMut(&Options) -> bdd::R<T>) -> bdd::R<T> {
+    let mut cap = FIRST_CAPACITY.min(opts.node_limit);
+    let deadline = opts.time_limit.map(|d| Instant::now() + d);
+    loop {
+        let mut o = opts.clone();
+        o.node_limit = cap;
+        o.time_limit = deadline.map(|d| d.saturating_duration_since(Instant::now()));
+        match f(&o) {
+            Err(Exceeded::Nodes) if cap < opts.node_limit => cap = cap.saturating_mul(16).min(opts.node_limit),
+            r => return r,
+        }
+    }
+}
+
 /// Decides realizability of `spec` (and prepares strategy extraction).
 pub fn synthesize(spec: &Spec, opts: &Options) -> Outcome {
     let start = Instant::now();
-    let run = || -> bdd::R<Outcome> {
+    let run = |opts: &Options| -> bdd::R<Outcome> {
         let mut game = solve::Game::new(spec, opts)?;
         let winning = if opts.cooperative {
             solve::winning_cooperative(&mut game)?
@@ -88,7 +108,7 @@ pub fn synthesize(spec: &Spec, opts: &Options) -> Outcome {
             Outcome::Unrealizable(solved)
         })
     };
-    match run() {
+    match with_growing_table(opts, run) {
         Ok(o) => o,
         Err(e) => Outcome::BudgetExceeded {
             exceeded: e,
@@ -100,13 +120,15 @@ pub fn synthesize(spec: &Spec, opts: &Options) -> Outcome {
 
 /// Decides realizability only (no strategy data kept; faster).
 pub fn realizable(spec: &Spec, opts: &Options) -> Result<bool, Exceeded> {
-    let mut game = solve::Game::new(spec, opts)?;
-    let w = if opts.cooperative {
-        solve::winning_cooperative(&mut game)?
-    } else {
-        solve::winning_standard(&game, false)?
-    };
-    solve::initially_winning(&game, &w.positions, opts.semantics)
+    with_growing_table(opts, |opts| {
+        let mut game = solve::Game::new(spec, opts)?;
+        let w = if opts.cooperative {
+            solve::winning_cooperative(&mut game)?
+        } else {
+            solve::winning_standard(&game, false)?
+        };
+        solve::initially_winning(&game, &w.positions, opts.semantics)
+    })
 }
 
 impl Solved {
