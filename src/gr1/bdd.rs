@@ -1,9 +1,12 @@
 //! The one place that names the BDD library (oxidd, complement-edge BDDs). Everything else in
 //! `gr1` works through [`Bdds`] and [`F`], so the backend can be swapped in one file.
 //!
-//! Variable order: for every declared variable `v` (inputs, then outputs, in declaration
-//! order) the current copy `v` is level `2k` and the next copy `v'` is level `2k+1`
-//! (interleaved, as slugs does).
+//! Variable order: the current copy `v` and the next copy `v'` of every declared variable
+//! sit on adjacent levels `2r` and `2r+1` (interleaved, as slugs does). The rank `r` comes
+//! from a static order heuristic ([`static_order`]): the bits of one integer variable
+//! (`x@0.MIN.MAX`, `x@1`, …) stay together, and the groups are arranged with the FORCE
+//! heuristic so that the variables of each formula line lie close together (slugs gets a
+//! similar effect from CUDD's dynamic reordering).
 //!
 //! Every operation returns `Result<F, Exceeded>`: running out of the node budget or the time
 //! budget is an outcome, never a panic.
@@ -11,6 +14,7 @@
 use crate::spec::{Expr, Spec};
 use oxidd::bcdd::{BCDDFunction, BCDDManagerRef};
 use oxidd::{BooleanFunction, BooleanFunctionQuant, BooleanOperator, Function, FunctionSubst, Manager, ManagerRef, Subst};
+use std::collections::HashMap;
 use std::time::{Duration, Instant};
 
 /// A Boolean function over the game's variables.
@@ -59,6 +63,121 @@ pub struct Bdds {
     pub cube_post: F,
     swap: Subst<F>,
     deadline: Option<Instant>,
+    index: HashMap<String, usize>,
+}
+
+/// The group (integer variable) a declared name belongs to: the part before `@`.
+fn group_of(name: &str) -> &str {
+    name.split('@').next().unwrap_or(name)
+}
+
+fn collect_vars(e: &Expr, index: &HashMap<String, usize>, out: &mut Vec<usize>) {
+    match e {
+        Expr::True | Expr::False | Expr::Recall(_) => {}
+        Expr::Var { name, .. } => {
+            if let Some(&k) = index.get(name) {
+                out.push(k);
+            }
+        }
+        Expr::Not(a) => collect_vars(a, index, out),
+        Expr::And(a, b) | Expr::Or(a, b) | Expr::Xor(a, b) => {
+            collect_vars(a, index, out);
+            collect_vars(b, index, out);
+        }
+        Expr::Memory(items) => items.iter().for_each(|i| collect_vars(i, index, out)),
+    }
+}
+
+/// A static variable order: `order[r]` is the declared variable at rank `r`.
+///
+/// Variables are grouped by [`group_of`] (the bits of one integer stay adjacent, in declared
+/// order). The groups are then placed by the FORCE heuristic (Aloul, Markov, Sakallah 2003):
+/// every formula line is a hyperedge over the groups it mentions; each round moves every group
+/// to the mean centre of gravity of its hyperedges; the arrangement with the least total
+/// hyperedge span wins.
+pub fn static_order(spec: &Spec) -> Vec<usize> {
+    let names: Vec<&String> = spec.inputs.iter().chain(&spec.outputs).collect();
+    let index: HashMap<String, usize> = names.iter().enumerate().map(|(k, n)| ((*n).clone(), k)).collect();
+    let mut gid: HashMap<&str, usize> = HashMap::new();
+    let mut groups: Vec<Vec<usize>> = Vec::new();
+    let mut var_group = Vec::with_capacity(names.len());
+    for (k, n) in names.iter().enumerate() {
+        let g = *gid.entry(group_of(n)).or_insert_with(|| {
+            groups.push(Vec::new());
+            groups.len() - 1
+        });
+        groups[g].push(k);
+        var_group.push(g);
+    }
+    let ng = groups.len();
+    let mut edges: Vec<Vec<usize>> = Vec::new();
+    let sections =
+        [&spec.env_init, &spec.sys_init, &spec.env_trans, &spec.sys_trans, &spec.env_liveness, &spec.sys_liveness];
+    for es in sections {
+        for e in es.iter() {
+            let mut vs = Vec::new();
+            collect_vars(e, &index, &mut vs);
+            let mut gs: Vec<usize> = vs.into_iter().map(|v| var_group[v]).collect();
+            gs.sort_unstable();
+            gs.dedup();
+            if gs.len() > 1 {
+                edges.push(gs);
+            }
+        }
+    }
+    let mut incident: Vec<Vec<usize>> = vec![Vec::new(); ng];
+    for (ei, e) in edges.iter().enumerate() {
+        for &g in e {
+            incident[g].push(ei);
+        }
+    }
+    let width: Vec<f64> = groups.iter().map(|g| g.len() as f64).collect();
+    // Positions (centre of each group, in bit units) for an arrangement.
+    let positions = |arr: &[usize]| -> Vec<f64> {
+        let mut pos = vec![0.0; ng];
+        let mut at = 0.0;
+        for &g in arr {
+            pos[g] = at + width[g] / 2.0;
+            at += width[g];
+        }
+        pos
+    };
+    let span = |pos: &[f64]| -> f64 {
+        edges
+            .iter()
+            .map(|e| {
+                let (lo, hi) = e.iter().fold((f64::MAX, f64::MIN), |(lo, hi), &g| (lo.min(pos[g]), hi.max(pos[g])));
+                hi - lo
+            })
+            .sum()
+    };
+    let mut arr: Vec<usize> = (0..ng).collect();
+    let mut pos = positions(&arr);
+    let mut best = (span(&pos), arr.clone());
+    for _ in 0..50 {
+        if edges.is_empty() {
+            break;
+        }
+        let cog: Vec<f64> = edges.iter().map(|e| e.iter().map(|&g| pos[g]).sum::<f64>() / e.len() as f64).collect();
+        let target: Vec<f64> = (0..ng)
+            .map(|g| {
+                if incident[g].is_empty() {
+                    pos[g]
+                } else {
+                    incident[g].iter().map(|&e| cog[e]).sum::<f64>() / incident[g].len() as f64
+                }
+            })
+            .collect();
+        arr.sort_by(|&a, &b| target[a].total_cmp(&target[b]));
+        pos = positions(&arr);
+        let s = span(&pos);
+        if s < best.0 {
+            best = (s, arr.clone());
+        } else if s >= best.0 && arr == best.1 {
+            break;
+        }
+    }
+    best.1.iter().flat_map(|&g| groups[g].iter().copied()).collect()
 }
 
 impl Bdds {
@@ -68,19 +187,24 @@ impl Bdds {
         let n = names.len();
         let cache = node_limit.clamp(1 << 12, 1 << 22);
         let mgr = oxidd::bcdd::new_manager(node_limit, cache, 1);
+        let order = static_order(spec);
+        let mut rank = vec![0usize; n];
+        for (r, &k) in order.iter().enumerate() {
+            rank[k] = r;
+        }
         let (pre, post, t) = mgr.with_manager_exclusive(|m| -> R<(Vec<F>, Vec<F>, F)> {
             m.add_vars((2 * n) as u32);
             let mut pre = Vec::with_capacity(n);
             let mut post = Vec::with_capacity(n);
-            for k in 0..n {
-                pre.push(F::var(m, (2 * k) as u32)?);
-                post.push(F::var(m, (2 * k + 1) as u32)?);
+            for &r in &rank {
+                pre.push(F::var(m, (2 * r) as u32)?);
+                post.push(F::var(m, (2 * r + 1) as u32)?);
             }
             Ok((pre, post, F::t(m)))
         })?;
         let cube = |vs: &[F]| -> R<F> {
             let mut c = t.clone();
-            for v in vs.iter().rev() {
+            for v in vs.iter() {
                 c = v.and(&c)?;
             }
             Ok(c)
@@ -95,11 +219,12 @@ impl Bdds {
         let mut vars = Vec::with_capacity(2 * n);
         let mut repl = Vec::with_capacity(2 * n);
         for k in 0..n {
-            vars.push((2 * k) as u32);
+            vars.push((2 * rank[k]) as u32);
             repl.push(post[k].clone());
-            vars.push((2 * k + 1) as u32);
+            vars.push((2 * rank[k] + 1) as u32);
             repl.push(pre[k].clone());
         }
+        let index = names.iter().enumerate().map(|(k, n)| (n.clone(), k)).collect();
         let swap = Subst::new(vars, repl);
         Ok(Bdds {
             mgr,
@@ -115,6 +240,7 @@ impl Bdds {
             cube_post,
             swap,
             deadline: time_limit.map(|d| Instant::now() + d),
+            index,
         })
     }
 
@@ -202,7 +328,7 @@ impl Bdds {
         // The spec was validated by its parser; an unknown name here is a programming error
         // upstream, reported as the constant false rather than a panic would be worse: we
         // look it up and fall back to a fresh position past the end, which `var` rejects.
-        self.names.iter().position(|n| n == name).unwrap_or(usize::MAX)
+        self.index.get(name).copied().unwrap_or(usize::MAX)
     }
 
     fn expr_in(&self, e: &Expr, stack: &mut Vec<Vec<F>>) -> R<F> {
