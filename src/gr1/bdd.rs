@@ -4,7 +4,7 @@
 //! Variable order: the current copy `v` and the next copy `v'` of every declared variable
 //! sit on adjacent levels `2r` and `2r+1` (interleaved, as slugs does). The rank `r` comes
 //! from a static order heuristic ([`static_order`]): the bits of one integer variable
-//! (`x@0.MIN.MAX`, `x@1`, …) stay together, and the groups are arranged with the FORCE
+//! (`x@0.MIN.MAX`, `x@1`, …) stay together, most significant first, and the groups are arranged with the FORCE
 //! heuristic so that the variables of each formula line lie close together (slugs gets a
 //! similar effect from CUDD's dynamic reordering).
 //!
@@ -13,7 +13,10 @@
 
 use crate::spec::{Expr, Spec};
 use oxidd::bcdd::{BCDDFunction, BCDDManagerRef};
-use oxidd::{BooleanFunction, BooleanFunctionQuant, BooleanOperator, Function, FunctionSubst, Manager, ManagerRef, Subst};
+use oxidd::{
+    BooleanFunction, BooleanFunctionQuant, BooleanOperator, Function, FunctionSubst, Manager,
+    ManagerRef, Subst,
+};
 use std::collections::HashMap;
 use std::time::{Duration, Instant};
 
@@ -97,7 +100,11 @@ fn collect_vars(e: &Expr, index: &HashMap<String, usize>, out: &mut Vec<usize>) 
 /// hyperedge span wins.
 pub fn static_order(spec: &Spec) -> Vec<usize> {
     let names: Vec<&String> = spec.inputs.iter().chain(&spec.outputs).collect();
-    let index: HashMap<String, usize> = names.iter().enumerate().map(|(k, n)| ((*n).clone(), k)).collect();
+    let index: HashMap<String, usize> = names
+        .iter()
+        .enumerate()
+        .map(|(k, n)| ((*n).clone(), k))
+        .collect();
     let mut gid: HashMap<&str, usize> = HashMap::new();
     let mut groups: Vec<Vec<usize>> = Vec::new();
     let mut var_group = Vec::with_capacity(names.len());
@@ -111,17 +118,47 @@ pub fn static_order(spec: &Spec) -> Vec<usize> {
     }
     let ng = groups.len();
     let mut edges: Vec<Vec<usize>> = Vec::new();
-    let sections =
-        [&spec.env_init, &spec.sys_init, &spec.env_trans, &spec.sys_trans, &spec.env_liveness, &spec.sys_liveness];
+    let sections = [
+        &spec.env_init,
+        &spec.sys_init,
+        &spec.env_trans,
+        &spec.sys_trans,
+        &spec.env_liveness,
+        &spec.sys_liveness,
+    ];
+    let mut push = |vs: Vec<usize>, edges: &mut Vec<Vec<usize>>| {
+        let mut gs: Vec<usize> = vs.into_iter().map(|v| var_group[v]).collect();
+        gs.sort_unstable();
+        gs.dedup();
+        if gs.len() > 1 {
+            edges.push(gs);
+        }
+    };
     for es in sections {
         for e in es.iter() {
+            // One hyperedge per line, and one per memory-buffer element (its own variables,
+            // not those it recalls): the elements expose which integers are compared or added.
             let mut vs = Vec::new();
             collect_vars(e, &index, &mut vs);
-            let mut gs: Vec<usize> = vs.into_iter().map(|v| var_group[v]).collect();
-            gs.sort_unstable();
-            gs.dedup();
-            if gs.len() > 1 {
-                edges.push(gs);
+            push(vs, &mut edges);
+            let mut todo = vec![e];
+            while let Some(x) = todo.pop() {
+                match x {
+                    Expr::Not(a) => todo.push(a),
+                    Expr::And(a, b) | Expr::Or(a, b) | Expr::Xor(a, b) => {
+                        todo.push(a);
+                        todo.push(b);
+                    }
+                    Expr::Memory(items) => {
+                        for it in items {
+                            let mut vs = Vec::new();
+                            collect_vars(it, &index, &mut vs);
+                            push(vs, &mut edges);
+                            todo.push(it);
+                        }
+                    }
+                    _ => {}
+                }
             }
         }
     }
@@ -146,7 +183,9 @@ pub fn static_order(spec: &Spec) -> Vec<usize> {
         edges
             .iter()
             .map(|e| {
-                let (lo, hi) = e.iter().fold((f64::MAX, f64::MIN), |(lo, hi), &g| (lo.min(pos[g]), hi.max(pos[g])));
+                let (lo, hi) = e.iter().fold((f64::MAX, f64::MIN), |(lo, hi), &g| {
+                    (lo.min(pos[g]), hi.max(pos[g]))
+                });
                 hi - lo
             })
             .sum()
@@ -158,7 +197,10 @@ pub fn static_order(spec: &Spec) -> Vec<usize> {
         if edges.is_empty() {
             break;
         }
-        let cog: Vec<f64> = edges.iter().map(|e| e.iter().map(|&g| pos[g]).sum::<f64>() / e.len() as f64).collect();
+        let cog: Vec<f64> = edges
+            .iter()
+            .map(|e| e.iter().map(|&g| pos[g]).sum::<f64>() / e.len() as f64)
+            .collect();
         let target: Vec<f64> = (0..ng)
             .map(|g| {
                 if incident[g].is_empty() {
@@ -177,7 +219,11 @@ pub fn static_order(spec: &Spec) -> Vec<usize> {
             break;
         }
     }
-    best.1.iter().flat_map(|&g| groups[g].iter().copied()).collect()
+    // Most significant bit first within a group (better for comparisons with constants).
+    best.1
+        .iter()
+        .flat_map(|&g| groups[g].iter().rev().copied())
+        .collect()
 }
 
 impl Bdds {
@@ -224,7 +270,11 @@ impl Bdds {
             vars.push((2 * rank[k] + 1) as u32);
             repl.push(pre[k].clone());
         }
-        let index = names.iter().enumerate().map(|(k, n)| (n.clone(), k)).collect();
+        let index = names
+            .iter()
+            .enumerate()
+            .map(|(k, n)| (n.clone(), k))
+            .collect();
         let swap = Subst::new(vars, repl);
         Ok(Bdds {
             mgr,
@@ -377,12 +427,18 @@ impl Bdds {
 
     /// The value of every current variable in a function that fixes them all.
     pub fn pre_values(&self, f: &F) -> R<Vec<bool>> {
-        self.pre.iter().map(|v| Ok(f.and(v)?.satisfiable())).collect()
+        self.pre
+            .iter()
+            .map(|v| Ok(f.and(v)?.satisfiable()))
+            .collect()
     }
 
     /// The value of every next variable in a function that fixes them all.
     pub fn post_values(&self, f: &F) -> R<Vec<bool>> {
-        self.post.iter().map(|v| Ok(f.and(v)?.satisfiable())).collect()
+        self.post
+            .iter()
+            .map(|v| Ok(f.and(v)?.satisfiable()))
+            .collect()
     }
 
     /// The conjunction of literals fixing the current variables to `values`.
@@ -411,7 +467,7 @@ pub mod ops {
         /// `a → b`
         fn imp(&self, b: &Self) -> R<Self>;
     }
-    
+
     impl Ops for F {
         fn and(&self, b: &Self) -> R<Self> {
             Ok(BooleanFunction::and(self, b)?)

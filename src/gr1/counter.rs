@@ -45,7 +45,10 @@ pub fn env_winning(g: &Game) -> R<EnvWinning> {
                     loop {
                         b.tick()?;
                         let found = live.and(&b.swap(&x)?.or(ai)?)?;
-                        let found = b.forall(&g.safety_env.and(&g.safety_sys.imp(&found)?)?, &b.cube_post_out)?;
+                        let found = b.forall(
+                            &g.safety_env.and(&g.safety_sys.imp(&found)?)?,
+                            &b.cube_post_out,
+                        )?;
                         let nx = b.exists(&found, &b.cube_post_in)?;
                         data.push((i, j, found));
                         if nx == x {
@@ -113,7 +116,9 @@ pub fn extract(g: &Game, w: &EnvWinning) -> R<CounterStrategy> {
     let n_g = g.guarantees.len();
     let mut pos: Vec<Vec<F>> = vec![vec![b.f(); n_g + 1]; n_a];
     for (i, j, bf) in &w.data {
-        let add = b.forall(bf, &b.cube_post_out)?.and(&b.exists(&pos[*i][*j], &b.cube_post)?.not()?)?;
+        let add = b
+            .forall(bf, &b.cube_post_out)?
+            .and(&b.exists(&pos[*i][*j], &b.cube_post)?.not()?)?;
         pos[*i][*j] = pos[*i][*j].or(&add)?;
     }
     let mut lookup: HashMap<(Vec<bool>, usize, usize), usize> = HashMap::new();
@@ -133,7 +138,12 @@ pub fn extract(g: &Game, w: &EnvWinning) -> R<CounterStrategy> {
         let vals = b.pre_values(&c)?;
         let id = nodes.len();
         lookup.insert((vals.clone(), 0, jj), id);
-        nodes.push(CounterNode { rank: (0, jj), state: vals, succ: vec![], deadlock: false });
+        nodes.push(CounterNode {
+            rank: (0, jj),
+            state: vals,
+            succ: vec![],
+            deadlock: false,
+        });
         todo.push_back(id);
         init = init.and(&c.not()?)?;
     }
@@ -144,7 +154,10 @@ pub fn extract(g: &Game, w: &EnvWinning) -> R<CounterStrategy> {
         let (i, mut j) = nodes[id].rank;
         let cur = b.pre_minterm(&nodes[id].state)?;
         let mut succ = Vec::new();
-        let dead = b.forall(&cur.and(&g.safety_env)?.and(&g.safety_sys.not()?)?, &b.cube_post_out)?;
+        let dead = b.forall(
+            &cur.and(&g.safety_env)?.and(&g.safety_sys.not()?)?,
+            &b.cube_post_out,
+        )?;
         if b.sat(&dead) {
             let c = b.determinize(&dead, &b.post)?;
             let mut vals = b.post_values(&c)?;
@@ -153,7 +166,12 @@ pub fn extract(g: &Game, w: &EnvWinning) -> R<CounterStrategy> {
             }
             let key = (vals, i, j);
             let tn = *lookup.entry(key.clone()).or_insert_with(|| {
-                nodes.push(CounterNode { rank: (i, j), state: key.0.clone(), succ: vec![], deadlock: true });
+                nodes.push(CounterNode {
+                    rank: (i, j),
+                    state: key.0.clone(),
+                    succ: vec![],
+                    deadlock: true,
+                });
                 nodes.len() - 1
             });
             succ.push(tn);
@@ -188,7 +206,12 @@ pub fn extract(g: &Game, w: &EnvWinning) -> R<CounterStrategy> {
                     Some(&t) => t,
                     None => {
                         let t = nodes.len();
-                        nodes.push(CounterNode { rank: (ni, j), state: key.0.clone(), succ: vec![], deadlock: false });
+                        nodes.push(CounterNode {
+                            rank: (ni, j),
+                            state: key.0.clone(),
+                            succ: vec![],
+                            deadlock: false,
+                        });
                         lookup.insert(key, t);
                         todo.push_back(t);
                         t
@@ -200,7 +223,11 @@ pub fn extract(g: &Game, w: &EnvWinning) -> R<CounterStrategy> {
         nodes[id].rank = (i, j);
         nodes[id].succ = succ;
     }
-    Ok(CounterStrategy { variables: b.names.clone(), n_inputs: b.n_inputs, nodes })
+    Ok(CounterStrategy {
+        variables: b.names.clone(),
+        n_inputs: b.n_inputs,
+        nodes,
+    })
 }
 
 impl CounterStrategy {
@@ -210,7 +237,11 @@ impl CounterStrategy {
         let mut out = String::new();
         for (k, n) in self.nodes.iter().enumerate() {
             let _ = write!(out, "State {k} with rank ({},{}) -> <", n.rank.0, n.rank.1);
-            let shown = if n.deadlock { self.n_inputs } else { self.variables.len() };
+            let shown = if n.deadlock {
+                self.n_inputs
+            } else {
+                self.variables.len()
+            };
             let parts: Vec<String> = self
                 .variables
                 .iter()

@@ -12,7 +12,13 @@ pub const MAX_VARS: usize = 12;
 
 /// Evaluates `e` with current values `pre` and next values `post` (indexed like `idx`).
 pub fn eval(e: &Expr, idx: &HashMap<String, usize>, pre: &[bool], post: &[bool]) -> bool {
-    fn go(e: &Expr, idx: &HashMap<String, usize>, pre: &[bool], post: &[bool], mem: &mut Vec<Vec<bool>>) -> bool {
+    fn go(
+        e: &Expr,
+        idx: &HashMap<String, usize>,
+        pre: &[bool],
+        post: &[bool],
+        mem: &mut Vec<Vec<bool>>,
+    ) -> bool {
         match e {
             Expr::True => true,
             Expr::False => false,
@@ -74,12 +80,25 @@ impl Explicit {
         if names.len() > MAX_VARS {
             return None;
         }
-        let idx = names.iter().enumerate().map(|(k, n)| ((*n).clone(), k)).collect();
-        Some(Explicit { n: names.len(), ni: spec.inputs.len(), idx, spec: spec.clone() })
+        let idx = names
+            .iter()
+            .enumerate()
+            .map(|(k, n)| ((*n).clone(), k))
+            .collect();
+        Some(Explicit {
+            n: names.len(),
+            ni: spec.inputs.len(),
+            idx,
+            spec: spec.clone(),
+        })
     }
 
     fn goals(es: &[Expr]) -> Vec<Expr> {
-        if es.is_empty() { vec![Expr::True] } else { es.to_vec() }
+        if es.is_empty() {
+            vec![Expr::True]
+        } else {
+            es.to_vec()
+        }
     }
 
     /// The system's winning states, by brute force over all states and moves.
@@ -105,7 +124,15 @@ impl Explicit {
         let as_ = Self::goals(&self.spec.env_liveness);
         let label = |es: &[Expr]| -> Vec<Vec<Vec<bool>>> {
             es.iter()
-                .map(|e| (0..ns).map(|s| (0..ns).map(|t| eval(e, &self.idx, &st[s], &st[t])).collect()).collect())
+                .map(|e| {
+                    (0..ns)
+                        .map(|s| {
+                            (0..ns)
+                                .map(|t| eval(e, &self.idx, &st[s], &st[t]))
+                                .collect()
+                        })
+                        .collect()
+                })
                 .collect()
         };
         let g = label(&gs);
@@ -113,10 +140,13 @@ impl Explicit {
         let cox = |live: &dyn Fn(usize, usize) -> bool| -> Vec<bool> {
             (0..ns)
                 .map(|s| {
-                    (0..nx).all(|x| !env_t[s][x] || (0..no).any(|y| {
-                        let t = x | y << self.ni;
-                        sys_t[s][t] && live(s, t)
-                    }))
+                    (0..nx).all(|x| {
+                        !env_t[s][x]
+                            || (0..no).any(|y| {
+                                let t = x | y << self.ni;
+                                sys_t[s][t] && live(s, t)
+                            })
+                    })
                 })
                 .collect()
         };
@@ -130,7 +160,8 @@ impl Explicit {
                     for ai in &a {
                         let mut x = vec![true; ns];
                         loop {
-                            let nx2 = cox(&|s, t| (gj[s][t] && z[t]) || y[t] || (!ai[s][t] && x[t]));
+                            let nx2 =
+                                cox(&|s, t| (gj[s][t] && z[t]) || y[t] || (!ai[s][t] && x[t]));
                             if nx2 == x {
                                 break;
                             }
@@ -194,7 +225,9 @@ impl Explicit {
         let st = |k: usize| -> &Vec<bool> { &strat.nodes[k].state };
         let inits: Vec<usize> = (0..strat.initial).collect();
         for &k in &inits {
-            if !all(&self.spec.env_init, &self.idx, st(k), &none) || !all(&self.spec.sys_init, &self.idx, st(k), &none) {
+            if !all(&self.spec.env_init, &self.idx, st(k), &none)
+                || !all(&self.spec.sys_init, &self.idx, st(k), &none)
+            {
                 return Err(format!("initial node {k} violates the initial conditions"));
             }
         }
@@ -209,7 +242,14 @@ impl Explicit {
                 let s = bits(x | y << self.ni, self.n);
                 inits.iter().any(|&k| *st(k) == s)
             };
-            let init_y = |y: usize| all(&self.spec.sys_init, &self.idx, &bits(x | y << self.ni, self.n), &none);
+            let init_y = |y: usize| {
+                all(
+                    &self.spec.sys_init,
+                    &self.idx,
+                    &bits(x | y << self.ni, self.n),
+                    &none,
+                )
+            };
             let ok = match sem {
                 Semantics::Standard => (0..no).any(|y| init_y(y) && covered(y)),
                 Semantics::Robotics => (0..no).all(|y| !init_y(y) || covered(y)),
@@ -230,7 +270,9 @@ impl Explicit {
         for (k, node) in strat.nodes.iter().enumerate().filter(|(k, _)| reach[*k]) {
             for &t in &node.succ {
                 if !all(&self.spec.env_trans, &self.idx, &node.state, st(t)) {
-                    return Err(format!("edge {k}->{t} violates the environment transitions"));
+                    return Err(format!(
+                        "edge {k}->{t} violates the environment transitions"
+                    ));
                 }
                 if !all(&self.spec.sys_trans, &self.idx, &node.state, st(t)) {
                     return Err(format!("edge {k}->{t} violates the system transitions"));
@@ -244,8 +286,15 @@ impl Explicit {
                 if !all(&self.spec.env_trans, &self.idx, &node.state, &post) {
                     continue;
                 }
-                if !node.succ.iter().any(|&t| st(t)[..self.ni] == post[..self.ni]) {
-                    return Err(format!("node {k} does not answer environment move {:?}", &post[..self.ni]));
+                if !node
+                    .succ
+                    .iter()
+                    .any(|&t| st(t)[..self.ni] == post[..self.ni])
+                {
+                    return Err(format!(
+                        "node {k} does not answer environment move {:?}",
+                        &post[..self.ni]
+                    ));
                 }
             }
         }
@@ -262,7 +311,11 @@ impl Explicit {
                     if !reach[k] {
                         return vec![];
                     }
-                    n.succ.iter().copied().filter(|&t| !eval(g, &self.idx, &n.state, st(t))).collect()
+                    n.succ
+                        .iter()
+                        .copied()
+                        .filter(|&t| !eval(g, &self.idx, &n.state, st(t)))
+                        .collect()
                 })
                 .collect();
             let comp = scc(&edges);
@@ -276,9 +329,16 @@ impl Explicit {
                 if inside.is_empty() {
                     continue;
                 }
-                let all_env = as_.iter().all(|a| inside.iter().any(|&(k, t)| eval(a, &self.idx, st(k), st(t))));
+                let all_env = as_.iter().all(|a| {
+                    inside
+                        .iter()
+                        .any(|&(k, t)| eval(a, &self.idx, st(k), st(t)))
+                });
                 if all_env {
-                    return Err(format!("a reachable cycle through node {} satisfies every environment goal but never system goal {gi}", inside[0].0));
+                    return Err(format!(
+                        "a reachable cycle through node {} satisfies every environment goal but never system goal {gi}",
+                        inside[0].0
+                    ));
                 }
             }
         }

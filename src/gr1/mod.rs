@@ -74,15 +74,27 @@ pub fn synthesize(spec: &Spec, opts: &Options) -> Outcome {
         let winning = if opts.cooperative {
             solve::winning_cooperative(&mut game)?
         } else {
-            solve::winning_standard(&game, true)?
+            solve::winning_standard(&game, true, None)?
         };
         let ok = solve::initially_winning(&game, &winning.positions, opts.semantics)?;
-        let solved = Solved { game, winning, semantics: opts.semantics };
-        Ok(if ok { Outcome::Realizable(solved) } else { Outcome::Unrealizable(solved) })
+        let solved = Solved {
+            game,
+            winning,
+            semantics: opts.semantics,
+        };
+        Ok(if ok {
+            Outcome::Realizable(solved)
+        } else {
+            Outcome::Unrealizable(solved)
+        })
     };
     match run() {
         Ok(o) => o,
-        Err(e) => Outcome::BudgetExceeded { exceeded: e, nodes: 0, seconds: start.elapsed().as_secs_f64() },
+        Err(e) => Outcome::BudgetExceeded {
+            exceeded: e,
+            nodes: 0,
+            seconds: start.elapsed().as_secs_f64(),
+        },
     }
 }
 
@@ -92,7 +104,7 @@ pub fn realizable(spec: &Spec, opts: &Options) -> Result<bool, Exceeded> {
     let w = if opts.cooperative {
         solve::winning_cooperative(&mut game)?
     } else {
-        solve::winning_standard(&game, false)?
+        solve::winning_standard(&game, false, Some(opts.semantics))?
     };
     solve::initially_winning(&game, &w.positions, opts.semantics)
 }

@@ -41,7 +41,12 @@ pub struct Options {
 
 impl Default for Options {
     fn default() -> Self {
-        Options { semantics: Semantics::Standard, cooperative: false, node_limit: 1 << 25, time_limit: None }
+        Options {
+            semantics: Semantics::Standard,
+            cooperative: false,
+            node_limit: 1 << 25,
+            time_limit: None,
+        }
     }
 }
 
@@ -68,7 +73,11 @@ impl Game {
     pub fn new(spec: &Spec, opts: &Options) -> R<Game> {
         let b = Bdds::new(spec, opts.node_limit, opts.time_limit)?;
         let goals = |es: &[crate::spec::Expr]| -> R<Vec<F>> {
-            if es.is_empty() { Ok(vec![b.t()]) } else { es.iter().map(|e| b.expr(e)).collect() }
+            if es.is_empty() {
+                Ok(vec![b.t()])
+            } else {
+                es.iter().map(|e| b.expr(e)).collect()
+            }
         };
         let assumptions = goals(&spec.env_liveness)?;
         let guarantees = goals(&spec.sys_liveness)?;
@@ -93,10 +102,23 @@ pub struct Winning {
 }
 
 /// Standard GR(1) fixpoint. With `keep`, records the transitions for strategy extraction.
-pub fn winning_standard(g: &Game, keep: bool) -> R<Winning> {
+///
+/// With `early`, stops as soon as the current `Z` (an over-approximation of `W`, since `νZ`
+/// only shrinks) fails the initial-state check under that semantics: the verdict is then
+/// already "unrealizable" and the returned positions fail the check too. Only for
+/// realizability checks (the strategy data is incomplete then).
+///
+/// Fixpoint recycling (slugs' `--fixedPointRecycling`): the inner `νX` for goal `j`, `μY`
+/// step `r` and assumption `i` starts from its value in the previous `Z` iteration instead of
+/// from true. That value is a fixpoint of the previous (pointwise larger) operator, so it is
+/// a post-fixpoint of the current one and lies above its greatest fixpoint; iterating from it
+/// therefore descends to the same greatest fixpoint, usually in far fewer steps.
+pub fn winning_standard(g: &Game, keep: bool, early: Option<Semantics>) -> R<Winning> {
     let b = &g.b;
     let not_a: Vec<F> = g.assumptions.iter().map(|a| a.not()).collect::<R<_>>()?;
     let mut z = b.t();
+    // memo[j][r][i]: νX of the previous Z iteration.
+    let mut memo: Vec<Vec<Vec<F>>> = vec![Vec::new(); g.guarantees.len()];
     loop {
         b.tick()?;
         let mut data = Vec::new();
@@ -105,12 +127,17 @@ pub fn winning_standard(g: &Game, keep: bool) -> R<Winning> {
         for (j, gj) in g.guarantees.iter().enumerate() {
             let mut live = gj.and(&z_post)?;
             let mut y = b.f();
+            let prev = std::mem::take(&mut memo[j]);
+            let mut cur: Vec<Vec<F>> = Vec::with_capacity(prev.len());
             loop {
                 b.tick()?;
                 live = live.or(&b.swap(&y)?)?;
                 let mut good = y.clone();
-                for na in &not_a {
-                    let mut x = b.t();
+                let r = cur.len();
+                let start = prev.get(r).or(prev.last());
+                let mut xs = Vec::with_capacity(not_a.len());
+                for (i, na) in not_a.iter().enumerate() {
+                    let mut x = start.map_or_else(|| b.t(), |v| v[i].clone());
                     loop {
                         b.tick()?;
                         let paths = live.or(&b.swap(&x)?.and(na)?)?;
@@ -126,16 +153,27 @@ pub fn winning_standard(g: &Game, keep: bool) -> R<Winning> {
                         data.push((j, paths));
                     }
                     good = good.or(&x)?;
+                    xs.push(x);
                 }
+                cur.push(xs);
                 if good == y {
                     break;
                 }
                 y = good;
             }
+            memo[j] = cur;
             next_z = next_z.and(&y)?;
         }
         if next_z == z {
             return Ok(Winning { positions: z, data });
+        }
+        if let Some(sem) = early {
+            if !initially_winning(g, &next_z, sem)? {
+                return Ok(Winning {
+                    positions: next_z,
+                    data,
+                });
+            }
         }
         z = next_z;
     }

@@ -1,8 +1,8 @@
 //! Explicit-state strategies (a Mealy machine over full variable valuations) and their
 //! printers: slugs' `--explicitStrategy` text, slugs' `--jsonOutput` JSON, and Graphviz DOT.
 
-use super::bdd::ops::Ops;
 use super::bdd::R;
+use super::bdd::ops::Ops;
 use super::solve::{Game, Winning};
 use std::collections::{HashMap, VecDeque};
 use std::fmt::Write as _;
@@ -57,7 +57,11 @@ pub fn extract(g: &Game, w: &Winning) -> R<Strategy> {
         let vals = b.pre_values(&c)?;
         let id = nodes.len();
         lookup.insert((vals.clone(), 0), id);
-        nodes.push(Node { rank: 0, state: vals, succ: Vec::new() });
+        nodes.push(Node {
+            rank: 0,
+            state: vals,
+            succ: Vec::new(),
+        });
         todo.push_back(id);
         init = init.and(&c.not()?)?;
     }
@@ -85,7 +89,11 @@ pub fn extract(g: &Game, w: &Winning) -> R<Strategy> {
                 Some(&t) => t,
                 None => {
                     let t = nodes.len();
-                    nodes.push(Node { rank: next, state: key.0.clone(), succ: Vec::new() });
+                    nodes.push(Node {
+                        rank: next,
+                        state: key.0.clone(),
+                        succ: Vec::new(),
+                    });
                     lookup.insert(key, t);
                     todo.push_back(t);
                     t
@@ -95,7 +103,12 @@ pub fn extract(g: &Game, w: &Winning) -> R<Strategy> {
         }
         nodes[id].succ = succ;
     }
-    Ok(Strategy { variables: b.names.clone(), n_inputs: b.n_inputs, nodes, initial })
+    Ok(Strategy {
+        variables: b.names.clone(),
+        n_inputs: b.n_inputs,
+        nodes,
+        initial,
+    })
 }
 
 fn bit(v: bool) -> char {
@@ -125,7 +138,11 @@ impl Strategy {
     /// slugs' `--explicitStrategy --jsonOutput` format (byte for byte).
     pub fn to_slugs_json(&self) -> String {
         let mut out = String::from("{\"version\": 0,\n \"slugs\": \"0.0.1\",\n\n \"variables\": [");
-        let names: Vec<String> = self.variables.iter().map(|n| format!("\"{}\"", json_escape(n))).collect();
+        let names: Vec<String> = self
+            .variables
+            .iter()
+            .map(|n| format!("\"{}\"", json_escape(n)))
+            .collect();
         out.push_str(&names.join(", "));
         out.push_str("],\n\n \"nodes\": {\n");
         for (i, n) in self.nodes.iter().enumerate() {
@@ -148,11 +165,22 @@ impl Strategy {
     /// Graphviz DOT: one node per state labelled with its true variables, initial states
     /// drawn with a double border.
     pub fn to_dot(&self) -> String {
-        let mut out = String::from("digraph strategy {\n  rankdir=LR;\n  node [shape=box, fontname=\"monospace\"];\n");
+        let mut out = String::from(
+            "digraph strategy {\n  rankdir=LR;\n  node [shape=box, fontname=\"monospace\"];\n",
+        );
         for (i, n) in self.nodes.iter().enumerate() {
             let label = self.true_names(i).join("\\n");
-            let periph = if i < self.initial { ", peripheries=2" } else { "" };
-            let _ = writeln!(out, "  s{i} [label=\"{i} (rank {})\\n{}\"{periph}];", n.rank, dot_escape(&label));
+            let periph = if i < self.initial {
+                ", peripheries=2"
+            } else {
+                ""
+            };
+            let _ = writeln!(
+                out,
+                "  s{i} [label=\"{i} (rank {})\\n{}\"{periph}];",
+                n.rank,
+                dot_escape(&label)
+            );
         }
         for (i, n) in self.nodes.iter().enumerate() {
             for s in &n.succ {
