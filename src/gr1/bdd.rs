@@ -99,6 +99,82 @@ fn collect_vars(e: &Expr, index: &HashMap<String, usize>, out: &mut Vec<usize>) 
 /// to the mean centre of gravity of its hyperedges; the arrangement with the least total
 /// hyperedge span wins.
 pub fn static_order(spec: &Spec) -> Vec<usize> {
+    let (groups, arr) = force_groups(spec);
+    flatten(&groups, &arr)
+}
+
+fn flatten(groups: &[Vec<usize>], arr: &[usize]) -> Vec<usize> {
+    // Most significant bit first within a group (better for comparisons with constants).
+    arr.iter().flat_map(|&g| groups[g].iter().rev().copied()).collect()
+}
+
+/// Size of the transition relations under the variable order `order`, or `None` when they
+/// exceed `cap` nodes.
+fn relation_size(spec: &Spec, order: &[usize], cap: usize, work: &mut usize) -> Option<usize> {
+    let b = Bdds::with_order(spec, cap, 1 << 12, order, None).ok()?;
+    let r = (|| {
+        let e = b.conj(&spec.env_trans).ok()?;
+        let s = b.conj(&spec.sys_trans).ok()?;
+        Some(e.node_count() + s.node_count())
+    })();
+    *work += b.node_count().max(1);
+    r
+}
+
+/// [`static_order`] refined by sifting whole groups: each group in turn is tried at every
+/// position and kept where the transition relations are smallest (an order-level analogue of
+/// CUDD's group sifting, which slugs runs dynamically). Each evaluation builds the relations
+/// in a small scratch manager that gives up past four times the best size so far; the whole
+/// search is bounded by 24 times the nodes of the first evaluation ; skipped when the first evaluation builds over 200k nodes, so it is deterministic.
+pub fn sifted_order(spec: &Spec, node_limit: usize) -> Vec<usize> {
+    let (groups, mut arr) = force_groups(spec);
+    let start = Instant::now();
+    let mut work = 0;
+    let Some(mut best) = relation_size(spec, &flatten(&groups, &arr), node_limit.min(1 << 22), &mut work) else {
+        return flatten(&groups, &arr);
+    };
+    // Deterministic budget: nodes built over all evaluations (plus a wall-clock safety cap).
+    // Skipped when the relations are already large (one evaluation is then too costly).
+    if work > 200_000 {
+        return flatten(&groups, &arr);
+    }
+    let budget = work * 24;
+    work = 0;
+    let ng = arr.len();
+    if ng < 3 {
+        return flatten(&groups, &arr);
+    }
+    let mut by_size: Vec<usize> = (0..ng).collect();
+    by_size.sort_by_key(|&g| std::cmp::Reverse(groups[g].len()));
+    'outer: for &g in &by_size {
+        let from = arr.iter().position(|&x| x == g).unwrap_or(0);
+        let mut base = arr.clone();
+        base.remove(from);
+        let mut best_at = from;
+        for at in 0..ng {
+            if at == from {
+                continue;
+            }
+            if work > budget || start.elapsed() > Duration::from_secs(2) {
+                break 'outer;
+            }
+            let mut cand = base.clone();
+            cand.insert(at, g);
+            let cap = (best * 4).max(1 << 14);
+            if let Some(sz) = relation_size(spec, &flatten(&groups, &cand), cap, &mut work) {
+                if sz < best {
+                    best = sz;
+                    best_at = at;
+                }
+            }
+        }
+        base.insert(best_at, g);
+        arr = base;
+    }
+    flatten(&groups, &arr)
+}
+
+fn force_groups(spec: &Spec) -> (Vec<Vec<usize>>, Vec<usize>) {
     let names: Vec<&String> = spec.inputs.iter().chain(&spec.outputs).collect();
     let index: HashMap<String, usize> = names
         .iter()
@@ -126,7 +202,7 @@ pub fn static_order(spec: &Spec) -> Vec<usize> {
         &spec.env_liveness,
         &spec.sys_liveness,
     ];
-    let mut push = |vs: Vec<usize>, edges: &mut Vec<Vec<usize>>| {
+    let push = |vs: Vec<usize>, edges: &mut Vec<Vec<usize>>| {
         let mut gs: Vec<usize> = vs.into_iter().map(|v| var_group[v]).collect();
         gs.sort_unstable();
         gs.dedup();
@@ -219,21 +295,29 @@ pub fn static_order(spec: &Spec) -> Vec<usize> {
             break;
         }
     }
-    // Most significant bit first within a group (better for comparisons with constants).
-    best.1
-        .iter()
-        .flat_map(|&g| groups[g].iter().rev().copied())
-        .collect()
+    (groups, best.1)
 }
 
 impl Bdds {
     /// Creates the manager for `spec`'s variables with room for `node_limit` inner nodes.
     pub fn new(spec: &Spec, node_limit: usize, time_limit: Option<Duration>) -> R<Bdds> {
+        let deadline = time_limit.map(|d| Instant::now() + d);
+        let order = sifted_order(spec, node_limit);
+        Bdds::with_order(spec, node_limit, node_limit.clamp(1 << 12, 1 << 22), &order, deadline)
+    }
+
+    /// Creates the manager with the given variable order (`order[r]` is the declared variable
+    /// at rank `r`) and apply-cache capacity.
+    fn with_order(
+        spec: &Spec,
+        node_limit: usize,
+        cache: usize,
+        order: &[usize],
+        deadline: Option<Instant>,
+    ) -> R<Bdds> {
         let names: Vec<String> = spec.inputs.iter().chain(&spec.outputs).cloned().collect();
         let n = names.len();
-        let cache = node_limit.clamp(1 << 12, 1 << 22);
         let mgr = oxidd::bcdd::new_manager(node_limit, cache, 1);
-        let order = static_order(spec);
         let mut rank = vec![0usize; n];
         for (r, &k) in order.iter().enumerate() {
             rank[k] = r;
@@ -289,7 +373,7 @@ impl Bdds {
             cube_post_out,
             cube_post,
             swap,
-            deadline: time_limit.map(|d| Instant::now() + d),
+            deadline,
             index,
         })
     }
