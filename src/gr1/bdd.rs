@@ -105,7 +105,9 @@ pub fn static_order(spec: &Spec) -> Vec<usize> {
 
 fn flatten(groups: &[Vec<usize>], arr: &[usize]) -> Vec<usize> {
     // Most significant bit first within a group (better for comparisons with constants).
-    arr.iter().flat_map(|&g| groups[g].iter().rev().copied()).collect()
+    arr.iter()
+        .flat_map(|&g| groups[g].iter().rev().copied())
+        .collect()
 }
 
 /// Size of the transition relations under the variable order `order`, or `None` when they
@@ -130,7 +132,12 @@ pub fn sifted_order(spec: &Spec, node_limit: usize) -> Vec<usize> {
     let (groups, mut arr) = force_groups(spec);
     let start = Instant::now();
     let mut work = 0;
-    let Some(mut best) = relation_size(spec, &flatten(&groups, &arr), node_limit.min(1 << 22), &mut work) else {
+    let Some(mut best) = relation_size(
+        spec,
+        &flatten(&groups, &arr),
+        node_limit.min(1 << 22),
+        &mut work,
+    ) else {
         return flatten(&groups, &arr);
     };
     // Deterministic budget: nodes built over all evaluations (plus a wall-clock safety cap).
@@ -161,11 +168,11 @@ pub fn sifted_order(spec: &Spec, node_limit: usize) -> Vec<usize> {
             let mut cand = base.clone();
             cand.insert(at, g);
             let cap = (best * 4).max(1 << 14);
-            if let Some(sz) = relation_size(spec, &flatten(&groups, &cand), cap, &mut work) {
-                if sz < best {
-                    best = sz;
-                    best_at = at;
-                }
+            if let Some(sz) = relation_size(spec, &flatten(&groups, &cand), cap, &mut work)
+                && sz < best
+            {
+                best = sz;
+                best_at = at;
             }
         }
         base.insert(best_at, g);
@@ -303,7 +310,13 @@ impl Bdds {
     pub fn new(spec: &Spec, node_limit: usize, time_limit: Option<Duration>) -> R<Bdds> {
         let deadline = time_limit.map(|d| Instant::now() + d);
         let order = sifted_order(spec, node_limit);
-        Bdds::with_order(spec, node_limit, node_limit.clamp(1 << 12, 1 << 22), &order, deadline)
+        Bdds::with_order(
+            spec,
+            node_limit,
+            node_limit.clamp(1 << 12, 1 << 22),
+            &order,
+            deadline,
+        )
     }
 
     /// Creates the manager with the given variable order (`order[r]` is the declared variable

@@ -167,13 +167,13 @@ pub fn winning_standard(g: &Game, keep: bool, early: Option<Semantics>) -> R<Win
         if next_z == z {
             return Ok(Winning { positions: z, data });
         }
-        if let Some(sem) = early {
-            if !initially_winning(g, &next_z, sem)? {
-                return Ok(Winning {
-                    positions: next_z,
-                    data,
-                });
-            }
+        if let Some(sem) = early
+            && !initially_winning(g, &next_z, sem)?
+        {
+            return Ok(Winning {
+                positions: next_z,
+                data,
+            });
         }
         z = next_z;
     }
