@@ -94,7 +94,7 @@ pub fn synthesize(spec: &Spec, opts: &Options) -> Outcome {
         let winning = if opts.cooperative {
             solve::winning_cooperative(&mut game)?
         } else {
-            solve::winning_standard(&game, true)?
+            solve::winning_standard(&game, true, None)?
         };
         let ok = solve::initially_winning(&game, &winning.positions, opts.semantics)?;
         let solved = Solved {
@@ -125,7 +125,7 @@ pub fn realizable(spec: &Spec, opts: &Options) -> Result<bool, Exceeded> {
         let w = if opts.cooperative {
             solve::winning_cooperative(&mut game)?
         } else {
-            solve::winning_standard(&game, false)?
+            solve::winning_standard(&game, false, Some(opts.semantics))?
         };
         solve::initially_winning(&game, &w.positions, opts.semantics)
     })
