@@ -60,10 +60,6 @@ fn every_decided_row_agrees_with_slugs() {
     let mut failures = Vec::new();
     let mut report = Vec::new();
     for row in rows() {
-        if row.file.contains(".structure") && spec::structured_to_spec("[INPUT]\n").is_err() {
-            report.push(format!("skipped (structured compiler pending) {}", row.file));
-            continue;
-        }
         let heavy = row.slugs_seconds.is_none_or(|s| s > TEST_BUDGET_S);
         if heavy && std::env::var_os("SPECREPAIR_FULL_CONFORMANCE").is_none() {
             report.push(format!(

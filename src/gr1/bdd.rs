@@ -126,15 +126,19 @@ fn relation_size(spec: &Spec, order: &[usize], cap: usize, work: &mut usize) -> 
 /// in a small scratch manager that gives up past four times the best size so far; the whole
 /// search is bounded by 24 times the nodes of the first evaluation ; skipped when the first evaluation builds over 200k nodes, so it is deterministic.
 pub fn sifted_order(spec: &Spec, node_limit: usize) -> Vec<usize> {
+    const SIFT_MIN_WORK: usize = 500;
     let (groups, mut arr) = force_groups(spec);
     let start = Instant::now();
     let mut work = 0;
-    let Some(mut best) = relation_size(spec, &flatten(&groups, &arr), node_limit.min(1 << 22), &mut work) else {
+    // A scratch table of 2^18 nodes: creating a manager costs time in proportion to its
+    // capacity, and relations that do not fit are too costly to sift anyway.
+    let Some(mut best) = relation_size(spec, &flatten(&groups, &arr), node_limit.min(1 << 18), &mut work) else {
         return flatten(&groups, &arr);
     };
     // Deterministic budget: nodes built over all evaluations (plus a wall-clock safety cap).
-    // Skipped when the relations are already large (one evaluation is then too costly).
-    if work > 200_000 {
+    // Skipped when the relations are already large (one evaluation is then too costly) or
+    // tiny (nothing to gain; small robot specs are solved many times during repair).
+    if !(SIFT_MIN_WORK..=200_000).contains(&work) {
         return flatten(&groups, &arr);
     }
     let budget = work * 24;

@@ -1,0 +1,106 @@
+//! Snapshots of generated artefacts a reviewer reads: the robot specs of the paper's
+//! experiments (slugsin and structured export) and the strategy formats.
+
+use specrepair::gr1::{self, Outcome};
+use specrepair::language::{Command, Target};
+use specrepair::repair::{self, Task};
+use specrepair::spec::{slugsin, structured};
+use specrepair::world::{Atom, World};
+
+fn snap(name: &str, text: &str) {
+    insta::with_settings!({ snapshot_path => "../snapshots", prepend_module_to_snapshot => false }, {
+        insta::assert_snapshot!(name, text);
+    });
+}
+
+fn paper_world(facts: &[(&str, &str)]) -> World {
+    let mut w = World::load(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/specs/worlds/kibo-harmony-columbus.toml"
+    ))
+    .unwrap();
+    for (a, b) in facts {
+        w.add_fact(&Atom::connected(*a, *b).holds()).unwrap();
+    }
+    w
+}
+
+fn go(r: &str) -> Task {
+    Task {
+        command: Command::GoTo(Target::Region(r.into())),
+        avoid: vec![],
+    }
+}
+
+/// Data-driven: (snapshot name, facts, start, goal).
+#[test]
+fn paper_specs() {
+    let cases: &[(&str, &[(&str, &str)], &str, &str)] = &[
+        (
+            "spec_e1",
+            &[("kibo", "harmony"), ("harmony", "columbus")],
+            "columbus",
+            "kibo",
+        ),
+        ("spec_e2_unrealizable", &[("kibo", "harmony")], "kibo", "columbus"),
+        (
+            "spec_e2_first_hypothesis",
+            &[("kibo", "harmony"), ("kibo", "columbus")],
+            "kibo",
+            "columbus",
+        ),
+        (
+            "spec_e3_repaired",
+            &[("harmony", "columbus"), ("harmony", "kibo")],
+            "kibo",
+            "columbus",
+        ),
+    ];
+    for (name, facts, start, goal) in cases {
+        let s = repair::spec_for(&paper_world(facts), start, &go(goal));
+        // Valid slugsin that reads back to the same spec, and a structured export that
+        // compiles back to an equivalent one (same verdict).
+        let text = slugsin::write(&s);
+        assert_eq!(slugsin::parse(&text).unwrap(), s);
+        let exported = structured::write(&s);
+        let back = structured::compile(&exported).unwrap().spec;
+        let opts = repair::solver_options();
+        assert_eq!(
+            gr1::realizable(&back, &opts),
+            gr1::realizable(&s, &opts),
+            "{name}: export keeps the verdict"
+        );
+        snap(name, &format!("{text}\n# --- as structuredslugs ---\n{exported}"));
+    }
+}
+
+#[test]
+fn strategy_formats() {
+    let s = repair::spec_for(
+        &paper_world(&[("kibo", "harmony"), ("harmony", "columbus")]),
+        "columbus",
+        &go("kibo"),
+    );
+    let Outcome::Realizable(solved) = gr1::synthesize(&s, &repair::solver_options()) else {
+        panic!("E1 is realizable")
+    };
+    let st = solved.strategy().unwrap();
+    snap("strategy_e1_text", &st.to_slugs_text());
+    snap("strategy_e1_json", &st.to_slugs_json());
+    snap("strategy_e1_dot", &st.to_dot());
+    let ex = gr1::explicit::Explicit::new(&s).unwrap();
+    ex.check(&st, gr1::Semantics::Robotics).unwrap();
+}
+
+#[test]
+fn counterstrategy_format() {
+    let s = repair::spec_for(&paper_world(&[("kibo", "harmony")]), "kibo", &go("columbus"));
+    let opts = gr1::Options {
+        cooperative: false,
+        ..repair::solver_options()
+    };
+    let Outcome::Unrealizable(solved) = gr1::synthesize(&s, &opts) else {
+        panic!("E2 before repair is unrealizable")
+    };
+    snap("counterstrategy_e2", &solved.counterstrategy().unwrap().to_slugs_text());
+}
