@@ -32,10 +32,13 @@ fn go(r: &str) -> Task {
     }
 }
 
-/// Data-driven: (snapshot name, facts, start, goal).
+/// One case: (snapshot name, known connections, start, goal).
+type Case<'a> = (&'a str, &'a [(&'a str, &'a str)], &'a str, &'a str);
+
+/// Data-driven: generated specs of the paper's experiments.
 #[test]
 fn paper_specs() {
-    let cases: &[(&str, &[(&str, &str)], &str, &str)] = &[
+    let cases: &[Case] = &[
         (
             "spec_e1",
             &[("kibo", "harmony"), ("harmony", "columbus")],

@@ -103,10 +103,10 @@ impl PlantFactory for SimPlantFactory {
     }
 
     fn after_run(&mut self, plant: &dyn Plant) {
-        if let (Some(path), Some(csv)) = (&self.trajectory, plant.trajectory_csv()) {
-            if let Err(e) = std::fs::write(path, csv) {
-                tracing::warn!("cannot write trajectory {}: {e}", path.display());
-            }
+        if let (Some(path), Some(csv)) = (&self.trajectory, plant.trajectory_csv())
+            && let Err(e) = std::fs::write(path, csv)
+        {
+            tracing::warn!("cannot write trajectory {}: {e}", path.display());
         }
     }
 }

@@ -251,7 +251,7 @@ impl<S: Simulator> PhysicalPlant<S> {
             applied_n: applied,
             region: self.location.clone(),
         });
-        if self.trajectory.len() % 64 == 0 {
+        if self.trajectory.len().is_multiple_of(64) {
             self.reference.prune(next.time_s);
         }
         if self.config.speed > 0.0 {

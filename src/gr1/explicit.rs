@@ -93,6 +93,7 @@ impl Explicit {
 
     /// The system's winning states, by brute force over all states and moves; `None` for
     /// more than [`MAX_VARS`] variables.
+    #[allow(clippy::needless_range_loop)]
     pub fn winning(&self) -> Option<Vec<bool>> {
         if self.n > MAX_VARS {
             return None;

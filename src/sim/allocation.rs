@@ -119,7 +119,7 @@ impl QpAllocator {
         let p = dense_upper_csc(&DMatrix::from_column_slice(NOZZLES, NOZZLES, h.as_slice()));
         let mut pmc_inv_cd = [[0.0; NOZZLES]; 2];
         for i in 0..NOZZLES {
-            if pmc_of[i] > 1 || !(discharge_coeff[i] > 0.0) {
+            if pmc_of[i] > 1 || discharge_coeff[i].partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
                 return Err(AllocError(format!("nozzle {i}: bad PMC or discharge coefficient")));
             }
             pmc_inv_cd[pmc_of[i]][i] = 1.0 / discharge_coeff[i];

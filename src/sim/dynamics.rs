@@ -99,7 +99,7 @@ impl RigidBody {
         }
     }
 
-    fn from_y(&self, y: &Y, time_s: f64) -> RigidState {
+    fn state_from_y(&self, y: &Y, time_s: f64) -> RigidState {
         let r = UnitQuaternion::from_quaternion(y.q);
         RigidState {
             time_s,
@@ -147,7 +147,7 @@ impl RigidBody {
         next.q += (k1.q + k2.q * 2.0 + k3.q * 2.0 + k4.q) * h6;
         next.q = next.q.normalize();
         next.omega_body += (k1.omega_body + 2.0 * k2.omega_body + 2.0 * k3.omega_body + k4.omega_body) * h6;
-        self.from_y(&next, state.time_s + dt_s)
+        self.state_from_y(&next, state.time_s + dt_s)
     }
 
     /// Kinetic energy (translational of the CoM + rotational about it) [J].

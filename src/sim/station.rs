@@ -196,7 +196,7 @@ impl Station {
         self.modules
             .iter()
             .find(|m| m.id == n)
-            .or_else(|| self.modules.iter().find(|m| m.synonyms.iter().any(|s| *s == n)))
+            .or_else(|| self.modules.iter().find(|m| m.synonyms.contains(&n)))
     }
 
     /// Centroid of a module by id or synonym.

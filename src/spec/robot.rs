@@ -70,6 +70,7 @@ fn in_any(regions: &[String], next: bool) -> Expr {
 
 /// Builds the specification for `goal` in `world`, with the robot in `start` and the regions
 /// in `avoid` forbidden.
+#[allow(clippy::needless_range_loop)]
 pub fn generate(world: &World, start: &str, goal: &Goal, avoid: &[String]) -> Spec {
     let regions: Vec<String> = world.regions().iter().map(|r| r.id.clone()).collect();
     let ins: Vec<String> = regions.iter().map(|r| input(r)).collect();
