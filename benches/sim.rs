@@ -18,7 +18,14 @@ fn wrenches() -> Vec<Vector6<f64>> {
     (0..64)
         .map(|k| {
             let a = k as f64 * 0.7;
-            Vector6::new(0.2 * a.sin(), 0.15 * (1.3 * a).cos(), 0.1 * (0.7 * a).sin(), 0.01 * a.cos(), 0.008 * (2.1 * a).sin(), 0.012 * (0.4 * a).cos())
+            Vector6::new(
+                0.2 * a.sin(),
+                0.15 * (1.3 * a).cos(),
+                0.1 * (0.7 * a).sin(),
+                0.01 * a.cos(),
+                0.008 * (2.1 * a).sin(),
+                0.012 * (0.4 * a).cos(),
+            )
         })
         .collect()
 }
@@ -59,7 +66,9 @@ fn benches(c: &mut Criterion) {
     cmd[1] = 0.05;
     cmd[9] = 0.03;
     let w = p.impeller_speed_rad_s(2).expect("speed");
-    c.bench_function("plenum_model_per_tick", |bench| bench.iter(|| black_box(p.delivered_thrusts_n(black_box(&cmd), w))));
+    c.bench_function("plenum_model_per_tick", |bench| {
+        bench.iter(|| black_box(p.delivered_thrusts_n(black_box(&cmd), w)))
+    });
 
     let (sim_s, wall) = e2();
     println!(
@@ -70,7 +79,9 @@ fn benches(c: &mut Criterion) {
     );
     let mut g = c.benchmark_group("route");
     g.sample_size(10);
-    g.bench_function("e2_kibo_harmony_columbus", |bench| bench.iter(|| black_box(e2())));
+    g.bench_function("e2_kibo_harmony_columbus", |bench| {
+        bench.iter(|| black_box(e2()))
+    });
     g.finish();
 }
 

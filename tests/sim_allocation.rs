@@ -26,15 +26,27 @@ fn setup() -> Setup {
     let pmc = std::array::from_fn(|i| p.nozzles[i].pmc);
     let cd = std::array::from_fn(|i| p.nozzles[i].discharge_coeff);
     let qp = QpAllocator::new(&b, &limits, &pmc, &cd, QpConfig::default()).unwrap();
-    Setup { b, limits, qp, cd, pmc }
+    Setup {
+        b,
+        limits,
+        qp,
+        cd,
+        pmc,
+    }
 }
 
 fn assert_within_bounds(s: &Setup, a: &Allocation) {
     for (i, u) in a.thrusts_n.iter().enumerate() {
-        assert!(*u >= 0.0 && *u <= s.limits.u_max_n[i] + 1e-12, "nozzle {i}: {u}");
+        assert!(
+            *u >= 0.0 && *u <= s.limits.u_max_n[i] + 1e-12,
+            "nozzle {i}: {u}"
+        );
     }
     for pmc in 0..2 {
-        let row: f64 = (0..12).filter(|&i| s.pmc[i] == pmc).map(|i| a.thrusts_n[i] / s.cd[i]).sum();
+        let row: f64 = (0..12)
+            .filter(|&i| s.pmc[i] == pmc)
+            .map(|i| a.thrusts_n[i] / s.cd[i])
+            .sum();
         assert!(row <= s.limits.pmc_limit_n + 1e-9, "PMC {pmc}: {row}");
     }
 }
@@ -46,11 +58,22 @@ fn check(wrench: [f64; 6], status: AllocStatus, qp_max: f64, nasa_max: f64) {
     let qp = s.qp.allocate(&w);
     assert_within_bounds(&s, &qp);
     assert_eq!(qp.status, status, "{wrench:?}: {qp:?}");
-    assert!(qp.residual <= qp_max, "{wrench:?}: QP residual {}", qp.residual);
+    assert!(
+        qp.residual <= qp_max,
+        "{wrench:?}: QP residual {}",
+        qp.residual
+    );
     let pinv = pseudo_inverse(&s.b);
     let nasa = nasa_fam(&s.b, &pinv, &s.limits, &w);
-    assert!(nasa.residual <= nasa_max, "{wrench:?}: NASA residual {}", nasa.residual);
-    eprintln!("{wrench:?}: QP residual {:.3e}, NASA residual {:.3e}", qp.residual, nasa.residual);
+    assert!(
+        nasa.residual <= nasa_max,
+        "{wrench:?}: NASA residual {}",
+        nasa.residual
+    );
+    eprintln!(
+        "{wrench:?}: QP residual {:.3e}, NASA residual {:.3e}",
+        qp.residual, nasa.residual
+    );
 }
 
 #[test]
@@ -77,10 +100,22 @@ fn saturated_request_gives_closest_achievable_wrench() {
     let nasa = nasa_fam(&s.b, &pinv, &s.limits, &w);
     assert_eq!(qp.status, AllocStatus::Saturated);
     assert_eq!(nasa.status, AllocStatus::Saturated);
-    assert!(qp.residual < nasa.residual, "QP {} vs NASA {}", qp.residual, nasa.residual);
+    assert!(
+        qp.residual < nasa.residual,
+        "QP {} vs NASA {}",
+        qp.residual,
+        nasa.residual
+    );
     // The QP keeps the force along +x and (nearly) the requested torque.
-    assert!(qp.achieved[0] > 0.3 && qp.achieved[1].abs() < 0.02 && qp.achieved[2].abs() < 1e-3, "{:?}", qp.achieved);
-    eprintln!("saturated: QP residual {:.4}, NASA residual {:.4}, QP Fx {:.4} N", qp.residual, nasa.residual, qp.achieved[0]);
+    assert!(
+        qp.achieved[0] > 0.3 && qp.achieved[1].abs() < 0.02 && qp.achieved[2].abs() < 1e-3,
+        "{:?}",
+        qp.achieved
+    );
+    eprintln!(
+        "saturated: QP residual {:.4}, NASA residual {:.4}, QP Fx {:.4} N",
+        qp.residual, nasa.residual, qp.achieved[0]
+    );
 }
 
 #[test]
@@ -89,15 +124,44 @@ fn nasa_fam_matches_reference_test_vectors() {
     let s = setup();
     let pinv = pseudo_inverse(&s.b);
     let cases: [([f64; 6], [f64; 12]); 4] = [
-        ([0.1, 0.0, 0.0, 0.0, 0.0, 0.0], [0.0, 0.0498931, 0.0, 7.55e-05, 0.0013943, 0.0013943, 0.0508177, 0.0007108, 0.0, 7.55e-05, 0.0, 0.0]),
-        ([0.0, 0.1, 0.0, 0.0, 0.0, 0.0], [0.001217, 0.0, 0.0, 0.0002733, 0.0, 0.0008298, 0.001217, 0.0, 0.0494144, 0.0508589, 0.0008298, 0.0]),
-        ([0.0, 0.0, 0.0, 0.0, 0.0, 0.01], [0.0327689, 0.0, 0.0, 0.0231262, 0.0, 0.0, 0.0327689, 0.0, 0.0, 0.0231262, 0.0, 0.0]),
-        ([0.05, -0.03, 0.02, 0.002, -0.004, 0.006], [0.0057835, 0.0114338, 0.0194345, 0.0286558, 0.0168486, 0.0331321, 0.0443497, 0.0, 0.0, 0.0180902, 0.0, 0.0037165]),
+        (
+            [0.1, 0.0, 0.0, 0.0, 0.0, 0.0],
+            [
+                0.0, 0.0498931, 0.0, 7.55e-05, 0.0013943, 0.0013943, 0.0508177, 0.0007108, 0.0,
+                7.55e-05, 0.0, 0.0,
+            ],
+        ),
+        (
+            [0.0, 0.1, 0.0, 0.0, 0.0, 0.0],
+            [
+                0.001217, 0.0, 0.0, 0.0002733, 0.0, 0.0008298, 0.001217, 0.0, 0.0494144, 0.0508589,
+                0.0008298, 0.0,
+            ],
+        ),
+        (
+            [0.0, 0.0, 0.0, 0.0, 0.0, 0.01],
+            [
+                0.0327689, 0.0, 0.0, 0.0231262, 0.0, 0.0, 0.0327689, 0.0, 0.0, 0.0231262, 0.0, 0.0,
+            ],
+        ),
+        (
+            [0.05, -0.03, 0.02, 0.002, -0.004, 0.006],
+            [
+                0.0057835, 0.0114338, 0.0194345, 0.0286558, 0.0168486, 0.0331321, 0.0443497, 0.0,
+                0.0, 0.0180902, 0.0, 0.0037165,
+            ],
+        ),
     ];
     for (w, want) in cases {
         let (_, got) = nasa_fam_unclamped(&pinv, &Vector6::from(w));
         for i in 0..12 {
-            assert!((got[i] - want[i]).abs() < 2e-7, "{w:?} nozzle {}: {} vs {}", i + 1, got[i], want[i]);
+            assert!(
+                (got[i] - want[i]).abs() < 2e-7,
+                "{w:?} nozzle {}: {} vs {}",
+                i + 1,
+                got[i],
+                want[i]
+            );
         }
     }
 }

@@ -15,7 +15,12 @@ struct RouteReport {
 
 /// Flies `route[0] -> route[1] -> ...`, calling `advance` for each later entry, then once more
 /// for the goal to settle at its centroid. Checks the invariants on every tick.
-fn fly(route: &[&str]) -> (PhysicalPlant<specrepair::adapters::builtin::BuiltinSim>, RouteReport) {
+fn fly(
+    route: &[&str],
+) -> (
+    PhysicalPlant<specrepair::adapters::builtin::BuiltinSim>,
+    RouteReport,
+) {
     let mut plant = PhysicalPlant::builtin(route[0], PhysicalConfig::default()).unwrap();
     let mut results = Vec::new();
     for target in &route[1..] {
@@ -29,24 +34,80 @@ fn fly(route: &[&str]) -> (PhysicalPlant<specrepair::adapters::builtin::BuiltinS
     results.push(plant.advance(goal).unwrap());
     let c = plant.station().centroid(goal).unwrap();
     let end = plant.state();
-    assert!((end.position_iss - c).norm() <= 0.2, "settled {:?} vs {c:?}", end.position_iss);
+    assert!(
+        (end.position_iss - c).norm() <= 0.2,
+        "settled {:?} vs {c:?}",
+        end.position_iss
+    );
     check_invariants(&plant);
-    let sensed_changes = plant.region_changes().iter().map(|c| c.region.clone()).collect();
-    (plant, RouteReport { results, sensed_changes })
+    let st = plant.stats();
+    let max_u = plant.trajectory().iter().flat_map(|r| r.applied_n).fold(0.0, f64::max);
+    let min_margin = plant
+        .trajectory()
+        .iter()
+        .map(|r| keepin_margin(plant.station(), &r.state.position_iss))
+        .fold(f64::INFINITY, f64::min);
+    eprintln!(
+        "{route:?}: simulated {:.1} s, {} ticks, {} saturated, max QP residual {:.2e}, max thrust {:.4} N, \
+         end error {:.3} m, smallest keep-in radius {:.3} m",
+        end.time_s,
+        st.ticks,
+        st.saturated_ticks,
+        st.max_residual,
+        max_u,
+        (end.position_iss - c).norm(),
+        min_margin
+    );
+    let sensed_changes = plant
+        .region_changes()
+        .iter()
+        .map(|c| c.region.clone())
+        .collect();
+    (
+        plant,
+        RouteReport {
+            results,
+            sensed_changes,
+        },
+    )
+}
+
+/// Largest radius (to 1 cm) for which the keep-in check still passes at `p`.
+fn keepin_margin(st: &specrepair::sim::station::Station, p: &nalgebra::Vector3<f64>) -> f64 {
+    let mut r = 0.25;
+    while st.is_free(p, r + 0.01) && r < 2.0 {
+        r += 0.01;
+    }
+    r
 }
 
 fn check_invariants(plant: &PhysicalPlant<specrepair::adapters::builtin::BuiltinSim>) {
     let st = plant.station();
     let lim = plant.limits();
     for row in plant.trajectory() {
-        assert!(st.is_free(&row.state.position_iss, st.robot_collision_radius_m), "left keep-in at {:?}", row.state);
+        assert!(
+            st.is_free(&row.state.position_iss, st.robot_collision_radius_m),
+            "left keep-in at {:?}",
+            row.state
+        );
         for (i, (&c, &a)) in row.commanded_n.iter().zip(&row.applied_n).enumerate() {
-            assert!((0.0..=lim.u_max_n[i] + 1e-9).contains(&c), "nozzle {i} commanded {c}");
-            assert!((0.0..=lim.u_max_n[i] + 1e-9).contains(&a), "nozzle {i} applied {a}");
+            assert!(
+                (0.0..=lim.u_max_n[i] + 1e-9).contains(&c),
+                "nozzle {i} commanded {c}"
+            );
+            assert!(
+                (0.0..=lim.u_max_n[i] + 1e-9).contains(&a),
+                "nozzle {i} applied {a}"
+            );
         }
-        let nozzles = specrepair::sim::propulsion::Propulsion::default_astrobee().unwrap().nozzles;
+        let nozzles = specrepair::sim::propulsion::Propulsion::default_astrobee()
+            .unwrap()
+            .nozzles;
         for pmc in 0..2 {
-            let s: f64 = (0..12).filter(|&i| nozzles[i].pmc == pmc).map(|i| row.commanded_n[i] / nozzles[i].discharge_coeff).sum();
+            let s: f64 = (0..12)
+                .filter(|&i| nozzles[i].pmc == pmc)
+                .map(|i| row.commanded_n[i] / nozzles[i].discharge_coeff)
+                .sum();
             assert!(s <= lim.pmc_limit_n + 1e-9, "PMC {pmc} row {s}");
         }
     }
@@ -72,11 +133,18 @@ fn e2_kibo_harmony_columbus() {
 
 #[test]
 fn no_passage_between_modules_without_a_hatch() {
-    let cases = [("kibo", "columbus"), ("columbus", "destiny"), ("kibo", "cupola"), ("kibo", "mars")];
+    let cases = [
+        ("kibo", "columbus"),
+        ("columbus", "destiny"),
+        ("kibo", "cupola"),
+        ("kibo", "mars"),
+    ];
     for (from, to) in cases {
         let mut plant = PhysicalPlant::builtin(from, PhysicalConfig::default()).unwrap();
         match plant.advance(to) {
-            Err(ExecError::NoPassage { from: f, to: t }) => assert_eq!((f.as_str(), t.as_str()), (from, to)),
+            Err(ExecError::NoPassage { from: f, to: t }) => {
+                assert_eq!((f.as_str(), t.as_str()), (from, to))
+            }
             other => panic!("{from}->{to}: {other:?}"),
         }
         assert_eq!(plant.location(), from);

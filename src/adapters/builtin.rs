@@ -51,8 +51,17 @@ impl BuiltinSim {
 impl Simulator for BuiltinSim {
     fn reset(&mut self, state: &RigidState) -> Result<(), SimError> {
         let finite = state.time_s.is_finite()
-            && state.position_iss.iter().chain(state.velocity_iss.iter()).chain(state.omega_body.iter()).all(|v| v.is_finite())
-            && state.attitude_iss_from_body.coords.iter().all(|v| v.is_finite());
+            && state
+                .position_iss
+                .iter()
+                .chain(state.velocity_iss.iter())
+                .chain(state.omega_body.iter())
+                .all(|v| v.is_finite())
+            && state
+                .attitude_iss_from_body
+                .coords
+                .iter()
+                .all(|v| v.is_finite());
         if !finite {
             return Err(SimError::Failed("reset state is not finite".into()));
         }
@@ -62,10 +71,16 @@ impl Simulator for BuiltinSim {
 
     fn step(&mut self, thrusts_n: &[f64; NOZZLES], dt_s: f64) -> Result<RigidState, SimError> {
         if !(dt_s.is_finite() && dt_s > 0.0) {
-            return Err(SimError::Failed(format!("step length {dt_s} s is not positive")));
+            return Err(SimError::Failed(format!(
+                "step length {dt_s} s is not positive"
+            )));
         }
         if let Some(i) = thrusts_n.iter().position(|u| !(u.is_finite() && *u >= 0.0)) {
-            return Err(SimError::Failed(format!("nozzle {} thrust {} N is negative or not finite", i + 1, thrusts_n[i])));
+            return Err(SimError::Failed(format!(
+                "nozzle {} thrust {} N is negative or not finite",
+                i + 1,
+                thrusts_n[i]
+            )));
         }
         let w = self.wrench_matrix * SVector::<f64, NOZZLES>::from(*thrusts_n);
         let force = Vector3::new(w[0], w[1], w[2]);
@@ -90,7 +105,10 @@ mod tests {
     use super::*;
 
     fn sim() -> BuiltinSim {
-        BuiltinSim::new(&RobotModel::default_astrobee().unwrap(), &Propulsion::default_astrobee().unwrap())
+        BuiltinSim::new(
+            &RobotModel::default_astrobee().unwrap(),
+            &Propulsion::default_astrobee().unwrap(),
+        )
     }
 
     #[test]

@@ -39,7 +39,12 @@ pub struct PhysicalConfig {
 
 impl Default for PhysicalConfig {
     fn default() -> PhysicalConfig {
-        PhysicalConfig { flight_mode: "nominal".into(), speed: 0.0, plenum_model: true, max_advance_s: 900.0 }
+        PhysicalConfig {
+            flight_mode: "nominal".into(),
+            speed: 0.0,
+            plenum_model: true,
+            max_advance_s: 900.0,
+        }
     }
 }
 
@@ -106,7 +111,10 @@ fn sim_err(e: impl std::fmt::Display) -> ExecError {
 impl PhysicalPlant<BuiltinSim> {
     /// The built-in simulator with the shipped Astrobee and ISS models, at rest at the centroid
     /// of module `start` (id or synonym).
-    pub fn builtin(start: &str, config: PhysicalConfig) -> Result<PhysicalPlant<BuiltinSim>, ExecError> {
+    pub fn builtin(
+        start: &str,
+        config: PhysicalConfig,
+    ) -> Result<PhysicalPlant<BuiltinSim>, ExecError> {
         let robot = RobotModel::default_astrobee().map_err(sim_err)?;
         let propulsion = Propulsion::default_astrobee().map_err(sim_err)?;
         let gnc = GncConfig::default_astrobee().map_err(sim_err)?;
@@ -127,7 +135,9 @@ impl<S: Simulator> PhysicalPlant<S> {
         start: &str,
         config: PhysicalConfig,
     ) -> Result<PhysicalPlant<S>, ExecError> {
-        let module = station.module(start).ok_or_else(|| sim_err(format!("unknown start module {start:?}")))?;
+        let module = station
+            .module(start)
+            .ok_or_else(|| sim_err(format!("unknown start module {start:?}")))?;
         let location = module.id.clone();
         let centroid = module.centroid_iss;
         let mode = gnc
@@ -141,14 +151,20 @@ impl<S: Simulator> PhysicalPlant<S> {
         let b = propulsion.wrench_matrix(&robot.com_body_m);
         let pmc_of: [usize; NOZZLES] = std::array::from_fn(|i| propulsion.nozzles[i].pmc);
         let cd: [f64; NOZZLES] = std::array::from_fn(|i| propulsion.nozzles[i].discharge_coeff);
-        let allocator = QpAllocator::new(&b, &limits, &pmc_of, &cd, QpConfig::default()).map_err(sim_err)?;
+        let allocator =
+            QpAllocator::new(&b, &limits, &pmc_of, &cd, QpConfig::default()).map_err(sim_err)?;
         let start_state = RigidState::at_rest(centroid);
         sim.reset(&start_state).map_err(sim_err)?;
         Ok(PhysicalPlant {
             sim,
             controller: Controller::new(gnc, robot.mass_kg, robot.inertia_body_kg_m2),
             allocator,
-            reference: WaypointReference::new(centroid, 0.0, mode.hard_limit_vel_m_s, mode.hard_limit_accel_m_s2),
+            reference: WaypointReference::new(
+                centroid,
+                0.0,
+                mode.hard_limit_vel_m_s,
+                mode.hard_limit_accel_m_s2,
+            ),
             limits,
             impeller_rad_s,
             dt_s: gnc.dt_s(),
@@ -156,7 +172,10 @@ impl<S: Simulator> PhysicalPlant<S> {
             stop_omega_rad_s: gnc.stopping_omega_thresh_rad_s,
             settle_pos_m: mode.tolerance_pos_m,
             config,
-            changes: vec![RegionChange { time_s: 0.0, region: location.clone() }],
+            changes: vec![RegionChange {
+                time_s: 0.0,
+                region: location.clone(),
+            }],
             location,
             station,
             propulsion,
@@ -209,13 +228,17 @@ impl<S: Simulator> PhysicalPlant<S> {
         }
         self.stats.max_residual = self.stats.max_residual.max(alloc.residual);
         let applied = if self.config.plenum_model {
-            self.propulsion.delivered_thrusts_n(&alloc.thrusts_n, self.impeller_rad_s)
+            self.propulsion
+                .delivered_thrusts_n(&alloc.thrusts_n, self.impeller_rad_s)
         } else {
             alloc.thrusts_n
         };
         let next = self.sim.step(&applied, self.dt_s).map_err(sim_err)?;
         self.stats.ticks += 1;
-        if !self.station.is_free(&next.position_iss, self.station.robot_collision_radius_m) {
+        if !self
+            .station
+            .is_free(&next.position_iss, self.station.robot_collision_radius_m)
+        {
             return Err(ExecError::Sim(format!(
                 "left the keep-in volume at t = {:.3} s, position {:?}",
                 next.time_s,
@@ -226,7 +249,10 @@ impl<S: Simulator> PhysicalPlant<S> {
             && m.id != self.location
         {
             self.location = m.id.clone();
-            self.changes.push(RegionChange { time_s: next.time_s, region: self.location.clone() });
+            self.changes.push(RegionChange {
+                time_s: next.time_s,
+                region: self.location.clone(),
+            });
         }
         self.trajectory.push(TrajectoryRow {
             state: next,
@@ -234,7 +260,7 @@ impl<S: Simulator> PhysicalPlant<S> {
             applied_n: applied,
             region: self.location.clone(),
         });
-        if self.trajectory.len() % 64 == 0 {
+        if self.trajectory.len().is_multiple_of(64) {
             self.reference.prune(next.time_s);
         }
         if self.config.speed > 0.0 {
@@ -256,7 +282,9 @@ impl<S: Simulator> PhysicalPlant<S> {
     /// The trajectory as CSV: time, position (ISS), quaternion (x y z w, body to ISS),
     /// velocity (ISS), body rate, the 12 applied thrusts and the sensed region.
     pub fn csv(&self) -> String {
-        let mut out = String::from("time_s,x_iss_m,y_iss_m,z_iss_m,qx,qy,qz,qw,vx_iss_m_s,vy_iss_m_s,vz_iss_m_s,wx_body_rad_s,wy_body_rad_s,wz_body_rad_s");
+        let mut out = String::from(
+            "time_s,x_iss_m,y_iss_m,z_iss_m,qx,qy,qz,qw,vx_iss_m_s,vy_iss_m_s,vz_iss_m_s,wx_body_rad_s,wy_body_rad_s,wz_body_rad_s",
+        );
         for i in 1..=NOZZLES {
             let _ = write!(out, ",u{i}_n");
         }
@@ -267,8 +295,20 @@ impl<S: Simulator> PhysicalPlant<S> {
             let _ = write!(
                 out,
                 "{:.3},{:.6},{:.6},{:.6},{:.8},{:.8},{:.8},{:.8},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6}",
-                s.time_s, s.position_iss.x, s.position_iss.y, s.position_iss.z, q.i, q.j, q.k, q.w,
-                s.velocity_iss.x, s.velocity_iss.y, s.velocity_iss.z, s.omega_body.x, s.omega_body.y, s.omega_body.z
+                s.time_s,
+                s.position_iss.x,
+                s.position_iss.y,
+                s.position_iss.z,
+                q.i,
+                q.j,
+                q.k,
+                q.w,
+                s.velocity_iss.x,
+                s.velocity_iss.y,
+                s.velocity_iss.z,
+                s.omega_body.x,
+                s.omega_body.y,
+                s.omega_body.z
             );
             for u in &r.applied_n {
                 let _ = write!(out, ",{u:.6}");
@@ -292,7 +332,10 @@ impl<S: Simulator> Plant for PhysicalPlant<S> {
     /// Unknown target names count as unreachable ([`ExecError::NoPassage`]).
     fn advance(&mut self, target: &str) -> Result<String, ExecError> {
         let from = self.location.clone();
-        let no_passage = || ExecError::NoPassage { from: from.clone(), to: target.to_string() };
+        let no_passage = || ExecError::NoPassage {
+            from: from.clone(),
+            to: target.to_string(),
+        };
         let goal = self.station.module(target).ok_or_else(no_passage)?.clone();
         let now = self.sim.state().time_s;
         let deadline = now + self.config.max_advance_s;
@@ -307,7 +350,10 @@ impl<S: Simulator> Plant for PhysicalPlant<S> {
                     return Ok(from);
                 }
                 if s.time_s > deadline {
-                    return Err(sim_err(format!("did not settle in {from} within {} s", self.config.max_advance_s)));
+                    return Err(sim_err(format!(
+                        "did not settle in {from} within {} s",
+                        self.config.max_advance_s
+                    )));
                 }
             }
         }
@@ -321,7 +367,10 @@ impl<S: Simulator> Plant for PhysicalPlant<S> {
                 return Ok(self.location.clone());
             }
             if s.time_s > deadline {
-                return Err(sim_err(format!("did not reach {} within {} s", goal.id, self.config.max_advance_s)));
+                return Err(sim_err(format!(
+                    "did not reach {} within {} s",
+                    goal.id, self.config.max_advance_s
+                )));
             }
         }
     }

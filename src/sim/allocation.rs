@@ -60,7 +60,11 @@ pub struct QpConfig {
 impl Default for QpConfig {
     fn default() -> QpConfig {
         let t = 1.0 / 0.1524;
-        QpConfig { weights: [1.0, 1.0, 1.0, t, t, t], eps: 1e-6, tolerance: 1e-7 }
+        QpConfig {
+            weights: [1.0, 1.0, 1.0, t, t, t],
+            eps: 1e-6,
+            tolerance: 1e-7,
+        }
     }
 }
 
@@ -113,12 +117,17 @@ impl QpAllocator {
         }
         let w2 = SMatrix::<f64, 6, 6>::from_diagonal(&Vector6::from(config.weights.map(|w| w * w)));
         let bt_w2 = b.transpose() * w2;
-        let h = (bt_w2 * b) * 2.0 + SMatrix::<f64, NOZZLES, NOZZLES>::identity() * (2.0 * config.eps);
+        let h =
+            (bt_w2 * b) * 2.0 + SMatrix::<f64, NOZZLES, NOZZLES>::identity() * (2.0 * config.eps);
         let p = dense_upper_csc(&DMatrix::from_column_slice(NOZZLES, NOZZLES, h.as_slice()));
         let mut pmc_inv_cd = [[0.0; NOZZLES]; 2];
         for i in 0..NOZZLES {
-            if pmc_of[i] > 1 || !(discharge_coeff[i] > 0.0) {
-                return Err(AllocError(format!("nozzle {i}: bad PMC or discharge coefficient")));
+            if pmc_of[i] > 1
+                || discharge_coeff[i].partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater)
+            {
+                return Err(AllocError(format!(
+                    "nozzle {i}: bad PMC or discharge coefficient"
+                )));
             }
             pmc_inv_cd[pmc_of[i]][i] = 1.0 / discharge_coeff[i];
         }
@@ -152,8 +161,15 @@ impl QpAllocator {
             .build()
             .map_err(|e| AllocError(e.to_string()))?;
         let q = vec![0.0; NOZZLES];
-        let solver = DefaultSolver::new(&p, &q, &a, &bvec, &[SupportedConeT::NonnegativeConeT(m)], settings)
-            .map_err(|e| AllocError(e.to_string()))?;
+        let solver = DefaultSolver::new(
+            &p,
+            &q,
+            &a,
+            &bvec,
+            &[SupportedConeT::NonnegativeConeT(m)],
+            settings,
+        )
+        .map_err(|e| AllocError(e.to_string()))?;
         Ok(QpAllocator {
             solver,
             b: *b,
@@ -182,10 +198,14 @@ impl QpAllocator {
         }
         self.solver.solve();
         let sol = &self.solver.solution;
-        if !matches!(sol.status, SolverStatus::Solved | SolverStatus::AlmostSolved) {
+        if !matches!(
+            sol.status,
+            SolverStatus::Solved | SolverStatus::AlmostSolved
+        ) {
             return finish(&self.b, [0.0; NOZZLES], wrench, AllocStatus::SolverFailed);
         }
-        let mut u: [f64; NOZZLES] = std::array::from_fn(|i| sol.x[i].clamp(0.0, self.limits.u_max_n[i]));
+        let mut u: [f64; NOZZLES] =
+            std::array::from_fn(|i| sol.x[i].clamp(0.0, self.limits.u_max_n[i]));
         // Interior-point iterates may exceed a row by ~1e-9: scale the PMC back onto its limit.
         for row in &self.pmc_inv_cd {
             let s: f64 = (0..NOZZLES).map(|i| row[i] * u[i]).sum();
@@ -200,15 +220,29 @@ impl QpAllocator {
         }
         let r = self.b * SVector::<f64, NOZZLES>::from(u) - wrench;
         let weighted = r.component_mul(&self.weights).norm();
-        let status = if weighted < EXACT_TOL { AllocStatus::Exact } else { AllocStatus::Saturated };
+        let status = if weighted < EXACT_TOL {
+            AllocStatus::Exact
+        } else {
+            AllocStatus::Saturated
+        };
         finish(&self.b, u, wrench, status)
     }
 }
 
-fn finish(b: &WrenchMatrix, u: [f64; NOZZLES], wrench: &Vector6<f64>, status: AllocStatus) -> Allocation {
+fn finish(
+    b: &WrenchMatrix,
+    u: [f64; NOZZLES],
+    wrench: &Vector6<f64>,
+    status: AllocStatus,
+) -> Allocation {
     let achieved = b * SVector::<f64, NOZZLES>::from(u);
     let residual = (achieved - wrench).norm();
-    Allocation { thrusts_n: u, achieved, residual, status }
+    Allocation {
+        thrusts_n: u,
+        achieved,
+        residual,
+        status,
+    }
 }
 
 /// Axis groups of NASA's null-space shift (0-based): x {1,2,7,8}, y {3,4,9,10}, z {5,6,11,12}.
@@ -217,13 +251,18 @@ pub const FAM_AXIS_GROUPS: [[usize; 4]; 3] = [[0, 1, 6, 7], [2, 3, 8, 9], [4, 5,
 /// SVD pseudo-inverse of the wrench matrix (singular values below machine epsilon dropped).
 pub fn pseudo_inverse(b: &WrenchMatrix) -> SMatrix<f64, NOZZLES, 6> {
     let d = DMatrix::from_column_slice(6, NOZZLES, b.as_slice());
-    let pinv = d.pseudo_inverse(f64::EPSILON).unwrap_or_else(|_| DMatrix::zeros(NOZZLES, 6));
+    let pinv = d
+        .pseudo_inverse(f64::EPSILON)
+        .unwrap_or_else(|_| DMatrix::zeros(NOZZLES, 6));
     SMatrix::<f64, NOZZLES, 6>::from_column_slice(pinv.as_slice())
 }
 
 /// NASA's FAM steps 1-2: pseudo-inverse thrusts, then per axis group subtract the group's
 /// minimum when negative. Returns (pinv thrusts, shifted thrusts) [N].
-pub fn nasa_fam_unclamped(pinv: &SMatrix<f64, NOZZLES, 6>, wrench: &Vector6<f64>) -> ([f64; NOZZLES], [f64; NOZZLES]) {
+pub fn nasa_fam_unclamped(
+    pinv: &SMatrix<f64, NOZZLES, 6>,
+    wrench: &Vector6<f64>,
+) -> ([f64; NOZZLES], [f64; NOZZLES]) {
     let t = pinv * wrench;
     let raw: [f64; NOZZLES] = std::array::from_fn(|i| t[i]);
     let mut shifted = raw;
@@ -239,11 +278,20 @@ pub fn nasa_fam_unclamped(pinv: &SMatrix<f64, NOZZLES, 6>, wrench: &Vector6<f64>
 }
 
 /// NASA's FAM with its only saturation, the nozzle clamp `0 <= u_i <= u_max_i`.
-pub fn nasa_fam(b: &WrenchMatrix, pinv: &SMatrix<f64, NOZZLES, 6>, limits: &ThrustLimits, wrench: &Vector6<f64>) -> Allocation {
+pub fn nasa_fam(
+    b: &WrenchMatrix,
+    pinv: &SMatrix<f64, NOZZLES, 6>,
+    limits: &ThrustLimits,
+    wrench: &Vector6<f64>,
+) -> Allocation {
     let (_, shifted) = nasa_fam_unclamped(pinv, wrench);
     let u: [f64; NOZZLES] = std::array::from_fn(|i| {
         let v = shifted[i];
-        if v.is_finite() { v.clamp(0.0, limits.u_max_n[i]) } else { 0.0 }
+        if v.is_finite() {
+            v.clamp(0.0, limits.u_max_n[i])
+        } else {
+            0.0
+        }
     });
     let clamped = u != shifted;
     let mut a = finish(b, u, wrench, AllocStatus::Exact);

@@ -106,7 +106,10 @@ pub struct GncConfig {
 impl GncConfig {
     /// Path of the GNC file shipped with the crate.
     pub fn default_path() -> PathBuf {
-        PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/specs/robots/astrobee_gnc.json"))
+        PathBuf::from(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/specs/robots/astrobee_gnc.json"
+        ))
     }
 
     /// Loads the shipped GNC constants.
@@ -123,19 +126,40 @@ impl GncConfig {
             .all(|v| all_finite(v) && v.iter().all(|x| *x >= 0.0))
             && g.vel_kd.iter().chain(g.omega_kd.iter()).all(|x| *x > 0.0);
         if !gains_ok {
-            return Err(LoadError::invalid(path, "gains must be finite, kd gains positive"));
+            return Err(LoadError::invalid(
+                path,
+                "gains must be finite, kd gains positive",
+            ));
         }
         if !(f.rate_hz.is_finite() && f.rate_hz > 0.0) {
             return Err(LoadError::invalid(path, "rate_hz must be positive"));
         }
         for m in &f.flight_modes {
-            let v = [m.hard_limit_vel_m_s, m.hard_limit_accel_m_s2, m.hard_limit_omega_rad_s, m.hard_limit_alpha_rad_s2];
+            let v = [
+                m.hard_limit_vel_m_s,
+                m.hard_limit_accel_m_s2,
+                m.hard_limit_omega_rad_s,
+                m.hard_limit_alpha_rad_s2,
+            ];
             if !all_finite(&v) || v.iter().any(|x| *x <= 0.0) {
-                return Err(LoadError::invalid(path, format!("flight mode {}: limits must be positive", m.name)));
+                return Err(LoadError::invalid(
+                    path,
+                    format!("flight mode {}: limits must be positive", m.name),
+                ));
             }
         }
-        if !f.flight_modes.iter().any(|m| m.name == f.default_flight_mode) {
-            return Err(LoadError::invalid(path, format!("default flight mode {} is not defined", f.default_flight_mode)));
+        if !f
+            .flight_modes
+            .iter()
+            .any(|m| m.name == f.default_flight_mode)
+        {
+            return Err(LoadError::invalid(
+                path,
+                format!(
+                    "default flight mode {} is not defined",
+                    f.default_flight_mode
+                ),
+            ));
         }
         Ok(GncConfig {
             rate_hz: f.rate_hz,
@@ -246,9 +270,11 @@ impl Controller {
         self.integral_pos = (self.integral_pos + ki_p.component_mul(&e_p) * self.dt_s)
             .map(|x| x.clamp(-self.pos_sat, self.pos_sat));
         let kp_p = v3(g.pos_kp).component_div(&v3(g.vel_kd));
-        let v_err = r.velocity_iss + kp_p.component_mul(&e_p) + self.integral_pos - state.velocity_iss;
+        let v_err =
+            r.velocity_iss + kp_p.component_mul(&e_p) + self.integral_pos - state.velocity_iss;
         let to_body = q.inverse();
-        let mut force = (v3(g.vel_kd).component_mul(&(to_body * v_err)) + to_body * r.accel_iss) * self.mass_kg;
+        let mut force =
+            (v3(g.vel_kd).component_mul(&(to_body * v_err)) + to_body * r.accel_iss) * self.mass_kg;
         if force.norm() > self.force_limit_n {
             force *= self.force_limit_n / force.norm();
         }
@@ -283,7 +309,13 @@ struct Leg {
 }
 
 impl Leg {
-    fn new(from_iss: Vector3<f64>, to_iss: Vector3<f64>, start_s: f64, v_max: f64, a_max: f64) -> Leg {
+    fn new(
+        from_iss: Vector3<f64>,
+        to_iss: Vector3<f64>,
+        start_s: f64,
+        v_max: f64,
+        a_max: f64,
+    ) -> Leg {
         let d = (to_iss - from_iss).norm();
         let (accel_s, cruise_s, peak) = if d <= v_max * v_max / a_max {
             let ta = (d / a_max).sqrt();
@@ -292,7 +324,15 @@ impl Leg {
             let ta = v_max / a_max;
             (ta, (d - v_max * ta) / v_max, v_max)
         };
-        Leg { from_iss, to_iss, start_s, accel_s, cruise_s, peak_m_s: peak, accel_m_s2: a_max }
+        Leg {
+            from_iss,
+            to_iss,
+            start_s,
+            accel_s,
+            cruise_s,
+            peak_m_s: peak,
+            accel_m_s2: a_max,
+        }
     }
 
     fn end_s(&self) -> f64 {
@@ -300,17 +340,27 @@ impl Leg {
     }
 
     fn sample(&self, t_s: f64) -> Reference {
-        let dir = (self.to_iss - self.from_iss).try_normalize(1e-12).unwrap_or_else(Vector3::zeros);
+        let dir = (self.to_iss - self.from_iss)
+            .try_normalize(1e-12)
+            .unwrap_or_else(Vector3::zeros);
         let t = (t_s - self.start_s).clamp(0.0, 2.0 * self.accel_s + self.cruise_s);
         let (a, ta, tc) = (self.accel_m_s2, self.accel_s, self.cruise_s);
         let (s, v, acc) = if t < ta {
             (0.5 * a * t * t, a * t, a)
         } else if t < ta + tc {
-            (0.5 * a * ta * ta + self.peak_m_s * (t - ta), self.peak_m_s, 0.0)
+            (
+                0.5 * a * ta * ta + self.peak_m_s * (t - ta),
+                self.peak_m_s,
+                0.0,
+            )
         } else {
             let td = t - ta - tc;
             let s0 = 0.5 * a * ta * ta + self.peak_m_s * tc;
-            (s0 + self.peak_m_s * td - 0.5 * a * td * td, self.peak_m_s - a * td, -a)
+            (
+                s0 + self.peak_m_s * td - 0.5 * a * td * td,
+                self.peak_m_s - a * td,
+                -a,
+            )
         };
         let mut r = Reference::hold(self.from_iss + dir * s);
         if t_s - self.start_s >= 2.0 * ta + tc {
@@ -336,8 +386,19 @@ pub struct WaypointReference {
 
 impl WaypointReference {
     /// Holding at `position_iss` from time `now_s`, with the given limits.
-    pub fn new(position_iss: Vector3<f64>, now_s: f64, v_max_m_s: f64, a_max_m_s2: f64) -> WaypointReference {
-        WaypointReference { legs: Vec::new(), end_iss: position_iss, end_s: now_s, v_max_m_s, a_max_m_s2 }
+    pub fn new(
+        position_iss: Vector3<f64>,
+        now_s: f64,
+        v_max_m_s: f64,
+        a_max_m_s2: f64,
+    ) -> WaypointReference {
+        WaypointReference {
+            legs: Vec::new(),
+            end_iss: position_iss,
+            end_s: now_s,
+            v_max_m_s,
+            a_max_m_s2,
+        }
     }
 
     /// Appends a leg from the current end point to `waypoint_iss`, starting when the previous
@@ -347,7 +408,13 @@ impl WaypointReference {
             return;
         }
         let start = self.end_s.max(now_s);
-        let leg = Leg::new(self.end_iss, waypoint_iss, start, self.v_max_m_s, self.a_max_m_s2);
+        let leg = Leg::new(
+            self.end_iss,
+            waypoint_iss,
+            start,
+            self.v_max_m_s,
+            self.a_max_m_s2,
+        );
         self.end_s = leg.end_s();
         self.end_iss = waypoint_iss;
         self.legs.push(leg);
@@ -392,7 +459,10 @@ mod tests {
         assert_eq!(g.gains.pos_kp, [0.6; 3]);
         assert_eq!(g.gains.vel_kd, [1.2; 3]);
         let m = g.flight_mode("nominal").unwrap();
-        assert_eq!((m.speed_cmd, m.hard_limit_vel_m_s, m.hard_limit_accel_m_s2), (2, 0.2, 0.0175));
+        assert_eq!(
+            (m.speed_cmd, m.hard_limit_vel_m_s, m.hard_limit_accel_m_s2),
+            (2, 0.2, 0.0175)
+        );
         assert_eq!(g.drag.drag_coefficient, 1.05);
     }
 
@@ -408,7 +478,10 @@ mod tests {
             assert!(s.accel_iss.norm() <= 0.0175 + 1e-12);
             t += 0.016;
         }
-        assert_eq!(r.sample(r.end_s() + 1.0).position_iss, Vector3::new(5.0, 0.5, 0.0));
+        assert_eq!(
+            r.sample(r.end_s() + 1.0).position_iss,
+            Vector3::new(5.0, 0.5, 0.0)
+        );
         let mid = r.sample(0.5 * (r.legs[0].end_s()));
         assert!((mid.position_iss.x - 2.5).abs() < 1e-9);
     }
@@ -416,7 +489,11 @@ mod tests {
     #[test]
     fn controller_pushes_toward_the_setpoint() {
         let g = GncConfig::default_astrobee().unwrap();
-        let mut c = Controller::new(&g, 9.583788668, Matrix3::from_diagonal(&Vector3::new(0.153, 0.143, 0.162)));
+        let mut c = Controller::new(
+            &g,
+            9.583788668,
+            Matrix3::from_diagonal(&Vector3::new(0.153, 0.143, 0.162)),
+        );
         let s = RigidState::at_rest(Vector3::zeros());
         let w = c.step(&s, &Reference::hold(Vector3::new(1.0, 0.0, 0.0)));
         // F = m vel_kd (pos_kp/vel_kd) e = m pos_kp e (+ tiny integral).

@@ -26,7 +26,9 @@ pub struct Drag {
 impl Drag {
     /// Drag force for a velocity, in the same frame as the velocity [N].
     pub fn force_n(&self, velocity_m_s: &Vector3<f64>) -> Vector3<f64> {
-        -0.5 * self.drag_coefficient * self.area_m2 * self.air_density_kg_m3
+        -0.5 * self.drag_coefficient
+            * self.area_m2
+            * self.air_density_kg_m3
             * velocity_m_s.norm()
             * velocity_m_s
     }
@@ -74,9 +76,21 @@ impl RigidBody {
 
     /// A body from mass [kg], CoM [m, body] and inertia about the CoM [kg m^2]. The inertia
     /// must be invertible (the URDF loader checks positive definiteness).
-    pub fn new(mass_kg: f64, com_body_m: Vector3<f64>, inertia_body_kg_m2: Matrix3<f64>) -> RigidBody {
-        let inertia_inv = inertia_body_kg_m2.try_inverse().unwrap_or_else(Matrix3::zeros);
-        RigidBody { mass_kg, com_body_m, inertia_body_kg_m2, inertia_inv, drag: None }
+    pub fn new(
+        mass_kg: f64,
+        com_body_m: Vector3<f64>,
+        inertia_body_kg_m2: Matrix3<f64>,
+    ) -> RigidBody {
+        let inertia_inv = inertia_body_kg_m2
+            .try_inverse()
+            .unwrap_or_else(Matrix3::zeros);
+        RigidBody {
+            mass_kg,
+            com_body_m,
+            inertia_body_kg_m2,
+            inertia_inv,
+            drag: None,
+        }
     }
 
     /// With air drag.
@@ -95,7 +109,7 @@ impl RigidBody {
         }
     }
 
-    fn from_y(&self, y: &Y, time_s: f64) -> RigidState {
+    fn state_of(&self, y: &Y, time_s: f64) -> RigidState {
         let r = UnitQuaternion::from_quaternion(y.q);
         RigidState {
             time_s,
@@ -139,12 +153,13 @@ impl RigidBody {
         let mut next = y;
         let h6 = dt_s / 6.0;
         next.com_iss += (k1.com_iss + 2.0 * k2.com_iss + 2.0 * k3.com_iss + k4.com_iss) * h6;
-        next.v_com_iss += (k1.v_com_iss + 2.0 * k2.v_com_iss + 2.0 * k3.v_com_iss + k4.v_com_iss) * h6;
+        next.v_com_iss +=
+            (k1.v_com_iss + 2.0 * k2.v_com_iss + 2.0 * k3.v_com_iss + k4.v_com_iss) * h6;
         next.q += (k1.q + k2.q * 2.0 + k3.q * 2.0 + k4.q) * h6;
         next.q = next.q.normalize();
         next.omega_body +=
             (k1.omega_body + 2.0 * k2.omega_body + 2.0 * k3.omega_body + k4.omega_body) * h6;
-        self.from_y(&next, state.time_s + dt_s)
+        self.state_of(&next, state.time_s + dt_s)
     }
 
     /// Kinetic energy (translational of the CoM + rotational about it) [J].
@@ -188,7 +203,11 @@ mod tests {
     fn torque_free_motion_conserves_energy_and_momentum() {
         let b = body();
         let s0 = tumbling();
-        let (e0, l0, p0) = (b.kinetic_energy_j(&s0), b.angular_momentum_iss(&s0), b.linear_momentum_iss(&s0));
+        let (e0, l0, p0) = (
+            b.kinetic_energy_j(&s0),
+            b.angular_momentum_iss(&s0),
+            b.linear_momentum_iss(&s0),
+        );
         let mut s = s0;
         for _ in 0..(100.0 / 0.016) as usize {
             s = b.step(&s, &Vector3::zeros(), &Vector3::zeros(), 0.016);
@@ -217,7 +236,11 @@ mod tests {
 
     #[test]
     fn drag_opposes_velocity() {
-        let d = Drag { drag_coefficient: 1.05, area_m2: 0.092903, air_density_kg_m3: 1.225 };
+        let d = Drag {
+            drag_coefficient: 1.05,
+            area_m2: 0.092903,
+            air_density_kg_m3: 1.225,
+        };
         let f = d.force_n(&Vector3::new(0.2, 0.0, 0.0));
         assert!((f.x + 0.5 * 1.05 * 0.092903 * 1.225 * 0.04).abs() < 1e-15);
         let b = body().with_drag(d);

@@ -33,16 +33,23 @@ pub enum LoadError {
 
 impl LoadError {
     pub(crate) fn invalid(path: &Path, reason: impl Into<String>) -> LoadError {
-        LoadError::Invalid { path: path.to_path_buf(), reason: reason.into() }
+        LoadError::Invalid {
+            path: path.to_path_buf(),
+            reason: reason.into(),
+        }
     }
 }
 
 /// Reads a JSON file into `T`, reporting errors with the path.
 pub(crate) fn read_json<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T, LoadError> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|source| LoadError::Io { path: path.to_path_buf(), source })?;
-    serde_json::from_str(&text)
-        .map_err(|e| LoadError::Parse { path: path.to_path_buf(), reason: e.to_string() })
+    let text = std::fs::read_to_string(path).map_err(|source| LoadError::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    serde_json::from_str(&text).map_err(|e| LoadError::Parse {
+        path: path.to_path_buf(),
+        reason: e.to_string(),
+    })
 }
 
 /// True when every number is finite.

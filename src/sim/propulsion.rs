@@ -135,7 +135,10 @@ fn bisect(mut lo: f64, mut hi: f64, f: impl Fn(f64) -> f64, target: f64) -> f64 
 impl Propulsion {
     /// Path of the propulsion file shipped with the crate.
     pub fn default_path() -> PathBuf {
-        PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/specs/robots/astrobee_propulsion.json"))
+        PathBuf::from(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/specs/robots/astrobee_propulsion.json"
+        ))
     }
 
     /// Loads the shipped Astrobee propulsion model.
@@ -163,7 +166,10 @@ impl Propulsion {
                 && n.discharge_coeff > 0.0
                 && n.discharge_coeff <= 1.0;
             if !ok {
-                return Err(LoadError::invalid(path, format!("nozzle {} ({}) is malformed", k + 1, n.name)));
+                return Err(LoadError::invalid(
+                    path,
+                    format!("nozzle {} ({}) is malformed", k + 1, n.name),
+                ));
             }
             nozzles.push(Nozzle {
                 name: n.name.clone(),
@@ -181,7 +187,10 @@ impl Propulsion {
             }
         }
         if !all_finite(&leak) {
-            return Err(LoadError::invalid(path, "need a positive leak area for PMC 1 and 2"));
+            return Err(LoadError::invalid(
+                path,
+                "need a positive leak area for PMC 1 and 2",
+            ));
         }
         let scalars = [
             f.flap_length_m,
@@ -194,18 +203,30 @@ impl Propulsion {
             f.fam_per_pmc_coefficient_s2_n,
         ];
         if !all_finite(&scalars) || scalars.iter().any(|&s| s <= 0.0) {
-            return Err(LoadError::invalid(path, "geometry and blower constants must be positive"));
+            return Err(LoadError::invalid(
+                path,
+                "geometry and blower constants must be positive",
+            ));
         }
         if !(0.0..90.0).contains(&f.min_open_angle_deg)
             || !(f.min_open_angle_deg..=90.0).contains(&f.max_open_angle_deg)
         {
-            return Err(LoadError::invalid(path, "open angles must satisfy 0 <= min <= max <= 90 deg"));
+            return Err(LoadError::invalid(
+                path,
+                "open angles must satisfy 0 <= min <= max <= 90 deg",
+            ));
         }
         if f.impeller_speeds_rpm.is_empty() || !all_finite(&f.impeller_speeds_rpm) {
-            return Err(LoadError::invalid(path, "impeller_speeds_rpm must be finite"));
+            return Err(LoadError::invalid(
+                path,
+                "impeller_speeds_rpm must be finite",
+            ));
         }
         if f.cp_polynomial_desc.is_empty() || !all_finite(&f.cp_polynomial_desc) {
-            return Err(LoadError::invalid(path, "cp_polynomial_desc must be finite"));
+            return Err(LoadError::invalid(
+                path,
+                "cp_polynomial_desc must be finite",
+            ));
         }
         Ok(Propulsion {
             nozzles,
@@ -272,7 +293,9 @@ impl Propulsion {
 
     /// Plenum pressure coefficient CP at flow coefficient CQ (polynomial).
     pub fn cp_of_cq(&self, cq: f64) -> f64 {
-        self.cp_polynomial_desc.iter().fold(0.0, |acc, c| acc * cq + c)
+        self.cp_polynomial_desc
+            .iter()
+            .fold(0.0, |acc, c| acc * cq + c)
     }
 
     /// Effective open area at flow coefficient CQ: `CQ D H / sqrt(2 CP)` [m^2].
@@ -298,7 +321,8 @@ impl Propulsion {
 
     /// Plenum over-pressure for an effective open area [Pa].
     pub fn plenum_pressure_pa(&self, a_tot_m2: f64, omega_rad_s: f64) -> f64 {
-        omega_rad_s * omega_rad_s
+        omega_rad_s
+            * omega_rad_s
             * self.cp_of_area(a_tot_m2)
             * self.impeller_diameter_m.powi(2)
             * self.air_density_kg_m3
@@ -309,7 +333,11 @@ impl Propulsion {
         let pmc = self.nozzles[i].pmc;
         let areas: [f64; 6] = std::array::from_fn(|k| {
             let j = 6 * pmc + k;
-            if j == i { self.max_area_m2(j) } else { self.closed_area_m2(j) }
+            if j == i {
+                self.max_area_m2(j)
+            } else {
+                self.closed_area_m2(j)
+            }
         });
         self.plenum_thrusts_n(pmc, &areas, omega_rad_s)[i - 6 * pmc]
     }
@@ -339,20 +367,42 @@ impl Propulsion {
     /// NASA's FAM steps 3-4: the nozzle areas that command `thrusts_n` at `omega_rad_s`
     /// (plenum pressure from `sum u_i/Cd_i`, then `A_i = u_i / (2 Cd_i^2 dp)` clamped to the
     /// nozzle's closed..open range) [m^2].
-    pub fn fam_nozzle_areas_m2(&self, thrusts_n: &[f64; NOZZLES], omega_rad_s: f64) -> [f64; NOZZLES] {
+    pub fn fam_nozzle_areas_m2(
+        &self,
+        thrusts_n: &[f64; NOZZLES],
+        omega_rad_s: f64,
+    ) -> [f64; NOZZLES] {
         let mut areas = [0.0; NOZZLES];
         if omega_rad_s <= 0.0 {
             return std::array::from_fn(|i| self.closed_area_m2(i));
         }
         // Rising branch of b(CQ): from the leak area up to the table's peak coefficient.
-        let cq_lo = bisect(0.0, self.cq_max, |q| self.area_of_cq(q), self.leak_area_m2[0]);
-        let cq_hi = bisect(cq_lo, self.cq_max, |q| self.fam_b_of_cq(q), self.fam_per_pmc_coefficient_s2_n);
+        let cq_lo = bisect(
+            0.0,
+            self.cq_max,
+            |q| self.area_of_cq(q),
+            self.leak_area_m2[0],
+        );
+        let cq_hi = bisect(
+            cq_lo,
+            self.cq_max,
+            |q| self.fam_b_of_cq(q),
+            self.fam_per_pmc_coefficient_s2_n,
+        );
         for pmc in 0..2 {
             let s: f64 = (0..6)
-                .map(|k| thrusts_n[6 * pmc + k].max(0.0) / self.nozzles[6 * pmc + k].discharge_coeff)
+                .map(|k| {
+                    thrusts_n[6 * pmc + k].max(0.0) / self.nozzles[6 * pmc + k].discharge_coeff
+                })
                 .sum();
-            let cq = bisect(cq_lo, cq_hi, |q| self.fam_b_of_cq(q), s / (omega_rad_s * omega_rad_s));
-            let dp = omega_rad_s * omega_rad_s
+            let cq = bisect(
+                cq_lo,
+                cq_hi,
+                |q| self.fam_b_of_cq(q),
+                s / (omega_rad_s * omega_rad_s),
+            );
+            let dp = omega_rad_s
+                * omega_rad_s
                 * self.cp_of_cq(cq)
                 * self.impeller_diameter_m.powi(2)
                 * self.air_density_kg_m3;
@@ -373,7 +423,11 @@ impl Propulsion {
     /// Thrusts the plenum model delivers for commanded thrusts: FAM areas, then the
     /// `pmc_sim.cc` plenum model [N]. Equal to the command when within limits (up to the
     /// closed-nozzle leakage and PMC2's different leak area).
-    pub fn delivered_thrusts_n(&self, commanded_n: &[f64; NOZZLES], omega_rad_s: f64) -> [f64; NOZZLES] {
+    pub fn delivered_thrusts_n(
+        &self,
+        commanded_n: &[f64; NOZZLES],
+        omega_rad_s: f64,
+    ) -> [f64; NOZZLES] {
         let areas = self.fam_nozzle_areas_m2(commanded_n, omega_rad_s);
         let mut out = [0.0; NOZZLES];
         for pmc in 0..2 {
@@ -412,7 +466,11 @@ mod tests {
     #[test]
     fn impeller_speeds_and_pmc_limits_match_reference() {
         let p = p();
-        let expect = [(1, 209.4395, 0.1933), (2, 261.7994, 0.3021), (3, 293.2153, 0.3789)];
+        let expect = [
+            (1, 209.4395, 0.1933),
+            (2, 261.7994, 0.3021),
+            (3, 293.2153, 0.3789),
+        ];
         for (cmd, rad_s, limit) in expect {
             let w = p.impeller_speed_rad_s(cmd).unwrap();
             assert!((w - rad_s).abs() < 1e-4);
@@ -426,13 +484,23 @@ mod tests {
     fn single_open_thrust_matches_reference_capability() {
         // astrobee.json propulsion.capability_computed.by_speed_cmd.*.single_open_max_thrust_n
         let p = p();
-        let nominal = [0.2138, 0.1592, 0.1573, 0.117, 0.1526, 0.1543, 0.2362, 0.1703, 0.1834, 0.1549, 0.1643, 0.1517];
-        let aggressive = [0.2682, 0.1997, 0.1973, 0.1468, 0.1914, 0.1936, 0.2962, 0.2136, 0.2301, 0.1943, 0.206, 0.1903];
+        let nominal = [
+            0.2138, 0.1592, 0.1573, 0.117, 0.1526, 0.1543, 0.2362, 0.1703, 0.1834, 0.1549, 0.1643,
+            0.1517,
+        ];
+        let aggressive = [
+            0.2682, 0.1997, 0.1973, 0.1468, 0.1914, 0.1936, 0.2962, 0.2136, 0.2301, 0.1943, 0.206,
+            0.1903,
+        ];
         for (cmd, table) in [(2, nominal), (3, aggressive)] {
             let w = p.impeller_speed_rad_s(cmd).unwrap();
             for (i, want) in table.iter().enumerate() {
                 let got = p.single_open_max_thrust_n(i, w);
-                assert!((got - want).abs() < 6e-4, "speed {cmd} nozzle {}: {got} vs {want}", i + 1);
+                assert!(
+                    (got - want).abs() < 6e-4,
+                    "speed {cmd} nozzle {}: {got} vs {want}",
+                    i + 1
+                );
             }
         }
     }
@@ -446,7 +514,11 @@ mod tests {
         for (pmc, open) in [(0, 1), (1, 0)] {
             let areas: [f64; 6] = std::array::from_fn(|k| {
                 let j = 6 * pmc + k;
-                if k == open { p.max_area_m2(j) } else { p.closed_area_m2(j) }
+                if k == open {
+                    p.max_area_m2(j)
+                } else {
+                    p.closed_area_m2(j)
+                }
             });
             total += p.plenum_thrusts_n(pmc, &areas, w)[open];
         }

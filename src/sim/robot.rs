@@ -39,7 +39,10 @@ pub struct RobotModel {
 impl RobotModel {
     /// Path of the URDF shipped with the crate.
     pub fn default_path() -> PathBuf {
-        PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/specs/robots/astrobee.urdf"))
+        PathBuf::from(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/specs/robots/astrobee.urdf"
+        ))
     }
 
     /// Loads the shipped Astrobee URDF.
@@ -50,10 +53,14 @@ impl RobotModel {
     /// Loads a single-link URDF with one inertial block and box collision geometry.
     /// Rotated inertial frames or boxes are rejected (the model assumes body-aligned axes).
     pub fn load(path: &Path) -> Result<RobotModel, LoadError> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|source| LoadError::Io { path: path.to_path_buf(), source })?;
-        let robot = urdf_rs::read_from_string(&text)
-            .map_err(|e| LoadError::Parse { path: path.to_path_buf(), reason: e.to_string() })?;
+        let text = std::fs::read_to_string(path).map_err(|source| LoadError::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        let robot = urdf_rs::read_from_string(&text).map_err(|e| LoadError::Parse {
+            path: path.to_path_buf(),
+            reason: e.to_string(),
+        })?;
         let link = match robot.links.as_slice() {
             [link] => link,
             links => {
@@ -66,10 +73,16 @@ impl RobotModel {
         let inertial = &link.inertial;
         let mass_kg = inertial.mass.value;
         if !(mass_kg.is_finite() && mass_kg > 0.0) {
-            return Err(LoadError::invalid(path, format!("mass must be positive, got {mass_kg}")));
+            return Err(LoadError::invalid(
+                path,
+                format!("mass must be positive, got {mass_kg}"),
+            ));
         }
         if inertial.origin.rpy.0 != [0.0; 3] {
-            return Err(LoadError::invalid(path, "rotated inertial frame is not supported"));
+            return Err(LoadError::invalid(
+                path,
+                "rotated inertial frame is not supported",
+            ));
         }
         let i = &inertial.inertia;
         let inertia = Matrix3::new(
@@ -78,7 +91,10 @@ impl RobotModel {
             i.ixz, i.iyz, i.izz,
         );
         if !all_finite(inertia.as_slice()) || inertia.cholesky().is_none() {
-            return Err(LoadError::invalid(path, "inertia must be symmetric positive definite"));
+            return Err(LoadError::invalid(
+                path,
+                "inertia must be symmetric positive definite",
+            ));
         }
         let com = Vector3::from(inertial.origin.xyz.0);
         if !all_finite(com.as_slice()) {
@@ -87,14 +103,23 @@ impl RobotModel {
         let mut boxes = Vec::new();
         for (k, c) in link.collision.iter().enumerate() {
             let urdf_rs::Geometry::Box { size } = &c.geometry else {
-                return Err(LoadError::invalid(path, format!("collision {k} is not a box")));
+                return Err(LoadError::invalid(
+                    path,
+                    format!("collision {k} is not a box"),
+                ));
             };
             if c.origin.rpy.0 != [0.0; 3] {
-                return Err(LoadError::invalid(path, format!("collision {k} is rotated")));
+                return Err(LoadError::invalid(
+                    path,
+                    format!("collision {k} is rotated"),
+                ));
             }
             let size_m = Vector3::from(size.0);
             if !all_finite(size_m.as_slice()) || size_m.min() <= 0.0 {
-                return Err(LoadError::invalid(path, format!("collision {k} has a bad size")));
+                return Err(LoadError::invalid(
+                    path,
+                    format!("collision {k} has a bad size"),
+                ));
             }
             boxes.push(BodyBox {
                 name: c.name.clone().unwrap_or_else(|| format!("collision{k}")),
@@ -130,7 +155,10 @@ mod tests {
     fn shipped_urdf_has_flight_mass_properties() {
         let m = RobotModel::default_astrobee().unwrap();
         assert_eq!(m.mass_kg, 9.583788668);
-        assert_eq!(m.com_body_m, Vector3::new(0.003713818, -0.000326347, -0.002532192));
+        assert_eq!(
+            m.com_body_m,
+            Vector3::new(0.003713818, -0.000326347, -0.002532192)
+        );
         assert_eq!(m.inertia_body_kg_m2[(0, 0)], 0.153427995);
         assert_eq!(m.inertia_body_kg_m2[(1, 1)], 0.14271405);
         assert_eq!(m.inertia_body_kg_m2[(2, 2)], 0.162302759);

@@ -101,15 +101,24 @@ struct StationFile {
 
 fn aabb(path: &Path, what: &str, min: [f64; 3], max: [f64; 3]) -> Result<Aabb, LoadError> {
     if !all_finite(&min) || !all_finite(&max) || (0..3).any(|k| min[k] > max[k]) {
-        return Err(LoadError::invalid(path, format!("{what}: box needs finite min <= max")));
+        return Err(LoadError::invalid(
+            path,
+            format!("{what}: box needs finite min <= max"),
+        ));
     }
-    Ok(Aabb { min_iss: Vector3::from(min), max_iss: Vector3::from(max) })
+    Ok(Aabb {
+        min_iss: Vector3::from(min),
+        max_iss: Vector3::from(max),
+    })
 }
 
 impl Station {
     /// Path of the station file shipped with the crate.
     pub fn default_path() -> PathBuf {
-        PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/specs/stations/iss.json"))
+        PathBuf::from(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/specs/stations/iss.json"
+        ))
     }
 
     /// Loads the shipped ISS model.
@@ -124,7 +133,10 @@ impl Station {
         for m in f.modules {
             let id = m.id.to_lowercase();
             if id.is_empty() || modules.iter().any(|o| o.id == id) {
-                return Err(LoadError::invalid(path, format!("module id {id:?} is empty or repeated")));
+                return Err(LoadError::invalid(
+                    path,
+                    format!("module id {id:?} is empty or repeated"),
+                ));
             }
             let boxes = m
                 .keepin_boxes
@@ -132,7 +144,10 @@ impl Station {
                 .map(|b| aabb(path, &id, b.min_m, b.max_m))
                 .collect::<Result<Vec<_>, _>>()?;
             if boxes.is_empty() || !all_finite(&m.centroid_m) {
-                return Err(LoadError::invalid(path, format!("module {id}: needs boxes and a centroid")));
+                return Err(LoadError::invalid(
+                    path,
+                    format!("module {id}: needs boxes and a centroid"),
+                ));
             }
             modules.push(Module {
                 id,
@@ -147,14 +162,22 @@ impl Station {
             let ids = h.modules.clone().map(|s| s.to_lowercase());
             for id in &ids {
                 if !modules.iter().any(|m| &m.id == id) {
-                    return Err(LoadError::invalid(path, format!("hatch names unknown module {id}")));
+                    return Err(LoadError::invalid(
+                        path,
+                        format!("hatch names unknown module {id}"),
+                    ));
                 }
             }
             let axis = match h.axis.as_str() {
                 "x" => 0,
                 "y" => 1,
                 "z" => 2,
-                other => return Err(LoadError::invalid(path, format!("hatch axis {other:?} is not x, y or z"))),
+                other => {
+                    return Err(LoadError::invalid(
+                        path,
+                        format!("hatch axis {other:?} is not x, y or z"),
+                    ));
+                }
             };
             if !all_finite(&h.centre_m) {
                 return Err(LoadError::invalid(path, "hatch centre is not finite"));
@@ -167,9 +190,16 @@ impl Station {
             });
         }
         if !(f.robot_collision_radius_m.is_finite() && f.robot_collision_radius_m >= 0.0) {
-            return Err(LoadError::invalid(path, "robot_collision_radius_m must be >= 0"));
+            return Err(LoadError::invalid(
+                path,
+                "robot_collision_radius_m must be >= 0",
+            ));
         }
-        Ok(Station { modules, hatches, robot_collision_radius_m: f.robot_collision_radius_m })
+        Ok(Station {
+            modules,
+            hatches,
+            robot_collision_radius_m: f.robot_collision_radius_m,
+        })
     }
 
     /// A module by id or synonym (case-insensitive).
@@ -178,7 +208,7 @@ impl Station {
         self.modules
             .iter()
             .find(|m| m.id == n)
-            .or_else(|| self.modules.iter().find(|m| m.synonyms.iter().any(|s| *s == n)))
+            .or_else(|| self.modules.iter().find(|m| m.synonyms.contains(&n)))
     }
 
     /// Centroid of a module by id or synonym.
@@ -189,14 +219,17 @@ impl Station {
     /// The hatch joining two modules (ids or synonyms, either order).
     pub fn hatch_between(&self, a: &str, b: &str) -> Option<&Hatch> {
         let (a, b) = (&self.module(a)?.id, &self.module(b)?.id);
-        self.hatches
-            .iter()
-            .find(|h| (&h.modules[0] == a && &h.modules[1] == b) || (&h.modules[0] == b && &h.modules[1] == a))
+        self.hatches.iter().find(|h| {
+            (&h.modules[0] == a && &h.modules[1] == b) || (&h.modules[0] == b && &h.modules[1] == a)
+        })
     }
 
     /// True when `p` lies in some keep-in box.
     pub fn contains_point(&self, p: &Vector3<f64>) -> bool {
-        self.modules.iter().flat_map(|m| &m.keepin_boxes).any(|b| b.contains(p))
+        self.modules
+            .iter()
+            .flat_map(|m| &m.keepin_boxes)
+            .any(|b| b.contains(p))
     }
 
     /// Keep-in check for a robot of radius `radius_m` centred at `p`: the centre and the 26
@@ -206,7 +239,11 @@ impl Station {
         // Fast path: one box holds the whole sphere.
         let r = Vector3::repeat(radius_m);
         let inside_one = self.modules.iter().flat_map(|m| &m.keepin_boxes).any(|b| {
-            Aabb { min_iss: b.min_iss + r, max_iss: b.max_iss - r }.contains(p)
+            Aabb {
+                min_iss: b.min_iss + r,
+                max_iss: b.max_iss - r,
+            }
+            .contains(p)
         });
         if inside_one {
             return true;
@@ -233,14 +270,17 @@ impl Station {
     /// The module whose centroid is nearest to `p`.
     pub fn nearest_module(&self, p: &Vector3<f64>) -> Option<&Module> {
         self.modules.iter().min_by(|a, b| {
-            (a.centroid_iss - p).norm().total_cmp(&(b.centroid_iss - p).norm())
+            (a.centroid_iss - p)
+                .norm()
+                .total_cmp(&(b.centroid_iss - p).norm())
         })
     }
 
     /// The sensed region: the module whose centroid is within [`SENSOR_RADIUS_M`] of `p`; when
     /// two qualify (Node 3 and the Cupola overlap) the nearer centroid wins. `None` between modules.
     pub fn sensed_module(&self, p: &Vector3<f64>) -> Option<&Module> {
-        self.nearest_module(p).filter(|m| (m.centroid_iss - p).norm() <= SENSOR_RADIUS_M)
+        self.nearest_module(p)
+            .filter(|m| (m.centroid_iss - p).norm() <= SENSOR_RADIUS_M)
     }
 
     /// Waypoints from module `from`'s centroid through the hatch to module `to`'s centroid,
@@ -270,11 +310,25 @@ mod tests {
     fn seven_modules_six_hatches() {
         let s = Station::default_iss().unwrap();
         let ids: Vec<_> = s.modules.iter().map(|m| m.id.as_str()).collect();
-        assert_eq!(ids, ["destiny", "unity", "harmony", "tranquility", "columbus", "kibo", "cupola"]);
+        assert_eq!(
+            ids,
+            [
+                "destiny",
+                "unity",
+                "harmony",
+                "tranquility",
+                "columbus",
+                "kibo",
+                "cupola"
+            ]
+        );
         assert_eq!(s.hatches.len(), 6);
         assert_eq!(s.module("JEM").unwrap().id, "kibo");
         assert_eq!(s.module("node 2").unwrap().id, "harmony");
-        assert_eq!(s.centroid("kibo").unwrap(), Vector3::new(10.9303, -7.2954, 4.8506));
+        assert_eq!(
+            s.centroid("kibo").unwrap(),
+            Vector3::new(10.9303, -7.2954, 4.8506)
+        );
         assert!(s.hatch_between("harmony", "kibo").is_some());
         assert!(s.hatch_between("kibo", "harmony").is_some());
         assert!(s.hatch_between("kibo", "columbus").is_none());
@@ -316,7 +370,10 @@ mod tests {
         let f = dir.join("s.json");
         std::fs::write(&f, r#"{"robot_collision_radius_m":0.25,"modules":[],"hatches":[{"modules":["a","b"],"centre_m":[0,0,0],"min_m":[0,0,0],"max_m":[1,1,1],"axis":"x"}]}"#).unwrap();
         let e = Station::load(&f).unwrap_err();
-        assert!(e.to_string().contains("s.json") && e.to_string().contains("unknown module"), "{e}");
+        assert!(
+            e.to_string().contains("s.json") && e.to_string().contains("unknown module"),
+            "{e}"
+        );
         std::fs::write(&f, "{").unwrap();
         assert!(matches!(Station::load(&f), Err(LoadError::Parse { .. })));
     }
