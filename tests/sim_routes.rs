@@ -41,7 +41,11 @@ fn fly(
     );
     check_invariants(&plant);
     let st = plant.stats();
-    let max_u = plant.trajectory().iter().flat_map(|r| r.applied_n).fold(0.0, f64::max);
+    let max_u = plant
+        .trajectory()
+        .iter()
+        .flat_map(|r| r.applied_n)
+        .fold(0.0, f64::max);
     let min_margin = plant
         .trajectory()
         .iter()
@@ -171,4 +175,18 @@ fn trajectory_csv_has_one_row_per_tick() {
     let path = std::env::temp_dir().join(format!("specrepair-traj-{}.csv", std::process::id()));
     plant.write_csv(&path).unwrap();
     assert_eq!(std::fs::read_to_string(&path).unwrap(), csv);
+}
+
+#[test]
+fn speed_option_paces_the_simulation() {
+    // 20x real time: each 16 ms tick takes at least 0.8 ms of wall time.
+    let config = PhysicalConfig {
+        speed: 20.0,
+        ..PhysicalConfig::default()
+    };
+    let mut plant = PhysicalPlant::builtin("harmony", config).unwrap();
+    let start = std::time::Instant::now();
+    assert_eq!(plant.advance("harmony").unwrap(), "harmony");
+    let ticks = plant.trajectory().len() as f64;
+    assert!(start.elapsed().as_secs_f64() >= ticks * 0.016 / 20.0 * 0.9);
 }
