@@ -35,6 +35,24 @@ fn fly(route: &[&str]) -> (PhysicalPlant<specrepair::adapters::builtin::BuiltinS
         end.position_iss
     );
     check_invariants(&plant);
+    let st = plant.stats();
+    let max_u = plant.trajectory().iter().flat_map(|r| r.applied_n).fold(0.0, f64::max);
+    let min_margin = plant
+        .trajectory()
+        .iter()
+        .map(|r| keepin_margin(plant.station(), &r.state.position_iss))
+        .fold(f64::INFINITY, f64::min);
+    eprintln!(
+        "{route:?}: simulated {:.1} s, {} ticks, {} saturated, max QP residual {:.2e}, max thrust {:.4} N, \
+         end error {:.3} m, smallest keep-in radius {:.3} m",
+        end.time_s,
+        st.ticks,
+        st.saturated_ticks,
+        st.max_residual,
+        max_u,
+        (end.position_iss - c).norm(),
+        min_margin
+    );
     let sensed_changes = plant.region_changes().iter().map(|c| c.region.clone()).collect();
     (
         plant,
@@ -43,6 +61,15 @@ fn fly(route: &[&str]) -> (PhysicalPlant<specrepair::adapters::builtin::BuiltinS
             sensed_changes,
         },
     )
+}
+
+/// Largest radius (to 1 cm) for which the keep-in check still passes at `p`.
+fn keepin_margin(st: &specrepair::sim::station::Station, p: &nalgebra::Vector3<f64>) -> f64 {
+    let mut r = 0.25;
+    while st.is_free(p, r + 0.01) && r < 2.0 {
+        r += 0.01;
+    }
+    r
 }
 
 fn check_invariants(plant: &PhysicalPlant<specrepair::adapters::builtin::BuiltinSim>) {
@@ -100,7 +127,9 @@ fn no_passage_between_modules_without_a_hatch() {
     for (from, to) in cases {
         let mut plant = PhysicalPlant::builtin(from, PhysicalConfig::default()).unwrap();
         match plant.advance(to) {
-            Err(ExecError::NoPassage { from: f, to: t }) => assert_eq!((f.as_str(), t.as_str()), (from, to)),
+            Err(ExecError::NoPassage { from: f, to: t }) => {
+                assert_eq!((f.as_str(), t.as_str()), (from, to))
+            }
             other => panic!("{from}->{to}: {other:?}"),
         }
         assert_eq!(plant.location(), from);
@@ -127,4 +156,18 @@ fn trajectory_csv_has_one_row_per_tick() {
     let path = std::env::temp_dir().join(format!("specrepair-traj-{}.csv", std::process::id()));
     plant.write_csv(&path).unwrap();
     assert_eq!(std::fs::read_to_string(&path).unwrap(), csv);
+}
+
+#[test]
+fn speed_option_paces_the_simulation() {
+    // 20x real time: each 16 ms tick takes at least 0.8 ms of wall time.
+    let config = PhysicalConfig {
+        speed: 20.0,
+        ..PhysicalConfig::default()
+    };
+    let mut plant = PhysicalPlant::builtin("harmony", config).unwrap();
+    let start = std::time::Instant::now();
+    assert_eq!(plant.advance("harmony").unwrap(), "harmony");
+    let ticks = plant.trajectory().len() as f64;
+    assert!(start.elapsed().as_secs_f64() >= ticks * 0.016 / 20.0 * 0.9);
 }
