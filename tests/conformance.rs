@@ -52,8 +52,9 @@ fn load(file: &str) -> spec::Spec {
     }
 }
 
-/// Rows whose slugs time is at most this run in the test; the rest run in the benchmark.
-const TEST_BUDGET_S: f64 = 30.0;
+/// Rows whose slugs time is at most this run in the test (keeping CI short); the rest run
+/// with `SPECREPAIR_FULL_CONFORMANCE=1` or in `cargo bench --bench corpus`.
+const TEST_BUDGET_S: f64 = 2.5;
 
 #[test]
 fn every_decided_row_agrees_with_slugs() {
