@@ -66,16 +66,7 @@ impl Simulator for BuiltinSim {
     }
 
     fn step(&mut self, thrusts_n: &[f64; NOZZLES], dt_s: f64) -> Result<RigidState, SimError> {
-        if !(dt_s.is_finite() && dt_s > 0.0) {
-            return Err(SimError::Failed(format!("step length {dt_s} s is not positive")));
-        }
-        if let Some(i) = thrusts_n.iter().position(|u| !(u.is_finite() && *u >= 0.0)) {
-            return Err(SimError::Failed(format!(
-                "nozzle {} thrust {} N is negative or not finite",
-                i + 1,
-                thrusts_n[i]
-            )));
-        }
+        super::check_step(thrusts_n, dt_s)?;
         let w = self.wrench_matrix * SVector::<f64, NOZZLES>::from(*thrusts_n);
         let force = Vector3::new(w[0], w[1], w[2]);
         let torque = Vector3::new(w[3], w[4], w[5]);

@@ -19,6 +19,22 @@ pub enum SimError {
     Failed(String),
 }
 
+/// Rejects a step request every simulator refuses: a non-positive or non-finite step length,
+/// or a negative or non-finite nozzle thrust.
+pub fn check_step(thrusts_n: &[f64; NOZZLES], dt_s: f64) -> Result<(), SimError> {
+    if !(dt_s.is_finite() && dt_s > 0.0) {
+        return Err(SimError::Failed(format!("step length {dt_s} s is not positive")));
+    }
+    if let Some(i) = thrusts_n.iter().position(|u| !(u.is_finite() && *u >= 0.0)) {
+        return Err(SimError::Failed(format!(
+            "nozzle {} thrust {} N is negative or not finite",
+            i + 1,
+            thrusts_n[i]
+        )));
+    }
+    Ok(())
+}
+
 /// A physics engine that flies the robot. Allocation and control stay in Rust; an
 /// implementation only integrates the dynamics.
 pub trait Simulator {

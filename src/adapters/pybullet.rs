@@ -434,16 +434,7 @@ impl Simulator for PyBulletSim {
     }
 
     fn step(&mut self, thrusts_n: &[f64; NOZZLES], dt_s: f64) -> Result<RigidState, SimError> {
-        if !(dt_s.is_finite() && dt_s > 0.0) {
-            return Err(SimError::Failed(format!("step length {dt_s} s is not positive")));
-        }
-        if let Some(i) = thrusts_n.iter().position(|u| !(u.is_finite() && *u >= 0.0)) {
-            return Err(SimError::Failed(format!(
-                "nozzle {} thrust {} N is negative or not finite",
-                i + 1,
-                thrusts_n[i]
-            )));
-        }
+        super::check_step(thrusts_n, dt_s)?;
         let reply = self.request(&json!({"cmd": "step", "thrusts_n": thrusts_n, "dt_s": dt_s}))?;
         self.state = self.read_state(&reply)?;
         self.last_contacts = reply["contacts"].as_u64().unwrap_or(0) as usize;

@@ -1400,44 +1400,12 @@ fn all_names(e: &Expr, ok: &dyn Fn(&str) -> bool) -> bool {
     }
 }
 
-/// One formula in slugsin's Polish notation.
+/// One formula in slugsin's Polish notation, after a separating space if needed.
 fn polish(e: &Expr, out: &mut String) {
-    let sep = |out: &mut String| {
-        if !out.is_empty() && !out.ends_with('\n') {
-            out.push(' ');
-        }
-    };
-    sep(out);
-    match e {
-        Expr::True => out.push('1'),
-        Expr::False => out.push('0'),
-        Expr::Var { name, next } => {
-            out.push_str(name);
-            if *next {
-                out.push('\'');
-            }
-        }
-        Expr::Not(a) => {
-            out.push('!');
-            polish(a, out);
-        }
-        Expr::And(a, b) | Expr::Or(a, b) | Expr::Xor(a, b) => {
-            out.push(match e {
-                Expr::And(..) => '&',
-                Expr::Or(..) => '|',
-                _ => '^',
-            });
-            polish(a, out);
-            polish(b, out);
-        }
-        Expr::Memory(v) => {
-            out.push_str(&format!("$ {}", v.len()));
-            for x in v {
-                polish(x, out);
-            }
-        }
-        Expr::Recall(i) => out.push_str(&format!("? {i}")),
+    if !out.is_empty() && !out.ends_with('\n') {
+        out.push(' ');
     }
+    super::slugsin::write_expr(e, out);
 }
 
 /// Replaces every memory buffer by its value, with `? i` substituted.
