@@ -81,6 +81,14 @@ fn main() {
     if std::env::args().any(|a| a == "--list") {
         return;
     }
+    // DIALOGUE_SIZES=64 (comma-separated) runs only those chain sizes, with the prior.
+    if let Ok(sizes) = std::env::var("DIALOGUE_SIZES") {
+        for n in sizes.split(',').filter_map(|s| s.trim().parse::<usize>().ok()) {
+            let (ms, q) = first_question(n, true, 1);
+            println!("  {n:>3} regions, prior        {ms:>10.1} ms  {q}");
+        }
+        return;
+    }
     println!("E1 (median of 20, per turn)");
     paper(
         "columbus",
