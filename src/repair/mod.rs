@@ -115,17 +115,8 @@ fn objects_of(command: &Command) -> Vec<String> {
 /// then unknown locations of the objects the command mentions.
 pub fn candidates(world: &World, task: &Task, cfg: &Config) -> Vec<Atom> {
     let mut conns = world.unknown_connections();
-    let pos = |id: &str| world.region(id).and_then(|r| r.position_iss);
-    let all_positioned = world.regions().iter().all(|r| r.position_iss.is_some());
-    if cfg.physical_prior && all_positioned {
-        let dist = |a: &Atom| match a {
-            Atom::Connected(x, y) => match (pos(x), pos(y)) {
-                (Some(p), Some(q)) => (0..3).map(|k| (p[k] - q[k]).powi(2)).sum::<f64>().sqrt(),
-                _ => f64::INFINITY,
-            },
-            Atom::ObjectIn(..) => f64::INFINITY,
-        };
-        conns.sort_by(|a, b| dist(a).total_cmp(&dist(b)));
+    if uses_prior(world, cfg) {
+        conns.sort_by(|a, b| cost(world, a).total_cmp(&cost(world, b)));
     }
     let objs = objects_of(&task.command);
     let mut out = conns;
@@ -151,6 +142,12 @@ fn hypothetical(world: &World, facts: &[&Atom]) -> Option<World> {
         w.add_fact(&(*a).clone().holds()).ok()?;
     }
     Some(w)
+}
+
+/// Whether candidates are ordered by the physical prior: asked for, and every region has a
+/// position.
+fn uses_prior(world: &World, cfg: &Config) -> bool {
+    cfg.physical_prior && world.regions().iter().all(|r| r.position_iss.is_some())
 }
 
 /// The prior cost of assuming `atom`: with positions, the squared distance between the two
@@ -192,8 +189,7 @@ fn candidate_sets(world: &World, cands: &[Atom], cfg: &Config) -> Vec<Vec<usize>
             }
         }
     }
-    let positioned = world.regions().iter().all(|r| r.position_iss.is_some());
-    if cfg.physical_prior && positioned {
+    if uses_prior(world, cfg) {
         let c: Vec<f64> = cands.iter().map(|a| cost(world, a)).collect();
         // Stable: equal costs keep size-then-queue order.
         sets.sort_by(|a, b| {
