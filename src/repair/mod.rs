@@ -201,16 +201,31 @@ fn candidate_sets(world: &World, cands: &[Atom], cfg: &Config) -> Vec<Vec<usize>
     sets
 }
 
+/// Node budget of the optimistic-world shortcut in [`diagnose`].
+const OPTIMISTIC_NODES: usize = 1 << 22;
+
 /// Diagnoses `task` in `world`: realizable, a minimal set of facts to ask about, or why not.
 pub fn diagnose(world: &World, start: &str, task: &Task, cfg: &Config) -> Result<Diagnosis, gr1::Exceeded> {
     if realizable(world, start, task)? {
         return Ok(Diagnosis::Realizable);
     }
     let cands = candidates(world, task, cfg);
-    // If even the world where every unknown fact holds does not work, nothing will.
+    // If even the world where every unknown fact holds does not work, nothing will. This is a
+    // shortcut only: with many regions the all-connected world is the costliest to solve, so
+    // it gets a smaller node budget and, past it, the search goes on.
     let optimistic = hypothetical(world, &cands.iter().collect::<Vec<_>>());
     let hopeful = match &optimistic {
-        Some(w) => realizable(w, start, task)?,
+        Some(w) => {
+            let opts = Options {
+                node_limit: solver_options().node_limit.min(OPTIMISTIC_NODES),
+                ..solver_options()
+            };
+            match gr1::realizable(&spec_for(w, start, task), &opts) {
+                Ok(r) => r,
+                Err(gr1::Exceeded::Nodes) => true,
+                Err(e) => return Err(e),
+            }
+        }
         None => false,
     };
     if !hopeful {
