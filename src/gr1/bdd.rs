@@ -127,6 +127,9 @@ fn relation_size(spec: &Spec, order: &[usize], cap: usize, work: &mut usize) -> 
 /// search is bounded by 24 times the nodes of the first evaluation ; skipped when the first evaluation builds over 200k nodes, so it is deterministic.
 pub fn sifted_order(spec: &Spec, node_limit: usize) -> Vec<usize> {
     const SIFT_MIN_WORK: usize = 500;
+    // Many small groups (Boolean-heavy specs such as LTLMoP's) cost more evaluations than
+    // sifting gains: fastslow_ICRA took 0.16 s unsifted and about 1 s sifted.
+    const MAX_SIFT_GROUPS: usize = 24;
     let (groups, mut arr) = force_groups(spec);
     let start = Instant::now();
     let mut work = 0;
@@ -144,7 +147,7 @@ pub fn sifted_order(spec: &Spec, node_limit: usize) -> Vec<usize> {
     let budget = work * 24;
     work = 0;
     let ng = arr.len();
-    if ng < 3 {
+    if !(3..=MAX_SIFT_GROUPS).contains(&ng) {
         return flatten(&groups, &arr);
     }
     let mut by_size: Vec<usize> = (0..ng).collect();
