@@ -334,10 +334,16 @@ impl Dialogue {
 
     /// Synthesize `task`; if unrealizable, ask about the next hypothesis or say why not.
     fn pursue(&mut self, task: Task, emit: &mut dyn FnMut(Reply)) {
-        self.last_spec = Some(repair::spec_for(&self.world, &self.location, &task));
-        match repair::diagnose(&self.world, &self.location, &task, &self.config) {
+        let spec = repair::spec_for(&self.world, &self.location, &task);
+        let diagnosis = repair::diagnose(&self.world, &self.location, &task, &self.config);
+        if let Ok(Diagnosis::Realizable) = diagnosis {
+            return self.execute(spec, emit);
+        }
+        // `:spec` shows the command's spec in the world as it is (before any hypothesis).
+        self.last_spec = Some(spec);
+        match diagnosis {
             Err(e) => emit(Reply::new(Kind::Error, format!("synthesis ran out of budget ({e:?})"))),
-            Ok(Diagnosis::Realizable) => self.execute(&task, emit),
+            Ok(Diagnosis::Realizable) => {}
             Ok(Diagnosis::Hopeless(why)) => emit(Reply::new(Kind::Answer, why)),
             Ok(Diagnosis::Ask(facts)) => {
                 let first = facts[0].clone();
@@ -348,8 +354,9 @@ impl Dialogue {
         }
     }
 
-    fn execute(&mut self, task: &Task, emit: &mut dyn FnMut(Reply)) {
-        let spec = repair::spec_for(&self.world, &self.location, task);
+    /// Synthesizes the (realizable) `spec`, announces the route it takes on the world model,
+    /// and runs it on the plant, emitting its events.
+    fn execute(&mut self, spec: Spec, emit: &mut dyn FnMut(Reply)) {
         let outcome = gr1::synthesize(&spec, &repair::solver_options());
         let strategy = match &outcome {
             Outcome::Realizable(s) => match s.strategy() {
@@ -369,65 +376,62 @@ impl Dialogue {
             }
         };
         let goals = spec.sys_liveness.clone();
+        self.last_spec = Some(spec);
         // The plan: the run on the world model.
-        let mut route = vec![self.location.clone()];
+        let mut planned = Vec::new();
         let mut abstract_plant = AbstractPlant::new(&self.location, self.world.kripke());
-        let planned = executor::run(&strategy, &mut abstract_plant, &goals, &mut |ev| {
-            if let Some(r) = ev.inputs.first().map(|i| i.trim_start_matches("in_").to_string())
-                && route.last() != Some(&r)
-            {
-                route.push(r);
-            }
-        });
-        if let Err(e) = planned {
+        if let Err(e) = executor::run(&strategy, &mut abstract_plant, &goals, &mut |ev| {
+            planned.push(ev.clone())
+        }) {
             return emit(Reply::new(
                 Kind::Error,
                 format!("the controller does not reach the goal: {e}"),
             ));
+        }
+        let mut route: Vec<&str> = Vec::new();
+        for r in planned
+            .iter()
+            .filter_map(|ev| ev.inputs.first())
+            .map(|i| i.trim_start_matches("in_"))
+        {
+            if route.last() != Some(&r) {
+                route.push(r);
+            }
         }
         let names: Vec<String> = route.iter().map(|r| format!("the {}", self.region_name(r))).collect();
         emit(Reply::new(
             Kind::Plan,
             format!("i can do that: {}", names.join(", then ")),
         ));
-        self.last_spec = Some(spec);
-        // The run on the real plant.
+        let event = |ev: &executor::Event| Reply {
+            kind: Kind::Event,
+            text: ev.to_string(),
+            inputs: ev.inputs.clone(),
+            outputs: ev.outputs.clone(),
+        };
+        // Without a simulator the world model is the plant: the planned run is the run.
+        let Some(factory) = &mut self.factory else {
+            planned.iter().for_each(|ev| emit(event(ev)));
+            self.last_strategy = Some(strategy);
+            return self.arrived(abstract_plant.location(), emit);
+        };
         let mut plant: Box<dyn Plant + Send> = match self.plant.take() {
             Some(p) => p,
-            None => match &mut self.factory {
-                Some(f) => match f.make(&self.location) {
-                    Ok(p) => p,
-                    Err(e) => {
-                        self.last_strategy = Some(strategy);
-                        return emit(Reply::new(Kind::Error, e.to_string()));
-                    }
-                },
-                None => Box::new(AbstractPlant::new(&self.location, self.world.kripke())),
+            None => match factory.make(&self.location) {
+                Ok(p) => p,
+                Err(e) => {
+                    self.last_strategy = Some(strategy);
+                    return emit(Reply::new(Kind::Error, e.to_string()));
+                }
             },
         };
-        let result = executor::run(&strategy, plant.as_mut(), &goals, &mut |ev| {
-            emit(Reply {
-                kind: Kind::Event,
-                text: ev.to_string(),
-                inputs: ev.inputs.clone(),
-                outputs: ev.outputs.clone(),
-            })
-        });
-        if let Some(f) = &mut self.factory {
-            f.after_run(plant.as_ref());
-        }
+        let result = executor::run(&strategy, plant.as_mut(), &goals, &mut |ev| emit(event(ev)));
+        factory.after_run(plant.as_ref());
         self.last_strategy = Some(strategy);
         match result {
             Ok(()) => {
-                self.location = plant.location();
-                let _ = self.world.set_robot_region(&self.location);
-                emit(Reply::new(
-                    Kind::Done,
-                    format!("done: i am in the {}", self.region_name(&self.location)),
-                ));
-                if self.factory.is_some() {
-                    self.plant = Some(plant);
-                }
+                self.arrived(plant.location(), emit);
+                self.plant = Some(plant);
             }
             Err(e) => {
                 self.location = plant.location();
@@ -442,10 +446,20 @@ impl Dialogue {
                     outputs: vec![],
                 });
                 emit(Reply::new(Kind::Error, format!("stopped: {e}")));
-                if keep && self.factory.is_some() {
+                if keep {
                     self.plant = Some(plant);
                 }
             }
         }
+    }
+
+    /// The run ended with the goal holding and the robot in `location`.
+    fn arrived(&mut self, location: String, emit: &mut dyn FnMut(Reply)) {
+        self.location = location;
+        let _ = self.world.set_robot_region(&self.location);
+        emit(Reply::new(
+            Kind::Done,
+            format!("done: i am in the {}", self.region_name(&self.location)),
+        ));
     }
 }

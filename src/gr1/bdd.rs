@@ -451,9 +451,8 @@ impl Bdds {
     }
 
     fn index(&self, name: &str) -> usize {
-        // The spec was validated by its parser; an unknown name here is a programming error
-        // upstream, reported as the constant false rather than a panic would be worse: we
-        // look it up and fall back to a fresh position past the end, which `var` rejects.
+        // Parsers reject undeclared names; one that slips through maps past the end, which
+        // `expr_in` turns into the constant false instead of panicking.
         self.index.get(name).copied().unwrap_or(usize::MAX)
     }
 

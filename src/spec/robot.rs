@@ -70,7 +70,6 @@ fn in_any(regions: &[String], next: bool) -> Expr {
 
 /// Builds the specification for `goal` in `world`, with the robot in `start` and the regions
 /// in `avoid` forbidden.
-#[allow(clippy::needless_range_loop)]
 pub fn generate(world: &World, start: &str, goal: &Goal, avoid: &[String]) -> Spec {
     let regions: Vec<String> = world.regions().iter().map(|r| r.id.clone()).collect();
     let ins: Vec<String> = regions.iter().map(|r| input(r)).collect();
@@ -78,31 +77,25 @@ pub fn generate(world: &World, start: &str, goal: &Goal, avoid: &[String]) -> Sp
     let kripke = world.kripke();
     let mut spec = Spec {
         inputs: ins.clone(),
+        outputs: outs.clone(),
         ..Spec::default()
     };
-    spec.outputs = outs.clone();
 
     // Initial state: where the robot is, commanding to stay.
-    spec.env_init = regions
-        .iter()
-        .map(|r| {
-            if r == start {
-                Expr::var(input(r))
-            } else {
-                Expr::var(input(r)).not()
-            }
-        })
-        .collect();
-    spec.sys_init = regions
-        .iter()
-        .map(|r| {
-            if r == start {
-                Expr::var(output(r))
-            } else {
-                Expr::var(output(r)).not()
-            }
-        })
-        .collect();
+    let only_start = |prop: fn(&str) -> String| -> Vec<Expr> {
+        regions
+            .iter()
+            .map(|r| {
+                if r == start {
+                    Expr::var(prop(r))
+                } else {
+                    Expr::var(prop(r)).not()
+                }
+            })
+            .collect()
+    };
+    spec.env_init = only_start(input);
+    spec.sys_init = only_start(output);
 
     // Environment: one sensed region; commanded moves are under way or complete.
     spec.env_trans.push(exactly_one(&ins, true));
@@ -166,9 +159,14 @@ pub fn generate(world: &World, start: &str, goal: &Goal, avoid: &[String]) -> Sp
             }
         }
         Goal::Sequence(stops) => {
-            // seen_k: stops 0..=k have been visited in order.
-            let n = stops.len();
-            for k in 0..n.saturating_sub(1) {
+            // seen_k: stops 0..=k have been visited in order; the goal is the last stop
+            // after all the others (an empty sequence is the unreachable goal 0).
+            let Some((last, before)) = stops.split_last() else {
+                spec.sys_liveness.push(Expr::False);
+                return spec;
+            };
+            let mut seen = Expr::True;
+            for (k, stop) in before.iter().enumerate() {
                 let name = format!("seen_{k}");
                 spec.outputs.push(name.clone());
                 spec.sys_init.push(Expr::var(name.clone()).not());
@@ -177,16 +175,15 @@ pub fn generate(world: &World, start: &str, goal: &Goal, avoid: &[String]) -> Sp
                 } else {
                     Expr::next(format!("seen_{}", k - 1))
                 };
-                let becomes = Expr::var(name.clone()).or(prev.and(in_any(&stops[k], true)));
-                spec.sys_trans.push(Expr::next(name).iff(becomes));
+                let becomes = Expr::var(name.clone()).or(prev.and(in_any(stop, true)));
+                spec.sys_trans.push(Expr::next(name.clone()).iff(becomes));
+                seen = Expr::var(name);
             }
-            let last = arrived(&stops[n - 1]);
-            let goal = if n > 1 {
-                last.and(Expr::var(format!("seen_{}", n - 2)))
+            spec.sys_liveness.push(if before.is_empty() {
+                arrived(last)
             } else {
-                last
-            };
-            spec.sys_liveness.push(goal);
+                arrived(last).and(seen)
+            });
         }
     }
     spec

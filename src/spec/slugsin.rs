@@ -8,7 +8,6 @@
 //! `? i`. Lines of init and transition sections are conjoined; each liveness line is a goal.
 
 use super::ast::{Expr, Section, Spec};
-use std::collections::HashSet;
 use std::fmt::Write as _;
 
 /// A parse error, with the 1-based line and column where it was found.
@@ -249,8 +248,7 @@ pub fn parse(text: &str) -> Result<Spec, ParseError> {
     let mut spec = Spec::default();
     let mut vars = std::collections::HashMap::new();
     let mut section: Option<Section> = None;
-    // Formula lines are parsed after all declarations are known? No: slugs requires
-    // declarations before use, in file order. We follow slugs.
+    // As in slugs, a variable must be declared before a formula line uses it.
     for (idx, raw) in text.lines().enumerate() {
         let line_no = idx + 1;
         let line = raw.trim();
@@ -391,28 +389,4 @@ pub fn write(spec: &Spec) -> String {
         out.push('\n');
     }
     out
-}
-
-/// Checks that every variable named in `spec`'s formulas is declared and allowed in its
-/// section, and that names are unique: what `parse` would check for a file.
-pub fn validate(spec: &Spec) -> Result<(), ParseError> {
-    let mut seen = HashSet::new();
-    for n in spec.inputs.iter().chain(&spec.outputs) {
-        if !valid_name(n) {
-            return Err(ParseError {
-                line: 0,
-                column: 0,
-                reason: ParseErrorKind::BadName(n.clone()),
-            });
-        }
-        if !seen.insert(n.as_str()) {
-            return Err(ParseError {
-                line: 0,
-                column: 0,
-                reason: ParseErrorKind::Duplicate(n.clone()),
-            });
-        }
-    }
-    // Round-trip through the text form: the writer is the reference for what is valid.
-    parse(&write(spec)).map(|_| ())
 }
