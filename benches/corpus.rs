@@ -33,12 +33,7 @@ fn main() {
             continue;
         }
         let text = std::fs::read_to_string(root.join(c[0])).expect("spec");
-        let s = if c[0].ends_with(".slugsin") || c[0].ends_with(".txt") {
-            spec::slugsin::parse(&text).map_err(|e| e.to_string())
-        } else {
-            spec::structured_to_spec(&text).map_err(|e| e.to_string())
-        };
-        let s = match s {
+        let s = match spec::parse_named(c[0], &text) {
             Ok(s) => s,
             Err(e) => {
                 println!("{}\t{}\t{}\terror: {e}", c[0], c[1], c[2]);

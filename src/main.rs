@@ -112,12 +112,7 @@ struct SynthArgs {
 fn load_spec(path: &Path) -> Result<spec::Spec, String> {
     let bytes = std::fs::read(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
     let text = String::from_utf8(bytes).map_err(|e| format!("{}: not valid UTF-8 ({e})", path.display()))?;
-    let name = path.to_string_lossy();
-    if name.ends_with(".structuredslugs") || name.ends_with(".structureslugs") {
-        spec::structured_to_spec(&text).map_err(|e| format!("{}: {e}", path.display()))
-    } else {
-        spec::slugsin::parse(&text).map_err(|e| format!("{}: {e}", path.display()))
-    }
+    spec::parse_named(&path.to_string_lossy(), &text).map_err(|e| format!("{}: {e}", path.display()))
 }
 
 fn synth(a: SynthArgs) -> Result<(), String> {

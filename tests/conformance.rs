@@ -45,11 +45,7 @@ fn rows() -> Vec<Row> {
 fn load(file: &str) -> spec::Spec {
     let path = corpus().join(file);
     let text = std::fs::read_to_string(&path).expect("spec readable");
-    if file.ends_with(".slugsin") || file.ends_with(".txt") {
-        spec::slugsin::parse(&text).unwrap_or_else(|e| panic!("{file}: {e}"))
-    } else {
-        spec::structured_to_spec(&text).unwrap_or_else(|e| panic!("{file}: {e}"))
-    }
+    spec::parse_named(file, &text).unwrap_or_else(|e| panic!("{file}: {e}"))
 }
 
 /// Rows whose slugs time is at most this run in the test (keeping CI short); the rest run
