@@ -335,10 +335,13 @@ impl Dialogue {
     /// Synthesize `task`; if unrealizable, ask about the next hypothesis or say why not.
     fn pursue(&mut self, task: Task, emit: &mut dyn FnMut(Reply)) {
         let spec = repair::spec_for(&self.world, &self.location, &task);
-        let diagnosis = repair::diagnose(&self.world, &self.location, &task, &self.config);
-        if let Ok(Diagnosis::Realizable) = diagnosis {
-            return self.execute(spec, emit);
-        }
+        // One synthesis decides and, when realizable, yields the controller; only an
+        // unrealizable spec goes on to the hypothetical worlds.
+        let diagnosis = match gr1::synthesize(&spec, &repair::solver_options()) {
+            Outcome::Realizable(solved) => return self.execute(spec, &solved, emit),
+            Outcome::Unrealizable(_) => repair::repair(&self.world, &self.location, &task, &self.config),
+            Outcome::BudgetExceeded { exceeded, .. } => Err(exceeded),
+        };
         // `:spec` shows the command's spec in the world as it is (before any hypothesis).
         self.last_spec = Some(spec);
         match diagnosis {
@@ -354,24 +357,15 @@ impl Dialogue {
         }
     }
 
-    /// Synthesizes the (realizable) `spec`, announces the route it takes on the world model,
-    /// and runs it on the plant, emitting its events.
-    fn execute(&mut self, spec: Spec, emit: &mut dyn FnMut(Reply)) {
-        let outcome = gr1::synthesize(&spec, &repair::solver_options());
-        let strategy = match &outcome {
-            Outcome::Realizable(s) => match s.strategy() {
-                Ok(st) => st,
-                Err(e) => {
-                    return emit(Reply::new(
-                        Kind::Error,
-                        format!("strategy extraction ran out of budget ({e:?})"),
-                    ));
-                }
-            },
-            _ => {
+    /// Extracts the controller of the realizable `spec`, announces the route it takes on the
+    /// world model, and runs it on the plant, emitting its events.
+    fn execute(&mut self, spec: Spec, solved: &gr1::Solved, emit: &mut dyn FnMut(Reply)) {
+        let strategy = match solved.strategy() {
+            Ok(st) => st,
+            Err(e) => {
                 return emit(Reply::new(
                     Kind::Error,
-                    "internal error: the specification stopped being realizable",
+                    format!("strategy extraction ran out of budget ({e:?})"),
                 ));
             }
         };

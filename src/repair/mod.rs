@@ -209,6 +209,12 @@ pub fn diagnose(world: &World, start: &str, task: &Task, cfg: &Config) -> Result
     if realizable(world, start, task)? {
         return Ok(Diagnosis::Realizable);
     }
+    repair(world, start, task, cfg)
+}
+
+/// [`diagnose`] for a task already known to be unrealizable in `world`: the facts to ask
+/// about, or why nothing can help (never [`Diagnosis::Realizable`]).
+pub fn repair(world: &World, start: &str, task: &Task, cfg: &Config) -> Result<Diagnosis, gr1::Exceeded> {
     let cands = candidates(world, task, cfg);
     // If even the world where every unknown fact holds does not work, nothing will. This is a
     // shortcut only: with many regions the all-connected world is the costliest to solve, so
