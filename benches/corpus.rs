@@ -1,7 +1,8 @@
 //! Benchmark: CPU time per spec on the slugs conformance corpus (both semantics), next to
 //! slugs' own times from `expected.tsv`. Run with `cargo bench --bench corpus`; set
-//! `CORPUS_FILTER=substring` to run a subset and `CORPUS_LIMIT_S` for the per-spec budget
-//! (default 300 s).
+//! `CORPUS_FILTER=substring[,substring…]` to run a subset (rows matching any of them),
+//! `CORPUS_SLUGS_MIN`/`CORPUS_SLUGS_MAX` to keep rows by slugs' time (rows without one count as
+//! infinitely slow), and `CORPUS_LIMIT_S` for the per-spec budget (default 300 s).
 
 use specrepair::gr1::{self, Semantics};
 use specrepair::spec;
@@ -25,11 +26,21 @@ fn main() {
         .ok()
         .and_then(|s| s.parse().ok())
         .unwrap_or(300.0);
+    let bound = |name: &str, default: f64| -> f64 {
+        std::env::var(name).ok().and_then(|s| s.parse().ok()).unwrap_or(default)
+    };
+    let (lo, hi) = (bound("CORPUS_SLUGS_MIN", 0.0), bound("CORPUS_SLUGS_MAX", f64::INFINITY));
+    let filters: Vec<&str> = filter.split(',').collect();
     let tsv = std::fs::read_to_string(root.join("expected.tsv")).expect("expected.tsv");
     println!("file\tsemantics\texpected\tours\tour_cpu_s\tour_wall_s\tslugs_s\tspeedup");
     for line in tsv.lines().skip(1) {
         let c: Vec<&str> = line.split('\t').collect();
-        if c.len() < 3 || !c[0].contains(&filter) || std::env::args().any(|a| a == "--list") {
+        let slugs_s = c.get(3).and_then(|x| x.parse::<f64>().ok()).unwrap_or(f64::INFINITY);
+        if c.len() < 3
+            || !filters.iter().any(|f| c[0].contains(f))
+            || !(lo..=hi).contains(&slugs_s)
+            || std::env::args().any(|a| a == "--list")
+        {
             continue;
         }
         let text = std::fs::read_to_string(root.join(c[0])).expect("spec");

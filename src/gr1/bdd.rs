@@ -14,9 +14,13 @@
 use crate::spec::{Expr, Spec};
 use oxidd::bcdd::{BCDDFunction, BCDDManagerRef};
 use oxidd::{
-    BooleanFunction, BooleanFunctionQuant, BooleanOperator, Function, FunctionSubst, Manager, ManagerRef, Subst,
+    BooleanFunction, BooleanFunctionQuant, BooleanOperator, FunctionSubst, LevelNo, Manager, ManagerRef,
+    Subst, VarNo,
 };
+use oxidd_core::LevelView;
 use std::collections::HashMap;
+use std::sync::{Arc, Mutex};
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::{Duration, Instant};
 
 /// A Boolean function over the game's variables.
@@ -66,6 +70,37 @@ pub struct Bdds {
     swap: Subst<F>,
     deadline: Option<Instant>,
     index: HashMap<String, usize>,
+    /// Inner-node capacity of the manager.
+    capacity: usize,
+    /// Reordering blocks, top to bottom (see [`Bdds::reorder`]).
+    blocks: Mutex<Vec<Vec<VarNo>>>,
+    /// Dynamic-reordering state.
+    dynamic: Mutex<Dynamic>,
+    /// Where [`Bdds::reorder`] leaves the order it found, for a later attempt.
+    hint: Arc<OrderHint>,
+    /// Whether the order came from an [`OrderHint`].
+    pub hinted: bool,
+}
+
+/// A variable order handed from one attempt at a spec to the next (the solver retries with a
+/// larger node table when one fills up).
+#[derive(Default)]
+pub struct OrderHint(Mutex<Option<Vec<Vec<VarNo>>>>);
+
+/// When [`Bdds::tick`] reorders next.
+#[derive(Default)]
+struct Dynamic {
+    enabled: bool,
+    /// Live nodes at which to reorder.
+    grow_at: usize,
+    /// Table size (live and dead nodes) at which to collect garbage and look.
+    check_at: usize,
+    /// Nodes collected since the last reordering.
+    churn: usize,
+    /// Live nodes after the last reordering.
+    after: usize,
+    /// Doubles whenever a reordering gained less than a tenth.
+    penalty: usize,
 }
 
 /// The group (integer variable) a declared name belongs to: the part before `@`.
@@ -105,79 +140,6 @@ pub fn static_order(spec: &Spec) -> Vec<usize> {
 fn flatten(groups: &[Vec<usize>], arr: &[usize]) -> Vec<usize> {
     // Most significant bit first within a group (better for comparisons with constants).
     arr.iter().flat_map(|&g| groups[g].iter().rev().copied()).collect()
-}
-
-/// Size of the transition relations under the variable order `order`, or `None` when they
-/// exceed `cap` nodes.
-fn relation_size(spec: &Spec, order: &[usize], cap: usize, work: &mut usize) -> Option<usize> {
-    let b = Bdds::with_order(spec, cap, 1 << 12, order, None).ok()?;
-    let r = (|| {
-        let e = b.conj(&spec.env_trans).ok()?;
-        let s = b.conj(&spec.sys_trans).ok()?;
-        Some(e.node_count() + s.node_count())
-    })();
-    *work += b.node_count().max(1);
-    r
-}
-
-/// [`static_order`] refined by sifting whole groups: each group in turn is tried at every
-/// position and kept where the transition relations are smallest (an order-level analogue of
-/// CUDD's group sifting, which slugs runs dynamically). Each evaluation builds the relations
-/// in a small scratch manager that gives up past four times the best size so far; the whole
-/// search is bounded by 24 times the nodes of the first evaluation ; skipped when the first evaluation builds over 200k nodes, so it is deterministic.
-pub fn sifted_order(spec: &Spec, node_limit: usize) -> Vec<usize> {
-    const SIFT_MIN_WORK: usize = 500;
-    // Many small groups (Boolean-heavy specs such as LTLMoP's) cost more evaluations than
-    // sifting gains: fastslow_ICRA took 0.16 s unsifted and about 1 s sifted.
-    const MAX_SIFT_GROUPS: usize = 24;
-    let (groups, mut arr) = force_groups(spec);
-    let start = Instant::now();
-    let mut work = 0;
-    // A scratch table of 2^18 nodes: creating a manager costs time in proportion to its
-    // capacity, and relations that do not fit are too costly to sift anyway.
-    let Some(mut best) = relation_size(spec, &flatten(&groups, &arr), node_limit.min(1 << 18), &mut work) else {
-        return flatten(&groups, &arr);
-    };
-    // Deterministic budget: nodes built over all evaluations (plus a wall-clock safety cap).
-    // Skipped when the relations are already large (one evaluation is then too costly) or
-    // tiny (nothing to gain; small robot specs are solved many times during repair).
-    if !(SIFT_MIN_WORK..=200_000).contains(&work) {
-        return flatten(&groups, &arr);
-    }
-    let budget = work * 24;
-    work = 0;
-    let ng = arr.len();
-    if !(3..=MAX_SIFT_GROUPS).contains(&ng) {
-        return flatten(&groups, &arr);
-    }
-    let mut by_size: Vec<usize> = (0..ng).collect();
-    by_size.sort_by_key(|&g| std::cmp::Reverse(groups[g].len()));
-    'outer: for &g in &by_size {
-        let from = arr.iter().position(|&x| x == g).unwrap_or(0);
-        let mut base = arr.clone();
-        base.remove(from);
-        let mut best_at = from;
-        for at in 0..ng {
-            if at == from {
-                continue;
-            }
-            if work > budget || start.elapsed() > Duration::from_secs(2) {
-                break 'outer;
-            }
-            let mut cand = base.clone();
-            cand.insert(at, g);
-            let cap = (best * 4).max(1 << 14);
-            if let Some(sz) = relation_size(spec, &flatten(&groups, &cand), cap, &mut work)
-                && sz < best
-            {
-                best = sz;
-                best_at = at;
-            }
-        }
-        base.insert(best_at, g);
-        arr = base;
-    }
-    flatten(&groups, &arr)
 }
 
 fn force_groups(spec: &Spec) -> (Vec<Vec<usize>>, Vec<usize>) {
@@ -300,12 +262,171 @@ fn force_groups(spec: &Spec) -> (Vec<Vec<usize>>, Vec<usize>) {
     (groups, best.1)
 }
 
+/// No dynamic reordering below this many live nodes (CUDD's first threshold is 4004).
+const REORDER_MIN_NODES: usize = 4096;
+
+/// See [`Bdds::enable_reordering`].
+const CHURN_PER_SIFT: usize = 4;
+
+/// Largest growth accepted while a block travels in one direction (CUDD's `maxGrowth`).
+const MAX_GROWTH: f64 = 1.2;
+
+static SWAPS: AtomicUsize = AtomicUsize::new(0);
+static TOUCHED: AtomicUsize = AtomicUsize::new(0);
+/// Why a sifting pass stopped early.
+struct Stop;
+
+/// Swaps level `u` with the level below, if the table has room for the nodes a swap may
+/// create (at most two per node on level `u`); a swap that ran out of room would abort.
+fn swap_down<M: Manager>(m: &M, u: LevelNo, cap: usize) -> Result<(), Stop>
+where
+    M::InnerNode: oxidd::HasLevel,
+{
+    let need = 2 * m.level(u).len() + 1024;
+    let room = |m: &M| m.num_inner_nodes() + need < cap / 10 * 9;
+    if !room(m) {
+        m.gc();
+        if !room(m) {
+            return Err(Stop);
+        }
+    }
+    // SAFETY: called inside `Manager::reorder` on a manager we hold exclusively, and
+    // `u + 1 < num_levels` because every caller swaps inside the block list.
+    SWAPS.fetch_add(1, Ordering::Relaxed);
+    TOUCHED.fetch_add(need, Ordering::Relaxed);
+    unsafe { oxidd_reorder::level_down(m, u) };
+    Ok(())
+}
+
+/// Moves the block of `wa` levels starting at level `start` below the `wb` levels under it,
+/// keeping both blocks' internal order.
+fn block_down<M: Manager>(m: &M, start: usize, wa: usize, wb: usize, cap: usize) -> Result<(), Stop>
+where
+    M::InnerNode: oxidd::HasLevel,
+{
+    for i in (0..wa).rev() {
+        for j in 0..wb {
+            swap_down(m, (start + i + j) as LevelNo, cap)?;
+        }
+    }
+    Ok(())
+}
+
+/// The sifting pass of [`Bdds::reorder`] over `blocks` (top to bottom), inside `reorder`.
+fn sift_blocks<M: Manager>(m: &mut M, blocks: &mut [Vec<VarNo>], cap: usize, deadline: Option<Instant>)
+where
+    M::InnerNode: oxidd::HasLevel,
+{
+    let m = &*m;
+    let n = blocks.len();
+    // Block sizes in nodes decide the order in which blocks are sifted (largest first).
+    let level_nodes = |b: &[VarNo]| -> usize { b.iter().map(|&v| m.level(m.var_to_level(v)).len()).sum() };
+    let mut todo: Vec<(usize, Vec<VarNo>)> =
+        blocks.iter().map(|b| (level_nodes(b) / b.len().max(1), b.clone())).collect();
+    todo.sort_by_key(|(size, _)| std::cmp::Reverse(*size));
+    let start_of = |blocks: &[Vec<VarNo>], p: usize| -> usize { blocks[..p].iter().map(Vec::len).sum() };
+    // Moves the block at position p one position down (swapping it with the block below).
+    let down = |blocks: &mut [Vec<VarNo>], p: usize| -> Result<(), Stop> {
+        block_down(m, start_of(blocks, p), blocks[p].len(), blocks[p + 1].len(), cap)?;
+        blocks.swap(p, p + 1);
+        Ok(())
+    };
+    for (_, key) in todo {
+        if deadline.is_some_and(|d| Instant::now() > d) {
+            return;
+        }
+        let Some(mut p) = blocks.iter().position(|b| *b == key) else {
+            continue;
+        };
+        let mut best = (m.num_inner_nodes(), p);
+        let limit = |best: usize| (best as f64 * MAX_GROWTH) as usize;
+        let run = |blocks: &mut [Vec<VarNo>], p: &mut usize, best: &mut (usize, usize)| -> Result<(), Stop> {
+            // Nearer end first, then the other end, then back to the best position.
+            let up_first = *p < n / 2;
+            for dir in [up_first, !up_first] {
+                loop {
+                    if dir {
+                        if *p == 0 {
+                            break;
+                        }
+                        down(blocks, *p - 1)?;
+                        *p -= 1;
+                    } else {
+                        if *p + 1 == n {
+                            break;
+                        }
+                        down(blocks, *p)?;
+                        *p += 1;
+                    }
+                    let size = m.num_inner_nodes();
+                    if size < best.0 {
+                        *best = (size, *p);
+                    } else if size > limit(best.0) {
+                        break;
+                    }
+                }
+            }
+            while *p > best.1 {
+                down(blocks, *p - 1)?;
+                *p -= 1;
+            }
+            while *p < best.1 {
+                down(blocks, *p)?;
+                *p += 1;
+            }
+            Ok(())
+        };
+        let before = best.0;
+        if run(blocks, &mut p, &mut best).is_err() {
+            return;
+        }
+        m.gc();
+        if std::env::var_os("SR_TRACE").is_some() {
+            eprintln!("   block {} levels: {} -> {} (swaps so far {})", key.len(), before, m.num_inner_nodes(), SWAPS.load(Ordering::Relaxed));
+        }
+    }
+}
+
 impl Bdds {
-    /// Creates the manager for `spec`'s variables with room for `node_limit` inner nodes.
-    pub fn new(spec: &Spec, node_limit: usize, time_limit: Option<Duration>) -> R<Bdds> {
+    /// Creates the manager for `spec`'s variables with room for `node_limit` inner nodes, in
+    /// the [`static_order`]; [`Bdds::reorder`] later refines it in place.
+    pub fn new(spec: &Spec, node_limit: usize, time_limit: Option<Duration>, hint: Arc<OrderHint>) -> R<Bdds> {
         let deadline = time_limit.map(|d| Instant::now() + d);
-        let order = sifted_order(spec, node_limit);
-        Bdds::with_order(spec, node_limit, node_limit.clamp(1 << 12, 1 << 22), &order, deadline)
+        let (groups, arr) = force_groups(spec);
+        let order = flatten(&groups, &arr);
+        let mut b = Bdds::with_order(spec, node_limit, node_limit.clamp(1 << 12, 1 << 22), &order, deadline)?;
+        // Blocks of variable numbers (levels at creation) that move together when reordering:
+        // every bit of one integer, current and next copy, in the created order.
+        let mut rank = vec![0usize; order.len()];
+        for (r, &k) in order.iter().enumerate() {
+            rank[k] = r;
+        }
+        let mut blocks: Vec<Vec<VarNo>> = arr
+            .iter()
+            .map(|&g| {
+                groups[g]
+                    .iter()
+                    .rev()
+                    .flat_map(|&k| [(2 * rank[k]) as VarNo, (2 * rank[k] + 1) as VarNo])
+                    .collect()
+            })
+            .collect();
+        // An order found by an earlier attempt on the same spec (with a smaller table) is
+        // taken over while the manager holds nothing but the variables, which is cheap.
+        let found = hint.0.lock().unwrap_or_else(|e| e.into_inner()).clone();
+        if let Some(found) = found {
+            let flat: Vec<VarNo> = found.iter().flatten().copied().collect();
+            let mut sorted = flat.clone();
+            sorted.sort_unstable();
+            if sorted.iter().copied().eq(0..(2 * order.len()) as VarNo) {
+                b.mgr.with_manager_exclusive(|m| oxidd_reorder::set_var_order_seq(m, &flat));
+                blocks = found;
+                b.hinted = true;
+            }
+        }
+        b.hint = hint;
+        b.blocks = Mutex::new(blocks);
+        Ok(b)
     }
 
     /// Creates the manager with the given variable order (`order[r]` is the declared variable
@@ -367,15 +488,103 @@ impl Bdds {
             swap,
             deadline,
             index,
+            capacity: node_limit,
+            blocks: Mutex::new(Vec::new()),
+            dynamic: Mutex::new(Dynamic::default()),
+            hint: Arc::default(),
+            hinted: false,
         })
     }
 
-    /// Fails with [`Exceeded::Time`] once the time budget has passed.
+    /// Fails with [`Exceeded::Time`] once the time budget has passed. Between operations it
+    /// is also where dynamic reordering happens (see [`Bdds::enable_reordering`]).
     pub fn tick(&self) -> R<()> {
-        match self.deadline {
-            Some(d) if Instant::now() > d => Err(Exceeded::Time),
-            _ => Ok(()),
+        if let Some(d) = self.deadline
+            && Instant::now() > d
+        {
+            return Err(Exceeded::Time);
         }
+        let count = self.node_count();
+        let mut st = self.dynamic.lock().unwrap_or_else(|e| e.into_inner());
+        if !st.enabled || count <= st.check_at {
+            return Ok(());
+        }
+        let live = self.mgr.with_manager_shared(|m| {
+            m.gc();
+            m.num_inner_nodes()
+        });
+        st.churn += count.saturating_sub(live);
+        let blocks = self.blocks.lock().map_or(0, |b| b.len());
+        let churn_limit = CHURN_PER_SIFT * st.penalty * blocks * st.after.max(REORDER_MIN_NODES);
+        if live > st.grow_at || st.churn > churn_limit {
+            drop(st);
+            self.reorder();
+        } else {
+            st.check_at = st.grow_at.min(live + live.max(REORDER_MIN_NODES));
+        }
+        Ok(())
+    }
+
+    /// Enables dynamic reordering from [`Bdds::tick`] (off until this is called). A sifting
+    /// pass costs about `blocks × live nodes` node visits, so it runs when the work since the
+    /// last one (nodes created and collected again) reaches [`CHURN_PER_SIFT`] times that,
+    /// or when the live nodes have doubled (CUDD's rule, which slugs relies on). A pass that
+    /// gained little makes the next one wait twice as long.
+    pub fn enable_reordering(&self) {
+        let live = self.mgr.with_manager_shared(|m| {
+            m.gc();
+            m.num_inner_nodes()
+        });
+        let mut st = self.dynamic.lock().unwrap_or_else(|e| e.into_inner());
+        *st = Dynamic {
+            enabled: true,
+            grow_at: (2 * live).max(REORDER_MIN_NODES),
+            check_at: live + live.max(REORDER_MIN_NODES),
+            churn: 0,
+            after: live,
+            penalty: 1,
+        };
+    }
+
+    /// Group sifting in place (Rudell's sifting over blocks, as CUDD's `CUDD_REORDER_GROUP_SIFT`
+    /// with the current/next copies and the bits of one integer kept together): each block in
+    /// turn, largest first, moves through every position by adjacent level swaps and stays
+    /// where the table was smallest. A direction is abandoned once the table grows past 1.2
+    /// times the best size. Stops early, leaving a valid order, at the time limit or when the
+    /// node table is too full to swap safely. Returns the live-node count afterwards.
+    pub fn reorder(&self) -> usize {
+        let mut blocks = self.blocks.lock().unwrap_or_else(|e| e.into_inner());
+        let cap = self.capacity;
+        let deadline = self.deadline;
+        let t0 = Instant::now();
+        let mut before = 0;
+        let live = self.mgr.with_manager_exclusive(|m| {
+            m.gc();
+            before = m.num_inner_nodes();
+            if std::env::var_os("SR_TRACE").is_some() {
+                eprintln!("reorder: {} blocks, {} nodes", blocks.len(), m.num_inner_nodes());
+            }
+            if blocks.len() >= 2 {
+                m.reorder(|m| sift_blocks(m, &mut blocks, cap, deadline));
+                m.gc();
+            }
+            m.num_inner_nodes()
+        });
+        *self.hint.0.lock().unwrap_or_else(|e| e.into_inner()) = Some(blocks.clone());
+        drop(blocks);
+        let mut st = self.dynamic.lock().unwrap_or_else(|e| e.into_inner());
+        if live * 10 > before * 9 {
+            st.penalty = (st.penalty * 2).min(1 << 10);
+        }
+        st.grow_at = (2 * live).max(REORDER_MIN_NODES);
+        st.check_at = st.grow_at.min(live + live.max(REORDER_MIN_NODES));
+        st.churn = 0;
+        st.after = live;
+        drop(st);
+        if std::env::var_os("SR_TRACE").is_some() {
+            eprintln!("  -> {} nodes in {:.3} s swaps {} touched {}", live, t0.elapsed().as_secs_f64(), SWAPS.load(Ordering::Relaxed), TOUCHED.load(Ordering::Relaxed));
+        }
+        live
     }
 
     /// Number of live inner nodes in the manager.

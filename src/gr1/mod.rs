@@ -22,6 +22,8 @@ pub use solve::{Options, Semantics};
 pub use strategy::{Node, Strategy};
 
 use crate::spec::Spec;
+use bdd::OrderHint;
+use std::sync::Arc;
 use std::time::Instant;
 
 /// A solved game, kept so that strategies can be extracted on demand.
@@ -72,14 +74,16 @@ impl Outcome {
 const FIRST_CAPACITY: usize = 1 << 16;
 
 /// Runs `f` with growing node capacities until it succeeds or the node limit is reached.
-fn with_growing_table<T>(opts: &Options, mut f: impl FnMut(&Options) -> bdd::R<T>) -> bdd::R<T> {
+/// Each attempt starts from the variable order the previous one found.
+fn with_growing_table<T>(opts: &Options, mut f: impl FnMut(&Options, Arc<OrderHint>) -> bdd::R<T>) -> bdd::R<T> {
     let mut cap = FIRST_CAPACITY.min(opts.node_limit);
+    let hint = Arc::new(OrderHint::default());
     let deadline = opts.time_limit.map(|d| Instant::now() + d);
     loop {
         let mut o = opts.clone();
         o.node_limit = cap;
         o.time_limit = deadline.map(|d| d.saturating_duration_since(Instant::now()));
-        match f(&o) {
+        match f(&o, hint.clone()) {
             Err(Exceeded::Nodes) if cap < opts.node_limit => cap = cap.saturating_mul(16).min(opts.node_limit),
             r => return r,
         }
@@ -89,8 +93,8 @@ fn with_growing_table<T>(opts: &Options, mut f: impl FnMut(&Options) -> bdd::R<T
 /// Decides realizability of `spec` (and prepares strategy extraction).
 pub fn synthesize(spec: &Spec, opts: &Options) -> Outcome {
     let start = Instant::now();
-    let run = |opts: &Options| -> bdd::R<Outcome> {
-        let mut game = solve::Game::new(spec, opts)?;
+    let run = |opts: &Options, hint| -> bdd::R<Outcome> {
+        let mut game = solve::Game::with_hint(spec, opts, hint)?;
         let winning = if opts.cooperative {
             solve::winning_cooperative(&mut game)?
         } else {
@@ -120,8 +124,8 @@ pub fn synthesize(spec: &Spec, opts: &Options) -> Outcome {
 
 /// Decides realizability only (no strategy data kept; faster).
 pub fn realizable(spec: &Spec, opts: &Options) -> Result<bool, Exceeded> {
-    with_growing_table(opts, |opts| {
-        let mut game = solve::Game::new(spec, opts)?;
+    with_growing_table(opts, |opts, hint| {
+        let mut game = solve::Game::with_hint(spec, opts, hint)?;
         let w = if opts.cooperative {
             solve::winning_cooperative(&mut game)?
         } else {

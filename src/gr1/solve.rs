@@ -12,7 +12,8 @@
 //! keep a way open for the environment to reach its own goals.
 
 use super::bdd::ops::Ops;
-use super::bdd::{Bdds, F, R};
+use super::bdd::{Bdds, F, OrderHint, R};
+use std::sync::Arc;
 use crate::spec::Spec;
 use std::time::Duration;
 
@@ -50,6 +51,10 @@ impl Default for Options {
     }
 }
 
+/// Specs whose BDDs (relations, goals, initial conditions) have fewer nodes than this are
+/// solved in the static order: sifting them costs more than it saves.
+const INITIAL_SIFT_MIN_NODES: usize = 2000;
+
 /// The symbolic game built from a specification.
 pub struct Game {
     /// Manager and variable bookkeeping.
@@ -71,7 +76,14 @@ pub struct Game {
 impl Game {
     /// Builds the BDDs of `spec`.
     pub fn new(spec: &Spec, opts: &Options) -> R<Game> {
-        let b = Bdds::new(spec, opts.node_limit, opts.time_limit)?;
+        Game::with_hint(spec, opts, Arc::default())
+    }
+
+    /// [`Game::new`], starting from the variable order an earlier attempt left in `hint`
+    /// (and leaving the order it finds there).
+    pub fn with_hint(spec: &Spec, opts: &Options, hint: Arc<OrderHint>) -> R<Game> {
+        let t0 = std::time::Instant::now();
+        let b = Bdds::new(spec, opts.node_limit, opts.time_limit, hint)?;
         let goals = |es: &[crate::spec::Expr]| -> R<Vec<F>> {
             if es.is_empty() {
                 Ok(vec![b.t()])
@@ -81,15 +93,49 @@ impl Game {
         };
         let assumptions = goals(&spec.env_liveness)?;
         let guarantees = goals(&spec.sys_liveness)?;
-        Ok(Game {
-            init_env: b.conj(&spec.env_init)?,
-            init_sys: b.conj(&spec.sys_init)?,
-            safety_env: b.conj(&spec.env_trans)?,
-            safety_sys: b.conj(&spec.sys_trans)?,
+        let init_env = b.conj(&spec.env_init)?;
+        let init_sys = b.conj(&spec.sys_init)?;
+        let lines = |es: &[crate::spec::Expr]| -> R<Vec<F>> { es.iter().map(|e| b.expr(e)).collect() };
+        let env_lines = lines(&spec.env_trans)?;
+        let sys_lines = lines(&spec.sys_trans)?;
+        if std::env::var_os("SR_TRACE").is_some() {
+            eprintln!("lines {:.3} s, {} nodes", t0.elapsed().as_secs_f64(), b.node_count());
+        }
+        // Sift the separate lines (cheap: small BDDs) before conjoining them: the static
+        // order only guesses, and the relations are what every fixpoint step works on.
+        if !b.hinted && std::env::var_os("SR_SIFT0").is_some() && b.node_count() >= INITIAL_SIFT_MIN_NODES {
+            b.reorder();
+        }
+        let conj = |fs: Vec<F>| -> R<F> {
+            let mut acc = b.t();
+            for f in fs {
+                b.tick()?;
+                acc = acc.and(&f)?;
+            }
+            Ok(acc)
+        };
+        let safety_env = conj(env_lines)?;
+        let safety_sys = conj(sys_lines)?;
+        let game = Game {
+            init_env,
+            init_sys,
+            safety_env,
+            safety_sys,
             assumptions,
             guarantees,
             b,
-        })
+        };
+        if std::env::var_os("SR_TRACE").is_some() {
+            eprintln!("build {:.3} s, {} nodes", t0.elapsed().as_secs_f64(), game.b.node_count());
+        }
+        if std::env::var_os("SR_SIFT1").is_some() && game.b.node_count() >= INITIAL_SIFT_MIN_NODES {
+            game.b.reorder();
+        }
+        if std::env::var_os("SR_NODYN").is_none() {
+            game.b.enable_reordering();
+        }
+        game.b.tick()?;
+        Ok(game)
     }
 }
 
