@@ -525,6 +525,11 @@ impl Bdds {
         Ok(())
     }
 
+    /// Turns dynamic reordering off again.
+    pub fn disable_reordering(&self) {
+        self.dynamic.lock().unwrap_or_else(|e| e.into_inner()).enabled = false;
+    }
+
     /// Enables dynamic reordering from [`Bdds::tick`] (off until this is called). A sifting
     /// pass costs about `blocks × live nodes` node visits, so it runs when the work since the
     /// last one (nodes created and collected again) reaches [`CHURN_PER_SIFT`] times that,

@@ -103,8 +103,11 @@ impl Game {
         }
         // Sift the separate lines (cheap: small BDDs) before conjoining them: the static
         // order only guesses, and the relations are what every fixpoint step works on.
-        if !b.hinted && std::env::var_os("SR_SIFT0").is_some() && b.node_count() >= INITIAL_SIFT_MIN_NODES {
+        if !b.hinted && b.node_count() >= INITIAL_SIFT_MIN_NODES {
             b.reorder();
+        }
+        if std::env::var_os("SR_NODYN").is_none() {
+            b.enable_reordering();
         }
         let conj = |fs: Vec<F>| -> R<F> {
             let mut acc = b.t();
@@ -116,6 +119,9 @@ impl Game {
         };
         let safety_env = conj(env_lines)?;
         let safety_sys = conj(sys_lines)?;
+        if std::env::var_os("SR_FIXDYN").is_none() {
+            b.disable_reordering();
+        }
         let game = Game {
             init_env,
             init_sys,
@@ -130,9 +136,6 @@ impl Game {
         }
         if std::env::var_os("SR_SIFT1").is_some() && game.b.node_count() >= INITIAL_SIFT_MIN_NODES {
             game.b.reorder();
-        }
-        if std::env::var_os("SR_NODYN").is_none() {
-            game.b.enable_reordering();
         }
         game.b.tick()?;
         Ok(game)
