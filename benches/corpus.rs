@@ -26,9 +26,8 @@ fn main() {
         .ok()
         .and_then(|s| s.parse().ok())
         .unwrap_or(300.0);
-    let bound = |name: &str, default: f64| -> f64 {
-        std::env::var(name).ok().and_then(|s| s.parse().ok()).unwrap_or(default)
-    };
+    let bound =
+        |name: &str, default: f64| -> f64 { std::env::var(name).ok().and_then(|s| s.parse().ok()).unwrap_or(default) };
     let (lo, hi) = (bound("CORPUS_SLUGS_MIN", 0.0), bound("CORPUS_SLUGS_MAX", f64::INFINITY));
     let filters: Vec<&str> = filter.split(',').collect();
     let tsv = std::fs::read_to_string(root.join("expected.tsv")).expect("expected.tsv");

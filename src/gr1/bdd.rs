@@ -14,13 +14,11 @@
 use crate::spec::{Expr, Spec};
 use oxidd::bcdd::{BCDDFunction, BCDDManagerRef};
 use oxidd::{
-    BooleanFunction, BooleanFunctionQuant, BooleanOperator, FunctionSubst, LevelNo, Manager, ManagerRef,
-    Subst, VarNo,
+    BooleanFunction, BooleanFunctionQuant, BooleanOperator, FunctionSubst, LevelNo, Manager, ManagerRef, Subst, VarNo,
 };
 use oxidd_core::LevelView;
 use std::collections::HashMap;
 use std::sync::{Arc, Mutex};
-use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::{Duration, Instant};
 
 /// A Boolean function over the game's variables.
@@ -271,8 +269,6 @@ const CHURN_PER_SIFT: usize = 4;
 /// Largest growth accepted while a block travels in one direction (CUDD's `maxGrowth`).
 const MAX_GROWTH: f64 = 1.2;
 
-static SWAPS: AtomicUsize = AtomicUsize::new(0);
-static TOUCHED: AtomicUsize = AtomicUsize::new(0);
 /// Why a sifting pass stopped early.
 struct Stop;
 
@@ -292,8 +288,6 @@ where
     }
     // SAFETY: called inside `Manager::reorder` on a manager we hold exclusively, and
     // `u + 1 < num_levels` because every caller swaps inside the block list.
-    SWAPS.fetch_add(1, Ordering::Relaxed);
-    TOUCHED.fetch_add(need, Ordering::Relaxed);
     unsafe { oxidd_reorder::level_down(m, u) };
     Ok(())
 }
@@ -321,8 +315,10 @@ where
     let n = blocks.len();
     // Block sizes in nodes decide the order in which blocks are sifted (largest first).
     let level_nodes = |b: &[VarNo]| -> usize { b.iter().map(|&v| m.level(m.var_to_level(v)).len()).sum() };
-    let mut todo: Vec<(usize, Vec<VarNo>)> =
-        blocks.iter().map(|b| (level_nodes(b) / b.len().max(1), b.clone())).collect();
+    let mut todo: Vec<(usize, Vec<VarNo>)> = blocks
+        .iter()
+        .map(|b| (level_nodes(b) / b.len().max(1), b.clone()))
+        .collect();
     todo.sort_by_key(|(size, _)| std::cmp::Reverse(*size));
     let start_of = |blocks: &[Vec<VarNo>], p: usize| -> usize { blocks[..p].iter().map(Vec::len).sum() };
     // Moves the block at position p one position down (swapping it with the block below).
@@ -376,14 +372,10 @@ where
             }
             Ok(())
         };
-        let before = best.0;
         if run(blocks, &mut p, &mut best).is_err() {
             return;
         }
         m.gc();
-        if std::env::var_os("SR_TRACE").is_some() {
-            eprintln!("   block {} levels: {} -> {} (swaps so far {})", key.len(), before, m.num_inner_nodes(), SWAPS.load(Ordering::Relaxed));
-        }
     }
 }
 
@@ -419,7 +411,8 @@ impl Bdds {
             let mut sorted = flat.clone();
             sorted.sort_unstable();
             if sorted.iter().copied().eq(0..(2 * order.len()) as VarNo) {
-                b.mgr.with_manager_exclusive(|m| oxidd_reorder::set_var_order_seq(m, &flat));
+                b.mgr
+                    .with_manager_exclusive(|m| oxidd_reorder::set_var_order_seq(m, &flat));
                 blocks = found;
                 b.hinted = true;
             }
@@ -559,6 +552,7 @@ impl Bdds {
     /// node table is too full to swap safely. Returns the live-node count afterwards.
     pub fn reorder(&self) -> usize {
         let mut blocks = self.blocks.lock().unwrap_or_else(|e| e.into_inner());
+        let n_blocks = blocks.len();
         let cap = self.capacity;
         let deadline = self.deadline;
         let t0 = Instant::now();
@@ -566,9 +560,6 @@ impl Bdds {
         let live = self.mgr.with_manager_exclusive(|m| {
             m.gc();
             before = m.num_inner_nodes();
-            if std::env::var_os("SR_TRACE").is_some() {
-                eprintln!("reorder: {} blocks, {} nodes", blocks.len(), m.num_inner_nodes());
-            }
             if blocks.len() >= 2 {
                 m.reorder(|m| sift_blocks(m, &mut blocks, cap, deadline));
                 m.gc();
@@ -586,9 +577,13 @@ impl Bdds {
         st.churn = 0;
         st.after = live;
         drop(st);
-        if std::env::var_os("SR_TRACE").is_some() {
-            eprintln!("  -> {} nodes in {:.3} s swaps {} touched {}", live, t0.elapsed().as_secs_f64(), SWAPS.load(Ordering::Relaxed), TOUCHED.load(Ordering::Relaxed));
-        }
+        tracing::debug!(
+            blocks = n_blocks,
+            before,
+            after = live,
+            seconds = t0.elapsed().as_secs_f64(),
+            "sifted"
+        );
         live
     }
 

@@ -13,8 +13,8 @@
 
 use super::bdd::ops::Ops;
 use super::bdd::{Bdds, F, OrderHint, R};
-use std::sync::Arc;
 use crate::spec::Spec;
+use std::sync::Arc;
 use std::time::Duration;
 
 /// How initial states are quantified.
@@ -51,8 +51,9 @@ impl Default for Options {
     }
 }
 
-/// Specs whose BDDs (relations, goals, initial conditions) have fewer nodes than this are
-/// solved in the static order: sifting them costs more than it saves.
+/// Specs whose formula lines (with goals and initial conditions) have fewer BDD nodes than
+/// this start in the static order without a first sifting pass: it would cost more than it
+/// saves (the dialogue's small robot specs are solved many times per repair).
 const INITIAL_SIFT_MIN_NODES: usize = 2000;
 
 /// The symbolic game built from a specification.
@@ -98,17 +99,12 @@ impl Game {
         let lines = |es: &[crate::spec::Expr]| -> R<Vec<F>> { es.iter().map(|e| b.expr(e)).collect() };
         let env_lines = lines(&spec.env_trans)?;
         let sys_lines = lines(&spec.sys_trans)?;
-        if std::env::var_os("SR_TRACE").is_some() {
-            eprintln!("lines {:.3} s, {} nodes", t0.elapsed().as_secs_f64(), b.node_count());
-        }
         // Sift the separate lines (cheap: small BDDs) before conjoining them: the static
         // order only guesses, and the relations are what every fixpoint step works on.
         if !b.hinted && b.node_count() >= INITIAL_SIFT_MIN_NODES {
             b.reorder();
         }
-        if std::env::var_os("SR_NODYN").is_none() {
-            b.enable_reordering();
-        }
+        b.enable_reordering();
         let conj = |fs: Vec<F>| -> R<F> {
             let mut acc = b.t();
             for f in fs {
@@ -119,9 +115,10 @@ impl Game {
         };
         let safety_env = conj(env_lines)?;
         let safety_sys = conj(sys_lines)?;
-        if std::env::var_os("SR_FIXDYN").is_none() {
-            b.disable_reordering();
-        }
+        // Reordering during the fixpoint was measured to cost more than it gains (e.g.
+        // moving_obstacle 24x24: 0.6 s without, 3.9 s with): the order that keeps the
+        // relations small is the one every step needs.
+        b.disable_reordering();
         let game = Game {
             init_env,
             init_sys,
@@ -131,12 +128,11 @@ impl Game {
             guarantees,
             b,
         };
-        if std::env::var_os("SR_TRACE").is_some() {
-            eprintln!("build {:.3} s, {} nodes", t0.elapsed().as_secs_f64(), game.b.node_count());
-        }
-        if std::env::var_os("SR_SIFT1").is_some() && game.b.node_count() >= INITIAL_SIFT_MIN_NODES {
-            game.b.reorder();
-        }
+        tracing::debug!(
+            seconds = t0.elapsed().as_secs_f64(),
+            nodes = game.b.node_count(),
+            "game built"
+        );
         game.b.tick()?;
         Ok(game)
     }
