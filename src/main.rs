@@ -126,6 +126,7 @@ fn synth(a: SynthArgs) -> Result<(), String> {
         cooperative: a.cooperative,
         node_limit: a.node_limit,
         time_limit: a.time_limit.map(Duration::from_secs_f64),
+        ..Default::default()
     };
     let outfile = a.files.get(1);
     // LTLMoP's call pattern: a second file and no strategy option means "write the text

@@ -3,7 +3,7 @@
 
 use proptest::prelude::*;
 use specrepair::gr1::explicit::Explicit;
-use specrepair::gr1::{self, Options, Outcome, Semantics};
+use specrepair::gr1::{self, Options, Outcome, Reordering, Semantics};
 use specrepair::spec::{Expr, Spec, slugsin};
 
 /// A random formula over the given (name, may-be-primed) variables.
@@ -64,10 +64,20 @@ fn spec() -> impl Strategy<Value = Spec> {
 }
 
 fn check_one(s: &Spec, semantics: Semantics, cooperative: bool) -> Result<(), TestCaseError> {
+    // The random specs are too small for automatic sifting; forcing it checks that
+    // reordering a manager that holds live functions changes no verdict or strategy.
+    for reordering in [Reordering::Auto, Reordering::Always] {
+        check_with(s, semantics, cooperative, reordering)?;
+    }
+    Ok(())
+}
+
+fn check_with(s: &Spec, semantics: Semantics, cooperative: bool, reordering: Reordering) -> Result<(), TestCaseError> {
     let ex = Explicit::new(s).expect("small spec");
     let opts = Options {
         semantics,
         cooperative,
+        reordering,
         ..Options::default()
     };
     let out = gr1::synthesize(s, &opts);

@@ -637,7 +637,7 @@ impl Bdds {
         f.valid()
     }
 
-    /// Evaluates `f` on an assignment given as (level, value) pairs.
+    /// Evaluates `f` on an assignment given as (variable number, value) pairs.
     pub fn eval(&self, f: &F, assignment: &[(u32, bool)]) -> bool {
         f.eval(assignment.iter().copied())
     }
@@ -758,6 +758,69 @@ pub mod ops {
         }
         fn imp(&self, b: &Self) -> R<Self> {
             Ok(BooleanFunction::imp(self, b)?)
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::gr1::solve::{Game, Options, Reordering};
+
+    /// After sifting, every block still occupies consecutive levels (current copy above the
+    /// next copy), the blocks tile the levels in their recorded order, and the functions
+    /// built before the reordering still mean the same.
+    #[test]
+    fn sifting_keeps_blocks_contiguous_and_functions_intact() {
+        let src = "[INPUT]\nx:0...7\ne\n[OUTPUT]\ny:0...7\nz:0...3\nf\n\
+                   [SYS_TRANS]\ny' = x'\nz' != z\nf' -> (y' < 5)\n[ENV_TRANS]\ne' -> x' > x\n\
+                   [SYS_LIVENESS]\ny = 3\n";
+        let spec = crate::spec::structured::parse(src).expect("spec");
+        let before = Game::new(
+            &spec,
+            &Options {
+                reordering: Reordering::Off,
+                ..Options::default()
+            },
+        )
+        .expect("game");
+        let game = Game::new(
+            &spec,
+            &Options {
+                reordering: Reordering::Always,
+                ..Options::default()
+            },
+        )
+        .expect("game");
+        let b = &game.b;
+        let levels = b.mgr.with_manager_shared(|m| {
+            let blocks = b.blocks.lock().expect("lock");
+            blocks
+                .iter()
+                .map(|bl| bl.iter().map(|&v| m.var_to_level(v)).collect::<Vec<_>>())
+                .collect::<Vec<_>>()
+        });
+        let flat: Vec<LevelNo> = levels.iter().flatten().copied().collect();
+        let vars: Vec<VarNo> = b.blocks.lock().expect("lock").iter().flatten().copied().collect();
+        assert!(vars.windows(2).any(|w| w[0] > w[1]), "sifting moved something: {vars:?}");
+        assert_eq!(
+            flat,
+            (0..flat.len() as LevelNo).collect::<Vec<_>>(),
+            "blocks tile the levels: {levels:?}"
+        );
+        // Both games number the variables alike (same static order), so the relations must
+        // agree on every assignment; check a few thousand pseudo-random ones.
+        let n = 2 * b.names.len() as u32;
+        let mut seed = 0x9e37_79b9_7f4a_7c15_u64;
+        for _ in 0..4000 {
+            let asg: Vec<(u32, bool)> = (0..n)
+                .map(|v| {
+                    seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                    (v, seed >> 63 == 1)
+                })
+                .collect();
+            assert_eq!(before.b.eval(&before.safety_sys, &asg), b.eval(&game.safety_sys, &asg));
+            assert_eq!(before.b.eval(&before.safety_env, &asg), b.eval(&game.safety_env, &asg));
         }
     }
 }

@@ -18,7 +18,7 @@ pub mod strategy;
 
 pub use bdd::Exceeded;
 pub use counter::CounterStrategy;
-pub use solve::{Options, Semantics};
+pub use solve::{Options, Reordering, Semantics};
 pub use strategy::{Node, Strategy};
 
 use crate::spec::Spec;

@@ -38,6 +38,21 @@ pub struct Options {
     pub node_limit: usize,
     /// Wall-clock budget (default: none).
     pub time_limit: Option<Duration>,
+    /// Variable reordering (default: [`Reordering::Auto`]).
+    pub reordering: Reordering,
+}
+
+/// When the solver sifts its variable order (see [`Bdds::reorder`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Reordering {
+    /// Sift the formula lines when they are not tiny, and reorder dynamically while the
+    /// transition relations are conjoined.
+    #[default]
+    Auto,
+    /// Keep the static order.
+    Off,
+    /// Sift before and after building the relations whatever their size (for tests).
+    Always,
 }
 
 impl Default for Options {
@@ -47,6 +62,7 @@ impl Default for Options {
             cooperative: false,
             node_limit: 1 << 25,
             time_limit: None,
+            reordering: Reordering::Auto,
         }
     }
 }
@@ -101,10 +117,13 @@ impl Game {
         let sys_lines = lines(&spec.sys_trans)?;
         // Sift the separate lines (cheap: small BDDs) before conjoining them: the static
         // order only guesses, and the relations are what every fixpoint step works on.
-        if !b.hinted && b.node_count() >= INITIAL_SIFT_MIN_NODES {
+        let auto = opts.reordering == Reordering::Auto;
+        if opts.reordering == Reordering::Always || auto && !b.hinted && b.node_count() >= INITIAL_SIFT_MIN_NODES {
             b.reorder();
         }
-        b.enable_reordering();
+        if opts.reordering != Reordering::Off {
+            b.enable_reordering();
+        }
         let conj = |fs: Vec<F>| -> R<F> {
             let mut acc = b.t();
             for f in fs {
@@ -119,6 +138,9 @@ impl Game {
         // moving_obstacle 24x24: 0.6 s without, 3.9 s with): the order that keeps the
         // relations small is the one every step needs.
         b.disable_reordering();
+        if opts.reordering == Reordering::Always {
+            b.reorder();
+        }
         let game = Game {
             init_env,
             init_sys,
