@@ -82,6 +82,13 @@ fn check_with(s: &Spec, semantics: Semantics, cooperative: bool, reordering: Reo
     };
     let out = gr1::synthesize(s, &opts);
     let text = slugsin::write(s);
+    // The verdict-only path (early stops, no strategy data) must agree.
+    prop_assert_eq!(
+        gr1::realizable(s, &opts).ok(),
+        out.verdict(),
+        "realizable() disagrees\n{}",
+        text
+    );
     match &out {
         Outcome::Realizable(solved) => {
             let st = solved.strategy().expect("no budget in tests");

@@ -802,7 +802,10 @@ mod tests {
         });
         let flat: Vec<LevelNo> = levels.iter().flatten().copied().collect();
         let vars: Vec<VarNo> = b.blocks.lock().expect("lock").iter().flatten().copied().collect();
-        assert!(vars.windows(2).any(|w| w[0] > w[1]), "sifting moved something: {vars:?}");
+        assert!(
+            vars.windows(2).any(|w| w[0] > w[1]),
+            "sifting moved something: {vars:?}"
+        );
         assert_eq!(
             flat,
             (0..flat.len() as LevelNo).collect::<Vec<_>>(),

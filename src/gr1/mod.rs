@@ -95,10 +95,14 @@ pub fn synthesize(spec: &Spec, opts: &Options) -> Outcome {
     let start = Instant::now();
     let run = |opts: &Options, hint| -> bdd::R<Outcome> {
         let mut game = solve::Game::with_hint(spec, opts, hint)?;
+        // An unrealizable verdict needs no strategy data (counterstrategies come from the
+        // environment's own fixpoint), so the standard fixpoint may stop as soon as the
+        // verdict is known. The cooperative one runs to the end: the goals it appends are part
+        // of the solved game.
         let winning = if opts.cooperative {
-            solve::winning_cooperative(&mut game)?
+            solve::winning_cooperative(&mut game, None)?
         } else {
-            solve::winning_standard(&game, true, None)?
+            solve::winning_standard(&game, true, Some(opts.semantics))?
         };
         let ok = solve::initially_winning(&game, &winning.positions, opts.semantics)?;
         let solved = Solved {
@@ -127,7 +131,7 @@ pub fn realizable(spec: &Spec, opts: &Options) -> Result<bool, Exceeded> {
     with_growing_table(opts, |opts, hint| {
         let mut game = solve::Game::with_hint(spec, opts, hint)?;
         let w = if opts.cooperative {
-            solve::winning_cooperative(&mut game)?
+            solve::winning_cooperative(&mut game, Some(opts.semantics))?
         } else {
             solve::winning_standard(&game, false, Some(opts.semantics))?
         };

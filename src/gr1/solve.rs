@@ -172,8 +172,9 @@ pub struct Winning {
 ///
 /// With `early`, stops as soon as the current `Z` (an over-approximation of `W`, since `νZ`
 /// only shrinks) fails the initial-state check under that semantics: the verdict is then
-/// already "unrealizable" and the returned positions fail the check too. Only for
-/// realizability checks (the strategy data is incomplete then).
+/// already "unrealizable" and the returned positions fail the check too (an
+/// over-approximation of `W`, and the strategy data is incomplete, so neither may be used for
+/// anything but the verdict).
 ///
 /// Fixpoint recycling (slugs' `--fixedPointRecycling`): the inner `νX` for goal `j`, `μY`
 /// step `r` and assumption `i` starts from its value in the previous `Z` iteration instead of
@@ -249,7 +250,11 @@ pub fn winning_standard(g: &Game, keep: bool, early: Option<Semantics>) -> R<Win
 /// slugs' cooperative variant (`extensionCooperativeGR1Strategy`). Appends one goal per
 /// assumption to `g.guarantees` (as slugs does), weakened at the end so that it is satisfied
 /// whenever the environment leaves the paths towards its goal.
-pub fn winning_cooperative(g: &mut Game) -> R<Winning> {
+///
+/// With `early`, stops as [`winning_standard`] does once the current `Z` fails the initial
+/// check (`νZ` only shrinks here too, and both initial checks are monotone in `W`); the
+/// game is then left without the appended goals, so only for realizability checks.
+pub fn winning_cooperative(g: &mut Game, early: Option<Semantics>) -> R<Winning> {
     let b = &g.b;
     let n_g = g.guarantees.len();
     let n_a = g.assumptions.len();
@@ -331,6 +336,14 @@ pub fn winning_cooperative(g: &mut Game) -> R<Winning> {
         }
         if next_z == z {
             break;
+        }
+        if let Some(sem) = early
+            && !initially_winning(g, &next_z, sem)?
+        {
+            return Ok(Winning {
+                positions: next_z,
+                data,
+            });
         }
         z = next_z;
     }
