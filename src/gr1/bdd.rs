@@ -93,12 +93,6 @@ struct Dynamic {
     grow_at: usize,
     /// Table size (live and dead nodes) at which to collect garbage and look.
     check_at: usize,
-    /// Nodes collected since the last reordering.
-    churn: usize,
-    /// Live nodes after the last reordering.
-    after: usize,
-    /// Doubles whenever a reordering gained less than a tenth.
-    penalty: usize,
 }
 
 /// The group (integer variable) a declared name belongs to: the part before `@`.
@@ -261,10 +255,12 @@ fn force_groups(spec: &Spec) -> (Vec<Vec<usize>>, Vec<usize>) {
 }
 
 /// No dynamic reordering below this many live nodes (CUDD's first threshold is 4004).
-const REORDER_MIN_NODES: usize = 4096;
+const REORDER_MIN_NODES: usize = 8192;
 
-/// See [`Bdds::enable_reordering`].
-const CHURN_PER_SIFT: usize = 4;
+/// Dynamic reordering runs again once the live nodes have grown this many times over the
+/// count after the last pass. CUDD uses 2; oxidd's level swaps are slower than CUDD's, and 4
+/// was measured best on the corpus (factory_assembly 7x3: 0.61 s with 2, 0.21 s with 4).
+const REORDER_GROWTH: usize = 4;
 
 /// Largest growth accepted while a block travels in one direction (CUDD's `maxGrowth`).
 const MAX_GROWTH: f64 = 1.2;
@@ -506,10 +502,7 @@ impl Bdds {
             m.gc();
             m.num_inner_nodes()
         });
-        st.churn += count.saturating_sub(live);
-        let blocks = self.blocks.lock().map_or(0, |b| b.len());
-        let churn_limit = CHURN_PER_SIFT * st.penalty * blocks * st.after.max(REORDER_MIN_NODES);
-        if live > st.grow_at || st.churn > churn_limit {
+        if live > st.grow_at {
             drop(st);
             self.reorder();
         } else {
@@ -523,30 +516,27 @@ impl Bdds {
         self.dynamic.lock().unwrap_or_else(|e| e.into_inner()).enabled = false;
     }
 
-    /// Enables dynamic reordering from [`Bdds::tick`] (off until this is called). A sifting
-    /// pass costs about `blocks × live nodes` node visits, so it runs when the work since the
-    /// last one (nodes created and collected again) reaches [`CHURN_PER_SIFT`] times that,
-    /// or when the live nodes have doubled (CUDD's rule, which slugs relies on). A pass that
-    /// gained little makes the next one wait twice as long.
+    /// Enables dynamic reordering from [`Bdds::tick`] (off until this is called): a sifting
+    /// pass runs once the live nodes exceed [`REORDER_GROWTH`] times the count after the last
+    /// pass (and [`REORDER_MIN_NODES`]), as CUDD's automatic reordering does, which slugs
+    /// relies on.
     pub fn enable_reordering(&self) {
         let live = self.mgr.with_manager_shared(|m| {
             m.gc();
             m.num_inner_nodes()
         });
         let mut st = self.dynamic.lock().unwrap_or_else(|e| e.into_inner());
+        let grow_at = (REORDER_GROWTH * live).max(REORDER_MIN_NODES);
         *st = Dynamic {
             enabled: true,
-            grow_at: (2 * live).max(REORDER_MIN_NODES),
-            check_at: live + live.max(REORDER_MIN_NODES),
-            churn: 0,
-            after: live,
-            penalty: 1,
+            grow_at,
+            check_at: grow_at.min(live + live.max(REORDER_MIN_NODES)),
         };
     }
 
     /// Group sifting in place (Rudell's sifting over blocks, as CUDD's `CUDD_REORDER_GROUP_SIFT`
     /// with the current/next copies and the bits of one integer kept together): each block in
-    /// turn, largest first, moves through every position by adjacent level swaps and stays
+    /// turn, densest (nodes per level) first, moves through every position by adjacent level swaps and stays
     /// where the table was smallest. A direction is abandoned once the table grows past 1.2
     /// times the best size. Stops early, leaving a valid order, at the time limit or when the
     /// node table is too full to swap safely. Returns the live-node count afterwards.
@@ -569,13 +559,8 @@ impl Bdds {
         *self.hint.0.lock().unwrap_or_else(|e| e.into_inner()) = Some(blocks.clone());
         drop(blocks);
         let mut st = self.dynamic.lock().unwrap_or_else(|e| e.into_inner());
-        if live * 10 > before * 9 {
-            st.penalty = (st.penalty * 2).min(1 << 10);
-        }
-        st.grow_at = (2 * live).max(REORDER_MIN_NODES);
+        st.grow_at = (REORDER_GROWTH * live).max(REORDER_MIN_NODES);
         st.check_at = st.grow_at.min(live + live.max(REORDER_MIN_NODES));
-        st.churn = 0;
-        st.after = live;
         drop(st);
         tracing::debug!(
             blocks = n_blocks,
