@@ -2,7 +2,7 @@
 //! slugs' own times from `expected.tsv`. Run with `cargo bench --bench corpus`; set
 //! `CORPUS_FILTER=substring[,substring…]` to run a subset (rows matching any of them),
 //! `CORPUS_SLUGS_MIN`/`CORPUS_SLUGS_MAX` to keep rows by slugs' time (rows without one count as
-//! infinitely slow), and `CORPUS_LIMIT_S` for the per-spec budget (default 300 s).
+//! infinitely slow), `CORPUS_SEMANTICS=standard|robotics` to keep one semantics, and `CORPUS_LIMIT_S` for the per-spec budget (default 300 s).
 
 use specrepair::gr1::{self, Semantics};
 use specrepair::spec;
@@ -30,6 +30,7 @@ fn main() {
         |name: &str, default: f64| -> f64 { std::env::var(name).ok().and_then(|s| s.parse().ok()).unwrap_or(default) };
     let (lo, hi) = (bound("CORPUS_SLUGS_MIN", 0.0), bound("CORPUS_SLUGS_MAX", f64::INFINITY));
     let filters: Vec<&str> = filter.split(',').collect();
+    let semantics = std::env::var("CORPUS_SEMANTICS").unwrap_or_default();
     let tsv = std::fs::read_to_string(root.join("expected.tsv")).expect("expected.tsv");
     println!("file\tsemantics\texpected\tours\tour_cpu_s\tour_wall_s\tslugs_s\tspeedup");
     for line in tsv.lines().skip(1) {
@@ -38,6 +39,7 @@ fn main() {
         if c.len() < 3
             || !filters.iter().any(|f| c[0].contains(f))
             || !(lo..=hi).contains(&slugs_s)
+            || !semantics.is_empty() && c[1] != semantics
             || std::env::args().any(|a| a == "--list")
         {
             continue;
