@@ -48,9 +48,11 @@ fn load(file: &str) -> spec::Spec {
     spec::parse_named(file, &text).unwrap_or_else(|e| panic!("{file}: {e}"))
 }
 
-/// Rows whose slugs time is at most this run in the test (keeping CI short); the rest run
-/// with `SPECREPAIR_FULL_CONFORMANCE=1` or in `cargo bench --bench corpus`.
-const TEST_BUDGET_S: f64 = 2.5;
+/// Rows whose slugs time is at most this run in the test: every row slugs decided within a
+/// minute, about 90 s of CPU here in all (it was 2.5 s before the solver sifted its order).
+/// The rest (slugs needed minutes or never finished) run with
+/// `SPECREPAIR_FULL_CONFORMANCE=1` or in `cargo bench --bench corpus`.
+const TEST_BUDGET_S: f64 = 60.0;
 
 #[test]
 fn every_decided_row_agrees_with_slugs() {
