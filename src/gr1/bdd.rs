@@ -93,6 +93,9 @@ struct Dynamic {
     grow_at: usize,
     /// Table size (live and dead nodes) at which to collect garbage and look.
     check_at: usize,
+    /// When the last pass ended and how long it took.
+    last_end: Option<Instant>,
+    last_secs: f64,
 }
 
 /// The group (integer variable) a declared name belongs to: the part before `@`.
@@ -255,12 +258,15 @@ fn force_groups(spec: &Spec) -> (Vec<Vec<usize>>, Vec<usize>) {
 }
 
 /// No dynamic reordering below this many live nodes (CUDD's first threshold is 4004).
-const REORDER_MIN_NODES: usize = 8192;
+const REORDER_MIN_NODES: usize = 4096;
 
 /// Dynamic reordering runs again once the live nodes have grown this many times over the
-/// count after the last pass. CUDD uses 2; oxidd's level swaps are slower than CUDD's, and 4
-/// was measured best on the corpus (factory_assembly 7x3: 0.61 s with 2, 0.21 s with 4).
-const REORDER_GROWTH: usize = 4;
+/// count after the last pass (CUDD uses 2; 3 measured best here together with
+/// [`SIFT_SHARE`]: factory_assembly 7x3 0.61 s with 2 and no time share, 0.38 s now).
+const REORDER_GROWTH: usize = 3;
+
+/// Time the solver must work between dynamic passes, as a multiple of the last pass's time.
+const SIFT_SHARE: f64 = 1.0;
 
 /// Largest growth accepted while a block travels in one direction (CUDD's `maxGrowth`).
 const MAX_GROWTH: f64 = 1.2;
@@ -502,7 +508,13 @@ impl Bdds {
             m.gc();
             m.num_inner_nodes()
         });
-        if live > st.grow_at {
+        // Sifting is paid for by the work it saves: no pass until the solver has worked at
+        // least as long since the last one as that pass took.
+        if live > st.grow_at
+            && st
+                .last_end
+                .is_none_or(|e| e.elapsed().as_secs_f64() >= st.last_secs * SIFT_SHARE)
+        {
             drop(st);
             self.reorder();
         } else {
@@ -519,7 +531,8 @@ impl Bdds {
     /// Enables dynamic reordering from [`Bdds::tick`] (off until this is called): a sifting
     /// pass runs once the live nodes exceed [`REORDER_GROWTH`] times the count after the last
     /// pass (and [`REORDER_MIN_NODES`]), as CUDD's automatic reordering does, which slugs
-    /// relies on.
+    /// relies on; but not before the solver has worked [`SIFT_SHARE`] times as long as the
+    /// last pass took, so sifting never takes much more than half the time.
     pub fn enable_reordering(&self) {
         let live = self.mgr.with_manager_shared(|m| {
             m.gc();
@@ -531,6 +544,8 @@ impl Bdds {
             enabled: true,
             grow_at,
             check_at: grow_at.min(live + live.max(REORDER_MIN_NODES)),
+            last_end: None,
+            last_secs: 0.0,
         };
     }
 
@@ -559,6 +574,8 @@ impl Bdds {
         *self.hint.0.lock().unwrap_or_else(|e| e.into_inner()) = Some(blocks.clone());
         drop(blocks);
         let mut st = self.dynamic.lock().unwrap_or_else(|e| e.into_inner());
+        st.last_end = Some(Instant::now());
+        st.last_secs = t0.elapsed().as_secs_f64();
         st.grow_at = (REORDER_GROWTH * live).max(REORDER_MIN_NODES);
         st.check_at = st.grow_at.min(live + live.max(REORDER_MIN_NODES));
         drop(st);
