@@ -704,9 +704,16 @@ impl Bdds {
 
     /// The conjunction of several formulas.
     pub fn conj(&self, es: &[Expr]) -> R<F> {
+        self.and_all(es.iter().map(|e| self.expr(e)))
+    }
+
+    /// The conjunction of several functions, with a [`Bdds::tick`] (time limit, dynamic
+    /// reordering) before each step.
+    pub fn and_all(&self, fs: impl IntoIterator<Item = R<F>>) -> R<F> {
         let mut acc = self.t();
-        for e in es {
-            acc = acc.and(&self.expr(e)?)?;
+        for f in fs {
+            self.tick()?;
+            acc = acc.and(&f?)?;
         }
         Ok(acc)
     }

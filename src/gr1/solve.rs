@@ -124,16 +124,8 @@ impl Game {
         if opts.reordering != Reordering::Off {
             b.enable_reordering();
         }
-        let conj = |fs: Vec<F>| -> R<F> {
-            let mut acc = b.t();
-            for f in fs {
-                b.tick()?;
-                acc = acc.and(&f)?;
-            }
-            Ok(acc)
-        };
-        let safety_env = conj(env_lines)?;
-        let safety_sys = conj(sys_lines)?;
+        let safety_env = b.and_all(env_lines.into_iter().map(Ok))?;
+        let safety_sys = b.and_all(sys_lines.into_iter().map(Ok))?;
         // Reordering during the fixpoint was measured to cost more than it gains (e.g.
         // moving_obstacle 24x24: 0.6 s without, 3.9 s with): the order that keeps the
         // relations small is the one every step needs.
