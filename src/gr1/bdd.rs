@@ -785,22 +785,18 @@ mod tests {
                    [SYS_TRANS]\ny' = x'\nz' != z\nf' -> (y' < 5)\n[ENV_TRANS]\ne' -> x' > x\n\
                    [SYS_LIVENESS]\ny = 3\n";
         let spec = crate::spec::structured::parse(src).expect("spec");
-        let before = Game::new(
-            &spec,
-            &Options {
-                reordering: Reordering::Off,
-                ..Options::default()
-            },
-        )
-        .expect("game");
-        let game = Game::new(
-            &spec,
-            &Options {
-                reordering: Reordering::Always,
-                ..Options::default()
-            },
-        )
-        .expect("game");
+        let build = |reordering| {
+            Game::new(
+                &spec,
+                &Options {
+                    reordering,
+                    ..Options::default()
+                },
+            )
+            .expect("game")
+        };
+        let before = build(Reordering::Off);
+        let game = build(Reordering::Always);
         let b = &game.b;
         let levels = b.mgr.with_manager_shared(|m| {
             let blocks = b.blocks.lock().expect("lock");
