@@ -98,6 +98,14 @@ struct Dynamic {
     last_secs: f64,
 }
 
+impl Dynamic {
+    /// Sets the next thresholds from the live-node count `live` after a pass (or at start).
+    fn rearm(&mut self, live: usize) {
+        self.grow_at = (REORDER_GROWTH * live).max(REORDER_MIN_NODES);
+        self.check_at = self.grow_at.min(live + live.max(REORDER_MIN_NODES));
+    }
+}
+
 /// The group (integer variable) a declared name belongs to: the part before `@`.
 fn group_of(name: &str) -> &str {
     name.split('@').next().unwrap_or(name)
@@ -315,7 +323,7 @@ where
 {
     let m = &*m;
     let n = blocks.len();
-    // Block sizes in nodes decide the order in which blocks are sifted (largest first).
+    // Nodes per level decide the order in which blocks are sifted (densest first).
     let level_nodes = |b: &[VarNo]| -> usize { b.iter().map(|&v| m.level(m.var_to_level(v)).len()).sum() };
     let mut todo: Vec<(usize, Vec<VarNo>)> = blocks
         .iter()
@@ -387,15 +395,44 @@ impl Bdds {
     pub fn new(spec: &Spec, node_limit: usize, time_limit: Option<Duration>, hint: Arc<OrderHint>) -> R<Bdds> {
         let deadline = time_limit.map(|d| Instant::now() + d);
         let (groups, arr) = force_groups(spec);
-        let order = flatten(&groups, &arr);
-        let mut b = Bdds::with_order(spec, node_limit, node_limit.clamp(1 << 12, 1 << 22), &order, deadline)?;
-        // Blocks of variable numbers (levels at creation) that move together when reordering:
-        // every bit of one integer, current and next copy, in the created order.
-        let mut rank = vec![0usize; order.len()];
-        for (r, &k) in order.iter().enumerate() {
+        let mut b = Bdds::with_order(spec, node_limit, &groups, &arr, deadline)?;
+        // An order found by an earlier attempt on the same spec (with a smaller table) is
+        // taken over while the manager holds nothing but the variables, which is cheap.
+        let found = hint.0.lock().unwrap_or_else(|e| e.into_inner()).clone();
+        if let Some(found) = found {
+            let flat: Vec<VarNo> = found.iter().flatten().copied().collect();
+            let mut sorted = flat.clone();
+            sorted.sort_unstable();
+            if sorted.iter().copied().eq(0..(2 * b.names.len()) as VarNo) {
+                b.mgr
+                    .with_manager_exclusive(|m| oxidd_reorder::set_var_order_seq(m, &flat));
+                b.blocks = Mutex::new(found);
+                b.hinted = true;
+            }
+        }
+        b.hint = hint;
+        Ok(b)
+    }
+
+    /// Creates the manager with the variable groups `groups` arranged as `arr` (see
+    /// [`force_groups`]); variable numbers equal the levels at creation.
+    fn with_order(
+        spec: &Spec,
+        node_limit: usize,
+        groups: &[Vec<usize>],
+        arr: &[usize],
+        deadline: Option<Instant>,
+    ) -> R<Bdds> {
+        let names: Vec<String> = spec.inputs.iter().chain(&spec.outputs).cloned().collect();
+        let n = names.len();
+        let mgr = oxidd::bcdd::new_manager(node_limit, node_limit.clamp(1 << 12, 1 << 22), 1);
+        let mut rank = vec![0usize; n];
+        for (r, k) in flatten(groups, arr).into_iter().enumerate() {
             rank[k] = r;
         }
-        let mut blocks: Vec<Vec<VarNo>> = arr
+        // Blocks of variable numbers that move together when reordering: every bit of one
+        // integer, current and next copy, in the created order.
+        let blocks: Vec<Vec<VarNo>> = arr
             .iter()
             .map(|&g| {
                 groups[g]
@@ -405,35 +442,6 @@ impl Bdds {
                     .collect()
             })
             .collect();
-        // An order found by an earlier attempt on the same spec (with a smaller table) is
-        // taken over while the manager holds nothing but the variables, which is cheap.
-        let found = hint.0.lock().unwrap_or_else(|e| e.into_inner()).clone();
-        if let Some(found) = found {
-            let flat: Vec<VarNo> = found.iter().flatten().copied().collect();
-            let mut sorted = flat.clone();
-            sorted.sort_unstable();
-            if sorted.iter().copied().eq(0..(2 * order.len()) as VarNo) {
-                b.mgr
-                    .with_manager_exclusive(|m| oxidd_reorder::set_var_order_seq(m, &flat));
-                blocks = found;
-                b.hinted = true;
-            }
-        }
-        b.hint = hint;
-        b.blocks = Mutex::new(blocks);
-        Ok(b)
-    }
-
-    /// Creates the manager with the given variable order (`order[r]` is the declared variable
-    /// at rank `r`) and apply-cache capacity.
-    fn with_order(spec: &Spec, node_limit: usize, cache: usize, order: &[usize], deadline: Option<Instant>) -> R<Bdds> {
-        let names: Vec<String> = spec.inputs.iter().chain(&spec.outputs).cloned().collect();
-        let n = names.len();
-        let mgr = oxidd::bcdd::new_manager(node_limit, cache, 1);
-        let mut rank = vec![0usize; n];
-        for (r, &k) in order.iter().enumerate() {
-            rank[k] = r;
-        }
         let (pre, post, t) = mgr.with_manager_exclusive(|m| -> R<(Vec<F>, Vec<F>, F)> {
             m.add_vars((2 * n) as u32);
             let mut pre = Vec::with_capacity(n);
@@ -484,7 +492,7 @@ impl Bdds {
             deadline,
             index,
             capacity: node_limit,
-            blocks: Mutex::new(Vec::new()),
+            blocks: Mutex::new(blocks),
             dynamic: Mutex::new(Dynamic::default()),
             hint: Arc::default(),
             hinted: false,
@@ -499,15 +507,11 @@ impl Bdds {
         {
             return Err(Exceeded::Time);
         }
-        let count = self.node_count();
         let mut st = self.dynamic.lock().unwrap_or_else(|e| e.into_inner());
-        if !st.enabled || count <= st.check_at {
+        if !st.enabled || self.node_count() <= st.check_at {
             return Ok(());
         }
-        let live = self.mgr.with_manager_shared(|m| {
-            m.gc();
-            m.num_inner_nodes()
-        });
+        let live = self.collect_garbage();
         // Sifting is paid for by the work it saves: no pass until the solver has worked at
         // least as long since the last one as that pass took.
         if live > st.grow_at
@@ -534,28 +538,30 @@ impl Bdds {
     /// relies on; but not before the solver has worked [`SIFT_SHARE`] times as long as the
     /// last pass took, so sifting never takes much more than half the time.
     pub fn enable_reordering(&self) {
-        let live = self.mgr.with_manager_shared(|m| {
-            m.gc();
-            m.num_inner_nodes()
-        });
+        let live = self.collect_garbage();
         let mut st = self.dynamic.lock().unwrap_or_else(|e| e.into_inner());
-        let grow_at = (REORDER_GROWTH * live).max(REORDER_MIN_NODES);
         *st = Dynamic {
             enabled: true,
-            grow_at,
-            check_at: grow_at.min(live + live.max(REORDER_MIN_NODES)),
-            last_end: None,
-            last_secs: 0.0,
+            ..Dynamic::default()
         };
+        st.rearm(live);
+    }
+
+    /// Collects garbage and returns the live-node count.
+    fn collect_garbage(&self) -> usize {
+        self.mgr.with_manager_shared(|m| {
+            m.gc();
+            m.num_inner_nodes()
+        })
     }
 
     /// Group sifting in place (Rudell's sifting over blocks, as CUDD's `CUDD_REORDER_GROUP_SIFT`
     /// with the current/next copies and the bits of one integer kept together): each block in
-    /// turn, densest (nodes per level) first, moves through every position by adjacent level swaps and stays
-    /// where the table was smallest. A direction is abandoned once the table grows past 1.2
-    /// times the best size. Stops early, leaving a valid order, at the time limit or when the
-    /// node table is too full to swap safely. Returns the live-node count afterwards.
-    pub fn reorder(&self) -> usize {
+    /// turn, densest (nodes per level) first, moves through every position by adjacent level
+    /// swaps and stays where the table was smallest. A direction is abandoned once the table
+    /// grows past 1.2 times the best size. Stops early, leaving a valid order, at the time limit
+    /// or when the node table is too full to swap safely.
+    pub fn reorder(&self) {
         let mut blocks = self.blocks.lock().unwrap_or_else(|e| e.into_inner());
         let n_blocks = blocks.len();
         let cap = self.capacity;
@@ -576,8 +582,7 @@ impl Bdds {
         let mut st = self.dynamic.lock().unwrap_or_else(|e| e.into_inner());
         st.last_end = Some(Instant::now());
         st.last_secs = t0.elapsed().as_secs_f64();
-        st.grow_at = (REORDER_GROWTH * live).max(REORDER_MIN_NODES);
-        st.check_at = st.grow_at.min(live + live.max(REORDER_MIN_NODES));
+        st.rearm(live);
         drop(st);
         tracing::debug!(
             blocks = n_blocks,
@@ -586,7 +591,6 @@ impl Bdds {
             seconds = t0.elapsed().as_secs_f64(),
             "sifted"
         );
-        live
     }
 
     /// Number of live inner nodes in the manager.
