@@ -132,6 +132,25 @@ fn synth(a: SynthArgs) -> Result<(), String> {
     // LTLMoP's call pattern: a second file and no strategy option means "write the text
     // strategy there" (old slugs behaviour).
     let want_strategy = (a.explicit_strategy || a.dot_output || outfile.is_some()) && !a.only_realizability;
+    if !want_strategy && !a.counter_strategy {
+        // Verdict only, as plain `slugs FILE` computes: no strategy data, and the fixpoint
+        // stops as soon as the initial states are lost.
+        let started = std::time::Instant::now();
+        return match gr1::realizable(&spec, &opts) {
+            Ok(true) => {
+                eprintln!("RESULT: Specification is realizable.");
+                Ok(())
+            }
+            Ok(false) => {
+                eprintln!("RESULT: Specification is unrealizable.");
+                Ok(())
+            }
+            Err(exceeded) => Err(format!(
+                "budget exceeded ({exceeded:?}) after {:.3} s",
+                started.elapsed().as_secs_f64()
+            )),
+        };
+    }
     let outcome = gr1::synthesize(&spec, &opts);
     let text = match &outcome {
         Outcome::BudgetExceeded { exceeded, seconds, .. } => {
@@ -265,6 +284,15 @@ fn plot(file: &Path, output: &Path) -> Result<(), String> {
 }
 
 fn main() -> ExitCode {
+    // Diagnostics only on request (`SPECREPAIR_LOG=debug`): `synth`'s stderr must otherwise
+    // hold nothing but slugs' `RESULT:` line.
+    if let Ok(filter) = tracing_subscriber::EnvFilter::try_from_env("SPECREPAIR_LOG") {
+        tracing_subscriber::fmt()
+            .with_env_filter(filter)
+            .with_writer(std::io::stderr)
+            .with_target(false)
+            .init();
+    }
     let cli = Cli::parse();
     let r = match cli.command {
         Command::Synth(a) => synth(a),

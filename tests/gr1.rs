@@ -155,6 +155,23 @@ proptest! {
         }
     }
 
+    /// `Game::cox` works on the relations split into state invariants and the rest; it must
+    /// equal `∀x'. ρe → ∃y'. ρs ∧ T` on the whole relations, for any `T`.
+    #[test]
+    fn split_controllable_predecessor_equals_the_monolithic_one(
+        (s, t) in spec().prop_flat_map(|s| {
+            let vars: Vec<(String, bool)> = s.inputs.iter().chain(&s.outputs).map(|n| (n.clone(), true)).collect();
+            (Just(s), expr(vars))
+        })
+    ) {
+        let g = gr1::solve::Game::new(&s, &Options { node_limit: 1 << 14, ..Options::default() }).expect("small spec");
+        let b = &g.b;
+        let t = b.expr(&t).expect("small formula");
+        let ex = b.and_exists(&t, &g.safety_sys, &b.cube_post_out).unwrap();
+        let whole = b.imp_forall(&g.safety_env, &ex, &b.cube_post_in).unwrap();
+        prop_assert!(g.cox(&t).unwrap() == whole);
+    }
+
     #[test]
     fn cooperative_never_wins_where_standard_loses(s in spec()) {
         for sem in [Semantics::Standard, Semantics::Robotics] {

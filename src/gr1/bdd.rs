@@ -593,7 +593,12 @@ impl Bdds {
         );
     }
 
-    /// Number of live inner nodes in the manager.
+    /// Number of nodes of `f` (for diagnostics).
+    pub fn size(&self, f: &F) -> usize {
+        oxidd::Function::node_count(f)
+    }
+
+    /// Number of inner nodes in the manager (live and not yet collected).
     pub fn node_count(&self) -> usize {
         self.mgr.with_manager_shared(|m| m.num_inner_nodes())
     }

@@ -68,13 +68,16 @@ impl Outcome {
     }
 }
 
-/// Smallest node table tried first: creating a manager costs time in proportion to its
-/// capacity, so small specs start small and the table grows (x16) when it fills up, up to
-/// `Options::node_limit`.
+/// Node table of the first attempt. Creating a manager costs time in proportion to its
+/// apply cache, so small specs (the dialogue solves many) start small; a spec that fills it
+/// is solved again with the full `Options::node_limit` (the node store is touched only as it
+/// fills). An intermediate step was measured to waste more than it saves: a table that is
+/// almost big enough thrashes the garbage collector before it fails (moving_obstacle 32x32:
+/// 6.4 s lost in a 2^20 table, then 2.2 s in the full one).
 const FIRST_CAPACITY: usize = 1 << 16;
 
-/// Runs `f` with growing node capacities until it succeeds or the node limit is reached.
-/// Each attempt starts from the variable order the previous one found.
+/// Runs `f` with the first and then the full node capacity until it succeeds or the node
+/// limit is reached. The second attempt starts from the variable order the first one found.
 fn with_growing_table<T>(opts: &Options, mut f: impl FnMut(&Options, Arc<OrderHint>) -> bdd::R<T>) -> bdd::R<T> {
     let mut cap = FIRST_CAPACITY.min(opts.node_limit);
     let hint = Arc::new(OrderHint::default());
@@ -84,7 +87,7 @@ fn with_growing_table<T>(opts: &Options, mut f: impl FnMut(&Options, Arc<OrderHi
         o.node_limit = cap;
         o.time_limit = deadline.map(|d| d.saturating_duration_since(Instant::now()));
         match f(&o, hint.clone()) {
-            Err(Exceeded::Nodes) if cap < opts.node_limit => cap = cap.saturating_mul(16).min(opts.node_limit),
+            Err(Exceeded::Nodes) if cap < opts.node_limit => cap = opts.node_limit,
             r => return r,
         }
     }

@@ -88,6 +88,24 @@ pub struct Game {
     pub assumptions: Vec<F>,
     /// System goals (at least one; the cooperative variant appends one per assumption).
     pub guarantees: Vec<F>,
+    /// The split of the relations that [`Game::cox`] works with (see there).
+    step: Step,
+}
+
+/// The transition relations split for the controllable predecessor: the lines of a relation
+/// that mention no next-state variable are state invariants, and pulling them out of the
+/// quantified products keeps the intermediate results small (in moving_obstacle the
+/// collision line of ρs, a comparison of two integers over current variables, otherwise
+/// multiplies `∃y'. ρs ∧ T` by up to 30x).
+struct Step {
+    /// ρe's lines without next-state variables (`Ec`).
+    env_now: F,
+    /// The other lines of ρe (`Er`).
+    env_next: F,
+    /// The other lines of ρs (`Sr`).
+    sys_next: F,
+    /// `Sc ∨ ∀x'. ¬Er`, where `Sc` are ρs's lines without next-state variables.
+    keep: F,
 }
 
 impl Game {
@@ -124,8 +142,17 @@ impl Game {
         if opts.reordering != Reordering::Off {
             b.enable_reordering();
         }
-        let safety_env = b.and_all(env_lines.into_iter().map(Ok))?;
-        let safety_sys = b.and_all(sys_lines.into_iter().map(Ok))?;
+        let (env_now, env_next) = split_now(&b, env_lines)?;
+        let (sys_now, sys_next) = split_now(&b, sys_lines)?;
+        let safety_env = env_now.and(&env_next)?;
+        let safety_sys = sys_now.and(&sys_next)?;
+        let keep = sys_now.or(&b.exists(&env_next, &b.cube_post_in)?.not()?)?;
+        let step = Step {
+            env_now,
+            env_next,
+            sys_next,
+            keep,
+        };
         // Reordering during the fixpoint was measured to cost more than it gains (e.g.
         // moving_obstacle 24x24: 0.6 s without, 3.9 s with): the order that keeps the
         // relations small is the one every step needs.
@@ -140,15 +167,49 @@ impl Game {
             safety_sys,
             assumptions,
             guarantees,
+            step,
             b,
         };
         tracing::debug!(
             seconds = t0.elapsed().as_secs_f64(),
             nodes = game.b.node_count(),
+            env_trans = game.b.size(&game.safety_env),
+            sys_trans = game.b.size(&game.safety_sys),
             "game built"
         );
         game.b.tick()?;
         Ok(game)
+    }
+}
+
+/// Splits formula lines into the conjunction of those that mention no next-state variable
+/// and the conjunction of the others.
+fn split_now(b: &Bdds, lines: Vec<F>) -> R<(F, F)> {
+    let mut now = Vec::new();
+    let mut next = Vec::new();
+    for l in lines {
+        if b.exists(&l, &b.cube_post)? == l {
+            now.push(l);
+        } else {
+            next.push(l);
+        }
+    }
+    Ok((
+        b.and_all(now.into_iter().map(Ok))?,
+        b.and_all(next.into_iter().map(Ok))?,
+    ))
+}
+
+impl Game {
+    /// The controllable predecessor `cox(T) = ∀x'. ρe → ∃y'. ρs ∧ T` (`T` over current and
+    /// next variables), computed on the split relations as
+    /// `¬Ec ∨ (Sc ∨ ∀x'. ¬Er) ∧ ∀x'. Er → ∃y'. Sr ∧ T`, which is equal because `Ec` and `Sc`
+    /// mention no next-state variable.
+    pub fn cox(&self, t: &F) -> R<F> {
+        let b = &self.b;
+        let ex = b.and_exists(t, &self.step.sys_next, &b.cube_post_out)?;
+        let all = b.imp_forall(&self.step.env_next, &ex, &b.cube_post_in)?;
+        self.step.keep.and(&all)?.or(&self.step.env_now.not()?)
     }
 }
 
@@ -179,6 +240,8 @@ pub fn winning_standard(g: &Game, keep: bool, early: Option<Semantics>) -> R<Win
     let mut z = b.t();
     // memo[j][r][i]: νX of the previous Z iteration.
     let mut memo: Vec<Vec<Vec<F>>> = vec![Vec::new(); g.guarantees.len()];
+    let t0 = std::time::Instant::now();
+    let mut round = 0usize;
     loop {
         b.tick()?;
         let mut data = Vec::new();
@@ -191,22 +254,34 @@ pub fn winning_standard(g: &Game, keep: bool, early: Option<Semantics>) -> R<Win
             let mut cur: Vec<Vec<F>> = Vec::with_capacity(prev.len());
             loop {
                 b.tick()?;
-                live = live.or(&b.swap(&y)?)?;
+                let next_live = live.or(&b.swap(&y)?)?;
+                // Same paths as in the last round: every νX below would come out as it did
+                // then, so `good` would equal `y`.
+                if !cur.is_empty() && next_live == live {
+                    break;
+                }
+                live = next_live;
                 let mut good = y.clone();
                 let r = cur.len();
                 let start = prev.get(r).or(prev.last());
                 let mut xs = Vec::with_capacity(not_a.len());
                 for (i, na) in not_a.iter().enumerate() {
                     let mut x = start.map_or_else(|| b.t(), |v| v[i].clone());
+                    let mut last_paths = None;
                     loop {
                         b.tick()?;
                         let paths = live.or(&b.swap(&x)?.and(na)?)?;
-                        let ex = b.and_exists(&paths, &g.safety_sys, &b.cube_post_out)?;
-                        let nx = b.imp_forall(&g.safety_env, &ex, &b.cube_post_in)?;
+                        // Same operand as the step that produced `x` (e.g. `A_i` is true):
+                        // the step would give `x` again.
+                        if last_paths.as_ref() == Some(&paths) {
+                            break;
+                        }
+                        let nx = g.cox(&paths)?;
                         if nx == x {
                             break;
                         }
                         x = nx;
+                        last_paths = Some(paths);
                     }
                     if keep {
                         let paths = live.or(&b.swap(&x)?.and(na)?)?.and(&g.safety_sys)?;
@@ -224,6 +299,14 @@ pub fn winning_standard(g: &Game, keep: bool, early: Option<Semantics>) -> R<Win
             memo[j] = cur;
             next_z = next_z.and(&y)?;
         }
+        round += 1;
+        tracing::debug!(
+            round,
+            seconds = t0.elapsed().as_secs_f64(),
+            z_nodes = b.size(&next_z),
+            live_nodes = b.node_count(),
+            "Z iteration"
+        );
         if next_z == z {
             return Ok(Winning { positions: z, data });
         }
