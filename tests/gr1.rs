@@ -78,6 +78,13 @@ fn check_with(s: &Spec, semantics: Semantics, cooperative: bool, reordering: Reo
         semantics,
         cooperative,
         reordering,
+        // With forced sifting, also one cluster per line of ρe (the random relations are too
+        // small to be split by the default cluster size).
+        cluster_nodes: if reordering == Reordering::Always {
+            0
+        } else {
+            gr1::solve::CLUSTER_NODES
+        },
         ..Options::default()
     };
     let out = gr1::synthesize(s, &opts);
@@ -164,12 +171,16 @@ proptest! {
             (Just(s), expr(vars))
         })
     ) {
-        let g = gr1::solve::Game::new(&s, &Options { node_limit: 1 << 14, ..Options::default() }).expect("small spec");
-        let b = &g.b;
-        let t = b.expr(&t).expect("small formula");
-        let ex = b.and_exists(&t, &g.safety_sys, &b.cube_post_out).unwrap();
-        let whole = b.imp_forall(&g.safety_env, &ex, &b.cube_post_in).unwrap();
-        prop_assert!(g.cox(&t).unwrap() == whole);
+        // One cluster per line of ρe, and the default clustering.
+        for cluster_nodes in [0, gr1::solve::CLUSTER_NODES] {
+            let opts = Options { node_limit: 1 << 14, cluster_nodes, ..Options::default() };
+            let g = gr1::solve::Game::new(&s, &opts).expect("small spec");
+            let b = &g.b;
+            let t = b.expr(&t).expect("small formula");
+            let ex = b.and_exists(&t, &g.safety_sys, &b.cube_post_out).unwrap();
+            let whole = b.imp_forall(&g.safety_env, &ex, &b.cube_post_in).unwrap();
+            prop_assert!(g.cox(&t).unwrap() == whole);
+        }
     }
 
     #[test]

@@ -40,6 +40,9 @@ pub struct Options {
     pub time_limit: Option<Duration>,
     /// Variable reordering (default: [`Reordering::Auto`]).
     pub reordering: Reordering,
+    /// The lines of ρe are merged into clusters of at most this many BDD nodes for the
+    /// controllable predecessor (default: [`CLUSTER_NODES`]; 0 keeps one line per cluster).
+    pub cluster_nodes: usize,
 }
 
 /// When the solver sifts its variable order (see [`Bdds::reorder`]).
@@ -63,6 +66,7 @@ impl Default for Options {
             node_limit: 1 << 25,
             time_limit: None,
             reordering: Reordering::Auto,
+            cluster_nodes: CLUSTER_NODES,
         }
     }
 }
@@ -100,8 +104,10 @@ pub struct Game {
 struct Step {
     /// ρe's lines without next-state variables (`Ec`).
     env_now: F,
-    /// The other lines of ρe (`Er`).
-    env_next: F,
+    /// The other lines of ρe (`Er`), as clusters in quantification order.
+    env_parts: Vec<Part>,
+    /// Cube of the next inputs that no line of `Er` mentions.
+    env_free: F,
     /// The other lines of ρs (`Sr`).
     sys_next: F,
     /// `Sc ∨ ∀x'. ¬Er`, where `Sc` are ρs's lines without next-state variables.
@@ -144,12 +150,16 @@ impl Game {
         }
         let (env_now, env_next) = split_now(&b, env_lines)?;
         let (sys_now, sys_next) = split_now(&b, sys_lines)?;
+        let sys_next = b.and_all(sys_next.into_iter().map(Ok))?;
+        let (env_free, env_parts) = schedule(&b, &env_next, opts.cluster_nodes)?;
+        let env_next = b.and_all(env_next.into_iter().map(Ok))?;
         let safety_env = env_now.and(&env_next)?;
         let safety_sys = sys_now.and(&sys_next)?;
         let keep = sys_now.or(&b.exists(&env_next, &b.cube_post_in)?.not()?)?;
         let step = Step {
             env_now,
-            env_next,
+            env_parts,
+            env_free,
             sys_next,
             keep,
         };
@@ -183,8 +193,8 @@ impl Game {
 }
 
 /// Splits formula lines into the conjunction of those that mention no next-state variable
-/// and the conjunction of the others.
-fn split_now(b: &Bdds, lines: Vec<F>) -> R<(F, F)> {
+/// and the list of the others.
+fn split_now(b: &Bdds, lines: Vec<F>) -> R<(F, Vec<F>)> {
     let mut now = Vec::new();
     let mut next = Vec::new();
     for l in lines {
@@ -194,22 +204,102 @@ fn split_now(b: &Bdds, lines: Vec<F>) -> R<(F, F)> {
             next.push(l);
         }
     }
-    Ok((
-        b.and_all(now.into_iter().map(Ok))?,
-        b.and_all(next.into_iter().map(Ok))?,
-    ))
+    Ok((b.and_all(now.into_iter().map(Ok))?, next))
+}
+
+/// One cluster of a conjunctively partitioned relation and the next-state inputs that no
+/// later cluster mentions (quantified right after it is conjoined).
+struct Part {
+    rel: F,
+    quantify: F,
+}
+
+/// Lines are conjoined into one cluster while it stays below this many nodes (the
+/// threshold of Ranjan et al.'s IWLS'95 partitioned image computation).
+pub const CLUSTER_NODES: usize = 5000;
+
+/// Orders and clusters the lines of `Er` for early quantification (Ranjan et al., IWLS'95):
+/// greedily, the line with the most next-state inputs that no other remaining line mentions
+/// comes next; consecutive lines are then merged while a cluster stays under `max_nodes`.
+/// Returns the cube of the next inputs no line mentions and the clusters.
+fn schedule(b: &Bdds, lines: &[F], max_nodes: usize) -> R<(F, Vec<Part>)> {
+    let ni = b.n_inputs;
+    let mut support: Vec<Vec<bool>> = Vec::with_capacity(lines.len());
+    for l in lines {
+        let mut s = Vec::with_capacity(ni);
+        for v in &b.post[..ni] {
+            s.push(b.exists(l, v)? != *l);
+        }
+        support.push(s);
+    }
+    let mut rest: Vec<usize> = (0..lines.len()).collect();
+    let mut order = Vec::with_capacity(lines.len());
+    while !rest.is_empty() {
+        let mut count = vec![0usize; ni];
+        for &k in &rest {
+            for (c, &m) in count.iter_mut().zip(&support[k]) {
+                *c += usize::from(m);
+            }
+        }
+        let key = |k: usize| {
+            let private = (0..ni).filter(|&v| support[k][v] && count[v] == 1).count();
+            let total = support[k].iter().filter(|&&m| m).count();
+            (private, std::cmp::Reverse(total), std::cmp::Reverse(k))
+        };
+        let at = (0..rest.len()).max_by_key(|&i| key(rest[i])).unwrap_or(0);
+        order.push(rest.remove(at));
+    }
+    let mut clusters: Vec<(F, Vec<bool>)> = Vec::new();
+    for k in order {
+        b.tick()?;
+        if let Some((rel, sup)) = clusters.last_mut() {
+            let joined = rel.and(&lines[k])?;
+            if b.size(&joined) <= max_nodes {
+                *rel = joined;
+                for (m, &n) in sup.iter_mut().zip(&support[k]) {
+                    *m |= n;
+                }
+                continue;
+            }
+        }
+        clusters.push((lines[k].clone(), support[k].clone()));
+    }
+    let cube = |vars: &mut dyn Iterator<Item = usize>| -> R<F> {
+        let mut c = b.t();
+        for v in vars {
+            c = c.and(&b.post[v])?;
+        }
+        Ok(c)
+    };
+    let mut later = vec![false; ni];
+    let mut parts = Vec::with_capacity(clusters.len());
+    for (rel, sup) in clusters.into_iter().rev() {
+        let quantify = cube(&mut (0..ni).filter(|&v| sup[v] && !later[v]))?;
+        for (l, m) in later.iter_mut().zip(&sup) {
+            *l |= m;
+        }
+        parts.push(Part { rel, quantify });
+    }
+    parts.reverse();
+    let free = cube(&mut (0..ni).filter(|&v| !later[v]))?;
+    Ok((free, parts))
 }
 
 impl Game {
     /// The controllable predecessor `cox(T) = ∀x'. ρe → ∃y'. ρs ∧ T` (`T` over current and
     /// next variables), computed on the split relations as
-    /// `¬Ec ∨ (Sc ∨ ∀x'. ¬Er) ∧ ∀x'. Er → ∃y'. Sr ∧ T`, which is equal because `Ec` and `Sc`
-    /// mention no next-state variable.
+    /// `¬Ec ∨ (Sc ∨ ∀x'. ¬Er) ∧ ¬∃x'. Er ∧ ¬∃y'. Sr ∧ T`, which is equal because `Ec` and
+    /// `Sc` mention no next-state variable; the `∃x'` runs over the clusters of `Er`, each
+    /// input quantified as soon as no later cluster mentions it.
     pub fn cox(&self, t: &F) -> R<F> {
         let b = &self.b;
-        let ex = b.and_exists(t, &self.step.sys_next, &b.cube_post_out)?;
-        let all = b.imp_forall(&self.step.env_next, &ex, &b.cube_post_in)?;
-        self.step.keep.and(&all)?.or(&self.step.env_now.not()?)
+        let st = &self.step;
+        let ex = b.and_exists(t, &st.sys_next, &b.cube_post_out)?;
+        let mut lose = b.exists(&ex.not()?, &st.env_free)?;
+        for p in &st.env_parts {
+            lose = b.and_exists(&lose, &p.rel, &p.quantify)?;
+        }
+        st.keep.and(&lose.not()?)?.or(&st.env_now.not()?)
     }
 }
 
@@ -270,13 +360,19 @@ pub fn winning_standard(g: &Game, keep: bool, early: Option<Semantics>) -> R<Win
                     let mut last_paths = None;
                     loop {
                         b.tick()?;
-                        let paths = live.or(&b.swap(&x)?.and(na)?)?;
+                        let paths = if b.sat(na) {
+                            live.or(&b.swap(&x)?.and(na)?)?
+                        } else {
+                            live.clone()
+                        };
                         // Same operand as the step that produced `x` (e.g. `A_i` is true):
                         // the step would give `x` again.
                         if last_paths.as_ref() == Some(&paths) {
                             break;
                         }
+                        let tt = std::time::Instant::now();
                         let nx = g.cox(&paths)?;
+                        tracing::trace!(secs = tt.elapsed().as_secs_f64(), "cox");
                         if nx == x {
                             break;
                         }
