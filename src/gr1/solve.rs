@@ -41,7 +41,8 @@ pub struct Options {
     /// Variable reordering (default: [`Reordering::Auto`]).
     pub reordering: Reordering,
     /// The lines of ρe are merged into clusters of at most this many BDD nodes for the
-    /// controllable predecessor (default: [`CLUSTER_NODES`]; 0 keeps one line per cluster).
+    /// controllable predecessor when the whole relation is large (default:
+    /// [`CLUSTER_NODES`]; 0 always partitions, one line per cluster).
     pub cluster_nodes: usize,
 }
 
@@ -149,13 +150,28 @@ impl Game {
             b.enable_reordering();
         }
         let (env_now, env_next) = split_now(&b, env_lines)?;
+        let env_whole = b.and_all(env_next.iter().cloned().map(Ok))?;
         let (sys_now, sys_next) = split_now(&b, sys_lines)?;
         let sys_next = b.and_all(sys_next.into_iter().map(Ok))?;
-        let (env_free, env_parts) = schedule(&b, &env_next, opts.cluster_nodes)?;
-        let env_next = b.and_all(env_next.into_iter().map(Ok))?;
-        let safety_env = env_now.and(&env_next)?;
+        let safety_env = env_now.and(&env_whole)?;
         let safety_sys = sys_now.and(&sys_next)?;
-        let keep = sys_now.or(&b.exists(&env_next, &b.cube_post_in)?.not()?)?;
+        // Reordering during the fixpoint was measured to cost more than it gains (e.g.
+        // moving_obstacle 24x24: 0.6 s without, 3.9 s with): the order that keeps the
+        // relations small is the one every step needs.
+        b.disable_reordering();
+        let (env_free, env_parts) = if opts.cluster_nodes > 0 && b.size(&env_whole) <= PARTITION_MIN_NODES {
+            let quantify = b.cube_post_in.clone();
+            (
+                b.t(),
+                vec![Part {
+                    rel: env_whole.clone(),
+                    quantify,
+                }],
+            )
+        } else {
+            schedule(&b, &env_next, opts.cluster_nodes)?
+        };
+        let keep = sys_now.or(&b.exists(&env_whole, &b.cube_post_in)?.not()?)?;
         let step = Step {
             env_now,
             env_parts,
@@ -163,10 +179,6 @@ impl Game {
             sys_next,
             keep,
         };
-        // Reordering during the fixpoint was measured to cost more than it gains (e.g.
-        // moving_obstacle 24x24: 0.6 s without, 3.9 s with): the order that keeps the
-        // relations small is the one every step needs.
-        b.disable_reordering();
         if opts.reordering == Reordering::Always {
             b.reorder();
         }
@@ -217,6 +229,11 @@ struct Part {
 /// Lines are conjoined into one cluster while it stays below this many nodes (the
 /// threshold of Ranjan et al.'s IWLS'95 partitioned image computation).
 pub const CLUSTER_NODES: usize = 5000;
+
+/// ρe is partitioned only when the whole relation has more nodes than this; below, one pass
+/// over the whole relation is cheaper (factory_assembly 7x3: the clusters, 2x the nodes of
+/// the relation, overflowed the first node table and cost a restart, 0.07 s -> 1.2 s).
+const PARTITION_MIN_NODES: usize = 50_000;
 
 /// Orders and clusters the lines of `Er` for early quantification (Ranjan et al., IWLS'95):
 /// greedily, the line with the most next-state inputs that no other remaining line mentions
