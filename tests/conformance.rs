@@ -1,5 +1,6 @@
 //! Conformance: every decided row of the slugs corpus (`../shared/conformance/slugs`) must get
-//! slugs' verdict from our solver. Rows slugs could not decide are solved and reported.
+//! slugs' verdict from our solver. Rows slugs could not decide are solved and reported (with
+//! `SPECREPAIR_FULL_CONFORMANCE=1`; in the default run only those slugs decided quickly).
 
 use specrepair::gr1::{self, Semantics};
 use specrepair::spec;
@@ -49,21 +50,35 @@ fn load(file: &str) -> spec::Spec {
 }
 
 /// Rows whose slugs time is at most this run in the test: every row slugs decided within a
-/// minute, about 90 s of CPU here in all (it was 2.5 s before the solver sifted its order).
-/// The rest (slugs needed minutes or never finished) run with
-/// `SPECREPAIR_FULL_CONFORMANCE=1` or in `cargo bench --bench corpus`.
+/// minute (about 30 s of CPU here in all).
 const TEST_BUDGET_S: f64 = 60.0;
+
+/// Decided rows beyond that budget (slugs needed minutes, or the verdict comes from the slugs
+/// repository's notes) also run, except these, which this solver does not decide within the
+/// test's budget (measured on the 2-core box, `cargo bench --bench corpus`, BENCHMARKS.md):
+/// factory_assembly 7x5_2_10errors and moving_obstacle 96x96 take longer than 200 s; the
+/// cinderella n7c1_33 rows (about 30 s each) are left to the bench to keep CI short. The rest
+/// take 2–12 s each. `SPECREPAIR_FULL_CONFORMANCE=1` runs these too.
+const BEYOND_TEST_BUDGET: [&str; 4] = [
+    "factory_assembly_7x5_2_10errors",
+    "moving_obstacle_96x96_43glitches",
+    "moving_obstacle_96x96_44glitches",
+    "cinderella_stepmother_n7c1_33_by_10",
+];
 
 #[test]
 fn every_decided_row_agrees_with_slugs() {
     let mut failures = Vec::new();
     let mut report = Vec::new();
+    let full = std::env::var_os("SPECREPAIR_FULL_CONFORMANCE").is_some();
     for row in rows() {
-        let heavy = row.slugs_seconds.is_none_or(|s| s > TEST_BUDGET_S);
-        if heavy && std::env::var_os("SPECREPAIR_FULL_CONFORMANCE").is_none() {
+        let quick = row.slugs_seconds.is_some_and(|s| s <= TEST_BUDGET_S);
+        let listed = BEYOND_TEST_BUDGET.iter().any(|f| row.file.contains(f));
+        let run = full || quick || row.expected.is_some() && !listed;
+        if !run {
             report.push(format!(
-                "skipped (slugs took {:?} s; run the bench) {}",
-                row.slugs_seconds, row.file
+                "{:?}\tskipped (slugs took {:?} s, expected {:?}; run the bench)\t{}",
+                row.semantics, row.slugs_seconds, row.expected, row.file
             ));
             continue;
         }
