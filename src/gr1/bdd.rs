@@ -18,6 +18,7 @@ use oxidd::{
 };
 use oxidd_core::LevelView;
 use std::collections::HashMap;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
@@ -78,12 +79,30 @@ pub struct Bdds {
     hint: Arc<OrderHint>,
     /// Whether the order came from an [`OrderHint`].
     pub hinted: bool,
+    /// Whether a larger table follows if this one fills (see [`OrderHint::set_may_grow`]).
+    may_grow: bool,
 }
 
 /// A variable order handed from one attempt at a spec to the next (the solver retries with a
-/// larger node table when one fills up).
+/// larger node table when one fills up), and whether a larger table follows this attempt.
 #[derive(Default)]
-pub struct OrderHint(Mutex<Option<Vec<Vec<VarNo>>>>);
+pub struct OrderHint(Mutex<Option<Vec<Vec<VarNo>>>>, AtomicBool);
+
+impl OrderHint {
+    /// Tells the next attempt whether a larger table follows it: an attempt that may grow
+    /// gives up early once its table stays more than [`GIVE_UP_LIVE`] full after a garbage
+    /// collection, instead of thrashing the collector until an operation fails.
+    pub fn set_may_grow(&self, may_grow: bool) {
+        self.1.store(may_grow, Ordering::Relaxed);
+    }
+}
+
+/// Share of the node table that may stay live after a garbage collection in an attempt that
+/// can be retried with a larger table (see [`OrderHint::set_may_grow`]).
+const GIVE_UP_LIVE: f64 = 0.6;
+
+/// Table fill at which such an attempt collects garbage to look.
+const GIVE_UP_CHECK: f64 = 0.8;
 
 /// When [`Bdds::tick`] reorders next.
 #[derive(Default)]
@@ -410,6 +429,7 @@ impl Bdds {
                 b.hinted = true;
             }
         }
+        b.may_grow = hint.1.load(Ordering::Relaxed);
         b.hint = hint;
         Ok(b)
     }
@@ -496,6 +516,7 @@ impl Bdds {
             dynamic: Mutex::new(Dynamic::default()),
             hint: Arc::default(),
             hinted: false,
+            may_grow: false,
         })
     }
 
@@ -506,6 +527,12 @@ impl Bdds {
             && Instant::now() > d
         {
             return Err(Exceeded::Time);
+        }
+        if self.may_grow
+            && self.node_count() as f64 > GIVE_UP_CHECK * self.capacity as f64
+            && self.collect_garbage() as f64 > GIVE_UP_LIVE * self.capacity as f64
+        {
+            return Err(Exceeded::Nodes);
         }
         let mut st = self.dynamic.lock().unwrap_or_else(|e| e.into_inner());
         if !st.enabled || self.node_count() <= st.check_at {

@@ -68,26 +68,32 @@ impl Outcome {
     }
 }
 
-/// Node table of the first attempt. Creating a manager costs time in proportion to its
-/// apply cache, so small specs (the dialogue solves many) start small; a spec that fills it
-/// is solved again with the full `Options::node_limit` (the node store is touched only as it
-/// fills). An intermediate step was measured to waste more than it saves: a table that is
-/// almost big enough thrashes the garbage collector before it fails (moving_obstacle 32x32:
-/// 6.4 s lost in a 2^20 table, then 2.2 s in the full one).
-const FIRST_CAPACITY: usize = 1 << 16;
+/// Node tables tried in turn, up to `Options::node_limit`. Creating a manager costs time in
+/// proportion to its apply cache, so small specs (the dialogue solves many) start small, and
+/// mid-sized ones (the dialogue's chain worlds) do not pay for the full table. An attempt that
+/// can still grow gives up as soon as its table stays 60% full after a garbage collection:
+/// without that, a table that is almost big enough thrashes the collector before it fails
+/// (moving_obstacle 32x32: 6.4 s lost in a 2^20 table, then 2.2 s in the full one).
+const CAPACITIES: [usize; 2] = [1 << 16, 1 << 20];
 
-/// Runs `f` with the first and then the full node capacity until it succeeds or the node
-/// limit is reached. The second attempt starts from the variable order the first one found.
+/// Runs `f` with growing node capacities until it succeeds or the node limit is reached.
+/// Each attempt starts from the variable order the previous one found.
 fn with_growing_table<T>(opts: &Options, mut f: impl FnMut(&Options, Arc<OrderHint>) -> bdd::R<T>) -> bdd::R<T> {
-    let mut cap = FIRST_CAPACITY.min(opts.node_limit);
+    let mut caps = CAPACITIES
+        .iter()
+        .copied()
+        .filter(|&c| c < opts.node_limit)
+        .chain([opts.node_limit]);
     let hint = Arc::new(OrderHint::default());
     let deadline = opts.time_limit.map(|d| Instant::now() + d);
+    let mut cap = caps.next().unwrap_or(opts.node_limit);
     loop {
         let mut o = opts.clone();
         o.node_limit = cap;
         o.time_limit = deadline.map(|d| d.saturating_duration_since(Instant::now()));
+        hint.set_may_grow(cap < opts.node_limit);
         match f(&o, hint.clone()) {
-            Err(Exceeded::Nodes) if cap < opts.node_limit => cap = opts.node_limit,
+            Err(Exceeded::Nodes) if cap < opts.node_limit => cap = caps.next().unwrap_or(opts.node_limit),
             r => return r,
         }
     }
