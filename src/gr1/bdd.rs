@@ -81,6 +81,8 @@ pub struct Bdds {
     pub hinted: bool,
     /// Whether a larger table follows if this one fills (see [`OrderHint::set_may_grow`]).
     may_grow: bool,
+    /// When this attempt was started.
+    started: Instant,
 }
 
 /// A variable order handed from one attempt at a spec to the next (the solver retries with a
@@ -91,7 +93,8 @@ pub struct OrderHint(Mutex<Option<Vec<Vec<VarNo>>>>, AtomicBool);
 impl OrderHint {
     /// Tells the next attempt whether a larger table follows it: an attempt that may grow
     /// gives up early once its table stays more than [`GIVE_UP_LIVE`] full after a garbage
-    /// collection, instead of thrashing the collector until an operation fails.
+    /// collection, instead of thrashing the collector until an operation fails, or once it
+    /// has run [`GIVE_UP_SECS`].
     pub fn set_may_grow(&self, may_grow: bool) {
         self.1.store(may_grow, Ordering::Relaxed);
     }
@@ -103,6 +106,15 @@ const GIVE_UP_LIVE: f64 = 0.6;
 
 /// Table fill at which such an attempt collects garbage to look.
 const GIVE_UP_CHECK: f64 = 0.8;
+
+/// Seconds after which such an attempt gives up anyway. A smaller table only saves the
+/// setup of the full one (about 60 ms, mostly its apply cache); a spec that has run this long
+/// gains more from the full table's larger cache and rarer garbage collections (each of
+/// which clears the cache) than it loses by starting again (moving_obstacle 96x96: iteration
+/// 46 after 18 s in a 2^20 table, iteration 56 after 14.5 s with this rule). 1 s was too
+/// short for the dialogue's 64-region chain world (its candidate checks run 1–5 s in the
+/// 2^20 table: 15 s to the first question instead of 7–9 s).
+const GIVE_UP_SECS: f64 = 5.0;
 
 /// When [`Bdds::tick`] reorders next.
 #[derive(Default)]
@@ -517,6 +529,7 @@ impl Bdds {
             hint: Arc::default(),
             hinted: false,
             may_grow: false,
+            started: Instant::now(),
         })
     }
 
@@ -529,8 +542,9 @@ impl Bdds {
             return Err(Exceeded::Time);
         }
         if self.may_grow
-            && self.node_count() as f64 > GIVE_UP_CHECK * self.capacity as f64
-            && self.collect_garbage() as f64 > GIVE_UP_LIVE * self.capacity as f64
+            && (self.started.elapsed().as_secs_f64() > GIVE_UP_SECS
+                || self.node_count() as f64 > GIVE_UP_CHECK * self.capacity as f64
+                    && self.collect_garbage() as f64 > GIVE_UP_LIVE * self.capacity as f64)
         {
             return Err(Exceeded::Nodes);
         }
