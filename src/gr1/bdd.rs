@@ -603,19 +603,10 @@ impl Bdds {
     /// grows past 1.2 times the best size. Stops early, leaving a valid order, at the time limit
     /// or when the node table is too full to swap safely.
     pub fn reorder(&self) {
-        self.reorder_within(None);
-    }
-
-    /// [`Bdds::reorder`], stopping (with a valid order) after `budget` at the latest: the
-    /// densest blocks, which gain most, go first.
-    pub fn reorder_within(&self, budget: Option<Duration>) {
         let mut blocks = self.blocks.lock().unwrap_or_else(|e| e.into_inner());
         let n_blocks = blocks.len();
         let cap = self.capacity;
-        let deadline = match (self.deadline, budget.map(|b| Instant::now() + b)) {
-            (Some(a), Some(b)) => Some(a.min(b)),
-            (a, b) => a.or(b),
-        };
+        let deadline = self.deadline;
         let t0 = Instant::now();
         let mut before = 0;
         let live = self.mgr.with_manager_exclusive(|m| {

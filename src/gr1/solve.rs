@@ -95,8 +95,6 @@ pub struct Game {
     pub guarantees: Vec<F>,
     /// The split of the relations that [`Game::cox`] works with (see there).
     step: Step,
-    /// Whether the standard fixpoint sifts the order when `Z` grows large (see [`ZSift`]).
-    sift_fixpoint: bool,
 }
 
 /// The transition relations split for the controllable predecessor: the lines of a relation
@@ -184,7 +182,6 @@ impl Game {
         if opts.reordering == Reordering::Always {
             b.reorder();
         }
-        let (assumptions_len, guarantees_len) = (assumptions.len(), guarantees.len());
         let game = Game {
             init_env,
             init_sys,
@@ -193,7 +190,6 @@ impl Game {
             assumptions,
             guarantees,
             step,
-            sift_fixpoint: opts.reordering != Reordering::Off && assumptions_len == 1 && guarantees_len == 1,
             b,
         };
         tracing::debug!(
@@ -332,69 +328,6 @@ pub struct Winning {
     pub data: Vec<(usize, F)>,
 }
 
-/// When the standard fixpoint sifts the order (between `Z` iterations). Sifting while the
-/// relations are conjoined finds the order that keeps ρe/ρs small; once `Z` itself grows large
-/// the order that keeps `Z` small pays more (moving_obstacle 96x96_43: `Z` at iteration 60 has
-/// 144k nodes instead of 377k; 96x96_44 decided in 149 s instead of 244 s). Only for games with
-/// a single goal on each side (safety games such as moving_obstacle and factory_assembly):
-/// there the live set between iterations is `Z` and the relations, exactly what the fixpoint
-/// works on; with several goals it is dominated by the recycled `X` sets, and sifting it made
-/// cinderella n7c1_33 slower (45 -> 53 s). A pass runs once the fixpoint has worked
-/// [`ZSIFT_AFTER_SECS`] and `Z` has [`ZSIFT_MIN_NODES`], takes at most [`ZSIFT_SHARE`] times the
-/// time worked so far, and the next one waits until `Z` has grown 4x (16x after a pass that
-/// saved less than 10%) and the fixpoint has worked as long as the last pass took.
-struct ZSift {
-    enabled: bool,
-    next_at: usize,
-    last_secs: f64,
-    since: std::time::Instant,
-    started: std::time::Instant,
-}
-
-/// Seconds the standard fixpoint runs before it may sift (see [`ZSift`]): a pass costs
-/// seconds on these tables, which only long solves win back.
-const ZSIFT_AFTER_SECS: f64 = 10.0;
-
-/// A pass may take at most this multiple of the time the fixpoint has run so far (a pass
-/// limited to a quarter of it gained less: moving_obstacle 96x96_43 179 s against 154 s
-/// without sifting).
-const ZSIFT_SHARE: f64 = 1.0;
-
-/// `Z` size (nodes) from which the standard fixpoint sifts (see [`ZSift`]).
-const ZSIFT_MIN_NODES: usize = 10_000;
-
-impl ZSift {
-    fn new(g: &Game) -> ZSift {
-        ZSift {
-            enabled: g.sift_fixpoint,
-            next_at: ZSIFT_MIN_NODES,
-            last_secs: 0.0,
-            since: std::time::Instant::now(),
-            started: std::time::Instant::now(),
-        }
-    }
-
-    fn after_iteration(&mut self, b: &Bdds, z: &F) {
-        let size = b.size(z);
-        if !self.enabled
-            || size < self.next_at
-            || self.started.elapsed().as_secs_f64() < ZSIFT_AFTER_SECS
-            || self.since.elapsed().as_secs_f64() < self.last_secs
-        {
-            return;
-        }
-        let t = std::time::Instant::now();
-        let worked = self.started.elapsed().as_secs_f64();
-        b.reorder_within(Some(std::time::Duration::from_secs_f64(ZSIFT_SHARE * worked)));
-        let after = b.size(z);
-        self.next_at = after * if (after as f64) < 0.9 * size as f64 { 4 } else { 16 };
-        let size = after;
-        self.last_secs = t.elapsed().as_secs_f64();
-        self.since = std::time::Instant::now();
-        tracing::debug!(z_nodes = size, "Z sifted");
-    }
-}
-
 /// Standard GR(1) fixpoint. With `keep`, records the transitions for strategy extraction.
 ///
 /// With `early`, stops as soon as the current `Z` (an over-approximation of `W`, since `νZ`
@@ -416,7 +349,6 @@ pub fn winning_standard(g: &Game, keep: bool, early: Option<Semantics>) -> R<Win
     let mut memo: Vec<Vec<Vec<F>>> = vec![Vec::new(); g.guarantees.len()];
     let t0 = std::time::Instant::now();
     let mut round = 0usize;
-    let mut zsift = ZSift::new(g);
     loop {
         b.tick()?;
         let mut data = Vec::new();
@@ -491,7 +423,6 @@ pub fn winning_standard(g: &Game, keep: bool, early: Option<Semantics>) -> R<Win
         if next_z == z {
             return Ok(Winning { positions: z, data });
         }
-        zsift.after_iteration(b, &next_z);
         if let Some(sem) = early
             && !initially_winning(g, &next_z, sem)?
         {
