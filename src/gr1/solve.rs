@@ -387,9 +387,7 @@ pub fn winning_standard(g: &Game, keep: bool, early: Option<Semantics>) -> R<Win
                         if last_paths.as_ref() == Some(&paths) {
                             break;
                         }
-                        let tt = std::time::Instant::now();
                         let nx = g.cox(&paths)?;
-                        tracing::trace!(secs = tt.elapsed().as_secs_f64(), "cox");
                         if nx == x {
                             break;
                         }
