@@ -115,6 +115,16 @@ fn load_spec(path: &Path) -> Result<spec::Spec, String> {
     spec::parse_named(&path.to_string_lossy(), &text).map_err(|e| format!("{}: {e}", path.display()))
 }
 
+/// slugs' verdict line, on stderr.
+fn print_result(realizable: bool) {
+    let verdict = if realizable { "realizable" } else { "unrealizable" };
+    eprintln!("RESULT: Specification is {verdict}.");
+}
+
+fn budget_exceeded(exceeded: gr1::Exceeded, seconds: f64) -> String {
+    format!("budget exceeded ({exceeded:?}) after {seconds:.3} s")
+}
+
 fn synth(a: SynthArgs) -> Result<(), String> {
     let spec = load_spec(&a.files[0])?;
     let opts = gr1::Options {
@@ -137,27 +147,20 @@ fn synth(a: SynthArgs) -> Result<(), String> {
         // stops as soon as the initial states are lost.
         let started = std::time::Instant::now();
         return match gr1::realizable(&spec, &opts) {
-            Ok(true) => {
-                eprintln!("RESULT: Specification is realizable.");
+            Ok(ok) => {
+                print_result(ok);
                 Ok(())
             }
-            Ok(false) => {
-                eprintln!("RESULT: Specification is unrealizable.");
-                Ok(())
-            }
-            Err(exceeded) => Err(format!(
-                "budget exceeded ({exceeded:?}) after {:.3} s",
-                started.elapsed().as_secs_f64()
-            )),
+            Err(exceeded) => Err(budget_exceeded(exceeded, started.elapsed().as_secs_f64())),
         };
     }
     let outcome = gr1::synthesize(&spec, &opts);
     let text = match &outcome {
         Outcome::BudgetExceeded { exceeded, seconds, .. } => {
-            return Err(format!("budget exceeded ({exceeded:?}) after {seconds:.3} s"));
+            return Err(budget_exceeded(*exceeded, *seconds));
         }
         Outcome::Realizable(s) => {
-            eprintln!("RESULT: Specification is realizable.");
+            print_result(true);
             if want_strategy {
                 let st = s
                     .strategy()
@@ -174,7 +177,7 @@ fn synth(a: SynthArgs) -> Result<(), String> {
             }
         }
         Outcome::Unrealizable(s) => {
-            eprintln!("RESULT: Specification is unrealizable.");
+            print_result(false);
             if a.counter_strategy {
                 let cs = s
                     .counterstrategy()

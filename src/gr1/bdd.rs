@@ -137,6 +137,15 @@ impl Dynamic {
     }
 }
 
+/// The conjunction of the variables `vs` (a cube for quantification), starting from `t`.
+fn cube_of<'a>(t: &F, vs: impl IntoIterator<Item = &'a F>) -> R<F> {
+    let mut c = t.clone();
+    for v in vs {
+        c = v.and(&c)?;
+    }
+    Ok(c)
+}
+
 /// The group (integer variable) a declared name belongs to: the part before `@`.
 fn group_of(name: &str) -> &str {
     name.split('@').next().unwrap_or(name)
@@ -484,13 +493,7 @@ impl Bdds {
             }
             Ok((pre, post, F::t(m)))
         })?;
-        let cube = |vs: &[F]| -> R<F> {
-            let mut c = t.clone();
-            for v in vs.iter() {
-                c = v.and(&c)?;
-            }
-            Ok(c)
-        };
+        let cube = |vs: &[F]| cube_of(&t, vs);
         let ni = spec.inputs.len();
         let cube_pre_in = cube(&pre[..ni])?;
         let cube_pre_out = cube(&pre[ni..])?;
@@ -632,6 +635,11 @@ impl Bdds {
             seconds = t0.elapsed().as_secs_f64(),
             "sifted"
         );
+    }
+
+    /// The cube of the variables `vs` (each one of [`Bdds::pre`] or [`Bdds::post`]).
+    pub fn cube<'a>(&self, vs: impl IntoIterator<Item = &'a F>) -> R<F> {
+        cube_of(&self.t(), vs)
     }
 
     /// Number of nodes of `f` (for diagnostics).

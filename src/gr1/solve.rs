@@ -281,13 +281,7 @@ fn schedule(b: &Bdds, lines: &[F], max_nodes: usize) -> R<(F, Vec<Part>)> {
         }
         clusters.push((lines[k].clone(), support[k].clone()));
     }
-    let cube = |vars: &mut dyn Iterator<Item = usize>| -> R<F> {
-        let mut c = b.t();
-        for v in vars {
-            c = c.and(&b.post[v])?;
-        }
-        Ok(c)
-    };
+    let cube = |vars: &mut dyn Iterator<Item = usize>| b.cube(vars.map(|v| &b.post[v]));
     let mut later = vec![false; ni];
     let mut parts = Vec::with_capacity(clusters.len());
     for (rel, sup) in clusters.into_iter().rev() {
@@ -310,13 +304,28 @@ impl Game {
     /// input quantified as soon as no later cluster mentions it.
     pub fn cox(&self, t: &F) -> R<F> {
         let b = &self.b;
-        let st = &self.step;
-        let ex = b.and_exists(t, &st.sys_next, &b.cube_post_out)?;
-        let mut lose = b.exists(&ex.not()?, &st.env_free)?;
-        for p in &st.env_parts {
-            lose = b.and_exists(&lose, &p.rel, &p.quantify)?;
+        let ex = b.and_exists(t, &self.step.sys_next, &b.cube_post_out)?;
+        self.step
+            .keep
+            .and(&self.escape(&ex)?.not()?)?
+            .or(&self.step.env_now.not()?)
+    }
+
+    /// `∀x'. ρe → q` (`q` over current variables and next inputs), as
+    /// `¬Ec ∨ ¬∃x'. Er ∧ ¬q` over the clusters of `Er`.
+    pub fn env_forall(&self, q: &F) -> R<F> {
+        self.escape(q)?.not()?.or(&self.step.env_now.not()?)
+    }
+
+    /// `∃x'. Er ∧ ¬q`: the states where the environment has a move (allowed by `Er`) that
+    /// leaves `q`, each next input quantified as soon as no later cluster mentions it.
+    fn escape(&self, q: &F) -> R<F> {
+        let b = &self.b;
+        let mut out = b.exists(&q.not()?, &self.step.env_free)?;
+        for p in &self.step.env_parts {
+            out = b.and_exists(&out, &p.rel, &p.quantify)?;
         }
-        st.keep.and(&lose.not()?)?.or(&st.env_now.not()?)
+        Ok(out)
     }
 }
 
@@ -375,7 +384,8 @@ pub fn winning_standard(g: &Game, keep: bool, early: Option<Semantics>) -> R<Win
                 for (i, na) in not_a.iter().enumerate() {
                     let mut x = start.map_or_else(|| b.t(), |v| v[i].clone());
                     let mut last_paths = None;
-                    loop {
+                    // The operand of the step that reproduced `x`: the paths of the fixpoint.
+                    let paths = loop {
                         b.tick()?;
                         let paths = if b.sat(na) {
                             live.or(&b.swap(&x)?.and(na)?)?
@@ -385,18 +395,17 @@ pub fn winning_standard(g: &Game, keep: bool, early: Option<Semantics>) -> R<Win
                         // Same operand as the step that produced `x` (e.g. `A_i` is true):
                         // the step would give `x` again.
                         if last_paths.as_ref() == Some(&paths) {
-                            break;
+                            break paths;
                         }
                         let nx = g.cox(&paths)?;
                         if nx == x {
-                            break;
+                            break paths;
                         }
                         x = nx;
                         last_paths = Some(paths);
-                    }
+                    };
                     if keep {
-                        let paths = live.or(&b.swap(&x)?.and(na)?)?.and(&g.safety_sys)?;
-                        data.push((j, paths));
+                        data.push((j, paths.and(&g.safety_sys)?));
                     }
                     good = good.or(&x)?;
                     xs.push(x);
@@ -481,8 +490,7 @@ pub fn winning_cooperative(g: &mut Game, early: Option<Semantics>) -> R<Winning>
                             }
                             coop = nc;
                         }
-                        let ex = b.exists(&found, &b.cube_post_out)?;
-                        let nx = b.imp_forall(&g.safety_env, &ex, &b.cube_post_in)?;
+                        let nx = g.env_forall(&b.exists(&found, &b.cube_post_out)?)?;
                         if nx == x {
                             break;
                         }
