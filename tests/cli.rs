@@ -139,6 +139,64 @@ fn counterstrategy_for_unrealizable() {
     assert!(text.starts_with("State 0 with rank (0,"), "{text}");
 }
 
+/// Exact outputs worked out by hand from slugs' extraction code: variables are listed, and
+/// concrete states picked (false first, variable by variable), in declaration order; a
+/// deadlock state is printed right after the first state that leads to it, and is keyed also
+/// by the inputs of the state it comes from.
+#[test]
+fn strategy_outputs_follow_slugs_exactly() {
+    let d = tmp("exact");
+    let cases: [(&str, &[&str], &str); 4] = [
+        (
+            "[OUTPUT]\ny\n[INPUT]\nx\n[SYS_TRANS]\n! x'\n",
+            &["--counterStrategy"],
+            "State 0 with rank (0,0) -> <y:0, x:0>\n\tWith successors : 4\n\
+             State 4 with rank (0,0) -> <x:1>\n\tWith no successors.\n\
+             State 1 with rank (0,0) -> <y:0, x:1>\n\tWith successors : 5\n\
+             State 5 with rank (0,0) -> <x:1>\n\tWith no successors.\n\
+             State 2 with rank (0,0) -> <y:1, x:0>\n\tWith successors : 4\n\
+             State 3 with rank (0,0) -> <y:1, x:1>\n\tWith successors : 5\n",
+        ),
+        (
+            "[INPUT]\nx\n[OUTPUT]\ny\n[SYS_TRANS]\n! x'\n",
+            &["--counterStrategy"],
+            "State 0 with rank (0,0) -> <x:0, y:0>\n\tWith successors : 4\n\
+             State 4 with rank (0,0) -> <x:1>\n\tWith no successors.\n\
+             State 1 with rank (0,0) -> <x:0, y:1>\n\tWith successors : 4\n\
+             State 2 with rank (0,0) -> <x:1, y:0>\n\tWith successors : 5\n\
+             State 5 with rank (0,0) -> <x:1>\n\tWith no successors.\n\
+             State 3 with rank (0,0) -> <x:1, y:1>\n\tWith successors : 5\n",
+        ),
+        (
+            "[OUTPUT]\ny\n[INPUT]\nx\n[SYS_TRANS]\n! ^ x' y'\n",
+            &["--explicitStrategy"],
+            "State 0 with rank 0 -> <y:0, x:0>\n\tWith successors : 0, 3\n\
+             State 1 with rank 0 -> <y:0, x:1>\n\tWith successors : 0, 3\n\
+             State 2 with rank 0 -> <y:1, x:0>\n\tWith successors : 0, 3\n\
+             State 3 with rank 0 -> <y:1, x:1>\n\tWith successors : 0, 3\n",
+        ),
+        (
+            "[OUTPUT]\ny\n[INPUT]\nx\n[SYS_TRANS]\n! ^ x' y'\n",
+            &["--explicitStrategy", "--jsonOutput"],
+            "{\"version\": 0,\n \"slugs\": \"0.0.1\",\n\n \"variables\": [\"y\", \"x\"],\n\n \"nodes\": {\n\
+             \"0\": {\n\t\"rank\": 0,\n\t\"state\": [0, 0],\n\t\"trans\": [0, 3]\n},\n\n\
+             \"1\": {\n\t\"rank\": 0,\n\t\"state\": [0, 1],\n\t\"trans\": [0, 3]\n},\n\n\
+             \"2\": {\n\t\"rank\": 0,\n\t\"state\": [1, 0],\n\t\"trans\": [0, 3]\n},\n\n\
+             \"3\": {\n\t\"rank\": 0,\n\t\"state\": [1, 1],\n\t\"trans\": [0, 3]\n}\n\n}}\n",
+        ),
+    ];
+    for (k, (spec, opts, expected)) in cases.iter().enumerate() {
+        let f = d.join(format!("case{k}.slugsin"));
+        std::fs::write(&f, spec).unwrap();
+        let mut args = vec!["synth"];
+        args.extend_from_slice(opts);
+        args.push(f.to_str().unwrap());
+        let out = run(&args);
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        assert_eq!(String::from_utf8_lossy(&out.stdout), *expected, "case {k}: {spec}");
+    }
+}
+
 /// The shim puts specrepair where TuLiP and LTLMoP look for slugs and its compiler.
 #[test]
 fn slugs_shim_launchers_work() {

@@ -27,40 +27,51 @@ fn expr(vars: Vec<(String, bool)>) -> impl Strategy<Value = Expr> {
 }
 
 fn spec() -> impl Strategy<Value = Spec> {
-    (1usize..=2, 1usize..=2).prop_flat_map(|(ni, no)| {
-        let ins: Vec<String> = (0..ni).map(|k| format!("x{k}")).collect();
-        let outs: Vec<String> = (0..no).map(|k| format!("y{k}")).collect();
-        let pre_in: Vec<(String, bool)> = ins.iter().map(|n| (n.clone(), false)).collect();
-        let pre_all: Vec<(String, bool)> = ins.iter().chain(&outs).map(|n| (n.clone(), false)).collect();
-        let env_t: Vec<(String, bool)> = ins
-            .iter()
-            .map(|n| (n.clone(), true))
-            .chain(outs.iter().map(|n| (n.clone(), false)))
-            .collect();
-        let all: Vec<(String, bool)> = ins.iter().chain(&outs).map(|n| (n.clone(), true)).collect();
-        (
-            Just(ins),
-            Just(outs),
-            proptest::collection::vec(expr(pre_in), 0..=1),
-            proptest::collection::vec(expr(pre_all), 0..=1),
-            proptest::collection::vec(expr(env_t.clone()), 0..=2),
-            proptest::collection::vec(expr(all.clone()), 0..=2),
-            proptest::collection::vec(expr(env_t), 0..=2),
-            proptest::collection::vec(expr(all), 0..=2),
-        )
-            .prop_map(
-                |(inputs, outputs, env_init, sys_init, env_trans, sys_trans, env_liveness, sys_liveness)| Spec {
-                    inputs,
-                    outputs,
-                    env_init,
-                    sys_init,
-                    env_trans,
-                    sys_trans,
-                    env_liveness,
-                    sys_liveness,
-                },
+    (1usize..=2, 1usize..=2)
+        .prop_flat_map(|(ni, no)| {
+            let ins: Vec<String> = (0..ni).map(|k| format!("x{k}")).collect();
+            let outs: Vec<String> = (0..no).map(|k| format!("y{k}")).collect();
+            let pre_in: Vec<(String, bool)> = ins.iter().map(|n| (n.clone(), false)).collect();
+            let pre_all: Vec<(String, bool)> = ins.iter().chain(&outs).map(|n| (n.clone(), false)).collect();
+            let env_t: Vec<(String, bool)> = ins
+                .iter()
+                .map(|n| (n.clone(), true))
+                .chain(outs.iter().map(|n| (n.clone(), false)))
+                .collect();
+            let all: Vec<(String, bool)> = ins.iter().chain(&outs).map(|n| (n.clone(), true)).collect();
+            (
+                Just(ins),
+                Just(outs),
+                proptest::collection::vec(expr(pre_in), 0..=1),
+                proptest::collection::vec(expr(pre_all), 0..=1),
+                proptest::collection::vec(expr(env_t.clone()), 0..=2),
+                proptest::collection::vec(expr(all.clone()), 0..=2),
+                proptest::collection::vec(expr(env_t), 0..=2),
+                proptest::collection::vec(expr(all), 0..=2),
             )
-    })
+                .prop_map(
+                    |(inputs, outputs, env_init, sys_init, env_trans, sys_trans, env_liveness, sys_liveness)| Spec {
+                        inputs,
+                        outputs,
+                        env_init,
+                        sys_init,
+                        env_trans,
+                        sys_trans,
+                        env_liveness,
+                        sys_liveness,
+                        declared: Vec::new(),
+                    },
+                )
+        })
+        // Half of the specs declare their outputs first (slugs then lists and picks variables in
+        // that order).
+        .prop_flat_map(|s| (Just(s), any::<bool>()))
+        .prop_map(|(mut s, outputs_first)| {
+            if outputs_first {
+                s.declared = s.outputs.iter().chain(&s.inputs).cloned().collect();
+            }
+            s
+        })
 }
 
 fn check_one(s: &Spec, semantics: Semantics, cooperative: bool) -> Result<(), TestCaseError> {

@@ -62,6 +62,26 @@ fn accepts_slugs_features() {
 }
 
 #[test]
+fn declaration_order_is_kept() {
+    // (declarations, order slugs lists the variables in, whether `declared` is needed)
+    let cases = [
+        ("[INPUT]\na\nb\n[OUTPUT]\nc\n", "a b c", false),
+        ("[OUTPUT]\nc\n[INPUT]\na\nb\n", "c a b", true),
+        ("[INPUT]\na\n[OUTPUT]\nc\n[INPUT]\nb\n", "a c b", true),
+        ("[OUTPUT]\nc\nd\n", "c d", false),
+    ];
+    for (text, order, needed) in cases {
+        let s = slugsin::parse(text).unwrap();
+        let names: Vec<&str> = s.inputs.iter().chain(&s.outputs).map(String::as_str).collect();
+        let listed: Vec<&str> = s.declaration_order().into_iter().map(|k| names[k]).collect();
+        assert_eq!(listed.join(" "), order, "{text:?}");
+        assert_eq!(!s.declared.is_empty(), needed, "{text:?}");
+        let back = slugsin::write(&s);
+        assert_eq!(slugsin::parse(&back).unwrap(), s, "round trip of {text:?}:\n{back}");
+    }
+}
+
+#[test]
 fn whole_corpus_round_trips() {
     let root = concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/conformance/slugs");
     let tsv = std::fs::read_to_string(format!("{root}/expected.tsv")).unwrap();

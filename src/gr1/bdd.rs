@@ -66,6 +66,13 @@ pub struct Bdds {
     pub cube_post_out: F,
     /// Cube of all next variables.
     pub cube_post: F,
+    /// The current variables in declaration order ([`Spec::declaration_order`]): slugs picks
+    /// concrete states variable by variable in that order.
+    pub pre_declared: Vec<F>,
+    /// The next variables in declaration order.
+    pub post_declared: Vec<F>,
+    /// Declaration order as indices into [`Bdds::names`].
+    pub declared: Vec<usize>,
     swap: Subst<F>,
     deadline: Option<Instant>,
     index: HashMap<String, usize>,
@@ -511,6 +518,9 @@ impl Bdds {
         }
         let index = names.iter().enumerate().map(|(k, n)| (n.clone(), k)).collect();
         let swap = Subst::new(vars, repl);
+        let declared = spec.declaration_order();
+        let pre_declared = declared.iter().map(|&k| pre[k].clone()).collect();
+        let post_declared = declared.iter().map(|&k| post[k].clone()).collect();
         Ok(Bdds {
             mgr,
             names,
@@ -523,6 +533,9 @@ impl Bdds {
             cube_post_in,
             cube_post_out,
             cube_post,
+            pre_declared,
+            post_declared,
+            declared,
             swap,
             deadline,
             index,

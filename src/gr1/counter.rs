@@ -85,7 +85,9 @@ pub fn env_wins_initially(g: &Game, w: &F, sem: Semantics) -> R<bool> {
 /// One state of a counterstrategy.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct CounterNode {
-    /// (assumption the environment works towards, guarantee it prevents).
+    /// (assumption the environment works towards, guarantee it prevents) when the state was
+    /// reached; printed as slugs prints it. The guarantee may move on when the state is
+    /// expanded (the successors carry the guarantee actually prevented).
     pub rank: (usize, usize),
     /// Values of all variables; for a deadlock node only the inputs are meaningful.
     pub state: Vec<bool>,
@@ -104,7 +106,14 @@ pub struct CounterStrategy {
     pub n_inputs: usize,
     /// The nodes.
     pub nodes: Vec<CounterNode>,
+    /// The order in which the printer lists the variables, as indices into `variables` (the
+    /// specification's declaration order, as slugs prints them).
+    pub order: Vec<usize>,
 }
+
+/// What tells counterstrategy states apart: values, rank, and for a deadlock state also the
+/// inputs of the state that led to it, as slugs keys it (by a BDD that still holds them).
+type Key = (Vec<bool>, usize, usize, Option<Vec<bool>>);
 
 /// Extracts an explicit counterstrategy (slugs' `XExtractExplicitCounterStrategy`).
 pub fn extract(g: &Game, w: &EnvWinning) -> R<CounterStrategy> {
@@ -118,13 +127,13 @@ pub fn extract(g: &Game, w: &EnvWinning) -> R<CounterStrategy> {
             .and(&b.exists(&pos[*i][*j], &b.cube_post)?.not()?)?;
         pos[*i][*j] = pos[*i][*j].or(&add)?;
     }
-    let mut lookup: HashMap<(Vec<bool>, usize, usize, bool), usize> = HashMap::new();
+    let mut lookup: HashMap<Key, usize> = HashMap::new();
     let mut nodes: Vec<CounterNode> = Vec::new();
     let mut todo = VecDeque::new();
     let mut init = w.positions.and(&g.init_env)?.and(&g.init_sys)?;
     while b.sat(&init) {
         b.tick()?;
-        let c = b.determinize(&init, &b.pre)?;
+        let c = b.determinize(&init, &b.pre_declared)?;
         let mut jj = 0;
         for (j, p) in pos[0].iter().enumerate().take(n_g) {
             if b.sat(&c.and(p)?) {
@@ -134,7 +143,7 @@ pub fn extract(g: &Game, w: &EnvWinning) -> R<CounterStrategy> {
         }
         let vals = b.pre_values(&c)?;
         let id = nodes.len();
-        lookup.insert((vals.clone(), 0, jj, false), id);
+        lookup.insert((vals.clone(), 0, jj, None), id);
         nodes.push(CounterNode {
             rank: (0, jj),
             state: vals,
@@ -153,12 +162,12 @@ pub fn extract(g: &Game, w: &EnvWinning) -> R<CounterStrategy> {
         let mut succ = Vec::new();
         let dead = b.forall(&cur.and(&g.safety_env)?.and(&g.safety_sys.not()?)?, &b.cube_post_out)?;
         if b.sat(&dead) {
-            let c = b.determinize(&dead, &b.post)?;
+            let c = b.determinize(&dead, &b.post_declared)?;
             let mut vals = b.post_values(&c)?;
             for v in vals.iter_mut().skip(b.n_inputs) {
                 *v = false;
             }
-            let key = (vals, i, j, true);
+            let key = (vals, i, j, Some(nodes[id].state[..b.n_inputs].to_vec()));
             let tn = *lookup.entry(key.clone()).or_insert_with(|| {
                 nodes.push(CounterNode {
                     rank: (i, j),
@@ -195,7 +204,7 @@ pub fn extract(g: &Game, w: &EnvWinning) -> R<CounterStrategy> {
                 }
                 rem = rem.and(&comb.not()?)?;
                 let vals = b.post_values(&comb)?;
-                let key = (vals, ni, j, false);
+                let key = (vals, ni, j, None);
                 let tn = match lookup.get(&key) {
                     Some(&t) => t,
                     None => {
@@ -214,43 +223,51 @@ pub fn extract(g: &Game, w: &EnvWinning) -> R<CounterStrategy> {
                 succ.push(tn);
             }
         }
-        nodes[id].rank = (i, j);
         nodes[id].succ = succ;
     }
     Ok(CounterStrategy {
         variables: b.names.clone(),
         n_inputs: b.n_inputs,
         nodes,
+        order: b.declared.clone(),
     })
 }
 
 impl CounterStrategy {
-    /// slugs' counterstrategy text format (deadlock states list only the inputs and say
-    /// "With no successors.").
+    /// slugs' counterstrategy text format. A deadlock state (inputs to which the system has
+    /// no legal reply) lists only the inputs, says "With no successors.", and is printed right
+    /// after the first state that leads to it, as slugs prints it.
     pub fn to_slugs_text(&self) -> String {
         let mut out = String::new();
+        let mut printed = vec![false; self.nodes.len()];
         for (k, n) in self.nodes.iter().enumerate() {
-            let _ = write!(out, "State {k} with rank ({},{}) -> <", n.rank.0, n.rank.1);
-            let shown = if n.deadlock {
-                self.n_inputs
-            } else {
-                self.variables.len()
-            };
-            let parts: Vec<String> = self
-                .variables
-                .iter()
-                .zip(&n.state)
-                .take(shown)
-                .map(|(v, b)| format!("{v}:{}", u8::from(*b)))
-                .collect();
-            out.push_str(&parts.join(", "));
             if n.deadlock {
-                out.push_str(">\n\tWith no successors.\n");
-            } else {
-                let s: Vec<String> = n.succ.iter().map(usize::to_string).collect();
-                let _ = writeln!(out, ">\n\tWith successors : {}", s.join(", "));
+                continue;
+            }
+            self.write_state(&mut out, k);
+            let s: Vec<String> = n.succ.iter().map(usize::to_string).collect();
+            let _ = writeln!(out, "\tWith successors : {}", s.join(", "));
+            for &d in &n.succ {
+                if self.nodes[d].deadlock && !std::mem::replace(&mut printed[d], true) {
+                    self.write_state(&mut out, d);
+                    out.push_str("\tWith no successors.\n");
+                }
             }
         }
         out
+    }
+
+    /// `State k with rank (i,j) -> <…>` and a line break; the inputs only for a deadlock.
+    fn write_state(&self, out: &mut String, k: usize) {
+        let n = &self.nodes[k];
+        let _ = write!(out, "State {k} with rank ({},{}) -> <", n.rank.0, n.rank.1);
+        let parts: Vec<String> = self
+            .order
+            .iter()
+            .filter(|&&v| !n.deadlock || v < self.n_inputs)
+            .map(|&v| format!("{}:{}", self.variables[v], u8::from(n.state[v])))
+            .collect();
+        out.push_str(&parts.join(", "));
+        out.push_str(">\n");
     }
 }

@@ -29,6 +29,9 @@ pub struct Strategy {
     pub nodes: Vec<Node>,
     /// How many of the first nodes are initial.
     pub initial: usize,
+    /// The order in which the printers list the variables, as indices into `variables`:
+    /// the order the specification declares them, as slugs prints them.
+    pub order: Vec<usize>,
 }
 
 /// Extracts an explicit strategy the way slugs' `XExtractExplicitStrategy` does.
@@ -53,7 +56,7 @@ pub fn extract(g: &Game, w: &Winning) -> R<Strategy> {
     let mut init = w.positions.and(&g.init_sys)?.and(&g.init_env)?;
     while b.sat(&init) {
         b.tick()?;
-        let c = b.determinize(&init, &b.pre)?;
+        let c = b.determinize(&init, &b.pre_declared)?;
         let vals = b.pre_values(&c)?;
         let id = nodes.len();
         lookup.insert((vals.clone(), 0), id);
@@ -74,7 +77,7 @@ pub fn extract(g: &Game, w: &Winning) -> R<Strategy> {
         let mut remaining = cur.and(&positional[rank])?.and(&g.safety_env)?;
         let mut succ = Vec::new();
         while b.sat(&remaining) {
-            let comb = b.determinize(&remaining, &b.post)?;
+            let comb = b.determinize(&remaining, &b.post_declared)?;
             let mut next = rank;
             let mut first = true;
             while (next != rank || first) && b.sat(&g.guarantees[next].and(&comb)?) {
@@ -108,6 +111,7 @@ pub fn extract(g: &Game, w: &Winning) -> R<Strategy> {
         n_inputs: b.n_inputs,
         nodes,
         initial,
+        order: b.declared.clone(),
     })
 }
 
@@ -121,11 +125,11 @@ impl Strategy {
         let mut out = String::new();
         for (i, n) in self.nodes.iter().enumerate() {
             let _ = write!(out, "State {i} with rank {} -> <", n.rank);
-            for (k, (name, v)) in self.variables.iter().zip(&n.state).enumerate() {
+            for (k, &v) in self.order.iter().enumerate() {
                 if k > 0 {
                     out.push_str(", ");
                 }
-                let _ = write!(out, "{name}:{}", bit(*v));
+                let _ = write!(out, "{}:{}", self.variables[v], bit(n.state[v]));
             }
             out.push_str(">\n\tWith successors : ");
             let succ: Vec<String> = n.succ.iter().map(usize::to_string).collect();
@@ -139,15 +143,15 @@ impl Strategy {
     pub fn to_slugs_json(&self) -> String {
         let mut out = String::from("{\"version\": 0,\n \"slugs\": \"0.0.1\",\n\n \"variables\": [");
         let names: Vec<String> = self
-            .variables
+            .order
             .iter()
-            .map(|n| format!("\"{}\"", json_escape(n)))
+            .map(|&v| format!("\"{}\"", json_escape(&self.variables[v])))
             .collect();
         out.push_str(&names.join(", "));
         out.push_str("],\n\n \"nodes\": {\n");
         for (i, n) in self.nodes.iter().enumerate() {
             let _ = write!(out, "\"{i}\": {{\n\t\"rank\": {},\n\t\"state\": [", n.rank);
-            let st: Vec<String> = n.state.iter().map(|v| bit(*v).to_string()).collect();
+            let st: Vec<String> = self.order.iter().map(|&v| bit(n.state[v]).to_string()).collect();
             out.push_str(&st.join(", "));
             out.push_str("],\n\t\"trans\": [");
             let succ: Vec<String> = n.succ.iter().map(usize::to_string).collect();
@@ -187,11 +191,10 @@ impl Strategy {
 
     /// Names of the variables true in node `i`.
     pub fn true_names(&self, i: usize) -> Vec<&str> {
-        self.variables
+        self.order
             .iter()
-            .zip(&self.nodes[i].state)
-            .filter(|(_, v)| **v)
-            .map(|(n, _)| n.as_str())
+            .filter(|&&v| self.nodes[i].state[v])
+            .map(|&v| self.variables[v].as_str())
             .collect()
     }
 }

@@ -173,9 +173,43 @@ pub struct Spec {
     pub env_liveness: Vec<Expr>,
     /// Lines of `[SYS_LIVENESS]`, each a separate goal; empty means the single goal `1`.
     pub sys_liveness: Vec<Expr>,
+    /// Every variable in the order the file declares it, when that is not `inputs` then
+    /// `outputs` (a file may declare `[OUTPUT]` first, or repeat the sections); empty
+    /// otherwise. slugs lists variables in declaration order in its strategies and picks
+    /// concrete states in that order, so the solver follows it (see
+    /// [`Spec::declaration_order`]).
+    pub declared: Vec<String>,
 }
 
 impl Spec {
+    /// Indices into `inputs` followed by `outputs`, in declaration order (see
+    /// [`Spec::declared`]). Names in `declared` that are not variables are skipped, and
+    /// variables it misses are appended, so the result is always a permutation.
+    pub fn declaration_order(&self) -> Vec<usize> {
+        let n = self.inputs.len() + self.outputs.len();
+        if self.declared.is_empty() {
+            return (0..n).collect();
+        }
+        let index: std::collections::HashMap<&str, usize> = self
+            .inputs
+            .iter()
+            .chain(&self.outputs)
+            .enumerate()
+            .map(|(k, v)| (v.as_str(), k))
+            .collect();
+        let mut seen = vec![false; n];
+        let mut order = Vec::with_capacity(n);
+        for v in &self.declared {
+            if let Some(&k) = index.get(v.as_str())
+                && !std::mem::replace(&mut seen[k], true)
+            {
+                order.push(k);
+            }
+        }
+        order.extend((0..n).filter(|&k| !seen[k]));
+        order
+    }
+
     /// The formulas of one section (not for `Input`/`Output`, which hold names).
     pub fn section(&self, s: Section) -> &[Expr] {
         match s {

@@ -248,6 +248,7 @@ pub fn parse(text: &str) -> Result<Spec, ParseError> {
     let mut spec = Spec::default();
     let mut vars = std::collections::HashMap::new();
     let mut section: Option<Section> = None;
+    let mut declared = Vec::new();
     // As in slugs, a variable must be declared before a formula line uses it.
     for (idx, raw) in text.lines().enumerate() {
         let line_no = idx + 1;
@@ -288,6 +289,7 @@ pub fn parse(text: &str) -> Result<Spec, ParseError> {
                         reason: ParseErrorKind::Duplicate(name),
                     });
                 }
+                declared.push(name.clone());
                 if sec == Section::Input {
                     vars.insert(name.clone(), Kind::Input);
                     spec.inputs.push(name);
@@ -321,6 +323,9 @@ pub fn parse(text: &str) -> Result<Spec, ParseError> {
                 }
             }
         }
+    }
+    if !declared.iter().eq(spec.inputs.iter().chain(&spec.outputs)) {
+        spec.declared = declared;
     }
     Ok(spec)
 }
@@ -363,28 +368,47 @@ pub fn write_expr(e: &Expr, out: &mut String) {
     }
 }
 
-/// Prints a whole specification as `.slugsin`, sections in the canonical order, one formula
-/// per line. `parse(&write(s)) == Ok(s)` for every valid `s`.
+/// Prints a whole specification as `.slugsin`, sections in the canonical order (variables in
+/// declaration order, see [`Spec::declared`]), one formula per line. `parse(&write(s)) ==
+/// Ok(s)` for every valid `s`.
 pub fn write(spec: &Spec) -> String {
     let mut out = String::new();
-    for sec in Section::ALL {
-        out.push_str(sec.header());
+    let line = |out: &mut String, text: &str| {
+        out.push_str(text);
         out.push('\n');
-        match sec {
-            Section::Input => spec.inputs.iter().for_each(|v| {
-                out.push_str(v);
-                out.push('\n');
-            }),
-            Section::Output => spec.outputs.iter().for_each(|v| {
-                out.push_str(v);
-                out.push('\n');
-            }),
-            _ => {
-                for e in spec.section(sec) {
-                    write_expr(e, &mut out);
+    };
+    if spec.declared.is_empty() {
+        for (sec, names) in [(Section::Input, &spec.inputs), (Section::Output, &spec.outputs)] {
+            line(&mut out, sec.header());
+            names.iter().for_each(|v| line(&mut out, v));
+            out.push('\n');
+        }
+    } else {
+        // Declaration order kept: one section per run of inputs or outputs.
+        let n_in = spec.inputs.len();
+        let mut last = None;
+        for k in spec.declaration_order() {
+            let (sec, name) = if k < n_in {
+                (Section::Input, &spec.inputs[k])
+            } else {
+                (Section::Output, &spec.outputs[k - n_in])
+            };
+            if last != Some(sec) {
+                if last.is_some() {
                     out.push('\n');
                 }
+                line(&mut out, sec.header());
+                last = Some(sec);
             }
+            line(&mut out, name);
+        }
+        out.push('\n');
+    }
+    for sec in &Section::ALL[2..] {
+        line(&mut out, sec.header());
+        for e in spec.section(*sec) {
+            write_expr(e, &mut out);
+            out.push('\n');
         }
         out.push('\n');
     }
