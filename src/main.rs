@@ -5,7 +5,8 @@ use specrepair::gr1::{self, Outcome, Semantics};
 use specrepair::spec;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
-use std::time::Duration;
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
 
 #[derive(Parser)]
 #[command(
@@ -125,6 +126,40 @@ fn budget_exceeded(exceeded: gr1::Exceeded, seconds: f64) -> String {
     format!("budget exceeded ({exceeded:?}) after {seconds:.3} s")
 }
 
+/// Makes `--timeLimit` a hard limit for the command line. The solver checks its deadline
+/// between BDD operations, and one operation on a large spec can run for seconds (a 200 s
+/// budget ended up to 12 s late), so this thread ends the process shortly after the deadline,
+/// with the same message and exit status as the solver's own stop, unless the solver has
+/// returned by then.
+struct Watchdog(Arc<Mutex<bool>>);
+
+/// How long after the deadline the watchdog waits for the solver's own, orderly stop.
+const WATCHDOG_GRACE: Duration = Duration::from_millis(250);
+
+impl Watchdog {
+    fn start(limit: Duration) -> Watchdog {
+        let done = Arc::new(Mutex::new(false));
+        let seen = done.clone();
+        let started = Instant::now();
+        std::thread::spawn(move || {
+            std::thread::sleep(limit + WATCHDOG_GRACE);
+            let done = seen.lock().unwrap_or_else(|e| e.into_inner());
+            if !*done {
+                let msg = budget_exceeded(gr1::Exceeded::Time, started.elapsed().as_secs_f64());
+                eprintln!("error: {msg}");
+                std::process::exit(1);
+            }
+        });
+        Watchdog(done)
+    }
+
+    /// The solver has returned: from here on the command ends by itself (if the watchdog is
+    /// ending the process right now, this waits for that).
+    fn finish(&self) {
+        *self.0.lock().unwrap_or_else(|e| e.into_inner()) = true;
+    }
+}
+
 fn synth(a: SynthArgs) -> Result<(), String> {
     let spec = load_spec(&a.files[0])?;
     let opts = gr1::Options {
@@ -136,8 +171,11 @@ fn synth(a: SynthArgs) -> Result<(), String> {
         cooperative: a.cooperative,
         node_limit: a.node_limit,
         time_limit: a.time_limit.map(Duration::from_secs_f64),
+        // One spec per process: a spec that outgrows the 2^20 node table moves on sooner.
+        grow_after: gr1::solve::GROW_AFTER_CLI,
         ..Default::default()
     };
+    let watchdog = opts.time_limit.map(Watchdog::start);
     let outfile = a.files.get(1);
     // LTLMoP's call pattern: a second file and no strategy option means "write the text
     // strategy there" (old slugs behaviour).
@@ -145,8 +183,10 @@ fn synth(a: SynthArgs) -> Result<(), String> {
     if !want_strategy && !a.counter_strategy {
         // Verdict only, as plain `slugs FILE` computes: no strategy data, and the fixpoint
         // stops as soon as the initial states are lost.
-        let started = std::time::Instant::now();
-        return match gr1::realizable(&spec, &opts) {
+        let started = Instant::now();
+        let r = gr1::realizable(&spec, &opts);
+        let _done = watchdog.as_ref().map(Watchdog::finish);
+        return match r {
             Ok(ok) => {
                 print_result(ok);
                 Ok(())
@@ -155,6 +195,8 @@ fn synth(a: SynthArgs) -> Result<(), String> {
         };
     }
     let outcome = gr1::synthesize(&spec, &opts);
+    // The verdict is in; strategy extraction checks the deadline between its (small) steps.
+    let _done = watchdog.as_ref().map(Watchdog::finish);
     let text = match &outcome {
         Outcome::BudgetExceeded { exceeded, seconds, .. } => {
             return Err(budget_exceeded(*exceeded, *seconds));

@@ -197,6 +197,60 @@ fn strategy_outputs_follow_slugs_exactly() {
     }
 }
 
+/// A random 3-CNF over 40 variables (primed and unprimed), as one `[SYS_TRANS]` line whose
+/// conjunction is a balanced tree: its last few `&` are single BDD operations of many seconds.
+fn hard_line_spec() -> String {
+    let mut seed: u64 = 0x5eed;
+    let mut next = |m: u64| {
+        seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        (seed >> 33) % m
+    };
+    let clauses: Vec<String> = (0..150)
+        .map(|_| {
+            let lits: Vec<String> = (0..3)
+                .map(|_| {
+                    let v = format!("v{}{}", next(40), if next(2) == 0 { "'" } else { "" });
+                    if next(2) == 0 { format!("! {v}") } else { v }
+                })
+                .collect();
+            format!("| | {} {} {}", lits[0], lits[1], lits[2])
+        })
+        .collect();
+    fn balanced(cs: &[String]) -> String {
+        if cs.len() == 1 {
+            return cs[0].clone();
+        }
+        let (a, b) = cs.split_at(cs.len() / 2);
+        format!("& {} {}", balanced(a), balanced(b))
+    }
+    let vars: Vec<String> = (0..40).map(|k| format!("v{k}")).collect();
+    format!(
+        "[INPUT]\n[OUTPUT]\n{}\n[SYS_TRANS]\n{}\n",
+        vars.join("\n"),
+        balanced(&clauses)
+    )
+}
+
+/// `--timeLimit` is a hard limit: the solver checks its deadline between BDD operations, and
+/// on this spec single operations run for seconds. With a 1.5 s limit, on the 2-core box: over
+/// 100 s when the deadline was checked only between formula lines, 10.4 s with the check
+/// between the operations of a line alone; with the command line's watchdog 1.6 s, with the
+/// budget message and a non-zero exit.
+#[test]
+fn time_limit_is_hard() {
+    let d = tmp("hard");
+    let f = d.join("hard.slugsin");
+    std::fs::write(&f, hard_line_spec()).unwrap();
+    let t0 = std::time::Instant::now();
+    let out = run(&["synth", "--timeLimit", "1.5", f.to_str().unwrap()]);
+    let secs = t0.elapsed().as_secs_f64();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success(), "{err}");
+    assert!(err.contains("budget exceeded (Time)"), "{err}");
+    assert!(!err.contains("RESULT"), "{err}");
+    assert!(secs < 5.0, "a 1.5 s limit ended after {secs:.1} s");
+}
+
 /// The shim puts specrepair where TuLiP and LTLMoP look for slugs and its compiler.
 #[test]
 fn slugs_shim_launchers_work() {

@@ -83,9 +83,11 @@ fn every_decided_row_agrees_with_slugs() {
             continue;
         }
         let s = load(&row.file);
+        // As `specrepair synth` solves it.
         let opts = gr1::Options {
             semantics: row.semantics,
             time_limit: Some(Duration::from_secs(120)),
+            grow_after: gr1::solve::GROW_AFTER_CLI,
             ..Default::default()
         };
         let t = Instant::now();

@@ -18,7 +18,6 @@ use oxidd::{
 };
 use oxidd_core::LevelView;
 use std::collections::HashMap;
-use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
@@ -86,42 +85,34 @@ pub struct Bdds {
     hint: Arc<OrderHint>,
     /// Whether the order came from an [`OrderHint`].
     pub hinted: bool,
-    /// Whether a larger table follows if this one fills (see [`OrderHint::set_may_grow`]).
-    may_grow: bool,
+    /// When a larger table follows this one: how long this attempt may run before it gives up
+    /// (see [`OrderHint::set_give_up`]).
+    give_up: Option<Duration>,
     /// When this attempt was started.
     started: Instant,
 }
 
 /// A variable order handed from one attempt at a spec to the next (the solver retries with a
-/// larger node table when one fills up), and whether a larger table follows this attempt.
+/// larger node table when one fills up), and whether and when the next attempt gives up.
 #[derive(Default)]
-pub struct OrderHint(Mutex<Option<Vec<Vec<VarNo>>>>, AtomicBool);
+pub struct OrderHint(Mutex<Option<Vec<Vec<VarNo>>>>, Mutex<Option<Duration>>);
 
 impl OrderHint {
-    /// Tells the next attempt whether a larger table follows it: an attempt that may grow
+    /// Tells the next attempt whether a larger table follows it (`Some`): such an attempt
     /// gives up early once its table stays more than [`GIVE_UP_LIVE`] full after a garbage
     /// collection, instead of thrashing the collector until an operation fails, or once it
-    /// has run [`GIVE_UP_SECS`].
-    pub fn set_may_grow(&self, may_grow: bool) {
-        self.1.store(may_grow, Ordering::Relaxed);
+    /// has run for the given time (see [`Options::grow_after`](super::Options::grow_after)).
+    pub fn set_give_up(&self, after: Option<Duration>) {
+        *self.1.lock().unwrap_or_else(|e| e.into_inner()) = after;
     }
 }
 
 /// Share of the node table that may stay live after a garbage collection in an attempt that
-/// can be retried with a larger table (see [`OrderHint::set_may_grow`]).
+/// can be retried with a larger table (see [`OrderHint::set_give_up`]).
 const GIVE_UP_LIVE: f64 = 0.6;
 
 /// Table fill at which such an attempt collects garbage to look.
 const GIVE_UP_CHECK: f64 = 0.8;
-
-/// Seconds after which such an attempt gives up anyway. A smaller table only saves the
-/// setup of the full one (about 60 ms, mostly its apply cache); a spec that has run this long
-/// gains more from the full table's larger cache and rarer garbage collections (each of
-/// which clears the cache) than it loses by starting again (moving_obstacle 96x96: iteration
-/// 46 after 18 s in a 2^20 table, iteration 56 after 14.5 s with this rule). 1 s was too
-/// short for the dialogue's 64-region chain world (its candidate checks run 1–5 s in the
-/// 2^20 table: 15 s to the first question instead of 7–9 s).
-const GIVE_UP_SECS: f64 = 5.0;
 
 /// When [`Bdds::tick`] reorders next.
 #[derive(Default)]
@@ -457,7 +448,7 @@ impl Bdds {
                 b.hinted = true;
             }
         }
-        b.may_grow = hint.1.load(Ordering::Relaxed);
+        b.give_up = *hint.1.lock().unwrap_or_else(|e| e.into_inner());
         b.hint = hint;
         Ok(b)
     }
@@ -544,21 +535,24 @@ impl Bdds {
             dynamic: Mutex::new(Dynamic::default()),
             hint: Arc::default(),
             hinted: false,
-            may_grow: false,
+            give_up: None,
             started: Instant::now(),
         })
+    }
+
+    /// Whether the time budget has passed.
+    fn past_deadline(&self) -> bool {
+        self.deadline.is_some_and(|d| Instant::now() > d)
     }
 
     /// Fails with [`Exceeded::Time`] once the time budget has passed. Between operations it
     /// is also where dynamic reordering happens (see [`Bdds::enable_reordering`]).
     pub fn tick(&self) -> R<()> {
-        if let Some(d) = self.deadline
-            && Instant::now() > d
-        {
+        if self.past_deadline() {
             return Err(Exceeded::Time);
         }
-        if self.may_grow
-            && (self.started.elapsed().as_secs_f64() > GIVE_UP_SECS
+        if let Some(after) = self.give_up
+            && (self.started.elapsed() > after
                 || self.node_count() as f64 > GIVE_UP_CHECK * self.capacity as f64
                     && self.collect_garbage() as f64 > GIVE_UP_LIVE * self.capacity as f64)
         {
@@ -751,6 +745,9 @@ impl Bdds {
                 }
             }
             Expr::Not(a) => self.expr_in(a, stack)?.not()?,
+            // One formula line can hold thousands of operations (and take minutes): the
+            // deadline is checked before each binary one.
+            Expr::And(..) | Expr::Or(..) | Expr::Xor(..) if self.past_deadline() => return Err(Exceeded::Time),
             Expr::And(a, b) => self.expr_in(a, stack)?.and(&self.expr_in(b, stack)?)?,
             Expr::Or(a, b) => self.expr_in(a, stack)?.or(&self.expr_in(b, stack)?)?,
             Expr::Xor(a, b) => self.expr_in(a, stack)?.xor(&self.expr_in(b, stack)?)?,

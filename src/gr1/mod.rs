@@ -70,10 +70,11 @@ impl Outcome {
 
 /// Node tables tried in turn, up to `Options::node_limit`. Creating a manager costs time in
 /// proportion to its apply cache, so small specs (the dialogue solves many) start small, and
-/// mid-sized ones (the dialogue's chain worlds) do not pay for the full table. An attempt that
-/// can still grow gives up as soon as its table stays 60% full after a garbage collection:
-/// without that, a table that is almost big enough thrashes the collector before it fails
-/// (moving_obstacle 32x32: 6.4 s lost in a 2^20 table, then 2.2 s in the full one).
+/// mid-sized ones run in a table whose cache suits them (see [`solve::GROW_AFTER`]). An
+/// attempt that can still grow gives up as soon as its table stays 60% full after a garbage
+/// collection: without that, a table that is almost big enough thrashes the collector before
+/// it fails (moving_obstacle 32x32: 6.4 s lost in a 2^20 table, then 2.2 s in the full one);
+/// or once it has run `Options::grow_after`.
 const CAPACITIES: [usize; 2] = [1 << 16, 1 << 20];
 
 /// Runs `f` with growing node capacities until it succeeds or the node limit is reached.
@@ -91,7 +92,7 @@ fn with_growing_table<T>(opts: &Options, mut f: impl FnMut(&Options, Arc<OrderHi
         let mut o = opts.clone();
         o.node_limit = cap;
         o.time_limit = deadline.map(|d| d.saturating_duration_since(Instant::now()));
-        hint.set_may_grow(cap < opts.node_limit);
+        hint.set_give_up((cap < opts.node_limit).then_some(opts.grow_after));
         match f(&o, hint.clone()) {
             Err(Exceeded::Nodes) if cap < opts.node_limit => cap = caps.next().unwrap_or(opts.node_limit),
             r => return r,

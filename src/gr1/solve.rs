@@ -44,7 +44,23 @@ pub struct Options {
     /// controllable predecessor when the whole relation is large (default:
     /// [`CLUSTER_NODES`]; 0 always partitions, one line per cluster).
     pub cluster_nodes: usize,
+    /// How long an attempt in a node table smaller than `node_limit` may run before it gives
+    /// up and starts again in the next larger table (default: [`GROW_AFTER`]; see
+    /// `gr1::with_growing_table`).
+    pub grow_after: Duration,
 }
+
+/// Default for [`Options::grow_after`]. A smaller table saves more than the setup of the full
+/// one (its apply cache costs about 60 ms): mid-sized specs run faster in it (the 154 corpus
+/// rows slugs decides within a minute: 31 s in all when every spec that outgrows 2^16 nodes
+/// goes straight to the full table, 24 s with the 2^20 table between). But a spec that needs
+/// the full table loses the time until the smaller attempt gives up. 5 s suits the dialogue,
+/// which solves many mid-sized specs: its 64-region chain world's candidate checks run 1–5 s
+/// in the 2^20 table (with 1 s: 15 s to the first question instead of 7–9 s).
+pub const GROW_AFTER: Duration = Duration::from_secs(5);
+
+/// [`Options::grow_after`] for `specrepair synth`, which solves one spec per process.
+pub const GROW_AFTER_CLI: Duration = Duration::from_secs(2);
 
 /// When the solver sifts its variable order (see [`Bdds::reorder`]).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -68,6 +84,7 @@ impl Default for Options {
             time_limit: None,
             reordering: Reordering::Auto,
             cluster_nodes: CLUSTER_NODES,
+            grow_after: GROW_AFTER,
         }
     }
 }
