@@ -108,6 +108,10 @@ struct SynthArgs {
     /// Time budget in seconds.
     #[arg(long = "timeLimit")]
     time_limit: Option<f64>,
+    /// Worker threads per BDD operation once a spec needs the full node table (not a slugs
+    /// option; less wall time for more CPU time).
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=256))]
+    threads: u32,
 }
 
 fn load_spec(path: &Path) -> Result<spec::Spec, String> {
@@ -173,6 +177,7 @@ fn synth(a: SynthArgs) -> Result<(), String> {
         time_limit: a.time_limit.map(Duration::from_secs_f64),
         // One spec per process: a spec that outgrows the 2^20 node table moves on sooner.
         grow_after: gr1::solve::GROW_AFTER_CLI,
+        threads: a.threads,
         ..Default::default()
     };
     let watchdog = opts.time_limit.map(Watchdog::start);

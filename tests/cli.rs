@@ -130,13 +130,26 @@ fn ltlmop_call_pattern() {
     assert!(text.contains("\tWith successors : "));
 }
 
+/// Counterstrategies, also for specs whose extraction outgrows the node table the verdict fit
+/// in (cinderella n5c3_12_by_9 failed with "budget exceeded (Nodes)" before the solver learnt
+/// to solve again in a larger table for the extraction).
 #[test]
 fn counterstrategy_for_unrealizable() {
-    let f = corpus("examples/baby_network.slugsin");
-    let out = run(&["synth", "--counterStrategy", f.to_str().unwrap()]);
-    assert!(out.status.success());
-    let text = String::from_utf8_lossy(&out.stdout);
-    assert!(text.starts_with("State 0 with rank (0,"), "{text}");
+    for (file, robotics) in [
+        ("examples/baby_network.slugsin", false),
+        ("benchmarks/cinderella_stepmother_n5c3_12_by_9.slugsin", false),
+        ("benchmarks/cinderella_stepmother_n5c3_12_by_9.slugsin", true),
+    ] {
+        let f = corpus(file);
+        let mut args = vec!["synth", "--counterStrategy", f.to_str().unwrap()];
+        if robotics {
+            args.insert(1, "--sysInitRoboticsSemantics");
+        }
+        let out = run(&args);
+        assert!(out.status.success(), "{file}: {}", String::from_utf8_lossy(&out.stderr));
+        let text = String::from_utf8_lossy(&out.stdout);
+        assert!(text.starts_with("State 0 with rank (0,"), "{file}: {text}");
+    }
 }
 
 /// Exact outputs worked out by hand from slugs' extraction code: variables are listed, and

@@ -105,3 +105,49 @@ fn every_decided_row_agrees_with_slugs() {
     println!("{}", report.join("\n"));
     assert!(failures.is_empty(), "disagreements:\n{}", failures.join("\n"));
 }
+
+/// Parallel apply (`Options::threads`) gives the same verdicts, and the same strategies and
+/// counterstrategies byte for byte (BDDs are canonical, extraction is deterministic). The node
+/// limit is the second table's size, so the worker threads are used from there on. Rows whose
+/// explicit strategy takes long to enumerate (cinderella n5c2_7_by_4 has millions of states)
+/// are skipped by a time limit.
+#[test]
+fn worker_threads_change_nothing_but_time() {
+    let rows: Vec<Row> = rows()
+        .into_iter()
+        .filter(|r| r.file.ends_with(".slugsin") && r.expected.is_some() && r.slugs_seconds.is_some_and(|s| s <= 0.5))
+        .collect();
+    let mut compared = 0;
+    for row in rows {
+        let s = load(&row.file);
+        let outputs: Vec<Option<(bool, String)>> = [1, 2]
+            .into_iter()
+            .map(|threads| {
+                let opts = gr1::Options {
+                    semantics: row.semantics,
+                    node_limit: 1 << 20,
+                    threads,
+                    time_limit: Some(Duration::from_secs(1)),
+                    ..Default::default()
+                };
+                match gr1::synthesize(&s, &opts) {
+                    gr1::Outcome::Realizable(w) => w.strategy().ok().map(|st| (true, st.to_slugs_text())),
+                    gr1::Outcome::Unrealizable(w) => w.counterstrategy().ok().map(|c| (false, c.to_slugs_text())),
+                    gr1::Outcome::BudgetExceeded { .. } => None,
+                }
+            })
+            .collect();
+        if let (Some(one), Some(two)) = (&outputs[0], &outputs[1]) {
+            assert_eq!(Some(one.0), row.expected, "{} {:?}", row.file, row.semantics);
+            assert!(
+                one == two,
+                "{} {:?}: threads change the result",
+                row.file,
+                row.semantics
+            );
+            compared += 1;
+        }
+    }
+    println!("{compared} rows compared");
+    assert!(compared >= 20, "only {compared} rows compared");
+}

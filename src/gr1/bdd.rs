@@ -18,6 +18,7 @@ use oxidd::{
 };
 use oxidd_core::LevelView;
 use std::collections::HashMap;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
@@ -88,6 +89,8 @@ pub struct Bdds {
     /// When a larger table follows this one: how long this attempt may run before it gives up
     /// (see [`OrderHint::set_give_up`]).
     give_up: Option<Duration>,
+    /// Set once the solve is done: the time rule of `give_up` no longer applies.
+    solved: AtomicBool,
     /// When this attempt was started.
     started: Instant,
 }
@@ -430,10 +433,17 @@ where
 impl Bdds {
     /// Creates the manager for `spec`'s variables with room for `node_limit` inner nodes, in
     /// the [`static_order`]; [`Bdds::reorder`] later refines it in place.
-    pub fn new(spec: &Spec, node_limit: usize, time_limit: Option<Duration>, hint: Arc<OrderHint>) -> R<Bdds> {
+    /// `threads` worker threads share each operation (oxidd's parallel apply; 1 = sequential).
+    pub fn new(
+        spec: &Spec,
+        node_limit: usize,
+        threads: u32,
+        time_limit: Option<Duration>,
+        hint: Arc<OrderHint>,
+    ) -> R<Bdds> {
         let deadline = time_limit.map(|d| Instant::now() + d);
         let (groups, arr) = force_groups(spec);
-        let mut b = Bdds::with_order(spec, node_limit, &groups, &arr, deadline)?;
+        let mut b = Bdds::with_order(spec, node_limit, threads, &groups, &arr, deadline)?;
         // An order found by an earlier attempt on the same spec (with a smaller table) is
         // taken over while the manager holds nothing but the variables, which is cheap.
         let found = hint.0.lock().unwrap_or_else(|e| e.into_inner()).clone();
@@ -458,13 +468,14 @@ impl Bdds {
     fn with_order(
         spec: &Spec,
         node_limit: usize,
+        threads: u32,
         groups: &[Vec<usize>],
         arr: &[usize],
         deadline: Option<Instant>,
     ) -> R<Bdds> {
         let names: Vec<String> = spec.inputs.iter().chain(&spec.outputs).cloned().collect();
         let n = names.len();
-        let mgr = oxidd::bcdd::new_manager(node_limit, node_limit.clamp(1 << 12, 1 << 22), 1);
+        let mgr = oxidd::bcdd::new_manager(node_limit, node_limit.clamp(1 << 12, 1 << 22), threads.max(1));
         let mut rank = vec![0usize; n];
         for (r, k) in flatten(groups, arr).into_iter().enumerate() {
             rank[k] = r;
@@ -536,6 +547,7 @@ impl Bdds {
             hint: Arc::default(),
             hinted: false,
             give_up: None,
+            solved: AtomicBool::new(false),
             started: Instant::now(),
         })
     }
@@ -552,7 +564,7 @@ impl Bdds {
             return Err(Exceeded::Time);
         }
         if let Some(after) = self.give_up
-            && (self.started.elapsed() > after
+            && (self.started.elapsed() > after && !self.solved.load(Ordering::Relaxed)
                 || self.node_count() as f64 > GIVE_UP_CHECK * self.capacity as f64
                     && self.collect_garbage() as f64 > GIVE_UP_LIVE * self.capacity as f64)
         {
@@ -576,6 +588,13 @@ impl Bdds {
             st.check_at = st.grow_at.min(live + live.max(REORDER_MIN_NODES));
         }
         Ok(())
+    }
+
+    /// Marks the solve as done. What runs next (strategy extraction) gains nothing from a
+    /// larger table's cache that would pay for solving again, so an attempt that may grow
+    /// then gives up only when its table is full (see [`OrderHint::set_give_up`]).
+    pub fn mark_solved(&self) {
+        self.solved.store(true, Ordering::Relaxed);
     }
 
     /// Turns dynamic reordering off again.

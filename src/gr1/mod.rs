@@ -33,6 +33,21 @@ pub struct Solved {
     /// The system's winning region and preferred transitions.
     pub winning: solve::Winning,
     semantics: Semantics,
+    /// What it was solved from, to solve it again in a larger node table when an extraction
+    /// outgrows this one.
+    origin: Origin,
+}
+
+/// The inputs of a solve, kept in [`Solved`].
+struct Origin {
+    spec: Spec,
+    /// The caller's options (`node_limit` is the caller's, not this table's).
+    opts: Options,
+    /// The caller's deadline.
+    deadline: Option<Instant>,
+    hint: Arc<OrderHint>,
+    /// This solve's node table.
+    capacity: usize,
 }
 
 /// How synthesis ended. Running out of budget is an outcome, not an error.
@@ -77,21 +92,29 @@ impl Outcome {
 /// or once it has run `Options::grow_after`.
 const CAPACITIES: [usize; 2] = [1 << 16, 1 << 20];
 
-/// Runs `f` with growing node capacities until it succeeds or the node limit is reached.
-/// Each attempt starts from the variable order the previous one found.
-fn with_growing_table<T>(opts: &Options, mut f: impl FnMut(&Options, Arc<OrderHint>) -> bdd::R<T>) -> bdd::R<T> {
+/// Runs `f` with growing node capacities, each larger than `above`, until it succeeds or the
+/// node limit is reached. Each attempt starts from the variable order the previous one found
+/// (`hint`) and gets the time left until `deadline`.
+fn with_growing_table<T>(
+    opts: &Options,
+    deadline: Option<Instant>,
+    above: usize,
+    hint: &Arc<OrderHint>,
+    mut f: impl FnMut(&Options, Arc<OrderHint>) -> bdd::R<T>,
+) -> bdd::R<T> {
     let mut caps = CAPACITIES
         .iter()
         .copied()
-        .filter(|&c| c < opts.node_limit)
+        .filter(|&c| c > above && c < opts.node_limit)
         .chain([opts.node_limit]);
-    let hint = Arc::new(OrderHint::default());
-    let deadline = opts.time_limit.map(|d| Instant::now() + d);
     let mut cap = caps.next().unwrap_or(opts.node_limit);
     loop {
         let mut o = opts.clone();
         o.node_limit = cap;
         o.time_limit = deadline.map(|d| d.saturating_duration_since(Instant::now()));
+        if cap < opts.node_limit {
+            o.threads = 1;
+        }
         hint.set_give_up((cap < opts.node_limit).then_some(opts.grow_after));
         match f(&o, hint.clone()) {
             Err(Exceeded::Nodes) if cap < opts.node_limit => cap = caps.next().unwrap_or(opts.node_limit),
@@ -102,23 +125,43 @@ fn with_growing_table<T>(opts: &Options, mut f: impl FnMut(&Options, Arc<OrderHi
 
 /// Decides realizability of `spec` (and prepares strategy extraction).
 pub fn synthesize(spec: &Spec, opts: &Options) -> Outcome {
+    let deadline = opts.time_limit.map(|d| Instant::now() + d);
+    synthesize_above(spec, opts, deadline, 0, &Arc::new(OrderHint::default()))
+}
+
+/// [`synthesize`] in node tables larger than `above`.
+fn synthesize_above(
+    spec: &Spec,
+    opts: &Options,
+    deadline: Option<Instant>,
+    above: usize,
+    hint: &Arc<OrderHint>,
+) -> Outcome {
     let start = Instant::now();
-    let run = |opts: &Options, hint| -> bdd::R<Outcome> {
-        let mut game = solve::Game::with_hint(spec, opts, hint)?;
+    let run = |o: &Options, hint: Arc<OrderHint>| -> bdd::R<Outcome> {
+        let mut game = solve::Game::with_hint(spec, o, hint.clone())?;
         // An unrealizable verdict needs no strategy data (counterstrategies come from the
         // environment's own fixpoint), so the standard fixpoint may stop as soon as the
         // verdict is known. The cooperative one runs to the end: the goals it appends are part
         // of the solved game.
-        let winning = if opts.cooperative {
+        let winning = if o.cooperative {
             solve::winning_cooperative(&mut game, None)?
         } else {
-            solve::winning_standard(&game, true, Some(opts.semantics))?
+            solve::winning_standard(&game, true, Some(o.semantics))?
         };
-        let ok = solve::initially_winning(&game, &winning.positions, opts.semantics)?;
+        let ok = solve::initially_winning(&game, &winning.positions, o.semantics)?;
+        game.b.mark_solved();
         let solved = Solved {
             game,
             winning,
-            semantics: opts.semantics,
+            semantics: o.semantics,
+            origin: Origin {
+                spec: spec.clone(),
+                opts: opts.clone(),
+                deadline,
+                hint,
+                capacity: o.node_limit,
+            },
         };
         Ok(if ok {
             Outcome::Realizable(solved)
@@ -126,7 +169,7 @@ pub fn synthesize(spec: &Spec, opts: &Options) -> Outcome {
             Outcome::Unrealizable(solved)
         })
     };
-    match with_growing_table(opts, run) {
+    match with_growing_table(opts, deadline, above, hint, run) {
         Ok(o) => o,
         Err(e) => Outcome::BudgetExceeded {
             exceeded: e,
@@ -138,7 +181,8 @@ pub fn synthesize(spec: &Spec, opts: &Options) -> Outcome {
 
 /// Decides realizability only (no strategy data kept; faster).
 pub fn realizable(spec: &Spec, opts: &Options) -> Result<bool, Exceeded> {
-    with_growing_table(opts, |opts, hint| {
+    let deadline = opts.time_limit.map(|d| Instant::now() + d);
+    with_growing_table(opts, deadline, 0, &Arc::new(OrderHint::default()), |opts, hint| {
         let mut game = solve::Game::with_hint(spec, opts, hint)?;
         let w = if opts.cooperative {
             solve::winning_cooperative(&mut game, Some(opts.semantics))?
@@ -152,20 +196,41 @@ pub fn realizable(spec: &Spec, opts: &Options) -> Result<bool, Exceeded> {
 impl Solved {
     /// The explicit-state strategy (meaningful when realizable).
     pub fn strategy(&self) -> Result<Strategy, Exceeded> {
-        strategy::extract(&self.game, &self.winning)
+        self.in_larger_table(|s| strategy::extract(&s.game, &s.winning))
     }
 
     /// The explicit counterstrategy (meaningful when unrealizable). It is computed on the
     /// standard (non-cooperative) game, as slugs does.
     pub fn counterstrategy(&self) -> Result<CounterStrategy, Exceeded> {
-        let w = counter::env_winning(&self.game)?;
-        counter::extract(&self.game, &w)
+        self.in_larger_table(|s| {
+            let w = counter::env_winning(&s.game)?;
+            counter::extract(&s.game, &w)
+        })
     }
 
     /// Whether the environment's own fixpoint agrees that it wins (a self-check of the
     /// solver: always `!realizable` for a correct implementation).
     pub fn environment_wins(&self) -> Result<bool, Exceeded> {
-        let w = counter::env_winning(&self.game)?;
-        counter::env_wins_initially(&self.game, &w.positions, self.semantics)
+        self.in_larger_table(|s| {
+            let w = counter::env_winning(&s.game)?;
+            counter::env_wins_initially(&s.game, &w.positions, s.semantics)
+        })
+    }
+
+    /// Runs `f` on this solve; if it outgrows the node table (a strategy can need many more
+    /// nodes than the fixpoint: cinderella n5c2_7_by_4 fits the 2^16 table to solve, not to
+    /// extract), solves again in the next larger table, up to the caller's node limit, and
+    /// runs `f` there.
+    fn in_larger_table<T>(&self, f: impl Fn(&Solved) -> Result<T, Exceeded>) -> Result<T, Exceeded> {
+        match f(self) {
+            Err(Exceeded::Nodes) if self.origin.capacity < self.origin.opts.node_limit => {
+                let o = &self.origin;
+                match synthesize_above(&o.spec, &o.opts, o.deadline, o.capacity, &o.hint) {
+                    Outcome::Realizable(s) | Outcome::Unrealizable(s) => s.in_larger_table(f),
+                    Outcome::BudgetExceeded { exceeded, .. } => Err(exceeded),
+                }
+            }
+            r => r,
+        }
     }
 }

@@ -48,6 +48,12 @@ pub struct Options {
     /// up and starts again in the next larger table (default: [`GROW_AFTER`]; see
     /// `gr1::with_growing_table`).
     pub grow_after: Duration,
+    /// Worker threads that share each BDD operation in the full-size node table (default 1;
+    /// the smaller tables always run on one). Wall time against CPU time, measured on the
+    /// 2-core box with 2 threads: moving_obstacle 64x64_27 13.1 → 9.2 s wall (12.2 → 13.8 s
+    /// user), 96x96_44 decided in 187 s wall (353 s CPU; 244 s CPU on one thread), factory
+    /// 5x5_2_10errors 7.6 → 7.7 s wall.
+    pub threads: u32,
 }
 
 /// Default for [`Options::grow_after`]. A smaller table saves more than the setup of the full
@@ -85,6 +91,7 @@ impl Default for Options {
             reordering: Reordering::Auto,
             cluster_nodes: CLUSTER_NODES,
             grow_after: GROW_AFTER,
+            threads: 1,
         }
     }
 }
@@ -142,7 +149,7 @@ impl Game {
     /// (and leaving the order it finds there).
     pub fn with_hint(spec: &Spec, opts: &Options, hint: Arc<OrderHint>) -> R<Game> {
         let t0 = std::time::Instant::now();
-        let b = Bdds::new(spec, opts.node_limit, opts.time_limit, hint)?;
+        let b = Bdds::new(spec, opts.node_limit, opts.threads, opts.time_limit, hint)?;
         let goals = |es: &[crate::spec::Expr]| -> R<Vec<F>> {
             if es.is_empty() {
                 Ok(vec![b.t()])
