@@ -189,16 +189,20 @@ pub fn extract(g: &Game, w: &EnvWinning) -> R<CounterStrategy> {
             if b.sat(&avoid) {
                 rem = avoid;
             }
-            rem = b.determinize(&rem, &post_in)?;
+            // From here on over the next variables only (the current ones are fixed to
+            // `cur`), so that each `determinize` step skips their levels.
+            rem = b.determinize(&b.exists(&rem, &b.cube_pre)?, &post_in)?;
+            let sys_here = b.exists(&cur.and(&g.safety_sys)?, &b.cube_pre)?;
             loop {
-                let safe = rem.and(&g.safety_sys)?;
+                let safe = rem.and(&sys_here)?;
                 if !b.sat(&safe) {
                     break;
                 }
                 let comb = b.determinize(&safe, &post_out)?;
+                let step = cur.and(&comb)?;
                 let mut ni = i;
                 let mut first = true;
-                while (ni != i || first) && b.sat(&g.assumptions[ni].and(&comb)?) {
+                while (ni != i || first) && b.sat(&g.assumptions[ni].and(&step)?) {
                     ni = (ni + 1) % n_a;
                     first = false;
                 }

@@ -74,13 +74,17 @@ pub fn extract(g: &Game, w: &Winning) -> R<Strategy> {
         b.tick()?;
         let rank = nodes[id].rank;
         let cur = b.pre_minterm(&nodes[id].state)?;
-        let mut remaining = cur.and(&positional[rank])?.and(&g.safety_env)?;
+        // The moves from this state, over the next variables only (the current ones are
+        // fixed): every `determinize` step below then works on a BDD without the current
+        // variables' levels.
+        let mut remaining = b.exists(&cur.and(&positional[rank])?.and(&g.safety_env)?, &b.cube_pre)?;
         let mut succ = Vec::new();
         while b.sat(&remaining) {
             let comb = b.determinize(&remaining, &b.post_declared)?;
+            let step = cur.and(&comb)?;
             let mut next = rank;
             let mut first = true;
-            while (next != rank || first) && b.sat(&g.guarantees[next].and(&comb)?) {
+            while (next != rank || first) && b.sat(&g.guarantees[next].and(&step)?) {
                 next = (next + 1) % n_goals;
                 first = false;
             }
