@@ -106,6 +106,39 @@ fn deep_nesting_is_an_error_not_a_crash() {
 }
 
 proptest! {
+    /// Any interleaving of input and output declarations survives the writer and the reader,
+    /// and `declaration_order` lists the variables as declared.
+    #[test]
+    fn declaration_orders_round_trip(
+        (ni, no) in (0usize..4, 0usize..4),
+        picks in proptest::collection::vec(any::<bool>(), 8),
+    ) {
+        let inputs: Vec<String> = (0..ni).map(|k| format!("x{k}")).collect();
+        let outputs: Vec<String> = (0..no).map(|k| format!("y{k}")).collect();
+        // A random interleaving that keeps each kind in its own order.
+        let (mut i, mut o) = (inputs.iter().peekable(), outputs.iter().peekable());
+        let mut declared = Vec::new();
+        for pick in picks.iter().chain(std::iter::repeat(&true).take(8)) {
+            match (pick, i.peek().is_some(), o.peek().is_some()) {
+                (true, true, _) | (false, true, false) => declared.push(i.next().unwrap().clone()),
+                (_, _, true) => declared.push(o.next().unwrap().clone()),
+                _ => break,
+            }
+        }
+        let mut text = String::new();
+        for v in &declared {
+            let sec = if v.starts_with('x') { "[INPUT]" } else { "[OUTPUT]" };
+            text.push_str(&format!("{sec}\n{v}\n"));
+        }
+        let s = slugsin::parse(&text).unwrap();
+        prop_assert_eq!(&s.inputs, &inputs);
+        prop_assert_eq!(&s.outputs, &outputs);
+        let names: Vec<&String> = s.inputs.iter().chain(&s.outputs).collect();
+        let listed: Vec<&String> = s.declaration_order().into_iter().map(|k| names[k]).collect();
+        prop_assert_eq!(listed, declared.iter().collect::<Vec<_>>());
+        prop_assert_eq!(slugsin::parse(&slugsin::write(&s)).unwrap(), s);
+    }
+
     #[test]
     fn arbitrary_text_never_panics(s in "\\PC{0,200}") {
         let _ = slugsin::parse(&s);
