@@ -118,7 +118,7 @@ proptest! {
         // A random interleaving that keeps each kind in its own order.
         let (mut i, mut o) = (inputs.iter().peekable(), outputs.iter().peekable());
         let mut declared = Vec::new();
-        for pick in picks.iter().chain(std::iter::repeat(&true).take(8)) {
+        for pick in picks.iter().chain(std::iter::repeat_n(&true, 8)) {
             match (pick, i.peek().is_some(), o.peek().is_some()) {
                 (true, true, _) | (false, true, false) => declared.push(i.next().unwrap().clone()),
                 (_, _, true) => declared.push(o.next().unwrap().clone()),
