@@ -4,6 +4,8 @@
 //!
 //! See `ARCHITECTURE.md` for the data flow and each module's invariants.
 
+#![warn(missing_docs)]
+
 pub mod adapters;
 pub mod dialogue;
 pub mod executor;

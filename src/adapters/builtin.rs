@@ -36,7 +36,7 @@ impl BuiltinSim {
         self
     }
 
-    /// With a different largest integration substep [s].
+    /// With a different largest integration substep \[s\].
     pub fn with_max_substep_s(mut self, max_substep_s: f64) -> BuiltinSim {
         self.max_substep_s = max_substep_s;
         self

@@ -40,7 +40,7 @@ pub fn check_step(thrusts_n: &[f64; NOZZLES], dt_s: f64) -> Result<(), SimError>
 pub trait Simulator {
     /// Puts the robot at rest-or-moving `state` and resets time to `state.time_s`.
     fn reset(&mut self, state: &RigidState) -> Result<(), SimError>;
-    /// Applies the 12 nozzle thrusts [N] (each along its nozzle's force direction, at its
+    /// Applies the 12 nozzle thrusts \[N\] (each along its nozzle's force direction, at its
     /// position) for `dt_s` seconds and returns the state afterwards.
     fn step(&mut self, thrusts_n: &[f64; NOZZLES], dt_s: f64) -> Result<RigidState, SimError>;
     /// The current state.

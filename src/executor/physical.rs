@@ -33,7 +33,7 @@ pub struct PhysicalConfig {
     /// Pass commanded thrusts through NASA's FAM area step and plenum model before applying them
     /// (default true). Without it the simulator receives the commanded thrusts.
     pub plenum_model: bool,
-    /// Largest simulated time one `advance` may take before it fails [s] (default 900).
+    /// Largest simulated time one `advance` may take before it fails \[s\] (default 900).
     pub max_advance_s: f64,
 }
 
@@ -53,9 +53,9 @@ impl Default for PhysicalConfig {
 pub struct TrajectoryRow {
     /// The state after the tick.
     pub state: RigidState,
-    /// Thrusts the allocator commanded [N].
+    /// Thrusts the allocator commanded \[N\].
     pub commanded_n: [f64; NOZZLES],
-    /// Thrusts applied to the simulator [N].
+    /// Thrusts applied to the simulator \[N\].
     pub applied_n: [f64; NOZZLES],
     /// Sensed region after the tick (last sensed region when between modules).
     pub region: String,
@@ -64,7 +64,7 @@ pub struct TrajectoryRow {
 /// A change of the sensed region.
 #[derive(Clone, Debug, PartialEq)]
 pub struct RegionChange {
-    /// Simulated time [s].
+    /// Simulated time \[s\].
     pub time_s: f64,
     /// The region sensed from then on.
     pub region: String,

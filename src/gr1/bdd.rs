@@ -102,7 +102,7 @@ pub struct OrderHint(Mutex<Option<Vec<Vec<VarNo>>>>, Mutex<Option<Duration>>);
 
 impl OrderHint {
     /// Tells the next attempt whether a larger table follows it (`Some`): such an attempt
-    /// gives up early once its table stays more than [`GIVE_UP_LIVE`] full after a garbage
+    /// gives up early once its table stays more than `GIVE_UP_LIVE` full after a garbage
     /// collection, instead of thrashing the collector until an operation fails, or once it
     /// has run for the given time (see [`Options::grow_after`](super::Options::grow_after)).
     pub fn set_give_up(&self, after: Option<Duration>) {
@@ -171,7 +171,7 @@ fn collect_vars(e: &Expr, index: &HashMap<String, usize>, out: &mut Vec<usize>) 
 
 /// A static variable order: `order[r]` is the declared variable at rank `r`.
 ///
-/// Variables are grouped by [`group_of`] (the bits of one integer stay adjacent, in declared
+/// Variables are grouped by `group_of` (the bits of one integer stay adjacent, in declared
 /// order). The groups are then placed by the FORCE heuristic (Aloul, Markov, Sakallah 2003):
 /// every formula line is a hyperedge over the groups it mentions; each round moves every group
 /// to the mean centre of gravity of its hyperedges; the arrangement with the least total
@@ -311,7 +311,7 @@ const REORDER_MIN_NODES: usize = 4096;
 
 /// Dynamic reordering runs again once the live nodes have grown this many times over the
 /// count after the last pass (CUDD uses 2; 3 measured best here together with
-/// [`SIFT_SHARE`]: factory_assembly 7x3 0.61 s with 2 and no time share, 0.38 s now).
+/// `SIFT_SHARE`: factory_assembly 7x3 0.61 s with 2 and no time share, 0.38 s now).
 const REORDER_GROWTH: usize = 3;
 
 /// Time the solver must work between dynamic passes, as a multiple of the last pass's time.
@@ -603,9 +603,9 @@ impl Bdds {
     }
 
     /// Enables dynamic reordering from [`Bdds::tick`] (off until this is called): a sifting
-    /// pass runs once the live nodes exceed [`REORDER_GROWTH`] times the count after the last
-    /// pass (and [`REORDER_MIN_NODES`]), as CUDD's automatic reordering does, which slugs
-    /// relies on; but not before the solver has worked [`SIFT_SHARE`] times as long as the
+    /// pass runs once the live nodes exceed `REORDER_GROWTH` times the count after the last
+    /// pass (and `REORDER_MIN_NODES`), as CUDD's automatic reordering does, which slugs
+    /// relies on; but not before the solver has worked `SIFT_SHARE` times as long as the
     /// last pass took, so sifting never takes much more than half the time.
     pub fn enable_reordering(&self) {
         let live = self.collect_garbage();

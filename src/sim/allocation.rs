@@ -30,7 +30,7 @@ pub enum AllocStatus {
 /// Result of one allocation.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Allocation {
-    /// Nozzle thrusts [N], each within `0..=u_max_i`.
+    /// Nozzle thrusts \[N\], each within `0..=u_max_i`.
     pub thrusts_n: [f64; NOZZLES],
     /// The wrench these thrusts produce, `B u`.
     pub achieved: Vector6<f64>,
@@ -235,7 +235,7 @@ pub fn pseudo_inverse(b: &WrenchMatrix) -> SMatrix<f64, NOZZLES, 6> {
 }
 
 /// NASA's FAM steps 1-2: pseudo-inverse thrusts, then per axis group subtract the group's
-/// minimum when negative. Returns (pinv thrusts, shifted thrusts) [N].
+/// minimum when negative. Returns (pinv thrusts, shifted thrusts) \[N\].
 pub fn nasa_fam_unclamped(pinv: &SMatrix<f64, NOZZLES, 6>, wrench: &Vector6<f64>) -> ([f64; NOZZLES], [f64; NOZZLES]) {
     let t = pinv * wrench;
     let raw: [f64; NOZZLES] = std::array::from_fn(|i| t[i]);

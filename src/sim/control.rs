@@ -49,11 +49,11 @@ pub struct FlightMode {
     pub hard_limit_omega_rad_s: f64,
     /// Angular-acceleration limit [rad/s^2].
     pub hard_limit_alpha_rad_s2: f64,
-    /// Position tolerance [m].
+    /// Position tolerance \[m\].
     pub tolerance_pos_m: f64,
-    /// Attitude tolerance [rad].
+    /// Attitude tolerance \[rad\].
     pub tolerance_att_rad: f64,
-    /// Planning collision radius [m].
+    /// Planning collision radius \[m\].
     pub collision_radius_m: f64,
 }
 
@@ -81,7 +81,7 @@ struct GncFile {
 /// GNC constants: control rate, gains, saturations, flight modes, drag.
 #[derive(Clone, Debug, PartialEq)]
 pub struct GncConfig {
-    /// Control rate [Hz] (62.5).
+    /// Control rate \[Hz\] (62.5).
     pub rate_hz: f64,
     /// Gains.
     pub gains: Gains,
@@ -89,7 +89,7 @@ pub struct GncConfig {
     pub position_integrator_sat_m_s: f64,
     /// Attitude integrator clamp per axis [rad/s].
     pub attitude_integrator_sat_rad_s: f64,
-    /// Norm limit of the commanded force [N].
+    /// Norm limit of the commanded force \[N\].
     pub linear_force_limit_n: f64,
     /// Speed below which the robot counts as stopped [m/s].
     pub stopping_vel_thresh_m_s: f64,
@@ -171,7 +171,7 @@ impl GncConfig {
         self.flight_modes.iter().find(|m| m.name == name)
     }
 
-    /// The control period [s] (0.016).
+    /// The control period \[s\] (0.016).
     pub fn dt_s(&self) -> f64 {
         1.0 / self.rate_hz
     }
@@ -385,7 +385,7 @@ impl WaypointReference {
         self.end_iss
     }
 
-    /// Time the last leg ends [s].
+    /// Time the last leg ends \[s\].
     pub fn end_s(&self) -> f64 {
         self.end_s
     }

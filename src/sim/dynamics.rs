@@ -24,7 +24,7 @@ pub struct Drag {
 }
 
 impl Drag {
-    /// Drag force for a velocity, in the same frame as the velocity [N].
+    /// Drag force for a velocity, in the same frame as the velocity \[N\].
     pub fn force_n(&self, velocity_m_s: &Vector3<f64>) -> Vector3<f64> {
         -0.5 * self.drag_coefficient * self.area_m2 * self.air_density_kg_m3 * velocity_m_s.norm() * velocity_m_s
     }
@@ -33,9 +33,9 @@ impl Drag {
 /// Mass properties and environment of a free rigid body.
 #[derive(Clone, Debug, PartialEq)]
 pub struct RigidBody {
-    /// Mass [kg].
+    /// Mass \[kg\].
     pub mass_kg: f64,
-    /// CoM in the body frame [m].
+    /// CoM in the body frame \[m\].
     pub com_body_m: Vector3<f64>,
     /// Inertia about the CoM in body axes [kg m^2].
     pub inertia_body_kg_m2: Matrix3<f64>,
@@ -70,7 +70,7 @@ impl RigidBody {
         RigidBody::new(model.mass_kg, model.com_body_m, model.inertia_body_kg_m2)
     }
 
-    /// A body from mass [kg], CoM [m, body] and inertia about the CoM [kg m^2]. The inertia
+    /// A body from mass \[kg\], CoM [m, body] and inertia about the CoM [kg m^2]. The inertia
     /// must be invertible (the URDF loader checks positive definiteness).
     pub fn new(mass_kg: f64, com_body_m: Vector3<f64>, inertia_body_kg_m2: Matrix3<f64>) -> RigidBody {
         let inertia_inv = inertia_body_kg_m2.try_inverse().unwrap_or_else(Matrix3::zeros);
@@ -150,7 +150,7 @@ impl RigidBody {
         self.state_from_y(&next, state.time_s + dt_s)
     }
 
-    /// Kinetic energy (translational of the CoM + rotational about it) [J].
+    /// Kinetic energy (translational of the CoM + rotational about it) \[J\].
     pub fn kinetic_energy_j(&self, state: &RigidState) -> f64 {
         let y = self.to_y(state);
         0.5 * self.mass_kg * y.v_com_iss.norm_squared()

@@ -27,11 +27,11 @@ pub struct Nozzle {
     pub name: String,
     /// Propulsion module, 0 (PMC1, starboard) or 1 (PMC2, port).
     pub pmc: usize,
-    /// Nozzle position in the body frame [m].
+    /// Nozzle position in the body frame \[m\].
     pub position_body_m: Vector3<f64>,
     /// Unit direction of the force on the robot (opposite to the exhaust), body frame.
     pub force_dir_body: Vector3<f64>,
-    /// Nozzle width [m].
+    /// Nozzle width \[m\].
     pub width_m: f64,
     /// Discharge coefficient (dimensionless, 'determined by test').
     pub discharge_coeff: f64,
@@ -40,9 +40,9 @@ pub struct Nozzle {
 /// Per-tick thrust limits for one impeller speed.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ThrustLimits {
-    /// Upper bound of each nozzle's thrust [N]; the lower bound is 0.
+    /// Upper bound of each nozzle's thrust \[N\]; the lower bound is 0.
     pub u_max_n: [f64; NOZZLES],
-    /// Per-PMC plenum limit: `sum_{i in pmc} u_i / Cd_i <= pmc_limit_n` [N].
+    /// Per-PMC plenum limit: `sum_{i in pmc} u_i / Cd_i <= pmc_limit_n` \[N\].
     pub pmc_limit_n: f64,
 }
 
@@ -87,19 +87,19 @@ pub struct Propulsion {
     pub nozzles: Vec<Nozzle>,
     /// Zero-thrust (leak) area of each PMC [m^2].
     pub leak_area_m2: [f64; 2],
-    /// Flap length L [m].
+    /// Flap length L \[m\].
     pub flap_length_m: f64,
-    /// Intake height h [m].
+    /// Intake height h \[m\].
     pub intake_height_m: f64,
     /// Flaps per nozzle.
     pub flaps_per_nozzle: f64,
-    /// Flap angle when closed [rad].
+    /// Flap angle when closed \[rad\].
     pub min_open_angle_rad: f64,
-    /// Flap angle when fully open [rad].
+    /// Flap angle when fully open \[rad\].
     pub max_open_angle_rad: f64,
-    /// Impeller diameter D [m].
+    /// Impeller diameter D \[m\].
     pub impeller_diameter_m: f64,
-    /// Impeller height H [m].
+    /// Impeller height H \[m\].
     pub impeller_height_m: f64,
     /// Air density rho [kg/m^3] (1.2 as in the C++ PMC model).
     pub air_density_kg_m3: f64,
@@ -298,7 +298,7 @@ impl Propulsion {
     }
 
     /// Thrusts of one PMC's six nozzles for open areas `areas_m2` and impeller speed (NASA's
-    /// `pmc_sim.cc` steady-state model, without the 1.25 factor) [N].
+    /// `pmc_sim.cc` steady-state model, without the 1.25 factor) \[N\].
     pub fn plenum_thrusts_n(&self, pmc: usize, areas_m2: &[f64; 6], omega_rad_s: f64) -> [f64; 6] {
         let idx = 6 * pmc;
         let cd = |k: usize| self.nozzles[idx + k].discharge_coeff;
@@ -307,7 +307,7 @@ impl Propulsion {
         std::array::from_fn(|k| 2.0 * dp * cd(k) * cd(k) * areas_m2[k])
     }
 
-    /// Plenum over-pressure for an effective open area [Pa].
+    /// Plenum over-pressure for an effective open area \[Pa\].
     pub fn plenum_pressure_pa(&self, a_tot_m2: f64, omega_rad_s: f64) -> f64 {
         omega_rad_s
             * omega_rad_s
@@ -316,7 +316,7 @@ impl Propulsion {
             * self.air_density_kg_m3
     }
 
-    /// Maximum thrust of nozzle `i` with it fully open and the other five of its PMC closed [N].
+    /// Maximum thrust of nozzle `i` with it fully open and the other five of its PMC closed \[N\].
     pub fn single_open_max_thrust_n(&self, i: usize, omega_rad_s: f64) -> f64 {
         let pmc = self.nozzles[i].pmc;
         let areas: [f64; 6] = std::array::from_fn(|k| {
@@ -330,7 +330,7 @@ impl Propulsion {
         self.plenum_thrusts_n(pmc, &areas, omega_rad_s)[i - 6 * pmc]
     }
 
-    /// The FAM per-PMC limit `coeff * omega^2` [N].
+    /// The FAM per-PMC limit `coeff * omega^2` \[N\].
     pub fn per_pmc_limit_n(&self, omega_rad_s: f64) -> f64 {
         self.fam_per_pmc_coefficient_s2_n * omega_rad_s * omega_rad_s
     }
@@ -393,7 +393,7 @@ impl Propulsion {
     }
 
     /// Thrusts the plenum model delivers for commanded thrusts: FAM areas, then the
-    /// `pmc_sim.cc` plenum model [N]. Equal to the command when within limits (up to the
+    /// `pmc_sim.cc` plenum model \[N\]. Equal to the command when within limits (up to the
     /// closed-nozzle leakage and PMC2's different leak area).
     pub fn delivered_thrusts_n(&self, commanded_n: &[f64; NOZZLES], omega_rad_s: f64) -> [f64; NOZZLES] {
         let areas = self.fam_nozzle_areas_m2(commanded_n, omega_rad_s);

@@ -15,9 +15,9 @@ use super::error::{LoadError, all_finite};
 pub struct BodyBox {
     /// Name of the URDF element (e.g. `pmc_port`).
     pub name: String,
-    /// Box centre in the body frame [m].
+    /// Box centre in the body frame \[m\].
     pub centre_body_m: Vector3<f64>,
-    /// Edge lengths along the body axes [m].
+    /// Edge lengths along the body axes \[m\].
     pub size_m: Vector3<f64>,
 }
 
@@ -26,9 +26,9 @@ pub struct BodyBox {
 pub struct RobotModel {
     /// Robot name from the URDF.
     pub name: String,
-    /// Total mass [kg].
+    /// Total mass \[kg\].
     pub mass_kg: f64,
-    /// Centre of mass in the body frame [m] (not at the body origin).
+    /// Centre of mass in the body frame \[m\] (not at the body origin).
     pub com_body_m: Vector3<f64>,
     /// Inertia tensor about the CoM in body axes [kg m^2].
     pub inertia_body_kg_m2: Matrix3<f64>,
@@ -118,7 +118,7 @@ impl RobotModel {
         })
     }
 
-    /// Radius of the smallest body-origin-centred sphere holding every collision box [m].
+    /// Radius of the smallest body-origin-centred sphere holding every collision box \[m\].
     pub fn circumscribed_radius_m(&self) -> f64 {
         let mut r: f64 = 0.0;
         for b in &self.collision_boxes {

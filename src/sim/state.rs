@@ -5,9 +5,9 @@ use nalgebra::{UnitQuaternion, Vector3};
 /// Kinematic state of the robot body.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RigidState {
-    /// Simulated time since reset [s].
+    /// Simulated time since reset \[s\].
     pub time_s: f64,
-    /// Body-origin position in the ISS frame [m].
+    /// Body-origin position in the ISS frame \[m\].
     pub position_iss: Vector3<f64>,
     /// Attitude: rotation from the body frame to the ISS frame.
     pub attitude_iss_from_body: UnitQuaternion<f64>,

@@ -10,15 +10,15 @@ use serde::Deserialize;
 
 use super::error::{LoadError, all_finite, read_json};
 
-/// Radius within which the robot senses itself in a module (the paper's rule) [m].
+/// Radius within which the robot senses itself in a module (the paper's rule) \[m\].
 pub const SENSOR_RADIUS_M: f64 = 2.0;
 
 /// An axis-aligned box in the ISS frame.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Aabb {
-    /// Lower corner [m].
+    /// Lower corner \[m\].
     pub min_iss: Vector3<f64>,
-    /// Upper corner [m].
+    /// Upper corner \[m\].
     pub max_iss: Vector3<f64>,
 }
 
@@ -64,7 +64,7 @@ pub struct Station {
     pub modules: Vec<Module>,
     /// Hatches.
     pub hatches: Vec<Hatch>,
-    /// Robot planning collision radius [m] (0.25, `iss.config`).
+    /// Robot planning collision radius \[m\] (0.25, `iss.config`).
     pub robot_collision_radius_m: f64,
 }
 
