@@ -190,7 +190,9 @@ fn synth(a: SynthArgs) -> Result<(), String> {
         // stops as soon as the initial states are lost.
         let started = Instant::now();
         let r = gr1::realizable(&spec, &opts);
-        let _done = watchdog.as_ref().map(Watchdog::finish);
+        if let Some(w) = &watchdog {
+            w.finish();
+        }
         return match r {
             Ok(ok) => {
                 print_result(ok);
@@ -201,7 +203,9 @@ fn synth(a: SynthArgs) -> Result<(), String> {
     }
     let outcome = gr1::synthesize(&spec, &opts);
     // The verdict is in; strategy extraction checks the deadline between its (small) steps.
-    let _done = watchdog.as_ref().map(Watchdog::finish);
+    if let Some(w) = &watchdog {
+        w.finish();
+    }
     let text = match &outcome {
         Outcome::BudgetExceeded { exceeded, seconds, .. } => {
             return Err(budget_exceeded(*exceeded, *seconds));

@@ -123,13 +123,7 @@ fn check_with(s: &Spec, semantics: Semantics, cooperative: bool, reordering: Reo
                 let cs = solved.counterstrategy().expect("no budget");
                 // The environment never cheats: every edge into a non-deadlock node is allowed
                 // by both transition relations (the system's replies are legal ones).
-                let idx: std::collections::HashMap<String, usize> = s
-                    .inputs
-                    .iter()
-                    .chain(&s.outputs)
-                    .enumerate()
-                    .map(|(k, n)| (n.clone(), k))
-                    .collect();
+                let idx = s.variable_index();
                 let holds = |es: &[Expr], a: &[bool], b: &[bool]| es.iter().all(|e| gr1::explicit::eval(e, &idx, a, b));
                 for n in &cs.nodes {
                     for &t in &n.succ {

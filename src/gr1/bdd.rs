@@ -518,7 +518,7 @@ impl Bdds {
             vars.push((2 * rank[k] + 1) as u32);
             repl.push(pre[k].clone());
         }
-        let index = names.iter().enumerate().map(|(k, n)| (n.clone(), k)).collect();
+        let index = spec.variable_index();
         let swap = Subst::new(vars, repl);
         let declared = spec.declaration_order();
         let pre_declared = declared.iter().map(|&k| pre[k].clone()).collect();

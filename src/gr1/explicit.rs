@@ -78,7 +78,7 @@ impl Explicit {
         if names.len() > MAX_CHECK_VARS {
             return None;
         }
-        let idx = names.iter().enumerate().map(|(k, n)| ((*n).clone(), k)).collect();
+        let idx = spec.variable_index();
         Some(Explicit {
             n: names.len(),
             ni: spec.inputs.len(),

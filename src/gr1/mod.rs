@@ -40,7 +40,7 @@ pub struct Solved {
 
 /// The inputs of a solve, kept in [`Solved`].
 struct Origin {
-    spec: Spec,
+    spec: Arc<Spec>,
     /// The caller's options (`node_limit` is the caller's, not this table's).
     opts: Options,
     /// The caller's deadline.
@@ -126,12 +126,18 @@ fn with_growing_table<T>(
 /// Decides realizability of `spec` (and prepares strategy extraction).
 pub fn synthesize(spec: &Spec, opts: &Options) -> Outcome {
     let deadline = opts.time_limit.map(|d| Instant::now() + d);
-    synthesize_above(spec, opts, deadline, 0, &Arc::new(OrderHint::default()))
+    synthesize_above(
+        &Arc::new(spec.clone()),
+        opts,
+        deadline,
+        0,
+        &Arc::new(OrderHint::default()),
+    )
 }
 
 /// [`synthesize`] in node tables larger than `above`.
 fn synthesize_above(
-    spec: &Spec,
+    spec: &Arc<Spec>,
     opts: &Options,
     deadline: Option<Instant>,
     above: usize,
@@ -156,7 +162,7 @@ fn synthesize_above(
             winning,
             semantics: o.semantics,
             origin: Origin {
-                spec: spec.clone(),
+                spec: Arc::clone(spec),
                 opts: opts.clone(),
                 deadline,
                 hint,

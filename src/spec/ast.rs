@@ -182,6 +182,17 @@ pub struct Spec {
 }
 
 impl Spec {
+    /// Each variable's index in `inputs` followed by `outputs`: the layout of a state's values
+    /// in the solver, its strategies and the explicit checker.
+    pub fn variable_index(&self) -> std::collections::HashMap<String, usize> {
+        self.inputs
+            .iter()
+            .chain(&self.outputs)
+            .enumerate()
+            .map(|(k, v)| (v.clone(), k))
+            .collect()
+    }
+
     /// Indices into `inputs` followed by `outputs`, in declaration order (see
     /// [`Spec::declared`]). Names in `declared` that are not variables are skipped, and
     /// variables it misses are appended, so the result is always a permutation.
@@ -190,17 +201,11 @@ impl Spec {
         if self.declared.is_empty() {
             return (0..n).collect();
         }
-        let index: std::collections::HashMap<&str, usize> = self
-            .inputs
-            .iter()
-            .chain(&self.outputs)
-            .enumerate()
-            .map(|(k, v)| (v.as_str(), k))
-            .collect();
+        let index = self.variable_index();
         let mut seen = vec![false; n];
         let mut order = Vec::with_capacity(n);
         for v in &self.declared {
-            if let Some(&k) = index.get(v.as_str())
+            if let Some(&k) = index.get(v)
                 && !std::mem::replace(&mut seen[k], true)
             {
                 order.push(k);
