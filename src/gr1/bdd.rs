@@ -4,9 +4,10 @@
 //! Variable order: the current copy `v` and the next copy `v'` of every declared variable
 //! sit on adjacent levels `2r` and `2r+1` (interleaved, as slugs does). The rank `r` comes
 //! from a static order heuristic ([`static_order`]): the bits of one integer variable
-//! (`x@0.MIN.MAX`, `x@1`, …) stay together, most significant first, and the groups are arranged with the FORCE
-//! heuristic so that the variables of each formula line lie close together (slugs gets a
-//! similar effect from CUDD's dynamic reordering).
+//! (`x@0.MIN.MAX`, `x@1`, …) stay together, most significant first, except that wide integers
+//! compared or added with each other interleave their bits (`interleave_related`); the
+//! groups are arranged with the FORCE heuristic so that the variables of each formula line lie
+//! close together (slugs gets a similar effect from CUDD's dynamic reordering).
 //!
 //! Every operation returns `Result<F, Exceeded>`: running out of the node budget or the time
 //! budget is an outcome, never a panic.
@@ -96,9 +97,39 @@ pub struct Bdds {
 }
 
 /// A variable order handed from one attempt at a spec to the next (the solver retries with a
-/// larger node table when one fills up), and whether and when the next attempt gives up.
+/// larger node table when one fills up), whether and when the next attempt gives up, and the
+/// state a fixpoint had reached when its attempt gave up (see [`Bdds::save_checkpoint`]).
 #[derive(Default)]
-pub struct OrderHint(Mutex<Option<Vec<Vec<VarNo>>>>, Mutex<Option<Duration>>);
+pub struct OrderHint(
+    Mutex<Option<Vec<Vec<VarNo>>>>,
+    Mutex<Option<Duration>>,
+    Mutex<Option<Exported>>,
+);
+
+/// Functions taken out of one manager to be rebuilt in another ([`Bdds::export`],
+/// [`Bdds::import`]): every distinct edge once, children before parents.
+#[derive(Clone, Debug, Default)]
+pub struct Exported {
+    /// What the functions are, for the code that saved them (e.g. the shape of a fixpoint's
+    /// memo); not interpreted here.
+    pub meta: Vec<usize>,
+    /// `(variable, then, else)`; a reference `r` is false (0), true (1) or `nodes[r - 2]`.
+    nodes: Vec<(VarNo, u32, u32)>,
+    /// The exported functions, as references.
+    roots: Vec<u32>,
+}
+
+impl Exported {
+    /// Number of exported (edge-distinct) nodes.
+    pub fn len(&self) -> usize {
+        self.nodes.len()
+    }
+
+    /// Whether no inner node was exported.
+    pub fn is_empty(&self) -> bool {
+        self.nodes.is_empty()
+    }
+}
 
 impl OrderHint {
     /// Tells the next attempt whether a larger table follows it (`Some`): such an attempt
@@ -138,6 +169,18 @@ impl Dynamic {
     }
 }
 
+/// The variable of `f`'s top node (`f` not constant).
+fn top_var<G>(f: &G) -> VarNo
+where
+    G: oxidd::Function,
+    for<'id> <G::Manager<'id> as Manager>::InnerNode: oxidd_core::HasLevel,
+{
+    f.with_manager_shared(|m, e| {
+        let level = m.get_node(e).level();
+        m.level_to_var(level)
+    })
+}
+
 /// The conjunction of the variables `vs` (a cube for quantification), starting from `t`.
 fn cube_of<'a>(t: &F, vs: impl IntoIterator<Item = &'a F>) -> R<F> {
     let mut c = t.clone();
@@ -167,6 +210,105 @@ fn collect_vars(e: &Expr, index: &HashMap<String, usize>, out: &mut Vec<usize>) 
         }
         Expr::Memory(items) => items.iter().for_each(|i| collect_vars(i, index, out)),
     }
+}
+
+/// Integers that one memory-buffer element relates with at most this many others (a
+/// comparison `x < y` or a sum `x + m` compiles to one such element) share a group.
+const RELATED_MAX: usize = 3;
+
+/// Integers are interleaved only where one of them is at least this many bits wide: below, a relation between two
+/// blocks costs few nodes (2^w per level) and interleaving measured slower (cinderella
+/// n6c2_13_by_6, 3- and 4-bit buckets: 0.25 s -> 6.2 s; factory_assembly 5x4, 3-bit arms:
+/// 0.11 s -> 1.2 s).
+const INTERLEAVE_MIN_BITS: usize = 6;
+
+/// Merges the groups of integers that are compared or added bit by bit into one group whose
+/// bits interleave, bits of equal significance side by side (slugs' compiler turns `x < y` into one
+/// buffer element over the bits of both): `x` and `y` in separate blocks make a relation
+/// between them exponential in the bits of the upper one, interleaved it is linear. Boolean
+/// variables and integers that only meet in whole lines keep their own groups. Returns the
+/// new groups (in order of their first member) and the group of every variable.
+///
+/// Measured on moving_obstacle (robot and obstacle coordinates compared, robot coordinate
+/// plus move): 96x96_44glitches 244 s -> 61 s.
+fn interleave_related(
+    groups: Vec<Vec<usize>>,
+    var_group: Vec<usize>,
+    sections: &[&Vec<Expr>],
+    index: &HashMap<String, usize>,
+) -> (Vec<Vec<usize>>, Vec<usize>) {
+    let mut parent: Vec<usize> = (0..groups.len()).collect();
+    fn root(parent: &mut [usize], mut g: usize) -> usize {
+        while parent[g] != g {
+            parent[g] = parent[parent[g]];
+            g = parent[g];
+        }
+        g
+    }
+    let mut todo: Vec<&Expr> = sections.iter().flat_map(|es| es.iter()).collect();
+    while let Some(x) = todo.pop() {
+        match x {
+            Expr::Not(a) => todo.push(a),
+            Expr::And(a, b) | Expr::Or(a, b) | Expr::Xor(a, b) => {
+                todo.push(a);
+                todo.push(b);
+            }
+            Expr::Memory(items) => {
+                for it in items {
+                    let mut vs = Vec::new();
+                    collect_vars(it, index, &mut vs);
+                    let mut gs: Vec<usize> = vs
+                        .into_iter()
+                        .map(|v| var_group[v])
+                        .filter(|&g| groups[g].len() > 1)
+                        .collect();
+                    gs.sort_unstable();
+                    gs.dedup();
+                    if gs.len() >= 2
+                        && gs.len() <= RELATED_MAX
+                        && gs.iter().any(|&g| groups[g].len() >= INTERLEAVE_MIN_BITS)
+                    {
+                        for &g in &gs[1..] {
+                            let (a, b) = (root(&mut parent, gs[0]), root(&mut parent, g));
+                            parent[a.max(b)] = a.min(b);
+                        }
+                    }
+                    todo.push(it);
+                }
+            }
+            _ => {}
+        }
+    }
+    let mut new_id: HashMap<usize, usize> = HashMap::new();
+    let mut members: Vec<Vec<usize>> = Vec::new();
+    for g in 0..groups.len() {
+        let r = root(&mut parent, g);
+        let id = *new_id.entry(r).or_insert_with(|| {
+            members.push(Vec::new());
+            members.len() - 1
+        });
+        members[id].push(g);
+    }
+    for ms in members.iter().filter(|ms| ms.len() > 1) {
+        tracing::debug!(groups = ?ms, "interleaved");
+    }
+    let merged: Vec<Vec<usize>> = members
+        .iter()
+        .map(|ms| {
+            let groups = &groups;
+            let width = ms.iter().map(|&g| groups[g].len()).max().unwrap_or(0);
+            (0..width)
+                .flat_map(|bit| ms.iter().filter_map(move |&g| groups[g].get(bit).copied()))
+                .collect()
+        })
+        .collect();
+    let mut var_group = var_group;
+    for (id, vs) in merged.iter().enumerate() {
+        for &v in vs {
+            var_group[v] = id;
+        }
+    }
+    (merged, var_group)
 }
 
 /// A static variable order: `order[r]` is the declared variable at rank `r`.
@@ -200,8 +342,6 @@ fn force_groups(spec: &Spec) -> (Vec<Vec<usize>>, Vec<usize>) {
         groups[g].push(k);
         var_group.push(g);
     }
-    let ng = groups.len();
-    let mut edges: Vec<Vec<usize>> = Vec::new();
     let sections = [
         &spec.env_init,
         &spec.sys_init,
@@ -210,6 +350,9 @@ fn force_groups(spec: &Spec) -> (Vec<Vec<usize>>, Vec<usize>) {
         &spec.env_liveness,
         &spec.sys_liveness,
     ];
+    let (groups, var_group) = interleave_related(groups, var_group, &sections, &index);
+    let ng = groups.len();
+    let mut edges: Vec<Vec<usize>> = Vec::new();
     let push = |vs: Vec<usize>, edges: &mut Vec<Vec<usize>>| {
         let mut gs: Vec<usize> = vs.into_iter().map(|v| var_group[v]).collect();
         gs.sort_unstable();
@@ -618,7 +761,7 @@ impl Bdds {
     }
 
     /// Collects garbage and returns the live-node count.
-    fn collect_garbage(&self) -> usize {
+    pub(crate) fn collect_garbage(&self) -> usize {
         self.mgr.with_manager_shared(|m| {
             m.gc();
             m.num_inner_nodes()
@@ -671,6 +814,70 @@ impl Bdds {
     /// Number of nodes of `f` (for diagnostics).
     pub fn size(&self, f: &F) -> usize {
         oxidd::Function::node_count(f)
+    }
+
+    /// Takes `fs` out of this manager (see [`Bdds::import`]). Allocates no BDD nodes, so it
+    /// also works in a full table.
+    // `F` hashes and compares by its edge (node and complement tag), which does not change
+    // while the function is alive; the interior mutability clippy sees is the manager handle.
+    #[allow(clippy::mutable_key_type)]
+    pub fn export(&self, fs: &[F], meta: Vec<usize>) -> Exported {
+        fn walk(f: &F, memo: &mut HashMap<F, u32>, nodes: &mut Vec<(VarNo, u32, u32)>) -> u32 {
+            if let Some(&r) = memo.get(f) {
+                return r;
+            }
+            let r = match f.cofactors() {
+                None => u32::from(f.valid()),
+                Some((hi, lo)) => {
+                    let var = top_var(f);
+                    let (h, l) = (walk(&hi, memo, nodes), walk(&lo, memo, nodes));
+                    nodes.push((var, h, l));
+                    (nodes.len() + 1) as u32
+                }
+            };
+            memo.insert(f.clone(), r);
+            r
+        }
+        let mut memo = HashMap::new();
+        let mut nodes = Vec::new();
+        let roots = fs.iter().map(|f| walk(f, &mut memo, &mut nodes)).collect();
+        Exported { meta, nodes, roots }
+    }
+
+    /// Rebuilds functions exported from a manager over the same variables (any order).
+    pub fn import(&self, e: &Exported) -> R<Vec<F>> {
+        let mut built: Vec<F> = Vec::with_capacity(e.nodes.len());
+        let (t, f) = (self.t(), self.f());
+        let get = |built: &[F], r: u32| match r {
+            0 => f.clone(),
+            1 => t.clone(),
+            k => built[k as usize - 2].clone(),
+        };
+        for (k, &(var, hi, lo)) in e.nodes.iter().enumerate() {
+            if k % 4096 == 0 {
+                self.tick()?;
+            }
+            let x = self.mgr.with_manager_shared(|m| F::var(m, var))?;
+            let node = x.ite(&get(&built, hi), &get(&built, lo))?;
+            built.push(node);
+        }
+        Ok(e.roots.iter().map(|&r| get(&built, r)).collect())
+    }
+
+    /// Whether a larger table follows this one when it runs out of nodes.
+    pub fn can_grow(&self) -> bool {
+        self.give_up.is_some()
+    }
+
+    /// Leaves `e` for the next attempt at this spec (in a larger table), which continues
+    /// from it instead of starting over.
+    pub fn save_checkpoint(&self, e: Exported) {
+        *self.hint.2.lock().unwrap_or_else(|p| p.into_inner()) = Some(e);
+    }
+
+    /// What the last attempt left with [`Bdds::save_checkpoint`], if anything (taken).
+    pub fn take_checkpoint(&self) -> Option<Exported> {
+        self.hint.2.lock().unwrap_or_else(|p| p.into_inner()).take()
     }
 
     /// Number of inner nodes in the manager (live and not yet collected).
@@ -916,6 +1123,76 @@ mod tests {
                 .collect();
             assert_eq!(before.b.eval(&before.safety_sys, &asg), b.eval(&game.safety_sys, &asg));
             assert_eq!(before.b.eval(&before.safety_env, &asg), b.eval(&game.safety_env, &asg));
+        }
+    }
+
+    /// Wide integers compared or added in one buffer element share an interleaved block
+    /// (most significant bits first, equal significance side by side); narrow ones that
+    /// meet only narrow ones and integers that meet only in a whole line keep their own; and
+    /// the relations built in the interleaved order mean what the formulas say.
+    #[test]
+    fn wide_related_integers_interleave() {
+        let src = "[INPUT]\na:0...63\nb:0...63\nc:0...7\nd:0...7\nw:0...63\n[OUTPUT]\nm:0...2\n\
+                   [ENV_TRANS]\na' <= a + m\nc' < d'\n(a < b) | (w = 3)\n[SYS_TRANS]\nb' != a'\n";
+        let spec = crate::spec::structured::parse(src).expect("spec");
+        let names: Vec<&String> = spec.inputs.iter().chain(&spec.outputs).collect();
+        let order: Vec<&str> = static_order(&spec).iter().map(|&k| names[k].as_str()).collect();
+        let pos = |n: &str| {
+            order
+                .iter()
+                .position(|o| *o == n)
+                .unwrap_or_else(|| panic!("{n} in {order:?}"))
+        };
+        // a, b (compared) and m (added to a) interleave: b@5 a@5 b@4 a@4 … m@1 b@1 a@1 m@0 b@0 a@0.
+        let a: Vec<usize> = (0..6).map(|i| pos(&spec.inputs[i])).collect();
+        let b: Vec<usize> = (0..6).map(|i| pos(&spec.inputs[6 + i])).collect();
+        for i in 0..6 {
+            assert_eq!(b[i].abs_diff(a[i]), 1, "a@{i} and b@{i} side by side: {order:?}");
+            if i > 0 {
+                assert!(a[i] < a[i - 1] && b[i] < b[i - 1], "most significant first: {order:?}");
+                // Only m's bit may sit between two pairs.
+                assert!(
+                    a[i - 1].min(b[i - 1]) <= a[i].max(b[i]) + 2,
+                    "pairs adjacent: {order:?}"
+                );
+            }
+        }
+        let m0 = pos(&spec.outputs[0]);
+        assert!(
+            m0 > a[1].min(b[1]) && m0 < a[0].max(b[0]) + 2,
+            "m@0 among the low bits: {order:?}"
+        );
+        // c and d (3 bits) stay blocks; so does w (it meets a and b only in a whole line).
+        for (lo, len) in [(12, 3), (15, 3), (18, 6)] {
+            let ps: Vec<usize> = (lo..lo + len).map(|i| pos(&spec.inputs[i])).collect();
+            assert_eq!(
+                ps.iter().max().unwrap() - ps.iter().min().unwrap(),
+                len - 1,
+                "{order:?}"
+            );
+        }
+        let game = Game::new(&spec, &Options::default()).expect("game");
+        let mut rank = vec![0; names.len()];
+        for (r, k) in static_order(&spec).into_iter().enumerate() {
+            rank[k] = r;
+        }
+        let idx = spec.variable_index();
+        let n = names.len();
+        let mut seed = 0x2545_f491_4f6c_dd1d_u64;
+        for _ in 0..4000 {
+            let mut bits = || {
+                seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                seed >> 63 == 1
+            };
+            let cur: Vec<bool> = (0..n).map(|_| bits()).collect();
+            let next: Vec<bool> = (0..n).map(|_| bits()).collect();
+            // Variable numbers are the levels at creation: 2r (current) and 2r+1 (next).
+            let asg: Vec<(u32, bool)> = (0..n)
+                .flat_map(|k| [((2 * rank[k]) as u32, cur[k]), ((2 * rank[k] + 1) as u32, next[k])])
+                .collect();
+            let holds = |es: &[Expr]| es.iter().all(|e| crate::gr1::explicit::eval(e, &idx, &cur, &next));
+            assert_eq!(game.b.eval(&game.safety_env, &asg), holds(&spec.env_trans));
+            assert_eq!(game.b.eval(&game.safety_sys, &asg), holds(&spec.sys_trans));
         }
     }
 }

@@ -12,7 +12,7 @@
 //! keep a way open for the environment to reach its own goals.
 
 use super::bdd::ops::Ops;
-use super::bdd::{Bdds, F, OrderHint, R};
+use super::bdd::{Bdds, Exceeded, Exported, F, OrderHint, R};
 use crate::spec::Spec;
 use std::sync::Arc;
 use std::time::Duration;
@@ -374,23 +374,70 @@ pub struct Winning {
 /// from true. That value is a fixpoint of the previous (pointwise larger) operator, so it is
 /// a post-fixpoint of the current one and lies above its greatest fixpoint; iterating from it
 /// therefore descends to the same greatest fixpoint, usually in far fewer steps.
+///
+/// An attempt that runs out of nodes leaves its current `Z` and memo for the next attempt (in
+/// a larger table), which continues from there: every `Z` the iteration passes lies above the
+/// greatest fixpoint, so starting from one reaches the same fixpoint.
 pub fn winning_standard(g: &Game, keep: bool, early: Option<Semantics>) -> R<Winning> {
     let b = &g.b;
+    let (mut z, mut memo) = match b.take_checkpoint().map(|c| resume_standard(g, &c)) {
+        Some(Ok(Some(state))) => state,
+        Some(Err(e)) => return Err(e),
+        _ => (b.t(), vec![Vec::new(); g.guarantees.len()]),
+    };
+    let out = standard_rounds(g, keep, early, &mut z, &mut memo);
+    if matches!(out, Err(Exceeded::Nodes)) && b.can_grow() {
+        let mut roots = vec![z];
+        let mut meta = vec![STANDARD_CHECKPOINT, g.guarantees.len(), g.assumptions.len()];
+        for m in &memo {
+            meta.push(m.len());
+            roots.extend(m.iter().flatten().cloned());
+        }
+        let e = b.export(&roots, meta);
+        tracing::debug!(nodes = e.len(), "fixpoint state saved for the next attempt");
+        b.save_checkpoint(e);
+    }
+    out
+}
+
+/// Tag of a [`winning_standard`] checkpoint.
+const STANDARD_CHECKPOINT: usize = 1;
+
+/// `Z` and the memo from a checkpoint [`winning_standard`] saved for this game (`None` if it
+/// is not one).
+#[allow(clippy::type_complexity)]
+fn resume_standard(g: &Game, c: &Exported) -> R<Option<(F, Vec<Vec<Vec<F>>>)>> {
+    let (n_g, n_a) = (g.guarantees.len(), g.assumptions.len());
+    if c.meta.len() != 3 + n_g || c.meta[..3] != [STANDARD_CHECKPOINT, n_g, n_a] {
+        return Ok(None);
+    }
+    let fs = g.b.import(c)?;
+    let mut it = fs.into_iter();
+    let Some(z) = it.next() else { return Ok(None) };
+    let memo = c.meta[3..]
+        .iter()
+        .map(|&rungs| (0..rungs).map(|_| it.by_ref().take(n_a).collect()).collect())
+        .collect();
+    tracing::debug!(nodes = c.len(), z_nodes = g.b.size(&z), "fixpoint resumed");
+    Ok(Some((z, memo)))
+}
+
+/// The rounds of [`winning_standard`] from `z` and `memo` (`memo[j][r][i]`: the `νX` of goal
+/// `j`, step `r`, assumption `i` in the previous round), both kept up to date.
+fn standard_rounds(g: &Game, keep: bool, early: Option<Semantics>, z: &mut F, memo: &mut [Vec<Vec<F>>]) -> R<Winning> {
+    let b = &g.b;
     let not_a: Vec<F> = g.assumptions.iter().map(|a| a.not()).collect::<R<_>>()?;
-    let mut z = b.t();
-    // memo[j][r][i]: νX of the previous Z iteration.
-    let mut memo: Vec<Vec<Vec<F>>> = vec![Vec::new(); g.guarantees.len()];
     let t0 = std::time::Instant::now();
     let mut round = 0usize;
     loop {
         b.tick()?;
         let mut data = Vec::new();
         let mut next_z = b.t();
-        let z_post = b.swap(&z)?;
+        let z_post = b.swap(z)?;
         for (j, gj) in g.guarantees.iter().enumerate() {
             let mut live = gj.and(&z_post)?;
             let mut y = b.f();
-            let prev = std::mem::take(&mut memo[j]);
+            let prev = memo[j].clone();
             let mut cur: Vec<Vec<F>> = Vec::with_capacity(prev.len());
             loop {
                 b.tick()?;
@@ -451,8 +498,11 @@ pub fn winning_standard(g: &Game, keep: bool, early: Option<Semantics>) -> R<Win
             live_nodes = b.node_count(),
             "Z iteration"
         );
-        if next_z == z {
-            return Ok(Winning { positions: z, data });
+        if next_z == *z {
+            return Ok(Winning {
+                positions: next_z,
+                data,
+            });
         }
         if let Some(sem) = early
             && !initially_winning(g, &next_z, sem)?
@@ -462,7 +512,7 @@ pub fn winning_standard(g: &Game, keep: bool, early: Option<Semantics>) -> R<Win
                 data,
             });
         }
-        z = next_z;
+        *z = next_z;
     }
 }
 
@@ -589,4 +639,94 @@ pub fn initially_winning(g: &Game, w: &F, sem: Semantics) -> R<bool> {
         }
     };
     Ok(b.valid(&r))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::gr1::bdd::ops::Ops;
+
+    /// A game whose fixpoint takes many rounds and several `μY` steps: the environment may
+    /// push `p` up (at most 20 times, and not forever), the system must keep `p` below 60 and
+    /// return to 0 infinitely often.
+    const PUSH: &str = "[INPUT]\nw\nc:0...20\n[OUTPUT]\np:0...63\n\
+                        [ENV_INIT]\nc = 0\n[ENV_TRANS]\nw' -> c' = c + 1\n!w' -> c' = c\n\
+                        [ENV_LIVENESS]\n!w\n[SYS_INIT]\np = 0\n\
+                        [SYS_TRANS]\nw' -> p' = p + 1\n!w' -> (p' + 1 = p | p' = p)\np' < 60\n\
+                        [SYS_LIVENESS]\np = 0\n";
+
+    fn game(opts: &Options, hint: Arc<OrderHint>) -> Game {
+        let spec = crate::spec::structured::parse(PUSH).expect("spec");
+        Game::with_hint(&spec, opts, hint).expect("game")
+    }
+
+    /// `f` (of `from`) as a function of `to`.
+    fn carry(from: &Game, to: &Game, f: &F) -> F {
+        to.b.import(&from.b.export(std::slice::from_ref(f), Vec::new()))
+            .expect("import")
+            .remove(0)
+    }
+
+    /// Functions survive export and import into a manager with another variable order.
+    #[test]
+    fn export_import_round_trip() {
+        let g1 = game(&Options::default(), Arc::default());
+        let w1 = winning_standard(&g1, false, None).expect("solved").positions;
+        let sifted = Options {
+            reordering: Reordering::Always,
+            ..Options::default()
+        };
+        let g2 = game(&sifted, Arc::default());
+        let there = carry(&g1, &g2, &w1);
+        assert!(g2.b.size(&there) > 1, "not a constant");
+        assert!(carry(&g2, &g1, &there) == w1);
+    }
+
+    /// The fixpoint continues from a saved state: from an over-approximation of the winning
+    /// region with no memo, and from what an attempt in a too small table left behind.
+    #[test]
+    fn fixpoint_resumes_from_a_checkpoint() {
+        let g1 = game(&Options::default(), Arc::default());
+        let w1 = winning_standard(&g1, false, None).expect("solved").positions;
+        let above = w1.or(&g1.b.pre[0]).expect("or");
+        assert!(above != w1);
+        let hint = Arc::new(OrderHint::default());
+        let g2 = game(&Options::default(), hint.clone());
+        let meta = vec![STANDARD_CHECKPOINT, 1, 1, 0];
+        g2.b.save_checkpoint(g1.b.export(&[above], meta));
+        let w2 = winning_standard(&g2, false, None).expect("solved").positions;
+        assert!(carry(&g2, &g1, &w2) == w1);
+
+        // Smallest tables first: the first one the game fits in but the fixpoint does not
+        // leaves a checkpoint; the next attempt finishes from it.
+        let mut resumed = 0;
+        for bits in 8..16 {
+            let hint = Arc::new(OrderHint::default());
+            hint.set_give_up(Some(Duration::from_secs(3600)));
+            let small = Options {
+                node_limit: 1 << bits,
+                ..Options::default()
+            };
+            let spec = crate::spec::structured::parse(PUSH).expect("spec");
+            let Ok(g3) = Game::with_hint(&spec, &small, hint.clone()) else {
+                continue;
+            };
+            let first = winning_standard(&g3, false, None);
+            drop(g3);
+            if first.is_ok() {
+                break;
+            }
+            hint.set_give_up(None);
+            let g4 = game(&Options::default(), hint);
+            let Some(saved) = g4.b.take_checkpoint() else {
+                panic!("table 2^{bits}: no state saved");
+            };
+            let rounds_done = !saved.is_empty();
+            g4.b.save_checkpoint(saved);
+            let w4 = winning_standard(&g4, false, None).expect("solved").positions;
+            assert!(carry(&g4, &g1, &w4) == w1, "table 2^{bits}");
+            resumed += usize::from(rounds_done);
+        }
+        assert!(resumed > 0, "some table was too small for the fixpoint only");
+    }
 }
