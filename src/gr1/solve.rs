@@ -523,7 +523,40 @@ fn standard_rounds(g: &Game, keep: bool, early: Option<Semantics>, z: &mut F, me
 /// With `early`, stops as [`winning_standard`] does once the current `Z` fails the initial
 /// check (`νZ` only shrinks here too, and both initial checks are monotone in `W`); the
 /// game is then left without the appended goals, so only for realizability checks.
+///
+/// Like [`winning_standard`], an attempt that runs out of nodes leaves its current `Z` for the
+/// next one, which continues from it.
 pub fn winning_cooperative(g: &mut Game, early: Option<Semantics>) -> R<Winning> {
+    let b = &g.b;
+    let mut z = match b.take_checkpoint().filter(|c| c.meta == [COOPERATIVE_CHECKPOINT]) {
+        Some(c) => b.import(&c)?.pop().unwrap_or_else(|| b.t()),
+        None => b.t(),
+    };
+    let out = cooperative_rounds(g, early, &mut z);
+    if matches!(out, Err(Exceeded::Nodes)) && b.can_grow() {
+        b.save_checkpoint(b.export(&[z], vec![COOPERATIVE_CHECKPOINT]));
+    }
+    let (winning, towards) = out?;
+    let Some(towards) = towards else {
+        // Stopped early: the game keeps its goals.
+        return Ok(winning);
+    };
+    let extra: Vec<F> = g
+        .assumptions
+        .iter()
+        .zip(&towards)
+        .map(|(a, t)| a.or(&t.not()?))
+        .collect::<R<_>>()?;
+    g.guarantees.extend(extra);
+    Ok(winning)
+}
+
+/// Tag of a [`winning_cooperative`] checkpoint (`Z` only).
+const COOPERATIVE_CHECKPOINT: usize = 2;
+
+/// The rounds of [`winning_cooperative`] from `z` (kept up to date): the winning data and,
+/// unless it stopped early, the paths towards each assumption.
+fn cooperative_rounds(g: &Game, early: Option<Semantics>, z: &mut F) -> R<(Winning, Option<Vec<F>>)> {
     let b = &g.b;
     let n_g = g.guarantees.len();
     let n_a = g.assumptions.len();
@@ -532,13 +565,12 @@ pub fn winning_cooperative(g: &mut Game, early: Option<Semantics>) -> R<Winning>
     let nde_env = nde_sys.and(&g.safety_env)?;
     let not_a: Vec<F> = g.assumptions.iter().map(|a| a.not()).collect::<R<_>>()?;
     let mut towards: Vec<F> = vec![b.f(); n_a];
-    let mut z = b.t();
     let mut data;
     loop {
         b.tick()?;
         data = Vec::new();
         let mut next_z = b.t();
-        let z_post = b.swap(&z)?;
+        let z_post = b.swap(z)?;
         for j in 0..n_g {
             let mut live = g.guarantees[j].and(&z_post)?;
             let mut y = b.f();
@@ -602,27 +634,29 @@ pub fn winning_cooperative(g: &mut Game, early: Option<Semantics>) -> R<Winning>
             towards[k] = good;
             data.push((j, nde_sys.and(&z_post)?));
         }
-        if next_z == z {
+        if next_z == *z {
             break;
         }
         if let Some(sem) = early
             && !initially_winning(g, &next_z, sem)?
         {
-            return Ok(Winning {
-                positions: next_z,
-                data,
-            });
+            return Ok((
+                Winning {
+                    positions: next_z,
+                    data,
+                },
+                None,
+            ));
         }
-        z = next_z;
+        *z = next_z;
     }
-    let extra: Vec<F> = g
-        .assumptions
-        .iter()
-        .zip(&towards)
-        .map(|(a, t)| a.or(&t.not()?))
-        .collect::<R<_>>()?;
-    g.guarantees.extend(extra);
-    Ok(Winning { positions: z, data })
+    Ok((
+        Winning {
+            positions: z.clone(),
+            data,
+        },
+        Some(towards),
+    ))
 }
 
 /// Whether the initial condition is inside the winning region, under `sem`.
@@ -728,5 +762,23 @@ mod tests {
             resumed += usize::from(rounds_done);
         }
         assert!(resumed > 0, "some table was too small for the fixpoint only");
+    }
+
+    /// The cooperative fixpoint continues from an over-approximation of its `Z` and appends
+    /// the same goals.
+    #[test]
+    fn cooperative_fixpoint_resumes_from_a_checkpoint() {
+        let mut g1 = game(&Options::default(), Arc::default());
+        let w1 = winning_cooperative(&mut g1, None).expect("solved").positions;
+        let above = w1.or(&g1.b.pre[0]).expect("or");
+        let mut g2 = game(&Options::default(), Arc::default());
+        g2.b.save_checkpoint(g1.b.export(&[above], vec![COOPERATIVE_CHECKPOINT]));
+        let w2 = winning_cooperative(&mut g2, None).expect("solved").positions;
+        assert!(g2.b.take_checkpoint().is_none(), "taken");
+        assert!(carry(&g2, &g1, &w2) == w1);
+        assert_eq!(g1.guarantees.len(), g2.guarantees.len());
+        for (a, b) in g1.guarantees.iter().zip(&g2.guarantees) {
+            assert!(carry(&g2, &g1, b) == *a);
+        }
     }
 }
