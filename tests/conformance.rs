@@ -55,10 +55,11 @@ const TEST_BUDGET_S: f64 = 60.0;
 
 /// Decided rows beyond that budget (slugs needed minutes, or the verdict comes from the slugs
 /// repository's notes) also run, except these, which this solver does not decide within the
-/// test's budget (measured on the 2-core box, `cargo bench --bench corpus`, BENCHMARKS.md):
-/// factory_assembly 7x5_2_10errors (225 s) and moving_obstacle 96x96 (154 s and > 200 s); the
-/// cinderella n7c1_33 rows (about 30 s each) are left to the bench to keep CI short. The rest
-/// take 2–12 s each. `SPECREPAIR_FULL_CONFORMANCE=1` runs these too.
+/// test's budget or would make CI minutes longer (measured on the 2-core box, `cargo bench
+/// --bench corpus`, BENCHMARKS.md): factory_assembly 7x5_2_10errors (about 220 s) and
+/// moving_obstacle 96x96 (55–66 s each since session 5's bit interleaving; 154 s and > 200 s
+/// before); the cinderella n7c1_33 rows (about 30 s each) are left to the bench as well. The
+/// rest take 2–12 s each. `SPECREPAIR_FULL_CONFORMANCE=1` runs these too.
 const BEYOND_TEST_BUDGET: [&str; 4] = [
     "factory_assembly_7x5_2_10errors",
     "moving_obstacle_96x96_43glitches",

@@ -231,6 +231,8 @@ impl Solved {
         match f(self) {
             Err(Exceeded::Nodes) if self.origin.capacity < self.origin.opts.node_limit => {
                 let o = &self.origin;
+                // The fixpoint need not run again: the next attempt starts from its result.
+                solve::restart_from(&self.game, &self.winning, o.opts.cooperative);
                 match synthesize_above(&o.spec, &o.opts, o.deadline, o.capacity, &o.hint) {
                     Outcome::Realizable(s) | Outcome::Unrealizable(s) => s.in_larger_table(f),
                     Outcome::BudgetExceeded { exceeded, .. } => Err(exceeded),

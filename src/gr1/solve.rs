@@ -403,6 +403,21 @@ pub fn winning_standard(g: &Game, keep: bool, early: Option<Semantics>) -> R<Win
 /// Tag of a [`winning_standard`] checkpoint.
 const STANDARD_CHECKPOINT: usize = 1;
 
+/// Makes the next attempt at this game (in a larger table) start its fixpoint from `w`'s
+/// positions (the winning region, or an over-approximation of it), as if an attempt had
+/// stopped there.
+pub(crate) fn restart_from(g: &Game, w: &Winning, cooperative: bool) {
+    let meta = if cooperative {
+        vec![COOPERATIVE_CHECKPOINT]
+    } else {
+        let n_g = g.guarantees.len();
+        let mut m = vec![STANDARD_CHECKPOINT, n_g, g.assumptions.len()];
+        m.extend(std::iter::repeat_n(0, n_g));
+        m
+    };
+    g.b.save_checkpoint(g.b.export(std::slice::from_ref(&w.positions), meta));
+}
+
 /// `Z` and the memo from a checkpoint [`winning_standard`] saved for this game (`None` if it
 /// is not one).
 #[allow(clippy::type_complexity)]
