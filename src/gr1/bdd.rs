@@ -216,21 +216,21 @@ fn collect_vars(e: &Expr, index: &HashMap<String, usize>, out: &mut Vec<usize>) 
 /// comparison `x < y` or a sum `x + m` compiles to one such element) share a group.
 const RELATED_MAX: usize = 3;
 
-/// Integers are interleaved only where one of them is at least this many bits wide: below, a relation between two
-/// blocks costs few nodes (2^w per level) and interleaving measured slower (cinderella
-/// n6c2_13_by_6, 3- and 4-bit buckets: 0.25 s -> 6.2 s; factory_assembly 5x4, 3-bit arms:
-/// 0.11 s -> 1.2 s).
+/// Integers are interleaved only where one of them is at least this many bits wide: below, a
+/// relation between two blocks costs few nodes (2^w per level) and interleaving measured
+/// slower (cinderella n6c2_13_by_6, 3- and 4-bit buckets: 0.25 s -> 6.2 s; factory_assembly
+/// 5x4, 3-bit arms: 0.11 s -> 1.2 s).
 const INTERLEAVE_MIN_BITS: usize = 6;
 
 /// Merges the groups of integers that are compared or added bit by bit into one group whose
-/// bits interleave, bits of equal significance side by side (slugs' compiler turns `x < y` into one
-/// buffer element over the bits of both): `x` and `y` in separate blocks make a relation
-/// between them exponential in the bits of the upper one, interleaved it is linear. Boolean
-/// variables and integers that only meet in whole lines keep their own groups. Returns the
-/// new groups (in order of their first member) and the group of every variable.
+/// bits interleave, bits of equal significance side by side (slugs' compiler turns `x < y`
+/// into one buffer element over the bits of both): `x` and `y` in separate blocks make a
+/// relation between them exponential in the bits of the upper one, interleaved it is linear.
+/// Boolean variables and integers that only meet in whole lines keep their own groups.
+/// Returns the new groups (in order of their first member) and the group of every variable.
 ///
 /// Measured on moving_obstacle (robot and obstacle coordinates compared, robot coordinate
-/// plus move): 96x96_44glitches 244 s -> 61 s.
+/// plus move): 96x96_44glitches 244 s -> 59 s, 128x128_59glitches decided in 575 s.
 fn interleave_related(
     groups: Vec<Vec<usize>>,
     var_group: Vec<usize>,
@@ -761,7 +761,7 @@ impl Bdds {
     }
 
     /// Collects garbage and returns the live-node count.
-    pub(crate) fn collect_garbage(&self) -> usize {
+    fn collect_garbage(&self) -> usize {
         self.mgr.with_manager_shared(|m| {
             m.gc();
             m.num_inner_nodes()

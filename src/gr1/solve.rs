@@ -380,9 +380,16 @@ pub struct Winning {
 /// greatest fixpoint, so starting from one reaches the same fixpoint.
 pub fn winning_standard(g: &Game, keep: bool, early: Option<Semantics>) -> R<Winning> {
     let b = &g.b;
-    let (mut z, mut memo) = match b.take_checkpoint().map(|c| resume_standard(g, &c)) {
+    let saved = b.take_checkpoint();
+    let (mut z, mut memo) = match saved.as_ref().map(|c| resume_standard(g, c)) {
         Some(Ok(Some(state))) => state,
-        Some(Err(e)) => return Err(e),
+        Some(Err(e)) => {
+            // This table cannot even hold the saved state: leave it to the next one.
+            if let Some(c) = saved {
+                b.save_checkpoint(c);
+            }
+            return Err(e);
+        }
         _ => (b.t(), vec![Vec::new(); g.guarantees.len()]),
     };
     let out = standard_rounds(g, keep, early, &mut z, &mut memo);
@@ -544,7 +551,13 @@ fn standard_rounds(g: &Game, keep: bool, early: Option<Semantics>, z: &mut F, me
 pub fn winning_cooperative(g: &mut Game, early: Option<Semantics>) -> R<Winning> {
     let b = &g.b;
     let mut z = match b.take_checkpoint().filter(|c| c.meta == [COOPERATIVE_CHECKPOINT]) {
-        Some(c) => b.import(&c)?.pop().unwrap_or_else(|| b.t()),
+        Some(c) => match b.import(&c) {
+            Ok(mut fs) => fs.pop().unwrap_or_else(|| b.t()),
+            Err(e) => {
+                b.save_checkpoint(c);
+                return Err(e);
+            }
+        },
         None => b.t(),
     };
     let out = cooperative_rounds(g, early, &mut z);
