@@ -212,6 +212,30 @@ fn collect_vars(e: &Expr, index: &HashMap<String, usize>, out: &mut Vec<usize>) 
     }
 }
 
+/// Calls `f` with the variables of every memory-buffer element in `e` (an element's own
+/// variables, not those it recalls), outer elements first.
+fn for_each_element(e: &Expr, index: &HashMap<String, usize>, mut f: impl FnMut(Vec<usize>)) {
+    let mut todo = vec![e];
+    while let Some(x) = todo.pop() {
+        match x {
+            Expr::Not(a) => todo.push(a),
+            Expr::And(a, b) | Expr::Or(a, b) | Expr::Xor(a, b) => {
+                todo.push(a);
+                todo.push(b);
+            }
+            Expr::Memory(items) => {
+                for it in items {
+                    let mut vs = Vec::new();
+                    collect_vars(it, index, &mut vs);
+                    f(vs);
+                    todo.push(it);
+                }
+            }
+            _ => {}
+        }
+    }
+}
+
 /// Integers that one memory-buffer element relates with at most this many others (a
 /// comparison `x < y` or a sum `x + m` compiles to one such element) share a group.
 const RELATED_MAX: usize = 3;
@@ -245,39 +269,22 @@ fn interleave_related(
         }
         g
     }
-    let mut todo: Vec<&Expr> = sections.iter().flat_map(|es| es.iter()).collect();
-    while let Some(x) = todo.pop() {
-        match x {
-            Expr::Not(a) => todo.push(a),
-            Expr::And(a, b) | Expr::Or(a, b) | Expr::Xor(a, b) => {
-                todo.push(a);
-                todo.push(b);
-            }
-            Expr::Memory(items) => {
-                for it in items {
-                    let mut vs = Vec::new();
-                    collect_vars(it, index, &mut vs);
-                    let mut gs: Vec<usize> = vs
-                        .into_iter()
-                        .map(|v| var_group[v])
-                        .filter(|&g| groups[g].len() > 1)
-                        .collect();
-                    gs.sort_unstable();
-                    gs.dedup();
-                    if gs.len() >= 2
-                        && gs.len() <= RELATED_MAX
-                        && gs.iter().any(|&g| groups[g].len() >= INTERLEAVE_MIN_BITS)
-                    {
-                        for &g in &gs[1..] {
-                            let (a, b) = (root(&mut parent, gs[0]), root(&mut parent, g));
-                            parent[a.max(b)] = a.min(b);
-                        }
-                    }
-                    todo.push(it);
+    for e in sections.iter().flat_map(|es| es.iter()) {
+        for_each_element(e, index, |vs| {
+            let mut gs: Vec<usize> = vs
+                .into_iter()
+                .map(|v| var_group[v])
+                .filter(|&g| groups[g].len() > 1)
+                .collect();
+            gs.sort_unstable();
+            gs.dedup();
+            if gs.len() >= 2 && gs.len() <= RELATED_MAX && gs.iter().any(|&g| groups[g].len() >= INTERLEAVE_MIN_BITS) {
+                for &g in &gs[1..] {
+                    let (a, b) = (root(&mut parent, gs[0]), root(&mut parent, g));
+                    parent[a.max(b)] = a.min(b);
                 }
             }
-            _ => {}
-        }
+        });
     }
     let mut new_id: HashMap<usize, usize> = HashMap::new();
     let mut members: Vec<Vec<usize>> = Vec::new();
@@ -368,25 +375,7 @@ fn force_groups(spec: &Spec) -> (Vec<Vec<usize>>, Vec<usize>) {
             let mut vs = Vec::new();
             collect_vars(e, &index, &mut vs);
             push(vs, &mut edges);
-            let mut todo = vec![e];
-            while let Some(x) = todo.pop() {
-                match x {
-                    Expr::Not(a) => todo.push(a),
-                    Expr::And(a, b) | Expr::Or(a, b) | Expr::Xor(a, b) => {
-                        todo.push(a);
-                        todo.push(b);
-                    }
-                    Expr::Memory(items) => {
-                        for it in items {
-                            let mut vs = Vec::new();
-                            collect_vars(it, &index, &mut vs);
-                            push(vs, &mut edges);
-                            todo.push(it);
-                        }
-                    }
-                    _ => {}
-                }
-            }
+            for_each_element(e, &index, |vs| push(vs, &mut edges));
         }
     }
     let mut incident: Vec<Vec<usize>> = vec![Vec::new(); ng];
