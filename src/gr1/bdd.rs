@@ -337,7 +337,7 @@ fn flatten(groups: &[Vec<usize>], arr: &[usize]) -> Vec<usize> {
 
 fn force_groups(spec: &Spec) -> (Vec<Vec<usize>>, Vec<usize>) {
     let names: Vec<&String> = spec.inputs.iter().chain(&spec.outputs).collect();
-    let index: HashMap<String, usize> = names.iter().enumerate().map(|(k, n)| ((*n).clone(), k)).collect();
+    let index = spec.variable_index();
     let mut gid: HashMap<&str, usize> = HashMap::new();
     let mut groups: Vec<Vec<usize>> = Vec::new();
     let mut var_group = Vec::with_capacity(names.len());

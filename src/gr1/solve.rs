@@ -12,7 +12,7 @@
 //! keep a way open for the environment to reach its own goals.
 
 use super::bdd::ops::Ops;
-use super::bdd::{Bdds, Exceeded, Exported, F, OrderHint, R};
+use super::bdd::{Bdds, Exceeded, F, OrderHint, R};
 use crate::spec::Spec;
 use std::sync::Arc;
 use std::time::Duration;
@@ -379,69 +379,90 @@ pub struct Winning {
 /// a larger table), which continues from there: every `Z` the iteration passes lies above the
 /// greatest fixpoint, so starting from one reaches the same fixpoint.
 pub fn winning_standard(g: &Game, keep: bool, early: Option<Semantics>) -> R<Winning> {
-    let b = &g.b;
-    let saved = b.take_checkpoint();
-    let (mut z, mut memo) = match saved.as_ref().map(|c| resume_standard(g, c)) {
-        Some(Ok(Some(state))) => state,
-        Some(Err(e)) => {
-            // This table cannot even hold the saved state: leave it to the next one.
-            if let Some(c) = saved {
-                b.save_checkpoint(c);
-            }
-            return Err(e);
-        }
-        _ => (b.t(), vec![Vec::new(); g.guarantees.len()]),
+    let (mut z, mut memo) = match Resume::take(g)? {
+        Some(Resume::Standard(z, memo)) => (z, memo),
+        _ => (g.b.t(), vec![Vec::new(); g.guarantees.len()]),
     };
     let out = standard_rounds(g, keep, early, &mut z, &mut memo);
-    if matches!(out, Err(Exceeded::Nodes)) && b.can_grow() {
-        let mut roots = vec![z];
-        let mut meta = vec![STANDARD_CHECKPOINT, g.guarantees.len(), g.assumptions.len()];
-        for m in &memo {
-            meta.push(m.len());
-            roots.extend(m.iter().flatten().cloned());
-        }
-        let e = b.export(&roots, meta);
-        tracing::debug!(nodes = e.len(), "fixpoint state saved for the next attempt");
-        b.save_checkpoint(e);
+    if matches!(out, Err(Exceeded::Nodes)) && g.b.can_grow() {
+        Resume::Standard(z, memo).save(g);
     }
     out
 }
 
-/// Tag of a [`winning_standard`] checkpoint.
+/// A fixpoint's state, handed to the next attempt at the same game (in a larger table)
+/// through the order hint ([`Bdds::save_checkpoint`]).
+enum Resume {
+    /// [`winning_standard`]'s `Z` and `νX` memo (`memo[j][r][i]`).
+    Standard(F, Vec<Vec<Vec<F>>>),
+    /// [`winning_cooperative`]'s `Z`.
+    Cooperative(F),
+}
+
+/// Tags of the two kinds in [`Exported::meta`](super::bdd::Exported::meta): `[STANDARD, goals, assumptions, steps of
+/// goal 0, …]` or `[COOPERATIVE]`.
 const STANDARD_CHECKPOINT: usize = 1;
+const COOPERATIVE_CHECKPOINT: usize = 2;
+
+impl Resume {
+    /// Leaves this state for the next attempt.
+    fn save(self, g: &Game) {
+        let (roots, meta) = match self {
+            Resume::Standard(z, memo) => {
+                let mut meta = vec![STANDARD_CHECKPOINT, g.guarantees.len(), g.assumptions.len()];
+                meta.extend(memo.iter().map(Vec::len));
+                let roots: Vec<F> = std::iter::once(z).chain(memo.into_iter().flatten().flatten()).collect();
+                (roots, meta)
+            }
+            Resume::Cooperative(z) => (vec![z], vec![COOPERATIVE_CHECKPOINT]),
+        };
+        let e = g.b.export(&roots, meta);
+        tracing::debug!(nodes = e.len(), "fixpoint state saved for the next attempt");
+        g.b.save_checkpoint(e);
+    }
+
+    /// The state the last attempt left for this game, if it fits the game's goals and
+    /// assumptions. A table too small to rebuild it leaves it to the next one.
+    fn take(g: &Game) -> R<Option<Resume>> {
+        let Some(c) = g.b.take_checkpoint() else {
+            return Ok(None);
+        };
+        let (n_g, n_a) = (g.guarantees.len(), g.assumptions.len());
+        let standard = c.meta.len() == 3 + n_g && c.meta[..3] == [STANDARD_CHECKPOINT, n_g, n_a];
+        if !standard && c.meta != [COOPERATIVE_CHECKPOINT] {
+            return Ok(None);
+        }
+        let fs = match g.b.import(&c) {
+            Ok(fs) => fs,
+            Err(e) => {
+                g.b.save_checkpoint(c);
+                return Err(e);
+            }
+        };
+        let mut it = fs.into_iter();
+        let Some(z) = it.next() else { return Ok(None) };
+        tracing::debug!(nodes = c.len(), z_nodes = g.b.size(&z), "fixpoint resumed");
+        if !standard {
+            return Ok(Some(Resume::Cooperative(z)));
+        }
+        let memo = c.meta[3..]
+            .iter()
+            .map(|&steps| (0..steps).map(|_| it.by_ref().take(n_a).collect()).collect())
+            .collect();
+        Ok(Some(Resume::Standard(z, memo)))
+    }
+}
 
 /// Makes the next attempt at this game (in a larger table) start its fixpoint from `w`'s
 /// positions (the winning region, or an over-approximation of it), as if an attempt had
 /// stopped there.
 pub(crate) fn restart_from(g: &Game, w: &Winning, cooperative: bool) {
-    let meta = if cooperative {
-        vec![COOPERATIVE_CHECKPOINT]
+    let z = w.positions.clone();
+    if cooperative {
+        Resume::Cooperative(z).save(g);
     } else {
-        let n_g = g.guarantees.len();
-        let mut m = vec![STANDARD_CHECKPOINT, n_g, g.assumptions.len()];
-        m.extend(std::iter::repeat_n(0, n_g));
-        m
-    };
-    g.b.save_checkpoint(g.b.export(std::slice::from_ref(&w.positions), meta));
-}
-
-/// `Z` and the memo from a checkpoint [`winning_standard`] saved for this game (`None` if it
-/// is not one).
-#[allow(clippy::type_complexity)]
-fn resume_standard(g: &Game, c: &Exported) -> R<Option<(F, Vec<Vec<Vec<F>>>)>> {
-    let (n_g, n_a) = (g.guarantees.len(), g.assumptions.len());
-    if c.meta.len() != 3 + n_g || c.meta[..3] != [STANDARD_CHECKPOINT, n_g, n_a] {
-        return Ok(None);
+        Resume::Standard(z, vec![Vec::new(); g.guarantees.len()]).save(g);
     }
-    let fs = g.b.import(c)?;
-    let mut it = fs.into_iter();
-    let Some(z) = it.next() else { return Ok(None) };
-    let memo = c.meta[3..]
-        .iter()
-        .map(|&rungs| (0..rungs).map(|_| it.by_ref().take(n_a).collect()).collect())
-        .collect();
-    tracing::debug!(nodes = c.len(), z_nodes = g.b.size(&z), "fixpoint resumed");
-    Ok(Some((z, memo)))
 }
 
 /// The rounds of [`winning_standard`] from `z` and `memo` (`memo[j][r][i]`: the `νX` of goal
@@ -549,20 +570,13 @@ fn standard_rounds(g: &Game, keep: bool, early: Option<Semantics>, z: &mut F, me
 /// Like [`winning_standard`], an attempt that runs out of nodes leaves its current `Z` for the
 /// next one, which continues from it.
 pub fn winning_cooperative(g: &mut Game, early: Option<Semantics>) -> R<Winning> {
-    let b = &g.b;
-    let mut z = match b.take_checkpoint().filter(|c| c.meta == [COOPERATIVE_CHECKPOINT]) {
-        Some(c) => match b.import(&c) {
-            Ok(mut fs) => fs.pop().unwrap_or_else(|| b.t()),
-            Err(e) => {
-                b.save_checkpoint(c);
-                return Err(e);
-            }
-        },
-        None => b.t(),
+    let mut z = match Resume::take(g)? {
+        Some(Resume::Cooperative(z)) => z,
+        _ => g.b.t(),
     };
     let out = cooperative_rounds(g, early, &mut z);
-    if matches!(out, Err(Exceeded::Nodes)) && b.can_grow() {
-        b.save_checkpoint(b.export(&[z], vec![COOPERATIVE_CHECKPOINT]));
+    if matches!(out, Err(Exceeded::Nodes)) && g.b.can_grow() {
+        Resume::Cooperative(z).save(g);
     }
     let (winning, towards) = out?;
     let Some(towards) = towards else {
@@ -578,9 +592,6 @@ pub fn winning_cooperative(g: &mut Game, early: Option<Semantics>) -> R<Winning>
     g.guarantees.extend(extra);
     Ok(winning)
 }
-
-/// Tag of a [`winning_cooperative`] checkpoint (`Z` only).
-const COOPERATIVE_CHECKPOINT: usize = 2;
 
 /// The rounds of [`winning_cooperative`] from `z` (kept up to date): the winning data and,
 /// unless it stopped early, the paths towards each assumption.
