@@ -152,3 +152,64 @@ fn worker_threads_change_nothing_but_time() {
     println!("{compared} rows compared");
     assert!(compared >= 20, "only {compared} rows compared");
 }
+
+/// The enumerated solver (`Options::enumerate`, for games with few reachable states) and the
+/// symbolic one give the same verdicts and, where realizable, the same strategies byte for
+/// byte, on every corpus row where the enumeration applies (both semantics, as `synth`).
+#[test]
+fn enumerated_and_symbolic_solvers_agree() {
+    let rows: Vec<Row> = rows()
+        .into_iter()
+        .filter(|r| r.expected.is_some() && r.slugs_seconds.is_some_and(|s| s <= 2.0))
+        .collect();
+    let (mut compared, mut strategies) = (0, 0);
+    let mut report = Vec::new();
+    for row in rows {
+        let s = load(&row.file);
+        let opts = gr1::Options {
+            semantics: row.semantics,
+            time_limit: Some(Duration::from_secs(20)),
+            grow_after: gr1::solve::GROW_AFTER_CLI,
+            ..Default::default()
+        };
+        let t = Instant::now();
+        let fast = gr1::synthesize(&s, &opts);
+        let t_fast = t.elapsed().as_secs_f64();
+        let Some((states, transitions)) = (match &fast {
+            gr1::Outcome::Realizable(w) | gr1::Outcome::Unrealizable(w) => w.enumerated(),
+            gr1::Outcome::BudgetExceeded { .. } => None,
+        }) else {
+            continue;
+        };
+        let t = Instant::now();
+        let slow = gr1::synthesize(
+            &s,
+            &gr1::Options {
+                enumerate: false,
+                ..opts.clone()
+            },
+        );
+        let t_slow = t.elapsed().as_secs_f64();
+        report.push(format!(
+            "{:?}\t{states} states\t{transitions} transitions\t{t_fast:.3}s\t{t_slow:.3}s symbolic\t{}",
+            row.semantics, row.file
+        ));
+        assert_eq!(fast.verdict(), row.expected, "{} {:?}", row.file, row.semantics);
+        assert_eq!(slow.verdict(), fast.verdict(), "{} {:?}", row.file, row.semantics);
+        compared += 1;
+        if let (gr1::Outcome::Realizable(a), gr1::Outcome::Realizable(b)) = (&fast, &slow)
+            && let (Ok(a), Ok(b)) = (a.strategy(), b.strategy())
+        {
+            assert!(
+                a.to_slugs_text() == b.to_slugs_text(),
+                "{} {:?}: the strategies differ",
+                row.file,
+                row.semantics
+            );
+            strategies += 1;
+        }
+    }
+    println!("{}", report.join("\n"));
+    println!("{compared} rows compared, {strategies} strategies");
+    assert!(compared >= 10, "only {compared} rows were enumerated");
+}

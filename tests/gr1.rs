@@ -107,6 +107,29 @@ fn check_with(s: &Spec, semantics: Semantics, cooperative: bool, reordering: Reo
         "realizable() disagrees\n{}",
         text
     );
+    // The random specs are small enough for the enumerated solver: the symbolic one must
+    // give the same verdict and, node for node, the same strategy.
+    let symbolic = Options {
+        enumerate: false,
+        ..opts.clone()
+    };
+    let sym = gr1::synthesize(s, &symbolic);
+    prop_assert_eq!(
+        sym.verdict(),
+        out.verdict(),
+        "enumerated and symbolic disagree\n{}",
+        text
+    );
+    prop_assert_eq!(
+        gr1::realizable(s, &symbolic).ok(),
+        out.verdict(),
+        "symbolic realizable()\n{}",
+        text
+    );
+    if let (Outcome::Realizable(a), Outcome::Realizable(b)) = (&out, &sym) {
+        let (a, b) = (a.strategy().expect("no budget"), b.strategy().expect("no budget"));
+        prop_assert_eq!(a.to_slugs_text(), b.to_slugs_text(), "strategies differ\n{}", text);
+    }
     match &out {
         Outcome::Realizable(solved) => {
             let st = solved.strategy().expect("no budget in tests");

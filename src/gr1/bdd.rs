@@ -92,8 +92,8 @@ pub struct Bdds {
     give_up: Option<Duration>,
     /// Set once the solve is done: the time rule of `give_up` no longer applies.
     solved: AtomicBool,
-    /// When this attempt was started.
-    started: Instant,
+    /// The work clock when this attempt was started (see [`work_clock`]).
+    started: Duration,
 }
 
 /// A variable order handed from one attempt at a spec to the next (the solver retries with a
@@ -117,6 +117,18 @@ pub struct Exported {
     nodes: Vec<(VarNo, u32, u32)>,
     /// The exported functions, as references.
     roots: Vec<u32>,
+}
+
+/// Functions as a decision DAG for evaluating them on explicit valuations ([`Bdds::dag`]).
+/// A node tests a slot: `2k` is the current copy of declared variable `k` (in
+/// [`Bdds::names`] order), `2k + 1` its next copy. References: 0 is false, 1 true, `r ≥ 2`
+/// the node `nodes[r - 2]`; children come before their parents.
+#[derive(Clone, Debug, Default)]
+pub struct Dag {
+    /// `(slot, then, else)`.
+    pub nodes: Vec<(u32, u32, u32)>,
+    /// The functions, as references, in the order given.
+    pub roots: Vec<u32>,
 }
 
 impl Exported {
@@ -157,7 +169,7 @@ struct Dynamic {
     /// Table size (live and dead nodes) at which to collect garbage and look.
     check_at: usize,
     /// When the last pass ended and how long it took.
-    last_end: Option<Instant>,
+    last_end: Option<Duration>,
     last_secs: f64,
 }
 
@@ -167,6 +179,25 @@ impl Dynamic {
         self.grow_at = (REORDER_GROWTH * live).max(REORDER_MIN_NODES);
         self.check_at = self.grow_at.min(live + live.max(REORDER_MIN_NODES));
     }
+}
+
+/// The solver's clock for its own decisions (when an attempt gives up for a larger table,
+/// when a sifting pass has been paid for): the CPU time of the calling thread, which the
+/// solver's loops run on, so that a second job on the machine does not change which path a
+/// solve takes (issue 17: with wall time, a busy box gave up earlier and took a different,
+/// much slower route). Budgets the user sets (`--timeLimit`) stay in wall time.
+pub fn work_clock() -> Duration {
+    #[cfg(unix)]
+    {
+        let mut ts = libc::timespec { tv_sec: 0, tv_nsec: 0 };
+        // SAFETY: `clock_gettime` writes one `timespec` through the pointer, which is valid
+        // and exclusive for the call; CLOCK_THREAD_CPUTIME_ID exists on Linux and macOS.
+        if unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut ts) } == 0 {
+            return Duration::new(ts.tv_sec as u64, ts.tv_nsec as u32);
+        }
+    }
+    static START: std::sync::OnceLock<Instant> = std::sync::OnceLock::new();
+    START.get_or_init(Instant::now).elapsed()
 }
 
 /// The variable of `f`'s top node (`f` not constant).
@@ -824,7 +855,7 @@ impl Bdds {
             hinted: false,
             give_up: None,
             solved: AtomicBool::new(false),
-            started: Instant::now(),
+            started: work_clock(),
         })
     }
 
@@ -840,7 +871,7 @@ impl Bdds {
             return Err(Exceeded::Time);
         }
         if let Some(after) = self.give_up
-            && (self.started.elapsed() > after && !self.solved.load(Ordering::Relaxed)
+            && (work_clock().saturating_sub(self.started) > after && !self.solved.load(Ordering::Relaxed)
                 || self.node_count() as f64 > GIVE_UP_CHECK * self.capacity as f64
                     && self.collect_garbage() as f64 > GIVE_UP_LIVE * self.capacity as f64)
         {
@@ -856,7 +887,7 @@ impl Bdds {
         if live > st.grow_at
             && st
                 .last_end
-                .is_none_or(|e| e.elapsed().as_secs_f64() >= st.last_secs * SIFT_SHARE)
+                .is_none_or(|e| work_clock().saturating_sub(e).as_secs_f64() >= st.last_secs * SIFT_SHARE)
         {
             drop(st);
             self.reorder();
@@ -913,6 +944,7 @@ impl Bdds {
         let cap = self.capacity;
         let deadline = self.deadline;
         let t0 = Instant::now();
+        let w0 = work_clock();
         let mut before = 0;
         let live = self.mgr.with_manager_exclusive(|m| {
             m.gc();
@@ -926,8 +958,8 @@ impl Bdds {
         *self.hint.0.lock().unwrap_or_else(|e| e.into_inner()) = Some(blocks.clone());
         drop(blocks);
         let mut st = self.dynamic.lock().unwrap_or_else(|e| e.into_inner());
-        st.last_end = Some(Instant::now());
-        st.last_secs = t0.elapsed().as_secs_f64();
+        st.last_end = Some(work_clock());
+        st.last_secs = work_clock().saturating_sub(w0).as_secs_f64();
         st.rearm(live);
         drop(st);
         tracing::debug!(
@@ -975,6 +1007,19 @@ impl Bdds {
         let mut nodes = Vec::new();
         let roots = fs.iter().map(|f| walk(f, &mut memo, &mut nodes)).collect();
         Exported { meta, nodes, roots }
+    }
+
+    /// `fs` as a plain decision DAG over variable slots, for explicit evaluation (see
+    /// [`Dag`]). Allocates no BDD nodes.
+    pub fn dag(&self, fs: &[F]) -> Dag {
+        let mut slot = HashMap::new();
+        for (k, (p, q)) in self.pre.iter().zip(&self.post).enumerate() {
+            slot.insert(top_var(p), 2 * k as u32);
+            slot.insert(top_var(q), 2 * k as u32 + 1);
+        }
+        let e = self.export(fs, Vec::new());
+        let nodes = e.nodes.iter().map(|&(v, h, l)| (slot[&v], h, l)).collect();
+        Dag { nodes, roots: e.roots }
     }
 
     /// Rebuilds functions exported from a manager over the same variables (any order).
@@ -1079,6 +1124,68 @@ impl Bdds {
         Ok(cur)
     }
 
+    /// A conjunction of `¬(a ∧ b)` over every pair of a set of variables (all current or all
+    /// next copies; at least 3 of them) — the pairwise "at most one" of a one-hot encoding —
+    /// built directly, bottom up in the variable order, with two operations per variable.
+    /// Conjoined pair by pair it takes `n²/2` operations on growing BDDs: 8,128 for the
+    /// 128 regions of a robot spec, and most of the time to build its game. `None` when `e`
+    /// is not such a conjunction.
+    fn at_most_one(&self, e: &Expr) -> R<Option<F>> {
+        let mut todo = vec![e];
+        let mut pairs: Vec<(&str, &str)> = Vec::new();
+        let mut next = None;
+        while let Some(e) = todo.pop() {
+            let pair = match e {
+                Expr::And(a, b) => {
+                    todo.push(b);
+                    todo.push(a);
+                    continue;
+                }
+                Expr::Not(x) => match &**x {
+                    Expr::And(a, b) => (&**a, &**b),
+                    _ => return Ok(None),
+                },
+                _ => return Ok(None),
+            };
+            let (Expr::Var { name: a, next: na }, Expr::Var { name: b, next: nb }) = pair else {
+                return Ok(None);
+            };
+            if na != nb || a == b || next.is_some_and(|n| n != *na) {
+                return Ok(None);
+            }
+            next = Some(*na);
+            pairs.push((a.as_str(), b.as_str()));
+        }
+        let mut vars: Vec<&str> = pairs.iter().flat_map(|&(a, b)| [a, b]).collect();
+        vars.sort_unstable();
+        vars.dedup();
+        let mut distinct: Vec<(&str, &str)> = pairs.iter().map(|&(a, b)| (a.min(b), a.max(b))).collect();
+        distinct.sort_unstable();
+        distinct.dedup();
+        let n = vars.len();
+        if n < 3 || distinct.len() != n * (n - 1) / 2 {
+            return Ok(None);
+        }
+        let copies = if next == Some(true) { &self.post } else { &self.pre };
+        let mut fs: Vec<F> = Vec::with_capacity(n);
+        for v in vars {
+            match copies.get(self.index(v)) {
+                Some(f) => fs.push(f.clone()),
+                None => return Ok(None),
+            }
+        }
+        let mut by_level: Vec<(LevelNo, F)> = self
+            .mgr
+            .with_manager_shared(|m| fs.into_iter().map(|f| (m.var_to_level(top_var(&f)), f)).collect());
+        by_level.sort_unstable_by_key(|(l, _)| std::cmp::Reverse(*l));
+        let (mut none, mut amo) = (self.t(), self.t());
+        for (_, v) in by_level {
+            amo = v.ite(&none, &amo)?;
+            none = v.not()?.and(&none)?;
+        }
+        Ok(Some(amo))
+    }
+
     /// Translates a spec formula to a BDD.
     pub fn expr(&self, e: &Expr) -> R<F> {
         let mut stack: Vec<Vec<F>> = Vec::new();
@@ -1107,7 +1214,10 @@ impl Bdds {
             // One formula line can hold thousands of operations (and take minutes): the
             // deadline is checked before each binary one.
             Expr::And(..) | Expr::Or(..) | Expr::Xor(..) if self.past_deadline() => return Err(Exceeded::Time),
-            Expr::And(a, b) => self.expr_in(a, stack)?.and(&self.expr_in(b, stack)?)?,
+            Expr::And(a, b) => match self.at_most_one(e)? {
+                Some(f) => f,
+                None => self.expr_in(a, stack)?.and(&self.expr_in(b, stack)?)?,
+            },
             Expr::Or(a, b) => self.expr_in(a, stack)?.or(&self.expr_in(b, stack)?)?,
             Expr::Xor(a, b) => self.expr_in(a, stack)?.xor(&self.expr_in(b, stack)?)?,
             Expr::Memory(items) => {
@@ -1202,6 +1312,56 @@ pub mod ops {
 mod tests {
     use super::*;
     use crate::gr1::solve::{Game, Options, Reordering};
+
+    /// The direct "at most one" construction builds the same function as the pairs conjoined
+    /// one by one (written as `¬a ∨ ¬b`, which it does not recognise), for current and next
+    /// copies, in any pair order, with the variables spread over the order; and it leaves
+    /// alone conjunctions that are not complete sets of pairs.
+    #[test]
+    fn at_most_one_is_the_conjunction_of_its_pairs() {
+        let names: Vec<String> = (0..7).map(|i| format!("v{i}")).collect();
+        let mut text = String::from("[INPUT]\n");
+        for n in &names[..4] {
+            text.push_str(&format!("{n}\nother_{n}\n"));
+        }
+        text.push_str("[OUTPUT]\n");
+        for n in &names[4..] {
+            text.push_str(&format!("{n}\n"));
+        }
+        let spec = crate::spec::slugsin::parse(&text).expect("spec");
+        let b = Bdds::new(&spec, 1 << 16, 1, None, Arc::default()).expect("manager");
+        let var = |n: &str, next: bool| if next { Expr::next(n) } else { Expr::var(n) };
+        for next in [false, true] {
+            let mut pairs: Vec<(usize, usize)> = (0..7).flat_map(|i| (i + 1..7).map(move |j| (i, j))).collect();
+            pairs.reverse();
+            pairs.swap(0, 5);
+            let direct = Expr::all(
+                pairs
+                    .iter()
+                    .map(|&(i, j)| var(&names[j], next).and(var(&names[i], next)).not()),
+            );
+            let plain = Expr::all(
+                pairs
+                    .iter()
+                    .map(|&(i, j)| var(&names[i], next).not().or(var(&names[j], next).not())),
+            );
+            assert!(b.at_most_one(&direct).expect("ok").is_some());
+            assert!(b.at_most_one(&plain).expect("ok").is_none());
+            assert!(b.expr(&direct).expect("ok") == b.expr(&plain).expect("ok"));
+            // One pair missing, or two copies mixed: not recognised, still right.
+            let partial = Expr::all(
+                pairs[1..]
+                    .iter()
+                    .map(|&(i, j)| var(&names[i], next).and(var(&names[j], next)).not()),
+            );
+            assert!(b.at_most_one(&partial).expect("ok").is_none());
+            let mixed = var(&names[0], next)
+                .and(var(&names[1], !next))
+                .not()
+                .and(direct.clone());
+            assert!(b.at_most_one(&mixed).expect("ok").is_none());
+        }
+    }
 
     /// After sifting, every block still occupies consecutive levels (current copy above the
     /// next copy), the blocks tile the levels in their recorded order, and the functions

@@ -12,6 +12,7 @@
 
 pub mod bdd;
 pub mod counter;
+pub mod enumerated;
 pub mod explicit;
 pub mod solve;
 pub mod strategy;
@@ -31,11 +32,19 @@ pub struct Solved {
     /// The symbolic game.
     pub game: solve::Game,
     /// The system's winning region and preferred transitions.
-    pub winning: solve::Winning,
+    solution: Solution,
     semantics: Semantics,
     /// What it was solved from, to solve it again in a larger node table when an extraction
     /// outgrows this one.
     origin: Origin,
+}
+
+/// How a game was solved.
+enum Solution {
+    /// Symbolically: the winning region and slugs' strategy data as BDDs.
+    Symbolic(solve::Winning),
+    /// On its enumerated reachable states.
+    Enumerated(enumerated::Solution),
 }
 
 /// The inputs of a solve, kept in [`Solved`].
@@ -89,7 +98,7 @@ impl Outcome {
 /// attempt that can still grow gives up as soon as its table stays 60% full after a garbage
 /// collection: without that, a table that is almost big enough thrashes the collector before
 /// it fails (moving_obstacle 32x32: 6.4 s lost in a 2^20 table, then 2.2 s in the full one);
-/// or once it has run `Options::grow_after`.
+/// or once it has run `Options::grow_after` (CPU time of the solving thread).
 const CAPACITIES: [usize; 2] = [1 << 16, 1 << 20];
 
 /// Runs `f` with growing node capacities, each larger than `above`, until it succeeds or the
@@ -146,20 +155,30 @@ fn synthesize_above(
     let start = Instant::now();
     let run = |o: &Options, hint: Arc<OrderHint>| -> bdd::R<Outcome> {
         let mut game = solve::Game::with_hint(spec, o, hint.clone())?;
-        // An unrealizable verdict needs no strategy data (counterstrategies come from the
-        // environment's own fixpoint), so the standard fixpoint may stop as soon as the
-        // verdict is known. The cooperative one runs to the end: the goals it appends are part
-        // of the solved game.
-        let winning = if o.cooperative {
-            solve::winning_cooperative(&mut game, None)?
-        } else {
-            solve::winning_standard(&game, true, Some(o.semantics))?
+        let few = match o.enumerate && !o.cooperative {
+            true => enumerated::solve(&game, o.semantics)?,
+            false => None,
         };
-        let ok = solve::initially_winning(&game, &winning.positions, o.semantics)?;
+        let (ok, solution) = match few {
+            Some(e) => (e.realizable, Solution::Enumerated(e)),
+            None => {
+                // An unrealizable verdict needs no strategy data (counterstrategies come from
+                // the environment's own fixpoint), so the standard fixpoint may stop as soon
+                // as the verdict is known. The cooperative one runs to the end: the goals it
+                // appends are part of the solved game.
+                let winning = if o.cooperative {
+                    solve::winning_cooperative(&mut game, None)?
+                } else {
+                    solve::winning_standard(&game, true, Some(o.semantics))?
+                };
+                let ok = solve::initially_winning(&game, &winning.positions, o.semantics)?;
+                (ok, Solution::Symbolic(winning))
+            }
+        };
         game.b.mark_solved();
         let solved = Solved {
             game,
-            winning,
+            solution,
             semantics: o.semantics,
             origin: Origin {
                 spec: Arc::clone(spec),
@@ -190,6 +209,12 @@ pub fn realizable(spec: &Spec, opts: &Options) -> Result<bool, Exceeded> {
     let deadline = opts.time_limit.map(|d| Instant::now() + d);
     with_growing_table(opts, deadline, 0, &Arc::new(OrderHint::default()), |opts, hint| {
         let mut game = solve::Game::with_hint(spec, opts, hint)?;
+        if opts.enumerate
+            && !opts.cooperative
+            && let Some(e) = enumerated::solve(&game, opts.semantics)?
+        {
+            return Ok(e.realizable);
+        }
         let w = if opts.cooperative {
             solve::winning_cooperative(&mut game, Some(opts.semantics))?
         } else {
@@ -202,7 +227,19 @@ pub fn realizable(spec: &Spec, opts: &Options) -> Result<bool, Exceeded> {
 impl Solved {
     /// The explicit-state strategy (meaningful when realizable).
     pub fn strategy(&self) -> Result<Strategy, Exceeded> {
-        self.in_larger_table(|s| strategy::extract(&s.game, &s.winning))
+        self.in_larger_table(|s| match &s.solution {
+            Solution::Symbolic(w) => strategy::extract(&s.game, w),
+            Solution::Enumerated(e) => Ok(e.strategy(&s.game)),
+        })
+    }
+
+    /// The size of the enumerated game (states, transitions) when it was solved on its
+    /// reachable states ([`enumerated`]), `None` when symbolically.
+    pub fn enumerated(&self) -> Option<(usize, usize)> {
+        match &self.solution {
+            Solution::Enumerated(e) => Some((e.states(), e.transitions())),
+            Solution::Symbolic(_) => None,
+        }
     }
 
     /// The explicit counterstrategy (meaningful when unrealizable). It is computed on the
@@ -232,7 +269,9 @@ impl Solved {
             Err(Exceeded::Nodes) if self.origin.capacity < self.origin.opts.node_limit => {
                 let o = &self.origin;
                 // The fixpoint need not run again: the next attempt starts from its result.
-                solve::restart_from(&self.game, &self.winning, o.opts.cooperative);
+                if let Solution::Symbolic(w) = &self.solution {
+                    solve::restart_from(&self.game, w, o.opts.cooperative);
+                }
                 match synthesize_above(&o.spec, &o.opts, o.deadline, o.capacity, &o.hint) {
                     Outcome::Realizable(s) | Outcome::Unrealizable(s) => s.in_larger_table(f),
                     Outcome::BudgetExceeded { exceeded, .. } => Err(exceeded),

@@ -44,8 +44,9 @@ pub struct Options {
     /// controllable predecessor when the whole relation is large (default:
     /// [`CLUSTER_NODES`]; 0 always partitions, one line per cluster).
     pub cluster_nodes: usize,
-    /// How long an attempt in a node table smaller than `node_limit` may run before it gives
-    /// up and starts again in the next larger table (default: [`GROW_AFTER`]; see
+    /// How long (CPU time of the solving thread, [`work_clock`](super::bdd::work_clock), so
+    /// that the machine's load does not change the path) an attempt in a node table smaller
+    /// than `node_limit` may run before it gives up and starts again in the next larger table (default: [`GROW_AFTER`]; see
     /// `gr1::with_growing_table`).
     pub grow_after: Duration,
     /// Worker threads that share each BDD operation in the full-size node table (default 1;
@@ -54,6 +55,9 @@ pub struct Options {
     /// user), 96x96_44 decided in 187 s wall (353 s CPU; 244 s CPU on one thread), factory
     /// 5x5_2_10errors 7.6 → 7.7 s wall.
     pub threads: u32,
+    /// Solve on the enumerated reachable states when there are few of them (default true;
+    /// see [`gr1::enumerated`](super::enumerated)). Not for the cooperative strategy.
+    pub enumerate: bool,
 }
 
 /// Default for [`Options::grow_after`]. A smaller table saves more than the setup of the full
@@ -92,6 +96,7 @@ impl Default for Options {
             cluster_nodes: CLUSTER_NODES,
             grow_after: GROW_AFTER,
             threads: 1,
+            enumerate: true,
         }
     }
 }
