@@ -212,8 +212,21 @@ where
     })
 }
 
+/// The level of `f`'s top node (`f` not constant).
+fn top_level<G>(f: &G) -> LevelNo
+where
+    G: oxidd::Function,
+    for<'id> <G::Manager<'id> as Manager>::InnerNode: oxidd_core::HasLevel,
+{
+    f.with_manager_shared(|m, e| m.get_node(e).level())
+}
+
 /// The conjunction of the variables `vs` (a cube for quantification), starting from `t`.
 fn cube_of<'a>(t: &F, vs: impl IntoIterator<Item = &'a F>) -> R<F> {
+    // Deepest variable first, so that each step adds one node on top (in any other order a
+    // step may rebuild the whole cube: 256 variables, 12 ms per game for its six cubes).
+    let mut vs: Vec<&F> = vs.into_iter().collect();
+    vs.sort_by_cached_key(|v| std::cmp::Reverse(top_level(*v)));
     let mut c = t.clone();
     for v in vs {
         c = v.and(&c)?;

@@ -167,22 +167,31 @@ impl Game {
         let init_env = b.conj(&spec.env_init)?;
         let init_sys = b.conj(&spec.sys_init)?;
         let lines = |es: &[crate::spec::Expr]| -> R<Vec<F>> { es.iter().map(|e| b.expr(e)).collect() };
-        let env_lines = lines(&spec.env_trans)?;
-        let sys_lines = lines(&spec.sys_trans)?;
-        // Sift the separate lines (cheap: small BDDs) before conjoining them: the static
-        // order only guesses, and the relations are what every fixpoint step works on.
-        let auto = opts.reordering == Reordering::Auto;
-        let worth_sifting = b.node_count() >= INITIAL_SIFT_MIN_NODES;
-        if opts.reordering == Reordering::Always || auto && !b.hinted && worth_sifting {
-            b.reorder();
-        }
-        if opts.reordering != Reordering::Off {
+        let (env_now, env_whole, sys_now, sys_next) = if opts.reordering == Reordering::Off {
+            // No sifting between building the lines and conjoining them, so each line is
+            // conjoined as soon as it is built and dies: the 128 lines of ρe of a 128-region
+            // robot spec hold 117k nodes all together (they outgrew the first node table,
+            // and the solve started again in the next one), their conjunction 1,269.
+            let (env_now, env_whole) = conjoin_split(&b, &spec.env_trans)?;
+            let (sys_now, sys_next) = conjoin_split(&b, &spec.sys_trans)?;
+            (env_now, env_whole, sys_now, sys_next)
+        } else {
+            let env_lines = lines(&spec.env_trans)?;
+            let sys_lines = lines(&spec.sys_trans)?;
+            // Sift the separate lines (cheap: small BDDs) before conjoining them: the static
+            // order only guesses, and the relations are what every fixpoint step works on.
+            let auto = opts.reordering == Reordering::Auto;
+            let worth_sifting = b.node_count() >= INITIAL_SIFT_MIN_NODES;
+            if opts.reordering == Reordering::Always || auto && !b.hinted && worth_sifting {
+                b.reorder();
+            }
             b.enable_reordering();
-        }
-        let (env_now, env_next) = split_now(&b, env_lines)?;
-        let env_whole = b.and_all(env_next.iter().cloned().map(Ok))?;
-        let (sys_now, sys_next) = split_now(&b, sys_lines)?;
-        let sys_next = b.and_all(sys_next.into_iter().map(Ok))?;
+            let (env_now, env_next) = split_now(&b, env_lines)?;
+            let env_whole = b.and_all(env_next.into_iter().map(Ok))?;
+            let (sys_now, sys_next) = split_now(&b, sys_lines)?;
+            let sys_next = b.and_all(sys_next.into_iter().map(Ok))?;
+            (env_now, env_whole, sys_now, sys_next)
+        };
         let safety_env = env_now.and(&env_whole)?;
         let safety_sys = sys_now.and(&sys_next)?;
         // Reordering during the fixpoint was measured to cost more than it gains (e.g.
@@ -199,6 +208,8 @@ impl Game {
                 }],
             )
         } else {
+            // The clusters start again from the separate lines of `Er`.
+            let (_, env_next) = split_now(&b, lines(&spec.env_trans)?)?;
             schedule(&b, &env_next, opts.cluster_nodes)?
         };
         let keep = sys_now.or(&b.exists(&env_whole, &b.cube_post_in)?.not()?)?;
@@ -247,6 +258,22 @@ fn split_now(b: &Bdds, lines: Vec<F>) -> R<(F, Vec<F>)> {
         }
     }
     Ok((b.and_all(now.into_iter().map(Ok))?, next))
+}
+
+/// [`split_now`] and the conjunction of each part, one line at a time (each line's BDD is
+/// dropped once conjoined; the conjunctions run in the lines' order, as there).
+fn conjoin_split(b: &Bdds, es: &[crate::spec::Expr]) -> R<(F, F)> {
+    let (mut now, mut next) = (b.t(), b.t());
+    for e in es {
+        b.tick()?;
+        let l = b.expr(e)?;
+        if b.exists(&l, &b.cube_post)? == l {
+            now = now.and(&l)?;
+        } else {
+            next = next.and(&l)?;
+        }
+    }
+    Ok((now, next))
 }
 
 /// One cluster of a conjunctively partitioned relation and the next-state inputs that no
