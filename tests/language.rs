@@ -282,7 +282,7 @@ fn errors_say_which_word_and_what_was_expected() {
     );
     check(
         "go to the Bridge of the ship",
-        "error: unexpected word \"of\" at column 18: expected a word, a noun (capsule, module), \"and\", \"please\", or the end of the sentence",
+        "error: unexpected word \"of\" at column 18: expected a word, a noun (capsule, module), \"and\", \"please\", \"via\", or the end of the sentence",
     );
     // Coordinated facts: one statement, several facts (or a clear error).
     for (said, meaning) in [
@@ -339,7 +339,7 @@ fn errors_say_which_word_and_what_was_expected() {
     );
     check(
         "go kibo",
-        "error: unexpected word \"kibo\" at column 4: expected \"to\"",
+        "error: unexpected word \"kibo\" at column 4: expected \"to\" or \"via\"",
     );
     check(
         "",
@@ -351,7 +351,7 @@ fn errors_say_which_word_and_what_was_expected() {
     );
     check(
         "go to the kibo capsule quickly",
-        "error: unknown word \"quickly\" at column 24: expected \"and\", \"please\", or the end of the sentence",
+        "error: unknown word \"quickly\" at column 24: expected \"and\", \"please\", \"via\", or the end of the sentence",
     );
     check(
         "the kibo capsule is blah",

@@ -285,12 +285,21 @@ impl Grounder<'_> {
 
     fn command(&self, vp: &ParseTree) -> Result<Command, LanguageError> {
         let verb = find_word(vp, VERBS).ok_or_else(|| self.ungroundable(vp, "a command verb"))?;
-        let np = match find_child(vp, "PP") {
+        // "go to A via B and C", "go through B to A": the stops on the way, then A.
+        let is_via = |c: &&ParseTree| c.label() == "PP" && find_word(c, &["via"]).is_some();
+        let via = vp.children().iter().find(is_via);
+        let np = match vp.children().iter().find(|c| c.label() == "PP" && !is_via(c)) {
             Some(pp) => find_child(pp, "NP"),
             None => find_child(vp, "NP"),
         }
         .ok_or_else(|| self.ungroundable(vp, "a noun phrase"))?;
-        let targets = self.targets(np)?;
+        let mut targets = self.targets(np)?;
+        if let Some(via) = via {
+            let stops = find_child(via, "NP").ok_or_else(|| self.ungroundable(via, "a noun phrase"))?;
+            let mut route = self.targets(stops)?;
+            route.append(&mut targets);
+            return Ok(Command::Visit(route));
+        }
         let one_region = |what: &str| -> Result<String, LanguageError> {
             match targets.as_slice() {
                 [Target::Region(r)] => Ok(r.clone()),
