@@ -276,6 +276,11 @@ fn errors_say_which_word_and_what_was_expected() {
         "teleport to kibo",
         "error: unknown word \"teleport\" at column 1: expected a command verb (go, visit, patrol, avoid, stay), a noun phrase, yes/no, or a question",
     );
+    // The paper's world names no home.
+    check_paper(
+        "go home",
+        "error: \"go home\" at column 1: expected a world with a home (this one names none: a world file's `home` says where it is)",
+    );
     check(
         "go to the bridge",
         "error: \"the bridge\" at column 7 is not a region or object this world knows",
@@ -339,7 +344,7 @@ fn errors_say_which_word_and_what_was_expected() {
     );
     check(
         "go kibo",
-        "error: unexpected word \"kibo\" at column 4: expected \"to\" or \"via\"",
+        "error: unexpected word \"kibo\" at column 4: expected \"to\", \"home\", or \"via\"",
     );
     check(
         "",

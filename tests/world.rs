@@ -202,6 +202,7 @@ fn load_errors_say_where_and_why() {
             "no region \"a\"",
         ),
         ("name = \"w\"\nrobot = \"z\"\n", "robot: no region \"z\""),
+        ("name = \"w\"\nhome = \"dock\"\n", "home: no region \"dock\""),
         (
             "name = \"w\"\n[[region]]\nid = \"a\"\nname = \"alpha\"\n[[region]]\nid = \"b\"\nname = \"beta\"\naliases = [\"Alpha\"]\n",
             "region \"b\": \"Alpha\" already names region \"a\"",

@@ -285,6 +285,19 @@ impl Grounder<'_> {
 
     fn command(&self, vp: &ParseTree) -> Result<Command, LanguageError> {
         let verb = find_word(vp, VERBS).ok_or_else(|| self.ungroundable(vp, "a command verb"))?;
+        if find_word(vp, &["home"]).is_some() {
+            let home = self.world.home().ok_or_else(|| {
+                self.ungroundable(
+                    vp,
+                    "a world with a home (this one names none: a world file's `home` says where it is)",
+                )
+            })?;
+            let target = match self.world.object(home) {
+                Some(_) => Target::Object(home.to_string()),
+                None => Target::Region(home.to_string()),
+            };
+            return Ok(Command::GoTo(target));
+        }
         // "go to A via B and C", "go through B to A": the stops on the way, then A.
         let is_via = |c: &&ParseTree| c.label() == "PP" && find_word(c, &["via"]).is_some();
         let via = vp.children().iter().find(is_via);

@@ -3,6 +3,7 @@
 //! ```toml
 //! name = "kibo-harmony-columbus"
 //! robot = "kibo"                      # optional: the robot's region
+//! home = "dock"                       # optional: where "go home" goes (a region or object)
 //!
 //! [[region]]                          # file order is the world's region order
 //! id = "kibo"
@@ -52,6 +53,8 @@ struct WorldFile {
     name: String,
     #[serde(default)]
     robot: Option<String>,
+    #[serde(default)]
+    home: Option<String>,
     #[serde(default)]
     region: Vec<RegionEntry>,
     #[serde(default)]
@@ -176,6 +179,11 @@ impl World {
         if let Some(r) = file.robot {
             world.set_robot_region(&r).map_err(|e| WorldError::Invalid {
                 reason: format!("robot: {e}"),
+            })?;
+        }
+        if let Some(h) = file.home {
+            world.set_home(&h).map_err(|e| WorldError::Invalid {
+                reason: format!("home: {e}"),
             })?;
         }
         Ok(world)

@@ -47,6 +47,8 @@ pub struct World {
     /// `(object index, region index)` known *not* to hold.
     not_in: BTreeSet<(usize, usize)>,
     robot: Option<usize>,
+    /// Where "go home" goes: a region or object id (the dock), if the world names one.
+    home: Option<String>,
 }
 
 impl World {
@@ -79,6 +81,7 @@ impl World {
             connected: BTreeMap::new(),
             not_in: BTreeSet::new(),
             robot: None,
+            home: None,
         })
     }
 
@@ -125,6 +128,20 @@ impl World {
     /// The region (id) the robot is in, if known.
     pub fn robot_region(&self) -> Option<&str> {
         self.robot.map(|i| self.regions[i].id.as_str())
+    }
+
+    /// Where "go home" goes (a region or object id), if the world names it.
+    pub fn home(&self) -> Option<&str> {
+        self.home.as_deref()
+    }
+
+    /// Names the robot's home: a region or an object of this world (e.g. its dock).
+    pub fn set_home(&mut self, id: &str) -> Result<(), FactError> {
+        if self.object(id).is_none() {
+            self.index(id)?;
+        }
+        self.home = Some(id.to_string());
+        Ok(())
     }
 
     /// Put the robot in a region.
