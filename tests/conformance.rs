@@ -170,6 +170,8 @@ fn enumerated_and_symbolic_solvers_agree() {
             semantics: row.semantics,
             time_limit: Some(Duration::from_secs(20)),
             grow_after: gr1::solve::GROW_AFTER_CLI,
+            // Every row with few enough states, whatever its number of variables.
+            enumerate_min_variables: 0,
             ..Default::default()
         };
         let t = Instant::now();

@@ -96,6 +96,8 @@ fn check_with(s: &Spec, semantics: Semantics, cooperative: bool, reordering: Reo
         } else {
             gr1::solve::CLUSTER_NODES
         },
+        // Small as they are, the random specs are enumerated too (the cross-check below).
+        enumerate_min_variables: 0,
         ..Options::default()
     };
     let out = gr1::synthesize(s, &opts);

@@ -10,8 +10,10 @@
 //! from every initial state (`θe ∧ θs`) it lists the environment's moves (`ρe`) and, for
 //! each, the system's answers (`ρs`), breadth first, until every reachable state is known —
 //! or it gives up (returns `None`, and the symbolic solver runs) once the game outgrows
-//! [`MAX_STATES`], [`MAX_TRANSITIONS`] or [`MAX_VISITS`] DAG node visits. Those bounds count
-//! work, not time, so the choice between the two solvers never depends on the machine's load.
+//! [`STATES_PER_VARIABLE`] or [`TRANSITIONS_PER_VARIABLE`] times the spec's variables, or
+//! [`MAX_VISITS`] DAG node visits. Those bounds count work, not time, so the choice between
+//! the two solvers never depends on the machine's load. Specs with few variables are not
+//! tried at all (`Options::enumerate_min_variables`).
 //!
 //! **Exact, not an approximation.** The controllable predecessor of a state depends only on
 //! its successors, so the fixpoints of [`winning_standard`](super::solve::winning_standard)
@@ -35,6 +37,9 @@ pub const MAX_STATES: usize = 1 << 14;
 
 /// Most transitions (a state, an environment move, a system answer).
 pub const MAX_TRANSITIONS: usize = 1 << 18;
+
+/// Most reachable states per variable (bit) of the spec (and at most [`MAX_STATES`]).
+pub const STATES_PER_VARIABLE: usize = 16;
 
 /// Most transitions per variable (bit) of the spec. The symbolic solver's cost grows with
 /// the number of variables, the enumeration's with the transitions: a robot's 128-region
@@ -437,6 +442,15 @@ impl Solution {
 /// not take: `ρe` reading next outputs, or, under the standard semantics, `θe` reading
 /// outputs.
 pub fn solve(g: &Game, sem: Semantics) -> R<Option<Solution>> {
+    let t0 = std::time::Instant::now();
+    let out = enumerate_and_solve(g, sem);
+    if let Ok(None) = out {
+        tracing::debug!(seconds = t0.elapsed().as_secs_f64(), "enumeration gave up");
+    }
+    out
+}
+
+fn enumerate_and_solve(g: &Game, sem: Semantics) -> R<Option<Solution>> {
     let b = &g.b;
     let (n, ni) = (b.names.len(), b.n_inputs);
     let init = g.init_env.and(&g.init_sys)?;
@@ -457,8 +471,9 @@ pub fn solve(g: &Game, sem: Semantics) -> R<Option<Solution>> {
     let post_in: Vec<u32> = (0..ni as u32).map(|k| 2 * k + 1).collect();
     let post_outs: Vec<u32> = (ni as u32..n as u32).map(|k| 2 * k + 1).collect();
     let max_transitions = MAX_TRANSITIONS.min(TRANSITIONS_PER_VARIABLE * n);
+    let max_states = MAX_STATES.min(STATES_PER_VARIABLE * n);
     let mut w = Walker::new(&dag, 2 * n);
-    let Ok(starts) = w.enumerate(init_r, &pre_slots, MAX_STATES) else {
+    let Ok(starts) = w.enumerate(init_r, &pre_slots, max_states) else {
         return Ok(None);
     };
     let mut sol = Solution {
@@ -517,7 +532,7 @@ pub fn solve(g: &Game, sem: Semantics) -> R<Option<Solution>> {
             sol.succ.push(sol.dst.len());
         }
         sol.moves.push(sol.succ.len() - 1);
-        if sol.vals.len() > MAX_STATES || sol.dst.len() > max_transitions || w.visits > MAX_VISITS {
+        if sol.vals.len() > max_states || sol.dst.len() > max_transitions || w.visits > MAX_VISITS {
             return Ok(None);
         }
         s += 1;

@@ -155,7 +155,7 @@ fn synthesize_above(
     let start = Instant::now();
     let run = |o: &Options, hint: Arc<OrderHint>| -> bdd::R<Outcome> {
         let mut game = solve::Game::with_hint(spec, o, hint.clone())?;
-        let few = match o.enumerate && !o.cooperative {
+        let few = match enumerable(&game, o) {
             true => enumerated::solve(&game, o.semantics)?,
             false => None,
         };
@@ -204,13 +204,17 @@ fn synthesize_above(
     }
 }
 
+/// Whether `opts` let `game` be solved on its enumerated states ([`enumerated`]).
+fn enumerable(game: &solve::Game, opts: &Options) -> bool {
+    opts.enumerate && !opts.cooperative && game.b.names.len() >= opts.enumerate_min_variables
+}
+
 /// Decides realizability only (no strategy data kept; faster).
 pub fn realizable(spec: &Spec, opts: &Options) -> Result<bool, Exceeded> {
     let deadline = opts.time_limit.map(|d| Instant::now() + d);
     with_growing_table(opts, deadline, 0, &Arc::new(OrderHint::default()), |opts, hint| {
         let mut game = solve::Game::with_hint(spec, opts, hint)?;
-        if opts.enumerate
-            && !opts.cooperative
+        if enumerable(&game, opts)
             && let Some(e) = enumerated::solve(&game, opts.semantics)?
         {
             return Ok(e.realizable);

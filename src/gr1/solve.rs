@@ -58,7 +58,16 @@ pub struct Options {
     /// Solve on the enumerated reachable states when there are few of them (default true;
     /// see [`gr1::enumerated`](super::enumerated)). Not for the cooperative strategy.
     pub enumerate: bool,
+    /// Specs with fewer variables (bits) than this are not enumerated (default
+    /// [`ENUMERATE_MIN_VARIABLES`]): the symbolic solver is fast on them.
+    pub enumerate_min_variables: usize,
 }
+
+/// Default for [`Options::enumerate_min_variables`]. Below it, a failed enumeration costs
+/// more than it could save: on the corpus, `cinderella_stepmother_n5c3_13_by_9` (43
+/// variables) spent 34 ms finding its game too large, next to 34 ms for the whole symbolic
+/// solve; a robot's 16-region spec (32 variables) solves symbolically in 2 ms.
+pub const ENUMERATE_MIN_VARIABLES: usize = 48;
 
 /// Default for [`Options::grow_after`]. A smaller table saves more than the setup of the full
 /// one (its apply cache costs about 60 ms): mid-sized specs run faster in it (the 154 corpus
@@ -97,6 +106,7 @@ impl Default for Options {
             grow_after: GROW_AFTER,
             threads: 1,
             enumerate: true,
+            enumerate_min_variables: ENUMERATE_MIN_VARIABLES,
         }
     }
 }
