@@ -1,5 +1,6 @@
 //! The paper's experiments flown in the simulators: the same dialogue and events as on the
-//! world model, the robot ends within 2.0 m of the goal centroid, and impossible moves stop
+//! world model, the robot ends at rest at the goal centroid (within the flight mode's position
+//! tolerance, slower than the stopping threshold) in both engines, and impossible moves stop
 //! with a `failure` reply while the dialogue goes on.
 
 use specrepair::adapters::{SimKind, SimPlantFactory};
@@ -48,13 +49,23 @@ const E2: &[&str] = &[
     "yes",
 ];
 
-fn last_position(csv: &str) -> [f64; 3] {
+/// Position and velocity of the trajectory's last row (columns as `PhysicalPlant::csv`).
+fn end_state(csv: &str) -> ([f64; 3], [f64; 3]) {
     let last = csv.lines().last().unwrap();
-    let f: Vec<f64> = last.split(',').skip(1).take(3).map(|x| x.parse().unwrap()).collect();
-    [f[0], f[1], f[2]]
+    let f: Vec<f64> = last.split(',').skip(1).take(10).map(|x| x.parse().unwrap()).collect();
+    ([f[0], f[1], f[2]], [f[7], f[8], f[9]])
 }
 
-fn flown(kind: SimKind, name: &str, start: &str, lines: &[&str], goal: &str) {
+fn norm(v: [f64; 3]) -> f64 {
+    (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt()
+}
+
+/// Flies the dialogue and returns the end position; checks events, `done`, and that the robot
+/// ends within the nominal flight mode's position tolerance of the goal centroid with a speed
+/// below the stopping threshold.
+fn flown(kind: SimKind, name: &str, start: &str, lines: &[&str], goal: &str) -> [f64; 3] {
+    let gnc = specrepair::sim::control::GncConfig::default_astrobee().unwrap();
+    let tolerance_m = gnc.flight_mode("nominal").unwrap().tolerance_pos_m;
     let csv_path = std::env::temp_dir().join(format!("specrepair-{name}-{}.csv", std::process::id()));
     let abstract_run = talk(None, start, lines, None);
     let physical = talk(Some(kind), start, lines, Some(csv_path.clone()));
@@ -69,11 +80,17 @@ fn flown(kind: SimKind, name: &str, start: &str, lines: &[&str], goal: &str) {
         "{name}: {physical:?}"
     );
     let csv = std::fs::read_to_string(&csv_path).unwrap();
-    let p = last_position(&csv);
+    let (p, v) = end_state(&csv);
     let c = Station::default_iss().unwrap().centroid(goal).unwrap();
-    let d = ((p[0] - c.x).powi(2) + (p[1] - c.y).powi(2) + (p[2] - c.z).powi(2)).sqrt();
-    assert!(d < 2.0, "{name}: ended {d:.3} m from the {goal} centroid");
+    let d = norm([p[0] - c.x, p[1] - c.y, p[2] - c.z]);
+    assert!(d <= tolerance_m, "{name}: ended {d:.3} m from the {goal} centroid");
+    assert!(
+        norm(v) < gnc.stopping_vel_thresh_m_s,
+        "{name}: still moving at {:.4} m/s",
+        norm(v)
+    );
     let _ = std::fs::remove_file(csv_path);
+    p
 }
 
 #[test]
@@ -86,10 +103,15 @@ fn e2_builtin() {
     flown(SimKind::Builtin, "e2-builtin", "kibo", E2, "columbus");
 }
 
+/// PyBullet flies E2 like the built-in simulator: the same events, and the two end states
+/// agree to 1 cm.
 #[test]
 fn e2_pybullet() {
     let python = specrepair::adapters::pybullet::python_from_env();
-    flown(SimKind::PyBullet { python }, "e2-pybullet", "kibo", E2, "columbus");
+    let pybullet = flown(SimKind::PyBullet { python }, "e2-pybullet", "kibo", E2, "columbus");
+    let builtin = flown(SimKind::Builtin, "e2-builtin-vs-pybullet", "kibo", E2, "columbus");
+    let gap = norm([0, 1, 2].map(|k| pybullet[k] - builtin[k]));
+    assert!(gap < 0.01, "end states {gap:.4} m apart: {pybullet:?} vs {builtin:?}");
 }
 
 /// The person claims a connection no hatch provides: the executor refuses to fly through the

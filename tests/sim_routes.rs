@@ -13,26 +13,30 @@ struct RouteReport {
     sensed_changes: Vec<String>,
 }
 
-/// Flies `route[0] -> route[1] -> ...`, calling `advance` for each later entry, then once more
-/// for the goal to settle at its centroid. Checks the invariants on every tick.
+/// Flies `route[0] -> route[1] -> ...` as the executor does: each move told where the robot
+/// goes next (hatch to hatch), then settles at the goal. Checks the invariants on every tick
+/// and that the robot ends at rest at the goal point, within the flight mode's tolerance.
 fn fly(route: &[&str]) -> (PhysicalPlant<specrepair::adapters::builtin::BuiltinSim>, RouteReport) {
     let mut plant = PhysicalPlant::builtin(route[0], PhysicalConfig::default()).unwrap();
     let mut results = Vec::new();
-    for target in &route[1..] {
-        let got = plant.advance(target).unwrap();
+    for (k, target) in route.iter().enumerate().skip(1) {
+        let got = plant.advance_then(target, route.get(k + 1).copied()).unwrap();
         assert_eq!(&got, target);
         let c = plant.station().centroid(target).unwrap();
         assert!((plant.state().position_iss - c).norm() <= 2.0);
         results.push(got);
     }
     let goal = route[route.len() - 1];
-    results.push(plant.advance(goal).unwrap());
-    let c = plant.station().centroid(goal).unwrap();
+    let crossed = plant.state();
+    plant.settle().unwrap();
+    results.push(plant.location());
+    let c = plant.goal_of(goal).unwrap();
     let end = plant.state();
     assert!(
-        (end.position_iss - c).norm() <= 0.2,
-        "settled {:?} vs {c:?}",
-        end.position_iss
+        (end.position_iss - c).norm() <= 0.2 && end.velocity_iss.norm() < 0.02,
+        "settled {:?} vs {c:?}, speed {}",
+        end.position_iss,
+        end.velocity_iss.norm()
     );
     check_invariants(&plant);
     let st = plant.stats();
@@ -42,15 +46,25 @@ fn fly(route: &[&str]) -> (PhysicalPlant<specrepair::adapters::builtin::BuiltinS
         .iter()
         .map(|r| keepin_margin(plant.station(), &r.state.position_iss))
         .fold(f64::INFINITY, f64::min);
+    let path_m: f64 = plant
+        .trajectory()
+        .windows(2)
+        .map(|w| (w[1].state.position_iss - w[0].state.position_iss).norm())
+        .sum();
     eprintln!(
-        "{route:?}: simulated {:.1} s, {} ticks, {} saturated, max QP residual {:.2e}, max thrust {:.4} N, \
-         end error {:.3} m, smallest keep-in radius {:.3} m",
+        "{route:?}: goal sensed at {:.1} s ({:.3} m/s), settled at {:.1} s, path {:.2} m, {} ticks, \
+         {} saturated, max QP residual {:.2e}, max thrust {:.4} N, end error {:.3} m, end speed {:.4} m/s, \
+         smallest keep-in radius {:.3} m",
+        crossed.time_s,
+        crossed.velocity_iss.norm(),
         end.time_s,
+        path_m,
         st.ticks,
         st.saturated_ticks,
         st.max_residual,
         max_u,
         (end.position_iss - c).norm(),
+        end.velocity_iss.norm(),
         min_margin
     );
     let sensed_changes = plant.region_changes().iter().map(|c| c.region.clone()).collect();
@@ -114,6 +128,98 @@ fn e2_kibo_harmony_columbus() {
     insta::with_settings!({snapshot_path => "../snapshots"}, {
         insta::assert_json_snapshot!("e2_kibo_harmony_columbus", report);
     });
+}
+
+/// The longest route of the station model: six modules, five hatches, four turns.
+#[test]
+fn kibo_to_cupola() {
+    let route = ["kibo", "harmony", "destiny", "unity", "tranquility", "cupola"];
+    let (plant, report) = fly(&route);
+    assert_eq!(plant.stats().failed_ticks, 0);
+    assert_eq!(report.sensed_changes, route);
+}
+
+/// Hatch to hatch: crossing Harmony from Kibo to Columbus the robot never turns toward
+/// Harmony's centroid; it passes each hatch centre within the position tolerance.
+#[test]
+fn intermediate_moves_fly_through_the_hatches() {
+    let (plant, _) = fly(&["kibo", "harmony", "columbus"]);
+    let st = plant.station();
+    let harmony = st.centroid("harmony").unwrap();
+    let nearest = |p: nalgebra::Vector3<f64>| {
+        plant
+            .trajectory()
+            .iter()
+            .map(|r| (r.state.position_iss - p).norm())
+            .fold(f64::INFINITY, f64::min)
+    };
+    for (a, b) in [("kibo", "harmony"), ("harmony", "columbus")] {
+        let h = st.hatch_between(a, b).unwrap();
+        assert!(
+            nearest(h.centre_iss) < 0.2,
+            "{a}-{b} hatch missed by {}",
+            nearest(h.centre_iss)
+        );
+    }
+    // Harmony's centroid lies 1 m off the straight line through both hatches.
+    assert!(
+        nearest(harmony) > 0.5,
+        "passed {} m from Harmony's centroid",
+        nearest(harmony)
+    );
+}
+
+/// Hold: told to hold at cruise speed, the robot stops under the same controller and limits
+/// within the braking distance of the acceleration limit plus the position tolerance.
+#[test]
+fn hold_stops_from_cruise_speed() {
+    let gnc = specrepair::sim::control::GncConfig::default_astrobee().unwrap();
+    let mode = gnc.flight_mode(&PhysicalConfig::default().flight_mode).unwrap();
+    let (v_max, a_max) = (mode.hard_limit_vel_m_s, mode.hard_limit_accel_m_s2);
+    // Moves that pass through `to` toward `then` are at cruise speed when `to` is sensed.
+    let cases = [
+        ("kibo", "harmony", "columbus"),
+        ("columbus", "harmony", "kibo"),
+        ("unity", "destiny", "harmony"),
+    ];
+    for (from, to, then) in cases {
+        let mut plant = PhysicalPlant::builtin(from, PhysicalConfig::default()).unwrap();
+        plant.advance_then(to, Some(then)).unwrap();
+        let v0 = plant.state().velocity_iss.norm();
+        assert!(v0 > 0.95 * v_max, "{from}->{to}: not cruising ({v0} m/s)");
+        let halt = (&mut plant as &mut dyn Plant).hold().unwrap();
+        let end = plant.state();
+        assert!(end.velocity_iss.norm() < 0.02 && end.omega_body.norm() < 0.02);
+        let braking_m = v_max * v_max / (2.0 * a_max);
+        assert!(
+            halt.distance_m <= braking_m + mode.tolerance_pos_m && halt.duration_s >= 0.95 * v0 / a_max,
+            "{from}->{to}: {halt:?}"
+        );
+        eprintln!(
+            "{from}->{to}: hold from {v0:.3} m/s: {:.2} s, {:.3} m",
+            halt.duration_s, halt.distance_m
+        );
+        check_invariants(&plant);
+        // It holds there: the next move starts from the hold point.
+        assert_eq!(plant.advance(to).unwrap(), to);
+    }
+}
+
+/// A goal point replaces the centroid; one outside the module is refused.
+#[test]
+fn goal_points_are_where_moves_end() {
+    let plant = PhysicalPlant::builtin("kibo", PhysicalConfig::default()).unwrap();
+    let c = plant.station().centroid("columbus").unwrap();
+    let goal = c + nalgebra::Vector3::new(0.0, 1.0, 0.0);
+    let mut plant = plant.with_goal("columbus", goal).unwrap();
+    plant.advance_then("harmony", Some("columbus")).unwrap();
+    plant.advance("columbus").unwrap();
+    plant.settle().unwrap();
+    assert!((plant.state().position_iss - goal).norm() <= 0.2);
+    for bad in [("columbus", c + nalgebra::Vector3::new(0.0, 9.0, 0.0)), ("mars", c)] {
+        let plant = PhysicalPlant::builtin("kibo", PhysicalConfig::default()).unwrap();
+        assert!(plant.with_goal(bad.0, bad.1).is_err(), "{bad:?}");
+    }
 }
 
 #[test]

@@ -17,14 +17,44 @@ pub enum ExecError {
     Sim(String),
 }
 
+/// How a plant came to a stop when told to hold ([`Plant::hold`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Halt {
+    /// Time from the hold command until linear and angular speed were below the stopping
+    /// thresholds \[s\].
+    pub duration_s: f64,
+    /// Distance flown in that time \[m\].
+    pub distance_m: f64,
+}
+
 /// What the controller drives. Region names are world-model region ids (e.g. `kibo`).
 pub trait Plant {
     /// The region whose `in_<region>` sensor is true now.
     fn location(&self) -> String;
     /// Carries out the output `go_<target>` until the sensed location changes, and returns the
-    /// new location. With `target == location()` the robot settles at the region's centre and
-    /// the location is returned unchanged.
+    /// new location. With `target == location()` the robot settles at the region's goal point
+    /// and the location is returned unchanged.
     fn advance(&mut self, target: &str) -> Result<String, ExecError>;
+    /// Like [`Plant::advance`], knowing that once the robot is in `target` the controller will
+    /// send it on to `then` (`None`: the plan may end there). A plant that flies can pass
+    /// through `target` toward the hatch to `then` instead of turning at `target`'s goal point.
+    /// The default ignores `then`.
+    fn advance_then(&mut self, target: &str, then: Option<&str>) -> Result<String, ExecError> {
+        let _ = then;
+        self.advance(target)
+    }
+    /// Completes the last move: the robot comes to rest at its region's goal point (within the
+    /// flight mode's position and attitude tolerance, below the stopping speeds). The default
+    /// does nothing (a plant whose moves complete at once).
+    fn settle(&mut self) -> Result<(), ExecError> {
+        Ok(())
+    }
+    /// Brings the robot to rest where it is: velocity to zero under the plant's controller and
+    /// limits, then holding that position. The default stops at once (a plant that does not
+    /// move between calls).
+    fn hold(&mut self) -> Result<Halt, ExecError> {
+        Ok(Halt::default())
+    }
     /// The recorded trajectory as CSV, for plants that record one.
     fn trajectory_csv(&self) -> Option<String> {
         None
@@ -108,8 +138,11 @@ pub const MAX_STEPS: usize = 1000;
 
 /// Runs `strategy` on `plant` until every goal in `goals` (formulas over current
 /// propositions) has held at least once, calling `on_event` at the start and whenever the true
-/// propositions change. Moves are read from the `go_<region>` outputs; the sensed region from
-/// the plant sets the `in_<region>` inputs.
+/// propositions change; then the plant settles ([`Plant::settle`]), so the run ends with the
+/// robot at rest at its region's goal point. Moves are read from the `go_<region>` outputs; the
+/// sensed region from the plant sets the `in_<region>` inputs. Each move tells the plant where
+/// the controller will send the robot next ([`Plant::advance_then`]), read from the strategy's
+/// successor for the move's target.
 pub fn run(
     strategy: &Strategy,
     plant: &mut dyn Plant,
@@ -157,6 +190,7 @@ pub fn run(
     let mut last = event(node);
     on_event(&last);
     if check(node, &mut reached) {
+        plant.settle()?;
         return Ok(());
     }
     for _ in 0..MAX_STEPS {
@@ -166,7 +200,21 @@ pub fn run(
             .first()
             .map(|o| o.trim_start_matches("go_").to_string())
             .unwrap_or_else(|| plant.location());
-        let now = plant.advance(&target)?;
+        // Where the controller sends the robot once it is in `target` (if the run goes on).
+        let then = strategy.nodes[node]
+            .succ
+            .iter()
+            .copied()
+            .find(|&s| input_of(s).as_deref() == Some(target.as_str()))
+            .filter(|&s| !check(s, &mut reached.clone()))
+            .and_then(|s| {
+                event(s)
+                    .outputs
+                    .first()
+                    .map(|o| o.trim_start_matches("go_").to_string())
+            })
+            .filter(|t| *t != target);
+        let now = plant.advance_then(&target, then.as_deref())?;
         node = strategy.nodes[node]
             .succ
             .iter()
@@ -179,6 +227,7 @@ pub fn run(
             last = ev;
         }
         if check(node, &mut reached) {
+            plant.settle()?;
             return Ok(());
         }
     }

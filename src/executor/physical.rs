@@ -12,7 +12,7 @@ use std::path::Path;
 
 use nalgebra::{UnitQuaternion, Vector3};
 
-use super::{ExecError, Plant};
+use super::{ExecError, Halt, Plant};
 use crate::adapters::builtin::BuiltinSim;
 use crate::adapters::{NOZZLES, Simulator};
 use crate::sim::RigidState;
@@ -97,6 +97,8 @@ pub struct PhysicalPlant<S: Simulator> {
     stop_vel_m_s: f64,
     stop_omega_rad_s: f64,
     settle_pos_m: f64,
+    settle_att_rad: f64,
+    goals: Vec<(String, Vector3<f64>)>,
     config: PhysicalConfig,
     location: String,
     trajectory: Vec<TrajectoryRow>,
@@ -162,6 +164,8 @@ impl<S: Simulator> PhysicalPlant<S> {
             stop_vel_m_s: gnc.stopping_vel_thresh_m_s,
             stop_omega_rad_s: gnc.stopping_omega_thresh_rad_s,
             settle_pos_m: mode.tolerance_pos_m,
+            settle_att_rad: mode.tolerance_att_rad,
+            goals: Vec::new(),
             config,
             changes: vec![RegionChange {
                 time_s: 0.0,
@@ -263,11 +267,139 @@ impl<S: Simulator> PhysicalPlant<S> {
         Ok(next)
     }
 
+    /// With `goal_iss` as the goal point of module `region` (id or synonym) instead of its
+    /// centroid: where a move that ends there comes to rest. An unknown module or a point
+    /// outside the module's keep-in volume (for the robot's collision radius) is an error.
+    pub fn with_goal(mut self, region: &str, goal_iss: Vector3<f64>) -> Result<PhysicalPlant<S>, ExecError> {
+        let r = self.station.robot_collision_radius_m;
+        let m = self
+            .station
+            .module(region)
+            .ok_or_else(|| sim_err(format!("goal for unknown module {region:?}")))?;
+        let inside = m.keepin_boxes.iter().any(|b| b.contains(&goal_iss)) && self.station.is_free(&goal_iss, r);
+        if !inside || self.station.sensed_module(&goal_iss).map(|s| &s.id) != Some(&m.id) {
+            return Err(sim_err(format!(
+                "goal {:?} of {} is not free space sensed in that module",
+                goal_iss.as_slice(),
+                m.id
+            )));
+        }
+        let id = m.id.clone();
+        self.goals.retain(|(g, _)| *g != id);
+        self.goals.push((id, goal_iss));
+        Ok(self)
+    }
+
+    /// The goal point of a module: the one given by [`Self::with_goal`], else its centroid.
+    pub fn goal_of(&self, region: &str) -> Option<Vector3<f64>> {
+        let m = self.station.module(region)?;
+        Some(
+            self.goals
+                .iter()
+                .find(|(g, _)| *g == m.id)
+                .map_or(m.centroid_iss, |(_, p)| *p),
+        )
+    }
+
+    /// Arrived: the setpoint is at rest, the robot within the flight mode's position and
+    /// attitude tolerance of it, and slower than the stopping thresholds.
     fn settled_at(&self, s: &RigidState, goal: &Vector3<f64>) -> bool {
+        let setpoint = self.reference.sample(s.time_s);
         s.time_s >= self.reference.end_s()
             && (s.position_iss - goal).norm() <= self.settle_pos_m
+            && s.attitude_iss_from_body.angle_to(&setpoint.attitude_iss_from_body) <= self.settle_att_rad
             && s.velocity_iss.norm() < self.stop_vel_m_s
             && s.omega_body.norm() < self.stop_omega_rad_s
+    }
+
+    /// Sends the setpoint along `points` from where the reference ends now. A leg in progress
+    /// is redirected without stopping to the farthest point it can reach in a straight line;
+    /// after that, consecutive points are joined into one straight leg while every point in
+    /// between lies within the flight mode's position tolerance of it. A redirect or a joined
+    /// leg must be free space for the robot's collision radius; a redirect must also turn the
+    /// setpoint's velocity by less than the stopping speed threshold. The robot stops (at rest)
+    /// only where two legs meet at a corner.
+    fn fly_path(&mut self, points: &[Vector3<f64>], now_s: f64) {
+        let radius = self.station.robot_collision_radius_m;
+        let tol = self.settle_pos_m;
+        let near = |q: &Vector3<f64>, a: &Vector3<f64>, b: &Vector3<f64>| distance_to_segment(q, a, b) <= tol;
+        let mut i = 0;
+        if self.reference.in_progress(now_s) {
+            let sp = self.reference.sample(now_s);
+            let heading = sp.velocity_iss.try_normalize(1e-12);
+            let mut ahead: Vec<Vector3<f64>> = self
+                .reference
+                .passed_iss()
+                .iter()
+                .copied()
+                .filter(|q| heading.is_none_or(|h| (q - sp.position_iss).dot(&h) > 0.0))
+                .collect();
+            ahead.push(self.reference.end_iss());
+            for j in (0..points.len()).rev() {
+                let to = points[j];
+                let Some(dir) = (to - sp.position_iss).try_normalize(1e-9) else {
+                    continue;
+                };
+                let turn = (sp.velocity_iss - dir * sp.velocity_iss.norm()).norm();
+                let skipped: Vec<Vector3<f64>> = ahead.iter().chain(&points[..j]).copied().collect();
+                if turn < self.stop_vel_m_s
+                    && skipped.iter().all(|q| near(q, &sp.position_iss, &to))
+                    && self.station.segment_free(&sp.position_iss, &to, radius)
+                    && self.reference.redirect(to, now_s, &skipped)
+                {
+                    i = j + 1;
+                    break;
+                }
+            }
+        }
+        while i < points.len() {
+            let a = self.reference.end_iss();
+            let j = (i..points.len())
+                .rev()
+                .find(|&k| {
+                    points[i..k].iter().all(|q| near(q, &a, &points[k]))
+                        && self.station.segment_free(&a, &points[k], radius)
+                })
+                .unwrap_or(i);
+            self.reference.push_past(points[j], now_s, &points[i..j]);
+            i = j + 1;
+        }
+    }
+
+    /// Flies to the goal point of the current region and waits until the robot has settled
+    /// there; returns early with the new region when the sensed region changes on the way
+    /// (only when `may_leave`; otherwise that is an error).
+    fn settle_in_place(&mut self, may_leave: bool) -> Result<String, ExecError> {
+        let here = self.location.clone();
+        let goal = self
+            .goal_of(&here)
+            .ok_or_else(|| sim_err(format!("no goal point for {here}")))?;
+        let now = self.sim.state().time_s;
+        let deadline = now + self.config.max_advance_s;
+        if (self.reference.end_iss() - goal).norm() > 1e-9 {
+            self.fly_path(&[goal], now);
+        }
+        loop {
+            let s = self.tick()?;
+            if self.location != here {
+                if may_leave {
+                    return Ok(self.location.clone());
+                }
+                return Err(sim_err(format!(
+                    "left {here} for {} while settling at t = {:.3} s",
+                    self.location, s.time_s
+                )));
+            }
+            if self.settled_at(&s, &goal) {
+                return Ok(here);
+            }
+            if s.time_s > deadline {
+                return Err(sim_err(format!(
+                    "did not settle in {here} within {} s",
+                    self.config.max_advance_s
+                )));
+            }
+        }
     }
 
     /// The trajectory as CSV: time, position (ISS), quaternion (x y z w, body to ISS),
@@ -326,36 +458,41 @@ impl<S: Simulator> Plant for PhysicalPlant<S> {
 
     /// Unknown target names count as unreachable ([`ExecError::NoPassage`]).
     fn advance(&mut self, target: &str) -> Result<String, ExecError> {
+        self.advance_then(target, None)
+    }
+
+    /// Flies hatch to hatch ([`Station::passage`]): into `target` through the hatch joining it
+    /// to the current region, then on toward the hatch to `then`, or to `target`'s goal point.
+    /// Returns when the sensed region changes (the paper's 2.0 m rule); the setpoint flies on.
+    fn advance_then(&mut self, target: &str, then: Option<&str>) -> Result<String, ExecError> {
         let from = self.location.clone();
         let no_passage = || ExecError::NoPassage {
             from: from.clone(),
             to: target.to_string(),
         };
-        let goal = self.station.module(target).ok_or_else(no_passage)?.clone();
+        let goal = self.station.module(target).ok_or_else(no_passage)?.id.clone();
+        if goal == from {
+            return self.settle_in_place(true);
+        }
+        let goal_iss = self.goal_of(&goal).ok_or_else(no_passage)?;
+        let radius = self.station.robot_collision_radius_m;
+        let mut points = self
+            .station
+            .passage(&from, &goal, then, goal_iss, radius)
+            .ok_or_else(no_passage)?;
         let now = self.sim.state().time_s;
         let deadline = now + self.config.max_advance_s;
-        if goal.id == from {
-            self.reference.push(goal.centroid_iss, now);
-            loop {
-                let s = self.tick()?;
-                if self.location != from {
-                    return Ok(self.location.clone());
-                }
-                if self.settled_at(&s, &goal.centroid_iss) {
-                    return Ok(from);
-                }
-                if s.time_s > deadline {
-                    return Err(sim_err(format!(
-                        "did not settle in {from} within {} s",
-                        self.config.max_advance_s
-                    )));
-                }
-            }
+        let start = if self.reference.in_progress(now) {
+            self.reference.sample(now).position_iss
+        } else {
+            self.reference.end_iss()
+        };
+        if !self.station.segment_free(&start, &points[0], radius)
+            && let Some(home) = self.goal_of(&from)
+        {
+            points.insert(0, home);
         }
-        let route = self.station.route(&from, &goal.id).ok_or_else(no_passage)?;
-        for p in route {
-            self.reference.push(p, now);
-        }
+        self.fly_path(&points, now);
         loop {
             let s = self.tick()?;
             if self.location != from {
@@ -363,10 +500,50 @@ impl<S: Simulator> Plant for PhysicalPlant<S> {
             }
             if s.time_s > deadline {
                 return Err(sim_err(format!(
-                    "did not reach {} within {} s",
-                    goal.id, self.config.max_advance_s
+                    "did not reach {goal} within {} s",
+                    self.config.max_advance_s
                 )));
             }
         }
     }
+
+    fn settle(&mut self) -> Result<(), ExecError> {
+        self.settle_in_place(false).map(|_| ())
+    }
+
+    /// Brakes the setpoint at the flight mode's acceleration limit
+    /// ([`WaypointReference::brake`]) and flies until it is at rest and the robot is slower
+    /// than the stopping thresholds.
+    fn hold(&mut self) -> Result<Halt, ExecError> {
+        let s0 = self.sim.state();
+        self.reference.brake(s0.time_s);
+        let deadline = s0.time_s + self.config.max_advance_s;
+        loop {
+            let s = self.tick()?;
+            if s.time_s >= self.reference.end_s()
+                && s.velocity_iss.norm() < self.stop_vel_m_s
+                && s.omega_body.norm() < self.stop_omega_rad_s
+            {
+                return Ok(Halt {
+                    duration_s: s.time_s - s0.time_s,
+                    distance_m: (s.position_iss - s0.position_iss).norm(),
+                });
+            }
+            if s.time_s > deadline {
+                return Err(sim_err(format!("did not stop within {} s", self.config.max_advance_s)));
+            }
+        }
+    }
+}
+
+/// Distance from `q` to the segment `a`-`b` \[m\].
+fn distance_to_segment(q: &Vector3<f64>, a: &Vector3<f64>, b: &Vector3<f64>) -> f64 {
+    let ab = b - a;
+    let len2 = ab.norm_squared();
+    let t = if len2 > 0.0 {
+        ((q - a).dot(&ab) / len2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    (q - (a + ab * t)).norm()
 }

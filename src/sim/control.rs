@@ -290,71 +290,87 @@ impl Controller {
     }
 }
 
-/// One straight, rest-to-rest leg with a trapezoidal (or triangular) speed profile.
+/// One straight leg that starts at speed `v0` (0 for rest-to-rest) along its direction, speeds up
+/// to at most the velocity limit, and stops at its end with a trapezoidal (or triangular) profile.
 #[derive(Clone, Copy, Debug, PartialEq)]
 struct Leg {
     from_iss: Vector3<f64>,
     to_iss: Vector3<f64>,
     start_s: f64,
+    v0_m_s: f64,
     accel_s: f64,
     cruise_s: f64,
+    decel_s: f64,
     peak_m_s: f64,
     accel_m_s2: f64,
 }
 
 impl Leg {
-    fn new(from_iss: Vector3<f64>, to_iss: Vector3<f64>, start_s: f64, v_max: f64, a_max: f64) -> Leg {
+    /// `None` when a start speed `v0` cannot be brought to rest within the leg's length.
+    fn new(from_iss: Vector3<f64>, to_iss: Vector3<f64>, start_s: f64, v0: f64, v_max: f64, a_max: f64) -> Option<Leg> {
         let d = (to_iss - from_iss).norm();
-        let (accel_s, cruise_s, peak) = if d <= v_max * v_max / a_max {
-            let ta = (d / a_max).sqrt();
-            (ta, 0.0, a_max * ta)
+        let v0 = v0.clamp(0.0, v_max);
+        let stop_m = v0 * v0 / (2.0 * a_max);
+        if d + 1e-9 < stop_m {
+            return None;
+        }
+        let full_m = (v_max * v_max - v0 * v0) / (2.0 * a_max) + v_max * v_max / (2.0 * a_max);
+        let (peak, cruise_s) = if d >= full_m {
+            (v_max, (d - full_m) / v_max)
         } else {
-            let ta = v_max / a_max;
-            (ta, (d - v_max * ta) / v_max, v_max)
+            (((2.0 * a_max * d + v0 * v0) / 2.0).sqrt().max(v0), 0.0)
         };
-        Leg {
+        Some(Leg {
             from_iss,
             to_iss,
             start_s,
-            accel_s,
+            v0_m_s: v0,
+            accel_s: (peak - v0) / a_max,
             cruise_s,
+            decel_s: peak / a_max,
             peak_m_s: peak,
             accel_m_s2: a_max,
-        }
+        })
+    }
+
+    fn duration_s(&self) -> f64 {
+        self.accel_s + self.cruise_s + self.decel_s
     }
 
     fn end_s(&self) -> f64 {
-        self.start_s + 2.0 * self.accel_s + self.cruise_s
+        self.start_s + self.duration_s()
     }
 
     fn sample(&self, t_s: f64) -> Reference {
         let dir = (self.to_iss - self.from_iss)
             .try_normalize(1e-12)
             .unwrap_or_else(Vector3::zeros);
-        let t = (t_s - self.start_s).clamp(0.0, 2.0 * self.accel_s + self.cruise_s);
-        let (a, ta, tc) = (self.accel_m_s2, self.accel_s, self.cruise_s);
+        if t_s - self.start_s >= self.duration_s() {
+            return Reference::hold(self.to_iss);
+        }
+        let t = (t_s - self.start_s).max(0.0);
+        let (a, ta, tc, v0, vp) = (self.accel_m_s2, self.accel_s, self.cruise_s, self.v0_m_s, self.peak_m_s);
+        let s_a = v0 * ta + 0.5 * a * ta * ta;
         let (s, v, acc) = if t < ta {
-            (0.5 * a * t * t, a * t, a)
+            (v0 * t + 0.5 * a * t * t, v0 + a * t, a)
         } else if t < ta + tc {
-            (0.5 * a * ta * ta + self.peak_m_s * (t - ta), self.peak_m_s, 0.0)
+            (s_a + vp * (t - ta), vp, 0.0)
         } else {
             let td = t - ta - tc;
-            let s0 = 0.5 * a * ta * ta + self.peak_m_s * tc;
-            (s0 + self.peak_m_s * td - 0.5 * a * td * td, self.peak_m_s - a * td, -a)
+            (s_a + vp * tc + vp * td - 0.5 * a * td * td, vp - a * td, -a)
         };
         let mut r = Reference::hold(self.from_iss + dir * s);
-        if t_s - self.start_s >= 2.0 * ta + tc {
-            r.position_iss = self.to_iss;
-            return r;
-        }
         r.velocity_iss = dir * v.max(0.0);
         r.accel_iss = dir * acc;
         r
     }
 }
 
-/// A reference through waypoints: straight legs, stopping at each waypoint, speed and
-/// acceleration within the flight mode's limits; attitude held aligned with the ISS frame.
+/// A reference through waypoints: straight legs, speed and acceleration within the flight
+/// mode's limits; attitude held aligned with the ISS frame. A leg pushed with
+/// [`WaypointReference::push`] starts at rest when the previous one has ended; the leg in
+/// progress can be redirected without stopping ([`WaypointReference::redirect`]) or braked to a
+/// stop ([`WaypointReference::brake`]).
 #[derive(Clone, Debug, PartialEq)]
 pub struct WaypointReference {
     legs: Vec<Leg>,
@@ -362,6 +378,7 @@ pub struct WaypointReference {
     end_s: f64,
     v_max_m_s: f64,
     a_max_m_s2: f64,
+    passed_iss: Vec<Vector3<f64>>,
 }
 
 impl WaypointReference {
@@ -373,20 +390,85 @@ impl WaypointReference {
             end_s: now_s,
             v_max_m_s,
             a_max_m_s2,
+            passed_iss: Vec::new(),
         }
     }
 
-    /// Appends a leg from the current end point to `waypoint_iss`, starting when the previous
-    /// leg ends (or at `now_s` if that is later). Zero-length legs are skipped.
+    /// Appends a leg from the current end point to `waypoint_iss`, starting at rest when the
+    /// previous leg ends (or at `now_s` if that is later). Zero-length legs are skipped.
     pub fn push(&mut self, waypoint_iss: Vector3<f64>, now_s: f64) {
+        self.push_past(waypoint_iss, now_s, &[]);
+    }
+
+    /// Like [`Self::push`], recording `passed_iss`: the waypoints the new leg flies past without
+    /// stopping (kept for later redirects, see [`Self::passed_iss`]).
+    pub fn push_past(&mut self, waypoint_iss: Vector3<f64>, now_s: f64, passed_iss: &[Vector3<f64>]) {
         if (waypoint_iss - self.end_iss).norm() < 1e-9 {
             return;
         }
         let start = self.end_s.max(now_s);
-        let leg = Leg::new(self.end_iss, waypoint_iss, start, self.v_max_m_s, self.a_max_m_s2);
+        let Some(leg) = Leg::new(self.end_iss, waypoint_iss, start, 0.0, self.v_max_m_s, self.a_max_m_s2) else {
+            return;
+        };
         self.end_s = leg.end_s();
         self.end_iss = waypoint_iss;
         self.legs.push(leg);
+        self.passed_iss = passed_iss.to_vec();
+    }
+
+    /// True when the last leg is under way at `now_s` (started, not yet at rest at its end).
+    pub fn in_progress(&self, now_s: f64) -> bool {
+        self.legs
+            .last()
+            .is_some_and(|l| l.start_s <= now_s && now_s < l.end_s())
+    }
+
+    /// The waypoints the last leg flies past without stopping (set by [`Self::push_past`] and
+    /// [`Self::redirect`]).
+    pub fn passed_iss(&self) -> &[Vector3<f64>] {
+        &self.passed_iss
+    }
+
+    /// Replaces the leg in progress at `now_s` by one from the current setpoint, at its speed,
+    /// to `waypoint_iss`, recording `passed_iss`. The setpoint's position stays continuous; its
+    /// velocity turns toward the new end (the caller checks that the turn is small). Returns
+    /// false (and changes nothing) when no leg is in progress or the new end is too near to stop
+    /// at from the current speed.
+    pub fn redirect(&mut self, waypoint_iss: Vector3<f64>, now_s: f64, passed_iss: &[Vector3<f64>]) -> bool {
+        if !self.in_progress(now_s) {
+            return false;
+        }
+        let r = self.sample(now_s);
+        let v0 = r.velocity_iss.norm();
+        let Some(leg) = Leg::new(r.position_iss, waypoint_iss, now_s, v0, self.v_max_m_s, self.a_max_m_s2) else {
+            return false;
+        };
+        self.legs.retain(|l| l.end_s() <= now_s);
+        self.end_s = leg.end_s();
+        self.end_iss = waypoint_iss;
+        self.legs.push(leg);
+        self.passed_iss = passed_iss.to_vec();
+        true
+    }
+
+    /// From `now_s` on, decelerates the setpoint from its current velocity at the acceleration
+    /// limit along a straight line and then holds where it stopped. Returns that point.
+    pub fn brake(&mut self, now_s: f64) -> Vector3<f64> {
+        let r = self.sample(now_s);
+        let v0 = r.velocity_iss.norm();
+        self.legs.clear();
+        self.passed_iss.clear();
+        self.end_s = now_s;
+        self.end_iss = r.position_iss;
+        if let Some(dir) = r.velocity_iss.try_normalize(1e-12) {
+            let to = r.position_iss + dir * (v0 * v0 / (2.0 * self.a_max_m_s2));
+            if let Some(leg) = Leg::new(r.position_iss, to, now_s, v0, self.v_max_m_s, self.a_max_m_s2) {
+                self.end_s = leg.end_s();
+                self.end_iss = to;
+                self.legs.push(leg);
+            }
+        }
+        self.end_iss
     }
 
     /// Final waypoint.
@@ -401,7 +483,7 @@ impl WaypointReference {
 
     /// The setpoint at time `t_s`.
     pub fn sample(&self, t_s: f64) -> Reference {
-        // Legs are few (< 10); drop finished ones lazily via search from the back.
+        // Legs are few (< 10); finished ones are dropped by `prune`.
         match self.legs.iter().find(|l| t_s < l.end_s()) {
             Some(l) => l.sample(t_s),
             None => Reference::hold(self.end_iss),
@@ -450,6 +532,67 @@ mod tests {
         assert_eq!(r.sample(r.end_s() + 1.0).position_iss, Vector3::new(5.0, 0.5, 0.0));
         let mid = r.sample(0.5 * (r.legs[0].end_s()));
         assert!((mid.position_iss.x - 2.5).abs() < 1e-9);
+    }
+
+    /// Samples `r` every tick from `t0` to its end + 1 s: speed and acceleration within the
+    /// limits, position continuous (no step larger than the speed limit allows).
+    fn check_limits(r: &WaypointReference, t0: f64, v_max: f64, a_max: f64) {
+        let mut t = t0;
+        let mut last = r.sample(t).position_iss;
+        while t < r.end_s() + 1.0 {
+            let s = r.sample(t);
+            assert!(
+                s.velocity_iss.norm() <= v_max + 1e-12,
+                "t {t}: {}",
+                s.velocity_iss.norm()
+            );
+            assert!(s.accel_iss.norm() <= a_max + 1e-12);
+            assert!((s.position_iss - last).norm() <= v_max * 0.016 + 1e-9, "t {t}: jump");
+            last = s.position_iss;
+            t += 0.016;
+        }
+        assert_eq!(r.sample(r.end_s() + 1.0).velocity_iss, Vector3::zeros());
+    }
+
+    #[test]
+    fn redirect_keeps_the_setpoint_continuous() {
+        let (v, a) = (0.2, 0.0175);
+        // (first end, redirect time, new end, accepted)
+        let cases = [
+            (Vector3::new(5.0, 0.0, 0.0), 20.0, Vector3::new(9.0, 0.1, 0.0), true),
+            (Vector3::new(5.0, 0.0, 0.0), 5.0, Vector3::new(1.0, 0.0, 0.0), true),
+            // Too near to stop at from cruise speed (braking takes 1.14 m).
+            (Vector3::new(5.0, 0.0, 0.0), 20.0, Vector3::new(3.3, 0.0, 0.0), false),
+            // Nothing in progress any more.
+            (Vector3::new(1.0, 0.0, 0.0), 60.0, Vector3::new(2.0, 0.0, 0.0), false),
+        ];
+        for (first, t, to, accepted) in cases {
+            let mut r = WaypointReference::new(Vector3::zeros(), 0.0, v, a);
+            r.push(first, 0.0);
+            let before = r.sample(t);
+            assert_eq!(r.redirect(to, t, &[first]), accepted, "{first:?} at {t} -> {to:?}");
+            let after = r.sample(t);
+            assert!((after.position_iss - before.position_iss).norm() < 1e-9);
+            assert_eq!(r.end_iss(), if accepted { to } else { first });
+            check_limits(&r, 0.0, v, a);
+            assert_eq!(r.sample(r.end_s()).position_iss, r.end_iss());
+        }
+    }
+
+    #[test]
+    fn brake_stops_within_the_braking_distance() {
+        let (v, a) = (0.2, 0.0175);
+        for t in [2.0, 30.0, 60.0, 200.0] {
+            let mut r = WaypointReference::new(Vector3::zeros(), 0.0, v, a);
+            r.push(Vector3::new(10.0, 0.0, 0.0), 0.0);
+            let s = r.sample(t);
+            let stop = r.brake(t);
+            let speed = s.velocity_iss.norm();
+            assert!(((stop - s.position_iss).norm() - speed * speed / (2.0 * a)).abs() < 1e-9);
+            assert!((r.end_s() - t - speed / a).abs() < 1e-9, "t {t}");
+            check_limits(&r, t, v, a);
+            assert_eq!(r.sample(r.end_s() + 5.0).position_iss, stop);
+        }
     }
 
     #[test]

@@ -272,22 +272,69 @@ impl Station {
             .filter(|m| (m.centroid_iss - p).norm() <= SENSOR_RADIUS_M)
     }
 
+    /// The point on `module`'s side of hatch `h` where a crossing along the hatch's axis begins
+    /// or ends: the passage centre offset along the axis toward the module's centroid by half
+    /// the axial distance to it, at most 1.2 m.
+    pub fn approach(&self, h: &Hatch, module: &str) -> Option<Vector3<f64>> {
+        let centroid = self.centroid(module)?;
+        let (c, k) = (h.centre_iss, h.axis);
+        let d = centroid[k] - c[k];
+        let mut p = c;
+        p[k] += d.signum() * (0.5 * d.abs()).min(1.2);
+        Some(p)
+    }
+
     /// Waypoints from module `from`'s centroid through the hatch to module `to`'s centroid,
-    /// crossing the hatch along its axis: a point on each side of the passage centre, offset
-    /// along the axis by half the axial distance to that side's centroid (at most 1.2 m).
-    /// `None` when no hatch joins the modules. The first point is `from`'s centroid.
+    /// crossing the hatch along its axis: a point on each side of the passage centre
+    /// ([`Station::approach`]). `None` when no hatch joins the modules. The first point is
+    /// `from`'s centroid.
     pub fn route(&self, from: &str, to: &str) -> Option<Vec<Vector3<f64>>> {
         let h = self.hatch_between(from, to)?;
-        let (a, b) = (self.centroid(from)?, self.centroid(to)?);
-        let c = h.centre_iss;
-        let k = h.axis;
-        let side = |centroid: Vector3<f64>| {
-            let d = centroid[k] - c[k];
-            let mut p = c;
-            p[k] += d.signum() * (0.5 * d.abs()).min(1.2);
-            p
-        };
-        Some(vec![a, side(a), c, side(b), b])
+        Some(vec![
+            self.centroid(from)?,
+            self.approach(h, from)?,
+            h.centre_iss,
+            self.approach(h, to)?,
+            self.centroid(to)?,
+        ])
+    }
+
+    /// Waypoints of one move, hatch to hatch: through the hatch from `from` into `to` (its two
+    /// [`Station::approach`] points and its centre), then, when the robot will go on from `to`
+    /// to `then` through another hatch, to that hatch's approach point on `to`'s side;
+    /// otherwise to `goal_iss`, the goal point in `to`. Where the straight line between the
+    /// two approach points inside `to` is not free for a robot of `radius_m`, the path goes
+    /// through `to`'s centroid. `None` when no hatch joins `from` and `to`.
+    pub fn passage(
+        &self,
+        from: &str,
+        to: &str,
+        then: Option<&str>,
+        goal_iss: Vector3<f64>,
+        radius_m: f64,
+    ) -> Option<Vec<Vector3<f64>>> {
+        let h = self.hatch_between(from, to)?;
+        let inside = self.approach(h, to)?;
+        let mut points = vec![self.approach(h, from)?, h.centre_iss, inside];
+        match then.and_then(|t| Some((self.hatch_between(to, t)?, t))) {
+            Some((next, _)) => {
+                let exit = self.approach(next, to)?;
+                if !self.segment_free(&inside, &exit, radius_m) {
+                    points.push(self.centroid(to)?);
+                }
+                points.push(exit);
+            }
+            None => points.push(goal_iss),
+        }
+        Some(points)
+    }
+
+    /// Keep-in check along the straight segment `a`-`b`: [`Station::is_free`] at both ends and
+    /// at points at most a fifth of `radius_m` (or 1 cm) apart.
+    pub fn segment_free(&self, a: &Vector3<f64>, b: &Vector3<f64>, radius_m: f64) -> bool {
+        let step = (radius_m / 5.0).max(0.01);
+        let n = ((b - a).norm() / step).ceil().max(1.0) as usize;
+        (0..=n).all(|i| self.is_free(&(a + (b - a) * (i as f64 / n as f64)), radius_m))
     }
 }
 
