@@ -7,8 +7,8 @@ use std::time::{Duration, Instant};
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::Vector6;
-use specrepair::executor::Plant;
 use specrepair::executor::physical::{PhysicalConfig, PhysicalPlant};
+use specrepair::executor::{Halt, Plant};
 use specrepair::sim::allocation::{QpAllocator, QpConfig, nasa_fam, pseudo_inverse};
 use specrepair::sim::propulsion::Propulsion;
 use specrepair::sim::robot::RobotModel;
@@ -30,13 +30,33 @@ fn wrenches() -> Vec<Vector6<f64>> {
         .collect()
 }
 
-fn e2() -> (f64, Duration) {
+/// Flies `route` as the executor does (each move told the next, hatch to hatch), settles at
+/// the goal; returns simulated time, path length and wall time.
+fn fly(route: &[&str]) -> (f64, f64, Duration) {
     let start = Instant::now();
-    let mut plant = PhysicalPlant::builtin("kibo", PhysicalConfig::default()).expect("plant");
-    for t in ["harmony", "columbus", "columbus"] {
-        plant.advance(t).expect("advance");
+    let mut plant = PhysicalPlant::builtin(route[0], PhysicalConfig::default()).expect("plant");
+    for (k, t) in route.iter().enumerate().skip(1) {
+        plant.advance_then(t, route.get(k + 1).copied()).expect("advance");
     }
-    (plant.state().time_s, start.elapsed())
+    plant.settle().expect("settle");
+    let path_m = plant
+        .trajectory()
+        .windows(2)
+        .map(|w| (w[1].state.position_iss - w[0].state.position_iss).norm())
+        .sum();
+    (plant.state().time_s, path_m, start.elapsed())
+}
+
+fn e2() -> (f64, f64, Duration) {
+    fly(&["kibo", "harmony", "columbus"])
+}
+
+/// Hold from cruise speed: moving through Harmony toward Columbus, told to hold.
+fn hold() -> (f64, Halt) {
+    let mut plant = PhysicalPlant::builtin("kibo", PhysicalConfig::default()).expect("plant");
+    plant.advance_then("harmony", Some("columbus")).expect("advance");
+    let v0 = plant.state().velocity_iss.norm();
+    (v0, plant.hold().expect("hold"))
 }
 
 fn benches(c: &mut Criterion) {
@@ -70,12 +90,23 @@ fn benches(c: &mut Criterion) {
         bench.iter(|| black_box(p.delivered_thrusts_n(black_box(&cmd), w)))
     });
 
-    let (sim_s, wall) = e2();
+    for route in [
+        &["kibo", "harmony", "columbus"][..],
+        &["columbus", "harmony", "kibo"],
+        &["kibo", "harmony", "destiny", "unity", "tranquility", "cupola"],
+    ] {
+        let (sim_s, path_m, wall) = fly(route);
+        println!(
+            "route {route:?} (+settle): path {path_m:.2} m, simulated {sim_s:.1} s in {:.3} s wall, ratio {:.0}x, {:.1} us per tick",
+            wall.as_secs_f64(),
+            sim_s / wall.as_secs_f64(),
+            wall.as_secs_f64() * 1e6 / (sim_s * 62.5)
+        );
+    }
+    let (v0, halt) = hold();
     println!(
-        "E2 route kibo->harmony->columbus (+settle): simulated {sim_s:.1} s in {:.3} s wall, ratio {:.0}x, {:.1} us per tick",
-        wall.as_secs_f64(),
-        sim_s / wall.as_secs_f64(),
-        wall.as_secs_f64() * 1e6 / (sim_s * 62.5)
+        "hold from {v0:.3} m/s: at rest after {:.2} s and {:.3} m",
+        halt.duration_s, halt.distance_m
     );
     let mut g = c.benchmark_group("route");
     g.sample_size(10);

@@ -200,20 +200,34 @@ pub fn run(
             .first()
             .map(|o| o.trim_start_matches("go_").to_string())
             .unwrap_or_else(|| plant.location());
-        // Where the controller sends the robot once it is in `target` (if the run goes on).
-        let then = strategy.nodes[node]
-            .succ
-            .iter()
-            .copied()
-            .find(|&s| input_of(s).as_deref() == Some(target.as_str()))
-            .filter(|&s| !check(s, &mut reached.clone()))
-            .and_then(|s| {
-                event(s)
-                    .outputs
-                    .first()
-                    .map(|o| o.trim_start_matches("go_").to_string())
-            })
-            .filter(|t| *t != target);
+        // Where the controller sends the robot once it is in `target` (if the run goes on):
+        // the first other region its outputs name while the robot stays there.
+        let then = {
+            let mut at = node;
+            let mut r = reached.clone();
+            let mut next = None;
+            for _ in 0..strategy.nodes.len() {
+                let Some(s) = strategy.nodes[at]
+                    .succ
+                    .iter()
+                    .copied()
+                    .find(|&s| input_of(s).as_deref() == Some(target.as_str()))
+                else {
+                    break;
+                };
+                if check(s, &mut r) {
+                    break;
+                }
+                match event(s).outputs.first().map(|o| o.trim_start_matches("go_")) {
+                    Some(t) if t != target => {
+                        next = Some(t.to_string());
+                        break;
+                    }
+                    _ => at = s,
+                }
+            }
+            next
+        };
         let now = plant.advance_then(&target, then.as_deref())?;
         node = strategy.nodes[node]
             .succ

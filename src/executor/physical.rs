@@ -464,6 +464,8 @@ impl<S: Simulator> Plant for PhysicalPlant<S> {
     /// Flies hatch to hatch ([`Station::passage`]): into `target` through the hatch joining it
     /// to the current region, then on toward the hatch to `then`, or to `target`'s goal point.
     /// Returns when the sensed region changes (the paper's 2.0 m rule); the setpoint flies on.
+    /// Staying where the robot is settles at the goal point, unless the robot will move on
+    /// (`then` given): then it returns at once and the flight goes on.
     fn advance_then(&mut self, target: &str, then: Option<&str>) -> Result<String, ExecError> {
         let from = self.location.clone();
         let no_passage = || ExecError::NoPassage {
@@ -472,6 +474,10 @@ impl<S: Simulator> Plant for PhysicalPlant<S> {
         };
         let goal = self.station.module(target).ok_or_else(no_passage)?.id.clone();
         if goal == from {
+            if then.is_some() {
+                // A step of staying before moving on: keep flying, nothing to settle.
+                return Ok(from);
+            }
             return self.settle_in_place(true);
         }
         let goal_iss = self.goal_of(&goal).ok_or_else(no_passage)?;
