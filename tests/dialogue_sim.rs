@@ -230,3 +230,82 @@ fn dead_plant_is_replaced_on_next_command() {
     assert_eq!(r.last().unwrap().kind, Kind::Done, "{r:?}");
     assert_eq!(d.location(), "harmony");
 }
+
+/// The executor tells each move where the robot goes next and settles once, at the end: a
+/// plant that records its calls, on E1 and E2.
+#[test]
+fn moves_know_the_next_region_and_the_run_ends_settled() {
+    use specrepair::dialogue::PlantFactory;
+    use specrepair::executor::{ExecError, Plant};
+    use std::sync::{Arc, Mutex};
+    type Log = Arc<Mutex<Vec<String>>>;
+    struct Recorder {
+        at: String,
+        log: Log,
+    }
+    impl Plant for Recorder {
+        fn location(&self) -> String {
+            self.at.clone()
+        }
+        fn advance(&mut self, target: &str) -> Result<String, ExecError> {
+            self.advance_then(target, None)
+        }
+        fn advance_then(&mut self, target: &str, then: Option<&str>) -> Result<String, ExecError> {
+            self.log
+                .lock()
+                .unwrap()
+                .push(format!("{target} then {}", then.unwrap_or("-")));
+            self.at = target.to_string();
+            Ok(self.at.clone())
+        }
+        fn settle(&mut self) -> Result<(), ExecError> {
+            self.log.lock().unwrap().push(format!("settle in {}", self.at));
+            Ok(())
+        }
+    }
+    struct Factory(Log);
+    impl PlantFactory for Factory {
+        fn make(&mut self, start: &str) -> Result<Box<dyn Plant + Send>, ExecError> {
+            Ok(Box::new(Recorder {
+                at: start.to_string(),
+                log: self.0.clone(),
+            }))
+        }
+    }
+    let cases: [(&str, &[&str], &[&str]); 2] = [
+        (
+            "columbus",
+            E1,
+            &[
+                "columbus then harmony",
+                "harmony then kibo",
+                "harmony then kibo",
+                "kibo then -",
+                "settle in kibo",
+            ],
+        ),
+        (
+            "kibo",
+            E2,
+            &[
+                "kibo then harmony",
+                "harmony then columbus",
+                "harmony then columbus",
+                "columbus then -",
+                "settle in columbus",
+            ],
+        ),
+    ];
+    for (start, lines, expected) in cases {
+        let log: Log = Arc::default();
+        let mut d = Dialogue::new(Grammar::builtin(), paper_world(), Some(start))
+            .unwrap()
+            .with_plants(Box::new(Factory(log.clone())));
+        let mut r = Vec::new();
+        for l in lines {
+            d.handle(l, &mut |x| r.push(x));
+        }
+        assert_eq!(r.last().map(|x| x.kind), Some(Kind::Done), "{r:?}");
+        assert_eq!(*log.lock().unwrap(), expected, "{start}");
+    }
+}
