@@ -44,7 +44,8 @@ enum Command {
         /// The daemon's socket.
         socket: PathBuf,
     },
-    /// Draw a trajectory CSV (from `serve --trajectory`) over the station's modules, top view.
+    /// Draw a trajectory CSV (from `serve --trajectory`) over the station's modules: top and
+    /// side view, axes in metres, hatches, start and end, region events with their times.
     Plot {
         /// The trajectory CSV.
         file: PathBuf,
@@ -73,9 +74,14 @@ struct ServeArgs {
     /// python3).
     #[arg(long)]
     python: Option<PathBuf>,
-    /// Write the flown trajectory (time, position, attitude, velocities, 12 thrusts) here.
+    /// Write the flown trajectory (time, position, attitude, velocities, 12 thrusts) here, as
+    /// the robot flies; a write error stops the flight with a `failure`.
     #[arg(long)]
     trajectory: Option<PathBuf>,
+    /// Draw the flown trajectory (as `specrepair plot`: top and side view, SVG) here after
+    /// every command.
+    #[arg(long)]
+    plot: Option<PathBuf>,
     /// Pace the simulation at this multiple of real time (0 = as fast as possible).
     #[arg(long, default_value_t = 0.0)]
     speed: f64,
@@ -404,9 +410,13 @@ fn serve(a: ServeArgs) -> Result<(), String> {
         _ => None,
     };
     if let Some(kind) = kind {
-        d = d.with_plants(Box::new(SimPlantFactory::new(kind, a.speed, a.trajectory)));
-    } else if a.trajectory.is_some() {
-        return Err("--trajectory needs --sim builtin or --sim pybullet".into());
+        let mut factory = SimPlantFactory::new(kind, a.speed, a.trajectory);
+        if let Some(plot) = a.plot {
+            factory = factory.with_plot(plot);
+        }
+        d = d.with_plants(Box::new(factory));
+    } else if a.trajectory.is_some() || a.plot.is_some() {
+        return Err("--trajectory and --plot need --sim builtin or --sim pybullet".into());
     }
     let format = if a.json {
         protocol::Format::Json

@@ -65,16 +65,19 @@ pub enum SimKind {
     },
 }
 
-/// Makes simulator-backed plants for the dialogue, and writes each run's trajectory.
+/// Makes simulator-backed plants for the dialogue; streams each plant's trajectory CSV to a
+/// file as it flies and draws it (SVG) after every run.
 pub struct SimPlantFactory {
     kind: SimKind,
     config: PhysicalConfig,
     trajectory: Option<PathBuf>,
+    plot: Option<PathBuf>,
 }
 
 impl SimPlantFactory {
     /// A factory for `kind`, pacing runs at `speed` times real time (0 = as fast as possible)
-    /// and writing the trajectory CSV to `trajectory` after every run.
+    /// and streaming the trajectory CSV to `trajectory` (created, or truncated, for each new
+    /// plant; a plant lives from its first command until one fails).
     pub fn new(kind: SimKind, speed: f64, trajectory: Option<PathBuf>) -> SimPlantFactory {
         SimPlantFactory {
             kind,
@@ -83,7 +86,23 @@ impl SimPlantFactory {
                 ..PhysicalConfig::default()
             },
             trajectory,
+            plot: None,
         }
+    }
+
+    /// Also draws the plant's whole trajectory ([`crate::sim::plot::plot_svg`]) to `path`
+    /// after every run.
+    pub fn with_plot(mut self, path: PathBuf) -> SimPlantFactory {
+        self.plot = Some(path);
+        self
+    }
+
+    fn record<S: Simulator>(&self, plant: PhysicalPlant<S>) -> Result<PhysicalPlant<S>, ExecError> {
+        let Some(path) = &self.trajectory else {
+            return Ok(plant);
+        };
+        let file = std::fs::File::create(path).map_err(|e| ExecError::Record(format!("{}: {e}", path.display())))?;
+        plant.with_recorder(&path.display().to_string(), Box::new(std::io::BufWriter::new(file)))
     }
 }
 
@@ -94,7 +113,9 @@ fn sim_err(e: impl std::fmt::Display) -> ExecError {
 impl PlantFactory for SimPlantFactory {
     fn make(&mut self, start: &str) -> Result<Box<dyn Plant + Send>, ExecError> {
         match &self.kind {
-            SimKind::Builtin => Ok(Box::new(PhysicalPlant::builtin(start, self.config.clone())?)),
+            SimKind::Builtin => Ok(Box::new(
+                self.record(PhysicalPlant::builtin(start, self.config.clone())?)?,
+            )),
             SimKind::PyBullet { python } => {
                 use crate::sim::{control::GncConfig, propulsion::Propulsion, robot::RobotModel, station::Station};
                 let robot = RobotModel::default_astrobee().map_err(sim_err)?;
@@ -105,24 +126,19 @@ impl PlantFactory for SimPlantFactory {
                 cfg.python = python.clone();
                 cfg.walls = pybullet::station_keepin_boxes(&station);
                 let sim = pybullet::PyBulletSim::start(&cfg).map_err(sim_err)?;
-                Ok(Box::new(PhysicalPlant::new(
-                    sim,
-                    station,
-                    &robot,
-                    propulsion,
-                    &gnc,
-                    start,
-                    self.config.clone(),
-                )?))
+                let plant = PhysicalPlant::new(sim, station, &robot, propulsion, &gnc, start, self.config.clone())?;
+                Ok(Box::new(self.record(plant)?))
             }
         }
     }
 
-    fn after_run(&mut self, plant: &dyn Plant) {
-        if let (Some(path), Some(csv)) = (&self.trajectory, plant.trajectory_csv())
-            && let Err(e) = std::fs::write(path, csv)
-        {
-            tracing::warn!("cannot write trajectory {}: {e}", path.display());
-        }
+    fn after_run(&mut self, plant: &dyn Plant) -> Result<(), ExecError> {
+        let (Some(path), Some(csv)) = (&self.plot, plant.trajectory_csv()) else {
+            return Ok(());
+        };
+        let fail = |e: &dyn std::fmt::Display| ExecError::Record(format!("plot {}: {e}", path.display()));
+        let station = crate::sim::station::Station::default_iss().map_err(|e| fail(&e))?;
+        let svg = crate::sim::plot::plot_svg(&station, &csv).map_err(|e| fail(&e))?;
+        std::fs::write(path, svg).map_err(|e| fail(&e))
     }
 }

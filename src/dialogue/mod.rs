@@ -89,8 +89,11 @@ impl Reply {
 pub trait PlantFactory: Send {
     /// A fresh plant with the robot in region `start`.
     fn make(&mut self, start: &str) -> Result<Box<dyn Plant + Send>, ExecError>;
-    /// Called after each command's run with the plant, e.g. to write its trajectory.
-    fn after_run(&mut self, _plant: &dyn Plant) {}
+    /// Called after each command's run with the plant, e.g. to draw its trajectory. An error
+    /// is reported to the person as a `failure` reply; the dialogue goes on.
+    fn after_run(&mut self, _plant: &dyn Plant) -> Result<(), ExecError> {
+        Ok(())
+    }
 }
 
 /// A change of the robot's knowledge that outlives the turn it was learned in: what a journal
@@ -726,7 +729,9 @@ impl Dialogue {
             },
         };
         let result = executor::run(&strategy, plant.as_mut(), &goals, &mut |ev| emit(event(ev)));
-        factory.after_run(plant.as_ref());
+        if let Err(e) = factory.after_run(plant.as_ref()) {
+            emit(Reply::new(Kind::Failure, e.to_string()).then_more());
+        }
         self.last_strategy = Some(strategy);
         match result {
             Ok(()) => {

@@ -15,6 +15,9 @@ pub enum ExecError {
     /// The simulator failed (died, broke its protocol, or left the keep-in volume).
     #[error("simulator error: {0}")]
     Sim(String),
+    /// The trajectory could not be written (the file named, and why).
+    #[error("cannot write the trajectory {0}")]
+    Record(String),
 }
 
 /// How a plant came to a stop when told to hold ([`Plant::hold`]).

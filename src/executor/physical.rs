@@ -8,6 +8,7 @@
 //! The sensed region follows the 2.0 m rule of [`Station::sensed_module`].
 
 use std::fmt::Write as _;
+use std::io::Write;
 use std::path::Path;
 
 use nalgebra::{UnitQuaternion, Vector3};
@@ -102,8 +103,21 @@ pub struct PhysicalPlant<S: Simulator> {
     config: PhysicalConfig,
     location: String,
     trajectory: Vec<TrajectoryRow>,
+    recorder: Option<Recorder>,
     changes: Vec<RegionChange>,
     stats: PlantStats,
+}
+
+/// Where the trajectory CSV is streamed as the robot flies.
+struct Recorder {
+    name: String,
+    out: Box<dyn Write + Send>,
+}
+
+impl Recorder {
+    fn err(&self, e: std::io::Error) -> ExecError {
+        ExecError::Record(format!("{}: {e}", self.name))
+    }
 }
 
 fn sim_err(e: impl std::fmt::Display) -> ExecError {
@@ -175,6 +189,7 @@ impl<S: Simulator> PhysicalPlant<S> {
             station,
             propulsion,
             trajectory: Vec::new(),
+            recorder: None,
             stats: PlantStats::default(),
         })
     }
@@ -249,12 +264,20 @@ impl<S: Simulator> PhysicalPlant<S> {
                 region: self.location.clone(),
             });
         }
-        self.trajectory.push(TrajectoryRow {
+        let row = TrajectoryRow {
             state: next,
             commanded_n: alloc.thrusts_n,
             applied_n: applied,
             region: self.location.clone(),
-        });
+        };
+        if let Some(r) = &mut self.recorder {
+            let mut line = String::new();
+            csv_row(&mut line, &row);
+            if let Err(e) = r.out.write_all(line.as_bytes()) {
+                return Err(r.err(e));
+            }
+        }
+        self.trajectory.push(row);
         if self.trajectory.len().is_multiple_of(64) {
             self.reference.prune(next.time_s);
         }
@@ -405,40 +428,35 @@ impl<S: Simulator> PhysicalPlant<S> {
     /// The trajectory as CSV: time, position (ISS), quaternion (x y z w, body to ISS),
     /// velocity (ISS), body rate, the 12 applied thrusts and the sensed region.
     pub fn csv(&self) -> String {
-        let mut out = String::from(
-            "time_s,x_iss_m,y_iss_m,z_iss_m,qx,qy,qz,qw,vx_iss_m_s,vy_iss_m_s,vz_iss_m_s,wx_body_rad_s,wy_body_rad_s,wz_body_rad_s",
-        );
-        for i in 1..=NOZZLES {
-            let _ = write!(out, ",u{i}_n");
-        }
-        out.push_str(",region\n");
+        let mut out = csv_header();
         for r in &self.trajectory {
-            let s = &r.state;
-            let q: &UnitQuaternion<f64> = &s.attitude_iss_from_body;
-            let _ = write!(
-                out,
-                "{:.3},{:.6},{:.6},{:.6},{:.8},{:.8},{:.8},{:.8},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6}",
-                s.time_s,
-                s.position_iss.x,
-                s.position_iss.y,
-                s.position_iss.z,
-                q.i,
-                q.j,
-                q.k,
-                q.w,
-                s.velocity_iss.x,
-                s.velocity_iss.y,
-                s.velocity_iss.z,
-                s.omega_body.x,
-                s.omega_body.y,
-                s.omega_body.z
-            );
-            for u in &r.applied_n {
-                let _ = write!(out, ",{u:.6}");
-            }
-            let _ = writeln!(out, ",{}", r.region);
+            csv_row(&mut out, r);
         }
         out
+    }
+
+    /// Streams the trajectory to `out` as the robot flies ([`Self::csv`]'s format: the header
+    /// now, each tick's row as it is flown, flushed when a move, settle or hold ends); `name`
+    /// (e.g. the file's path) names it in errors. A write error stops the flight with
+    /// [`ExecError::Record`].
+    pub fn with_recorder(mut self, name: &str, out: Box<dyn Write + Send>) -> Result<PhysicalPlant<S>, ExecError> {
+        let mut r = Recorder {
+            name: name.to_string(),
+            out,
+        };
+        if let Err(e) = r.out.write_all(self.csv().as_bytes()).and_then(|_| r.out.flush()) {
+            return Err(r.err(e));
+        }
+        self.recorder = Some(r);
+        Ok(self)
+    }
+
+    /// Flushes the recorder, if any.
+    fn flush(&mut self) -> Result<(), ExecError> {
+        match &mut self.recorder {
+            Some(r) => r.out.flush().map_err(|e| r.err(e)),
+            None => Ok(()),
+        }
     }
 
     /// Writes [`Self::csv`] to `path`.
@@ -467,6 +485,30 @@ impl<S: Simulator> Plant for PhysicalPlant<S> {
     /// Staying where the robot is settles at the goal point, unless the robot will move on
     /// (`then` given): then it returns at once and the flight goes on.
     fn advance_then(&mut self, target: &str, then: Option<&str>) -> Result<String, ExecError> {
+        let result = self.fly_move(target, then);
+        self.flush()?;
+        result
+    }
+
+    fn settle(&mut self) -> Result<(), ExecError> {
+        let result = self.settle_in_place(false).map(|_| ());
+        self.flush()?;
+        result
+    }
+
+    /// Brakes the setpoint at the flight mode's acceleration limit
+    /// ([`WaypointReference::brake`]) and flies until it is at rest and the robot is slower
+    /// than the stopping thresholds.
+    fn hold(&mut self) -> Result<Halt, ExecError> {
+        let result = self.brake_to_rest();
+        self.flush()?;
+        result
+    }
+}
+
+impl<S: Simulator> PhysicalPlant<S> {
+    /// [`Plant::advance_then`] without the final flush.
+    fn fly_move(&mut self, target: &str, then: Option<&str>) -> Result<String, ExecError> {
         let from = self.location.clone();
         let no_passage = || ExecError::NoPassage {
             from: from.clone(),
@@ -513,14 +555,8 @@ impl<S: Simulator> Plant for PhysicalPlant<S> {
         }
     }
 
-    fn settle(&mut self) -> Result<(), ExecError> {
-        self.settle_in_place(false).map(|_| ())
-    }
-
-    /// Brakes the setpoint at the flight mode's acceleration limit
-    /// ([`WaypointReference::brake`]) and flies until it is at rest and the robot is slower
-    /// than the stopping thresholds.
-    fn hold(&mut self) -> Result<Halt, ExecError> {
+    /// [`Plant::hold`] without the final flush.
+    fn brake_to_rest(&mut self) -> Result<Halt, ExecError> {
         let s0 = self.sim.state();
         self.reference.brake(s0.time_s);
         let deadline = s0.time_s + self.config.max_advance_s;
@@ -540,6 +576,44 @@ impl<S: Simulator> Plant for PhysicalPlant<S> {
             }
         }
     }
+}
+
+fn csv_header() -> String {
+    let mut out = String::from(
+        "time_s,x_iss_m,y_iss_m,z_iss_m,qx,qy,qz,qw,vx_iss_m_s,vy_iss_m_s,vz_iss_m_s,wx_body_rad_s,wy_body_rad_s,wz_body_rad_s",
+    );
+    for i in 1..=NOZZLES {
+        let _ = write!(out, ",u{i}_n");
+    }
+    out.push_str(",region\n");
+    out
+}
+
+fn csv_row(out: &mut String, r: &TrajectoryRow) {
+    let s = &r.state;
+    let q: &UnitQuaternion<f64> = &s.attitude_iss_from_body;
+    let _ = write!(
+        out,
+        "{:.3},{:.6},{:.6},{:.6},{:.8},{:.8},{:.8},{:.8},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6}",
+        s.time_s,
+        s.position_iss.x,
+        s.position_iss.y,
+        s.position_iss.z,
+        q.i,
+        q.j,
+        q.k,
+        q.w,
+        s.velocity_iss.x,
+        s.velocity_iss.y,
+        s.velocity_iss.z,
+        s.omega_body.x,
+        s.omega_body.y,
+        s.omega_body.z
+    );
+    for u in &r.applied_n {
+        let _ = write!(out, ",{u:.6}");
+    }
+    let _ = writeln!(out, ",{}", r.region);
 }
 
 /// Distance from `q` to the segment `a`-`b` \[m\].
