@@ -520,3 +520,54 @@ fn protocol_md_transcripts_are_current() {
     let json = serve(&[&args[..], &["--json"]].concat(), input.as_bytes());
     assert_eq!(strip(&json), strip(&block("```json\n", 0)));
 }
+
+/// `serve --sim builtin --trajectory FILE --plot FILE.svg`: the CSV is streamed (one row per
+/// tick, ending at rest at the goal) and the SVG drawn; a trajectory that cannot be written is
+/// a `failure` reply naming the file, and the session goes on.
+#[test]
+fn serve_sim_writes_trajectory_and_plot_and_reports_write_errors() {
+    let d = tmp("trajectory");
+    let (csv, svg) = (d.join("e2.csv"), d.join("e2.svg"));
+    let paper = world_file("kibo-harmony-columbus");
+    let e2 =
+        b"the kibo capsule is connected to the harmony capsule\ngo to the columbus capsule\nno\nyes\nwhere are you?\n";
+    let out = serve(
+        &[
+            "--world",
+            &paper,
+            "--sim",
+            "builtin",
+            "--trajectory",
+            csv.to_str().unwrap(),
+            "--plot",
+            svg.to_str().unwrap(),
+        ],
+        e2,
+    );
+    assert!(out.contains("robot: done: i am in the columbus capsule"), "{out}");
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let last: Vec<&str> = text.lines().last().unwrap().split(',').collect();
+    assert_eq!(last.last(), Some(&"columbus"));
+    let speed: f64 = last[8..11]
+        .iter()
+        .map(|v| v.parse::<f64>().unwrap().powi(2))
+        .sum::<f64>()
+        .sqrt();
+    assert!(speed < 0.02, "still moving at {speed} m/s");
+    let picture = std::fs::read_to_string(&svg).unwrap();
+    assert!(
+        picture.starts_with("<svg") && picture.contains(">in_columbus "),
+        "{picture}"
+    );
+    // Unwritable trajectories: a full device, a missing directory.
+    for bad in ["/dev/full", "/nonexistent-dir/e2.csv"] {
+        let out = serve(&["--world", &paper, "--sim", "builtin", "--trajectory", bad], e2);
+        let turns = text_turns(&out);
+        let failure = format!("failure: cannot write the trajectory {bad}: ");
+        assert!(turns[3].iter().any(|l| l.starts_with(&failure)), "{bad}: {out}");
+        assert_eq!(turns[4], ["robot: i am in the kibo capsule"], "{bad}: {out}");
+    }
+    // --plot without a simulator is refused.
+    let o = run(&["serve", "--plot", svg.to_str().unwrap()]);
+    assert!(!o.status.success() && String::from_utf8_lossy(&o.stderr).contains("--plot"));
+}

@@ -69,6 +69,7 @@ fn flown(kind: SimKind, name: &str, start: &str, lines: &[&str], goal: &str) -> 
     let csv_path = std::env::temp_dir().join(format!("specrepair-{name}-{}.csv", std::process::id()));
     let abstract_run = talk(None, start, lines, None);
     let physical = talk(Some(kind), start, lines, Some(csv_path.clone()));
+    assert!(of_kind(&physical, Kind::Failure).is_empty(), "{name}: {physical:?}");
     assert_eq!(
         events(&physical),
         events(&abstract_run),
@@ -104,7 +105,9 @@ fn e2_builtin() {
 }
 
 /// PyBullet flies E2 like the built-in simulator: the same events, and the two end states
-/// agree to 1 cm.
+/// agree to 1 cm. The bridge models the station's walls; the plant checks the bridge's contact
+/// count after every tick and stops with a `failure` at the first contact, so `done` without
+/// a failure means the count stayed zero for the whole flight.
 #[test]
 fn e2_pybullet() {
     let python = specrepair::adapters::pybullet::python_from_env();

@@ -45,6 +45,11 @@ pub trait Simulator {
     fn step(&mut self, thrusts_n: &[f64; NOZZLES], dt_s: f64) -> Result<RigidState, SimError>;
     /// The current state.
     fn state(&self) -> RigidState;
+    /// Contact points between the robot and the station's walls after the last step. The
+    /// default, 0, is for simulators without a collision model (the keep-in check stands in).
+    fn contacts(&self) -> usize {
+        0
+    }
 }
 pub mod builtin;
 

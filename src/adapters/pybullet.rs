@@ -448,6 +448,10 @@ impl Simulator for PyBulletSim {
     fn state(&self) -> RigidState {
         self.state
     }
+
+    fn contacts(&self) -> usize {
+        self.last_contacts
+    }
 }
 
 impl Drop for PyBulletSim {

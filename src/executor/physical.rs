@@ -3,7 +3,8 @@
 //! commanded thrusts into delivered ones, and the simulator integrates them.
 //!
 //! Invariants: the robot never flies between modules that share no hatch ([`ExecError::NoPassage`]);
-//! every tick it is inside the station's keep-in volume with its collision radius (otherwise
+//! every tick it is inside the station's keep-in volume with its collision radius and touches
+//! no wall in a simulator that models them ([`Simulator::contacts`]; otherwise
 //! [`ExecError::Sim`]); every commanded thrust is within `0..=u_max` and the per-PMC limit.
 //! The sensed region follows the 2.0 m rule of [`Station::sensed_module`].
 
@@ -245,6 +246,14 @@ impl<S: Simulator> PhysicalPlant<S> {
         };
         let next = self.sim.step(&applied, self.dt_s).map_err(sim_err)?;
         self.stats.ticks += 1;
+        let contacts = self.sim.contacts();
+        if contacts > 0 {
+            return Err(ExecError::Sim(format!(
+                "touched the station at t = {:.3} s ({contacts} contact points), position {:?}",
+                next.time_s,
+                next.position_iss.as_slice()
+            )));
+        }
         if !self
             .station
             .is_free(&next.position_iss, self.station.robot_collision_radius_m)
