@@ -207,7 +207,7 @@ fn dead_plant_is_replaced_on_next_command() {
     }
     struct Factory(usize);
     impl PlantFactory for Factory {
-        fn make(&mut self, start: &str) -> Result<Box<dyn Plant + Send>, ExecError> {
+        fn make(&mut self, start: &str, _world: &World) -> Result<Box<dyn Plant + Send>, ExecError> {
             self.0 += 1;
             Ok(Box::new(Flaky {
                 at: start.to_string(),
@@ -268,7 +268,7 @@ fn moves_know_the_next_region_and_the_run_ends_settled() {
     }
     struct Factory(Log);
     impl PlantFactory for Factory {
-        fn make(&mut self, start: &str) -> Result<Box<dyn Plant + Send>, ExecError> {
+        fn make(&mut self, start: &str, _world: &World) -> Result<Box<dyn Plant + Send>, ExecError> {
             Ok(Box::new(Recorder {
                 at: start.to_string(),
                 log: self.0.clone(),
@@ -311,4 +311,46 @@ fn moves_know_the_next_region_and_the_run_ends_settled() {
         assert_eq!(r.last().map(|x| x.kind), Some(Kind::Done), "{r:?}");
         assert_eq!(*log.lock().unwrap(), expected, "{start}");
     }
+}
+
+/// A world file's `goal_iss` is where a flight that ends in that region comes to rest; a goal
+/// outside the module is a `failure` naming the region when the flight would start.
+#[test]
+fn world_goal_points_are_where_flights_end() {
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/specs/worlds/kibo-harmony-columbus.toml"
+    ))
+    .unwrap();
+    let with_goal = |goal: &str| {
+        World::from_toml(&text.replace(
+            "id = \"columbus\"\n",
+            &format!("id = \"columbus\"\ngoal_iss = {goal}\n"),
+        ))
+        .unwrap()
+    };
+    let fly = |world: World| {
+        let csv = std::env::temp_dir().join(format!("specrepair-goal-{}.csv", std::process::id()));
+        let mut d = Dialogue::new(Grammar::builtin(), world, Some("kibo"))
+            .unwrap()
+            .with_plants(Box::new(SimPlantFactory::new(SimKind::Builtin, 0.0, Some(csv.clone()))));
+        let mut r = Vec::new();
+        for l in E2 {
+            d.handle(l, &mut |x| r.push(x));
+        }
+        (r, std::fs::read_to_string(&csv).unwrap_or_default())
+    };
+    let goal = [10.9, 5.9, 4.85];
+    let (r, csv) = fly(with_goal(&format!("{goal:?}")));
+    assert_eq!(r.last().map(|x| x.kind), Some(Kind::Done), "{r:?}");
+    let (p, _) = end_state(&csv);
+    let d = norm([0, 1, 2].map(|k| p[k] - goal[k]));
+    assert!(d <= 0.2, "ended {d:.3} m from the goal point");
+    let (r, _) = fly(with_goal("[10.9, 30.0, 4.85]"));
+    let failures = of_kind(&r, Kind::Failure);
+    assert!(
+        failures.len() == 1 && failures[0].contains("world region columbus") && failures[0].contains("goal"),
+        "{r:?}"
+    );
+    assert_eq!(r.last().map(|x| x.kind), Some(Kind::Failure), "{r:?}");
 }

@@ -210,6 +210,14 @@ fn load_errors_say_where_and_why() {
             "name = \"w\"\n[[region]]\nid = \"a\"\nname = \"alpha\"\naliases = [\" \"]\n",
             "region \"a\": an empty name or alias",
         ),
+        (
+            "name = \"w\"\n[[region]]\nid = \"a\"\nname = \"alpha\"\ngoal_iss = [1.0, nan, 2.0]\n",
+            "region \"a\": goal_iss is not a finite point",
+        ),
+        (
+            "name = \"w\"\n[[region]]\nid = \"a\"\nname = \"alpha\"\ngoal_iss = [1.0, 2.0]\n",
+            "line 5",
+        ),
     ];
     for (text, want) in cases {
         let got = load_err(text);

@@ -56,6 +56,7 @@ pub mod builtin;
 use crate::dialogue::PlantFactory;
 use crate::executor::physical::{PhysicalConfig, PhysicalPlant};
 use crate::executor::{ExecError, Plant};
+use crate::world::World;
 use std::path::PathBuf;
 
 /// Which physics engine flies the robot.
@@ -102,7 +103,16 @@ impl SimPlantFactory {
         self
     }
 
-    fn record<S: Simulator>(&self, plant: PhysicalPlant<S>) -> Result<PhysicalPlant<S>, ExecError> {
+    /// Gives the plant the world's goal points and its recorder.
+    fn prepare<S: Simulator>(&self, mut plant: PhysicalPlant<S>, world: &World) -> Result<PhysicalPlant<S>, ExecError> {
+        for r in world.regions() {
+            if let Some(goal) = r.goal_iss {
+                plant = plant.with_goal(&r.id, goal.into()).map_err(|e| match e {
+                    ExecError::Sim(why) => ExecError::Sim(format!("world region {}: {why}", r.id)),
+                    other => other,
+                })?;
+            }
+        }
         let Some(path) = &self.trajectory else {
             return Ok(plant);
         };
@@ -116,10 +126,10 @@ fn sim_err(e: impl std::fmt::Display) -> ExecError {
 }
 
 impl PlantFactory for SimPlantFactory {
-    fn make(&mut self, start: &str) -> Result<Box<dyn Plant + Send>, ExecError> {
+    fn make(&mut self, start: &str, world: &World) -> Result<Box<dyn Plant + Send>, ExecError> {
         match &self.kind {
             SimKind::Builtin => Ok(Box::new(
-                self.record(PhysicalPlant::builtin(start, self.config.clone())?)?,
+                self.prepare(PhysicalPlant::builtin(start, self.config.clone())?, world)?,
             )),
             SimKind::PyBullet { python } => {
                 use crate::sim::{control::GncConfig, propulsion::Propulsion, robot::RobotModel, station::Station};
@@ -132,7 +142,7 @@ impl PlantFactory for SimPlantFactory {
                 cfg.walls = pybullet::station_keepin_boxes(&station);
                 let sim = pybullet::PyBulletSim::start(&cfg).map_err(sim_err)?;
                 let plant = PhysicalPlant::new(sim, station, &robot, propulsion, &gnc, start, self.config.clone())?;
-                Ok(Box::new(self.record(plant)?))
+                Ok(Box::new(self.prepare(plant, world)?))
             }
         }
     }

@@ -87,8 +87,9 @@ impl Reply {
 
 /// Makes the plant commands are executed on.
 pub trait PlantFactory: Send {
-    /// A fresh plant with the robot in region `start`.
-    fn make(&mut self, start: &str) -> Result<Box<dyn Plant + Send>, ExecError>;
+    /// A fresh plant with the robot in region `start` of `world` (e.g. for its regions'
+    /// goal points).
+    fn make(&mut self, start: &str, world: &World) -> Result<Box<dyn Plant + Send>, ExecError>;
     /// Called after each command's run with the plant, e.g. to draw its trajectory. An error
     /// is reported to the person as a `failure` reply; the dialogue goes on.
     fn after_run(&mut self, _plant: &dyn Plant) -> Result<(), ExecError> {
@@ -717,7 +718,7 @@ impl Dialogue {
         };
         let mut plant: Box<dyn Plant + Send> = match self.plant.take() {
             Some(p) => p,
-            None => match factory.make(&self.location) {
+            None => match factory.make(&self.location, &self.world) {
                 Ok(p) => p,
                 Err(e) => {
                     self.last_strategy = Some(strategy);

@@ -8,6 +8,7 @@
 //! id = "kibo"
 //! name = "kibo capsule"               # spoken name, without determiner
 //! position_iss = [10.93, -7.16, 4.85] # optional centroid, ISS frame, metres
+//! goal_iss = [11.25, -6.95, 4.49]     # optional: where a flight that ends here comes to rest
 //!
 //! [[object]]
 //! id = "laptop"
@@ -68,6 +69,8 @@ struct RegionEntry {
     #[serde(default)]
     position_iss: Option<[f64; 3]>,
     #[serde(default)]
+    goal_iss: Option<[f64; 3]>,
+    #[serde(default)]
     aliases: Vec<String>,
 }
 
@@ -124,6 +127,15 @@ impl World {
             };
             WorldError::Invalid { reason }
         })?;
+        if let Some(r) = file
+            .region
+            .iter()
+            .find(|r| r.goal_iss.is_some_and(|g| g.iter().any(|v| !v.is_finite())))
+        {
+            return Err(WorldError::Invalid {
+                reason: format!("region {:?}: goal_iss is not a finite point", r.id),
+            });
+        }
         // Every name and alias says one region only.
         let mut said: std::collections::HashMap<String, &str> = std::collections::HashMap::new();
         for r in &file.region {
@@ -150,6 +162,7 @@ impl World {
                 id: r.id,
                 name: r.name,
                 position_iss: r.position_iss,
+                goal_iss: r.goal_iss,
                 aliases: r.aliases,
             })
             .collect();

@@ -16,6 +16,9 @@ pub struct Region {
     pub name: String,
     /// Centroid in the ISS world frame, metres; `None` where the world has no geometry.
     pub position_iss: Option<[f64; 3]>,
+    /// Where a flight that ends in this region comes to rest (ISS frame, metres); `None`: the
+    /// station model's centroid of the module.
+    pub goal_iss: Option<[f64; 3]>,
     /// Other names a person may use for it (the world file's `aliases`, e.g. `"quest"` for
     /// the quest airlock), understood like the lexicon's synonyms.
     pub aliases: Vec<String>,
