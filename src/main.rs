@@ -409,6 +409,17 @@ fn serve(a: ServeArgs) -> Result<(), String> {
         }
         _ => None,
     };
+    if let (Some(path), Some(_)) = (&a.trajectory, &kind) {
+        // Check the file now, so an unwritable path is an error before the session starts
+        // (each plant rewrites it from the header; a later write error is a `failure`).
+        use std::io::Write as _;
+        std::fs::File::create(path)
+            .and_then(|mut f| {
+                f.write_all(specrepair::executor::physical::csv_header().as_bytes())?;
+                f.flush()
+            })
+            .map_err(|e| format!("--trajectory {}: {e}", path.display()))?;
+    }
     if let Some(kind) = kind {
         let mut factory = SimPlantFactory::new(kind, a.speed, a.trajectory);
         if let Some(plot) = a.plot {

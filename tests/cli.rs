@@ -522,10 +522,10 @@ fn protocol_md_transcripts_are_current() {
 }
 
 /// `serve --sim builtin --trajectory FILE --plot FILE.svg`: the CSV is streamed (one row per
-/// tick, ending at rest at the goal) and the SVG drawn; a trajectory that cannot be written is
-/// a `failure` reply naming the file, and the session goes on.
+/// tick, ending at rest at the goal) and the SVG drawn; a trajectory file that cannot be
+/// written is an error at start.
 #[test]
-fn serve_sim_writes_trajectory_and_plot_and_reports_write_errors() {
+fn serve_sim_writes_trajectory_and_plot_and_refuses_unwritable_files() {
     let d = tmp("trajectory");
     let (csv, svg) = (d.join("e2.csv"), d.join("e2.svg"));
     let paper = world_file("kibo-harmony-columbus");
@@ -559,13 +559,15 @@ fn serve_sim_writes_trajectory_and_plot_and_reports_write_errors() {
         picture.starts_with("<svg") && picture.contains(">in_columbus "),
         "{picture}"
     );
-    // Unwritable trajectories: a full device, a missing directory.
+    // Unwritable trajectories (a full device, a missing directory) are refused at start,
+    // naming the file (a write error during a flight is a `failure`: tests/sim_routes.rs).
     for bad in ["/dev/full", "/nonexistent-dir/e2.csv"] {
-        let out = serve(&["--world", &paper, "--sim", "builtin", "--trajectory", bad], e2);
-        let turns = text_turns(&out);
-        let failure = format!("failure: cannot write the trajectory {bad}: ");
-        assert!(turns[3].iter().any(|l| l.starts_with(&failure)), "{bad}: {out}");
-        assert_eq!(turns[4], ["robot: i am in the kibo capsule"], "{bad}: {out}");
+        let o = run(&["serve", "--world", &paper, "--sim", "builtin", "--trajectory", bad]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(
+            !o.status.success() && err.contains(&format!("--trajectory {bad}: ")),
+            "{bad}: {err}"
+        );
     }
     // --plot without a simulator is refused.
     let o = run(&["serve", "--plot", svg.to_str().unwrap()]);

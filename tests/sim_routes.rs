@@ -277,3 +277,52 @@ fn speed_option_paces_the_simulation() {
     let ticks = plant.trajectory().len() as f64;
     assert!(start.elapsed().as_secs_f64() >= ticks * 0.016 / 20.0 * 0.9);
 }
+
+/// The trajectory streams as the robot flies: every tick's row reaches the writer, and a
+/// write error stops the flight with `ExecError::Record` naming the recorder.
+#[test]
+fn trajectory_streams_and_write_errors_stop_the_flight() {
+    use std::sync::{Arc, Mutex};
+    /// Accepts `room` bytes, then fails like a full disk.
+    struct Limited {
+        got: Arc<Mutex<Vec<u8>>>,
+        room: usize,
+    }
+    impl std::io::Write for Limited {
+        fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+            let mut got = self.got.lock().unwrap();
+            if got.len() + buf.len() > self.room {
+                return Err(std::io::Error::other("no space left"));
+            }
+            got.extend_from_slice(buf);
+            Ok(buf.len())
+        }
+        fn flush(&mut self) -> std::io::Result<()> {
+            Ok(())
+        }
+    }
+    let got = Arc::new(Mutex::new(Vec::new()));
+    let out = Limited {
+        got: got.clone(),
+        room: usize::MAX,
+    };
+    let mut plant = PhysicalPlant::builtin("harmony", PhysicalConfig::default())
+        .unwrap()
+        .with_recorder("memory", Box::new(out))
+        .unwrap();
+    plant.advance("columbus").unwrap();
+    assert_eq!(String::from_utf8(got.lock().unwrap().clone()).unwrap(), plant.csv());
+    let out = Limited {
+        got: Arc::default(),
+        room: 100_000,
+    };
+    let mut plant = PhysicalPlant::builtin("harmony", PhysicalConfig::default())
+        .unwrap()
+        .with_recorder("memory", Box::new(out))
+        .unwrap();
+    match plant.advance("columbus") {
+        Err(ExecError::Record(why)) => assert!(why.starts_with("memory: no space left"), "{why}"),
+        other => panic!("{other:?}"),
+    }
+    assert!(plant.trajectory().len() < 1000, "stopped at the first failed row");
+}

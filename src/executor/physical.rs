@@ -587,7 +587,8 @@ impl<S: Simulator> PhysicalPlant<S> {
     }
 }
 
-fn csv_header() -> String {
+/// The header line of [`PhysicalPlant::csv`].
+pub fn csv_header() -> String {
     let mut out = String::from(
         "time_s,x_iss_m,y_iss_m,z_iss_m,qx,qy,qz,qw,vx_iss_m_s,vy_iss_m_s,vz_iss_m_s,wx_body_rad_s,wy_body_rad_s,wz_body_rad_s",
     );
