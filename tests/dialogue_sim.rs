@@ -1,5 +1,6 @@
 //! The paper's experiments flown in the simulators: the same dialogue and events as on the
-//! world model, the robot ends within 2.0 m of the goal centroid, and impossible moves stop
+//! world model, the robot ends at rest at the goal centroid (within the flight mode's position
+//! tolerance, slower than the stopping threshold) in both engines, and impossible moves stop
 //! with a `failure` reply while the dialogue goes on.
 
 use specrepair::adapters::{SimKind, SimPlantFactory};
@@ -48,16 +49,27 @@ const E2: &[&str] = &[
     "yes",
 ];
 
-fn last_position(csv: &str) -> [f64; 3] {
+/// Position and velocity of the trajectory's last row (columns as `PhysicalPlant::csv`).
+fn end_state(csv: &str) -> ([f64; 3], [f64; 3]) {
     let last = csv.lines().last().unwrap();
-    let f: Vec<f64> = last.split(',').skip(1).take(3).map(|x| x.parse().unwrap()).collect();
-    [f[0], f[1], f[2]]
+    let f: Vec<f64> = last.split(',').skip(1).take(10).map(|x| x.parse().unwrap()).collect();
+    ([f[0], f[1], f[2]], [f[7], f[8], f[9]])
 }
 
-fn flown(kind: SimKind, name: &str, start: &str, lines: &[&str], goal: &str) {
+fn norm(v: [f64; 3]) -> f64 {
+    (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt()
+}
+
+/// Flies the dialogue and returns the end position; checks events, `done`, and that the robot
+/// ends within the nominal flight mode's position tolerance of the goal centroid with a speed
+/// below the stopping threshold.
+fn flown(kind: SimKind, name: &str, start: &str, lines: &[&str], goal: &str) -> [f64; 3] {
+    let gnc = specrepair::sim::control::GncConfig::default_astrobee().unwrap();
+    let tolerance_m = gnc.flight_mode("nominal").unwrap().tolerance_pos_m;
     let csv_path = std::env::temp_dir().join(format!("specrepair-{name}-{}.csv", std::process::id()));
     let abstract_run = talk(None, start, lines, None);
     let physical = talk(Some(kind), start, lines, Some(csv_path.clone()));
+    assert!(of_kind(&physical, Kind::Failure).is_empty(), "{name}: {physical:?}");
     assert_eq!(
         events(&physical),
         events(&abstract_run),
@@ -69,11 +81,17 @@ fn flown(kind: SimKind, name: &str, start: &str, lines: &[&str], goal: &str) {
         "{name}: {physical:?}"
     );
     let csv = std::fs::read_to_string(&csv_path).unwrap();
-    let p = last_position(&csv);
+    let (p, v) = end_state(&csv);
     let c = Station::default_iss().unwrap().centroid(goal).unwrap();
-    let d = ((p[0] - c.x).powi(2) + (p[1] - c.y).powi(2) + (p[2] - c.z).powi(2)).sqrt();
-    assert!(d < 2.0, "{name}: ended {d:.3} m from the {goal} centroid");
+    let d = norm([p[0] - c.x, p[1] - c.y, p[2] - c.z]);
+    assert!(d <= tolerance_m, "{name}: ended {d:.3} m from the {goal} centroid");
+    assert!(
+        norm(v) < gnc.stopping_vel_thresh_m_s,
+        "{name}: still moving at {:.4} m/s",
+        norm(v)
+    );
     let _ = std::fs::remove_file(csv_path);
+    p
 }
 
 #[test]
@@ -86,10 +104,17 @@ fn e2_builtin() {
     flown(SimKind::Builtin, "e2-builtin", "kibo", E2, "columbus");
 }
 
+/// PyBullet flies E2 like the built-in simulator: the same events, and the two end states
+/// agree to 1 cm. The bridge models the station's walls; the plant checks the bridge's contact
+/// count after every tick and stops with a `failure` at the first contact, so `done` without
+/// a failure means the count stayed zero for the whole flight.
 #[test]
 fn e2_pybullet() {
     let python = specrepair::adapters::pybullet::python_from_env();
-    flown(SimKind::PyBullet { python }, "e2-pybullet", "kibo", E2, "columbus");
+    let pybullet = flown(SimKind::PyBullet { python }, "e2-pybullet", "kibo", E2, "columbus");
+    let builtin = flown(SimKind::Builtin, "e2-builtin-vs-pybullet", "kibo", E2, "columbus");
+    let gap = norm([0, 1, 2].map(|k| pybullet[k] - builtin[k]));
+    assert!(gap < 0.01, "end states {gap:.4} m apart: {pybullet:?} vs {builtin:?}");
 }
 
 /// The person claims a connection no hatch provides: the executor refuses to fly through the
@@ -182,7 +207,7 @@ fn dead_plant_is_replaced_on_next_command() {
     }
     struct Factory(usize);
     impl PlantFactory for Factory {
-        fn make(&mut self, start: &str) -> Result<Box<dyn Plant + Send>, ExecError> {
+        fn make(&mut self, start: &str, _world: &World) -> Result<Box<dyn Plant + Send>, ExecError> {
             self.0 += 1;
             Ok(Box::new(Flaky {
                 at: start.to_string(),
@@ -207,4 +232,125 @@ fn dead_plant_is_replaced_on_next_command() {
     );
     assert_eq!(r.last().unwrap().kind, Kind::Done, "{r:?}");
     assert_eq!(d.location(), "harmony");
+}
+
+/// The executor tells each move where the robot goes next and settles once, at the end: a
+/// plant that records its calls, on E1 and E2.
+#[test]
+fn moves_know_the_next_region_and_the_run_ends_settled() {
+    use specrepair::dialogue::PlantFactory;
+    use specrepair::executor::{ExecError, Plant};
+    use std::sync::{Arc, Mutex};
+    type Log = Arc<Mutex<Vec<String>>>;
+    struct Recorder {
+        at: String,
+        log: Log,
+    }
+    impl Plant for Recorder {
+        fn location(&self) -> String {
+            self.at.clone()
+        }
+        fn advance(&mut self, target: &str) -> Result<String, ExecError> {
+            self.advance_then(target, None)
+        }
+        fn advance_then(&mut self, target: &str, then: Option<&str>) -> Result<String, ExecError> {
+            self.log
+                .lock()
+                .unwrap()
+                .push(format!("{target} then {}", then.unwrap_or("-")));
+            self.at = target.to_string();
+            Ok(self.at.clone())
+        }
+        fn settle(&mut self) -> Result<(), ExecError> {
+            self.log.lock().unwrap().push(format!("settle in {}", self.at));
+            Ok(())
+        }
+    }
+    struct Factory(Log);
+    impl PlantFactory for Factory {
+        fn make(&mut self, start: &str, _world: &World) -> Result<Box<dyn Plant + Send>, ExecError> {
+            Ok(Box::new(Recorder {
+                at: start.to_string(),
+                log: self.0.clone(),
+            }))
+        }
+    }
+    let cases: [(&str, &[&str], &[&str]); 2] = [
+        (
+            "columbus",
+            E1,
+            &[
+                "columbus then harmony",
+                "harmony then kibo",
+                "harmony then kibo",
+                "kibo then -",
+                "settle in kibo",
+            ],
+        ),
+        (
+            "kibo",
+            E2,
+            &[
+                "kibo then harmony",
+                "harmony then columbus",
+                "harmony then columbus",
+                "columbus then -",
+                "settle in columbus",
+            ],
+        ),
+    ];
+    for (start, lines, expected) in cases {
+        let log: Log = Arc::default();
+        let mut d = Dialogue::new(Grammar::builtin(), paper_world(), Some(start))
+            .unwrap()
+            .with_plants(Box::new(Factory(log.clone())));
+        let mut r = Vec::new();
+        for l in lines {
+            d.handle(l, &mut |x| r.push(x));
+        }
+        assert_eq!(r.last().map(|x| x.kind), Some(Kind::Done), "{r:?}");
+        assert_eq!(*log.lock().unwrap(), expected, "{start}");
+    }
+}
+
+/// A world file's `goal_iss` is where a flight that ends in that region comes to rest; a goal
+/// outside the module is a `failure` naming the region when the flight would start.
+#[test]
+fn world_goal_points_are_where_flights_end() {
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/specs/worlds/kibo-harmony-columbus.toml"
+    ))
+    .unwrap();
+    let with_goal = |goal: &str| {
+        World::from_toml(&text.replace(
+            "id = \"columbus\"\n",
+            &format!("id = \"columbus\"\ngoal_iss = {goal}\n"),
+        ))
+        .unwrap()
+    };
+    let fly = |world: World| {
+        let csv = std::env::temp_dir().join(format!("specrepair-goal-{}.csv", std::process::id()));
+        let mut d = Dialogue::new(Grammar::builtin(), world, Some("kibo"))
+            .unwrap()
+            .with_plants(Box::new(SimPlantFactory::new(SimKind::Builtin, 0.0, Some(csv.clone()))));
+        let mut r = Vec::new();
+        for l in E2 {
+            d.handle(l, &mut |x| r.push(x));
+        }
+        (r, std::fs::read_to_string(&csv).unwrap_or_default())
+    };
+    let goal = [10.9, 5.9, 4.85];
+    let (r, csv) = fly(with_goal(&format!("{goal:?}")));
+    assert_eq!(r.last().map(|x| x.kind), Some(Kind::Done), "{r:?}");
+    let (p, _) = end_state(&csv);
+    let d = norm([0, 1, 2].map(|k| p[k] - goal[k]));
+    assert!(d <= 0.2, "ended {d:.3} m from the goal point");
+    let (r, _) = fly(with_goal("[10.9, 30.0, 4.85]"));
+    let failures = of_kind(&r, Kind::Failure);
+    assert!(
+        failures.len() == 1 && failures[0].contains("world region columbus") && failures[0].contains("goal"),
+        "{r:?}"
+    );
+    assert_eq!(r.last().map(|x| x.kind), Some(Kind::Failure), "{r:?}");
 }

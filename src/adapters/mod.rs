@@ -45,12 +45,18 @@ pub trait Simulator {
     fn step(&mut self, thrusts_n: &[f64; NOZZLES], dt_s: f64) -> Result<RigidState, SimError>;
     /// The current state.
     fn state(&self) -> RigidState;
+    /// Contact points between the robot and the station's walls after the last step. The
+    /// default, 0, is for simulators without a collision model (the keep-in check stands in).
+    fn contacts(&self) -> usize {
+        0
+    }
 }
 pub mod builtin;
 
 use crate::dialogue::PlantFactory;
 use crate::executor::physical::{PhysicalConfig, PhysicalPlant};
 use crate::executor::{ExecError, Plant};
+use crate::world::World;
 use std::path::PathBuf;
 
 /// Which physics engine flies the robot.
@@ -65,16 +71,19 @@ pub enum SimKind {
     },
 }
 
-/// Makes simulator-backed plants for the dialogue, and writes each run's trajectory.
+/// Makes simulator-backed plants for the dialogue; streams each plant's trajectory CSV to a
+/// file as it flies and draws it (SVG) after every run.
 pub struct SimPlantFactory {
     kind: SimKind,
     config: PhysicalConfig,
     trajectory: Option<PathBuf>,
+    plot: Option<PathBuf>,
 }
 
 impl SimPlantFactory {
     /// A factory for `kind`, pacing runs at `speed` times real time (0 = as fast as possible)
-    /// and writing the trajectory CSV to `trajectory` after every run.
+    /// and streaming the trajectory CSV to `trajectory` (created, or truncated, for each new
+    /// plant; a plant lives from its first command until one fails).
     pub fn new(kind: SimKind, speed: f64, trajectory: Option<PathBuf>) -> SimPlantFactory {
         SimPlantFactory {
             kind,
@@ -83,7 +92,32 @@ impl SimPlantFactory {
                 ..PhysicalConfig::default()
             },
             trajectory,
+            plot: None,
         }
+    }
+
+    /// Also draws the plant's whole trajectory ([`crate::sim::plot::plot_svg`]) to `path`
+    /// after every run.
+    pub fn with_plot(mut self, path: PathBuf) -> SimPlantFactory {
+        self.plot = Some(path);
+        self
+    }
+
+    /// Gives the plant the world's goal points and its recorder.
+    fn prepare<S: Simulator>(&self, mut plant: PhysicalPlant<S>, world: &World) -> Result<PhysicalPlant<S>, ExecError> {
+        for r in world.regions() {
+            if let Some(goal) = r.goal_iss {
+                plant = plant.with_goal(&r.id, goal.into()).map_err(|e| match e {
+                    ExecError::Sim(why) => ExecError::Sim(format!("world region {}: {why}", r.id)),
+                    other => other,
+                })?;
+            }
+        }
+        let Some(path) = &self.trajectory else {
+            return Ok(plant);
+        };
+        let file = std::fs::File::create(path).map_err(|e| ExecError::Record(format!("{}: {e}", path.display())))?;
+        plant.with_recorder(&path.display().to_string(), Box::new(std::io::BufWriter::new(file)))
     }
 }
 
@@ -92,9 +126,11 @@ fn sim_err(e: impl std::fmt::Display) -> ExecError {
 }
 
 impl PlantFactory for SimPlantFactory {
-    fn make(&mut self, start: &str) -> Result<Box<dyn Plant + Send>, ExecError> {
+    fn make(&mut self, start: &str, world: &World) -> Result<Box<dyn Plant + Send>, ExecError> {
         match &self.kind {
-            SimKind::Builtin => Ok(Box::new(PhysicalPlant::builtin(start, self.config.clone())?)),
+            SimKind::Builtin => Ok(Box::new(
+                self.prepare(PhysicalPlant::builtin(start, self.config.clone())?, world)?,
+            )),
             SimKind::PyBullet { python } => {
                 use crate::sim::{control::GncConfig, propulsion::Propulsion, robot::RobotModel, station::Station};
                 let robot = RobotModel::default_astrobee().map_err(sim_err)?;
@@ -105,24 +141,19 @@ impl PlantFactory for SimPlantFactory {
                 cfg.python = python.clone();
                 cfg.walls = pybullet::station_keepin_boxes(&station);
                 let sim = pybullet::PyBulletSim::start(&cfg).map_err(sim_err)?;
-                Ok(Box::new(PhysicalPlant::new(
-                    sim,
-                    station,
-                    &robot,
-                    propulsion,
-                    &gnc,
-                    start,
-                    self.config.clone(),
-                )?))
+                let plant = PhysicalPlant::new(sim, station, &robot, propulsion, &gnc, start, self.config.clone())?;
+                Ok(Box::new(self.prepare(plant, world)?))
             }
         }
     }
 
-    fn after_run(&mut self, plant: &dyn Plant) {
-        if let (Some(path), Some(csv)) = (&self.trajectory, plant.trajectory_csv())
-            && let Err(e) = std::fs::write(path, csv)
-        {
-            tracing::warn!("cannot write trajectory {}: {e}", path.display());
-        }
+    fn after_run(&mut self, plant: &dyn Plant) -> Result<(), ExecError> {
+        let (Some(path), Some(csv)) = (&self.plot, plant.trajectory_csv()) else {
+            return Ok(());
+        };
+        let fail = |e: &dyn std::fmt::Display| ExecError::Record(format!("plot {}: {e}", path.display()));
+        let station = crate::sim::station::Station::default_iss().map_err(|e| fail(&e))?;
+        let svg = crate::sim::plot::plot_svg(&station, &csv).map_err(|e| fail(&e))?;
+        std::fs::write(path, svg).map_err(|e| fail(&e))
     }
 }
