@@ -23,9 +23,10 @@ struct Cli {
 enum Command {
     /// Synthesize a controller, as `slugs` does (same options, RESULT lines and outputs).
     Synth(SynthArgs),
-    /// Compile a .structuredslugs file to .slugsin on stdout.
+    /// Compile a structured slugs file to .slugsin on stdout (read as structured slugs whatever
+    /// its name, as slugs' compiler.py does: TuLiP passes an extension-less temp file).
     Compile {
-        /// The .structuredslugs file.
+        /// The structured slugs file.
         file: PathBuf,
     },
     /// Write `DIR/bin/slugs` and `DIR/tools/StructuredSlugsParser/compiler.py` launchers so
@@ -175,6 +176,12 @@ struct SynthArgs {
     /// Input specification (.slugsin, or .structuredslugs) and optional output file.
     #[arg(num_args = 1..=2, required = true)]
     files: Vec<PathBuf>,
+    /// Read the input as structured slugs whatever its name (not a slugs option).
+    #[arg(long, conflicts_with = "slugsin")]
+    structured: bool,
+    /// Read the input as slugsin whatever its name (not a slugs option).
+    #[arg(long)]
+    slugsin: bool,
     /// Print an explicit-state strategy (slugs' text format).
     #[arg(long = "explicitStrategy")]
     explicit_strategy: bool,
@@ -208,10 +215,12 @@ struct SynthArgs {
     threads: u32,
 }
 
-fn load_spec(path: &Path) -> Result<spec::Spec, String> {
+/// Reads the specification at `path` in `format` (default: the one its name says).
+fn load_spec(path: &Path, format: Option<spec::Format>) -> Result<spec::Spec, String> {
     let bytes = std::fs::read(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
     let text = String::from_utf8(bytes).map_err(|e| format!("{}: not valid UTF-8 ({e})", path.display()))?;
-    spec::parse_named(&path.to_string_lossy(), &text).map_err(|e| format!("{}: {e}", path.display()))
+    let format = format.unwrap_or_else(|| spec::Format::from_name(&path.to_string_lossy()));
+    spec::parse(format, &text).map_err(|e| format!("{}: {e}", path.display()))
 }
 
 /// slugs' verdict line, on stderr.
@@ -259,7 +268,25 @@ impl Watchdog {
 }
 
 fn synth(a: SynthArgs) -> Result<(), String> {
-    let spec = load_spec(&a.files[0])?;
+    // The time limit covers reading the file too: the watchdog starts first, and the solver
+    // gets what is left.
+    let limit = a
+        .time_limit
+        .map(|s| {
+            Duration::try_from_secs_f64(s)
+                .map_err(|_| format!("--timeLimit must be a non-negative number of seconds, not {s}"))
+        })
+        .transpose()?;
+    let started = Instant::now();
+    let watchdog = limit.map(Watchdog::start);
+    let format = if a.structured {
+        Some(spec::Format::Structured)
+    } else if a.slugsin {
+        Some(spec::Format::Slugsin)
+    } else {
+        None
+    };
+    let spec = load_spec(&a.files[0], format)?;
     let opts = gr1::Options {
         semantics: if a.robotics {
             Semantics::Robotics
@@ -268,13 +295,12 @@ fn synth(a: SynthArgs) -> Result<(), String> {
         },
         cooperative: a.cooperative,
         node_limit: a.node_limit,
-        time_limit: a.time_limit.map(Duration::from_secs_f64),
+        time_limit: limit.map(|l| l.saturating_sub(started.elapsed())),
         // One spec per process: a spec that outgrows the 2^20 node table moves on sooner.
         grow_after: gr1::solve::GROW_AFTER_CLI,
         threads: a.threads,
         ..Default::default()
     };
-    let watchdog = opts.time_limit.map(Watchdog::start);
     let outfile = a.files.get(1);
     // LTLMoP's call pattern: a second file and no strategy option means "write the text
     // strategy there" (old slugs behaviour).
@@ -354,7 +380,7 @@ fn shim(dir: &Path) -> Result<(), String> {
         "#!/bin/sh\n# Launcher written by `specrepair slugs-shim`: slugs' command line, served by specrepair.\nexec '{exe}' synth \"$@\"\n"
     );
     let compiler = format!(
-        "#!/usr/bin/env python3\n# Launcher written by `specrepair slugs-shim`: slugs' structured compiler, served by specrepair.\nimport os, sys\nos.execv('{exe}', ['{exe}', 'compile'] + sys.argv[1:])\n"
+        "#!/usr/bin/env python3\n# Launcher written by `specrepair slugs-shim`: slugs' structured compiler, served by specrepair.\nimport os, sys\nif __name__ == '__main__':\n    os.execv('{exe}', ['{exe}', 'compile'] + sys.argv[1:])\n"
     );
     let write = |p: PathBuf, text: String| -> Result<(), String> {
         std::fs::write(&p, text).map_err(|e| format!("cannot write {}: {e}", p.display()))?;
@@ -373,7 +399,11 @@ fn shim(dir: &Path) -> Result<(), String> {
         bin.join("slugs").display(),
         tools.join("compiler.py").display()
     );
-    println!("put {} first on PATH to use specrepair as slugs", bin.display());
+    println!(
+        "TuLiP: put {} first on PATH; LTLMoP: link {} to <LTLMoP>/src/etc/slugs/src/slugs",
+        bin.display(),
+        bin.join("slugs").display()
+    );
     Ok(())
 }
 
@@ -477,7 +507,9 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let r = match cli.command {
         Command::Synth(a) => synth(a),
-        Command::Compile { file } => load_spec(&file).map(|s| print!("{}", spec::slugsin::write(&s))),
+        Command::Compile { file } => {
+            load_spec(&file, Some(spec::Format::Structured)).map(|s| print!("{}", spec::slugsin::write(&s)))
+        }
         Command::SlugsShim { dir } => shim(&dir),
         Command::Serve(a) => serve(a),
         Command::Daemon(a) => daemon(a),

@@ -291,6 +291,146 @@ fn slugs_shim_launchers_work() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("RESULT: Specification is realizable."));
 }
 
+/// Structured slugs text exactly as TuLiP 1.4.0 writes it (`_to_slugs`): `name: MIN...MAX`
+/// declarations with a blank after the colon, parenthesised infix formulas, and an empty
+/// `[ENV_TRANS]` followed directly by the next header.
+const TULIP_TEXT: &str = "[INPUT]
+x: 0...3
+park
+
+[OUTPUT]
+loc: 0...3
+home
+
+[ENV_INIT]
+(x = 0) & (! park)
+[SYS_INIT]
+(loc = 0) & (home)
+[ENV_TRANS]
+[ENV_LIVENESS]
+(park)
+[SYS_TRANS]
+((loc = 0) -> ((loc' = 0) | (loc' = 1))) & ((loc = 1) -> ((loc' = 0) | (loc' = 2))) & ((loc = 2) -> ((loc' = 1) | (loc' = 3))) & ((loc = 3) -> (loc' = 2))
+(home <-> (loc = 0)) & ((x = 3) -> X (loc != 3))
+[SYS_LIVENESS]
+(loc = 3) | (x = 3)
+(home)
+";
+
+/// TuLiP writes its structured slugs to an extension-less temp file, runs
+/// `python <slugs>/../tools/StructuredSlugsParser/compiler.py FILE` and then
+/// `slugs --explicitStrategy --jsonOutput` on what the compiler printed: through the shim.
+#[test]
+fn slugs_shim_serves_tulip() {
+    let d = tmp("shim-tulip");
+    assert!(run(&["slugs-shim", d.to_str().unwrap()]).status.success());
+    let slugs = d.join("bin/slugs");
+    let compiler = d.join("bin/../tools/StructuredSlugsParser/compiler.py");
+    let spec = d.join("tmpab12cd34");
+    std::fs::write(&spec, TULIP_TEXT).unwrap();
+    let out = Command::new("python3").arg(&compiler).arg(&spec).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let slugsin = String::from_utf8(out.stdout).unwrap();
+    for bit in ["x@0.0.3", "x@1", "loc@0.0.3", "loc@1"] {
+        assert!(slugsin.lines().any(|l| l == bit), "{bit} not declared in\n{slugsin}");
+    }
+    let compiled = d.join("tmpef56gh78");
+    std::fs::write(&compiled, &slugsin).unwrap();
+    let out = Command::new(&slugs)
+        .arg("--explicitStrategy")
+        .arg("--jsonOutput")
+        .arg(&compiled)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{err}");
+    assert!(err.contains("RESULT: Specification is realizable."), "{err}");
+    let j: serde_json::Value = serde_json::from_slice(&out.stdout).expect("stdout is JSON");
+    let vars: Vec<&str> = j["variables"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_str().unwrap())
+        .collect();
+    assert_eq!(vars, ["x@0.0.3", "x@1", "park", "loc@0.0.3", "loc@1", "home"]);
+    let nodes = j["nodes"].as_object().unwrap();
+    assert!(!nodes.is_empty());
+    for n in nodes.values() {
+        let state: Vec<u64> = n["state"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|b| b.as_u64().unwrap())
+            .collect();
+        // Every state keeps the system's promise `home <-> loc = 0`.
+        let loc = state[3] + 2 * state[4];
+        assert_eq!(state[5] == 1, loc == 0, "{state:?}");
+        for t in n["trans"].as_array().unwrap() {
+            assert!(nodes.contains_key(&t.as_u64().unwrap().to_string()));
+        }
+    }
+    // Imported as a module (as a tool that calls `performConversion` would), the launcher
+    // does not replace the importing process.
+    let out = Command::new("python3")
+        .arg("-c")
+        .arg("import sys; sys.path.insert(0, sys.argv[1]); import compiler; print('still here')")
+        .arg(compiler.parent().unwrap())
+        .output()
+        .unwrap();
+    assert_eq!(String::from_utf8_lossy(&out.stdout).trim(), "still here");
+}
+
+/// `synth` picks the format from the extension unless `--structured` or `--slugsin` says.
+#[test]
+fn synth_format_flags_override_the_extension() {
+    let d = tmp("formats");
+    let structured = std::fs::read_to_string(corpus("examples/water_reservoir.structuredslugs")).unwrap();
+    let bare_structured = d.join("reservoir");
+    let named_slugsin = d.join("reservoir.slugsin");
+    // Compiled slugsin declares `x@0.MIN.MAX` bits, names structured slugs refuses.
+    let slugsin_named_structured = d.join("compiled.structuredslugs");
+    std::fs::write(&bare_structured, &structured).unwrap();
+    std::fs::write(&named_slugsin, &structured).unwrap();
+    let slugsin = run(&["compile", bare_structured.to_str().unwrap()]).stdout;
+    assert!(String::from_utf8_lossy(&slugsin).contains("@0."));
+    std::fs::write(&slugsin_named_structured, &slugsin).unwrap();
+    let p = |f: &Path| f.to_str().unwrap().to_string();
+    let cases: Vec<(Vec<String>, &str)> = vec![
+        (vec![p(&bare_structured)], "invalid variable name"),
+        (
+            vec!["--structured".into(), p(&bare_structured)],
+            "RESULT: Specification is realizable.",
+        ),
+        (
+            vec!["--structured".into(), p(&named_slugsin)],
+            "RESULT: Specification is realizable.",
+        ),
+        (vec![p(&named_slugsin)], "invalid variable name"),
+        (
+            vec!["--slugsin".into(), p(&slugsin_named_structured)],
+            "RESULT: Specification is realizable.",
+        ),
+        (vec![p(&slugsin_named_structured)], "must not contain"),
+        (
+            vec!["--slugsin".into(), "--structured".into(), p(&named_slugsin)],
+            "cannot be used with",
+        ),
+    ];
+    for (args, want) in cases {
+        let out = Command::new(BIN).arg("synth").args(&args).output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains(want), "{args:?}: {err}");
+        assert_eq!(out.status.success(), want.starts_with("RESULT"), "{args:?}: {err}");
+    }
+    // `compile` reads structured slugs whatever the name.
+    let out = run(&["compile", &p(&named_slugsin)]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert_eq!(
+        String::from_utf8(out.stdout).unwrap(),
+        String::from_utf8(run(&["compile", &p(&bare_structured)]).stdout).unwrap()
+    );
+}
+
 #[test]
 fn serve_json_protocol() {
     let out = serve(

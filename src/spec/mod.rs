@@ -2,21 +2,76 @@
 //! `.structuredslugs` compiler, and generation of robot specifications from a world model.
 
 pub mod ast;
+mod excerpt;
 pub mod robot;
 pub mod slugsin;
 pub mod structured;
 
 pub use ast::{Expr, Section, Spec};
+pub use excerpt::excerpt;
 
-/// Reads specification `text` in the format its file `name` says: `.structuredslugs` (or the
-/// corpus' `.structureslugs` spelling) is compiled, anything else is read as slugsin (slugs'
-/// own rule: it reads any file name as slugsin).
-pub fn parse_named(name: &str, text: &str) -> Result<Spec, String> {
-    if name.ends_with(".structuredslugs") || name.ends_with(".structureslugs") {
-        structured_to_spec(text).map_err(|e| e.to_string())
-    } else {
-        slugsin::parse(text).map_err(|e| e.to_string())
+/// The two text formats of a slugs specification.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Format {
+    /// slugs' own input format: Boolean variables, formulas in Polish notation.
+    Slugsin,
+    /// slugs' structured format: bounded integers and infix formulas, compiled to slugsin.
+    Structured,
+}
+
+impl Format {
+    /// The format a file `name` says by its extension: `.structuredslugs` (or the corpus'
+    /// `.structureslugs` spelling) is structured, anything else slugsin (slugs' own rule: it
+    /// reads any file name as slugsin).
+    pub fn from_name(name: &str) -> Format {
+        if name.ends_with(".structuredslugs") || name.ends_with(".structureslugs") {
+            Format::Structured
+        } else {
+            Format::Slugsin
+        }
     }
+}
+
+/// Why a specification could not be read, in either format (each error names line and column).
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum SpecError {
+    /// An error in `.slugsin` text.
+    #[error(transparent)]
+    Slugsin(#[from] slugsin::ParseError),
+    /// An error in `.structuredslugs` text.
+    #[error(transparent)]
+    Structured(#[from] structured::StructuredError),
+}
+
+impl SpecError {
+    /// The 1-based line of the error.
+    pub fn line(&self) -> usize {
+        match self {
+            SpecError::Slugsin(e) => e.line,
+            SpecError::Structured(e) => e.line,
+        }
+    }
+
+    /// The 1-based column (in characters) of the error.
+    pub fn column(&self) -> usize {
+        match self {
+            SpecError::Slugsin(e) => e.column,
+            SpecError::Structured(e) => e.column,
+        }
+    }
+}
+
+/// Reads specification `text` in `format`.
+pub fn parse(format: Format, text: &str) -> Result<Spec, SpecError> {
+    Ok(match format {
+        Format::Slugsin => slugsin::parse(text)?,
+        Format::Structured => structured_to_spec(text)?,
+    })
+}
+
+/// Reads specification `text` in the format its file `name` says ([`Format::from_name`]).
+pub fn parse_named(name: &str, text: &str) -> Result<Spec, SpecError> {
+    parse(Format::from_name(name), text)
 }
 
 /// Compiles `.structuredslugs` text to a [`Spec`] (slugs' bit encoding for integers).

@@ -1,0 +1,44 @@
+//! Short, printable quotes of user text for error messages.
+
+/// The most characters of a token an error message quotes.
+pub const MAX_EXCERPT_CHARS: usize = 40;
+
+/// `text` as an error message may quote it: at most [`MAX_EXCERPT_CHARS`] characters (then
+/// `…`), control characters escaped (`\u{1b}`, `\n`, `\t`), so that a hostile file can neither
+/// flood stderr with a megabyte token nor send escape sequences to the terminal.
+pub fn excerpt(text: &str) -> String {
+    let mut out = String::new();
+    for (k, c) in text.chars().enumerate() {
+        if k == MAX_EXCERPT_CHARS {
+            out.push('…');
+            break;
+        }
+        if c.is_control() {
+            out.extend(c.escape_default());
+        } else {
+            out.push(c);
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::excerpt;
+
+    #[test]
+    fn excerpts_are_short_and_printable() {
+        let cases = [
+            ("x", "x"),
+            ("a\u{1b}[31mb", "a\\u{1b}[31mb"),
+            ("tab\there", "tab\\there"),
+            ("é", "é"),
+        ];
+        for (input, want) in cases {
+            assert_eq!(excerpt(input), want, "{input:?}");
+        }
+        let long = "y".repeat(1_000_000);
+        assert_eq!(excerpt(&long), format!("{}…", "y".repeat(40)));
+        assert_eq!(excerpt(&"z".repeat(40)), "z".repeat(40));
+    }
+}
