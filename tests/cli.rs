@@ -264,6 +264,45 @@ fn time_limit_is_hard() {
     assert!(secs < 5.0, "a 1.5 s limit ended after {secs:.1} s");
 }
 
+/// Under a memory ulimit the solver's thread pool cannot have oxidd's 1 GiB worker stacks: the
+/// solver falls back to smaller stacks instead of panicking ("could not build thread pool").
+#[test]
+fn solves_under_a_memory_ulimit() {
+    let f = corpus("examples/firefighting.slugsin");
+    for (args, want) in [
+        (
+            format!("synth '{}'", f.display()),
+            "RESULT: Specification is realizable.",
+        ),
+        (
+            format!("synth --threads 2 '{}'", f.display()),
+            "RESULT: Specification is realizable.",
+        ),
+    ] {
+        let out = Command::new("sh")
+            .arg("-c")
+            .arg(format!("ulimit -v 600000 && exec '{BIN}' {args}"))
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(!err.contains("panicked"), "{args}: {err}");
+        assert!(out.status.success() && err.contains(want), "{args}: {err}");
+    }
+    let mut child = Command::new("sh")
+        .arg("-c")
+        .arg(format!("ulimit -v 1500000 && exec '{BIN}' serve"))
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    child.stdin.take().unwrap().write_all(b"go to kibo\n").unwrap();
+    let out = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success() && !err.contains("panicked"), "{err}");
+    assert!(String::from_utf8_lossy(&out.stdout).contains("done"), "{err}");
+}
+
 /// The shim puts specrepair where TuLiP and LTLMoP look for slugs and its compiler.
 #[test]
 fn slugs_shim_launchers_work() {

@@ -706,6 +706,51 @@ where
     }
 }
 
+/// oxidd's default stack for each worker thread of a manager: 1 GiB, reserved as virtual memory.
+const OXIDD_DEFAULT_STACK: usize = 1 << 30;
+
+/// The smallest worker stack [`worker_stack_fits`] falls back to. The operations recurse at
+/// most once per variable level, a few hundred bytes a level.
+const MIN_WORKER_STACK: usize = 4 << 20;
+
+/// Whether a manager with `threads` workers can start its thread pool. oxidd gives each worker
+/// `OXIDD_STACK_SIZE` bytes of stack (default 1 GiB of address space) and panics when the pool
+/// cannot be built, e.g. under `ulimit -v`. This starts `threads` threads with that stack first;
+/// if they cannot start, it halves the stack until they can (down to [`MIN_WORKER_STACK`]) and
+/// sets `OXIDD_STACK_SIZE` to that size for oxidd. `false`: not even that fits (the caller
+/// reports the memory budget as exceeded, as for a node table that cannot be allocated).
+fn worker_stack_fits(threads: u32) -> bool {
+    let configured = std::env::var("OXIDD_STACK_SIZE")
+        .ok()
+        .and_then(|s| s.parse::<usize>().ok());
+    let mut size = configured.unwrap_or(OXIDD_DEFAULT_STACK);
+    let starts = |size: usize| {
+        let spawned: Vec<_> = (0..threads)
+            .map(|_| std::thread::Builder::new().stack_size(size).spawn(|| {}))
+            .collect();
+        let mut ok = true;
+        for h in spawned {
+            ok &= h.map(|h| h.join().is_ok()).unwrap_or(false);
+        }
+        ok
+    };
+    loop {
+        if starts(size) {
+            if size != configured.unwrap_or(OXIDD_DEFAULT_STACK) {
+                // SAFETY: only reached when the stack oxidd would ask for cannot be had; Rust's
+                // own environment accesses are serialised, and nothing in this process reads the
+                // environment through libc.
+                unsafe { std::env::set_var("OXIDD_STACK_SIZE", size.to_string()) };
+            }
+            return true;
+        }
+        if size <= MIN_WORKER_STACK {
+            return false;
+        }
+        size = (size / 2).max(MIN_WORKER_STACK);
+    }
+}
+
 impl Bdds {
     /// Creates the manager for `spec`'s variables with room for `node_limit` inner nodes, in
     /// the [`static_order`]; [`Bdds::reorder`] later refines it in place.
@@ -751,6 +796,9 @@ impl Bdds {
     ) -> R<Bdds> {
         let names: Vec<String> = spec.inputs.iter().chain(&spec.outputs).cloned().collect();
         let n = names.len();
+        if !worker_stack_fits(threads.max(1)) {
+            return Err(Exceeded::Nodes);
+        }
         let mgr = oxidd::bcdd::new_manager(node_limit, node_limit.clamp(1 << 12, 1 << 22), threads.max(1));
         let mut rank = vec![0usize; n];
         for (r, k) in flatten(groups, arr).into_iter().enumerate() {
