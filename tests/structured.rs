@@ -581,24 +581,44 @@ fn errors_carry_positions() {
 const RT_IN: [&str; 3] = ["a", "b", "c"];
 const RT_OUT: [&str; 2] = ["d", "e"];
 
-fn gen_expr(r: &mut Rng, depth: u32, mem: usize) -> Expr {
+/// slugs' section rules, written out independently of the parsers: may a formula in `sec`
+/// mention an input (`input`) or output, current or next?
+fn section_allows(sec: Section, input: bool, next: bool) -> bool {
+    match sec {
+        Section::EnvInit => input && !next,
+        Section::SysInit => !next,
+        Section::EnvTrans => input || !next,
+        _ => true,
+    }
+}
+
+fn gen_expr(r: &mut Rng, sec: Section, depth: u32, mem: usize) -> Expr {
     let k = if depth == 0 { r.below(4) } else { r.below(9) };
     match k {
         0 if mem > 0 => Expr::Recall(r.below(mem as u64) as usize),
         0 | 1 => {
             let names: Vec<&str> = RT_IN.iter().chain(RT_OUT.iter()).copied().collect();
-            let n = names[r.below(5) as usize];
-            if r.below(2) == 0 { Expr::var(n) } else { Expr::next(n) }
+            let mut i = r.below(5) as usize;
+            let mut next = r.below(2) == 1;
+            if !section_allows(sec, i < RT_IN.len(), next) {
+                // Every section allows the current state of an input.
+                (i, next) = (i % RT_IN.len(), false);
+            }
+            if next {
+                Expr::next(names[i])
+            } else {
+                Expr::var(names[i])
+            }
         }
         2 => Expr::True,
         3 => Expr::False,
-        4 => gen_expr(r, depth - 1, mem).not(),
-        5 => gen_expr(r, depth - 1, mem).and(gen_expr(r, depth - 1, mem)),
-        6 => gen_expr(r, depth - 1, mem).or(gen_expr(r, depth - 1, mem)),
-        7 => gen_expr(r, depth - 1, mem).xor(gen_expr(r, depth - 1, mem)),
+        4 => gen_expr(r, sec, depth - 1, mem).not(),
+        5 => gen_expr(r, sec, depth - 1, mem).and(gen_expr(r, sec, depth - 1, mem)),
+        6 => gen_expr(r, sec, depth - 1, mem).or(gen_expr(r, sec, depth - 1, mem)),
+        7 => gen_expr(r, sec, depth - 1, mem).xor(gen_expr(r, sec, depth - 1, mem)),
         _ => {
             let n = 1 + r.below(3) as usize;
-            Expr::Memory((0..n).map(|i| gen_expr(r, depth - 1, i)).collect())
+            Expr::Memory((0..n).map(|i| gen_expr(r, sec, depth - 1, i)).collect())
         }
     }
 }
@@ -616,7 +636,7 @@ proptest! {
         };
         for sec in &Section::ALL[2..] {
             for _ in 0..r.below(3) {
-                let e = gen_expr(&mut r, 4, 0);
+                let e = gen_expr(&mut r, *sec, 4, 0);
                 spec.section_mut(*sec).unwrap().push(e);
             }
         }

@@ -32,6 +32,27 @@ pub enum Expr {
 }
 
 impl Expr {
+    /// How deeply the operators nest: 0 for a constant or variable, one more for each
+    /// enclosing `!`, `&`, `|`, `^` or memory buffer (as slugsin's parser counts, see
+    /// [`MAX_DEPTH`](crate::spec::slugsin::MAX_DEPTH)). Computed without recursion.
+    pub fn depth(&self) -> usize {
+        let mut deepest = 0;
+        let mut todo = vec![(self, 0usize)];
+        while let Some((e, d)) = todo.pop() {
+            deepest = deepest.max(d);
+            match e {
+                Expr::Not(a) => todo.push((a, d + 1)),
+                Expr::And(a, b) | Expr::Or(a, b) | Expr::Xor(a, b) => {
+                    todo.push((a, d + 1));
+                    todo.push((b, d + 1));
+                }
+                Expr::Memory(items) => todo.extend(items.iter().map(|x| (x, d + 1))),
+                Expr::True | Expr::False | Expr::Var { .. } | Expr::Recall(_) => {}
+            }
+        }
+        deepest
+    }
+
     /// The current-state variable `name`.
     pub fn var(name: impl Into<String>) -> Expr {
         Expr::Var {

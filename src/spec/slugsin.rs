@@ -22,7 +22,8 @@ pub struct ParseError {
     pub reason: ParseErrorKind,
 }
 
-/// Why a `.slugsin` file could not be read.
+/// Why a `.slugsin` file could not be read. Names and tokens are quoted as
+/// [`excerpt`](super::excerpt)s: at most 40 characters, control characters escaped.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 pub enum ParseErrorKind {
     /// A `[...]` header that is not one of the eight sections.
@@ -50,188 +51,234 @@ pub enum ParseErrorKind {
     #[error("the variable name {0} is used twice")]
     Duplicate(String),
     /// An invalid variable name in a declaration.
-    #[error("invalid variable name {0:?}")]
+    #[error("invalid variable name \"{0}\"")]
     BadName(String),
     /// Formulas nested deeper than the parser allows.
     #[error("formula nested too deeply (more than {0} levels)")]
     TooDeep(usize),
 }
 
-/// Deepest operator nesting accepted, so hostile input cannot overflow the stack.
-pub const MAX_DEPTH: usize = 1_000;
+/// Deepest operator nesting accepted (the root operator is level 0), in slugsin files and in
+/// the slugsin lines of structured slugs alike; structured slugs' compiler refuses to write a
+/// deeper line, so whatever it writes this parser reads back. A left-folded chain of `n`
+/// conjuncts, as slugs' compiler writes `a & b & …`, is `n - 1` levels deep. The parser keeps
+/// its own stack, so the limit protects the solver's recursion over the formula, not the
+/// parser.
+pub const MAX_DEPTH: usize = 20_000;
 
-#[derive(Clone, Copy, PartialEq, Eq)]
-enum Kind {
+/// Whether a variable is an input (environment) or an output (system).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum VarKind {
+    /// Declared in `[INPUT]`.
     Input,
+    /// Declared in `[OUTPUT]`.
     Output,
+}
+
+/// slugs' section rules: which variables (inputs or outputs, current or `next`) a formula in
+/// `section` may mention. The structured compiler checks its infix formulas with the same
+/// rules.
+pub(crate) fn allowed(section: Section, kind: VarKind, next: bool) -> bool {
+    use Section::*;
+    match (section, kind, next) {
+        (EnvInit, VarKind::Input, false) => true,
+        (EnvInit, _, _) => false,
+        (SysInit, _, false) => true,
+        (SysInit, _, true) => false,
+        (EnvTrans, VarKind::Output, true) => false,
+        (EnvTrans, _, _) => true,
+        // slugs at a188d83 accepts primed outputs in environment goals (LTLMoP's
+        // fast/slow specs use them).
+        (EnvLiveness | SysTrans | SysLiveness, _, _) => true,
+        (Input | Output, _, _) => false,
+    }
 }
 
 struct Token<'a> {
     text: &'a str,
+    /// 1-based column in characters.
     column: usize,
 }
 
-fn tokens(line: &str) -> Vec<Token<'_>> {
-    let mut out = Vec::new();
-    let mut start: Option<usize> = None;
-    for (i, c) in line.char_indices() {
-        if c.is_whitespace() {
-            if let Some(s) = start.take() {
-                out.push(Token {
-                    text: &line[s..i],
-                    column: line[..s].chars().count() + 1,
-                });
+/// The whitespace-separated tokens of a line with their columns, counted as the line is read
+/// (one pass over the line, however many tokens it has).
+struct Tokens<'a> {
+    rest: &'a str,
+    /// The column of `rest`'s first character.
+    column: usize,
+}
+
+impl<'a> Iterator for Tokens<'a> {
+    type Item = Token<'a>;
+
+    fn next(&mut self) -> Option<Token<'a>> {
+        let mut start = self.rest.len();
+        for (i, c) in self.rest.char_indices() {
+            if !c.is_whitespace() {
+                start = i;
+                break;
             }
-        } else if start.is_none() {
-            start = Some(i);
+            self.column += 1;
         }
+        let tail = &self.rest[start..];
+        if tail.is_empty() {
+            self.rest = tail;
+            return None;
+        }
+        let end = tail.find(char::is_whitespace).unwrap_or(tail.len());
+        let token = Token {
+            text: &tail[..end],
+            column: self.column,
+        };
+        self.column += token.text.chars().count();
+        self.rest = &tail[end..];
+        Some(token)
     }
-    if let Some(s) = start {
-        out.push(Token {
-            text: &line[s..],
-            column: line[..s].chars().count() + 1,
-        });
-    }
-    out
 }
 
-struct FormulaParser<'a, 'b> {
-    toks: &'b [Token<'a>],
-    pos: usize,
-    vars: &'b std::collections::HashMap<String, Kind>,
-    section: Section,
+/// An operator waiting for its operands on the parser's stack.
+enum Frame {
+    Not,
+    /// `&`, `|` or `^`, and its first operand once read.
+    Binary(fn(Expr, Expr) -> Expr, Option<Expr>),
+    /// `$ N`: the elements read so far.
+    Memory(usize, Vec<Expr>),
+}
+
+/// Reads one formula in Polish notation: `text` is one line, `line` its number and `column` the
+/// column of `text`'s first character; `lookup` says whether a (unprimed) name is a declared
+/// input or output. Iterative: nesting costs heap, not stack, up to [`MAX_DEPTH`].
+pub(crate) fn parse_formula(
+    text: &str,
     line: usize,
-    end_column: usize,
-    /// Sizes of the enclosing memory buffers and how many elements each has so far.
-    buffers: Vec<(usize, usize)>,
-}
-
-impl FormulaParser<'_, '_> {
-    fn err(&self, column: usize, reason: ParseErrorKind) -> ParseError {
-        ParseError {
-            line: self.line,
-            column,
-            reason,
-        }
-    }
-
-    fn allowed(&self, kind: Kind, next: bool) -> bool {
-        use Section::*;
-        match (self.section, kind, next) {
-            (EnvInit, Kind::Input, false) => true,
-            (EnvInit, _, _) => false,
-            (SysInit, _, false) => true,
-            (SysInit, _, true) => false,
-            (EnvTrans, Kind::Output, true) => false,
-            (EnvTrans, _, _) => true,
-            // slugs at a188d83 accepts primed outputs in environment goals (LTLMoP's
-            // fast/slow specs use them).
-            (EnvLiveness | SysTrans | SysLiveness, _, _) => true,
-            (Input | Output, _, _) => false,
-        }
-    }
-
-    fn number(&self, tok: Option<&Token<'_>>, what: &str) -> Result<usize, ParseError> {
+    column: usize,
+    section: Section,
+    lookup: &dyn Fn(&str) -> Option<VarKind>,
+) -> Result<Expr, ParseError> {
+    let err = |column: usize, reason: ParseErrorKind| ParseError { line, column, reason };
+    let end_column = column + text.chars().count();
+    let mut toks = Tokens { rest: text, column };
+    let mut stack: Vec<Frame> = Vec::new();
+    // Positions in `stack` of the memory buffers, innermost last.
+    let mut buffers: Vec<usize> = Vec::new();
+    let number = |tok: Option<Token<'_>>, what: &str| -> Result<usize, ParseError> {
         match tok {
-            None => Err(self.err(self.end_column, ParseErrorKind::PrematureEnd)),
+            None => Err(err(end_column, ParseErrorKind::PrematureEnd)),
             Some(t) => t.text.parse::<usize>().map_err(|_| {
-                self.err(
+                err(
                     t.column,
-                    ParseErrorKind::BadBuffer(format!("{what} must be a number, found '{}'", t.text)),
+                    ParseErrorKind::BadBuffer(format!("{what} must be a number, found '{}'", super::excerpt(t.text))),
                 )
             }),
         }
-    }
-
-    fn parse(&mut self, depth: usize) -> Result<Expr, ParseError> {
-        let Some(tok) = self.toks.get(self.pos) else {
-            return Err(self.err(self.end_column, ParseErrorKind::PrematureEnd));
+    };
+    let value = loop {
+        let Some(tok) = toks.next() else {
+            return Err(err(end_column, ParseErrorKind::PrematureEnd));
         };
-        if depth > MAX_DEPTH {
-            return Err(self.err(tok.column, ParseErrorKind::TooDeep(MAX_DEPTH)));
+        if stack.len() > MAX_DEPTH {
+            return Err(err(tok.column, ParseErrorKind::TooDeep(MAX_DEPTH)));
         }
-        self.pos += 1;
-        let column = tok.column;
-        Ok(match tok.text {
-            "!" => Expr::Not(Box::new(self.parse(depth + 1)?)),
-            "&" => {
-                let a = self.parse(depth + 1)?;
-                Expr::And(Box::new(a), Box::new(self.parse(depth + 1)?))
+        let mut value = match tok.text {
+            "!" => {
+                stack.push(Frame::Not);
+                continue;
             }
-            "|" => {
-                let a = self.parse(depth + 1)?;
-                Expr::Or(Box::new(a), Box::new(self.parse(depth + 1)?))
+            "&" | "|" | "^" => {
+                let op: fn(Expr, Expr) -> Expr = match tok.text {
+                    "&" => Expr::and,
+                    "|" => Expr::or,
+                    _ => Expr::xor,
+                };
+                stack.push(Frame::Binary(op, None));
+                continue;
             }
-            "^" => {
-                let a = self.parse(depth + 1)?;
-                Expr::Xor(Box::new(a), Box::new(self.parse(depth + 1)?))
-            }
-            "1" => Expr::True,
-            "0" => Expr::False,
             "$" => {
-                let n = self.number(self.toks.get(self.pos), "buffer size")?;
-                self.pos += 1;
+                let n = number(toks.next(), "buffer size")?;
                 if n == 0 {
-                    return Err(self.err(
-                        column,
+                    return Err(err(
+                        tok.column,
                         ParseErrorKind::BadBuffer("a buffer needs at least one element ($ 0)".into()),
                     ));
                 }
-                self.buffers.push((n, 0));
-                let mut items = Vec::with_capacity(n.min(1024));
-                for k in 0..n {
-                    items.push(self.parse(depth + 1)?);
-                    if let Some(last) = self.buffers.last_mut() {
-                        last.1 = k + 1;
-                    }
-                }
-                self.buffers.pop();
-                Expr::Memory(items)
+                buffers.push(stack.len());
+                stack.push(Frame::Memory(n, Vec::with_capacity(n.min(1024))));
+                continue;
             }
             "?" => {
-                let idx_tok = self.toks.get(self.pos);
-                let i = self.number(idx_tok, "recall index")?;
-                self.pos += 1;
-                match self.buffers.last() {
-                    None => {
-                        return Err(self.err(
-                            column,
-                            ParseErrorKind::BadBuffer("'?' outside of a memory buffer".into()),
-                        ));
-                    }
-                    Some(&(_, done)) if i >= done => {
-                        return Err(self.err(
-                            column,
+                let i = number(toks.next(), "recall index")?;
+                match buffers.last().and_then(|&k| stack.get(k)) {
+                    Some(Frame::Memory(_, done)) if i < done.len() => Expr::Recall(i),
+                    Some(Frame::Memory(_, done)) => {
+                        return Err(err(
+                            tok.column,
                             ParseErrorKind::BadBuffer(format!(
-                                "'? {i}' recalls an element that is not computed yet (only {done} so far)"
+                                "'? {i}' recalls an element that is not computed yet (only {} so far)",
+                                done.len()
                             )),
                         ));
                     }
-                    Some(_) => Expr::Recall(i),
+                    _ => {
+                        return Err(err(
+                            tok.column,
+                            ParseErrorKind::BadBuffer("'?' outside of a memory buffer".into()),
+                        ));
+                    }
                 }
             }
+            "1" => Expr::True,
+            "0" => Expr::False,
             name => {
                 let (base, next) = match name.strip_suffix('\'') {
                     Some(b) => (b, true),
                     None => (name, false),
                 };
-                match self.vars.get(base) {
-                    None => return Err(self.err(column, ParseErrorKind::UnknownVariable(name.to_string()))),
-                    Some(&kind) => {
-                        if !self.allowed(kind, next) {
-                            return Err(
-                                self.err(column, ParseErrorKind::NotAllowedHere(name.to_string(), self.section))
-                            );
-                        }
-                        Expr::Var {
-                            name: base.to_string(),
-                            next,
-                        }
+                match lookup(base) {
+                    None => {
+                        return Err(err(tok.column, ParseErrorKind::UnknownVariable(super::excerpt(name))));
                     }
+                    Some(kind) if !allowed(section, kind, next) => {
+                        return Err(err(
+                            tok.column,
+                            ParseErrorKind::NotAllowedHere(super::excerpt(name), section),
+                        ));
+                    }
+                    Some(_) => Expr::Var {
+                        name: base.to_string(),
+                        next,
+                    },
                 }
             }
-        })
+        };
+        // A complete operand: hand it to the operators waiting for it.
+        let finished = loop {
+            match stack.pop() {
+                None => break Some(value),
+                Some(Frame::Not) => value = value.not(),
+                Some(Frame::Binary(op, None)) => {
+                    stack.push(Frame::Binary(op, Some(value)));
+                    break None;
+                }
+                Some(Frame::Binary(op, Some(a))) => value = op(a, value),
+                Some(Frame::Memory(n, mut items)) => {
+                    items.push(value);
+                    if items.len() < n {
+                        stack.push(Frame::Memory(n, items));
+                        break None;
+                    }
+                    buffers.pop();
+                    value = Expr::Memory(items);
+                }
+            }
+        };
+        if let Some(value) = finished {
+            break value;
+        }
+    };
+    if let Some(t) = toks.next() {
+        return Err(err(t.column, ParseErrorKind::Stray(super::excerpt(t.text))));
     }
+    Ok(value)
 }
 
 fn valid_name(name: &str) -> bool {
@@ -257,67 +304,40 @@ pub fn parse(text: &str) -> Result<Spec, ParseError> {
             continue;
         }
         let lead = raw.chars().take_while(|c| c.is_whitespace()).count();
+        let err = |reason| ParseError {
+            line: line_no,
+            column: lead + 1,
+            reason,
+        };
         if line.starts_with('[') {
-            section = Some(Section::from_header(line).ok_or_else(|| ParseError {
-                line: line_no,
-                column: lead + 1,
-                reason: ParseErrorKind::UnknownSection(line.to_string()),
-            })?);
+            section = Some(
+                Section::from_header(line).ok_or_else(|| err(ParseErrorKind::UnknownSection(super::excerpt(line))))?,
+            );
             continue;
         }
         let Some(sec) = section else {
-            return Err(ParseError {
-                line: line_no,
-                column: lead + 1,
-                reason: ParseErrorKind::NoSection,
-            });
+            return Err(err(ParseErrorKind::NoSection));
         };
         match sec {
             Section::Input | Section::Output => {
                 let name = line.to_string();
                 if !valid_name(&name) {
-                    return Err(ParseError {
-                        line: line_no,
-                        column: lead + 1,
-                        reason: ParseErrorKind::BadName(name),
-                    });
+                    return Err(err(ParseErrorKind::BadName(super::excerpt(&name))));
                 }
                 if vars.contains_key(&name) {
-                    return Err(ParseError {
-                        line: line_no,
-                        column: lead + 1,
-                        reason: ParseErrorKind::Duplicate(name),
-                    });
+                    return Err(err(ParseErrorKind::Duplicate(super::excerpt(&name))));
                 }
                 declared.push(name.clone());
                 if sec == Section::Input {
-                    vars.insert(name.clone(), Kind::Input);
+                    vars.insert(name.clone(), VarKind::Input);
                     spec.inputs.push(name);
                 } else {
-                    vars.insert(name.clone(), Kind::Output);
+                    vars.insert(name.clone(), VarKind::Output);
                     spec.outputs.push(name);
                 }
             }
             _ => {
-                let toks = tokens(raw);
-                let end_column = raw.chars().count() + 1;
-                let mut p = FormulaParser {
-                    toks: &toks,
-                    pos: 0,
-                    vars: &vars,
-                    section: sec,
-                    line: line_no,
-                    end_column,
-                    buffers: Vec::new(),
-                };
-                let e = p.parse(0)?;
-                if let Some(t) = toks.get(p.pos) {
-                    return Err(ParseError {
-                        line: line_no,
-                        column: t.column,
-                        reason: ParseErrorKind::Stray(t.text.to_string()),
-                    });
-                }
+                let e = parse_formula(raw, line_no, 1, sec, &|name| vars.get(name).copied())?;
                 if let Some(v) = spec.section_mut(sec) {
                     v.push(e);
                 }
