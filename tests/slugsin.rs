@@ -103,6 +103,73 @@ fn deep_nesting_is_an_error_not_a_crash() {
     let deep = format!("{DECL}[SYS_TRANS]\n{}x\n", "! ".repeat(200_000));
     let e = slugsin::parse(&deep).unwrap_err();
     assert!(matches!(e.reason, ParseErrorKind::TooDeep(_)));
+    // Exactly at the limit is fine, one past it is not: for every kind of operator.
+    let max = slugsin::MAX_DEPTH;
+    for (prefix, suffix) in [("! ", ""), ("& ", " y"), ("$ 1 ", ""), ("^ ", " x'")] {
+        let line = |n: usize| format!("{DECL}[SYS_TRANS]\n{}x{}\n", prefix.repeat(n), suffix.repeat(n));
+        // The parser keeps its own stack: this runs on a test thread's small stack.
+        let s = slugsin::parse(&line(max)).unwrap_or_else(|e| panic!("{prefix:?} × {max}: {e}"));
+        assert_eq!(s.sys_trans[0].depth(), max);
+        let e = slugsin::parse(&line(max + 1)).unwrap_err();
+        assert_eq!(e.reason, ParseErrorKind::TooDeep(max), "{prefix:?}");
+        assert_eq!(
+            (e.line, e.column),
+            (6, 1 + prefix.chars().count() * (max + 1)),
+            "{prefix:?}"
+        );
+    }
+}
+
+/// Tokenizing is linear in the line's length: a line of a million tokens (a memory buffer of
+/// 999,998 elements) parses in well under a second in release builds. Before, every token's
+/// column was counted from the line's start: 0.17 s at 50k tokens, 2.6 s at 200k, about a
+/// minute at 1M.
+#[test]
+fn a_million_tokens_parse_in_linear_time() {
+    let n = 999_998;
+    let mut line = format!("$ {n}");
+    for _ in 0..n - 1 {
+        line.push_str(" x");
+    }
+    line.push_str(" y'");
+    let text = format!("{DECL}[SYS_TRANS]\n{line}\n");
+    let t = std::time::Instant::now();
+    let s = slugsin::parse(&text).unwrap();
+    let secs = t.elapsed().as_secs_f64();
+    assert!(matches!(&s.sys_trans[0], specrepair::spec::Expr::Memory(v) if v.len() == n));
+    assert!(secs < 5.0, "1M tokens took {secs:.2} s");
+    // Positions are still exact at the end of such a line.
+    let e = slugsin::parse(&format!("{DECL}[SYS_TRANS]\n{line} z\n")).unwrap_err();
+    assert_eq!((e.line, e.column), (6, line.chars().count() + 2));
+    assert_eq!(e.reason, ParseErrorKind::Stray("z".into()));
+}
+
+/// Errors quote at most a short excerpt of the offending token, control characters escaped.
+#[test]
+fn errors_quote_short_printable_excerpts() {
+    let huge = "9".repeat(1_000_000);
+    let esc = "\u{1b}]0;pwned\u{7}\u{1b}[2J";
+    let cases = [
+        format!("[SYS_TRANS]\n$ {huge} x\n"),
+        format!("[SYS_TRANS]\nx {huge}\n"),
+        format!("[SYS_TRANS]\n{huge}\n"),
+        format!("[SYS_TRANS]\n& x {esc}\n"),
+        format!("[SYS_TRANS]\n? {esc}\n"),
+        format!("[OUTPUT]\n{esc}{huge}'\n"),
+        format!("[OUTPUT]\ny\n"),
+        format!("[SOMETHING{huge}]\n"),
+        format!("[{esc}]\n"),
+    ];
+    for body in &cases {
+        let Err(e) = slugsin::parse(&format!("{DECL}{body}")) else {
+            panic!("accepted: {}", &body[..60.min(body.len())]);
+        };
+        let e = e.to_string();
+        assert!(e.chars().count() < 160, "{} chars: {}", e.len(), &e[..200.min(e.len())]);
+        assert!(!e.chars().any(char::is_control), "{e:?}");
+    }
+    let e = slugsin::parse(&format!("{DECL}[SYS_TRANS]\nx {}\n", "y".repeat(100))).unwrap_err();
+    assert_eq!(e.reason, ParseErrorKind::Stray(format!("{}…", "y".repeat(40))));
 }
 
 proptest! {

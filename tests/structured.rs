@@ -3,7 +3,7 @@
 
 use proptest::prelude::*;
 use specrepair::spec::structured::{self, ErrorKind};
-use specrepair::spec::{Expr, Section, Spec};
+use specrepair::spec::{Expr, Section, Spec, slugsin};
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
@@ -784,4 +784,178 @@ fn deep_nesting_is_an_error_not_a_crash() {
             .kind,
         ErrorKind::TooLarge | ErrorKind::TooDeep(_)
     ));
+}
+
+// ---------------------------------------------------------------------------------------------
+// What `compile` writes, `synth` reads: structured → slugsin text → slugsin parser
+// ---------------------------------------------------------------------------------------------
+
+/// Compiles `src`, prints the result as slugsin and reads it back with the slugsin parser.
+fn check_reads_back(src: &str) -> Result<(), String> {
+    let spec = structured::parse(src).map_err(|e| format!("compile: {e}"))?;
+    let text = slugsin::write(&spec);
+    let back = slugsin::parse(&text).map_err(|e| format!("slugsin of the compiled text: {e}"))?;
+    if back != spec {
+        return Err("the slugsin read back differs from the compiled spec".into());
+    }
+    Ok(())
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(300))]
+
+    /// Random infix formulas over integers and Booleans in the sections that allow every
+    /// variable: whatever compiles reads back as the same spec.
+    #[test]
+    fn compiled_text_reads_back_as_slugsin(seed in 1u64..) {
+        let mut r = Rng(seed);
+        let mut src = header();
+        for sec in ["[SYS_TRANS]", "[ENV_LIVENESS]", "[SYS_LIVENESS]"] {
+            src += sec;
+            src.push('\n');
+            for _ in 0..1 + r.below(3) {
+                let f = gen_f(&mut r, 5, true);
+                print_f(&f, 0, &mut r, &mut src);
+                src.push('\n');
+            }
+        }
+        check_reads_back(&src).map_err(|e| TestCaseError::fail(format!("{e}\n{src}")))?;
+    }
+}
+
+/// Deep lines: up to the one depth limit everything compiles and reads back; past it `compile`
+/// refuses (the case: a 1500-deep slugsin line that compiled but did not read back).
+#[test]
+fn deep_lines_read_back_or_are_refused() {
+    let max = slugsin::MAX_DEPTH;
+    let hdr = "[INPUT]\na\nx:0...3\n[OUTPUT]\nb\n";
+    let line = |body: String| format!("{hdr}[SYS_TRANS]\n{body}\n");
+    let ok = [
+        line(format!("{}a", "! ".repeat(1500))),
+        line(format!("{}a", "! ".repeat(max))),
+        line(format!("{}a{}", "& ".repeat(max), " b".repeat(max))),
+        line(format!("{}a", "$ 1 ".repeat(max))),
+        line(format!("a{}", " & b".repeat(max))),
+        line(format!("a{}", " | b'".repeat(max / 2))),
+        line(format!("(a{}) -> b", " ^ b".repeat(max - 2))),
+        line(format!("{}a{}", "(".repeat(150), ")".repeat(150))),
+        line(format!("x{} = 3", " + x".repeat(150))),
+        line(format!("x' > x{}", " + 1".repeat(150))),
+        line(format!("{}x = 2", "!".repeat(150))),
+    ];
+    for src in &ok {
+        let shown = &src[hdr.len()..src.len().min(hdr.len() + 60)];
+        check_reads_back(src).unwrap_or_else(|e| panic!("{shown}…: {e}"));
+    }
+    let too_deep = [
+        line(format!("{}a", "! ".repeat(max + 1))),
+        line(format!("{}a{}", "& ".repeat(max + 1), " b".repeat(max + 1))),
+        line(format!("a{}", " & b".repeat(max + 1))),
+        line(format!("(a{}) -> b", " ^ b".repeat(max - 1))),
+        line(format!("!(a{})", " | b".repeat(max))),
+    ];
+    for src in &too_deep {
+        let shown = &src[hdr.len()..src.len().min(hdr.len() + 60)];
+        match structured::parse(src) {
+            Err(e) => assert!(matches!(e.kind, ErrorKind::TooDeep(_)), "{shown}…: {e}"),
+            Ok(_) => panic!("{shown}… compiled although too deep to read back"),
+        }
+    }
+}
+
+/// Every structured file of the corpus: its compiled slugsin reads back.
+#[test]
+fn corpus_compiled_text_reads_back() {
+    let mut paths = Vec::new();
+    files(Path::new(CORPUS), &["structuredslugs", "structureslugs"], &mut paths);
+    assert!(paths.len() >= 10, "only {} structured files", paths.len());
+    for p in &paths {
+        let src = std::fs::read_to_string(p).unwrap();
+        check_reads_back(&src).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// One set of section rules for both formats
+// ---------------------------------------------------------------------------------------------
+
+/// Data-driven: (section, variable as written, allowed?). `a` is an input, `b` an output, `x` an
+/// integer input, `y` an integer output. Each case is checked in an infix line, in a slugsin
+/// line inside structured slugs, and in a slugsin file; all three agree, with one message.
+#[test]
+fn section_rules_are_the_same_in_both_formats() {
+    let cases: &[(&str, &str, bool)] = &[
+        ("ENV_INIT", "a", true),
+        ("ENV_INIT", "a'", false),
+        ("ENV_INIT", "b", false),
+        ("ENV_INIT", "b'", false),
+        ("SYS_INIT", "a", true),
+        ("SYS_INIT", "b", true),
+        ("SYS_INIT", "a'", false),
+        ("SYS_INIT", "b'", false),
+        ("ENV_TRANS", "a'", true),
+        ("ENV_TRANS", "b", true),
+        ("ENV_TRANS", "b'", false),
+        ("SYS_TRANS", "b'", true),
+        ("ENV_LIVENESS", "b'", true),
+        ("SYS_LIVENESS", "a'", true),
+    ];
+    let decl = "[INPUT]\na\nx:0...3\n[OUTPUT]\nb\ny:0...3\n";
+    let slugsin_decl = "[INPUT]\na\nx@0.0.3\nx@1\n[OUTPUT]\nb\ny@0.0.3\ny@1\n";
+    for &(sec, var, ok) in cases {
+        let want = format!("the variable {var} is not allowed in [{sec}]");
+        let int = match var {
+            "a" => "x = 1".to_string(),
+            "a'" => "x' = 1".to_string(),
+            "b" => "y = 1".to_string(),
+            _ => "y' = 1".to_string(),
+        };
+        let bit = |v: &str| v.replace('a', "x@0.0.3").replace('b', "y@0.0.3");
+        let texts = [
+            (
+                format!("{decl}[{sec}]\n(a | !a) & ({var} | !{var})\n"),
+                format!("line 8, column 13: {want}"),
+            ),
+            (
+                format!("{decl}[{sec}]\n| {var} ! {var}\n"),
+                format!("line 8, column 3: {want}"),
+            ),
+            (
+                format!("{decl}[{sec}]\nnext({})\n", var.trim_end_matches('\'')),
+                String::new(),
+            ),
+            (format!("{decl}[{sec}]\n{int}\n"), String::new()),
+            (
+                format!("{slugsin_decl}[{sec}]\n| {} ! {}\n", bit(var), bit(var)),
+                String::new(),
+            ),
+        ];
+        for (k, (src, full)) in texts.iter().enumerate() {
+            let r = if k == 4 {
+                slugsin::parse(src).map(|_| ()).map_err(|e| e.to_string())
+            } else {
+                structured::parse(src).map(|_| ()).map_err(|e| e.to_string())
+            };
+            // `next(v)` is `v'`; an integer comparison mentions the integer's bits.
+            let expect_ok = match k {
+                2 => section_allows_name(sec, var.starts_with('a'), true),
+                _ => ok,
+            };
+            match r {
+                Ok(()) => assert!(expect_ok, "{sec} {var} case {k} accepted:\n{src}"),
+                Err(e) => {
+                    assert!(!expect_ok, "{sec} {var} case {k}: {e}\n{src}");
+                    assert!(e.contains("is not allowed in"), "{sec} {var} case {k}: {e}");
+                    if !full.is_empty() {
+                        assert_eq!(&e, full, "{sec} {var} case {k}");
+                    }
+                }
+            }
+        }
+    }
+}
+
+fn section_allows_name(sec: &str, input: bool, next: bool) -> bool {
+    let s = Section::from_header(&format!("[{sec}]")).unwrap();
+    section_allows(s, input, next)
 }

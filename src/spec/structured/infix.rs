@@ -210,7 +210,7 @@ impl<'a, 'b> Parser<'a, 'b> {
         flatten(&mut items, f);
         while self.eat_any(ops) {
             if items.len() >= MAX_CHAIN {
-                return Err(self.err(ErrorKind::TooDeep(MAX_CHAIN)));
+                return Err(self.err(ErrorKind::TooDeep(MAX_CHAIN - 1)));
             }
             let v = sub(self)?;
             let f = self.want_bool(v)?;

@@ -60,9 +60,9 @@ use declarations::{Decls, Line, range_constraints, split_sections};
 /// chains) before the parser gives up with [`ErrorKind::TooDeep`].
 pub const MAX_NESTING: usize = 200;
 
-/// The longest `&`, `|` or `^` chain on one line; slugs folds it into a tree this deep, which
-/// is as deep as a slugsin line may be.
-const MAX_CHAIN: usize = slugsin::MAX_DEPTH;
+/// The most operands of one `&`, `|` or `^` chain on a line; slugs folds `n` operands into a
+/// tree `n - 1` deep, so the longest chain is as deep as a slugsin line may be.
+const MAX_CHAIN: usize = slugsin::MAX_DEPTH + 1;
 
 /// The largest compiled formula (in syntax-tree nodes) one line may produce.
 const MAX_NODES: usize = 1_000_000;
