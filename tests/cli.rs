@@ -92,6 +92,50 @@ fn parse_errors_name_the_line() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("line 4, column 4: premature end of line"));
 }
 
+/// Hostile input: an error quotes at most a short excerpt of what it read, with control
+/// characters escaped, in `synth`, `compile`, `--start` and `--world` errors alike.
+#[test]
+fn errors_are_short_and_printable() {
+    let d = tmp("hostile");
+    let huge = "7".repeat(1_000_000);
+    let esc = "\u{1b}]0;title\u{7}\u{1b}[2J";
+    let files = [
+        ("a.slugsin", format!("[INPUT]\nx\n[SYS_TRANS]\n& x {huge}{esc}\n")),
+        ("b.slugsin", format!("[INPUT]\nx\n[SYS_TRANS]\n$ {esc}{huge} x\n")),
+        ("c.slugsin", format!("[INPUT]\nx\n[{esc}{huge}]\n")),
+        (
+            "d.structuredslugs",
+            format!("[INPUT]\nx\n[SYS_TRANS]\nx & {huge}{esc}a\n"),
+        ),
+        ("e.structuredslugs", format!("[INPUT]\nx\n[SYS_TRANS]\nx & {esc}\n")),
+        ("f.structuredslugs", format!("[INPUT]\nx\n[SYS_TRANS]\nx = {huge}\n")),
+    ];
+    let mut runs: Vec<(String, Output)> = Vec::new();
+    for (name, text) in &files {
+        let f = d.join(name);
+        std::fs::write(&f, text).unwrap();
+        runs.push((format!("synth {name}"), run(&["synth", f.to_str().unwrap()])));
+        if name.ends_with("structuredslugs") {
+            runs.push((format!("compile {name}"), run(&["compile", f.to_str().unwrap()])));
+        }
+    }
+    let world = d.join("w.toml");
+    std::fs::write(&world, format!("region = \"{}\\u001b[31m\"\n", "r".repeat(100_000))).unwrap();
+    runs.push((
+        "serve --world".into(),
+        run(&["serve", "--world", world.to_str().unwrap()]),
+    ));
+    let bad_start = format!("kib{esc}o");
+    runs.push(("serve --start".into(), run(&["serve", "--start", &bad_start])));
+    for (what, out) in &runs {
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success(), "{what}");
+        assert!(err.starts_with("error: "), "{what}: {}", &err[..err.len().min(300)]);
+        assert!(err.len() < 1_000, "{what}: {} bytes: {}", err.len(), &err[..300]);
+        assert!(!err.trim_end().chars().any(char::is_control), "{what}: {err:?}");
+    }
+}
+
 /// TuLiP 1.4.0: `slugs FILE --explicitStrategy --jsonOutput` (file first), reads `variables`
 /// and `nodes` (`state`, `trans`) from stdout JSON.
 #[test]

@@ -156,7 +156,7 @@ fn errors_quote_short_printable_excerpts() {
         format!("[SYS_TRANS]\n& x {esc}\n"),
         format!("[SYS_TRANS]\n? {esc}\n"),
         format!("[OUTPUT]\n{esc}{huge}'\n"),
-        format!("[OUTPUT]\ny\n"),
+        "[OUTPUT]\ny\n".to_string(),
         format!("[SOMETHING{huge}]\n"),
         format!("[{esc}]\n"),
     ];

@@ -88,6 +88,43 @@ struct ConnectionEntry {
 }
 
 /// 1-based line and column of a byte offset.
+/// The most characters of one quoted value an error message keeps.
+const MAX_QUOTED_CHARS: usize = 40;
+
+/// `message` with every quoted part (`"…"` or `` `…` ``, as serde and our own messages quote
+/// values) cut to [`MAX_QUOTED_CHARS`] characters plus `…`, and control characters escaped.
+fn shorten_quotes(message: &str) -> String {
+    let mut out = String::with_capacity(message.len().min(1024));
+    let mut quote: Option<char> = None;
+    let mut kept = 0;
+    let mut escaped = false;
+    for c in message.chars() {
+        let inside = quote.is_some();
+        let closes = inside && !escaped && Some(c) == quote;
+        escaped = inside && !escaped && c == '\\';
+        if closes {
+            quote = None;
+        } else if !inside && matches!(c, '"' | '`') {
+            quote = Some(c);
+            kept = 0;
+        } else if inside {
+            kept += 1;
+            if kept == MAX_QUOTED_CHARS + 1 {
+                out.push('…');
+            }
+            if kept > MAX_QUOTED_CHARS {
+                continue;
+            }
+        }
+        if c.is_control() {
+            out.extend(c.escape_default());
+        } else {
+            out.push(c);
+        }
+    }
+    out
+}
+
 fn line_column(text: &str, offset: usize) -> (usize, usize) {
     let prefix = text.get(..offset.min(text.len())).unwrap_or(text);
     let line = prefix.matches('\n').count() + 1;
@@ -112,8 +149,18 @@ impl World {
         })
     }
 
-    /// Parse a world from TOML text (the format of [`World::load`]).
+    /// Parse a world from TOML text (the format of [`World::load`]). Values from the file that
+    /// an error quotes are shortened to 40 characters, control characters escaped.
     pub fn from_toml(text: &str) -> Result<World, WorldError> {
+        World::from_toml_unquoted(text).map_err(|e| match e {
+            WorldError::Invalid { reason } => WorldError::Invalid {
+                reason: shorten_quotes(&reason),
+            },
+            other => other,
+        })
+    }
+
+    fn from_toml_unquoted(text: &str) -> Result<World, WorldError> {
         let file: WorldFile = toml::from_str(text).map_err(|e| {
             let reason = match e.span() {
                 Some(span) => {

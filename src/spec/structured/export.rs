@@ -8,13 +8,13 @@ use crate::spec::ast::{Expr, Section, Spec};
 /// Prints a [`Spec`] as readable `.structuredslugs`.
 ///
 /// Variables are declared as Booleans, except that a run of bit variables `x@0.MIN.MAX`, `x@1`,
-/// …, as [`compile`] produces them, is declared again as the integer `x:MIN...MAX` (and the range
+/// …, as [`compile`](super::compile) produces them, is declared again as the integer `x:MIN...MAX` (and the range
 /// constraints `compile` would add for it are left out, since compiling adds them back). Each
 /// formula is printed in infix with primes for next-state variables and parentheses only where
 /// slugs' precedence needs them, memory buffers expanded inline; a formula that mentions a name
 /// the infix lexer cannot read back (e.g. `x@0.-2.5`, or a keyword such as `X`) is printed in
 /// slugsin (Polish) notation instead, which the compiler passes through. Compiling the result
-/// with [`parse`] gives an equivalent specification (the same formulas up to associativity of
+/// with [`parse`](super::parse) gives an equivalent specification (the same formulas up to associativity of
 /// `&`, `|`, `^` and the expansion of memory buffers).
 pub fn write(spec: &Spec) -> String {
     let mut spec = spec.clone();
