@@ -347,6 +347,35 @@ fn solves_under_a_memory_ulimit() {
     assert!(String::from_utf8_lossy(&out.stdout).contains("done"), "{err}");
 }
 
+/// `--timeLimit` counts from the start: reading a 16 MB file (a buffer of 8 M elements, about
+/// 4 s to read and solve) is inside it, so a 0.3 s limit ends the run within the watchdog's grace.
+#[test]
+fn time_limit_covers_parsing() {
+    let d = tmp("parse-limit");
+    let f = d.join("huge.slugsin");
+    let n = 8_000_000;
+    let mut text = format!("[INPUT]\nx\n[OUTPUT]\ny\n[SYS_TRANS]\n$ {n}");
+    text.reserve(2 * n + 8);
+    for _ in 0..n - 1 {
+        text.push_str(" x");
+    }
+    text.push_str(" y\n");
+    std::fs::write(&f, text).unwrap();
+    let t0 = std::time::Instant::now();
+    let out = run(&["synth", "--timeLimit", "0.3", f.to_str().unwrap()]);
+    let secs = t0.elapsed().as_secs_f64();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success(), "{err}");
+    assert!(err.contains("budget exceeded (Time)"), "{err}");
+    assert!(secs < 2.0, "a 0.3 s limit ended after {secs:.1} s");
+    // A limit that is no number of seconds is an error, not a panic.
+    for bad in ["-1", "NaN", "1e300"] {
+        let out = run(&["synth", &format!("--timeLimit={bad}"), f.to_str().unwrap()]);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success() && err.contains("--timeLimit must be"), "{bad}: {err}");
+    }
+}
+
 /// The shim puts specrepair where TuLiP and LTLMoP look for slugs and its compiler.
 #[test]
 fn slugs_shim_launchers_work() {
