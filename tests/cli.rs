@@ -372,7 +372,10 @@ fn time_limit_covers_parsing() {
     for bad in ["-1", "NaN", "1e300"] {
         let out = run(&["synth", &format!("--timeLimit={bad}"), f.to_str().unwrap()]);
         let err = String::from_utf8_lossy(&out.stderr);
-        assert!(!out.status.success() && err.contains("--timeLimit must be"), "{bad}: {err}");
+        assert!(
+            !out.status.success() && err.contains("--timeLimit must be"),
+            "{bad}: {err}"
+        );
     }
 }
 

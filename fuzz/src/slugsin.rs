@@ -1,0 +1,8 @@
+//! AFL target: the `.slugsin` reader (see `tests/fuzz_checks` for what each input must satisfy).
+
+#[path = "../../tests/fuzz_checks/mod.rs"]
+mod checks;
+
+fn main() {
+    afl::fuzz!(|data: &[u8]| checks::slugsin(data));
+}

@@ -1,0 +1,9 @@
+//! AFL target: the structured slugs compiler and the round trip through slugsin (see
+//! `tests/fuzz_checks` for what each input must satisfy).
+
+#[path = "../../tests/fuzz_checks/mod.rs"]
+mod checks;
+
+fn main() {
+    afl::fuzz!(|data: &[u8]| checks::structured(data));
+}
