@@ -20,9 +20,12 @@ fn inputs(dir: &str) -> Vec<(String, Vec<u8>)> {
     out
 }
 
+/// A fuzz target's check: panics on a finding.
+type Check = fn(&[u8]);
+
 #[test]
 fn seeds_and_regressions_pass_the_fuzz_checks() {
-    let targets: [(&str, fn(&[u8])); 2] = [
+    let targets: [(&str, Check); 2] = [
         ("slugsin", fuzz_checks::slugsin),
         ("structured", fuzz_checks::structured),
     ];
