@@ -959,3 +959,20 @@ fn section_allows_name(sec: &str, input: bool, next: bool) -> bool {
     let s = Section::from_header(&format!("[{sec}]")).unwrap();
     section_allows(s, input, next)
 }
+
+/// The exporter's text compiles again also for formulas nested deeper than infix allows: those
+/// lines are printed in slugsin notation (found by the `structured` fuzz target's check).
+#[test]
+fn write_of_deep_formulas_compiles_again() {
+    let hdr = "[INPUT]\na\n[OUTPUT]\nb\n[SYS_TRANS]\n";
+    for body in [
+        format!("{}a", "! ".repeat(structured::MAX_NESTING + 1)),
+        format!("{}a{}", "& ! ".repeat(300), " b".repeat(300)),
+        format!("{}a", "! ".repeat(5_000)),
+    ] {
+        let spec = structured::parse(&format!("{hdr}{body}\n")).unwrap();
+        let text = structured::write(&spec);
+        let back = structured::parse(&text).unwrap_or_else(|e| panic!("{}…: {e}", &body[..40]));
+        assert_eq!(back, spec);
+    }
+}

@@ -1,8 +1,8 @@
 //! The exporter: a [`Spec`] printed back as readable structured slugs.
 
-use super::MAX_BITS;
 use super::declarations::{IntVar, is_declarable, range_constraints};
 use super::lexer::is_identifier;
+use super::{MAX_BITS, MAX_NESTING};
 use crate::spec::ast::{Expr, Section, Spec};
 
 /// Prints a [`Spec`] as readable `.structuredslugs`.
@@ -12,8 +12,8 @@ use crate::spec::ast::{Expr, Section, Spec};
 /// constraints `compile` would add for it are left out, since compiling adds them back). Each
 /// formula is printed in infix with primes for next-state variables and parentheses only where
 /// slugs' precedence needs them, memory buffers expanded inline; a formula that mentions a name
-/// the infix lexer cannot read back (e.g. `x@0.-2.5`, or a keyword such as `X`) is printed in
-/// slugsin (Polish) notation instead, which the compiler passes through. Compiling the result
+/// the infix lexer cannot read back (e.g. `x@0.-2.5`, or a keyword such as `X`), or that nests
+/// deeper than [`MAX_NESTING`](super::MAX_NESTING), is printed in slugsin (Polish) notation instead, which the compiler passes through. Compiling the result
 /// with [`parse`](super::parse) gives an equivalent specification (the same formulas up to associativity of
 /// `&`, `|`, `^` and the expansion of memory buffers).
 pub fn write(spec: &Spec) -> String {
@@ -66,10 +66,14 @@ pub fn write(spec: &Spec) -> String {
         out.push_str(sec.header());
         out.push('\n');
         for e in lines {
-            if all_names(e, &|n| is_identifier(n)) && expanded_size(e, &[]) <= MAX_INLINE {
-                infix(&expand(e, &[]), 0, &mut out);
-            } else {
-                polish(e, &mut out);
+            let inline = (all_names(e, &|n| is_identifier(n)) && expanded_size(e, &[]) <= MAX_INLINE)
+                .then(|| expand(e, &[]))
+                // Printed infix nests no deeper than the formula; deeper than the infix parser
+                // reads, the line stays in slugsin notation.
+                .filter(|x| x.depth() <= MAX_NESTING);
+            match inline {
+                Some(x) => infix(&x, 0, &mut out),
+                None => polish(e, &mut out),
             }
             out.push('\n');
         }

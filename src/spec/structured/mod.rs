@@ -14,7 +14,12 @@
 //!   comments; a trailing comment is accepted here as an extension).
 //! * Declarations: one per line, `name` for a Boolean, `name:MIN...MAX` for a bounded integer.
 //! * Formula lines that are already valid slugsin (Polish notation, or any line containing a
-//!   `$` token) are taken as slugsin, as slugs' compiler does; every other line is infix.
+//!   `$` token) are taken as slugsin, as slugs' compiler does, and read by [`slugsin`]'s own
+//!   expression parser; every other line is infix.
+//! * Both kinds of line follow slugs' section rules (those of `.slugsin`): `[ENV_INIT]` mentions
+//!   only current inputs, `[SYS_INIT]` no next-state variable, `[ENV_TRANS]` no next output.
+//! * No compiled line is deeper than [`slugsin::MAX_DEPTH`], so the slugsin that
+//!   `specrepair compile` prints is always read back by `specrepair synth`.
 //! * Infix precedence, loosest first (all binary operators left-associative, as in slugs'
 //!   LR grammar): `<->` (also `<-->`), `->` (also `-->`), `^`, `|` (also `||`, `\/`),
 //!   `&` (also `&&`, `/\`), the unary operators `!`/`~` and `next`/`X`/`()`, then the
