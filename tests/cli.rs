@@ -92,6 +92,33 @@ fn parse_errors_name_the_line() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("line 4, column 4: premature end of line"));
 }
 
+/// The three section-rule cases fuzzing found: `synth X.structuredslugs` accepted them while
+/// `compile` + `synth` rejected them. Now both reject them, with the same message.
+#[test]
+fn section_rules_are_the_same_for_synth_and_compile() {
+    let d = tmp("sections");
+    let cases = [
+        ("[SYS_INIT]\nx' | y\n", "the variable x' is not allowed in [SYS_INIT]"),
+        ("[ENV_TRANS]\ny' | x\n", "the variable y' is not allowed in [ENV_TRANS]"),
+        ("[ENV_INIT]\ny\n", "the variable y is not allowed in [ENV_INIT]"),
+    ];
+    for (k, (body, want)) in cases.iter().enumerate() {
+        let f = d.join(format!("case{k}.structuredslugs"));
+        std::fs::write(&f, format!("[INPUT]\nx\n[OUTPUT]\ny\n{body}")).unwrap();
+        let f = f.to_str().unwrap();
+        let (synth, compile) = (run(&["synth", f]), run(&["compile", f]));
+        let message = |o: &Output| String::from_utf8_lossy(&o.stderr).trim_end().to_string();
+        assert!(!synth.status.success() && !compile.status.success(), "{body}");
+        assert!(
+            message(&synth).ends_with(&format!("line 6, column 1: {want}")),
+            "{}",
+            message(&synth)
+        );
+        assert_eq!(message(&synth), message(&compile));
+        assert!(compile.stdout.is_empty());
+    }
+}
+
 /// Hostile input: an error quotes at most a short excerpt of what it read, with control
 /// characters escaped, in `synth`, `compile`, `--start` and `--world` errors alike.
 #[test]
