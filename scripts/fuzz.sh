@@ -19,7 +19,7 @@ for t in $targets; do
     # Resume where an earlier run stopped, if there is one.
     input="seeds/$t"
     [ -d "out/$t/default/queue" ] && input=-
-    AFL_SKIP_CPUFREQ=1 AFL_I_DONT_CARE_ABOUT_MISSING_CRASHES=1 AFL_NO_UI=1 \
+    AFL_SKIP_CPUFREQ=1 AFL_I_DONT_CARE_ABOUT_MISSING_CRASHES=1 AFL_NO_UI=1 AFL_NO_AFFINITY=1 \
         cargo afl fuzz -V "$secs" -i "$input" -o "out/$t" "target/release/$t" >"out/$t.log" 2>&1 || true
     stats="out/$t/default/fuzzer_stats"
     if [ -f "$stats" ]; then

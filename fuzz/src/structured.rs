@@ -2,6 +2,7 @@
 //! `tests/fuzz_checks` for what each input must satisfy).
 
 #[path = "../../tests/fuzz_checks/mod.rs"]
+#[allow(dead_code)] // each target uses one of the checks
 mod checks;
 
 fn main() {
