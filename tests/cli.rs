@@ -92,6 +92,77 @@ fn parse_errors_name_the_line() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("line 4, column 4: premature end of line"));
 }
 
+/// The three section-rule cases fuzzing found: `synth X.structuredslugs` accepted them while
+/// `compile` + `synth` rejected them. Now both reject them, with the same message.
+#[test]
+fn section_rules_are_the_same_for_synth_and_compile() {
+    let d = tmp("sections");
+    let cases = [
+        ("[SYS_INIT]\nx' | y\n", "the variable x' is not allowed in [SYS_INIT]"),
+        ("[ENV_TRANS]\ny' | x\n", "the variable y' is not allowed in [ENV_TRANS]"),
+        ("[ENV_INIT]\ny\n", "the variable y is not allowed in [ENV_INIT]"),
+    ];
+    for (k, (body, want)) in cases.iter().enumerate() {
+        let f = d.join(format!("case{k}.structuredslugs"));
+        std::fs::write(&f, format!("[INPUT]\nx\n[OUTPUT]\ny\n{body}")).unwrap();
+        let f = f.to_str().unwrap();
+        let (synth, compile) = (run(&["synth", f]), run(&["compile", f]));
+        let message = |o: &Output| String::from_utf8_lossy(&o.stderr).trim_end().to_string();
+        assert!(!synth.status.success() && !compile.status.success(), "{body}");
+        assert!(
+            message(&synth).ends_with(&format!("line 6, column 1: {want}")),
+            "{}",
+            message(&synth)
+        );
+        assert_eq!(message(&synth), message(&compile));
+        assert!(compile.stdout.is_empty());
+    }
+}
+
+/// Hostile input: an error quotes at most a short excerpt of what it read, with control
+/// characters escaped, in `synth`, `compile`, `--start` and `--world` errors alike.
+#[test]
+fn errors_are_short_and_printable() {
+    let d = tmp("hostile");
+    let huge = "7".repeat(1_000_000);
+    let esc = "\u{1b}]0;title\u{7}\u{1b}[2J";
+    let files = [
+        ("a.slugsin", format!("[INPUT]\nx\n[SYS_TRANS]\n& x {huge}{esc}\n")),
+        ("b.slugsin", format!("[INPUT]\nx\n[SYS_TRANS]\n$ {esc}{huge} x\n")),
+        ("c.slugsin", format!("[INPUT]\nx\n[{esc}{huge}]\n")),
+        (
+            "d.structuredslugs",
+            format!("[INPUT]\nx\n[SYS_TRANS]\nx & {huge}{esc}a\n"),
+        ),
+        ("e.structuredslugs", format!("[INPUT]\nx\n[SYS_TRANS]\nx & {esc}\n")),
+        ("f.structuredslugs", format!("[INPUT]\nx\n[SYS_TRANS]\nx = {huge}\n")),
+    ];
+    let mut runs: Vec<(String, Output)> = Vec::new();
+    for (name, text) in &files {
+        let f = d.join(name);
+        std::fs::write(&f, text).unwrap();
+        runs.push((format!("synth {name}"), run(&["synth", f.to_str().unwrap()])));
+        if name.ends_with("structuredslugs") {
+            runs.push((format!("compile {name}"), run(&["compile", f.to_str().unwrap()])));
+        }
+    }
+    let world = d.join("w.toml");
+    std::fs::write(&world, format!("region = \"{}\\u001b[31m\"\n", "r".repeat(100_000))).unwrap();
+    runs.push((
+        "serve --world".into(),
+        run(&["serve", "--world", world.to_str().unwrap()]),
+    ));
+    let bad_start = format!("kib{esc}o");
+    runs.push(("serve --start".into(), run(&["serve", "--start", &bad_start])));
+    for (what, out) in &runs {
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success(), "{what}");
+        assert!(err.starts_with("error: "), "{what}: {}", &err[..err.len().min(300)]);
+        assert!(err.len() < 1_000, "{what}: {} bytes: {}", err.len(), &err[..300]);
+        assert!(!err.trim_end().chars().any(char::is_control), "{what}: {err:?}");
+    }
+}
+
 /// TuLiP 1.4.0: `slugs FILE --explicitStrategy --jsonOutput` (file first), reads `variables`
 /// and `nodes` (`state`, `trans`) from stdout JSON.
 #[test]
@@ -264,6 +335,77 @@ fn time_limit_is_hard() {
     assert!(secs < 5.0, "a 1.5 s limit ended after {secs:.1} s");
 }
 
+/// Under a memory ulimit the solver's thread pool cannot have oxidd's 1 GiB worker stacks: the
+/// solver falls back to smaller stacks instead of panicking ("could not build thread pool").
+#[test]
+fn solves_under_a_memory_ulimit() {
+    let f = corpus("examples/firefighting.slugsin");
+    for (args, want) in [
+        (
+            format!("synth '{}'", f.display()),
+            "RESULT: Specification is realizable.",
+        ),
+        (
+            format!("synth --threads 2 '{}'", f.display()),
+            "RESULT: Specification is realizable.",
+        ),
+    ] {
+        let out = Command::new("sh")
+            .arg("-c")
+            .arg(format!("ulimit -v 600000 && exec '{BIN}' {args}"))
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(!err.contains("panicked"), "{args}: {err}");
+        assert!(out.status.success() && err.contains(want), "{args}: {err}");
+    }
+    let mut child = Command::new("sh")
+        .arg("-c")
+        .arg(format!("ulimit -v 1500000 && exec '{BIN}' serve"))
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    child.stdin.take().unwrap().write_all(b"go to kibo\n").unwrap();
+    let out = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success() && !err.contains("panicked"), "{err}");
+    assert!(String::from_utf8_lossy(&out.stdout).contains("done"), "{err}");
+}
+
+/// `--timeLimit` counts from the start: reading a 16 MB file (a buffer of 8 M elements, about
+/// 4 s to read and solve) is inside it, so a 0.3 s limit ends the run within the watchdog's grace.
+#[test]
+fn time_limit_covers_parsing() {
+    let d = tmp("parse-limit");
+    let f = d.join("huge.slugsin");
+    let n = 8_000_000;
+    let mut text = format!("[INPUT]\nx\n[OUTPUT]\ny\n[SYS_TRANS]\n$ {n}");
+    text.reserve(2 * n + 8);
+    for _ in 0..n - 1 {
+        text.push_str(" x");
+    }
+    text.push_str(" y\n");
+    std::fs::write(&f, text).unwrap();
+    let t0 = std::time::Instant::now();
+    let out = run(&["synth", "--timeLimit", "0.3", f.to_str().unwrap()]);
+    let secs = t0.elapsed().as_secs_f64();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success(), "{err}");
+    assert!(err.contains("budget exceeded (Time)"), "{err}");
+    assert!(secs < 2.0, "a 0.3 s limit ended after {secs:.1} s");
+    // A limit that is no number of seconds is an error, not a panic.
+    for bad in ["-1", "NaN", "1e300"] {
+        let out = run(&["synth", &format!("--timeLimit={bad}"), f.to_str().unwrap()]);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(
+            !out.status.success() && err.contains("--timeLimit must be"),
+            "{bad}: {err}"
+        );
+    }
+}
+
 /// The shim puts specrepair where TuLiP and LTLMoP look for slugs and its compiler.
 #[test]
 fn slugs_shim_launchers_work() {
@@ -289,6 +431,146 @@ fn slugs_shim_launchers_work() {
     assert!(Path::new(&compiled).exists());
     let out = Command::new(&slugs).arg(&compiled).output().unwrap();
     assert!(String::from_utf8_lossy(&out.stderr).contains("RESULT: Specification is realizable."));
+}
+
+/// Structured slugs text exactly as TuLiP 1.4.0 writes it (`_to_slugs`): `name: MIN...MAX`
+/// declarations with a blank after the colon, parenthesised infix formulas, and an empty
+/// `[ENV_TRANS]` followed directly by the next header.
+const TULIP_TEXT: &str = "[INPUT]
+x: 0...3
+park
+
+[OUTPUT]
+loc: 0...3
+home
+
+[ENV_INIT]
+(x = 0) & (! park)
+[SYS_INIT]
+(loc = 0) & (home)
+[ENV_TRANS]
+[ENV_LIVENESS]
+(park)
+[SYS_TRANS]
+((loc = 0) -> ((loc' = 0) | (loc' = 1))) & ((loc = 1) -> ((loc' = 0) | (loc' = 2))) & ((loc = 2) -> ((loc' = 1) | (loc' = 3))) & ((loc = 3) -> (loc' = 2))
+(home <-> (loc = 0)) & ((x = 3) -> X (loc != 3))
+[SYS_LIVENESS]
+(loc = 3) | (x = 3)
+(home)
+";
+
+/// TuLiP writes its structured slugs to an extension-less temp file, runs
+/// `python <slugs>/../tools/StructuredSlugsParser/compiler.py FILE` and then
+/// `slugs --explicitStrategy --jsonOutput` on what the compiler printed: through the shim.
+#[test]
+fn slugs_shim_serves_tulip() {
+    let d = tmp("shim-tulip");
+    assert!(run(&["slugs-shim", d.to_str().unwrap()]).status.success());
+    let slugs = d.join("bin/slugs");
+    let compiler = d.join("bin/../tools/StructuredSlugsParser/compiler.py");
+    let spec = d.join("tmpab12cd34");
+    std::fs::write(&spec, TULIP_TEXT).unwrap();
+    let out = Command::new("python3").arg(&compiler).arg(&spec).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let slugsin = String::from_utf8(out.stdout).unwrap();
+    for bit in ["x@0.0.3", "x@1", "loc@0.0.3", "loc@1"] {
+        assert!(slugsin.lines().any(|l| l == bit), "{bit} not declared in\n{slugsin}");
+    }
+    let compiled = d.join("tmpef56gh78");
+    std::fs::write(&compiled, &slugsin).unwrap();
+    let out = Command::new(&slugs)
+        .arg("--explicitStrategy")
+        .arg("--jsonOutput")
+        .arg(&compiled)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{err}");
+    assert!(err.contains("RESULT: Specification is realizable."), "{err}");
+    let j: serde_json::Value = serde_json::from_slice(&out.stdout).expect("stdout is JSON");
+    let vars: Vec<&str> = j["variables"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_str().unwrap())
+        .collect();
+    assert_eq!(vars, ["x@0.0.3", "x@1", "park", "loc@0.0.3", "loc@1", "home"]);
+    let nodes = j["nodes"].as_object().unwrap();
+    assert!(!nodes.is_empty());
+    for n in nodes.values() {
+        let state: Vec<u64> = n["state"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|b| b.as_u64().unwrap())
+            .collect();
+        // Every state keeps the system's promise `home <-> loc = 0`.
+        let loc = state[3] + 2 * state[4];
+        assert_eq!(state[5] == 1, loc == 0, "{state:?}");
+        for t in n["trans"].as_array().unwrap() {
+            assert!(nodes.contains_key(&t.as_u64().unwrap().to_string()));
+        }
+    }
+    // Imported as a module (as a tool that calls `performConversion` would), the launcher
+    // does not replace the importing process.
+    let out = Command::new("python3")
+        .arg("-c")
+        .arg("import sys; sys.path.insert(0, sys.argv[1]); import compiler; print('still here')")
+        .arg(compiler.parent().unwrap())
+        .output()
+        .unwrap();
+    assert_eq!(String::from_utf8_lossy(&out.stdout).trim(), "still here");
+}
+
+/// `synth` picks the format from the extension unless `--structured` or `--slugsin` says.
+#[test]
+fn synth_format_flags_override_the_extension() {
+    let d = tmp("formats");
+    let structured = std::fs::read_to_string(corpus("examples/water_reservoir.structuredslugs")).unwrap();
+    let bare_structured = d.join("reservoir");
+    let named_slugsin = d.join("reservoir.slugsin");
+    // Compiled slugsin declares `x@0.MIN.MAX` bits, names structured slugs refuses.
+    let slugsin_named_structured = d.join("compiled.structuredslugs");
+    std::fs::write(&bare_structured, &structured).unwrap();
+    std::fs::write(&named_slugsin, &structured).unwrap();
+    let slugsin = run(&["compile", bare_structured.to_str().unwrap()]).stdout;
+    assert!(String::from_utf8_lossy(&slugsin).contains("@0."));
+    std::fs::write(&slugsin_named_structured, &slugsin).unwrap();
+    let p = |f: &Path| f.to_str().unwrap().to_string();
+    let cases: Vec<(Vec<String>, &str)> = vec![
+        (vec![p(&bare_structured)], "invalid variable name"),
+        (
+            vec!["--structured".into(), p(&bare_structured)],
+            "RESULT: Specification is realizable.",
+        ),
+        (
+            vec!["--structured".into(), p(&named_slugsin)],
+            "RESULT: Specification is realizable.",
+        ),
+        (vec![p(&named_slugsin)], "invalid variable name"),
+        (
+            vec!["--slugsin".into(), p(&slugsin_named_structured)],
+            "RESULT: Specification is realizable.",
+        ),
+        (vec![p(&slugsin_named_structured)], "must not contain"),
+        (
+            vec!["--slugsin".into(), "--structured".into(), p(&named_slugsin)],
+            "cannot be used with",
+        ),
+    ];
+    for (args, want) in cases {
+        let out = Command::new(BIN).arg("synth").args(&args).output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains(want), "{args:?}: {err}");
+        assert_eq!(out.status.success(), want.starts_with("RESULT"), "{args:?}: {err}");
+    }
+    // `compile` reads structured slugs whatever the name.
+    let out = run(&["compile", &p(&named_slugsin)]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert_eq!(
+        String::from_utf8(out.stdout).unwrap(),
+        String::from_utf8(run(&["compile", &p(&bare_structured)]).stdout).unwrap()
+    );
 }
 
 #[test]

@@ -3,7 +3,7 @@
 
 use proptest::prelude::*;
 use specrepair::spec::structured::{self, ErrorKind};
-use specrepair::spec::{Expr, Section, Spec};
+use specrepair::spec::{Expr, Section, Spec, slugsin};
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
@@ -581,24 +581,44 @@ fn errors_carry_positions() {
 const RT_IN: [&str; 3] = ["a", "b", "c"];
 const RT_OUT: [&str; 2] = ["d", "e"];
 
-fn gen_expr(r: &mut Rng, depth: u32, mem: usize) -> Expr {
+/// slugs' section rules, written out independently of the parsers: may a formula in `sec`
+/// mention an input (`input`) or output, current or next?
+fn section_allows(sec: Section, input: bool, next: bool) -> bool {
+    match sec {
+        Section::EnvInit => input && !next,
+        Section::SysInit => !next,
+        Section::EnvTrans => input || !next,
+        _ => true,
+    }
+}
+
+fn gen_expr(r: &mut Rng, sec: Section, depth: u32, mem: usize) -> Expr {
     let k = if depth == 0 { r.below(4) } else { r.below(9) };
     match k {
         0 if mem > 0 => Expr::Recall(r.below(mem as u64) as usize),
         0 | 1 => {
             let names: Vec<&str> = RT_IN.iter().chain(RT_OUT.iter()).copied().collect();
-            let n = names[r.below(5) as usize];
-            if r.below(2) == 0 { Expr::var(n) } else { Expr::next(n) }
+            let mut i = r.below(5) as usize;
+            let mut next = r.below(2) == 1;
+            if !section_allows(sec, i < RT_IN.len(), next) {
+                // Every section allows the current state of an input.
+                (i, next) = (i % RT_IN.len(), false);
+            }
+            if next {
+                Expr::next(names[i])
+            } else {
+                Expr::var(names[i])
+            }
         }
         2 => Expr::True,
         3 => Expr::False,
-        4 => gen_expr(r, depth - 1, mem).not(),
-        5 => gen_expr(r, depth - 1, mem).and(gen_expr(r, depth - 1, mem)),
-        6 => gen_expr(r, depth - 1, mem).or(gen_expr(r, depth - 1, mem)),
-        7 => gen_expr(r, depth - 1, mem).xor(gen_expr(r, depth - 1, mem)),
+        4 => gen_expr(r, sec, depth - 1, mem).not(),
+        5 => gen_expr(r, sec, depth - 1, mem).and(gen_expr(r, sec, depth - 1, mem)),
+        6 => gen_expr(r, sec, depth - 1, mem).or(gen_expr(r, sec, depth - 1, mem)),
+        7 => gen_expr(r, sec, depth - 1, mem).xor(gen_expr(r, sec, depth - 1, mem)),
         _ => {
             let n = 1 + r.below(3) as usize;
-            Expr::Memory((0..n).map(|i| gen_expr(r, depth - 1, i)).collect())
+            Expr::Memory((0..n).map(|i| gen_expr(r, sec, depth - 1, i)).collect())
         }
     }
 }
@@ -616,7 +636,7 @@ proptest! {
         };
         for sec in &Section::ALL[2..] {
             for _ in 0..r.below(3) {
-                let e = gen_expr(&mut r, 4, 0);
+                let e = gen_expr(&mut r, *sec, 4, 0);
                 spec.section_mut(*sec).unwrap().push(e);
             }
         }
@@ -764,4 +784,195 @@ fn deep_nesting_is_an_error_not_a_crash() {
             .kind,
         ErrorKind::TooLarge | ErrorKind::TooDeep(_)
     ));
+}
+
+// ---------------------------------------------------------------------------------------------
+// What `compile` writes, `synth` reads: structured → slugsin text → slugsin parser
+// ---------------------------------------------------------------------------------------------
+
+/// Compiles `src`, prints the result as slugsin and reads it back with the slugsin parser.
+fn check_reads_back(src: &str) -> Result<(), String> {
+    let spec = structured::parse(src).map_err(|e| format!("compile: {e}"))?;
+    let text = slugsin::write(&spec);
+    let back = slugsin::parse(&text).map_err(|e| format!("slugsin of the compiled text: {e}"))?;
+    if back != spec {
+        return Err("the slugsin read back differs from the compiled spec".into());
+    }
+    Ok(())
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(300))]
+
+    /// Random infix formulas over integers and Booleans in the sections that allow every
+    /// variable: whatever compiles reads back as the same spec.
+    #[test]
+    fn compiled_text_reads_back_as_slugsin(seed in 1u64..) {
+        let mut r = Rng(seed);
+        let mut src = header();
+        for sec in ["[SYS_TRANS]", "[ENV_LIVENESS]", "[SYS_LIVENESS]"] {
+            src += sec;
+            src.push('\n');
+            for _ in 0..1 + r.below(3) {
+                let f = gen_f(&mut r, 5, true);
+                print_f(&f, 0, &mut r, &mut src);
+                src.push('\n');
+            }
+        }
+        check_reads_back(&src).map_err(|e| TestCaseError::fail(format!("{e}\n{src}")))?;
+    }
+}
+
+/// Deep lines: up to the one depth limit everything compiles and reads back; past it `compile`
+/// refuses (the case: a 1500-deep slugsin line that compiled but did not read back).
+#[test]
+fn deep_lines_read_back_or_are_refused() {
+    let max = slugsin::MAX_DEPTH;
+    let hdr = "[INPUT]\na\nx:0...3\n[OUTPUT]\nb\n";
+    let line = |body: String| format!("{hdr}[SYS_TRANS]\n{body}\n");
+    let ok = [
+        line(format!("{}a", "! ".repeat(1500))),
+        line(format!("{}a", "! ".repeat(max))),
+        line(format!("{}a{}", "& ".repeat(max), " b".repeat(max))),
+        line(format!("{}a", "$ 1 ".repeat(max))),
+        line(format!("a{}", " & b".repeat(max))),
+        line(format!("a{}", " | b'".repeat(max / 2))),
+        line(format!("(a{}) -> b", " ^ b".repeat(max - 2))),
+        line(format!("{}a{}", "(".repeat(150), ")".repeat(150))),
+        line(format!("x{} = 3", " + x".repeat(150))),
+        line(format!("x' > x{}", " + 1".repeat(150))),
+        line(format!("{}x = 2", "!".repeat(150))),
+    ];
+    for src in &ok {
+        let shown = &src[hdr.len()..src.len().min(hdr.len() + 60)];
+        check_reads_back(src).unwrap_or_else(|e| panic!("{shown}…: {e}"));
+    }
+    let too_deep = [
+        line(format!("{}a", "! ".repeat(max + 1))),
+        line(format!("{}a{}", "& ".repeat(max + 1), " b".repeat(max + 1))),
+        line(format!("a{}", " & b".repeat(max + 1))),
+        line(format!("(a{}) -> b", " ^ b".repeat(max - 1))),
+        line(format!("!(a{})", " | b".repeat(max))),
+    ];
+    for src in &too_deep {
+        let shown = &src[hdr.len()..src.len().min(hdr.len() + 60)];
+        match structured::parse(src) {
+            Err(e) => assert!(matches!(e.kind, ErrorKind::TooDeep(_)), "{shown}…: {e}"),
+            Ok(_) => panic!("{shown}… compiled although too deep to read back"),
+        }
+    }
+}
+
+/// Every structured file of the corpus: its compiled slugsin reads back.
+#[test]
+fn corpus_compiled_text_reads_back() {
+    let mut paths = Vec::new();
+    files(Path::new(CORPUS), &["structuredslugs", "structureslugs"], &mut paths);
+    assert!(paths.len() >= 10, "only {} structured files", paths.len());
+    for p in &paths {
+        let src = std::fs::read_to_string(p).unwrap();
+        check_reads_back(&src).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// One set of section rules for both formats
+// ---------------------------------------------------------------------------------------------
+
+/// Data-driven: (section, variable as written, allowed?). `a` is an input, `b` an output, `x` an
+/// integer input, `y` an integer output. Each case is checked in an infix line, in a slugsin
+/// line inside structured slugs, and in a slugsin file; all three agree, with one message.
+#[test]
+fn section_rules_are_the_same_in_both_formats() {
+    let cases: &[(&str, &str, bool)] = &[
+        ("ENV_INIT", "a", true),
+        ("ENV_INIT", "a'", false),
+        ("ENV_INIT", "b", false),
+        ("ENV_INIT", "b'", false),
+        ("SYS_INIT", "a", true),
+        ("SYS_INIT", "b", true),
+        ("SYS_INIT", "a'", false),
+        ("SYS_INIT", "b'", false),
+        ("ENV_TRANS", "a'", true),
+        ("ENV_TRANS", "b", true),
+        ("ENV_TRANS", "b'", false),
+        ("SYS_TRANS", "b'", true),
+        ("ENV_LIVENESS", "b'", true),
+        ("SYS_LIVENESS", "a'", true),
+    ];
+    let decl = "[INPUT]\na\nx:0...3\n[OUTPUT]\nb\ny:0...3\n";
+    let slugsin_decl = "[INPUT]\na\nx@0.0.3\nx@1\n[OUTPUT]\nb\ny@0.0.3\ny@1\n";
+    for &(sec, var, ok) in cases {
+        let want = format!("the variable {var} is not allowed in [{sec}]");
+        let int = match var {
+            "a" => "x = 1".to_string(),
+            "a'" => "x' = 1".to_string(),
+            "b" => "y = 1".to_string(),
+            _ => "y' = 1".to_string(),
+        };
+        let bit = |v: &str| v.replace('a', "x@0.0.3").replace('b', "y@0.0.3");
+        let texts = [
+            (
+                format!("{decl}[{sec}]\n(a | !a) & ({var} | !{var})\n"),
+                format!("line 8, column 13: {want}"),
+            ),
+            (
+                format!("{decl}[{sec}]\n| {var} ! {var}\n"),
+                format!("line 8, column 3: {want}"),
+            ),
+            (
+                format!("{decl}[{sec}]\nnext({})\n", var.trim_end_matches('\'')),
+                String::new(),
+            ),
+            (format!("{decl}[{sec}]\n{int}\n"), String::new()),
+            (
+                format!("{slugsin_decl}[{sec}]\n| {} ! {}\n", bit(var), bit(var)),
+                String::new(),
+            ),
+        ];
+        for (k, (src, full)) in texts.iter().enumerate() {
+            let r = if k == 4 {
+                slugsin::parse(src).map(|_| ()).map_err(|e| e.to_string())
+            } else {
+                structured::parse(src).map(|_| ()).map_err(|e| e.to_string())
+            };
+            // `next(v)` is `v'`; an integer comparison mentions the integer's bits.
+            let expect_ok = match k {
+                2 => section_allows_name(sec, var.starts_with('a'), true),
+                _ => ok,
+            };
+            match r {
+                Ok(()) => assert!(expect_ok, "{sec} {var} case {k} accepted:\n{src}"),
+                Err(e) => {
+                    assert!(!expect_ok, "{sec} {var} case {k}: {e}\n{src}");
+                    assert!(e.contains("is not allowed in"), "{sec} {var} case {k}: {e}");
+                    if !full.is_empty() {
+                        assert_eq!(&e, full, "{sec} {var} case {k}");
+                    }
+                }
+            }
+        }
+    }
+}
+
+fn section_allows_name(sec: &str, input: bool, next: bool) -> bool {
+    let s = Section::from_header(&format!("[{sec}]")).unwrap();
+    section_allows(s, input, next)
+}
+
+/// The exporter's text compiles again also for formulas nested deeper than infix allows: those
+/// lines are printed in slugsin notation (found by the `structured` fuzz target's check).
+#[test]
+fn write_of_deep_formulas_compiles_again() {
+    let hdr = "[INPUT]\na\n[OUTPUT]\nb\n[SYS_TRANS]\n";
+    for body in [
+        format!("{}a", "! ".repeat(structured::MAX_NESTING + 1)),
+        format!("{}a{}", "& ! ".repeat(300), " b".repeat(300)),
+        format!("{}a", "! ".repeat(5_000)),
+    ] {
+        let spec = structured::parse(&format!("{hdr}{body}\n")).unwrap();
+        let text = structured::write(&spec);
+        let back = structured::parse(&text).unwrap_or_else(|e| panic!("{}…: {e}", &body[..40]));
+        assert_eq!(back, spec);
+    }
 }
