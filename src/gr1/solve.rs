@@ -63,11 +63,11 @@ pub struct Options {
     pub enumerate_min_variables: usize,
 }
 
-/// Default for [`Options::enumerate_min_variables`]. Below it, a failed enumeration costs
-/// more than it could save: on the corpus, `cinderella_stepmother_n5c3_13_by_9` (43
-/// variables) spent 34 ms finding its game too large, next to 34 ms for the whole symbolic
-/// solve; a robot's 16-region spec (32 variables) solves symbolically in 2 ms.
-pub const ENUMERATE_MIN_VARIABLES: usize = 48;
+/// Default for [`Options::enumerate_min_variables`]. An enumeration that finds its game too
+/// large gives up within 16 states and 64 transitions per variable, which costs next to
+/// nothing: on the 71 corpus files that solve in under 20 s, 6.25 s in all with it and 6.48 s
+/// without (every difference within noise). Tiny specs gain nothing either way.
+pub const ENUMERATE_MIN_VARIABLES: usize = 16;
 
 /// Default for [`Options::grow_after`]. A smaller table saves more than the setup of the full
 /// one (its apply cache costs about 60 ms): mid-sized specs run faster in it (the 154 corpus
