@@ -725,6 +725,50 @@ fn serve_turns_end_in_json_and_text() {
     }
 }
 
+/// "stop" is read while a command runs: in the built-in simulator the robot comes to rest
+/// where it is (here still in kibo: the stop arrives with the command), the command's turn
+/// ends with where it is, the stop's own turn confirms it, and the next command flies from
+/// there. Between commands, "stop" says the robot is not moving.
+#[test]
+fn stop_brings_the_flying_robot_to_rest() {
+    let paper = world_file("kibo-harmony-columbus");
+    let facts = "the kibo capsule is connected to the harmony capsule\nthe harmony capsule is connected to the columbus capsule\n";
+    let input = format!("{facts}go to the columbus capsule\nstop\nwhere are you?\ngo to the harmony capsule\n");
+    let out = serve(
+        &["--world", &paper, "--start", "kibo", "--sim", "builtin", "--json"],
+        input.as_bytes(),
+    );
+    let turns = json_turns(&out);
+    let texts = |t: &[serde_json::Value]| -> Vec<String> {
+        t.iter()
+            .map(|v| format!("{}: {}", v["kind"].as_str().unwrap(), v["text"].as_str().unwrap()))
+            .collect()
+    };
+    assert_eq!(
+        texts(&turns[2]),
+        [
+            "plan: i can do that: the kibo capsule, then the harmony capsule, then the columbus capsule",
+            "event: in_kibo go_kibo",
+            "event: in_kibo go_harmony",
+            "info: stopped: i am in the kibo capsule",
+        ],
+        "{out}"
+    );
+    assert_eq!(texts(&turns[3]), ["info: stopped: i am in the kibo capsule"], "{out}");
+    assert_eq!(texts(&turns[4]), ["answer: i am in the kibo capsule"], "{out}");
+    assert_eq!(
+        turns[5].last().unwrap()["text"],
+        "done: i am in the harmony capsule",
+        "{out}"
+    );
+    // Nothing flying: "stop" on its own line, after the turn before it has ended.
+    let out = serve(&["--json"], b"halt!\n");
+    assert_eq!(
+        texts(&json_turns(&out)[0]),
+        ["info: i am not moving: i am in the kibo capsule"]
+    );
+}
+
 /// Data-driven: `--start` takes any name the grammar knows for a region, the world file's id
 /// too; a name of no region of the world is an error that lists the known names.
 #[test]

@@ -12,6 +12,8 @@ use crate::language::{self, Command, Grammar, QueryKind, Sentence, Symbol};
 use crate::repair::{self, Diagnosis, Reason, Task};
 use crate::spec::{self, Spec};
 use crate::world::{Atom, Fact, Knowledge, World};
+use std::sync::Arc;
+use std::sync::atomic::AtomicBool;
 
 /// The kind of a reply, as the JSON protocol names it (`PROTOCOL.md` lists them all).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -185,6 +187,24 @@ pub struct Dialogue {
     memory: repair::Memory,
     quit: bool,
     shared: Option<Box<dyn Shared>>,
+    /// Set while the robot flies to bring it to rest ("stop"; see [`Dialogue::stop_flag`]).
+    stop: Arc<AtomicBool>,
+}
+
+/// Whether `line` tells the robot to stop ("stop", "halt!", "cancel", "stop now", …).
+pub fn is_stop(line: &str) -> bool {
+    let words: Vec<String> = line
+        .split(|c: char| !c.is_alphanumeric())
+        .filter(|w| !w.is_empty())
+        .map(str::to_lowercase)
+        .collect();
+    let words: Vec<&str> = words.iter().map(String::as_str).collect();
+    matches!(
+        words.as_slice(),
+        ["stop" | "halt" | "cancel" | "abort" | "freeze"]
+            | ["stop" | "halt", "now" | "please" | "moving" | "there" | "here"]
+            | ["please", "stop" | "halt"]
+    )
 }
 
 const HELP: &str = "say a fact (\"the kibo capsule is connected to the harmony capsule\"), a command (\"go to the columbus capsule\", \"visit A and then B\", \"patrol A and B\", \"avoid A\", \"stay in A\"), answer yes, no or \"i don't know\", or ask \"where are you?\", \"where is the laptop?\", \"what is connected to harmony?\", \"what modules do you know?\". Commands: :help :world :spec :export structuredslugs :strategy dot :reset :quit";
@@ -223,6 +243,7 @@ impl Dialogue {
             memory: repair::Memory::default(),
             quit: false,
             shared: None,
+            stop: Arc::default(),
         })
     }
 
@@ -279,6 +300,23 @@ impl Dialogue {
     pub fn handle(&mut self, line: &str, emit: &mut dyn FnMut(Reply)) {
         self.refresh();
         Self::one_turn(emit, |emit| self.utterance(line, emit));
+    }
+
+    /// The flag that stops the robot while it flies: set it (from another thread, while
+    /// [`Dialogue::handle`] runs a command) and the plant brings the robot to rest within one
+    /// control tick; the command's turn then ends with where the robot is. Whoever sets it
+    /// clears it before the next command.
+    pub fn stop_flag(&self) -> Arc<AtomicBool> {
+        Arc::clone(&self.stop)
+    }
+
+    /// The turn of a "stop" that arrived while a command ran (and stopped it, if the robot was
+    /// flying): says where the robot is now.
+    pub fn confirm_stop(&mut self, emit: &mut dyn FnMut(Reply)) {
+        self.refresh();
+        Self::one_turn(emit, |emit| {
+            emit(Reply::new(Kind::Info, self.say(&Sentence::Stopped(&self.location))));
+        });
     }
 
     /// Takes the shared world, if another session (or a replayed journal) changed it.
@@ -361,6 +399,11 @@ impl Dialogue {
         }
         if let Some(cmd) = line.strip_prefix(':') {
             self.colon(cmd.trim(), emit);
+            return;
+        }
+        // "stop" between commands: nothing is moving.
+        if is_stop(line) {
+            emit(Reply::new(Kind::Info, self.say(&Sentence::NotMoving(&self.location))));
             return;
         }
         match language::understand_all(&self.grammar, &self.world, line) {
@@ -729,6 +772,7 @@ impl Dialogue {
                 }
             },
         };
+        plant.watch_stop(Arc::clone(&self.stop));
         let result = executor::run(&strategy, plant.as_mut(), &goals, &mut |ev| emit(event(ev)));
         if let Err(e) = factory.after_run(plant.as_ref()) {
             emit(Reply::new(Kind::Failure, e.to_string()).then_more());
@@ -737,6 +781,12 @@ impl Dialogue {
         match result {
             Ok(()) => {
                 self.arrived(plant.location(), emit);
+                self.plant = Some(plant);
+                None
+            }
+            Err(executor::RunError::Exec(ExecError::Stopped)) => {
+                self.set_location(plant.location(), true);
+                emit(Reply::new(Kind::Info, self.say(&Sentence::Stopped(&self.location))));
                 self.plant = Some(plant);
                 None
             }

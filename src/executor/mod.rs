@@ -18,6 +18,10 @@ pub enum ExecError {
     /// The trajectory could not be written (the file named, and why).
     #[error("cannot write the trajectory {0}")]
     Record(String),
+    /// The operator said "stop": the robot was brought to rest where it was
+    /// ([`Plant::watch_stop`]).
+    #[error("stopped by the operator")]
+    Stopped,
 }
 
 /// How a plant came to a stop when told to hold ([`Plant::hold`]).
@@ -57,6 +61,12 @@ pub trait Plant {
     /// move between calls).
     fn hold(&mut self) -> Result<Halt, ExecError> {
         Ok(Halt::default())
+    }
+    /// From now on, when `stop` is set the plant brings the robot to rest where it is
+    /// ([`Plant::hold`]) within one control tick and the move fails with
+    /// [`ExecError::Stopped`]. The default ignores it (a plant whose moves complete at once).
+    fn watch_stop(&mut self, stop: std::sync::Arc<std::sync::atomic::AtomicBool>) {
+        let _ = stop;
     }
     /// The recorded trajectory as CSV, for plants that record one.
     fn trajectory_csv(&self) -> Option<String> {

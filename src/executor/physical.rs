@@ -105,6 +105,8 @@ pub struct PhysicalPlant<S: Simulator> {
     location: String,
     trajectory: Vec<TrajectoryRow>,
     recorder: Option<Recorder>,
+    /// Set by the operator's "stop" ([`Plant::watch_stop`]).
+    stop: Option<std::sync::Arc<std::sync::atomic::AtomicBool>>,
     changes: Vec<RegionChange>,
     stats: PlantStats,
 }
@@ -191,6 +193,7 @@ impl<S: Simulator> PhysicalPlant<S> {
             propulsion,
             trajectory: Vec::new(),
             recorder: None,
+            stop: None,
             stats: PlantStats::default(),
         })
     }
@@ -413,6 +416,7 @@ impl<S: Simulator> PhysicalPlant<S> {
         }
         loop {
             let s = self.tick()?;
+            self.stop_if_told()?;
             if self.location != here {
                 if may_leave {
                     return Ok(self.location.clone());
@@ -513,6 +517,10 @@ impl<S: Simulator> Plant for PhysicalPlant<S> {
         self.flush()?;
         result
     }
+
+    fn watch_stop(&mut self, stop: std::sync::Arc<std::sync::atomic::AtomicBool>) {
+        self.stop = Some(stop);
+    }
 }
 
 impl<S: Simulator> PhysicalPlant<S> {
@@ -552,6 +560,7 @@ impl<S: Simulator> PhysicalPlant<S> {
         self.fly_path(&points, now);
         loop {
             let s = self.tick()?;
+            self.stop_if_told()?;
             if self.location != from {
                 return Ok(self.location.clone());
             }
@@ -562,6 +571,20 @@ impl<S: Simulator> PhysicalPlant<S> {
                 )));
             }
         }
+    }
+
+    /// After a tick of a move or a settle: when the operator has said "stop", brakes to rest
+    /// and fails the move with [`ExecError::Stopped`].
+    fn stop_if_told(&mut self) -> Result<(), ExecError> {
+        if self
+            .stop
+            .as_ref()
+            .is_some_and(|s| s.load(std::sync::atomic::Ordering::Relaxed))
+        {
+            self.brake_to_rest()?;
+            return Err(ExecError::Stopped);
+        }
+        Ok(())
     }
 
     /// [`Plant::hold`] without the final flush.

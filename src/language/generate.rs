@@ -233,6 +233,10 @@ pub enum Sentence<'a> {
     Plan(&'a [String]),
     /// The goal holds; the robot is in the region.
     Done(&'a str),
+    /// Told to stop, the robot has come to rest in the region.
+    Stopped(&'a str),
+    /// Told to stop while not moving; the robot is in the region.
+    NotMoving(&'a str),
     /// Where an object is known to be (`None`: not known).
     ObjectAt {
         /// The object.
@@ -357,6 +361,8 @@ pub fn say(grammar: &Grammar, world: &World, sentence: &Sentence) -> String {
             r.plan.replace("{route}", &names.join(&r.route_separator))
         }
         Sentence::Done(id) => r.done.replace("{region}", &reg(id)),
+        Sentence::Stopped(id) => r.stopped.replace("{region}", &reg(id)),
+        Sentence::NotMoving(id) => r.not_moving.replace("{region}", &reg(id)),
         Sentence::ObjectAt { object: o, region } => match region {
             Some(id) => r.object_at.replace("{object}", &obj(o)).replace("{region}", &reg(id)),
             None => r.object_unknown.replace("{object}", &obj(o)),

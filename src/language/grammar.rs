@@ -143,6 +143,8 @@ pub(crate) struct Replies {
     pub plan: String,
     pub route_separator: String,
     pub done: String,
+    pub stopped: String,
+    pub not_moving: String,
     pub object_at: String,
     pub object_unknown: String,
     pub connections: String,

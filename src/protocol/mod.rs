@@ -12,6 +12,7 @@ pub mod journal;
 pub mod shared;
 
 use crate::dialogue::{Dialogue, Kind, MAX_LINE_BYTES, Reply};
+use std::sync::atomic::Ordering;
 use std::time::Instant;
 use tokio::io::{AsyncBufReadExt, AsyncRead, AsyncWrite, AsyncWriteExt, BufReader};
 
@@ -97,67 +98,116 @@ pub fn render(reply: &Reply, format: Format, turn: u64, elapsed_ms: f64) -> Stri
     }
 }
 
-/// Reads one line of at most `MAX_LINE_BYTES` (longer lines are consumed and returned as
-/// `Err(len)`). `Ok(None)` at end of input.
-async fn read_line<R: AsyncRead + Unpin>(r: &mut BufReader<R>) -> std::io::Result<Option<Result<Vec<u8>, usize>>> {
-    let mut buf = Vec::new();
-    let mut len = 0usize;
-    let mut saw_any = false;
-    loop {
-        let chunk = r.fill_buf().await?;
-        if chunk.is_empty() {
-            return Ok(if saw_any {
-                Some(if len > MAX_LINE_BYTES { Err(len) } else { Ok(buf) })
-            } else {
-                None
-            });
-        }
-        saw_any = true;
-        let (part, done) = match chunk.iter().position(|&b| b == b'\n') {
-            Some(i) => (&chunk[..i], Some(i + 1)),
-            None => (chunk, None),
-        };
-        len += part.len();
-        if len <= MAX_LINE_BYTES {
-            buf.extend_from_slice(part);
-        }
-        let consumed = done.unwrap_or(chunk.len());
-        r.consume(consumed);
-        if done.is_some() {
-            if buf.last() == Some(&b'\r') {
-                buf.pop();
-            }
-            return Ok(Some(if len > MAX_LINE_BYTES { Err(len) } else { Ok(buf) }));
+/// Input lines of at most `MAX_LINE_BYTES` (longer lines are consumed and returned as
+/// `Err(len)`). [`Lines::next`] is cancel-safe: a partial line stays here when its future is
+/// dropped (so `serve` can read while a command runs and stop reading when it ends).
+struct Lines<R> {
+    reader: BufReader<R>,
+    buf: Vec<u8>,
+    len: usize,
+    saw_any: bool,
+}
+
+impl<R: AsyncRead + Unpin> Lines<R> {
+    fn new(input: R) -> Lines<R> {
+        Lines {
+            reader: BufReader::new(input),
+            buf: Vec::new(),
+            len: 0,
+            saw_any: false,
         }
     }
+
+    /// The next line; `Ok(None)` at end of input.
+    async fn next(&mut self) -> std::io::Result<Option<Result<Vec<u8>, usize>>> {
+        loop {
+            // The only await: nothing is consumed before it returns.
+            let chunk = self.reader.fill_buf().await?;
+            if chunk.is_empty() {
+                return Ok(if std::mem::take(&mut self.saw_any) {
+                    Some(self.take())
+                } else {
+                    None
+                });
+            }
+            self.saw_any = true;
+            let (part, done) = match chunk.iter().position(|&b| b == b'\n') {
+                Some(i) => (&chunk[..i], Some(i + 1)),
+                None => (chunk, None),
+            };
+            self.len += part.len();
+            if self.len <= MAX_LINE_BYTES {
+                self.buf.extend_from_slice(part);
+            }
+            let consumed = done.unwrap_or(chunk.len());
+            self.reader.consume(consumed);
+            if done.is_some() {
+                self.saw_any = false;
+                if self.buf.last() == Some(&b'\r') {
+                    self.buf.pop();
+                }
+                return Ok(Some(self.take()));
+            }
+        }
+    }
+
+    fn take(&mut self) -> Result<Vec<u8>, usize> {
+        let len = std::mem::take(&mut self.len);
+        let buf = std::mem::take(&mut self.buf);
+        if len > MAX_LINE_BYTES { Err(len) } else { Ok(buf) }
+    }
+}
+
+/// A line read while a command runs, waiting for its turn. "stop" stops the command before
+/// it: the running one, or the last one still waiting (which then starts stopped); its own
+/// turn confirms where the robot came to rest.
+enum Queued {
+    /// A line; `true` when a "stop" came after it.
+    Line(Result<Vec<u8>, usize>, bool),
+    Stop,
 }
 
 /// Serves `dialogue` over `input`/`output` until end of input or `:quit`. Every input line is a
 /// turn (numbered from 1: blank, comment, over-long and invalid lines count too) and gets at
 /// least one reply; the last reply of the turn ends it. Each utterance is handled on a blocking
 /// thread; its replies are written as they are produced (so execution events stream while the
-/// robot flies).
+/// robot flies). Input is read while a command runs: "stop" ([`crate::dialogue::is_stop`])
+/// brings the robot to rest within one control tick, and other lines are answered, in order,
+/// once the command's turn has ended.
 pub async fn serve<R, W>(mut dialogue: Dialogue, input: R, mut output: W, format: Format) -> std::io::Result<()>
 where
     R: AsyncRead + Unpin,
     W: AsyncWrite + Unpin,
 {
-    let mut reader = BufReader::new(input);
+    let mut lines = Lines::new(input);
+    let mut queued: std::collections::VecDeque<Queued> = std::collections::VecDeque::new();
+    let mut eof = false;
+    let stop = dialogue.stop_flag();
     let mut turn = 0u64;
-    while let Some(line) = read_line(&mut reader).await? {
+    loop {
+        let item = match queued.pop_front() {
+            Some(q) => q,
+            None if eof => break,
+            None => match lines.next().await? {
+                Some(l) => Queued::Line(l, false),
+                None => break,
+            },
+        };
         turn += 1;
         let start = Instant::now();
+        stop.store(matches!(item, Queued::Line(_, true)), Ordering::Relaxed);
         let (tx, mut rx) = tokio::sync::mpsc::unbounded_channel::<String>();
         let mut handle = tokio::task::spawn_blocking(move || {
             let mut emit = |r: Reply| {
                 let _ = tx.send(render(&r, format, turn, start.elapsed().as_secs_f64() * 1000.0));
             };
-            match line {
-                Ok(bytes) => dialogue.handle_bytes(&bytes, &mut emit),
-                Err(len) => emit(Reply::new(
+            match item {
+                Queued::Line(Ok(bytes), _) => dialogue.handle_bytes(&bytes, &mut emit),
+                Queued::Line(Err(len), _) => emit(Reply::new(
                     Kind::Error,
                     format!("line too long ({len} bytes; at most {MAX_LINE_BYTES})"),
                 )),
+                Queued::Stop => dialogue.confirm_stop(&mut emit),
             }
             dialogue
         });
@@ -175,6 +225,20 @@ where
                     output.flush().await?;
                     break d;
                 }
+                read = lines.next(), if !eof => match read? {
+                    Some(Ok(bytes)) if crate::dialogue::is_stop(&String::from_utf8_lossy(&bytes)) => {
+                        match queued.iter_mut().rev().find_map(|q| match q {
+                            Queued::Line(_, then_stop) => Some(then_stop),
+                            Queued::Stop => None,
+                        }) {
+                            Some(then_stop) => *then_stop = true,
+                            None => stop.store(true, Ordering::Relaxed),
+                        }
+                        queued.push_back(Queued::Stop);
+                    }
+                    Some(l) => queued.push_back(Queued::Line(l, false)),
+                    None => eof = true,
+                },
             }
         };
         if dialogue.wants_quit() {
