@@ -733,7 +733,7 @@ fn serve_turns_end_in_json_and_text() {
 fn stop_brings_the_flying_robot_to_rest() {
     let paper = world_file("kibo-harmony-columbus");
     let facts = "the kibo capsule is connected to the harmony capsule\nthe harmony capsule is connected to the columbus capsule\n";
-    let input = format!("{facts}go to the columbus capsule\nstop\nwhere are you?\ngo to the harmony capsule\n");
+    let input = format!("{facts}go to the columbus capsule\nstop\nwhere are you?\nstop\ngo to the harmony capsule\n");
     let out = serve(
         &["--world", &paper, "--start", "kibo", "--sim", "builtin", "--json"],
         input.as_bytes(),
@@ -756,8 +756,14 @@ fn stop_brings_the_flying_robot_to_rest() {
     );
     assert_eq!(texts(&turns[3]), ["info: stopped: i am in the kibo capsule"], "{out}");
     assert_eq!(texts(&turns[4]), ["answer: i am in the kibo capsule"], "{out}");
+    // A stop after a line that moved nothing.
     assert_eq!(
-        turns[5].last().unwrap()["text"],
+        texts(&turns[5]),
+        ["info: i am not moving: i am in the kibo capsule"],
+        "{out}"
+    );
+    assert_eq!(
+        turns[6].last().unwrap()["text"],
         "done: i am in the harmony capsule",
         "{out}"
     );

@@ -189,6 +189,8 @@ pub struct Dialogue {
     shared: Option<Box<dyn Shared>>,
     /// Set while the robot flies to bring it to rest ("stop"; see [`Dialogue::stop_flag`]).
     stop: Arc<AtomicBool>,
+    /// Whether the last command's flight was stopped (for [`Dialogue::confirm_stop`]).
+    stopped: bool,
 }
 
 /// Whether `line` tells the robot to stop ("stop", "halt!", "cancel", "stop now", …).
@@ -244,6 +246,7 @@ impl Dialogue {
             quit: false,
             shared: None,
             stop: Arc::default(),
+            stopped: false,
         })
     }
 
@@ -310,12 +313,18 @@ impl Dialogue {
         Arc::clone(&self.stop)
     }
 
-    /// The turn of a "stop" that arrived while a command ran (and stopped it, if the robot was
-    /// flying): says where the robot is now.
+    /// The turn of a "stop" that arrived while a command ran: where the robot came to rest if
+    /// it stopped a flight, else that nothing was moving.
     pub fn confirm_stop(&mut self, emit: &mut dyn FnMut(Reply)) {
         self.refresh();
+        let stopped = std::mem::take(&mut self.stopped);
         Self::one_turn(emit, |emit| {
-            emit(Reply::new(Kind::Info, self.say(&Sentence::Stopped(&self.location))));
+            let s = if stopped {
+                Sentence::Stopped(&self.location)
+            } else {
+                Sentence::NotMoving(&self.location)
+            };
+            emit(Reply::new(Kind::Info, self.say(&s)));
         });
     }
 
@@ -382,6 +391,7 @@ impl Dialogue {
     }
 
     fn utterance(&mut self, line: &str, emit: &mut dyn FnMut(Reply)) {
+        self.stopped = false;
         let line = line.trim();
         if line.is_empty() {
             emit(Reply::new(Kind::Error, "empty line: say something, or :help"));
@@ -785,6 +795,7 @@ impl Dialogue {
                 None
             }
             Err(executor::RunError::Exec(ExecError::Stopped)) => {
+                self.stopped = true;
                 self.set_location(plant.location(), true);
                 emit(Reply::new(Kind::Info, self.say(&Sentence::Stopped(&self.location))));
                 self.plant = Some(plant);

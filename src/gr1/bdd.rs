@@ -781,6 +781,10 @@ fn worker_stack_fits(threads: u32) -> bool {
     loop {
         if starts(size) {
             if size != configured.unwrap_or(OXIDD_DEFAULT_STACK) {
+                // The probe's stacks were just released; oxidd's pool, the node table and the
+                // apply cache still need room next to them: with the stack that just fit, the
+                // pool failed to start in 1 of 5 runs under `ulimit -v 600000` (EAGAIN).
+                size = (size / 4).max(MIN_WORKER_STACK);
                 // SAFETY: only reached when the stack oxidd would ask for cannot be had; Rust's
                 // own environment accesses are serialised, and nothing in this process reads the
                 // environment through libc.
