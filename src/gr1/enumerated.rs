@@ -11,9 +11,10 @@
 //! each, the system's answers (`ρs`), breadth first, until every reachable state is known —
 //! or it gives up (returns `None`, and the symbolic solver runs) once the game outgrows
 //! [`STATES_PER_VARIABLE`] or [`TRANSITIONS_PER_VARIABLE`] times the spec's variables, or
-//! [`MAX_VISITS`] DAG node visits. Those bounds count work, not time, so the choice between
-//! the two solvers never depends on the machine's load. Specs with few variables are not
-//! tried at all (`Options::enumerate_min_variables`).
+//! [`MAX_VISITS`] DAG node visits; relations of more than [`MAX_RELATION_NODES`] are not
+//! walked at all. Those bounds count work, not time, so the choice between the two solvers
+//! never depends on the machine's load. Specs with few variables are not tried at all
+//! (`Options::enumerate_min_variables`).
 //!
 //! **Exact, not an approximation.** The controllable predecessor of a state depends only on
 //! its successors, so the fixpoints of [`winning_standard`](super::solve::winning_standard)
@@ -40,6 +41,10 @@ pub const MAX_TRANSITIONS: usize = 1 << 18;
 
 /// Most reachable states per variable (bit) of the spec (and at most [`MAX_STATES`]).
 pub const STATES_PER_VARIABLE: usize = 16;
+
+/// Most BDD nodes of `ρe` and `ρs` together: larger relations are not walked (their export
+/// alone would cost time and memory in proportion; a robot's 128-region spec has 2,791).
+pub const MAX_RELATION_NODES: usize = 1 << 17;
 
 /// Most transitions per variable (bit) of the spec. The symbolic solver's cost grows with
 /// the number of variables, the enumeration's with the transitions: a robot's 128-region
@@ -453,6 +458,9 @@ pub fn solve(g: &Game, sem: Semantics) -> R<Option<Solution>> {
 fn enumerate_and_solve(g: &Game, sem: Semantics) -> R<Option<Solution>> {
     let b = &g.b;
     let (n, ni) = (b.names.len(), b.n_inputs);
+    if b.size(&g.safety_env) + b.size(&g.safety_sys) > MAX_RELATION_NODES {
+        return Ok(None);
+    }
     let init = g.init_env.and(&g.init_sys)?;
     let mut fs = vec![init, g.safety_env.clone(), g.safety_sys.clone(), g.init_env.clone()];
     fs.extend(g.guarantees.iter().cloned());
