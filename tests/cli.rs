@@ -374,6 +374,31 @@ fn solves_under_a_memory_ulimit() {
     assert!(String::from_utf8_lossy(&out.stdout).contains("done"), "{err}");
 }
 
+/// A line nested as deep as the parser reads (`slugsin::MAX_DEPTH`), as a left-deep and as a
+/// right-deep chain of `&`, solves: no stack overflow, and no walk of the whole chain at every
+/// `&` (the "at most one" check once did that, and overflowed at 15,000).
+#[test]
+fn lines_as_deep_as_the_parser_reads_solve() {
+    let d = tmp("deep-lines");
+    let n = specrepair::spec::slugsin::MAX_DEPTH - 1;
+    let vars: Vec<String> = (0..40).map(|i| format!("v{i}")).collect();
+    let head = format!(
+        "[INPUT]\n{}\n[OUTPUT]\n{}\n[SYS_TRANS]\n",
+        vars[..20].join("\n"),
+        vars[20..].join("\n")
+    );
+    let leaf = |i: usize| vars[i % 40].as_str();
+    let left: Vec<&str> = std::iter::repeat_n("&", n - 1).chain((0..n).map(leaf)).collect();
+    let right: Vec<&str> = (0..n - 1).flat_map(|i| ["&", leaf(i)]).chain([leaf(n - 1)]).collect();
+    for (name, line) in [("left", left), ("right", right)] {
+        let f = d.join(format!("{name}.slugsin"));
+        std::fs::write(&f, format!("{head}{}\n", line.join(" "))).unwrap();
+        let out = run(&["synth", f.to_str().unwrap()]);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains("RESULT: Specification is unrealizable."), "{name}: {err}");
+    }
+}
+
 /// `--timeLimit` counts from the start: reading a 16 MB file (a buffer of 8 M elements, about
 /// 4 s to read and solve) is inside it, so a 0.3 s limit ends the run within the watchdog's grace.
 #[test]

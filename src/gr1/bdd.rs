@@ -1191,7 +1191,8 @@ impl Bdds {
 
     /// A conjunction of `¬(a ∧ b)` over every pair of a set of variables (all current or all
     /// next copies; at least 3 of them) — the pairwise "at most one" of a one-hot encoding —
-    /// built directly, bottom up in the variable order, with two operations per variable.
+    /// built directly, bottom up in the variable order, with two operations per variable
+    /// (see [`Bdds::expr`] for where it is tried).
     /// Conjoined pair by pair it takes `n²/2` operations on growing BDDs: 8,128 for the
     /// 128 regions of a robot spec, and most of the time to build its game. `None` when `e`
     /// is not such a conjunction.
@@ -1252,9 +1253,30 @@ impl Bdds {
     }
 
     /// Translates a spec formula to a BDD.
+    ///
+    /// A line that is, or conjoins at its top, a complete pairwise "at most one" (a one-hot
+    /// encoding's; [`Bdds::at_most_one`]) has it built directly. Only the line and the two
+    /// sides of its top conjunction are looked at, so that the check stays linear in the line
+    /// (at every `∧` of a deep chain it would walk the chain again) and out of the recursion.
     pub fn expr(&self, e: &Expr) -> R<F> {
         let mut stack: Vec<Vec<F>> = Vec::new();
-        self.expr_in(e, &mut stack)
+        let Expr::And(a, b) = e else {
+            return self.expr_in(e, &mut stack);
+        };
+        if let Some(f) = self.at_most_one(e)? {
+            return Ok(f);
+        }
+        let mut side = |x: &Expr| -> R<F> {
+            match self.at_most_one(x)? {
+                Some(f) => Ok(f),
+                None => self.expr_in(x, &mut stack),
+            }
+        };
+        let a = side(a)?;
+        if self.past_deadline() {
+            return Err(Exceeded::Time);
+        }
+        Ok(a.and(&side(b)?)?)
     }
 
     fn index(&self, name: &str) -> usize {
@@ -1279,10 +1301,7 @@ impl Bdds {
             // One formula line can hold thousands of operations (and take minutes): the
             // deadline is checked before each binary one.
             Expr::And(..) | Expr::Or(..) | Expr::Xor(..) if self.past_deadline() => return Err(Exceeded::Time),
-            Expr::And(a, b) => match self.at_most_one(e)? {
-                Some(f) => f,
-                None => self.expr_in(a, stack)?.and(&self.expr_in(b, stack)?)?,
-            },
+            Expr::And(a, b) => self.expr_in(a, stack)?.and(&self.expr_in(b, stack)?)?,
             Expr::Or(a, b) => self.expr_in(a, stack)?.or(&self.expr_in(b, stack)?)?,
             Expr::Xor(a, b) => self.expr_in(a, stack)?.xor(&self.expr_in(b, stack)?)?,
             Expr::Memory(items) => {
