@@ -542,14 +542,7 @@ fn main() -> ExitCode {
         Err(e) => {
             // Whatever an error quotes (a region name from the command line, text from a file),
             // no control character reaches the terminal.
-            let printable: String = e
-                .chars()
-                .flat_map(|c| {
-                    let escaped = c.is_control().then(|| c.escape_default());
-                    escaped.into_iter().flatten().chain((!c.is_control()).then_some(c))
-                })
-                .collect();
-            eprintln!("error: {printable}");
+            eprintln!("error: {}", spec::printable(&e));
             ExitCode::FAILURE
         }
     }

@@ -356,7 +356,13 @@ impl Solution {
     /// The explicit strategy, as [`strategy::extract`](super::strategy::extract) builds it.
     pub fn strategy(&self, g: &Game) -> Strategy {
         let b = &g.b;
-        let key = |s: u32| -> Vec<bool> { b.declared.iter().map(|&k| self.vals[s as usize][k]).collect() };
+        // Each state's valuation in declaration order: `determinize` picks the least.
+        let keys: Vec<Vec<bool>> = self
+            .vals
+            .iter()
+            .map(|v| b.declared.iter().map(|&k| v[k]).collect())
+            .collect();
+        let key = |s: u32| &keys[s as usize];
         let n_goals = self.guarantees.len();
         // Per goal, the first data entry that answers each move, as the positional strategy
         // does (`new_cases ∧ ¬covered`).
@@ -375,7 +381,7 @@ impl Solution {
             .copied()
             .filter(|&s| self.winning.get(s as usize))
             .collect();
-        init.sort_by_cached_key(|&s| key(s));
+        init.sort_by_key(|&s| key(s));
         let mut lookup: HashMap<(u32, usize), usize> = HashMap::new();
         let mut nodes: Vec<Node> = Vec::new();
         let mut state_of: Vec<u32> = Vec::new();
@@ -395,14 +401,14 @@ impl Solution {
             let (s, rank) = (state_of[id] as usize, nodes[id].rank);
             // Per answered move, its least transition in the chosen layer; moves in the
             // order of those transitions' targets.
-            let mut picks: Vec<(Vec<bool>, usize)> = Vec::new();
+            let mut picks: Vec<(&[bool], usize)> = Vec::new();
             for m in self.move_range(s) {
                 let Some(e) = layer[rank][m] else { continue };
                 let bits = &self.data[e].1;
                 let best = self
                     .succ_range(m)
                     .filter(|&t| bits.get(t))
-                    .map(|t| (key(self.dst[t]), t))
+                    .map(|t| (key(self.dst[t]).as_slice(), t))
                     .min();
                 if let Some(p) = best {
                     picks.push(p);

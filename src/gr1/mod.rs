@@ -155,11 +155,7 @@ fn synthesize_above(
     let start = Instant::now();
     let run = |o: &Options, hint: Arc<OrderHint>| -> bdd::R<Outcome> {
         let mut game = solve::Game::with_hint(spec, o, hint.clone())?;
-        let few = match enumerable(&game, o) {
-            true => enumerated::solve(&game, o.semantics)?,
-            false => None,
-        };
-        let (ok, solution) = match few {
+        let (ok, solution) = match solve_enumerated(&game, o)? {
             Some(e) => (e.realizable, Solution::Enumerated(e)),
             None => {
                 // An unrealizable verdict needs no strategy data (counterstrategies come from
@@ -204,9 +200,14 @@ fn synthesize_above(
     }
 }
 
-/// Whether `opts` let `game` be solved on its enumerated states ([`enumerated`]).
-fn enumerable(game: &solve::Game, opts: &Options) -> bool {
-    opts.enumerate && !opts.cooperative && game.b.names.len() >= opts.enumerate_min_variables
+/// `game` solved on its enumerated states ([`enumerated`]), when `opts` let it be and it has
+/// few enough of them.
+fn solve_enumerated(game: &solve::Game, opts: &Options) -> bdd::R<Option<enumerated::Solution>> {
+    if opts.enumerate && !opts.cooperative && game.b.names.len() >= opts.enumerate_min_variables {
+        enumerated::solve(game, opts.semantics)
+    } else {
+        Ok(None)
+    }
 }
 
 /// Decides realizability only (no strategy data kept; faster).
@@ -214,9 +215,7 @@ pub fn realizable(spec: &Spec, opts: &Options) -> Result<bool, Exceeded> {
     let deadline = opts.time_limit.map(|d| Instant::now() + d);
     with_growing_table(opts, deadline, 0, &Arc::new(OrderHint::default()), |opts, hint| {
         let mut game = solve::Game::with_hint(spec, opts, hint)?;
-        if enumerable(&game, opts)
-            && let Some(e) = enumerated::solve(&game, opts.semantics)?
-        {
+        if let Some(e) = solve_enumerated(&game, opts)? {
             return Ok(e.realizable);
         }
         let w = if opts.cooperative {

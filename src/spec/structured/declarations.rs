@@ -203,8 +203,10 @@ impl Decls {
     }
 }
 
-/// `value - MIN < MAX - MIN + 1` on the current and on the next state, when not trivially true.
-pub(super) fn range_constraints(v: &IntVar) -> Option<(Expr, Expr)> {
+/// `value - MIN < MAX - MIN + 1` on the current and on the next state, when not trivially true,
+/// each with the section it belongs to (the init and the transition section of the variable's
+/// player).
+pub(super) fn range_constraints(v: &IntVar) -> Option<[(Section, Expr); 2]> {
     let size = (v.max as i128 - v.min as i128 + 1) as u128;
     if size == 1u128 << v.bits.len() {
         return None;
@@ -221,7 +223,12 @@ pub(super) fn range_constraints(v: &IntVar) -> Option<(Expr, Expr)> {
         }
         acc
     };
-    Some((build(false), build(true)))
+    let (init, trans) = if v.is_input {
+        (Section::EnvInit, Section::EnvTrans)
+    } else {
+        (Section::SysInit, Section::SysTrans)
+    };
+    Some([(init, build(false)), (trans, build(true))])
 }
 
 /// Names slugs accepts in a declaration: anything without blanks, `'`, `@` that cannot be

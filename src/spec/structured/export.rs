@@ -43,15 +43,7 @@ pub fn write(spec: &Spec) -> String {
         out.push('\n');
     }
     for v in &ints {
-        let Some((init, trans)) = range_constraints(v) else {
-            continue;
-        };
-        let (si, st) = if v.is_input {
-            (Section::EnvInit, Section::EnvTrans)
-        } else {
-            (Section::SysInit, Section::SysTrans)
-        };
-        for (sec, e) in [(si, init), (st, trans)] {
+        for (sec, e) in range_constraints(v).into_iter().flatten() {
             let lines = spec.section_mut(sec).expect("formula section");
             if let Some(k) = lines.iter().rposition(|x| *x == e) {
                 lines.remove(k);

@@ -155,29 +155,28 @@ impl<'a, 'b> Parser<'a, 'b> {
     }
 
     fn iff(&mut self) -> PResult<V> {
-        let d = self.depth;
-        let mut l = self.imp()?;
-        while self.at("<->") || self.at("<-->") {
-            self.eat_any(&["<-->", "<->"]);
-            self.deeper()?;
-            let a = self.want_bool(l)?;
-            let b = self.imp()?;
-            let b = self.want_bool(b)?;
-            l = V::B(F::Iff(Box::new(a), Box::new(b)));
-        }
-        self.depth = d;
-        Ok(l)
+        self.left_binary(&["<-->", "<->"], Self::imp, F::Iff)
     }
 
     fn imp(&mut self) -> PResult<V> {
+        self.left_binary(&["-->", "->"], Self::xor, F::Imp)
+    }
+
+    /// `sub (op sub)*` folded to the left with `mk`, each fold one level deeper.
+    fn left_binary(
+        &mut self,
+        ops: &[&str],
+        sub: fn(&mut Self) -> PResult<V>,
+        mk: fn(Box<F>, Box<F>) -> F,
+    ) -> PResult<V> {
         let d = self.depth;
-        let mut l = self.xor()?;
-        while self.eat_any(&["-->", "->"]) {
+        let mut l = sub(self)?;
+        while self.eat_any(ops) {
             self.deeper()?;
             let a = self.want_bool(l)?;
-            let b = self.xor()?;
+            let b = sub(self)?;
             let b = self.want_bool(b)?;
-            l = V::B(F::Imp(Box::new(a), Box::new(b)));
+            l = V::B(mk(Box::new(a), Box::new(b)));
         }
         self.depth = d;
         Ok(l)

@@ -109,16 +109,9 @@ pub fn compile(src: &str) -> Result<Compiled, StructuredError> {
     }
     // Range constraints go after each section's own lines, as slugs appends them.
     for v in &decls.ints {
-        let Some((init, trans)) = range_constraints(v) else {
-            continue;
-        };
-        let (si, st) = if v.is_input {
-            (Section::EnvInit, Section::EnvTrans)
-        } else {
-            (Section::SysInit, Section::SysTrans)
-        };
-        spec.section_mut(si).expect("init").push(init);
-        spec.section_mut(st).expect("trans").push(trans);
+        for (sec, e) in range_constraints(v).into_iter().flatten() {
+            spec.section_mut(sec).expect("formula section").push(e);
+        }
     }
     Ok(Compiled {
         spec,
