@@ -1255,7 +1255,7 @@ impl Bdds {
     /// Translates a spec formula to a BDD.
     ///
     /// A line that is, or conjoins at its top, a complete pairwise "at most one" (a one-hot
-    /// encoding's; [`Bdds::at_most_one`]) has it built directly. Only the line and the two
+    /// encoding's; `Bdds::at_most_one`) has it built directly. Only the line and the two
     /// sides of its top conjunction are looked at, so that the check stays linear in the line
     /// (at every `∧` of a deep chain it would walk the chain again) and out of the recursion.
     pub fn expr(&self, e: &Expr) -> R<F> {
