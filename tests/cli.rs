@@ -930,3 +930,78 @@ fn serve_sim_writes_trajectory_and_plot_and_refuses_unwritable_files() {
     let o = run(&["serve", "--plot", svg.to_str().unwrap()]);
     assert!(!o.status.success() && String::from_utf8_lossy(&o.stderr).contains("--plot"));
 }
+
+/// A patrol in the simulator flies lap after lap, each lap reported, until another line comes:
+/// here "where are you?" after the second lap. The patrol's turn then ends with the robot at
+/// rest (the trajectory's last row), and the question is answered from where it came to rest.
+#[test]
+fn patrol_flies_laps_until_another_line_comes() {
+    use std::io::{BufRead, BufReader};
+    let d = tmp("patrol");
+    let csv = d.join("patrol.csv");
+    let paper = world_file("kibo-harmony-columbus");
+    let mut child = Command::new(BIN)
+        .args([
+            "serve", "--world", &paper, "--start", "kibo", "--sim", "builtin", "--json",
+        ])
+        .args(["--trajectory", csv.to_str().unwrap()])
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut stdin = child.stdin.take().unwrap();
+    stdin
+        .write_all(
+            b"the kibo capsule is connected to the harmony capsule\n\
+              the harmony capsule is connected to the columbus capsule\n\
+              patrol the kibo capsule and the columbus capsule\n",
+        )
+        .unwrap();
+    let mut lines = BufReader::new(child.stdout.take().unwrap()).lines();
+    let mut seen = Vec::new();
+    for line in lines.by_ref() {
+        let line = line.unwrap();
+        // Lap 2, or the patrol's turn ended without it (a failure: the asserts below say).
+        let stop =
+            line.contains("lap 2 done") || (line.contains("\"turn\":3") && line.contains("\"end_of_turn\":true"));
+        seen.push(line);
+        if stop {
+            break;
+        }
+    }
+    stdin.write_all(b"where are you?\n").unwrap();
+    drop(stdin);
+    seen.extend(lines.map(Result::unwrap));
+    assert!(child.wait().unwrap().success());
+    let out = seen.join("\n") + "\n";
+    let turns = json_turns(&out);
+    let patrol: Vec<&str> = turns[2]
+        .iter()
+        .filter(|v| v["kind"] != "event")
+        .map(|v| v["text"].as_str().unwrap())
+        .collect();
+    assert_eq!(
+        patrol[0],
+        "i can do that: the kibo capsule, then the harmony capsule, then the columbus capsule"
+    );
+    assert_eq!(patrol[1], "lap 1 done: i am in the columbus capsule", "{out}");
+    assert_eq!(patrol[2], "lap 2 done: i am in the columbus capsule", "{out}");
+    let last = patrol.last().unwrap();
+    assert!(
+        last.starts_with("stopped patrolling (laps done: ") && turns[2].last().unwrap()["kind"] == "info",
+        "{out}"
+    );
+    // Lap 2 came back to Columbus through Harmony and Kibo: its events name all three.
+    let here = last.rsplit_once("i am in ").unwrap().1;
+    assert_eq!(turns[3].len(), 1, "{out}");
+    assert_eq!(turns[3][0]["text"], format!("i am in {here}"), "{out}");
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let row: Vec<&str> = text.lines().last().unwrap().split(',').collect();
+    let speed: f64 = row[8..11]
+        .iter()
+        .map(|v| v.parse::<f64>().unwrap().powi(2))
+        .sum::<f64>()
+        .sqrt();
+    assert!(speed < 0.02, "still moving at {speed} m/s");
+}

@@ -204,13 +204,20 @@ fn iss_dialogues() {
                 "go to the destiny capsule",
             ],
         ),
-        // Patrol two modules.
+        // Patrol two modules: on the world model one lap, then on patrol until "stop"; a
+        // second "stop" finds nothing moving; a new command ends a patrol too.
         (
             "iss_patrol",
             "kibo",
             &[
                 "the kibo capsule is connected to the harmony capsule",
                 "patrol the kibo capsule and the harmony capsule",
+                "where are you?",
+                "stop",
+                "stop",
+                "patrol the kibo capsule and the harmony capsule",
+                "go to the kibo capsule",
+                "stop",
             ],
         ),
         // Visit in sequence.

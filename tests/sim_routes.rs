@@ -169,6 +169,15 @@ fn intermediate_moves_fly_through_the_hatches() {
     );
 }
 
+/// A move whose next move comes straight back through the same hatch (a patrol's turn at the
+/// end of a lap) flies into the module before it turns: Kibo → Harmony → Kibo → Harmony →
+/// Columbus.
+#[test]
+fn moves_that_turn_back_enter_the_module_first() {
+    let (_, report) = fly(&["kibo", "harmony", "kibo", "harmony", "columbus"]);
+    assert_eq!(report.results, ["harmony", "kibo", "harmony", "columbus", "columbus"]);
+}
+
 /// Hold: told to hold at cruise speed, the robot stops under the same controller and limits
 /// within the braking distance of the acceleration limit plus the position tolerance.
 #[test]

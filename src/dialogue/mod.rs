@@ -13,7 +13,7 @@ use crate::repair::{self, Diagnosis, Reason, Task};
 use crate::spec::{self, Spec};
 use crate::world::{Atom, Fact, Knowledge, World};
 use std::sync::Arc;
-use std::sync::atomic::AtomicBool;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// The kind of a reply, as the JSON protocol names it (`PROTOCOL.md` lists them all).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -191,6 +191,10 @@ pub struct Dialogue {
     stop: Arc<AtomicBool>,
     /// Whether the last command's flight was stopped (for [`Dialogue::confirm_stop`]).
     stopped: bool,
+    /// Set while a patrol flies on a plant (see [`Dialogue::patrol_flag`]).
+    patrol_flight: Arc<AtomicBool>,
+    /// A patrol on the world model goes on, until "stop" or the next command.
+    patrolling: bool,
 }
 
 /// Whether `line` tells the robot to stop ("stop", "halt!", "cancel", "stop now", …).
@@ -247,6 +251,8 @@ impl Dialogue {
             shared: None,
             stop: Arc::default(),
             stopped: false,
+            patrol_flight: Arc::default(),
+            patrolling: false,
         })
     }
 
@@ -311,6 +317,14 @@ impl Dialogue {
     /// clears it before the next command.
     pub fn stop_flag(&self) -> Arc<AtomicBool> {
         Arc::clone(&self.stop)
+    }
+
+    /// Set while a patrol flies on a plant: a patrol goes on until stopped, so whoever reads
+    /// input while [`Dialogue::handle`] runs should set the [`Dialogue::stop_flag`] when any
+    /// line arrives (a new command, a question), and hand the line over when the patrol's turn
+    /// has ended.
+    pub fn patrol_flag(&self) -> Arc<AtomicBool> {
+        Arc::clone(&self.patrol_flight)
     }
 
     /// The turn of a "stop" that arrived while a command ran: where the robot came to rest if
@@ -411,9 +425,14 @@ impl Dialogue {
             self.colon(cmd.trim(), emit);
             return;
         }
-        // "stop" between commands: nothing is moving.
+        // "stop" between commands: a patrol on the world model ends; else nothing is moving.
         if is_stop(line) {
-            emit(Reply::new(Kind::Info, self.say(&Sentence::NotMoving(&self.location))));
+            let s = if std::mem::take(&mut self.patrolling) {
+                Sentence::Stopped(&self.location)
+            } else {
+                Sentence::NotMoving(&self.location)
+            };
+            emit(Reply::new(Kind::Info, self.say(&s)));
             return;
         }
         match language::understand_all(&self.grammar, &self.world, line) {
@@ -464,6 +483,7 @@ impl Dialogue {
                 self.avoid.clear();
                 self.undecided.clear();
                 self.standing.clear();
+                self.patrolling = false;
                 self.pending = None;
                 self.last_spec = None;
                 self.last_strategy = None;
@@ -615,6 +635,8 @@ impl Dialogue {
                 emit(Reply::new(Kind::Ack, self.say(&Sentence::Allowed(&r, was))));
             }
             Symbol::Command(command) => {
+                // A new command ends a patrol.
+                self.patrolling = false;
                 if let Some(p) = self.pending.take() {
                     emit(Reply::new(Kind::Info, self.say(&Sentence::DroppingQuestion)).then_more());
                     // The dropped command never ran: what the person said to avoid for it
@@ -652,7 +674,8 @@ impl Dialogue {
         match repair::diagnose(&self.world, &self.location, &task, &self.config, &mut self.memory) {
             Diagnosis::Realizable(solution) => {
                 let repair::Solution { spec, solved } = *solution;
-                let Some((from, to)) = self.execute(spec, &solved, emit) else {
+                let patrol = matches!(task.command, Command::Patrol(_));
+                let Some((from, to)) = self.execute(spec, &solved, patrol, emit) else {
                     return;
                 };
                 // The flight showed that no hatch joins the two regions: that outranks what
@@ -709,10 +732,18 @@ impl Dialogue {
     }
 
     /// Extracts the controller of the realizable `spec`, announces the route it takes on the
-    /// world model, and runs it on the plant, emitting its events.
+    /// world model, and runs it on the plant, emitting its events. A `patrol` flies lap after
+    /// lap on a plant until stopped ([`executor::patrol`]); on the world model alone, where
+    /// moves take no time, it flies one lap and stays on patrol.
     /// Returns the move the plant found impossible (no hatch joins the two regions), if that
     /// is why the run stopped, for [`Dialogue::pursue`] to learn from.
-    fn execute(&mut self, spec: Spec, solved: &gr1::Solved, emit: &mut dyn FnMut(Reply)) -> Option<(String, String)> {
+    fn execute(
+        &mut self,
+        spec: Spec,
+        solved: &gr1::Solved,
+        patrol: bool,
+        emit: &mut dyn FnMut(Reply),
+    ) -> Option<(String, String)> {
         let strategy = match solved.strategy() {
             Ok(st) => st,
             Err(e) => {
@@ -766,7 +797,18 @@ impl Dialogue {
         let Some(factory) = &mut self.factory else {
             planned.iter().for_each(|ev| emit(event(ev)));
             self.last_strategy = Some(strategy);
-            self.arrived(abstract_plant.location(), emit);
+            if patrol && planned.len() > 1 {
+                self.set_location(abstract_plant.location(), true);
+                let lap = Sentence::Lap {
+                    lap: 1,
+                    region: &self.location,
+                };
+                emit(Reply::new(Kind::Info, self.say(&lap)).then_more());
+                emit(Reply::new(Kind::Info, self.say(&Sentence::Patrolling(&self.location))));
+                self.patrolling = true;
+            } else {
+                self.arrived(abstract_plant.location(), emit);
+            }
             return None;
         };
         let mut plant: Box<dyn Plant + Send> = match self.plant.take() {
@@ -783,13 +825,41 @@ impl Dialogue {
             },
         };
         plant.watch_stop(Arc::clone(&self.stop));
-        let result = executor::run(&strategy, plant.as_mut(), &goals, &mut |ev| emit(event(ev)));
+        let mut laps = 0;
+        let result = if patrol {
+            self.patrol_flight.store(true, Ordering::Relaxed);
+            let (grammar, world) = (&self.grammar, &self.world);
+            // Events and laps go out through the one `emit`, in the order they happen.
+            let out = std::cell::RefCell::new(&mut *emit);
+            let mut say_lap = |lap: usize, region: &str| {
+                laps = lap;
+                let lap = language::say(grammar, world, &Sentence::Lap { lap, region });
+                (out.borrow_mut())(Reply::new(Kind::Info, lap).then_more());
+                true
+            };
+            let mut on_event = |ev: &executor::Event| (out.borrow_mut())(event(ev));
+            let flown = executor::patrol(&strategy, plant.as_mut(), &goals, &mut on_event, &mut say_lap);
+            self.patrol_flight.store(false, Ordering::Relaxed);
+            flown.map(Some)
+        } else {
+            executor::run(&strategy, plant.as_mut(), &goals, &mut |ev| emit(event(ev))).map(|()| None)
+        };
         if let Err(e) = factory.after_run(plant.as_ref()) {
             emit(Reply::new(Kind::Failure, e.to_string()).then_more());
         }
         self.last_strategy = Some(strategy);
         match result {
-            Ok(()) => {
+            Ok(Some(flown)) if flown >= executor::MAX_LAPS => {
+                self.set_location(plant.location(), true);
+                let ended = Sentence::PatrolEnded {
+                    laps: flown,
+                    region: &self.location,
+                };
+                emit(Reply::new(Kind::Done, self.say(&ended)));
+                self.plant = Some(plant);
+                None
+            }
+            Ok(_) => {
                 self.arrived(plant.location(), emit);
                 self.plant = Some(plant);
                 None
@@ -797,7 +867,15 @@ impl Dialogue {
             Err(executor::RunError::Exec(ExecError::Stopped)) => {
                 self.stopped = true;
                 self.set_location(plant.location(), true);
-                emit(Reply::new(Kind::Info, self.say(&Sentence::Stopped(&self.location))));
+                let s = if patrol {
+                    Sentence::PatrolStopped {
+                        laps,
+                        region: &self.location,
+                    }
+                } else {
+                    Sentence::Stopped(&self.location)
+                };
+                emit(Reply::new(Kind::Info, self.say(&s)));
                 self.plant = Some(plant);
                 None
             }

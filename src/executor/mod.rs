@@ -162,6 +162,39 @@ pub fn run(
     goals: &[Expr],
     on_event: &mut dyn FnMut(&Event),
 ) -> Result<(), RunError> {
+    drive(strategy, plant, goals, on_event, &mut |_, _| false).map(|_| ())
+}
+
+/// Most laps one patrol ([`patrol`]) flies before it ends by itself.
+pub const MAX_LAPS: usize = 1000;
+
+/// Runs `strategy` on `plant` lap after lap, as [`run`] runs it to its goals once: a lap ends
+/// each time every goal in `goals` has held at least once since the last lap ended (the first
+/// lap: since the start). After each lap `on_lap(lap, location)` says whether to go on (laps
+/// are numbered from 1). The patrol ends, with the robot settled, when `on_lap` says no or
+/// after [`MAX_LAPS`] laps, and returns the number of laps flown; a plant watching a stop
+/// flag ([`Plant::watch_stop`]) ends it with [`ExecError::Stopped`] in the middle of a lap.
+pub fn patrol(
+    strategy: &Strategy,
+    plant: &mut dyn Plant,
+    goals: &[Expr],
+    on_event: &mut dyn FnMut(&Event),
+    on_lap: &mut dyn FnMut(usize, &str) -> bool,
+) -> Result<usize, RunError> {
+    drive(strategy, plant, goals, on_event, &mut |lap, at| {
+        lap < MAX_LAPS && on_lap(lap, at)
+    })
+}
+
+/// [`run`] and [`patrol`]: after each lap, `more(lap, location)` says whether to start
+/// another. Returns the number of laps.
+fn drive(
+    strategy: &Strategy,
+    plant: &mut dyn Plant,
+    goals: &[Expr],
+    on_event: &mut dyn FnMut(&Event),
+    more: &mut dyn FnMut(usize, &str) -> bool,
+) -> Result<usize, RunError> {
     let idx: std::collections::HashMap<String, usize> = strategy
         .variables
         .iter()
@@ -202,11 +235,27 @@ pub fn run(
     };
     let mut last = event(node);
     on_event(&last);
-    if check(node, &mut reached) {
-        plant.settle()?;
-        return Ok(());
+    let mut laps = 0;
+    // Moves since the last lap ended: a lap without one is a goal that holds by staying put,
+    // and ends the run as a goal that ends.
+    let mut moves = 0;
+    // A lap ended: settle and stop, or start the next one with no goal reached yet.
+    let mut lap_done = |reached: &mut Vec<bool>, laps: &mut usize, moves: &mut usize, plant: &mut dyn Plant| {
+        *laps += 1;
+        if std::mem::take(moves) > 0 && more(*laps, &plant.location()) {
+            reached.iter_mut().for_each(|r| *r = false);
+            Ok::<bool, RunError>(false)
+        } else {
+            plant.settle()?;
+            Ok(true)
+        }
+    };
+    if check(node, &mut reached) && lap_done(&mut reached, &mut laps, &mut moves, plant)? {
+        return Ok(laps);
     }
-    for _ in 0..MAX_STEPS {
+    let mut steps = 0;
+    while steps < MAX_STEPS {
+        steps += 1;
         let ev = event(node);
         let target = ev
             .outputs
@@ -241,7 +290,11 @@ pub fn run(
             }
             next
         };
+        let was = plant.location();
         let now = plant.advance_then(&target, then.as_deref())?;
+        if now != was {
+            moves += 1;
+        }
         node = strategy.nodes[node]
             .succ
             .iter()
@@ -253,9 +306,13 @@ pub fn run(
             on_event(&ev);
             last = ev;
         }
-        if check(node, &mut reached) {
-            plant.settle()?;
-            return Ok(());
+        // After a lap, the region it ended in counts for the next lap once the robot has
+        // left it (not while it settles there).
+        if (laps == 0 || moves > 0) && check(node, &mut reached) {
+            if lap_done(&mut reached, &mut laps, &mut moves, plant)? {
+                return Ok(laps);
+            }
+            steps = 0;
         }
     }
     Err(RunError::Steps(MAX_STEPS))

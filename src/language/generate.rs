@@ -237,6 +237,30 @@ pub enum Sentence<'a> {
     Stopped(&'a str),
     /// Told to stop while not moving; the robot is in the region.
     NotMoving(&'a str),
+    /// A patrol completed its lap number `lap`; the robot is in `region` and goes on.
+    Lap {
+        /// Laps completed so far (from 1).
+        lap: usize,
+        /// Where the robot is.
+        region: &'a str,
+    },
+    /// A patrol on the world model, where moves take no time: it has flown one lap and goes
+    /// on until told to stop.
+    Patrolling(&'a str),
+    /// A patrol was stopped ("stop", or any other input while it flies) after `laps` laps.
+    PatrolStopped {
+        /// Laps completed.
+        laps: usize,
+        /// Where the robot came to rest.
+        region: &'a str,
+    },
+    /// A patrol ended by itself after `laps` laps (the most one patrol flies).
+    PatrolEnded {
+        /// Laps completed.
+        laps: usize,
+        /// Where the robot is.
+        region: &'a str,
+    },
     /// Where an object is known to be (`None`: not known).
     ObjectAt {
         /// The object.
@@ -363,6 +387,19 @@ pub fn say(grammar: &Grammar, world: &World, sentence: &Sentence) -> String {
         Sentence::Done(id) => r.done.replace("{region}", &reg(id)),
         Sentence::Stopped(id) => r.stopped.replace("{region}", &reg(id)),
         Sentence::NotMoving(id) => r.not_moving.replace("{region}", &reg(id)),
+        Sentence::Lap { lap, region } => r
+            .lap
+            .replace("{count}", &lap.to_string())
+            .replace("{region}", &reg(region)),
+        Sentence::Patrolling(id) => r.patrolling.replace("{region}", &reg(id)),
+        Sentence::PatrolStopped { laps, region } => r
+            .patrol_stopped
+            .replace("{count}", &laps.to_string())
+            .replace("{region}", &reg(region)),
+        Sentence::PatrolEnded { laps, region } => r
+            .patrol_ended
+            .replace("{count}", &laps.to_string())
+            .replace("{region}", &reg(region)),
         Sentence::ObjectAt { object: o, region } => match region {
             Some(id) => r.object_at.replace("{object}", &obj(o)).replace("{region}", &reg(id)),
             None => r.object_unknown.replace("{object}", &obj(o)),

@@ -173,7 +173,8 @@ enum Queued {
 /// thread; its replies are written as they are produced (so execution events stream while the
 /// robot flies). Input is read while a command runs: "stop" ([`crate::dialogue::is_stop`])
 /// brings the robot to rest within one control tick, and other lines are answered, in order,
-/// once the command's turn has ended.
+/// once the command's turn has ended. A patrol, which flies until stopped, is stopped by any
+/// line ([`Dialogue::patrol_flag`]).
 pub async fn serve<R, W>(mut dialogue: Dialogue, input: R, mut output: W, format: Format) -> std::io::Result<()>
 where
     R: AsyncRead + Unpin,
@@ -183,6 +184,7 @@ where
     let mut queued: std::collections::VecDeque<Queued> = std::collections::VecDeque::new();
     let mut eof = false;
     let stop = dialogue.stop_flag();
+    let patrol = dialogue.patrol_flag();
     let mut turn = 0u64;
     loop {
         let item = match queued.pop_front() {
@@ -236,7 +238,13 @@ where
                         }
                         queued.push_back(Queued::Stop);
                     }
-                    Some(l) => queued.push_back(Queued::Line(l, false)),
+                    Some(l) => {
+                        // A patrol flies until stopped: any other line ends it first.
+                        if patrol.load(Ordering::Relaxed) {
+                            stop.store(true, Ordering::Relaxed);
+                        }
+                        queued.push_back(Queued::Line(l, false));
+                    }
                     None => eof = true,
                 },
             }

@@ -302,7 +302,9 @@ impl Station {
     /// Waypoints of one move, hatch to hatch: through the hatch from `from` into `to` (its two
     /// [`Station::approach`] points and its centre), then, when the robot will go on from `to`
     /// to `then` through another hatch, to that hatch's approach point on `to`'s side;
-    /// otherwise to `goal_iss`, the goal point in `to`. Where the straight line between the
+    /// otherwise (no `then`, or `then` is `from`: the robot will come straight back through
+    /// the hatch it entered by, and turns at the goal point) to `goal_iss`, the goal point
+    /// in `to`. Where the straight line between the
     /// two approach points inside `to` is not free for a robot of `radius_m`, the path goes
     /// through `to`'s centroid. `None` when no hatch joins `from` and `to`.
     pub fn passage(
@@ -316,7 +318,10 @@ impl Station {
         let h = self.hatch_between(from, to)?;
         let inside = self.approach(h, to)?;
         let mut points = vec![self.approach(h, from)?, h.centre_iss, inside];
-        match then.and_then(|t| Some((self.hatch_between(to, t)?, t))) {
+        match then
+            .filter(|t| *t != from)
+            .and_then(|t| Some((self.hatch_between(to, t)?, t)))
+        {
             Some((next, _)) => {
                 let exit = self.approach(next, to)?;
                 if !self.segment_free(&inside, &exit, radius_m) {
@@ -341,6 +346,18 @@ impl Station {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_move_that_comes_straight_back_turns_at_the_goal_point() {
+        let s = Station::default_iss().unwrap();
+        let goal = s.centroid("kibo").unwrap();
+        let r = s.robot_collision_radius_m;
+        let back = s.passage("harmony", "kibo", Some("harmony"), goal, r).unwrap();
+        assert_eq!(back.last(), Some(&goal));
+        let through = s.passage("kibo", "harmony", Some("columbus"), goal, r).unwrap();
+        let exit = s.approach(s.hatch_between("harmony", "columbus").unwrap(), "harmony");
+        assert_eq!(through.last(), exit.as_ref());
+    }
 
     #[test]
     fn seven_modules_six_hatches() {
