@@ -25,9 +25,13 @@ type Check = fn(&[u8]);
 
 #[test]
 fn seeds_and_regressions_pass_the_fuzz_checks() {
-    let targets: [(&str, Check); 2] = [
+    let targets: [(&str, Check); 6] = [
         ("slugsin", fuzz_checks::slugsin),
         ("structured", fuzz_checks::structured),
+        ("world", fuzz_checks::world),
+        ("journal", fuzz_checks::journal),
+        ("reply", fuzz_checks::reply),
+        ("session", fuzz_checks::session),
     ];
     for (target, check) in targets {
         let seeds = inputs(&format!("seeds/{target}"));

@@ -112,7 +112,8 @@ pub fn parse_reply(line: &str) -> Result<(Reply, u64), String> {
         outputs: Vec<String>,
         end_of_turn: bool,
     }
-    let w: Wire = serde_json::from_str(line).map_err(|e| format!("not a reply ({e}): {line}"))?;
+    let w: Wire =
+        serde_json::from_str(line).map_err(|e| format!("not a reply ({e}): {}", crate::spec::excerpt(line)))?;
     Ok((
         Reply {
             kind: w.kind,

@@ -2,7 +2,11 @@
 //! smoke test (`tests/fuzz_seeds.rs`): no panic (AFL records a panic as a crash), an error
 //! position inside the text and a short quote, and the round trips.
 
+use specrepair::dialogue::{Dialogue, MAX_LINE_BYTES};
+use specrepair::language::Grammar;
+use specrepair::protocol::{daemon, journal};
 use specrepair::spec::{slugsin, structured};
+use specrepair::world::World;
 
 /// Error positions lie inside the text: a line that exists, a column at most one past its end.
 fn position_inside(text: &str, line: usize, column: usize) {
@@ -64,6 +68,83 @@ pub fn structured(data: &[u8]) {
         Err(e) => {
             position_inside(text, e.line, e.column);
             message_ok(&e.to_string());
+        }
+    }
+}
+
+/// An error fit for a terminal: not empty, no control characters but newlines, and not
+/// quoting kilobytes of the input.
+fn error_ok(message: &str) {
+    assert!(!message.trim().is_empty(), "empty error");
+    assert!(
+        !message.chars().any(|c| c.is_control() && c != '\n'),
+        "control character in {message:?}"
+    );
+    assert!(message.len() < 2000, "{} bytes of error", message.len());
+}
+
+/// World files: what loads is a world whose regions can be found by id; what does not load
+/// says why, shortly.
+pub fn world(data: &[u8]) {
+    let Ok(text) = std::str::from_utf8(data) else {
+        return;
+    };
+    match World::from_toml(text) {
+        Ok(w) => {
+            for r in w.regions() {
+                assert_eq!(w.region_index(&r.id).map(|i| &w.regions()[i].id), Some(&r.id));
+            }
+        }
+        Err(e) => error_ok(&e.to_string()),
+    }
+}
+
+/// Journal lines: what parses writes back as a line that parses to the same entry.
+pub fn journal(data: &[u8]) {
+    match journal::parse_line(data) {
+        Ok(learned) => {
+            let again = journal::line(&learned);
+            assert!(again.ends_with('\n'));
+            assert_eq!(journal::parse_line(again.trim_end().as_bytes()).ok(), Some(learned));
+        }
+        Err(e) => error_ok(&e),
+    }
+}
+
+/// The daemon's replies as `connect` reads them: a reply or a short error.
+pub fn reply(data: &[u8]) {
+    let Ok(text) = std::str::from_utf8(data) else {
+        return;
+    };
+    if let Err(e) = daemon::parse_reply(text) {
+        error_ok(&e);
+    }
+}
+
+/// Protocol lines: a session in the seven-module world, one input line per line of `data`
+/// (at most eight, each as `serve` reads it, any bytes). Every line's turn ends exactly once,
+/// with its last reply, and no reply carries a control character.
+pub fn session(data: &[u8]) {
+    let world = World::from_toml(include_str!("../../specs/worlds/iss.toml")).expect("iss world");
+    let mut d = Dialogue::new(Grammar::builtin(), world, None).expect("dialogue");
+    for line in data.split(|b| *b == b'\n').take(8) {
+        if line.len() > MAX_LINE_BYTES {
+            continue;
+        }
+        let mut replies = Vec::new();
+        d.handle_bytes(line, &mut |r| replies.push(r));
+        let ends: Vec<bool> = replies.iter().map(|r| r.end_of_turn).collect();
+        assert_eq!(ends.iter().filter(|e| **e).count(), 1, "turn ends {ends:?}");
+        assert_eq!(ends.last(), Some(&true), "the last reply ends the turn");
+        for r in &replies {
+            assert!(
+                !r.text.chars().any(|c| c.is_control() && c != '\n'),
+                "control character in {:?}",
+                r.text
+            );
+        }
+        if d.wants_quit() {
+            break;
         }
     }
 }
