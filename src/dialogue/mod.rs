@@ -153,6 +153,27 @@ pub trait Shared: Send {
 }
 
 /// Appends `x` unless `v` already holds it.
+/// The specification `:spec` shows: the one solved, or, for a command that was not done, the
+/// command in the world as it was, built only when asked for (at 128 regions building one is
+/// 10–18 ms, and freeing it costs the next turn as much again).
+enum LastSpec {
+    Built(Spec),
+    Of(Box<(World, String, Task)>),
+}
+
+impl LastSpec {
+    fn of(world: &World, location: &str, task: &Task) -> LastSpec {
+        LastSpec::Of(Box::new((world.clone(), location.to_string(), task.clone())))
+    }
+
+    fn spec(&self) -> std::borrow::Cow<'_, Spec> {
+        match self {
+            LastSpec::Built(s) => std::borrow::Cow::Borrowed(s),
+            LastSpec::Of(b) => std::borrow::Cow::Owned(repair::spec_for(&b.0, &b.1, &b.2)),
+        }
+    }
+}
+
 fn add_new<T: PartialEq>(v: &mut Vec<T>, x: T) {
     if !v.contains(&x) {
         v.push(x);
@@ -179,7 +200,7 @@ pub struct Dialogue {
     /// Facts the person could not tell ("i don't know"), until told or `:reset`.
     undecided: Vec<Atom>,
     pending: Option<Pending>,
-    last_spec: Option<Spec>,
+    last_spec: Option<LastSpec>,
     last_strategy: Option<Strategy>,
     factory: Option<Box<dyn PlantFactory>>,
     plant: Option<Box<dyn Plant + Send>>,
@@ -442,11 +463,11 @@ impl Dialogue {
             }
             ["world"] => emit(Reply::new(Kind::Info, self.describe_world())),
             ["spec"] => match &self.last_spec {
-                Some(s) => emit(Reply::new(Kind::Info, spec::slugsin::write(s))),
+                Some(s) => emit(Reply::new(Kind::Info, spec::slugsin::write(&s.spec()))),
                 None => emit(Reply::new(Kind::Error, "no specification yet: give a command first")),
             },
             ["export", "structuredslugs"] => match &self.last_spec {
-                Some(s) => emit(Reply::new(Kind::Info, spec::structured::write(s))),
+                Some(s) => emit(Reply::new(Kind::Info, spec::structured::write(&s.spec()))),
                 None => emit(Reply::new(Kind::Error, "no specification yet: give a command first")),
             },
             ["strategy", "dot"] => match &self.last_strategy {
@@ -671,11 +692,11 @@ impl Dialogue {
             }
             Diagnosis::Hopeless(why) => {
                 // `:spec` shows the command's spec in the world as it is.
-                self.last_spec = Some(repair::spec_for(&self.world, &self.location, &task));
+                self.last_spec = Some(LastSpec::of(&self.world, &self.location, &task));
                 emit(Reply::new(Kind::Refusal, self.explain(&why)));
             }
             Diagnosis::Ask(facts) => {
-                self.last_spec = Some(repair::spec_for(&self.world, &self.location, &task));
+                self.last_spec = Some(LastSpec::of(&self.world, &self.location, &task));
                 let Some(first) = facts.into_iter().next() else {
                     return emit(Reply::new(Kind::Error, "repair found an empty set of facts"));
                 };
@@ -724,7 +745,7 @@ impl Dialogue {
             }
         };
         let goals = spec.sys_liveness.clone();
-        self.last_spec = Some(spec);
+        self.last_spec = Some(LastSpec::Built(spec));
         // The plan: the run on the world model.
         let mut planned = Vec::new();
         let mut abstract_plant = AbstractPlant::new(&self.location, self.world.kripke());

@@ -229,22 +229,49 @@ impl Default for Config {
 /// What repair keeps between turns of one dialogue: the last verified hypothetical world's
 /// solved game. When the person has confirmed its facts, the world's specification is that
 /// specification, and [`diagnose`] returns it without solving again.
+///
+/// The kept game is found again by its [`SpecKey`], not by building the specification and
+/// comparing it: at 128 regions building the spec alone is 11–18 ms, comparing two another
+/// few, and the plan turn is otherwise extraction only.
 #[derive(Default)]
 pub struct Memory {
-    verified: Option<Solution>,
+    verified: Option<(SpecKey, Solution)>,
+}
+
+/// Everything [`spec_for`] reads, in a form that is cheap to build and compare: the region
+/// ids in world order, the start, the goal's regions, the avoided regions and the permitted
+/// moves. Two tasks with equal keys have the same specification.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SpecKey {
+    kripke: crate::world::Kripke,
+    start: String,
+    goal: Goal,
+    avoid: Vec<String>,
+}
+
+impl SpecKey {
+    /// The key of `task`'s specification in `world` with the robot in `start`.
+    pub fn new(world: &World, start: &str, task: &Task) -> SpecKey {
+        SpecKey {
+            kripke: world.kripke(),
+            start: start.to_string(),
+            goal: goal(world, &task.command),
+            avoid: task.avoid.clone(),
+        }
+    }
 }
 
 impl Memory {
-    fn take_if(&mut self, spec: &Spec) -> Option<Solution> {
-        if self.verified.as_ref().is_some_and(|s| s.spec == *spec) {
-            self.verified.take()
+    fn take_if(&mut self, key: &SpecKey) -> Option<Solution> {
+        if self.holds(key) {
+            self.verified.take().map(|(_, s)| s)
         } else {
             None
         }
     }
 
-    fn holds(&self, spec: &Spec) -> bool {
-        self.verified.as_ref().is_some_and(|s| s.spec == *spec)
+    fn holds(&self, key: &SpecKey) -> bool {
+        self.verified.as_ref().is_some_and(|(k, _)| k == key)
     }
 
     /// Forgets the kept game.
@@ -526,8 +553,7 @@ fn diagnose_inner(
     if let Some(target) = avoided_target(task) {
         return Ok(Diagnosis::Hopeless(Reason::TargetAvoided { target }));
     }
-    let spec = spec_for(world, start, task);
-    if let Some(s) = memory.take_if(&spec) {
+    if let Some(s) = memory.take_if(&SpecKey::new(world, start, task)) {
         return Ok(Diagnosis::Realizable(Box::new(s)));
     }
     let problem = Problem::new(world, start, task, cfg);
@@ -538,8 +564,11 @@ fn diagnose_inner(
         (Some(p), Engine::Guided) => p.graph.route(p.start, &p.shape, &|_| false).is_some(),
         _ => true,
     };
-    if known_route && let Some(solved) = solve(&spec, cfg)? {
-        return Ok(Diagnosis::Realizable(Box::new(Solution { spec, solved })));
+    if known_route {
+        let spec = spec_for(world, start, task);
+        if let Some(solved) = solve(&spec, cfg)? {
+            return Ok(Diagnosis::Realizable(Box::new(Solution { spec, solved })));
+        }
     }
     let Some(p) = problem.as_ref().filter(|_| cfg.engine == Engine::Guided) else {
         return search::repair(world, start, task, cfg, &why);
@@ -562,13 +591,14 @@ fn diagnose_inner(
     let Some(hyp) = hypothetical(world, &atoms) else {
         return search::repair(world, start, task, cfg, &why);
     };
-    let hspec = spec_for(&hyp, start, task);
-    if memory.holds(&hspec) {
+    let hkey = SpecKey::new(&hyp, start, task);
+    if memory.holds(&hkey) {
         return Ok(ask());
     }
+    let hspec = spec_for(&hyp, start, task);
     match solve(&hspec, cfg)? {
         Some(solved) => {
-            memory.verified = Some(Solution { spec: hspec, solved });
+            memory.verified = Some((hkey, Solution { spec: hspec, solved }));
             Ok(ask())
         }
         None => {
