@@ -5,13 +5,14 @@
 //! station; the 40-bay US segment), every one side by side with the enumeration baseline
 //! (`--repair search`) and the paper's one-fact-at-a-time procedure where they finish.
 //!
-//! Run with `cargo bench --bench dialogue`. `DIALOGUE_PART=paper,chain,grid,iss,full,bays`
-//! (comma-separated) runs only those parts; `DIALOGUE_SEARCH=0` skips the baseline.
+//! Run with `cargo bench --bench dialogue`. `DIALOGUE_PART=paper,chain,grid,iss,full,family,bays`
+//! (comma-separated) runs only those parts; `DIALOGUE_SEARCH=0` skips the baseline;
+//! `DIALOGUE_SEEDS=n` sets how many generated stations `family` runs (default 10).
 
 use specrepair::dialogue::operator::{Conversation, converse};
 use specrepair::dialogue::{Dialogue, Kind};
 use specrepair::language::Grammar;
-use specrepair::repair::{Config, Engine};
+use specrepair::repair::{Config, Engine, Prior};
 use specrepair::world::{Atom, World};
 use std::collections::BTreeSet;
 use std::time::Instant;
@@ -197,28 +198,57 @@ fn summary(label: &str, cs: &[(usize, Conversation)]) {
     for e in &extra {
         *hist.entry(*e).or_insert(0) += 1;
     }
+    let within = extra.iter().filter(|&&e| e <= 5).count();
     println!(
-        "  {label:<28} done {done}/{}  questions {qs}  (questions - route hatches: {hist:?})  median turn {:.1} ms, slowest {slowest:.1} ms",
+        "  {label:<28} done {done}/{}  questions {qs}  within route + 5: {within}  (questions - route hatches: {hist:?})  median turn {:.1} ms, slowest {slowest:.1} ms",
         cs.len(),
         median(turns)
     );
 }
 
 /// Every start–goal pair, a fresh dialogue each (no facts known).
-fn all_pairs(name: &str, cfgs: &[(&str, Config)], pairs: &[(String, String)]) {
-    let w = load(name);
-    let truth = hatches(name);
+fn all_pairs(w: &World, truth: &BTreeSet<(String, String)>, cfgs: &[(&str, Config)], pairs: &[(String, String)]) {
     for (label, cfg) in cfgs {
-        let cs: Vec<(usize, Conversation)> = pairs
-            .iter()
-            .map(|(s, t)| {
-                let goal = w.region_name(t).unwrap().to_string();
-                let c = session(&w, &truth, s, &[goal.as_str()], cfg).remove(0);
-                (route_len(&truth, s, t), c)
-            })
-            .collect();
-        summary(label, &cs);
+        summary(label, &conversations(w, truth, cfg, pairs));
     }
+}
+
+fn conversations(
+    w: &World,
+    truth: &BTreeSet<(String, String)>,
+    cfg: &Config,
+    pairs: &[(String, String)],
+) -> Vec<(usize, Conversation)> {
+    pairs
+        .iter()
+        .map(|(s, t)| {
+            let goal = w.region_name(t).unwrap().to_string();
+            let c = session(w, truth, s, &[goal.as_str()], cfg).remove(0);
+            assert!(c.done, "{s} -> {t}: {:?}", c.last());
+            (route_len(truth, s, t), c)
+        })
+        .collect()
+}
+
+fn every_pair(w: &World) -> Vec<(String, String)> {
+    let ids: Vec<String> = w.regions().iter().map(|r| r.id.clone()).collect();
+    ids.iter()
+        .flat_map(|s| ids.iter().filter(move |t| *t != s).map(move |t| (s.clone(), t.clone())))
+        .collect()
+}
+
+/// The geometric prior (default) and the squared distance of sessions 6–8.
+fn priors() -> Vec<(&'static str, Config)> {
+    vec![
+        ("guided, geometric prior", guided()),
+        (
+            "guided, distance prior",
+            Config {
+                prior: Prior::Distance,
+                ..guided()
+            },
+        ),
+    ]
 }
 
 fn station(name: &str, start: &str, goals: &[&str], with_search: bool) {
@@ -267,7 +297,7 @@ fn main() {
     if std::env::args().any(|a| a == "--list") {
         return;
     }
-    let parts = std::env::var("DIALOGUE_PART").unwrap_or_else(|_| "paper,chain,grid,iss,full,bays".into());
+    let parts = std::env::var("DIALOGUE_PART").unwrap_or_else(|_| "paper,chain,grid,iss,full,family,bays".into());
     let with_search = std::env::var("DIALOGUE_SEARCH").map_or(true, |v| v != "0");
     let on = |p: &str| parts.split(',').any(|x| x.trim() == p);
     if on("paper") {
@@ -314,38 +344,51 @@ fn main() {
     if on("iss") {
         println!("seven-module world, every start-goal pair (42), nothing known, truthful operator");
         let w = load("iss");
-        let ids: Vec<String> = w.regions().iter().map(|r| r.id.clone()).collect();
-        let pairs: Vec<(String, String)> = ids
-            .iter()
-            .flat_map(|s| ids.iter().filter(move |t| *t != s).map(move |t| (s.clone(), t.clone())))
-            .collect();
-        let mut cfgs = vec![("guided", guided())];
+        let mut cfgs = priors();
         if with_search {
             cfgs.push(("search (1-3 facts, prior)", search()));
             cfgs.push(("paper (1 fact, world order)", paper_procedure()));
         }
-        all_pairs("iss", &cfgs, &pairs);
+        all_pairs(&w, &hatches("iss"), &cfgs, &every_pair(&w));
     }
     if on("full") {
-        println!("16-module station, nothing known, truthful operator");
+        println!("16-module station, every start-goal pair (240), nothing known, truthful operator");
         let w = load("iss-full");
-        let ids: Vec<String> = w.regions().iter().map(|r| r.id.clone()).collect();
-        // A sample: from kibo and from zvezda to every module.
-        let pairs: Vec<(String, String)> = ["kibo", "zvezda", "cupola"]
+        let truth = hatches("iss-full");
+        let pairs = every_pair(&w);
+        all_pairs(&w, &truth, &priors(), &pairs);
+        // Session 6's sample: from kibo, zvezda and cupola to every module.
+        let sample: Vec<(String, String)> = pairs
             .iter()
-            .flat_map(|s| {
-                ids.iter()
-                    .filter(move |t| *t != s)
-                    .map(move |t| (s.to_string(), t.clone()))
-            })
+            .filter(|(s, _)| ["kibo", "zvezda", "cupola"].contains(&s.as_str()))
+            .cloned()
             .collect();
-        all_pairs("iss-full", &[("guided, 45 pairs", guided())], &pairs);
+        all_pairs(&w, &truth, &priors(), &sample);
         station(
             "iss-full",
             "kibo",
             &["cupola", "beam", "quest", "zvezda", "prichal"],
             false,
         );
+    }
+    if on("family") {
+        // Generated stations (`world::topology::grown`): the prior checked away from the ISS.
+        let seeds: u64 = std::env::var("DIALOGUE_SEEDS")
+            .ok()
+            .and_then(|v| v.parse().ok())
+            .unwrap_or(10);
+        println!(
+            "generated 16-module stations, seeds 0-{}, every start-goal pair, truthful operator",
+            seeds - 1
+        );
+        for (label, cfg) in priors() {
+            let mut all = Vec::new();
+            for seed in 0..seeds {
+                let (w, truth) = specrepair::world::topology::grown(seed, 16);
+                all.extend(conversations(&w, &truth, &cfg, &every_pair(&w)));
+            }
+            summary(label, &all);
+        }
     }
     if on("bays") {
         println!("US segment in 40 bays, nothing known, truthful operator");

@@ -327,7 +327,7 @@ fn iss_dialogues() {
             &[
                 "could you please go to the destiny capsule?",
                 "sure",
-                "yes, the harmony capsule is connected to the kibo capsule",
+                "yes, the harmony capsule is connected to the destiny capsule",
             ],
         ),
     ];

@@ -90,17 +90,64 @@ fn every_pair_of_the_seven_module_world() {
             );
         }
     }
-    // Measured: 120 questions over the 42 pairs (the route's hatches, plus one "no" on 16).
-    assert!(questions <= 130, "{questions} questions");
+    // Measured: 104 questions over the 42 pairs, each the route's hatches (the distance prior
+    // of sessions 6-8: 120, one "no" on 16 pairs).
+    assert!(questions <= 110, "{questions} questions");
     assert!(truth.len() == 6);
+}
+
+/// Hatches on the shortest true route from `s` to `t`.
+fn route_len(truth: &BTreeSet<(String, String)>, s: &str, t: &str) -> usize {
+    let mut dist = std::collections::BTreeMap::from([(s.to_string(), 0)]);
+    let mut todo = std::collections::VecDeque::from([s.to_string()]);
+    while let Some(r) = todo.pop_front() {
+        let d = dist[&r];
+        for (a, b) in truth {
+            let o = if *a == r {
+                b
+            } else if *b == r {
+                a
+            } else {
+                continue;
+            };
+            if !dist.contains_key(o) {
+                dist.insert(o.clone(), d + 1);
+                todo.push_back(o.clone());
+            }
+        }
+    }
+    dist[t]
+}
+
+/// Issue 12: on the 16-module station, for every start-goal pair (240), a truthful person is
+/// asked at most the hatches on the true route plus 5.
+#[test]
+fn every_pair_of_the_full_station_within_the_route_and_five() {
+    let (w, truth) = load("iss-full");
+    let ids: Vec<String> = w.regions().iter().map(|r| r.id.clone()).collect();
+    let mut questions = 0;
+    for s in &ids {
+        for t in ids.iter().filter(|t| *t != s) {
+            let (_, cs) = session("iss-full", s, &[t]);
+            let hatches = route_len(&truth, s, t);
+            assert!(
+                cs[0].questions <= hatches + 5,
+                "{s} -> {t}: {} questions, {hatches} hatches on the route",
+                cs[0].questions
+            );
+            questions += cs[0].questions;
+        }
+    }
+    // Measured: 1,064 (the distance prior: 1,574, 62 pairs beyond the route + 5).
+    assert!(questions <= 1100, "{questions} questions");
 }
 
 #[test]
 fn a_session_on_the_full_station() {
     let (d, cs) = session("iss-full", "kibo", &["cupola", "beam", "quest", "zvezda", "prichal"]);
     let total: usize = cs.iter().map(|c| c.questions).sum();
-    // Measured: 18 questions for 15 hatches learned along the way.
-    assert!(total <= 30, "{total} questions");
+    // Measured: 11 questions (the distance prior: 18).
+    assert!(total <= 20, "{total} questions");
     let known: Vec<_> = d.world().known_facts().into_iter().filter(|f| f.holds).collect();
     assert!(known.len() >= 9, "{known:?}");
 }

@@ -6,7 +6,7 @@
 use proptest::prelude::*;
 use specrepair::gr1;
 use specrepair::language::{Command, Target};
-use specrepair::repair::{self, Config, Diagnosis, Engine, Memory, Reason, Task};
+use specrepair::repair::{self, Config, Diagnosis, Engine, Memory, Prior, Reason, Task};
 use specrepair::world::{Atom, Fact, World};
 
 fn world(name: &str) -> World {
@@ -104,13 +104,26 @@ fn candidate_order_and_reasons() {
             Config::default(),
             Ok(vec!["kibo-columbus"]),
         ),
-        // With the prior: the nearest modules, the least likely of them asked first.
+        // With the prior: the nearest modules, the least likely of them asked first. Harmony
+        // and Destiny lie on one station axis (end to end), so with the geometric prior that
+        // is the likelier hatch; by distance alone it is the farther one.
         (
             "iss prior",
             iss(),
             "kibo",
             go("destiny"),
             Config::default(),
+            Ok(vec!["kibo-harmony", "harmony-destiny"]),
+        ),
+        (
+            "iss distance prior",
+            iss(),
+            "kibo",
+            go("destiny"),
+            Config {
+                prior: Prior::Distance,
+                ..Config::default()
+            },
             Ok(vec!["harmony-destiny", "kibo-harmony"]),
         ),
         // Without it: the fewest facts (kibo-destiny is one fact).
@@ -122,12 +135,25 @@ fn candidate_order_and_reasons() {
             no_prior.clone(),
             Ok(vec!["kibo-destiny"]),
         ),
+        // After a "no": the next cheapest way. Kibo-Columbus runs straight through Harmony, so
+        // the geometric prior goes round by Destiny; by distance alone Columbus is nearer.
         (
             "iss after no",
             with(iss(), &[("kibo", "harmony", false)]),
             "kibo",
             go("harmony"),
             Config::default(),
+            Ok(vec!["kibo-destiny", "harmony-destiny"]),
+        ),
+        (
+            "iss after no, distance prior",
+            with(iss(), &[("kibo", "harmony", false)]),
+            "kibo",
+            go("harmony"),
+            Config {
+                prior: Prior::Distance,
+                ..Config::default()
+            },
             Ok(vec!["kibo-columbus", "harmony-columbus"]),
         ),
         // An object's location is a fact like any other.
@@ -300,6 +326,79 @@ fn candidate_order_and_reasons() {
     );
 }
 
+/// The geometric prior's price of each kind of pair, against the squared distance, in a world
+/// built for it: `b` halfway between `a` and `e` on the x axis, `c` in the z = 0 plane, `d`
+/// skewed to every axis plane.
+#[test]
+fn geometric_prior_prices() {
+    let w = World::from_toml(
+        r#"
+name = "prices"
+robot = "a"
+[[region]]
+id = "a"
+name = "module a"
+position_iss = [0.0, 0.0, 0.0]
+[[region]]
+id = "b"
+name = "module b"
+position_iss = [6.0, 0.0, 0.0]
+[[region]]
+id = "c"
+name = "module c"
+position_iss = [6.0, 4.0, 0.0]
+[[region]]
+id = "d"
+name = "module d"
+position_iss = [6.0, 4.0, 6.0]
+[[region]]
+id = "e"
+name = "module e"
+position_iss = [12.0, 0.0, 0.0]
+"#,
+    )
+    .expect("world");
+    let geometric = Config::default();
+    let distance = Config {
+        prior: Prior::Distance,
+        ..Config::default()
+    };
+    // (pair, geometric, distance)
+    let cases = [
+        // End to end along x: half the squared distance.
+        (("a", "b"), 18.0, 36.0),
+        // In the z = 0 plane (a radial port): the squared distance.
+        (("a", "c"), 52.0, 52.0),
+        // Skewed to every axis plane: three times.
+        (("a", "d"), 264.0, 88.0),
+        // Along x, through b: half, times 1 + 3 for the one module in the way.
+        (("a", "e"), 288.0, 144.0),
+        (("b", "e"), 18.0, 36.0),
+    ];
+    for ((x, y), g, d) in cases {
+        let atom = Atom::connected(x, y);
+        assert_eq!(repair::prior_cost(&w, &atom, &geometric), g, "{x}-{y} geometric");
+        assert_eq!(repair::prior_cost(&w, &atom, &distance), d, "{x}-{y} distance");
+    }
+    assert_eq!(repair::prior_cost(&w, &Atom::object_in("laptop", "a"), &geometric), 0.0);
+    // The order of questions follows: the route a-b-e (36) over a-e (288), its two facts equal,
+    // so in queue order; e reached from a by the prior's cheapest way, whichever prior.
+    for cfg in [&geometric, &distance] {
+        assert_eq!(
+            outcome(&diagnose(&w, "a", &go("e"), cfg)),
+            Ok(vec!["a-b".into(), "b-e".into()])
+        );
+    }
+    // d: straight there by distance (88, as much as 36 + 16 + 36 along the axes: fewer facts
+    // win); geometrically
+    // along the axes (18 + 8 + 18 against 264), the least likely first (b-c, along y, last).
+    assert_eq!(outcome(&diagnose(&w, "a", &go("d"), &distance)), Ok(vec!["a-d".into()]));
+    assert_eq!(
+        outcome(&diagnose(&w, "a", &go("d"), &geometric)),
+        Ok(vec!["a-b".into(), "c-d".into(), "b-c".into()])
+    );
+}
+
 /// Wherever the enumeration finds a repair (every start-goal pair of the seven-module world,
 /// no facts known), the guided engine finds one at most as costly under the prior (it may
 /// be larger: it is not limited to three facts).
@@ -311,20 +410,7 @@ fn guided_is_never_costlier_than_enumeration_on_iss_pairs() {
         engine: Engine::Search,
         ..Config::default()
     };
-    let cost = |fs: &[Fact]| -> f64 {
-        fs.iter()
-            .map(|f| match &f.atom {
-                Atom::Connected(a, b) => {
-                    let (p, q) = (
-                        w.region(a).unwrap().position_iss.unwrap(),
-                        w.region(b).unwrap().position_iss.unwrap(),
-                    );
-                    (0..3).map(|k| (p[k] - q[k]).powi(2)).sum::<f64>()
-                }
-                Atom::ObjectIn(..) => 0.0,
-            })
-            .sum()
-    };
+    let cost = |fs: &[Fact]| -> f64 { fs.iter().map(|f| repair::prior_cost(&w, &f.atom, &search)).sum() };
     let mut same = 0;
     for s in &ids {
         for t in &ids {

@@ -157,7 +157,7 @@ pub trait Shared: Send {
 /// command in the world as it was, built only when asked for (at 128 regions building one is
 /// 10–18 ms, and freeing it costs the next turn as much again).
 enum LastSpec {
-    Built(Spec),
+    Built(Box<Spec>),
     Of(Box<(World, String, Task)>),
 }
 
@@ -745,7 +745,7 @@ impl Dialogue {
             }
         };
         let goals = spec.sys_liveness.clone();
-        self.last_spec = Some(LastSpec::Built(spec));
+        self.last_spec = Some(LastSpec::Built(Box::new(spec)));
         // The plan: the run on the world model.
         let mut planned = Vec::new();
         let mut abstract_plant = AbstractPlant::new(&self.location, self.world.kripke());

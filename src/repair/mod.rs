@@ -185,6 +185,43 @@ pub enum Engine {
     Search,
 }
 
+/// How a candidate connection is priced from the modules' centroids (the prior cost of
+/// assuming it; cheaper is likelier). Only the centroids are read, never a hatch list.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Prior {
+    /// The squared distance between the two centroids (sessions 6–8).
+    Distance,
+    /// The squared distance, weighed by how modules dock (issue 12, session 9):
+    ///
+    /// - *alignment*: modules dock end to end along a station axis or on a radial port, so
+    ///   the offset between two docked centroids lies along one axis (two of its components
+    ///   under [`ALIGNED`] of the distance: ×[`AXIAL`]) or in one axis plane (one component:
+    ///   ×1); an offset skewed to every axis plane is unlikely (×[`SKEWED`]);
+    /// - *blocking*: a hatch does not pass through a third module, so each module whose
+    ///   centroid lies within [`BLOCKING_RADIUS`] of the segment between the two centroids,
+    ///   strictly between them, multiplies the price by 1 + [`BLOCKED`].
+    ///
+    /// On the 16-module station this takes a truthful person's questions over all 240
+    /// start–goal pairs from 1,574 to 1,064, and on ten generated stations
+    /// ([`crate::world::topology::grown`]) from 17,344 to 12,440 (BENCHMARKS.md, session 9;
+    /// `cargo bench --bench dialogue`, parts `full` and `family`).
+    #[default]
+    Geometric,
+}
+
+/// [`Prior::Geometric`]: an offset component under this fraction of the distance counts as
+/// zero (about 8.5°).
+pub const ALIGNED: f64 = 0.15;
+/// [`Prior::Geometric`]: the factor for an offset along one axis (end-to-end docking).
+pub const AXIAL: f64 = 0.5;
+/// [`Prior::Geometric`]: the factor for an offset in no axis plane.
+pub const SKEWED: f64 = 3.0;
+/// [`Prior::Geometric`]: metres from the segment within which a module's centroid blocks it
+/// (a module's radius, 2.1 m on the ISS, and a margin).
+pub const BLOCKING_RADIUS: f64 = 3.0;
+/// [`Prior::Geometric`]: the added factor per blocking module.
+pub const BLOCKED: f64 = 3.0;
+
 /// Repair settings.
 #[derive(Clone, Debug)]
 pub struct Config {
@@ -195,10 +232,13 @@ pub struct Config {
     pub max_facts: usize,
     /// Most syntheses per diagnosis of the enumeration (default 5000).
     pub max_syntheses: usize,
-    /// Price connections by the squared distance between module centroids when every region
-    /// has a position (default true); otherwise every fact costs the same and ties go to the
-    /// paper's order (world region order).
+    /// Price connections by the station's geometry when every region has a position (default
+    /// true; [`Config::prior`] says how); otherwise every fact costs the same and ties go to
+    /// the paper's order (world region order).
     pub physical_prior: bool,
+    /// How connections are priced when the physical prior is used (default
+    /// [`Prior::Geometric`]).
+    pub prior: Prior,
     /// Node limit of each synthesis (default: the solver's).
     pub node_limit: Option<usize>,
 }
@@ -221,6 +261,7 @@ impl Default for Config {
             max_facts: 3,
             max_syntheses: 5000,
             physical_prior: true,
+            prior: Prior::default(),
             node_limit: None,
         }
     }
@@ -305,7 +346,10 @@ fn targets_of(command: &Command) -> Vec<&Target> {
 pub fn candidates(world: &World, start: &str, task: &Task, cfg: &Config) -> Vec<Atom> {
     let mut conns = world.unknown_connections();
     if uses_prior(world, cfg) {
-        conns.sort_by(|a, b| cost(world, a).total_cmp(&cost(world, b)));
+        // Each price is computed once (the geometric one walks every region); stable.
+        let mut keyed: Vec<(f64, Atom)> = conns.into_iter().map(|a| (cost(world, &a, cfg.prior), a)).collect();
+        keyed.sort_by(|a, b| a.0.total_cmp(&b.0));
+        conns = keyed.into_iter().map(|(_, a)| a).collect();
     }
     let mut out = conns;
     for o in &objects_of(&task.command) {
@@ -341,19 +385,45 @@ fn uses_prior(world: &World, cfg: &Config) -> bool {
     cfg.physical_prior && world.regions().iter().all(|r| r.position_iss.is_some())
 }
 
-/// The prior cost of assuming `atom`: with positions, the squared distance between the two
-/// modules' centroids (a connection between far modules is unlikely); 0 otherwise.
-fn cost(world: &World, atom: &Atom) -> f64 {
-    match atom {
-        Atom::Connected(x, y) => match (
-            world.region(x).and_then(|r| r.position_iss),
-            world.region(y).and_then(|r| r.position_iss),
-        ) {
-            (Some(p), Some(q)) => (0..3).map(|k| (p[k] - q[k]).powi(2)).sum(),
-            _ => 0.0,
-        },
-        Atom::ObjectIn(..) => 0.0,
+/// The prior cost of assuming `atom` (see [`Prior`]): with positions, a connection between far
+/// or badly placed modules is unlikely; 0 for an object's location, or without positions.
+pub fn prior_cost(world: &World, atom: &Atom, cfg: &Config) -> f64 {
+    cost(world, atom, cfg.prior)
+}
+
+fn cost(world: &World, atom: &Atom, prior: Prior) -> f64 {
+    let Atom::Connected(x, y) = atom else {
+        return 0.0;
+    };
+    let (Some(p), Some(q)) = (
+        world.region(x).and_then(|r| r.position_iss),
+        world.region(y).and_then(|r| r.position_iss),
+    ) else {
+        return 0.0;
+    };
+    let delta: [f64; 3] = std::array::from_fn(|k| q[k] - p[k]);
+    let d2: f64 = delta.iter().map(|v| v * v).sum();
+    if prior == Prior::Distance || d2 == 0.0 {
+        return d2;
     }
+    let d = d2.sqrt();
+    let alignment = match delta.iter().filter(|v| v.abs() < ALIGNED * d).count() {
+        0 => SKEWED,
+        1 => 1.0,
+        _ => AXIAL,
+    };
+    let blockers = world
+        .regions()
+        .iter()
+        .filter(|r| r.id != *x && r.id != *y)
+        .filter_map(|r| r.position_iss)
+        .filter(|c| {
+            let t = (0..3).map(|k| (c[k] - p[k]) * delta[k]).sum::<f64>() / d2;
+            let off: f64 = (0..3).map(|k| (c[k] - p[k] - t * delta[k]).powi(2)).sum();
+            t > 0.0 && t < 1.0 && off < BLOCKING_RADIUS * BLOCKING_RADIUS
+        })
+        .count();
+    d2 * alignment * (1.0 + BLOCKED * blockers as f64)
 }
 
 /// The route problem of a task: the region graph with the candidate facts as priced edges.
@@ -372,7 +442,10 @@ impl Problem {
     fn new(world: &World, start: &str, task: &Task, cfg: &Config) -> Option<Problem> {
         let cands = candidates(world, start, task, cfg);
         let prior = uses_prior(world, cfg);
-        let costs: Vec<f64> = cands.iter().map(|a| if prior { cost(world, a) } else { 1.0 }).collect();
+        let costs: Vec<f64> = cands
+            .iter()
+            .map(|a| if prior { cost(world, a, cfg.prior) } else { 1.0 })
+            .collect();
         let ix = |id: &str| world.region_index(id);
         let mut graph = Graph::new(world.regions().len(), &costs);
         let k = world.kripke();

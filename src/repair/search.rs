@@ -32,7 +32,7 @@ fn candidate_sets(world: &World, cands: &[Atom], cfg: &Config) -> Vec<Vec<usize>
         }
     }
     if uses_prior(world, cfg) {
-        let c: Vec<f64> = cands.iter().map(|a| cost(world, a)).collect();
+        let c: Vec<f64> = cands.iter().map(|a| cost(world, a, cfg.prior)).collect();
         // Stable: equal costs keep size-then-queue order.
         sets.sort_by(|a, b| {
             let ca: f64 = a.iter().map(|&i| c[i]).sum();
@@ -95,7 +95,7 @@ pub(super) fn repair(
         if realizable(&w, start, task, cfg)? {
             let mut facts: Vec<Fact> = atoms.iter().map(|a| (*a).clone().holds()).collect();
             // Ask the likeliest fact first.
-            facts.sort_by(|a, b| cost(world, &a.atom).total_cmp(&cost(world, &b.atom)));
+            facts.sort_by(|a, b| cost(world, &a.atom, cfg.prior).total_cmp(&cost(world, &b.atom, cfg.prior)));
             return Ok(Diagnosis::Ask(facts));
         }
     }
