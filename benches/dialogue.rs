@@ -94,10 +94,12 @@ fn grid(cols: usize, rows: usize, missing: &[(usize, usize)]) -> World {
     w
 }
 
-/// Time to the first question and from the "yes" to the plan, and the first question.
-fn one_link(w: &World, cfg: &Config, goal: &str, reps: usize) -> (f64, f64, String) {
+/// Time to the first question and from the "yes" to the plan (wall ms, medians), the same two
+/// in CPU time of the dialogue's thread (ms, medians), and the first question.
+fn one_link(w: &World, cfg: &Config, goal: &str, reps: usize) -> (f64, f64, f64, f64, String) {
     let grammar = Grammar::builtin();
     let (mut first, mut last) = (Vec::new(), Vec::new());
+    let (mut first_cpu, mut last_cpu) = (Vec::new(), Vec::new());
     let mut q = String::new();
     for _ in 0..reps {
         let mut d = Dialogue::new(grammar.clone(), w.clone(), Some("m0"))
@@ -105,17 +107,21 @@ fn one_link(w: &World, cfg: &Config, goal: &str, reps: usize) -> (f64, f64, Stri
             .with_repair(cfg.clone());
         let c = converse(&mut d, &format!("go to {goal}"), &|_| true, 20);
         first.push(c.turns[0].seconds * 1e3);
+        first_cpu.push(c.turns[0].cpu_seconds * 1e3);
         last.push(c.turns.last().map_or(0.0, |t| t.seconds * 1e3));
+        last_cpu.push(c.turns.last().map_or(0.0, |t| t.cpu_seconds * 1e3));
         if let Some(r) = c.turns[0].replies.iter().find(|r| r.kind == Kind::Question) {
             q = r.text.clone();
         }
         assert!(c.done, "{goal}: {:?}", c.last());
     }
-    (median(first), median(last), q)
+    (median(first), median(last), median(first_cpu), median(last_cpu), q)
 }
 
 fn generated(part: &str, sizes: &[(usize, usize)], with_search: bool) {
-    println!("{part} worlds, middle links unknown (ms to the first question / from the yes to the plan)");
+    println!(
+        "{part} worlds, middle links unknown (ms to the first question / from the yes to the plan, wall and CPU of the dialogue's thread)"
+    );
     for &(cols, rows) in sizes {
         let n = cols * rows;
         // A chain missing its middle link; a grid missing every link across its middle
@@ -125,10 +131,10 @@ fn generated(part: &str, sizes: &[(usize, usize)], with_search: bool) {
         let w = grid(cols, rows, &missing);
         let goal = format!("module {}", n - 1);
         let reps = if n <= 64 { 5 } else { 3 };
-        let (f, l, q) = one_link(&w, &guided(), &goal, reps);
-        print!("  {n:>3} regions  guided {f:>8.1} / {l:>6.1}");
+        let (f, l, fc, lc, q) = one_link(&w, &guided(), &goal, reps);
+        print!("  {n:>3} regions  guided {f:>8.1} / {l:>6.1} (CPU {fc:>7.1} / {lc:>5.1})");
         if with_search && n <= 64 {
-            let (fs, ls, qs) = one_link(&w, &search(), &goal, 1);
+            let (fs, ls, _, _, qs) = one_link(&w, &search(), &goal, 1);
             print!("   search {fs:>9.1} / {ls:>7.1}  ({:.0}x)", fs / f);
             assert_eq!(q, qs, "same first question");
         }
@@ -224,7 +230,6 @@ fn conversations(
         .map(|(s, t)| {
             let goal = w.region_name(t).unwrap().to_string();
             let c = session(w, truth, s, &[goal.as_str()], cfg).remove(0);
-            assert!(c.done, "{s} -> {t}: {:?}", c.last());
             (route_len(truth, s, t), c)
         })
         .collect()

@@ -614,3 +614,55 @@ proptest! {
         }
     }
 }
+
+/// Questions a truthful person is asked, by repair alone (no dialogue), for every start-goal
+/// pair of `w`: the first fact of each `Ask`, answered from `truth`, until realizable.
+fn truthful_questions(w: &World, truth: &std::collections::BTreeSet<(String, String)>, cfg: &Config) -> usize {
+    let ids: Vec<String> = w.regions().iter().map(|r| r.id.clone()).collect();
+    let mut asked = 0;
+    for s in &ids {
+        for t in ids.iter().filter(|t| *t != s) {
+            let mut known = w.clone();
+            let mut memory = Memory::default();
+            loop {
+                match repair::diagnose(&known, s, &go(t), cfg, &mut memory) {
+                    Diagnosis::Realizable(_) => break,
+                    Diagnosis::Ask(facts) => {
+                        let atom = facts[0].atom.clone();
+                        let holds = specrepair::world::topology::holds(truth, &atom);
+                        known.add_fact(&Fact { atom, holds }).expect("a new fact");
+                        asked += 1;
+                        assert!(asked < 100_000, "{s} -> {t}: no end");
+                    }
+                    Diagnosis::Hopeless(r) => panic!("{s} -> {t}: {r:?}"),
+                }
+            }
+        }
+    }
+    asked
+}
+
+/// The question order on generated stations (`world::topology::grown`, not the ISS): the
+/// geometric prior asks a truthful person fewer questions than the distance prior, and both
+/// far fewer than no prior (the paper's queue order), over every start-goal pair of each.
+/// Measured (geometric / distance / none): seed 0 236 / 344 / 1,168; seed 1 240 / 240 / 994;
+/// seed 2 252 / 282 / 1,215.
+#[test]
+fn geometric_prior_asks_less_on_generated_stations() {
+    let distance = Config {
+        prior: Prior::Distance,
+        ..Config::default()
+    };
+    let none = Config {
+        physical_prior: false,
+        ..Config::default()
+    };
+    for seed in 0..3 {
+        let (w, truth) = specrepair::world::topology::grown(seed, 9);
+        assert_eq!(w.regions().len(), 9);
+        let g = truthful_questions(&w, &truth, &Config::default());
+        let d = truthful_questions(&w, &truth, &distance);
+        let n = truthful_questions(&w, &truth, &none);
+        assert!(g <= d && d < n, "seed {seed}: geometric {g}, distance {d}, none {n}");
+    }
+}

@@ -3,6 +3,7 @@
 //! long each reply takes). No IO: the truth is a function of the fact asked about.
 
 use super::{Dialogue, Kind, Reply};
+use crate::gr1::bdd::work_clock;
 use crate::world::Atom;
 use std::time::Instant;
 
@@ -15,6 +16,9 @@ pub struct Turn {
     pub replies: Vec<Reply>,
     /// Seconds the dialogue took to handle the line.
     pub seconds: f64,
+    /// CPU seconds of the calling thread for the line ([`crate::gr1::bdd::work_clock`]): what
+    /// the dialogue itself spent, whatever else the machine runs.
+    pub cpu_seconds: f64,
 }
 
 /// A command followed through: every turn until the robot stops asking.
@@ -48,15 +52,17 @@ pub fn converse(d: &mut Dialogue, command: &str, truth: &dyn Fn(&Atom) -> bool, 
     let mut line = command.to_string();
     loop {
         let mut replies = Vec::new();
-        let t = Instant::now();
+        let (t, cpu) = (Instant::now(), work_clock());
         d.handle(&line, &mut |r| replies.push(r));
         let seconds = t.elapsed().as_secs_f64();
+        let cpu_seconds = work_clock().saturating_sub(cpu).as_secs_f64();
         let asked = replies.iter().any(|r| r.kind == Kind::Question);
         let done = replies.iter().any(|r| r.kind == Kind::Done);
         turns.push(Turn {
             said: line.clone(),
             replies,
             seconds,
+            cpu_seconds,
         });
         let pending = d.pending_question().cloned();
         match pending {
