@@ -86,7 +86,8 @@ struct ServeArgs {
     /// Pace the simulation at this multiple of real time (0 = as fast as possible).
     #[arg(long, default_value_t = 0.0)]
     speed: f64,
-    /// Ask in the paper's order (world region order) instead of nearest modules first.
+    /// Ask in the paper's order (world region order) instead of by the station's geometry
+    /// (near, aligned, unblocked modules first).
     #[arg(long = "paper-order")]
     paper_order: bool,
     /// Repair engine: `guided` (route-guided, one verifying synthesis per question) or
@@ -114,7 +115,8 @@ struct DaemonArgs {
     /// acknowledgement; replayed on start.
     #[arg(long)]
     journal: Option<PathBuf>,
-    /// Ask in the paper's order (world region order) instead of nearest modules first.
+    /// Ask in the paper's order (world region order) instead of by the station's geometry
+    /// (near, aligned, unblocked modules first).
     #[arg(long = "paper-order")]
     paper_order: bool,
 }
