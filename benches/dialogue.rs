@@ -1,9 +1,13 @@
 //! Benchmark: the dialogue at scale. Server time per turn for the paper's E1–E3; time to the
-//! first question and from the last "yes" to the plan in generated worlds (a chain with its
-//! middle link unknown, a grid with the links across its middle unknown) at 16–128 regions; and truthful-operator
-//! dialogues on the station worlds (seven modules, all start–goal pairs; the 16-module
-//! station; the 40-bay US segment), every one side by side with the enumeration baseline
-//! (`--repair search`) and the paper's one-fact-at-a-time procedure where they finish.
+//! first question and from the last "yes" to the plan (wall and the dialogue thread's CPU
+//! time) in generated worlds (a chain with its middle link unknown, a grid with the links
+//! across its middle unknown) at 16–128 regions; and truthful-operator dialogues: every
+//! start–goal pair of the seven-module world and of the 16-module station, and of generated
+//! stations (`world::topology::grown`), with the geometric and the distance prior side by
+//! side (the questions asked, against the hatches on the true route); a session on the
+//! 16-module station and on the 40-bay US segment. The enumeration baseline
+//! (`--repair search`) and the paper's one-fact-at-a-time procedure run beside them where
+//! they finish.
 //!
 //! Run with `cargo bench --bench dialogue`. `DIALOGUE_PART=paper,chain,grid,iss,full,family,bays`
 //! (comma-separated) runs only those parts; `DIALOGUE_SEARCH=0` skips the baseline;
