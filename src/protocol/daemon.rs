@@ -112,8 +112,10 @@ pub fn parse_reply(line: &str) -> Result<(Reply, u64), String> {
         outputs: Vec<String>,
         end_of_turn: bool,
     }
-    let w: Wire =
-        serde_json::from_str(line).map_err(|e| format!("not a reply ({e}): {}", crate::spec::excerpt(line)))?;
+    let w: Wire = serde_json::from_str(line).map_err(|e| {
+        let why = crate::spec::shortened(&e.to_string(), super::journal::MAX_QUOTED);
+        format!("not a reply ({why}): {}", crate::spec::excerpt(line))
+    })?;
     Ok((
         Reply {
             kind: w.kind,

@@ -7,9 +7,15 @@ pub const MAX_EXCERPT_CHARS: usize = 40;
 /// `…`), control characters escaped (`\u{1b}`, `\n`, `\t`), so that a hostile file can neither
 /// flood stderr with a megabyte token nor send escape sequences to the terminal.
 pub fn excerpt(text: &str) -> String {
+    shortened(text, MAX_EXCERPT_CHARS)
+}
+
+/// Like [`excerpt`], at most `max_chars` characters: for a library's message that quotes
+/// the input (e.g. serde_json's "unknown variant `…`").
+pub fn shortened(text: &str, max_chars: usize) -> String {
     let mut out = String::new();
     for (k, c) in text.chars().enumerate() {
-        if k == MAX_EXCERPT_CHARS {
+        if k == max_chars {
             out.push('…');
             break;
         }
