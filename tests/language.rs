@@ -20,6 +20,7 @@ fn show(s: &Symbol) -> String {
         Symbol::Answer(b) => format!("answer {b}"),
         Symbol::Unsure => "unsure".to_string(),
         Symbol::Query(QueryKind::WhereAreYou) => "query where".to_string(),
+        Symbol::Query(QueryKind::AreYouIn(r)) => format!("query in {r}"),
         Symbol::Query(QueryKind::WhereIs(o)) => format!("query where {o}"),
         Symbol::Query(QueryKind::ConnectedTo(r)) => format!("query connected {r}"),
         Symbol::Query(QueryKind::Regions) => "query regions".to_string(),
@@ -694,6 +695,7 @@ fn operator_corpus() {
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/utterances/operator.tsv");
     let text = std::fs::read_to_string(path).expect("corpus");
     let world = World::iss();
+    let grammar = Grammar::builtin();
     let (mut understood_n, mut total, mut wrong) = (0, 0, Vec::new());
     let mut blessed = String::new();
     for line in text.lines() {
@@ -703,8 +705,10 @@ fn operator_corpus() {
             continue;
         }
         let (utterance, expected) = line.split_once('\t').unwrap_or((line, ""));
-        // A line may hold several sentences (as the dialogue reads it).
-        let got = match understand_all(&Grammar::builtin(), &world, utterance) {
+        // A stop word is read before understanding (as the dialogue does); a line may hold
+        // several sentences (as the dialogue reads it).
+        let got = match understand_all(&grammar, &world, utterance) {
+            _ if grammar.is_stop(utterance) => "stop".to_string(),
             Ok(syms) => syms.iter().map(show).collect::<Vec<_>>().join(" | "),
             Err(e) => format!("error: {e}"),
         };

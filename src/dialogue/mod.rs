@@ -193,20 +193,12 @@ pub struct Dialogue {
     stopped: bool,
 }
 
-/// Whether `line` tells the robot to stop ("stop", "halt!", "cancel", "stop now", …).
+/// Whether `line` tells the robot to stop ("stop", "halt!", "cancel", "stop now", …): one of
+/// the stop phrases of the shipped grammar's lexicon (class `stop` of `grammar/lexicon.toml`,
+/// see [`Grammar::is_stop`]), read once; no parse. The protocol calls it on raw lines while a
+/// command runs.
 pub fn is_stop(line: &str) -> bool {
-    let words: Vec<String> = line
-        .split(|c: char| !c.is_alphanumeric())
-        .filter(|w| !w.is_empty())
-        .map(str::to_lowercase)
-        .collect();
-    let words: Vec<&str> = words.iter().map(String::as_str).collect();
-    matches!(
-        words.as_slice(),
-        ["stop" | "halt" | "cancel" | "abort" | "freeze"]
-            | ["stop" | "halt", "now" | "please" | "moving" | "there" | "here"]
-            | ["please", "stop" | "halt"]
-    )
+    language::grammar::is_stop_builtin(line)
 }
 
 const HELP: &str = "say a fact (\"the kibo capsule is connected to the harmony capsule\"), a command (\"go to the columbus capsule\", \"visit A and then B\", \"patrol A and B\", \"avoid A\", \"stay in A\"), answer yes, no or \"i don't know\", or ask \"where are you?\", \"where is the laptop?\", \"what is connected to harmony?\", \"what modules do you know?\". Commands: :help :world :spec :export structuredslugs :strategy dot :reset :quit";
@@ -412,7 +404,7 @@ impl Dialogue {
             return;
         }
         // "stop" between commands: nothing is moving.
-        if is_stop(line) {
+        if self.grammar.is_stop(line) {
             emit(Reply::new(Kind::Info, self.say(&Sentence::NotMoving(&self.location))));
             return;
         }
@@ -588,6 +580,10 @@ impl Dialogue {
                         self.say(&Sentence::Regions(&ids))
                     }
                     QueryKind::WhereAreYou => language::describe_location(&self.grammar, &self.world),
+                    QueryKind::AreYouIn(r) => self.say(&Sentence::AmIn {
+                        asked: r,
+                        location: self.world.robot_region(),
+                    }),
                     QueryKind::Help => HELP.to_string(),
                 };
                 emit(Reply::new(Kind::Answer, text));

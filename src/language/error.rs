@@ -119,6 +119,16 @@ pub enum LanguageError {
         /// What was needed, e.g. "a region".
         expected: String,
     },
+    /// A conditional order ("if you are in A then go to B"): not understood yet.
+    #[error("conditions such as \"{condition}\" (column {column}) are not understood yet: give the order itself{}", suggestion.as_ref().map(|s| format!(" (did you mean \"{s}\"?)")).unwrap_or_default())]
+    Conditional {
+        /// The condition as written ("if you are in kibo").
+        condition: String,
+        /// Its column.
+        column: usize,
+        /// The order without its condition, where it is understood on its own.
+        suggestion: Option<String>,
+    },
     /// "yes it isn't", "no it is".
     #[error("\"{phrase}\" contradicts itself: answer yes or no")]
     Contradiction {

@@ -104,6 +104,7 @@ fn candidates(grammar: &Grammar, world: &World, symbol: &Symbol) -> Vec<String> 
         }
         Symbol::Query(QueryKind::Regions) => t.question.regions.clone(),
         Symbol::Query(QueryKind::Help) => t.question.help.clone(),
+        Symbol::Query(QueryKind::AreYouIn(r)) => fill(&t.question.are_you_in, &[("region", region(grammar, world, r))]),
         // Not something the robot says: it states facts one at a time.
         Symbol::DeclareAll(_) => Vec::new(),
         Symbol::Declare(Fact { atom, holds }) => match atom {
@@ -253,6 +254,13 @@ pub enum Sentence<'a> {
     },
     /// The regions of the world.
     Regions(&'a [String]),
+    /// The answer to "are you in A?": whether the robot is in `asked`, and where it is.
+    AmIn {
+        /// The region asked about.
+        asked: &'a str,
+        /// Where the robot is (`None`: not known).
+        location: Option<&'a str>,
+    },
     /// Another session is commanding the robot.
     Busy {
         /// That session's number.
@@ -374,6 +382,11 @@ pub fn say(grammar: &Grammar, world: &World, sentence: &Sentence) -> String {
                 .replace("{region}", &reg(region))
                 .replace("{regions}", &list(&names, r))
         }
+        Sentence::AmIn { location: None, .. } => r.unknown_location.clone(),
+        Sentence::AmIn {
+            asked,
+            location: Some(at),
+        } => if asked == at { &r.in_region } else { &r.not_in_region }.replace("{region}", &reg(at)),
         Sentence::Busy { session } => r.busy.replace("{count}", &session.to_string()),
         Sentence::NoPassage { from, to } => r.no_passage.replace("{a}", &reg(from)).replace("{b}", &reg(to)),
         Sentence::Regions(ids) => {

@@ -89,6 +89,7 @@ pub(crate) struct Questions {
     pub connected: Vec<String>,
     pub object_in: Vec<String>,
     pub where_are_you: Vec<String>,
+    pub are_you_in: Vec<String>,
     pub where_is: Vec<String>,
     pub connected_to: Vec<String>,
     pub regions: Vec<String>,
@@ -131,6 +132,8 @@ pub(crate) struct Answers {
 pub(crate) struct Replies {
     pub location: String,
     pub unknown_location: String,
+    pub in_region: String,
+    pub not_in_region: String,
     pub acknowledged: String,
     pub will_avoid: String,
     pub will_always_avoid: String,
@@ -192,6 +195,8 @@ pub struct Grammar {
     pub(crate) region_words: Vec<(String, Vec<Vec<String>>)>,
     pub(crate) object_words: Vec<(String, Vec<Vec<String>>)>,
     pub(crate) templates: Templates,
+    /// The stop phrases (class `stop`), split as [`Grammar::is_stop`] compares them.
+    pub(crate) stop_phrases: Vec<Vec<String>>,
 }
 
 /// Classes grounding reads; a lexicon must declare them.
@@ -434,7 +439,9 @@ impl Grammar {
         let class_words = lex.class.iter().map(|(k, v)| (k.clone(), split(&v.words))).collect();
         let region_words = lex.region.iter().map(|(k, v)| (k.clone(), split(&v.words))).collect();
         let object_words = lex.object.iter().map(|(k, v)| (k.clone(), split(&v.words))).collect();
+        let stop_phrases = stop_phrases(&lex);
         Ok(Grammar {
+            stop_phrases,
             rules,
             start,
             lexicon: lex,
@@ -459,4 +466,43 @@ impl Grammar {
     pub fn object_phrases(&self, id: &str) -> &[String] {
         self.lexicon.object.get(id).map(|e| e.words.as_slice()).unwrap_or(&[])
     }
+
+    /// Whether `line` is, whole, one of the lexicon's stop phrases (class `stop`: "stop",
+    /// "halt!", "stop now", …), case and punctuation aside. No parse: cheap enough for every
+    /// line read while the robot flies.
+    pub fn is_stop(&self, line: &str) -> bool {
+        let words = stop_words(line);
+        self.stop_phrases.iter().any(|p| *p == words)
+    }
+}
+
+/// The words of a line as [`Grammar::is_stop`] compares them: lowercased, split at every
+/// character that is not a letter or digit.
+fn stop_words(line: &str) -> Vec<String> {
+    line.split(|c: char| !c.is_alphanumeric())
+        .filter(|w| !w.is_empty())
+        .map(str::to_lowercase)
+        .collect()
+}
+
+/// [`Grammar::is_stop`] of the shipped grammar (`grammar/lexicon.toml`, compiled in), without
+/// building the rest of it: the lexicon's stop phrases are read once, on first use.
+pub fn is_stop_builtin(line: &str) -> bool {
+    static PHRASES: std::sync::OnceLock<Vec<Vec<String>>> = std::sync::OnceLock::new();
+    let phrases = PHRASES.get_or_init(|| {
+        toml::from_str::<Lexicon>(include_str!("../../grammar/lexicon.toml"))
+            .map(|l| stop_phrases(&l))
+            .unwrap_or_default()
+    });
+    let words = stop_words(line);
+    phrases.iter().any(|p| *p == words)
+}
+
+/// The lexicon's stop phrases (class `stop`), each split as [`stop_words`] splits a line.
+fn stop_phrases(lexicon: &Lexicon) -> Vec<Vec<String>> {
+    lexicon
+        .class
+        .get("stop")
+        .map(|c| c.words.iter().map(|w| stop_words(w)).filter(|w| !w.is_empty()).collect())
+        .unwrap_or_default()
 }

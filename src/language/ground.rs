@@ -41,6 +41,8 @@ pub enum Command {
 pub enum QueryKind {
     /// "where are you?"
     WhereAreYou,
+    /// "are you in kibo?": the region (id).
+    AreYouIn(String),
     /// "where is the laptop?": the object (id).
     WhereIs(String),
     /// "what is connected to harmony?": the region (id).
@@ -89,6 +91,8 @@ struct Grounder<'a> {
     world: &'a World,
     vocab: &'a Vocabulary,
     input: &'a str,
+    /// Whether a sentence may stand for several symbols ("avoid A and B": one avoid each).
+    many: bool,
 }
 
 fn children_labels(t: &ParseTree) -> Vec<&str> {
@@ -116,7 +120,7 @@ fn has_class(t: &ParseTree, class: &str) -> bool {
             .any(|c| find_word(c, &[class]).is_some())
 }
 
-const VERBS: &[&str] = &["goto", "visit", "patrol", "avoid", "stay", "unavoid"];
+const VERBS: &[&str] = &["goto", "enter", "visit", "patrol", "avoid", "stay", "unavoid"];
 
 impl Grounder<'_> {
     fn text(&self, t: &ParseTree) -> String {
@@ -132,16 +136,64 @@ impl Grounder<'_> {
         }
     }
 
-    fn sentence(&self, s: &ParseTree) -> Result<Symbol, LanguageError> {
+    fn sentence(&self, s: &ParseTree) -> Result<Vec<Symbol>, LanguageError> {
         let kids = s.children();
         match children_labels(s).as_slice() {
-            ["VP"] => self.command(&kids[0]).map(Symbol::Command),
+            ["VP"] => Ok(self.command(&kids[0])?.into_iter().map(Symbol::Command).collect()),
+            ["SBAR"] => Err(self.conditional(&kids[0])),
+            ["EX", "NP"] => {
+                let holds = find_word(s, &["hatch"]).is_some();
+                match self.targets(&kids[1])?.as_slice() {
+                    [Target::Region(a), Target::Region(b)] if a != b => Ok(vec![Symbol::Declare(Fact {
+                        atom: Atom::Connected(a.clone(), b.clone()),
+                        holds,
+                    })]),
+                    _ => Err(self.ungroundable(&kids[1], "two regions (\"between A and B\")")),
+                }
+            }
+            _ => self.sentence_one(s).map(|x| vec![x]),
+        }
+    }
+
+    /// A conditional order is not understood yet: the error names the condition and offers
+    /// the order without it where that is a sentence on its own.
+    fn conditional(&self, sbar: &ParseTree) -> LanguageError {
+        let kids = sbar.children();
+        let condition = kids
+            .iter()
+            .take_while(|c| c.label() != "VP")
+            .filter(|c| c.word().is_none_or(|w| w.class == "cond"))
+            .map(|c| self.text(c))
+            .collect::<Vec<_>>()
+            .join(" ");
+        let order = kids.iter().find(|c| c.label() == "VP");
+        let alone = order.filter(|vp| self.command(vp).is_ok()).map(|vp| self.text(vp));
+        LanguageError::Conditional {
+            condition,
+            column: sbar.span().column,
+            suggestion: alone,
+        }
+    }
+
+    fn sentence_one(&self, s: &ParseTree) -> Result<Symbol, LanguageError> {
+        let kids = s.children();
+        match children_labels(s).as_slice() {
             ["NP", "VP"] => self.declare(&kids[0], &kids[1]),
             ["INTJ"] => self.answer(&kids[0], None, s),
             ["INTJ", "S"] => self.answer(&kids[0], Some(&kids[1]), s),
             // "yes, kibo is connected to harmony": the statement says it all; an answer word
             // that contradicts its own statement ("no, kibo is connected …") still states it.
             ["INTJ", "NP", "VP"] if !has_class(&kids[0], "unsure") => self.declare(&kids[1], &kids[2]),
+            // "A is connected to B and B is connected to C".
+            ["NP", "VP", "CC", "NP", "VP"] => {
+                let mut facts = Vec::new();
+                for (subject, pred) in [(&kids[0], &kids[1]), (&kids[3], &kids[4])] {
+                    for (atom, holds) in self.relations(subject, pred)? {
+                        facts.push(Fact { atom, holds });
+                    }
+                }
+                Ok(Symbol::DeclareAll(facts))
+            }
             ["SQ"] => {
                 let sq = &kids[0];
                 let (np, rest) = match sq.children() {
@@ -162,15 +214,25 @@ impl Grounder<'_> {
         if find_word(q, &["help"]).is_some() {
             return Ok(QueryKind::Help);
         }
-        if find_word(q, &["know"]).is_some() {
-            return Ok(QueryKind::Regions);
-        }
         if let Some(adjp) = find_child(q, "ADJP") {
+            // "what is connected to harmony?"; "what is harmony connected to?"
             let np = find_child(adjp, "PP")
                 .and_then(|pp| find_child(pp, "NP"))
+                .or_else(|| find_child(q, "NP"))
                 .ok_or_else(|| self.ungroundable(adjp, "\"connected to\" a region"))?;
             return match self.single(np)? {
                 Target::Region(r) => Ok(QueryKind::ConnectedTo(r)),
+                Target::Object(_) => Err(self.ungroundable(np, "a region")),
+            };
+        }
+        if find_word(q, &["you"]).is_some() {
+            // "are you in kibo?"; "where are you?"
+            let Some(pp) = find_child(q, "PP") else {
+                return Ok(QueryKind::WhereAreYou);
+            };
+            let np = find_child(pp, "NP").ok_or_else(|| self.ungroundable(pp, "a region"))?;
+            return match self.single(np)? {
+                Target::Region(r) => Ok(QueryKind::AreYouIn(r)),
                 Target::Object(_) => Err(self.ungroundable(np, "a region")),
             };
         }
@@ -179,6 +241,9 @@ impl Grounder<'_> {
                 Target::Object(o) => Ok(QueryKind::WhereIs(o)),
                 Target::Region(_) => Err(self.ungroundable(np, "an object")),
             };
+        }
+        if find_word(q, &["know", "list"]).is_some() {
+            return Ok(QueryKind::Regions);
         }
         Ok(QueryKind::WhereAreYou)
     }
@@ -283,7 +348,9 @@ impl Grounder<'_> {
         }
     }
 
-    fn command(&self, vp: &ParseTree) -> Result<Command, LanguageError> {
+    /// The command of a verb phrase; several where one order names several regions ("avoid A
+    /// and B") and the sentence may stand for several symbols.
+    fn command(&self, vp: &ParseTree) -> Result<Vec<Command>, LanguageError> {
         let verb = find_word(vp, VERBS).ok_or_else(|| self.ungroundable(vp, "a command verb"))?;
         if find_word(vp, &["home"]).is_some() {
             let home = self.world.home().ok_or_else(|| {
@@ -296,7 +363,15 @@ impl Grounder<'_> {
                 Some(_) => Target::Object(home.to_string()),
                 None => Target::Region(home.to_string()),
             };
-            return Ok(Command::GoTo(target));
+            return Ok(vec![Command::GoTo(target)]);
+        }
+        // "stay here": the region the robot is in.
+        if find_word(vp, &["here"]).is_some() {
+            let here = self
+                .world
+                .robot_region()
+                .ok_or_else(|| self.ungroundable(vp, "a region (i do not know where i am)"))?;
+            return Ok(vec![Command::Stay(here.to_string())]);
         }
         // "go to A via B and C", "go through B to A": the stops on the way, then A.
         let is_via = |c: &&ParseTree| c.label() == "PP" && find_word(c, &["via"]).is_some();
@@ -311,7 +386,7 @@ impl Grounder<'_> {
             let stops = find_child(via, "NP").ok_or_else(|| self.ungroundable(via, "a noun phrase"))?;
             let mut route = self.targets(stops)?;
             route.append(&mut targets);
-            return Ok(Command::Visit(route));
+            return Ok(vec![Command::Visit(route)]);
         }
         let one_region = |what: &str| -> Result<String, LanguageError> {
             match targets.as_slice() {
@@ -319,27 +394,42 @@ impl Grounder<'_> {
                 _ => Err(self.ungroundable(np, what)),
             }
         };
-        // "go to A and stay there"; "infinitely often visit A and B".
-        if find_word(vp, &["there"]).is_some() {
-            return Ok(Command::Stay(one_region("one region")?));
+        // An order about regions, one command per region where several are allowed.
+        let each = |make: fn(String) -> Command| -> Result<Vec<Command>, LanguageError> {
+            if !self.many || targets.len() < 2 {
+                return one_region("one region").map(|r| vec![make(r)]);
+            }
+            targets
+                .iter()
+                .map(|t| match t {
+                    Target::Region(r) => Ok(make(r.clone())),
+                    Target::Object(_) => Err(self.ungroundable(np, "regions")),
+                })
+                .collect()
+        };
+        // "go to A and stay (there)"; "infinitely often visit A and B".
+        let motion = matches!(verb.class.as_str(), "goto" | "enter");
+        if find_word(vp, &["there"]).is_some() || motion && find_word(vp, &["stay"]).is_some() {
+            return Ok(vec![Command::Stay(one_region("one region")?)]);
         }
         if find_word(vp, &["repeatedly"]).is_some() {
-            return Ok(Command::Patrol(targets));
+            return Ok(vec![Command::Patrol(targets)]);
         }
         // Standing orders: "always avoid A", "never go to A"; "you may go to A again".
         if find_word(vp, &["permit"]).is_some() || verb.class == "unavoid" {
-            return Ok(Command::Allow(one_region("one region")?));
+            return each(Command::Allow);
         }
         if find_word(vp, &["always"]).is_some() && verb.class == "avoid" || find_word(vp, &["never"]).is_some() {
-            return Ok(Command::AvoidAlways(one_region("one region")?));
+            return each(Command::AvoidAlways);
         }
-        Ok(match verb.class.as_str() {
-            "goto" if targets.len() == 1 => Command::GoTo(targets[0].clone()),
-            "goto" | "visit" => Command::Visit(targets),
+        Ok(vec![match verb.class.as_str() {
+            _ if motion && targets.len() == 1 => Command::GoTo(targets[0].clone()),
+            _ if motion => Command::Visit(targets),
+            "visit" => Command::Visit(targets),
             "patrol" => Command::Patrol(targets),
-            "avoid" => Command::Avoid(one_region("one region")?),
+            "avoid" => return each(Command::Avoid),
             _ => Command::Stay(one_region("one region")?),
-        })
+        }])
     }
 
     /// A coordinated noun phrase: each base noun phrase in order.
@@ -347,12 +437,14 @@ impl Grounder<'_> {
         let mut out = Vec::new();
         let mut cur = np;
         loop {
+            let kids = cur.children();
             match children_labels(cur).as_slice() {
-                ["NP", "CC", "NP"] => {
-                    out.push(self.base(&cur.children()[0])?);
-                    cur = &cur.children()[2];
+                // "A and B", "A, B", "A and then (go) to B", "A and then visit B".
+                ["NP", .., "NP"] if kids.len() > 1 && kids[1..kids.len() - 1].iter().all(|k| k.word().is_some()) => {
+                    out.push(self.base(&kids[0])?);
+                    cur = &kids[kids.len() - 1];
                 }
-                ["NP"] => cur = &cur.children()[0],
+                ["NP"] => cur = &kids[0],
                 _ => {
                     out.push(self.base(cur)?);
                     return Ok(out);
@@ -414,7 +506,12 @@ pub(crate) fn ground_region(
     input: &str,
     np: &ParseTree,
 ) -> Result<String, LanguageError> {
-    let g = Grounder { world, vocab, input };
+    let g = Grounder {
+        world,
+        vocab,
+        input,
+        many: false,
+    };
     match g.single(np)? {
         Target::Region(id) => Ok(id),
         Target::Object(_) => Err(g.ungroundable(np, "a region, not an object")),
@@ -428,7 +525,41 @@ pub(crate) fn ground(
     input: &str,
     tree: &ParseTree,
 ) -> Result<Symbol, LanguageError> {
-    let g = Grounder { world, vocab, input };
+    let mut all = ground_with(world, vocab, input, tree, false)?;
+    match all.len() {
+        1 => Ok(all.remove(0)),
+        _ => Err(LanguageError::WrongKind {
+            phrase: input.trim().to_string(),
+            column: tree.span().column,
+            expected: "one order".to_string(),
+        }),
+    }
+}
+
+/// Ground a parse tree of `input` to its symbols: one, or one per region of an order about
+/// several ("avoid A and B": two avoids).
+pub(crate) fn ground_all(
+    world: &World,
+    vocab: &Vocabulary,
+    input: &str,
+    tree: &ParseTree,
+) -> Result<Vec<Symbol>, LanguageError> {
+    ground_with(world, vocab, input, tree, true)
+}
+
+fn ground_with(
+    world: &World,
+    vocab: &Vocabulary,
+    input: &str,
+    tree: &ParseTree,
+    many: bool,
+) -> Result<Vec<Symbol>, LanguageError> {
+    let g = Grounder {
+        world,
+        vocab,
+        input,
+        many,
+    };
     match tree.label() {
         "S" => g.sentence(tree),
         _ => Err(g.ungroundable(tree, "a sentence")),

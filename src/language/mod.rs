@@ -33,26 +33,41 @@ pub fn understand(grammar: &Grammar, world: &World, input: &str) -> Result<Symbo
 }
 
 /// Understands a line that may hold several sentences ("go to kibo. go to columbus.", "go to
-/// kibo; then go to columbus"): the line as one sentence if it is one; otherwise, split after
+/// kibo; then go to columbus"), and orders about several regions ("avoid A and B": one avoid
+/// each): the line as one sentence if it is one; otherwise, split after
 /// `.`, `;`, `!` or `?` followed by a space (a leading "then" or "and then" of a part dropped),
 /// each part as one sentence. If a part is not understood either, the error is the whole
 /// line's (its columns are the line's). Names with inner periods ("u.s. lab") stay whole
 /// because the whole line is tried first.
 pub fn understand_all(grammar: &Grammar, world: &World, input: &str) -> Result<Vec<Symbol>, LanguageError> {
     let vocab = parse::Vocabulary::new(grammar, world);
-    let whole = match understand_with(grammar, &vocab, world, input) {
-        Ok(s) => return Ok(vec![s]),
+    let whole = match understand_all_with(grammar, &vocab, world, input) {
+        Ok(s) => return Ok(s),
         Err(e) => e,
     };
     let parts = sentences(input);
     if parts.len() < 2 {
         return Err(whole);
     }
-    parts
-        .iter()
-        .map(|p| understand_with(grammar, &vocab, world, p))
-        .collect::<Result<Vec<_>, _>>()
-        .map_err(|_| whole)
+    let mut all = Vec::new();
+    for p in &parts {
+        all.extend(understand_all_with(grammar, &vocab, world, p).map_err(|_| whole.clone())?);
+    }
+    Ok(all)
+}
+
+/// One sentence's symbols: one, or one per region of an order about several ("avoid A and
+/// B").
+fn understand_all_with(
+    grammar: &Grammar,
+    vocab: &parse::Vocabulary,
+    world: &World,
+    input: &str,
+) -> Result<Vec<Symbol>, LanguageError> {
+    let trees = parse::parse_with(grammar, vocab, input)?;
+    first_grounded(&trees, |t| ground::ground_all(world, vocab, input, t)).unwrap_or(Err(LanguageError::Empty {
+        expected: Expected::default(),
+    }))
 }
 
 /// The sentences of a line (see [`understand_all`]).

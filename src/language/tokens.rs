@@ -69,7 +69,8 @@ fn word(i: &str) -> IResult<&str, &str> {
     Ok((rest, &i[..first.len() + more.len()]))
 }
 
-/// Split `input` into words. Splits a trailing "n't" off ("isn't" → "is", "n't"). Errors on a
+/// Split `input` into words. Splits a trailing "n't" off ("isn't" → "is", "n't"), and a
+/// trailing "'s" ("it's" → "it", "'s"). Errors on a
 /// character that is neither part of a word nor punctuation, and on more than [`MAX_WORDS`]
 /// words.
 pub fn tokenize(input: &str) -> Result<Vec<Token>, LanguageError> {
@@ -99,13 +100,22 @@ pub fn tokenize(input: &str) -> Result<Vec<Token>, LanguageError> {
                 let text = text.trim_end_matches('\'').to_string();
                 let chars = w.chars().count();
                 let cs: Vec<char> = w.chars().collect();
-                let negated = chars > 3
+                // "isn't" → "is" "n't"; "laptop's", "it's" → "laptop" "'s", "it" "'s".
+                let apostrophe = |c: char| matches!(c, '\'' | '\u{2019}');
+                let suffix = if chars > 3
                     && matches!(cs[chars - 3], 'n' | 'N')
-                    && matches!(cs[chars - 2], '\'' | '\u{2019}')
-                    && matches!(cs[chars - 1], 't' | 'T');
-                match negated {
-                    true => {
-                        let stem_chars = chars - 3;
+                    && apostrophe(cs[chars - 2])
+                    && matches!(cs[chars - 1], 't' | 'T')
+                {
+                    Some((3, "n't"))
+                } else if chars > 2 && apostrophe(cs[chars - 2]) && matches!(cs[chars - 1], 's' | 'S') {
+                    Some((2, "'s"))
+                } else {
+                    None
+                };
+                match suffix {
+                    Some((k, suffix)) => {
+                        let stem_chars = chars - k;
                         let stem_bytes: usize = cs[..stem_chars].iter().map(|c| c.len_utf8()).sum();
                         let stem = w[..stem_bytes].to_lowercase();
                         tokens.push(Token {
@@ -117,7 +127,7 @@ pub fn tokenize(input: &str) -> Result<Vec<Token>, LanguageError> {
                             },
                         });
                         tokens.push(Token {
-                            text: "n't".to_string(),
+                            text: suffix.to_string(),
                             span: Span {
                                 start: start + stem_bytes,
                                 end: start + w.len(),
@@ -125,7 +135,7 @@ pub fn tokenize(input: &str) -> Result<Vec<Token>, LanguageError> {
                             },
                         });
                     }
-                    false => tokens.push(Token {
+                    None => tokens.push(Token {
                         text,
                         span: Span {
                             start,
@@ -151,6 +161,13 @@ pub fn tokenize(input: &str) -> Result<Vec<Token>, LanguageError> {
 
 /// Split a lexicon phrase into words the way [`tokenize`] splits input (errors become no words).
 pub fn phrase_words(phrase: &str) -> Vec<String> {
+    // A split-off suffix on its own ("'s", as tokenize splits "it's").
+    if let Some(rest) = phrase.strip_prefix('\'')
+        && !rest.is_empty()
+        && rest.chars().all(char::is_alphanumeric)
+    {
+        return vec![phrase.to_lowercase()];
+    }
     tokenize(phrase)
         .map(|t| t.into_iter().map(|t| t.text).collect())
         .unwrap_or_default()
