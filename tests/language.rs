@@ -21,6 +21,8 @@ fn show(s: &Symbol) -> String {
         Symbol::Unsure => "unsure".to_string(),
         Symbol::Query(QueryKind::WhereAreYou) => "query where".to_string(),
         Symbol::Query(QueryKind::AreYouIn(r)) => format!("query in {r}"),
+        Symbol::Query(QueryKind::RouteTo(r)) => format!("query route {r}"),
+        Symbol::Query(QueryKind::ObjectsIn(r)) => format!("query objects {r}"),
         Symbol::Query(QueryKind::WhereIs(o)) => format!("query where {o}"),
         Symbol::Query(QueryKind::ConnectedTo(r)) => format!("query connected {r}"),
         Symbol::Query(QueryKind::Regions) => "query regions".to_string(),
@@ -284,11 +286,11 @@ fn errors_say_which_word_and_what_was_expected() {
     );
     check(
         "go to the bridge",
-        "error: \"the bridge\" at column 7 is not a region or object this world knows",
+        "error: \"the bridge\" at column 7 is not a region or object this world knows (it knows kibo, harmony, columbus, destiny, unity, tranquility, cupola, the laptop, the dock)",
     );
     check(
         "go to the Bridge of the ship",
-        "error: unexpected word \"of\" at column 18: expected a word, a noun (capsule, module), \"and\", \"please\", \"via\", or the end of the sentence",
+        "error: unexpected word \"of\" at column 18: expected a word, a noun (capsule, module), \"and\", a noun phrase, \"please\", \"via\", or the end of the sentence",
     );
     // Coordinated facts: one statement, several facts (or a clear error).
     for (said, meaning) in [
@@ -325,16 +327,25 @@ fn errors_say_which_word_and_what_was_expected() {
         ),
         (
             "go to cupolla",
-            "error: unknown word \"cupolla\" at column 7: expected a noun phrase (did you mean \"cupola\"?)",
+            "error: \"cupolla\" at column 7 is not a region or object this world knows (did you mean \"cupola\"?)",
         ),
         (
             "vist kibo",
             "error: unknown word \"vist\" at column 1: expected a command verb (go, visit, patrol, avoid, stay), a noun phrase, yes/no, or a question (did you mean \"visit\"?)",
         ),
-        // Nothing close: no guess.
+        // Nothing close: no guess, the names the world knows.
         (
             "go to the zvezda module",
-            "error: \"the zvezda module\" at column 7 is not a region or object this world knows",
+            "error: \"the zvezda module\" at column 7 is not a region or object this world knows (it knows kibo, harmony, columbus, destiny, unity, tranquility, cupola, the laptop, the dock)",
+        ),
+        (
+            "go to node 22",
+            "error: \"node 22\" at column 7 is not a region or object this world knows (did you mean \"node 2\"?)",
+        ),
+        // A word the grammar allows there, close to the one written.
+        (
+            "go too kibo",
+            "error: unknown word \"too\" at column 4: expected \"to\", a noun phrase, \"home\", or \"via\" (did you mean \"to\"?)",
         ),
     ] {
         check(typo, said);
@@ -343,10 +354,7 @@ fn errors_say_which_word_and_what_was_expected() {
         "go to",
         "error: incomplete sentence after \"go to\": expected a noun phrase",
     );
-    check(
-        "go kibo",
-        "error: unexpected word \"kibo\" at column 4: expected \"to\", \"home\", or \"via\"",
-    );
+    check("go kibo", "go kibo");
     check(
         "",
         "error: empty sentence: expected a command verb (go, visit, patrol, avoid, stay), a noun phrase, yes/no, or a question",
@@ -357,7 +365,7 @@ fn errors_say_which_word_and_what_was_expected() {
     );
     check(
         "go to the kibo capsule quickly",
-        "error: unknown word \"quickly\" at column 24: expected \"and\", \"please\", \"via\", or the end of the sentence",
+        "error: unknown word \"quickly\" at column 24: expected \"and\", a noun phrase, \"please\", \"via\", or the end of the sentence",
     );
     check(
         "the kibo capsule is blah",
@@ -374,7 +382,7 @@ fn errors_say_which_word_and_what_was_expected() {
     );
     check(
         "avoid the laptop",
-        "error: \"the laptop\" at column 7: expected one region",
+        "error: \"the laptop\" at column 7: expected a region, not an object",
     );
     check(
         "stay in kibo and harmony",
@@ -387,11 +395,11 @@ fn errors_say_which_word_and_what_was_expected() {
     check("no it is", "error: \"no it is\" contradicts itself: answer yes or no");
     check_paper(
         "go to the cupola",
-        "error: \"the cupola\" at column 7 is not a region or object this world knows",
+        "error: \"the cupola\" at column 7 is not a region or object this world knows (it knows kibo, harmony, columbus)",
     );
     check_paper(
         "go to the laptop",
-        "error: \"the laptop\" at column 7 is not a region or object this world knows",
+        "error: \"the laptop\" at column 7 is not a region or object this world knows (it knows kibo, harmony, columbus)",
     );
     let long = "go ".repeat(100);
     check(&long, "error: sentence too long: 100 words, at most 40 are understood");
@@ -686,18 +694,24 @@ fn world_aliases_are_understood() {
 }
 
 /// The operator corpus (`tests/data/utterances/operator.tsv`): lines an operator might type
-/// in the seven-module world, each with what it must be understood as (`show`'s form) or
-/// `error` (not understood yet: the line stays, so that the coverage figure is honest).
-/// `UTTERANCES_BLESS=1` rewrites the expectations from what is understood today (review the
-/// diff: a wrong understanding must never be blessed).
+/// in the seven-module world, each with what it must be understood as (`show`'s form, or
+/// `stop` for the dialogue's stop words), `reject TEXT` where no understanding is right (a
+/// name the world lacks, a typo, an order the robot cannot carry out: the error must contain
+/// TEXT, e.g. the suggestion), or `error` (meant something that is not understood yet: the
+/// line stays, so that the coverage figure is honest). Every error must propose something: a
+/// "did you mean", the names the world knows, or what the grammar expected.
+/// `UTTERANCES_BLESS=1` rewrites `error` lines that are now understood and `reject` lines'
+/// texts from what is understood today (review the diff: a wrong understanding must never be
+/// blessed).
 #[test]
 fn operator_corpus() {
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/utterances/operator.tsv");
     let text = std::fs::read_to_string(path).expect("corpus");
     let world = World::iss();
     let grammar = Grammar::builtin();
-    let (mut understood_n, mut total, mut wrong) = (0, 0, Vec::new());
+    let (mut understood_n, mut rejected_n, mut total, mut wrong) = (0, 0, 0, Vec::new());
     let mut blessed = String::new();
+    let suggests = |e: &str| e.contains("did you mean") || e.contains("(it knows ") || e.contains(": expected ");
     for line in text.lines() {
         if line.starts_with('#') || line.trim().is_empty() {
             blessed.push_str(line);
@@ -712,17 +726,33 @@ fn operator_corpus() {
             Ok(syms) => syms.iter().map(show).collect::<Vec<_>>().join(" | "),
             Err(e) => format!("error: {e}"),
         };
-        let got_short = if got.starts_with("error") {
-            "error"
-        } else {
-            got.as_str()
-        };
-        blessed.push_str(&format!("{utterance}\t{got_short}\n"));
         total += 1;
-        if got_short != "error" {
-            understood_n += 1;
+        let error = got.strip_prefix("error: ");
+        if let Some(e) = error
+            && !suggests(e)
+        {
+            wrong.push(format!("{utterance:?}: the error proposes nothing: {e:?}"));
         }
-        if got_short != expected {
+        let ok = match (expected.strip_prefix("reject"), error) {
+            (Some(needle), Some(e)) => {
+                rejected_n += 1;
+                e.contains(needle.trim())
+            }
+            (Some(_), None) => false,
+            (None, Some(_)) => expected == "error",
+            (None, None) => {
+                understood_n += 1;
+                got == expected
+            }
+        };
+        blessed.push_str(&format!(
+            "{utterance}\t{}\n",
+            match error {
+                None if expected == "error" => got.as_str(),
+                _ => expected,
+            }
+        ));
+        if !ok {
             wrong.push(format!("{utterance:?}: expected {expected:?}, got {got:?}"));
         }
     }
@@ -730,6 +760,16 @@ fn operator_corpus() {
         std::fs::write(path, blessed).expect("bless");
         return;
     }
-    eprintln!("operator corpus: {understood_n} of {total} understood");
+    let gaps = total - understood_n - rejected_n;
+    eprintln!(
+        "operator corpus: {total} lines, {understood_n} understood, {rejected_n} rejected as they should be \
+         (with a suggestion), {gaps} not understood yet; {} as meant ({:.1}%)",
+        understood_n + rejected_n,
+        100.0 * (understood_n + rejected_n) as f64 / total as f64
+    );
     assert!(wrong.is_empty(), "{}", wrong.join("\n"));
+    assert!(
+        (understood_n + rejected_n) * 10 >= total * 9,
+        "fewer than 90% of the corpus handled as meant"
+    );
 }

@@ -493,6 +493,43 @@ impl Dialogue {
         lines.join("\n")
     }
 
+    /// The shortest way from where the robot is to `target` over connections known to exist
+    /// (regions in order, both ends included), if there is one.
+    fn known_way(&self, target: &str) -> Option<Vec<String>> {
+        let links: Vec<(String, String)> = self
+            .world
+            .known_facts()
+            .into_iter()
+            .filter(|f| f.holds)
+            .filter_map(|f| match f.atom {
+                Atom::Connected(a, b) => Some((a, b)),
+                Atom::ObjectIn(..) => None,
+            })
+            .collect();
+        let mut came_from: std::collections::HashMap<String, String> = std::collections::HashMap::new();
+        let mut queue = std::collections::VecDeque::from([self.location.clone()]);
+        came_from.insert(self.location.clone(), String::new());
+        while let Some(r) = queue.pop_front() {
+            if r == target {
+                let mut way = vec![r];
+                while let Some(prev) = came_from.get(way.last()?).filter(|p| !p.is_empty()) {
+                    way.push(prev.clone());
+                }
+                way.reverse();
+                return Some(way);
+            }
+            // Neighbours in the world's region order, so the answer is deterministic.
+            for next in self.world.regions().iter().map(|x| &x.id) {
+                let linked = links.iter().any(|(a, b)| a == &r && b == next || b == &r && a == next);
+                if linked && !came_from.contains_key(next) {
+                    came_from.insert(next.clone(), r.clone());
+                    queue.push_back(next.clone());
+                }
+            }
+        }
+        None
+    }
+
     fn region_name(&self, id: &str) -> String {
         self.world.region_name(id).unwrap_or(id).to_string()
     }
@@ -580,6 +617,26 @@ impl Dialogue {
                         self.say(&Sentence::Regions(&ids))
                     }
                     QueryKind::WhereAreYou => language::describe_location(&self.grammar, &self.world),
+                    QueryKind::RouteTo(r) => {
+                        let route = self.known_way(r);
+                        self.say(&Sentence::Route {
+                            from: &self.location,
+                            target: r,
+                            route: route.as_deref(),
+                        })
+                    }
+                    QueryKind::ObjectsIn(r) => {
+                        let objects: Vec<String> = facts()
+                            .filter_map(|a| match a {
+                                Atom::ObjectIn(o, x) if x == *r => Some(o),
+                                _ => None,
+                            })
+                            .collect();
+                        self.say(&Sentence::ObjectsIn {
+                            region: r,
+                            objects: &objects,
+                        })
+                    }
                     QueryKind::AreYouIn(r) => self.say(&Sentence::AmIn {
                         asked: r,
                         location: self.world.robot_region(),

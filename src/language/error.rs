@@ -100,7 +100,10 @@ pub enum LanguageError {
         expected: Expected,
     },
     /// A noun phrase that names no region or object of this world.
-    #[error("\"{phrase}\" at column {column} is not a region or object this world knows{}", did_you_mean(.suggestion))]
+    #[error("\"{phrase}\" at column {column} is not a region or object this world knows{}", match suggestion {
+        Some(_) => did_you_mean(suggestion),
+        None => format!(" (it knows {known})"),
+    })]
     NotInWorld {
         /// The noun phrase as written.
         phrase: String,
@@ -108,6 +111,8 @@ pub enum LanguageError {
         column: usize,
         /// The nearest region or object name of the world, if one is close (a typo).
         suggestion: Option<String>,
+        /// The world's regions and objects, listed where no name is close.
+        known: String,
     },
     /// A region where an object is needed, a list where one region is needed, and the like.
     #[error("\"{phrase}\" at column {column}: expected {expected}")]

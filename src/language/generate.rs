@@ -104,6 +104,10 @@ fn candidates(grammar: &Grammar, world: &World, symbol: &Symbol) -> Vec<String> 
         }
         Symbol::Query(QueryKind::Regions) => t.question.regions.clone(),
         Symbol::Query(QueryKind::Help) => t.question.help.clone(),
+        Symbol::Query(QueryKind::RouteTo(r)) => fill(&t.question.route_to, &[("region", region(grammar, world, r))]),
+        Symbol::Query(QueryKind::ObjectsIn(r)) => {
+            fill(&t.question.objects_in, &[("region", region(grammar, world, r))])
+        }
         Symbol::Query(QueryKind::AreYouIn(r)) => fill(&t.question.are_you_in, &[("region", region(grammar, world, r))]),
         // Not something the robot says: it states facts one at a time.
         Symbol::DeclareAll(_) => Vec::new(),
@@ -254,6 +258,23 @@ pub enum Sentence<'a> {
     },
     /// The regions of the world.
     Regions(&'a [String]),
+    /// The answer to "how do i get to A?": the way over known connections, regions in order
+    /// from where the robot is (`None`: no way known).
+    Route {
+        /// Where the robot is.
+        from: &'a str,
+        /// The region asked about.
+        target: &'a str,
+        /// The regions of the way, `from` first and `target` last.
+        route: Option<&'a [String]>,
+    },
+    /// The objects known to be in a region (none known: empty).
+    ObjectsIn {
+        /// The region asked about.
+        region: &'a str,
+        /// The objects (ids).
+        objects: &'a [String],
+    },
     /// The answer to "are you in A?": whether the robot is in `asked`, and where it is.
     AmIn {
         /// The region asked about.
@@ -381,6 +402,30 @@ pub fn say(grammar: &Grammar, world: &World, sentence: &Sentence) -> String {
             r.connections
                 .replace("{region}", &reg(region))
                 .replace("{regions}", &list(&names, r))
+        }
+        Sentence::Route { target, from, .. } if target == from => r.already_there.replace("{target}", &reg(target)),
+        Sentence::Route {
+            target,
+            from,
+            route: None,
+        } => r.no_route.replace("{target}", &reg(target)).replace("{region}", &reg(from)),
+        Sentence::Route {
+            target,
+            from,
+            route: Some(route),
+        } => {
+            let names: Vec<String> = route.iter().map(|id| reg(id)).collect();
+            r.route
+                .replace("{target}", &reg(target))
+                .replace("{region}", &reg(from))
+                .replace("{route}", &names.join(&r.route_separator))
+        }
+        Sentence::ObjectsIn { region, objects: [] } => r.nothing_in.replace("{region}", &reg(region)),
+        Sentence::ObjectsIn { region, objects } => {
+            let names: Vec<String> = objects.iter().map(|id| obj(id)).collect();
+            r.objects_in
+                .replace("{region}", &reg(region))
+                .replace("{objects}", &list(&names, r))
         }
         Sentence::AmIn { location: None, .. } => r.unknown_location.clone(),
         Sentence::AmIn {

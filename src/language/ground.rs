@@ -43,6 +43,10 @@ pub enum QueryKind {
     WhereAreYou,
     /// "are you in kibo?": the region (id).
     AreYouIn(String),
+    /// "how do i get to the lab?": the region (id) the way leads to.
+    RouteTo(String),
+    /// "what is in kibo?": the region (id).
+    ObjectsIn(String),
     /// "where is the laptop?": the object (id).
     WhereIs(String),
     /// "what is connected to harmony?": the region (id).
@@ -120,7 +124,7 @@ fn has_class(t: &ParseTree, class: &str) -> bool {
             .any(|c| find_word(c, &[class]).is_some())
 }
 
-const VERBS: &[&str] = &["goto", "enter", "visit", "patrol", "avoid", "stay", "unavoid"];
+const VERBS: &[&str] = &["goto", "enter", "carry", "visit", "patrol", "avoid", "stay", "unavoid"];
 
 impl Grounder<'_> {
     fn text(&self, t: &ParseTree) -> String {
@@ -167,7 +171,17 @@ impl Grounder<'_> {
             .collect::<Vec<_>>()
             .join(" ");
         let order = kids.iter().find(|c| c.label() == "VP");
-        let alone = order.filter(|vp| self.command(vp).is_ok()).map(|vp| self.text(vp));
+        // "when you get to A, stay there": "stay in A".
+        let place = kids
+            .iter()
+            .find(|c| c.label() == "S")
+            .and_then(|c| find_child(c, "PP"))
+            .and_then(|pp| find_child(pp, "NP"));
+        let alone = match order {
+            Some(vp) if self.command(vp).is_ok() => Some(self.text(vp)),
+            Some(vp) if find_word(vp, &["there"]).is_some() => place.map(|np| format!("stay in {}", self.text(np))),
+            _ => None,
+        };
         LanguageError::Conditional {
             condition,
             column: sbar.span().column,
@@ -213,6 +227,20 @@ impl Grounder<'_> {
     fn query(&self, q: &ParseTree) -> Result<QueryKind, LanguageError> {
         if find_word(q, &["help"]).is_some() {
             return Ok(QueryKind::Help);
+        }
+        let region = |np: &ParseTree| match self.single(np)? {
+            Target::Region(r) => Ok(r),
+            Target::Object(_) => Err(self.ungroundable(np, "a region")),
+        };
+        if find_word(q, &["how"]).is_some() {
+            let np = find_child(q, "NP").ok_or_else(|| self.ungroundable(q, "a region"))?;
+            return region(np).map(QueryKind::RouteTo);
+        }
+        if find_word(q, &["what"]).is_some()
+            && find_word(q, &["you"]).is_none()
+            && let Some(np) = find_child(q, "PP").and_then(|pp| find_child(pp, "NP"))
+        {
+            return region(np).map(QueryKind::ObjectsIn);
         }
         if let Some(adjp) = find_child(q, "ADJP") {
             // "what is connected to harmony?"; "what is harmony connected to?"
@@ -365,6 +393,16 @@ impl Grounder<'_> {
             };
             return Ok(vec![Command::GoTo(target)]);
         }
+        // "fetch the laptop": the robot carries nothing; it can go there.
+        if verb.class == "carry" {
+            let np = find_child(vp, "NP").ok_or_else(|| self.ungroundable(vp, "a noun phrase"))?;
+            let there = self.text(np);
+            self.targets(np)?;
+            return Err(self.ungroundable(
+                vp,
+                &format!("an order to go somewhere: i cannot carry things (did you mean \"go to {there}\"?)"),
+            ));
+        }
         // "stay here": the region the robot is in.
         if find_word(vp, &["here"]).is_some() {
             let here = self
@@ -391,6 +429,7 @@ impl Grounder<'_> {
         let one_region = |what: &str| -> Result<String, LanguageError> {
             match targets.as_slice() {
                 [Target::Region(r)] => Ok(r.clone()),
+                [Target::Object(_)] => Err(self.ungroundable(np, "a region, not an object")),
                 _ => Err(self.ungroundable(np, what)),
             }
         };
@@ -445,6 +484,11 @@ impl Grounder<'_> {
                     cur = &kids[kids.len() - 1];
                 }
                 ["NP"] => cur = &kids[0],
+                // "every module": each region of the world, in its order.
+                _ if find_word(cur, &["every"]).is_some() => {
+                    out.extend(self.world.regions().iter().map(|r| Target::Region(r.id.clone())));
+                    return Ok(out);
+                }
                 _ => {
                     out.push(self.base(cur)?);
                     return Ok(out);
@@ -471,7 +515,7 @@ impl Grounder<'_> {
             .filter(|w| w.class != "det" && w.class != "head")
             .map(|w| w.text.as_str())
             .collect();
-        self.vocab.nearest_name(self.world, &words.join(" "))
+        self.vocab.nearest_name_in_world(&words.join(" "))
     }
 
     /// A base noun phrase: determiner, region or object name, head noun.
@@ -480,6 +524,7 @@ impl Grounder<'_> {
             phrase: self.text(np),
             column: np.span().column,
             suggestion: self.nearest_name(np),
+            known: self.vocab.listing(),
         };
         if let Some(w) = find_word(np, &["region"]) {
             let id = w.sense.as_deref().unwrap_or_default();

@@ -125,6 +125,10 @@ pub(crate) struct Vocabulary {
     /// class → (phrase words, sense)
     entries: HashMap<String, Vec<Entry>>,
     known: HashSet<String>,
+    /// The world's regions and objects by their world names, as an error lists them.
+    listing: Vec<String>,
+    /// Every phrase that names a region or object of the world.
+    in_world: Vec<String>,
 }
 
 impl Vocabulary {
@@ -194,7 +198,68 @@ impl Vocabulary {
             .flatten()
             .flat_map(|(p, _)| p.iter().cloned())
             .collect();
-        Vocabulary { entries, known }
+        let listing = world
+            .regions()
+            .iter()
+            .map(|r| strip_head(&r.name).join(" "))
+            .chain(world.objects().iter().map(|o| format!("the {}", o.name)))
+            .collect();
+        let in_world = ["region", "object"]
+            .into_iter()
+            .flat_map(|class| {
+                let exists = move |id: &str| match class {
+                    "region" => world.region(id).is_some(),
+                    _ => world.object(id).is_some(),
+                };
+                entries
+                    .get(class)
+                    .into_iter()
+                    .flatten()
+                    .filter(move |(_, sense)| sense.as_deref().is_some_and(exists))
+                    .map(|(p, _)| p.join(" "))
+            })
+            .collect();
+        Vocabulary {
+            entries,
+            known,
+            listing,
+            in_world,
+        }
+    }
+
+    /// The world's regions and objects, as a list for an error: "kibo, harmony, …, the
+    /// laptop".
+    pub(crate) fn listing(&self) -> String {
+        self.listing.join(", ")
+    }
+
+    /// The phrase of one of `classes` whose first word is nearest to `word`, if it looks like
+    /// a typo of it: one edit (a transposition counts as one) in words of up to four letters,
+    /// two in longer ones; words of one letter get none.
+    pub(crate) fn nearest_in_classes(&self, word: &str, classes: &[String]) -> Option<String> {
+        let n = word.chars().count();
+        if n < 2 || n > 40 {
+            return None;
+        }
+        let limit = if n <= 4 { 1 } else { 2 };
+        let mut best: Option<(usize, &str)> = None;
+        for class in classes {
+            for (p, _) in self.entries.get(class).into_iter().flatten() {
+                let Some(first) = p.first() else { continue };
+                let d = strsim::osa_distance(word, first);
+                if d > 0 && d <= limit && best.is_none_or(|(bd, _)| d < bd) {
+                    best = Some((d, first));
+                }
+            }
+        }
+        best.map(|(_, w)| w.to_string())
+    }
+
+    /// Whether `word` is a word of the class (a one-word phrase of it).
+    pub(crate) fn in_class(&self, class: &str, word: &str) -> bool {
+        self.entries
+            .get(class)
+            .is_some_and(|es| es.iter().any(|(p, _)| p.len() == 1 && p[0] == word))
     }
 
     pub(crate) fn is_known(&self, word: &str) -> bool {
@@ -212,29 +277,14 @@ impl Vocabulary {
         super::error::nearest(word, known).map(str::to_string)
     }
 
-    /// The phrase naming a region or object of `world` (the world's names, its aliases and
+    /// The phrase naming a region or object of the world (the world's names, its aliases and
     /// the lexicon's synonyms) nearest to `said`, if `said` looks like a typo of it (more
     /// than three letters).
-    pub(crate) fn nearest_name(&self, world: &World, said: &str) -> Option<String> {
+    pub(crate) fn nearest_name_in_world(&self, said: &str) -> Option<String> {
         if said.chars().count() <= 3 {
             return None;
         }
-        let in_world = |class: &str, id: &str| match class {
-            "region" => world.region(id).is_some(),
-            _ => world.object(id).is_some(),
-        };
-        let names: Vec<String> = ["region", "object"]
-            .into_iter()
-            .flat_map(|class| {
-                self.entries
-                    .get(class)
-                    .into_iter()
-                    .flatten()
-                    .filter(move |(_, sense)| sense.as_deref().is_some_and(|id| in_world(class, id)))
-                    .map(|(p, _)| p.join(" "))
-            })
-            .collect();
-        super::error::nearest(said, names.iter().map(String::as_str)).map(str::to_string)
+        super::error::nearest(said, self.in_world.iter().map(String::as_str)).map(str::to_string)
     }
 
     /// The phrases (words joined by spaces) that refer to region `id`, in lexicon order.
@@ -275,12 +325,17 @@ impl Failure {
 
 type Parses = Rc<Vec<(ParseTree, usize)>>;
 
+/// What the parser expects where a sentence could end.
+const END: &str = "the end of the sentence";
+
 struct Parser<'a> {
     grammar: &'a Grammar,
     vocab: &'a Vocabulary,
     tokens: &'a [Token],
     memo: HashMap<(usize, usize), (Parses, Failure)>,
     failure: Failure,
+    /// The word classes that did not match, by position (for suggestions).
+    tried: HashMap<usize, Vec<String>>,
 }
 
 impl Parser<'_> {
@@ -341,6 +396,10 @@ impl Parser<'_> {
         if out.is_empty() {
             let what = self.describe_class(class);
             self.failure.record(pos, &what);
+            let tried = self.tried.entry(pos).or_default();
+            if !tried.iter().any(|c| c == class) {
+                tried.push(class.to_string());
+            }
         }
         out
     }
@@ -475,6 +534,7 @@ pub(crate) fn parse_rule_with(
         tokens: &tokens,
         memo: HashMap::new(),
         failure: Failure::default(),
+        tried: HashMap::new(),
     };
     let parses = p.parse_rule(rule, 0);
     let n = tokens.len();
@@ -483,7 +543,7 @@ pub(crate) fn parse_rule_with(
         if *end == n {
             complete.push(t.clone());
         } else {
-            p.failure.record(*end, "the end of the sentence");
+            p.failure.record(*end, END);
         }
     }
     if !complete.is_empty() {
@@ -493,13 +553,48 @@ pub(crate) fn parse_rule_with(
     if n == 0 {
         return Err(LanguageError::Empty { expected });
     }
-    match tokens.get(p.failure.pos) {
+    let pos = p.failure.pos;
+    let tried = p.tried.remove(&pos).unwrap_or_default();
+    match tokens.get(pos) {
         None => Err(LanguageError::Incomplete {
             after: input.trim().to_string(),
             expected,
         }),
         Some(t) => {
             let word = input.get(t.span.start..t.span.end).unwrap_or(&t.text).to_string();
+            let closed: Vec<String> = tried
+                .iter()
+                .filter(|c| !matches!(c.as_str(), "region" | "object" | "unknown"))
+                .cloned()
+                .collect();
+            let near_word = match vocab.is_known(&t.text) {
+                true => None,
+                false => vocab.nearest_in_classes(&t.text, &closed),
+            };
+            // Where a name was expected after the first word, the sentence could not end and
+            // no word the grammar allows there is close: words the lexicon does not know (and
+            // head nouns, numbers among them: "node 22") are a name this world lacks.
+            let may_end = expected.0.iter().any(|e| e == END);
+            if near_word.is_none() && pos > 0 && !may_end && tried.iter().any(|c| c == "region") {
+                let name_words: Vec<&Token> = tokens[pos..]
+                    .iter()
+                    .take_while(|t| !vocab.is_known(&t.text) || vocab.in_class("head", &t.text))
+                    .collect();
+                if name_words.iter().any(|t| !vocab.is_known(&t.text)) {
+                    let last = name_words[name_words.len() - 1];
+                    let phrase = input.get(t.span.start..last.span.end).unwrap_or(&word).to_string();
+                    let said: Vec<&str> = name_words.iter().map(|t| t.text.as_str()).collect();
+                    let suggestion = (1..=said.len())
+                        .rev()
+                        .find_map(|k| vocab.nearest_name_in_world(&said[..k].join(" ")));
+                    return Err(LanguageError::NotInWorld {
+                        phrase,
+                        column: t.span.column,
+                        suggestion,
+                        known: vocab.listing(),
+                    });
+                }
+            }
             if vocab.is_known(&t.text) {
                 Err(LanguageError::UnexpectedWord {
                     word,
@@ -508,7 +603,7 @@ pub(crate) fn parse_rule_with(
                 })
             } else {
                 Err(LanguageError::UnknownWord {
-                    suggestion: vocab.nearest(&t.text),
+                    suggestion: near_word.or_else(|| vocab.nearest(&t.text)),
                     word,
                     column: t.span.column,
                     expected,
