@@ -34,26 +34,26 @@ pub fn understand(grammar: &Grammar, world: &World, input: &str) -> Result<Symbo
 
 /// Understands a line that may hold several sentences ("go to kibo. go to columbus.", "go to
 /// kibo; then go to columbus"), and orders about several regions ("avoid A and B": one avoid
-/// each): the line as one sentence if it is one; otherwise, split after
-/// `.`, `;`, `!` or `?` followed by a space (a leading "then" or "and then" of a part dropped),
-/// each part as one sentence. If a part is not understood either, the error is the whole
-/// line's (its columns are the line's). Names with inner periods ("u.s. lab") stay whole
-/// because the whole line is tried first.
+/// each): split after `.`, `;`, `!` or `?` followed by a space (a leading "then" or "and
+/// then" of a part dropped), each part as one sentence, if every part is understood;
+/// otherwise the line as one sentence (names with inner periods, "u.s. lab", stay whole), and
+/// its error if it is not understood either (its columns are the line's).
 pub fn understand_all(grammar: &Grammar, world: &World, input: &str) -> Result<Vec<Symbol>, LanguageError> {
     let vocab = parse::Vocabulary::new(grammar, world);
-    let whole = match understand_all_with(grammar, &vocab, world, input) {
-        Ok(s) => return Ok(s),
-        Err(e) => e,
-    };
+    // Sentences the person marked are kept apart where each is understood on its own; a
+    // line whose parts are not (a name with inner periods, "u.s. lab") is one sentence.
     let parts = sentences(input);
-    if parts.len() < 2 {
-        return Err(whole);
+    if parts.len() > 1 {
+        let mut all = Vec::new();
+        for p in &parts {
+            match understand_all_with(grammar, &vocab, world, p) {
+                Ok(syms) => all.extend(syms),
+                Err(_) => return understand_all_with(grammar, &vocab, world, input),
+            }
+        }
+        return Ok(all);
     }
-    let mut all = Vec::new();
-    for p in &parts {
-        all.extend(understand_all_with(grammar, &vocab, world, p).map_err(|_| whole.clone())?);
-    }
-    Ok(all)
+    understand_all_with(grammar, &vocab, world, input)
 }
 
 /// One sentence's symbols: one, or one per region of an order about several ("avoid A and

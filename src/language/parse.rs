@@ -235,20 +235,24 @@ impl Vocabulary {
 
     /// The phrase of one of `classes` whose first word is nearest to `word`, if it looks like
     /// a typo of it: one edit (a transposition counts as one) in words of up to four letters,
-    /// two in longer ones; words of one letter get none.
+    /// two in longer ones; words of one letter get none. Ties go to the first word in class
+    /// and lexicon order.
     pub(crate) fn nearest_in_classes(&self, word: &str, classes: &[String]) -> Option<String> {
         let n = word.chars().count();
         if n < 2 || n > 40 {
             return None;
         }
         let limit = if n <= 4 { 1 } else { 2 };
-        let mut best: Option<(usize, &str)> = None;
+        // Of equally near words, one a letter longer or shorter first: doubled and dropped
+        // letters ("noo", "vist") are commoner typos than a wrong letter.
+        let mut best: Option<((usize, bool), &str)> = None;
         for class in classes {
             for (p, _) in self.entries.get(class).into_iter().flatten() {
                 let Some(first) = p.first() else { continue };
                 let d = strsim::osa_distance(word, first);
-                if d > 0 && d <= limit && best.is_none_or(|(bd, _)| d < bd) {
-                    best = Some((d, first));
+                let key = (d, first.chars().count() == n);
+                if d > 0 && d <= limit && best.is_none_or(|(bk, _)| key < bk) {
+                    best = Some((key, first));
                 }
             }
         }
