@@ -330,6 +330,32 @@ fn iss_dialogues() {
                 "yes, the harmony capsule is connected to the kibo capsule",
             ],
         ),
+        // Issue 16's operator forms: questions about the robot and the known ways, standing
+        // and one-shot orders about several regions, "stay here", stop words from the lexicon.
+        (
+            "iss_operator_forms",
+            "kibo",
+            &[
+                "are you in kibo?",
+                "are you in the lab?",
+                "how do i get to the lab?",
+                "kibo connects to harmony",
+                "there is a hatch between node 2 and the lab",
+                "the laptop's in node 2",
+                "how do i get to the lab?",
+                "what is in node 2?",
+                "what is in the cupola?",
+                "never enter the cupola",
+                "avoid columbus and node 1",
+                ":world",
+                "go to the lab and stay there",
+                "halt!",
+                "stay here",
+                "if you are in kibo then go to harmony",
+                "fetch the laptop",
+                "go to zvezda",
+            ],
+        ),
     ];
     for (name, start, lines) in cases {
         let (t, _) = talk("iss", start, lines);

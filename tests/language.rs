@@ -625,6 +625,34 @@ fn question_snapshots() {
 }
 
 #[test]
+fn stop_words_come_from_the_lexicon() {
+    let g = Grammar::builtin();
+    for s in [
+        "stop",
+        "Halt!",
+        "cancel",
+        "abort",
+        "freeze",
+        "stop now",
+        "please stop",
+        "stop moving",
+        "halt here",
+    ] {
+        assert!(g.is_stop(s) && specrepair::dialogue::is_stop(s), "{s}");
+    }
+    for s in [
+        "stop avoiding kibo",
+        "go to kibo",
+        "please cancel",
+        "stop stop",
+        "",
+        "stopping",
+    ] {
+        assert!(!g.is_stop(s) && !specrepair::dialogue::is_stop(s), "{s}");
+    }
+}
+
+#[test]
 fn adversarial_input_is_fast() {
     let g = Grammar::builtin();
     let w = World::iss();
@@ -712,6 +740,7 @@ fn operator_corpus() {
     let (mut understood_n, mut rejected_n, mut total, mut wrong) = (0, 0, 0, Vec::new());
     let mut blessed = String::new();
     let suggests = |e: &str| e.contains("did you mean") || e.contains("(it knows ") || e.contains(": expected ");
+    let (mut slowest, mut spent) = (std::time::Duration::ZERO, std::time::Duration::ZERO);
     for line in text.lines() {
         if line.starts_with('#') || line.trim().is_empty() {
             blessed.push_str(line);
@@ -721,7 +750,17 @@ fn operator_corpus() {
         let (utterance, expected) = line.split_once('\t').unwrap_or((line, ""));
         // A stop word is read before understanding (as the dialogue does); a line may hold
         // several sentences (as the dialogue reads it).
-        let got = match understand_all(&grammar, &world, utterance) {
+        // The best of three runs (the machine may be busy with other work).
+        let mut took = std::time::Duration::MAX;
+        for _ in 0..3 {
+            let start = std::time::Instant::now();
+            let _ = understand_all(&grammar, &world, utterance);
+            took = took.min(start.elapsed());
+        }
+        let understood = understand_all(&grammar, &world, utterance);
+        spent += took;
+        slowest = slowest.max(took);
+        let got = match understood {
             _ if grammar.is_stop(utterance) => "stop".to_string(),
             Ok(syms) => syms.iter().map(show).collect::<Vec<_>>().join(" | "),
             Err(e) => format!("error: {e}"),
@@ -761,12 +800,18 @@ fn operator_corpus() {
         return;
     }
     let gaps = total - understood_n - rejected_n;
+    let mean = spent / total as u32;
     eprintln!(
         "operator corpus: {total} lines, {understood_n} understood, {rejected_n} rejected as they should be \
-         (with a suggestion), {gaps} not understood yet; {} as meant ({:.1}%)",
+         (with a suggestion), {gaps} not understood yet; {} as meant ({:.1}%); understanding took \
+         {mean:?} a line on average, {slowest:?} at most (best of 3 runs each)",
         understood_n + rejected_n,
         100.0 * (understood_n + rejected_n) as f64 / total as f64
     );
+    // Optimised builds only: understanding stays under a millisecond a line on average.
+    if !cfg!(debug_assertions) {
+        assert!(mean.as_micros() < 1000, "understanding took {mean:?} a line on average");
+    }
     assert!(wrong.is_empty(), "{}", wrong.join("\n"));
     assert!(
         (understood_n + rejected_n) * 10 >= total * 9,

@@ -408,7 +408,10 @@ pub fn say(grammar: &Grammar, world: &World, sentence: &Sentence) -> String {
             target,
             from,
             route: None,
-        } => r.no_route.replace("{target}", &reg(target)).replace("{region}", &reg(from)),
+        } => r
+            .no_route
+            .replace("{target}", &reg(target))
+            .replace("{region}", &reg(from)),
         Sentence::Route {
             target,
             from,

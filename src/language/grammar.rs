@@ -510,6 +510,12 @@ fn stop_phrases(lexicon: &Lexicon) -> Vec<Vec<String>> {
     lexicon
         .class
         .get("stop")
-        .map(|c| c.words.iter().map(|w| stop_words(w)).filter(|w| !w.is_empty()).collect())
+        .map(|c| {
+            c.words
+                .iter()
+                .map(|w| stop_words(w))
+                .filter(|w| !w.is_empty())
+                .collect()
+        })
         .unwrap_or_default()
 }
