@@ -479,7 +479,7 @@ impl Grammar {
     /// line read while the robot flies.
     pub fn is_stop(&self, line: &str) -> bool {
         let words = stop_words(line);
-        self.stop_phrases.iter().any(|p| *p == words)
+        self.stop_phrases.contains(&words)
     }
 }
 
@@ -502,7 +502,7 @@ pub fn is_stop_builtin(line: &str) -> bool {
             .unwrap_or_default()
     });
     let words = stop_words(line);
-    phrases.iter().any(|p| *p == words)
+    phrases.contains(&words)
 }
 
 /// The lexicon's stop phrases (class `stop`), each split as [`stop_words`] splits a line.

@@ -239,7 +239,7 @@ impl Vocabulary {
     /// and lexicon order.
     pub(crate) fn nearest_in_classes(&self, word: &str, classes: &[String]) -> Option<String> {
         let n = word.chars().count();
-        if n < 2 || n > 40 {
+        if !(2..=40).contains(&n) {
             return None;
         }
         let limit = if n <= 4 { 1 } else { 2 };
