@@ -83,6 +83,9 @@ fn symbol() -> impl Strategy<Value = Symbol> {
         prop::sample::select(world().objects().iter().map(|o| o.id.clone()).collect::<Vec<_>>())
             .prop_map(|o| Symbol::Query(QueryKind::WhereIs(o))),
         region().prop_map(|r| Symbol::Query(QueryKind::ConnectedTo(r))),
+        region().prop_map(|r| Symbol::Query(QueryKind::AreYouIn(r))),
+        region().prop_map(|r| Symbol::Query(QueryKind::RouteTo(r))),
+        region().prop_map(|r| Symbol::Query(QueryKind::ObjectsIn(r))),
         Just(Symbol::Query(QueryKind::Regions)),
         Just(Symbol::Query(QueryKind::Help)),
         target().prop_map(|t| Symbol::Command(Command::GoTo(t))),
