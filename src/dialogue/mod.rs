@@ -13,7 +13,7 @@ use crate::repair::{self, Diagnosis, Reason, Task};
 use crate::spec::{self, Spec};
 use crate::world::{Atom, Fact, Knowledge, World};
 use std::sync::Arc;
-use std::sync::atomic::AtomicBool;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// The kind of a reply, as the JSON protocol names it (`PROTOCOL.md` lists them all).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -153,6 +153,27 @@ pub trait Shared: Send {
 }
 
 /// Appends `x` unless `v` already holds it.
+/// The specification `:spec` shows: the one solved, or, for a command that was not done, the
+/// command in the world as it was, built only when asked for (at 128 regions building one is
+/// 10–18 ms, and freeing it costs the next turn as much again).
+enum LastSpec {
+    Built(Box<Spec>),
+    Of(Box<(World, String, Task)>),
+}
+
+impl LastSpec {
+    fn of(world: &World, location: &str, task: &Task) -> LastSpec {
+        LastSpec::Of(Box::new((world.clone(), location.to_string(), task.clone())))
+    }
+
+    fn spec(&self) -> std::borrow::Cow<'_, Spec> {
+        match self {
+            LastSpec::Built(s) => std::borrow::Cow::Borrowed(s),
+            LastSpec::Of(b) => std::borrow::Cow::Owned(repair::spec_for(&b.0, &b.1, &b.2)),
+        }
+    }
+}
+
 fn add_new<T: PartialEq>(v: &mut Vec<T>, x: T) {
     if !v.contains(&x) {
         v.push(x);
@@ -179,7 +200,7 @@ pub struct Dialogue {
     /// Facts the person could not tell ("i don't know"), until told or `:reset`.
     undecided: Vec<Atom>,
     pending: Option<Pending>,
-    last_spec: Option<Spec>,
+    last_spec: Option<LastSpec>,
     last_strategy: Option<Strategy>,
     factory: Option<Box<dyn PlantFactory>>,
     plant: Option<Box<dyn Plant + Send>>,
@@ -191,6 +212,10 @@ pub struct Dialogue {
     stop: Arc<AtomicBool>,
     /// Whether the last command's flight was stopped (for [`Dialogue::confirm_stop`]).
     stopped: bool,
+    /// Set while a patrol flies on a plant (see [`Dialogue::patrol_flag`]).
+    patrol_flight: Arc<AtomicBool>,
+    /// A patrol on the world model goes on, until "stop" or the next command.
+    patrolling: bool,
 }
 
 /// Whether `line` tells the robot to stop ("stop", "halt!", "cancel", "stop now", …): one of
@@ -239,6 +264,8 @@ impl Dialogue {
             shared: None,
             stop: Arc::default(),
             stopped: false,
+            patrol_flight: Arc::default(),
+            patrolling: false,
         })
     }
 
@@ -303,6 +330,14 @@ impl Dialogue {
     /// clears it before the next command.
     pub fn stop_flag(&self) -> Arc<AtomicBool> {
         Arc::clone(&self.stop)
+    }
+
+    /// Set while a patrol flies on a plant: a patrol goes on until stopped, so whoever reads
+    /// input while [`Dialogue::handle`] runs should set the [`Dialogue::stop_flag`] when any
+    /// line arrives (a new command, a question), and hand the line over when the patrol's turn
+    /// has ended.
+    pub fn patrol_flag(&self) -> Arc<AtomicBool> {
+        Arc::clone(&self.patrol_flight)
     }
 
     /// The turn of a "stop" that arrived while a command ran: where the robot came to rest if
@@ -403,9 +438,14 @@ impl Dialogue {
             self.colon(cmd.trim(), emit);
             return;
         }
-        // "stop" between commands: nothing is moving.
+        // "stop" between commands: a patrol on the world model ends; else nothing is moving.
         if self.grammar.is_stop(line) {
-            emit(Reply::new(Kind::Info, self.say(&Sentence::NotMoving(&self.location))));
+            let s = if std::mem::take(&mut self.patrolling) {
+                Sentence::Stopped(&self.location)
+            } else {
+                Sentence::NotMoving(&self.location)
+            };
+            emit(Reply::new(Kind::Info, self.say(&s)));
             return;
         }
         match language::understand_all(&self.grammar, &self.world, line) {
@@ -434,11 +474,11 @@ impl Dialogue {
             }
             ["world"] => emit(Reply::new(Kind::Info, self.describe_world())),
             ["spec"] => match &self.last_spec {
-                Some(s) => emit(Reply::new(Kind::Info, spec::slugsin::write(s))),
+                Some(s) => emit(Reply::new(Kind::Info, spec::slugsin::write(&s.spec()))),
                 None => emit(Reply::new(Kind::Error, "no specification yet: give a command first")),
             },
             ["export", "structuredslugs"] => match &self.last_spec {
-                Some(s) => emit(Reply::new(Kind::Info, spec::structured::write(s))),
+                Some(s) => emit(Reply::new(Kind::Info, spec::structured::write(&s.spec()))),
                 None => emit(Reply::new(Kind::Error, "no specification yet: give a command first")),
             },
             ["strategy", "dot"] => match &self.last_strategy {
@@ -456,6 +496,7 @@ impl Dialogue {
                 self.avoid.clear();
                 self.undecided.clear();
                 self.standing.clear();
+                self.patrolling = false;
                 self.pending = None;
                 self.last_spec = None;
                 self.last_strategy = None;
@@ -668,6 +709,8 @@ impl Dialogue {
                 emit(Reply::new(Kind::Ack, self.say(&Sentence::Allowed(&r, was))));
             }
             Symbol::Command(command) => {
+                // A new command ends a patrol.
+                self.patrolling = false;
                 if let Some(p) = self.pending.take() {
                     emit(Reply::new(Kind::Info, self.say(&Sentence::DroppingQuestion)).then_more());
                     // The dropped command never ran: what the person said to avoid for it
@@ -705,7 +748,8 @@ impl Dialogue {
         match repair::diagnose(&self.world, &self.location, &task, &self.config, &mut self.memory) {
             Diagnosis::Realizable(solution) => {
                 let repair::Solution { spec, solved } = *solution;
-                let Some((from, to)) = self.execute(spec, &solved, emit) else {
+                let patrol = matches!(task.command, Command::Patrol(_));
+                let Some((from, to)) = self.execute(spec, &solved, patrol, emit) else {
                     return;
                 };
                 // The flight showed that no hatch joins the two regions: that outranks what
@@ -724,11 +768,11 @@ impl Dialogue {
             }
             Diagnosis::Hopeless(why) => {
                 // `:spec` shows the command's spec in the world as it is.
-                self.last_spec = Some(repair::spec_for(&self.world, &self.location, &task));
+                self.last_spec = Some(LastSpec::of(&self.world, &self.location, &task));
                 emit(Reply::new(Kind::Refusal, self.explain(&why)));
             }
             Diagnosis::Ask(facts) => {
-                self.last_spec = Some(repair::spec_for(&self.world, &self.location, &task));
+                self.last_spec = Some(LastSpec::of(&self.world, &self.location, &task));
                 let Some(first) = facts.into_iter().next() else {
                     return emit(Reply::new(Kind::Error, "repair found an empty set of facts"));
                 };
@@ -762,10 +806,18 @@ impl Dialogue {
     }
 
     /// Extracts the controller of the realizable `spec`, announces the route it takes on the
-    /// world model, and runs it on the plant, emitting its events.
+    /// world model, and runs it on the plant, emitting its events. A `patrol` flies lap after
+    /// lap on a plant until stopped ([`executor::patrol`]); on the world model alone, where
+    /// moves take no time, it flies one lap and stays on patrol.
     /// Returns the move the plant found impossible (no hatch joins the two regions), if that
     /// is why the run stopped, for [`Dialogue::pursue`] to learn from.
-    fn execute(&mut self, spec: Spec, solved: &gr1::Solved, emit: &mut dyn FnMut(Reply)) -> Option<(String, String)> {
+    fn execute(
+        &mut self,
+        spec: Spec,
+        solved: &gr1::Solved,
+        patrol: bool,
+        emit: &mut dyn FnMut(Reply),
+    ) -> Option<(String, String)> {
         let strategy = match solved.strategy() {
             Ok(st) => st,
             Err(e) => {
@@ -777,7 +829,7 @@ impl Dialogue {
             }
         };
         let goals = spec.sys_liveness.clone();
-        self.last_spec = Some(spec);
+        self.last_spec = Some(LastSpec::Built(Box::new(spec)));
         // The plan: the run on the world model.
         let mut planned = Vec::new();
         let mut abstract_plant = AbstractPlant::new(&self.location, self.world.kripke());
@@ -819,7 +871,18 @@ impl Dialogue {
         let Some(factory) = &mut self.factory else {
             planned.iter().for_each(|ev| emit(event(ev)));
             self.last_strategy = Some(strategy);
-            self.arrived(abstract_plant.location(), emit);
+            if patrol && planned.len() > 1 {
+                self.set_location(abstract_plant.location(), true);
+                let lap = Sentence::Lap {
+                    lap: 1,
+                    region: &self.location,
+                };
+                emit(Reply::new(Kind::Info, self.say(&lap)).then_more());
+                emit(Reply::new(Kind::Info, self.say(&Sentence::Patrolling(&self.location))));
+                self.patrolling = true;
+            } else {
+                self.arrived(abstract_plant.location(), emit);
+            }
             return None;
         };
         let mut plant: Box<dyn Plant + Send> = match self.plant.take() {
@@ -836,13 +899,41 @@ impl Dialogue {
             },
         };
         plant.watch_stop(Arc::clone(&self.stop));
-        let result = executor::run(&strategy, plant.as_mut(), &goals, &mut |ev| emit(event(ev)));
+        let mut laps = 0;
+        let result = if patrol {
+            self.patrol_flight.store(true, Ordering::Relaxed);
+            let (grammar, world) = (&self.grammar, &self.world);
+            // Events and laps go out through the one `emit`, in the order they happen.
+            let out = std::cell::RefCell::new(&mut *emit);
+            let mut say_lap = |lap: usize, region: &str| {
+                laps = lap;
+                let lap = language::say(grammar, world, &Sentence::Lap { lap, region });
+                (out.borrow_mut())(Reply::new(Kind::Info, lap).then_more());
+                true
+            };
+            let mut on_event = |ev: &executor::Event| (out.borrow_mut())(event(ev));
+            let flown = executor::patrol(&strategy, plant.as_mut(), &goals, &mut on_event, &mut say_lap);
+            self.patrol_flight.store(false, Ordering::Relaxed);
+            flown.map(Some)
+        } else {
+            executor::run(&strategy, plant.as_mut(), &goals, &mut |ev| emit(event(ev))).map(|()| None)
+        };
         if let Err(e) = factory.after_run(plant.as_ref()) {
             emit(Reply::new(Kind::Failure, e.to_string()).then_more());
         }
         self.last_strategy = Some(strategy);
         match result {
-            Ok(()) => {
+            Ok(Some(flown)) if flown >= executor::MAX_LAPS => {
+                self.set_location(plant.location(), true);
+                let ended = Sentence::PatrolEnded {
+                    laps: flown,
+                    region: &self.location,
+                };
+                emit(Reply::new(Kind::Done, self.say(&ended)));
+                self.plant = Some(plant);
+                None
+            }
+            Ok(_) => {
                 self.arrived(plant.location(), emit);
                 self.plant = Some(plant);
                 None
@@ -850,7 +941,15 @@ impl Dialogue {
             Err(executor::RunError::Exec(ExecError::Stopped)) => {
                 self.stopped = true;
                 self.set_location(plant.location(), true);
-                emit(Reply::new(Kind::Info, self.say(&Sentence::Stopped(&self.location))));
+                let s = if patrol {
+                    Sentence::PatrolStopped {
+                        laps,
+                        region: &self.location,
+                    }
+                } else {
+                    Sentence::Stopped(&self.location)
+                };
+                emit(Reply::new(Kind::Info, self.say(&s)));
                 self.plant = Some(plant);
                 None
             }
