@@ -218,20 +218,12 @@ pub struct Dialogue {
     patrolling: bool,
 }
 
-/// Whether `line` tells the robot to stop ("stop", "halt!", "cancel", "stop now", …).
+/// Whether `line` tells the robot to stop ("stop", "halt!", "cancel", "stop now", …): one of
+/// the stop phrases of the shipped grammar's lexicon (class `stop` of `grammar/lexicon.toml`,
+/// see [`Grammar::is_stop`]), read once; no parse. The protocol calls it on raw lines while a
+/// command runs.
 pub fn is_stop(line: &str) -> bool {
-    let words: Vec<String> = line
-        .split(|c: char| !c.is_alphanumeric())
-        .filter(|w| !w.is_empty())
-        .map(str::to_lowercase)
-        .collect();
-    let words: Vec<&str> = words.iter().map(String::as_str).collect();
-    matches!(
-        words.as_slice(),
-        ["stop" | "halt" | "cancel" | "abort" | "freeze"]
-            | ["stop" | "halt", "now" | "please" | "moving" | "there" | "here"]
-            | ["please", "stop" | "halt"]
-    )
+    language::grammar::is_stop_builtin(line)
 }
 
 const HELP: &str = "say a fact (\"the kibo capsule is connected to the harmony capsule\"), a command (\"go to the columbus capsule\", \"visit A and then B\", \"patrol A and B\", \"avoid A\", \"stay in A\"), answer yes, no or \"i don't know\", or ask \"where are you?\", \"where is the laptop?\", \"what is connected to harmony?\", \"what modules do you know?\". Commands: :help :world :spec :export structuredslugs :strategy dot :reset :quit";
@@ -447,7 +439,7 @@ impl Dialogue {
             return;
         }
         // "stop" between commands: a patrol on the world model ends; else nothing is moving.
-        if is_stop(line) {
+        if self.grammar.is_stop(line) {
             let s = if std::mem::take(&mut self.patrolling) {
                 Sentence::Stopped(&self.location)
             } else {
@@ -542,6 +534,43 @@ impl Dialogue {
         lines.join("\n")
     }
 
+    /// The shortest way from where the robot is to `target` over connections known to exist
+    /// (regions in order, both ends included), if there is one.
+    fn known_way(&self, target: &str) -> Option<Vec<String>> {
+        let links: Vec<(String, String)> = self
+            .world
+            .known_facts()
+            .into_iter()
+            .filter(|f| f.holds)
+            .filter_map(|f| match f.atom {
+                Atom::Connected(a, b) => Some((a, b)),
+                Atom::ObjectIn(..) => None,
+            })
+            .collect();
+        let mut came_from: std::collections::HashMap<String, String> = std::collections::HashMap::new();
+        let mut queue = std::collections::VecDeque::from([self.location.clone()]);
+        came_from.insert(self.location.clone(), String::new());
+        while let Some(r) = queue.pop_front() {
+            if r == target {
+                let mut way = vec![r];
+                while let Some(prev) = came_from.get(way.last()?).filter(|p| !p.is_empty()) {
+                    way.push(prev.clone());
+                }
+                way.reverse();
+                return Some(way);
+            }
+            // Neighbours in the world's region order, so the answer is deterministic.
+            for next in self.world.regions().iter().map(|x| &x.id) {
+                let linked = links.iter().any(|(a, b)| a == &r && b == next || b == &r && a == next);
+                if linked && !came_from.contains_key(next) {
+                    came_from.insert(next.clone(), r.clone());
+                    queue.push_back(next.clone());
+                }
+            }
+        }
+        None
+    }
+
     fn region_name(&self, id: &str) -> String {
         self.world.region_name(id).unwrap_or(id).to_string()
     }
@@ -629,6 +658,30 @@ impl Dialogue {
                         self.say(&Sentence::Regions(&ids))
                     }
                     QueryKind::WhereAreYou => language::describe_location(&self.grammar, &self.world),
+                    QueryKind::RouteTo(r) => {
+                        let route = self.known_way(r);
+                        self.say(&Sentence::Route {
+                            from: &self.location,
+                            target: r,
+                            route: route.as_deref(),
+                        })
+                    }
+                    QueryKind::ObjectsIn(r) => {
+                        let objects: Vec<String> = facts()
+                            .filter_map(|a| match a {
+                                Atom::ObjectIn(o, x) if x == *r => Some(o),
+                                _ => None,
+                            })
+                            .collect();
+                        self.say(&Sentence::ObjectsIn {
+                            region: r,
+                            objects: &objects,
+                        })
+                    }
+                    QueryKind::AreYouIn(r) => self.say(&Sentence::AmIn {
+                        asked: r,
+                        location: self.world.robot_region(),
+                    }),
                     QueryKind::Help => HELP.to_string(),
                 };
                 emit(Reply::new(Kind::Answer, text));
