@@ -43,7 +43,14 @@ enum Command {
     /// Talk to a daemon: utterances on stdin, replies on stdout in `serve`'s text form.
     Connect {
         /// The daemon's socket.
-        socket: PathBuf,
+        #[arg(required_unless_present = "tcp", conflicts_with = "tcp")]
+        socket: Option<PathBuf>,
+        /// Connect to the daemon's loopback TCP address instead (e.g. 127.0.0.1:7000).
+        #[arg(long, requires = "token_file")]
+        tcp: Option<String>,
+        /// The file whose first line is the daemon's token (with --tcp).
+        #[arg(long = "token-file", requires = "tcp")]
+        token_file: Option<PathBuf>,
     },
     /// Draw a trajectory CSV (from `serve --trajectory`) over the station's modules: top and
     /// side view, axes in metres, hatches, start and end, region events with their times.
@@ -117,6 +124,44 @@ struct DaemonArgs {
     /// Ask in the paper's order (world region order) instead of nearest modules first.
     #[arg(long = "paper-order")]
     paper_order: bool,
+    /// Fly the robot in a simulator, one plant for all sessions: `builtin` (Rust dynamics)
+    /// or `pybullet`; default: the world model itself.
+    #[arg(long, value_parser = ["none", "builtin", "pybullet"], default_value = "none")]
+    sim: String,
+    /// Python interpreter with pybullet, for `--sim pybullet` (default: $SPECREPAIR_PYTHON or
+    /// python3).
+    #[arg(long)]
+    python: Option<PathBuf>,
+    /// Pace the simulation at this multiple of real time (0 = as fast as possible).
+    #[arg(long, default_value_t = 0.0)]
+    speed: f64,
+    /// Also listen on this loopback TCP address (e.g. 127.0.0.1:7000; port 0: any free port,
+    /// printed on start); needs --token-file.
+    #[arg(long, requires = "token_file")]
+    tcp: Option<String>,
+    /// The token a TCP session must send as its first line (this file's first line; the file
+    /// must be mode 600).
+    #[arg(long = "token-file", requires = "tcp")]
+    token_file: Option<PathBuf>,
+}
+
+/// The simulator of `--sim` (`None` for the world model), checking a PyBullet bridge now so
+/// that a missing Python or pybullet is reported at start-up.
+fn sim_kind(sim: &str, python: Option<PathBuf>) -> Result<Option<specrepair::adapters::SimKind>, String> {
+    use specrepair::adapters::{SimKind, pybullet};
+    Ok(match sim {
+        "builtin" => Some(SimKind::Builtin),
+        "pybullet" => {
+            let python = python.unwrap_or_else(pybullet::python_from_env);
+            let cfg = pybullet::PyBulletConfig {
+                python: python.clone(),
+                ..pybullet::PyBulletConfig::astrobee().map_err(|e| e.to_string())?
+            };
+            pybullet::PyBulletSim::start(&cfg).map_err(|e| format!("--sim pybullet: {e}"))?;
+            Some(SimKind::PyBullet { python })
+        }
+        _ => None,
+    })
 }
 
 /// The world file (or the embedded default) with the robot in `start` (any region name).
@@ -414,7 +459,7 @@ fn shim(dir: &Path) -> Result<(), String> {
 }
 
 fn serve(a: ServeArgs) -> Result<(), String> {
-    use specrepair::adapters::{SimKind, SimPlantFactory};
+    use specrepair::adapters::SimPlantFactory;
     use specrepair::{dialogue::Dialogue, language::Grammar, protocol};
     // Without --world: the default world embedded in the binary (specs/worlds/iss.toml).
     let world = load_world(a.world.as_deref(), a.start.as_deref())?;
@@ -425,20 +470,7 @@ fn serve(a: ServeArgs) -> Result<(), String> {
     let mut d = Dialogue::new(Grammar::builtin(), world, None)?
         .with_repair(repair_config(a.paper_order, &a.repair))
         .with_shared(Box::new(robot.session()));
-    let kind = match a.sim.as_str() {
-        "builtin" => Some(SimKind::Builtin),
-        "pybullet" => {
-            let python = a.python.unwrap_or_else(specrepair::adapters::pybullet::python_from_env);
-            // Check the bridge at start-up, so a missing Python or pybullet is reported now.
-            let cfg = specrepair::adapters::pybullet::PyBulletConfig {
-                python: python.clone(),
-                ..specrepair::adapters::pybullet::PyBulletConfig::astrobee().map_err(|e| e.to_string())?
-            };
-            specrepair::adapters::pybullet::PyBulletSim::start(&cfg).map_err(|e| format!("--sim pybullet: {e}"))?;
-            Some(SimKind::PyBullet { python })
-        }
-        _ => None,
-    };
+    let kind = sim_kind(&a.sim, a.python)?;
     if let (Some(path), Some(_)) = (&a.trajectory, &kind) {
         // Check the file now, so an unwritable path is an error before the session starts
         // (each plant rewrites it from the header; a later write error is a `failure`).
@@ -474,17 +506,39 @@ fn serve(a: ServeArgs) -> Result<(), String> {
 }
 
 fn daemon(a: DaemonArgs) -> Result<(), String> {
+    use specrepair::adapters::SimPlantFactory;
     use specrepair::{dialogue::Dialogue, language::Grammar, protocol::daemon};
+    use std::sync::atomic::AtomicBool;
     let world = load_world(a.world.as_deref(), a.start.as_deref())?;
-    let robot = robot(world.clone(), a.journal.as_deref())?;
+    if !(a.speed >= 0.0 && a.speed.is_finite()) {
+        return Err(format!("--speed must be a non-negative number, not {}", a.speed));
+    }
+    let mut robot = robot(world.clone(), a.journal.as_deref())?;
+    if let Some(kind) = sim_kind(&a.sim, a.python)? {
+        robot = robot.with_plants(Box::new(SimPlantFactory::new(kind, a.speed, None)));
+    }
+    let tcp = match (&a.tcp, &a.token_file) {
+        (Some(addr), Some(file)) => Some(daemon::Tcp::bind(addr, file)?),
+        _ => None,
+    };
     let socket = daemon::Socket::bind(&a.socket)?;
     let grammar = Grammar::builtin();
     let config = repair_config(a.paper_order, "guided");
-    // Each connection: its own dialogue (pending question, avoid list), the robot's session.
-    let session = || -> Result<Dialogue, String> {
-        Ok(Dialogue::new(grammar.clone(), world.clone(), None)?
-            .with_repair(config.clone())
-            .with_shared(Box::new(robot.session())))
+    // Each connection: its own dialogue (pending question, avoid list), the robot's session
+    // and plant, a cancel flag for its syntheses.
+    let session = |hung_up: daemon::HungUp| {
+        let cancel = Arc::new(AtomicBool::new(false));
+        let config = specrepair::repair::Config {
+            cancel: Some(Arc::clone(&cancel)),
+            ..config.clone()
+        };
+        let mut d = Dialogue::new(grammar.clone(), world.clone(), None)?.with_repair(config);
+        if let Some(p) = robot.plants() {
+            d = d.with_plants(Box::new(p));
+        }
+        let mut s = robot.session().with_stop(d.stop_flag());
+        let link = s.link(cancel, hung_up);
+        Ok((d.with_shared(Box::new(s)), link))
     };
     // Fails now, before serving, if a dialogue cannot be made in this world.
     Dialogue::new(grammar.clone(), world.clone(), None)?;
@@ -492,8 +546,15 @@ fn daemon(a: DaemonArgs) -> Result<(), String> {
         .enable_all()
         .build()
         .map_err(|e| e.to_string())?;
-    eprintln!("specrepair daemon: listening on {}", socket.path().display());
-    let served = rt.block_on(daemon::run(&socket, session));
+    match &tcp {
+        Some(t) => eprintln!(
+            "specrepair daemon: listening on {} and on TCP {}",
+            socket.path().display(),
+            t.local_addr()?
+        ),
+        None => eprintln!("specrepair daemon: listening on {}", socket.path().display()),
+    }
+    let served = rt.block_on(daemon::run(&socket, tcp.as_ref(), session));
     // Stopped accepting: give running turns a moment, then flush the journal and remove the
     // socket (dropping it).
     rt.shutdown_timeout(Duration::from_millis(500));
@@ -503,8 +564,14 @@ fn daemon(a: DaemonArgs) -> Result<(), String> {
     flushed
 }
 
-fn connect(socket: &Path) -> Result<(), String> {
-    specrepair::protocol::daemon::connect(socket, std::io::stdin().lock(), std::io::stdout().lock())
+fn connect(socket: Option<&Path>, tcp: Option<&str>, token_file: Option<&Path>) -> Result<(), String> {
+    use specrepair::protocol::daemon::{self, Peer};
+    let peer = match (socket, tcp, token_file) {
+        (_, Some(addr), Some(file)) => Peer::Tcp(addr, daemon::read_token(file)?),
+        (Some(path), _, _) => Peer::Unix(path),
+        _ => return Err("connect needs the daemon's socket, or --tcp and --token-file".into()),
+    };
+    daemon::connect(peer, std::io::stdin().lock(), std::io::stdout())
 }
 
 fn plot(file: &Path, output: &Path) -> Result<(), String> {
@@ -534,7 +601,11 @@ fn main() -> ExitCode {
         Command::SlugsShim { dir } => shim(&dir),
         Command::Serve(a) => serve(a),
         Command::Daemon(a) => daemon(a),
-        Command::Connect { socket } => connect(&socket),
+        Command::Connect {
+            socket,
+            tcp,
+            token_file,
+        } => connect(socket.as_deref(), tcp.as_deref(), token_file.as_deref()),
         Command::Plot { file, output } => plot(&file, &output),
     };
     match r {

@@ -150,7 +150,24 @@ pub trait Shared: Send {
     fn begin_motion(&mut self) -> Result<(), u64>;
     /// The motion begun with [`Shared::begin_motion`] ended with the robot in `location`.
     fn end_motion(&mut self, location: &str);
+    /// "stop" said here while another session commands the robot's motion: stops that
+    /// session's flight and waits until the robot is at rest. `Some((session, region))`: that
+    /// session's flight was stopped and the robot is in `region`; `None`: no other session
+    /// is moving the robot. The default: none is.
+    fn stop_other(&mut self) -> Option<(u64, String)> {
+        None
+    }
+    /// `:watch` (`true`) or `:unwatch` (`false`): whether this session is sent the flights of
+    /// whichever other session commands the robot. `Err`: why not (the default: there are no
+    /// other sessions).
+    fn watch(&mut self, on: bool) -> Result<(), String> {
+        let _ = on;
+        Err(NOTHING_TO_WATCH.into())
+    }
 }
+
+/// Why `:watch` cannot work in a dialogue that has no other sessions.
+const NOTHING_TO_WATCH: &str = "there is nothing to watch: this is the robot's only session";
 
 /// Appends `x` unless `v` already holds it.
 fn add_new<T: PartialEq>(v: &mut Vec<T>, x: T) {
@@ -209,7 +226,7 @@ pub fn is_stop(line: &str) -> bool {
     )
 }
 
-const HELP: &str = "say a fact (\"the kibo capsule is connected to the harmony capsule\"), a command (\"go to the columbus capsule\", \"visit A and then B\", \"patrol A and B\", \"avoid A\", \"stay in A\"), answer yes, no or \"i don't know\", or ask \"where are you?\", \"where is the laptop?\", \"what is connected to harmony?\", \"what modules do you know?\". Commands: :help :world :spec :export structuredslugs :strategy dot :reset :quit";
+const HELP: &str = "say a fact (\"the kibo capsule is connected to the harmony capsule\"), a command (\"go to the columbus capsule\", \"visit A and then B\", \"patrol A and B\", \"avoid A\", \"stay in A\"), answer yes, no or \"i don't know\", or ask \"where are you?\", \"where is the laptop?\", \"what is connected to harmony?\", \"what modules do you know?\". Commands: :help :world :spec :export structuredslugs :strategy dot :reset :watch :unwatch :quit";
 
 impl Dialogue {
     /// A dialogue in `world`, robot in `start` (any name of a region, see
@@ -319,13 +336,30 @@ impl Dialogue {
         self.refresh();
         let stopped = std::mem::take(&mut self.stopped);
         Self::one_turn(emit, |emit| {
-            let s = if stopped {
-                Sentence::Stopped(&self.location)
+            if stopped {
+                emit(Reply::new(Kind::Info, self.say(&Sentence::Stopped(&self.location))));
             } else {
-                Sentence::NotMoving(&self.location)
-            };
-            emit(Reply::new(Kind::Info, self.say(&s)));
+                self.stop_here_or_other(emit);
+            }
         });
+    }
+
+    /// "stop" when this session's own command is not flying: stops another session's flight
+    /// (any session may stop the robot) and says where the robot came to rest, or says that
+    /// nothing is moving.
+    fn stop_here_or_other(&mut self, emit: &mut dyn FnMut(Reply)) {
+        if let Some((session, at)) = self.shared.as_mut().and_then(|s| s.stop_other()) {
+            if !at.is_empty() {
+                self.location = at;
+                let _ = self.world.set_robot_region(&self.location);
+            }
+            let s = Sentence::StoppedOther {
+                session,
+                region: &self.location,
+            };
+            return emit(Reply::new(Kind::Info, self.say(&s)));
+        }
+        emit(Reply::new(Kind::Info, self.say(&Sentence::NotMoving(&self.location))));
     }
 
     /// Takes the shared world, if another session (or a replayed journal) changed it.
@@ -411,9 +445,9 @@ impl Dialogue {
             self.colon(cmd.trim(), emit);
             return;
         }
-        // "stop" between commands: nothing is moving.
+        // "stop" between commands: this session moves nothing; another session may.
         if is_stop(line) {
-            emit(Reply::new(Kind::Info, self.say(&Sentence::NotMoving(&self.location))));
+            self.stop_here_or_other(emit);
             return;
         }
         match language::understand_all(&self.grammar, &self.world, line) {
@@ -441,6 +475,17 @@ impl Dialogue {
                 emit(Reply::new(Kind::Info, "bye"));
             }
             ["world"] => emit(Reply::new(Kind::Info, self.describe_world())),
+            [w @ ("watch" | "unwatch")] => {
+                let on = *w == "watch";
+                let r = match self.shared.as_mut() {
+                    Some(s) => s.watch(on),
+                    None => Err(NOTHING_TO_WATCH.to_string()),
+                };
+                match r {
+                    Ok(()) => emit(Reply::new(Kind::Info, self.say(&Sentence::Watching(on)))),
+                    Err(e) => emit(Reply::new(Kind::Error, e)),
+                }
+            }
             ["spec"] => match &self.last_spec {
                 Some(s) => emit(Reply::new(Kind::Info, spec::slugsin::write(s))),
                 None => emit(Reply::new(Kind::Error, "no specification yet: give a command first")),

@@ -76,6 +76,9 @@ pub struct Bdds {
     pub declared: Vec<usize>,
     swap: Subst<F>,
     deadline: Option<Instant>,
+    /// Set from another thread to stop the solve as if its time had run out
+    /// ([`Options::cancel`](super::Options::cancel)).
+    cancel: Option<Arc<AtomicBool>>,
     index: HashMap<String, usize>,
     /// Inner-node capacity of the manager.
     capacity: usize,
@@ -671,7 +674,7 @@ where
 }
 
 /// The sifting pass of [`Bdds::reorder`] over `blocks` (top to bottom), inside `reorder`.
-fn sift_blocks<M: Manager>(m: &mut M, blocks: &mut [Vec<VarNo>], cap: usize, deadline: Option<Instant>)
+fn sift_blocks<M: Manager>(m: &mut M, blocks: &mut [Vec<VarNo>], cap: usize, stop: &dyn Fn() -> bool)
 where
     M::InnerNode: oxidd::HasLevel,
 {
@@ -693,7 +696,7 @@ where
     };
     let initial = m.num_inner_nodes();
     for (done, (_, key)) in todo.into_iter().enumerate() {
-        if deadline.is_some_and(|d| Instant::now() > d) {
+        if stop() {
             return;
         }
         // Densest blocks go first; when they have gained next to nothing the rest will not
@@ -912,6 +915,7 @@ impl Bdds {
             declared,
             swap,
             deadline,
+            cancel: None,
             index,
             capacity: node_limit,
             blocks: Mutex::new(blocks),
@@ -924,9 +928,16 @@ impl Bdds {
         })
     }
 
-    /// Whether the time budget has passed.
+    /// Whether the time budget has passed (or the solve was cancelled).
     fn past_deadline(&self) -> bool {
-        self.deadline.is_some_and(|d| Instant::now() > d)
+        self.cancel.as_ref().is_some_and(|c| c.load(Ordering::Relaxed))
+            || self.deadline.is_some_and(|d| Instant::now() > d)
+    }
+
+    /// From now on, `cancel` being set stops the solve as its time limit does
+    /// ([`Exceeded::Time`]), at the next check between operations.
+    pub fn set_cancel(&mut self, cancel: Option<Arc<AtomicBool>>) {
+        self.cancel = cancel;
     }
 
     /// Fails with [`Exceeded::Time`] once the time budget has passed. Between operations it
@@ -1007,7 +1018,7 @@ impl Bdds {
         let mut blocks = self.blocks.lock().unwrap_or_else(|e| e.into_inner());
         let n_blocks = blocks.len();
         let cap = self.capacity;
-        let deadline = self.deadline;
+        let stop = || self.past_deadline();
         let t0 = Instant::now();
         let w0 = work_clock();
         let mut before = 0;
@@ -1015,7 +1026,7 @@ impl Bdds {
             m.gc();
             before = m.num_inner_nodes();
             if blocks.len() >= 2 {
-                m.reorder(|m| sift_blocks(m, &mut blocks, cap, deadline));
+                m.reorder(|m| sift_blocks(m, &mut blocks, cap, &stop));
                 m.gc();
             }
             m.num_inner_nodes()

@@ -61,6 +61,10 @@ pub struct Options {
     /// Specs with fewer variables (bits) than this are not enumerated (default
     /// [`ENUMERATE_MIN_VARIABLES`]): the symbolic solver is fast on them.
     pub enumerate_min_variables: usize,
+    /// Set it (from another thread) to stop the solve as if its time limit had passed: the
+    /// outcome is [`Exceeded::Time`], at the next check between BDD operations (default:
+    /// none). For a caller that gives up on the result, e.g. a client gone mid-turn.
+    pub cancel: Option<Arc<std::sync::atomic::AtomicBool>>,
 }
 
 /// Default for [`Options::enumerate_min_variables`]. An enumeration that finds its game too
@@ -107,6 +111,7 @@ impl Default for Options {
             threads: 1,
             enumerate: true,
             enumerate_min_variables: ENUMERATE_MIN_VARIABLES,
+            cancel: None,
         }
     }
 }
@@ -164,7 +169,8 @@ impl Game {
     /// (and leaving the order it finds there).
     pub fn with_hint(spec: &Spec, opts: &Options, hint: Arc<OrderHint>) -> R<Game> {
         let t0 = std::time::Instant::now();
-        let b = Bdds::new(spec, opts.node_limit, opts.threads, opts.time_limit, hint)?;
+        let mut b = Bdds::new(spec, opts.node_limit, opts.threads, opts.time_limit, hint)?;
+        b.set_cancel(opts.cancel.clone());
         let goals = |es: &[crate::spec::Expr]| -> R<Vec<F>> {
             if es.is_empty() {
                 Ok(vec![b.t()])

@@ -237,6 +237,15 @@ pub enum Sentence<'a> {
     Stopped(&'a str),
     /// Told to stop while not moving; the robot is in the region.
     NotMoving(&'a str),
+    /// Told to stop while another session commanded the robot: its flight has come to rest.
+    StoppedOther {
+        /// That session's number.
+        session: u64,
+        /// Where the robot is.
+        region: &'a str,
+    },
+    /// `:watch` (`true`) or `:unwatch` (`false`) took effect.
+    Watching(bool),
     /// Where an object is known to be (`None`: not known).
     ObjectAt {
         /// The object.
@@ -363,6 +372,12 @@ pub fn say(grammar: &Grammar, world: &World, sentence: &Sentence) -> String {
         Sentence::Done(id) => r.done.replace("{region}", &reg(id)),
         Sentence::Stopped(id) => r.stopped.replace("{region}", &reg(id)),
         Sentence::NotMoving(id) => r.not_moving.replace("{region}", &reg(id)),
+        Sentence::StoppedOther { session, region } => r
+            .stopped_other
+            .replace("{count}", &session.to_string())
+            .replace("{region}", &reg(region)),
+        Sentence::Watching(true) => r.watching.clone(),
+        Sentence::Watching(false) => r.not_watching.clone(),
         Sentence::ObjectAt { object: o, region } => match region {
             Some(id) => r.object_at.replace("{object}", &obj(o)).replace("{region}", &reg(id)),
             None => r.object_unknown.replace("{object}", &obj(o)),

@@ -16,6 +16,51 @@ use std::sync::atomic::Ordering;
 use std::time::Instant;
 use tokio::io::{AsyncBufReadExt, AsyncRead, AsyncWrite, AsyncWriteExt, BufReader};
 
+/// Sets a session's stop flag and its link's cancel flag when dropped: `serve` leaving
+/// (its client gone) stops the turn that still runs.
+struct Cancel(std::sync::Arc<std::sync::atomic::AtomicBool>, Option<shared::Canceller>);
+
+impl Drop for Cancel {
+    fn drop(&mut self) {
+        self.0.store(true, Ordering::Relaxed);
+        if let Some(c) = &self.1 {
+            c.cancel();
+        }
+    }
+}
+
+/// The next watched line of `link` (never ready without one).
+async fn watched(link: &mut Option<shared::Link>) -> Option<shared::Watched> {
+    match link.as_mut() {
+        Some(l) => l.watched().await,
+        None => std::future::pending().await,
+    }
+}
+
+async fn write_watched<W: AsyncWrite + Unpin>(
+    output: &mut W,
+    w: &shared::Watched,
+    format: Format,
+) -> std::io::Result<()> {
+    output.write_all(render_watched(w, format).as_bytes()).await?;
+    output.flush().await
+}
+
+/// The next input line between turns, writing watched lines meanwhile.
+async fn next_line<R: AsyncRead + Unpin, W: AsyncWrite + Unpin>(
+    lines: &mut Lines<R>,
+    link: &mut Option<shared::Link>,
+    output: &mut W,
+    format: Format,
+) -> std::io::Result<Option<Result<Vec<u8>, usize>>> {
+    loop {
+        tokio::select! {
+            l = lines.next() => return l,
+            Some(w) = watched(link) => write_watched(output, &w, format).await?,
+        }
+    }
+}
+
 /// Output format.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Format {
@@ -98,6 +143,56 @@ pub fn render(reply: &Reply, format: Format, turn: u64, elapsed_ms: f64) -> Stri
     }
 }
 
+/// Renders a watched reply (another session's flight, `:watch`): as [`render`] for that
+/// session's turn, with the session's number: in JSON a `session` field after `kind`, and
+/// `end_of_turn` always `false` (the watcher's own turns are framed by its own replies); in
+/// text the prefix `session N: ` before the reply's own, and no end-of-turn marker.
+pub fn render_watched(w: &shared::Watched, format: Format) -> String {
+    match format {
+        Format::Text => {
+            let reply = Reply {
+                end_of_turn: false,
+                ..w.reply.clone()
+            };
+            render(&reply, Format::Text, w.turn, 0.0)
+                .lines()
+                .map(|l| format!("session {}: {l}\n", w.session))
+                .collect()
+        }
+        Format::Json => {
+            let is_event = w.reply.kind == Kind::Event;
+            let j = WatchedReply {
+                kind: w.reply.kind,
+                session: w.session,
+                turn: w.turn,
+                text: &w.reply.text,
+                inputs: is_event.then_some(w.reply.inputs.as_slice()),
+                outputs: is_event.then_some(w.reply.outputs.as_slice()),
+                end_of_turn: false,
+            };
+            let mut s = serde_json::to_string(&j).unwrap_or_else(|e| {
+                serde_json::json!({"kind": "error", "session": w.session, "turn": w.turn, "text": e.to_string(), "end_of_turn": false})
+                    .to_string()
+            });
+            s.push('\n');
+            s
+        }
+    }
+}
+
+#[derive(serde::Serialize)]
+struct WatchedReply<'a> {
+    kind: Kind,
+    session: u64,
+    turn: u64,
+    text: &'a str,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    inputs: Option<&'a [String]>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    outputs: Option<&'a [String]>,
+    end_of_turn: bool,
+}
+
 /// Input lines of at most `MAX_LINE_BYTES` (longer lines are consumed and returned as
 /// `Err(len)`). [`Lines::next`] is cancel-safe: a partial line stays here when its future is
 /// dropped (so `serve` can read while a command runs and stop reading when it ends).
@@ -174,11 +269,32 @@ enum Queued {
 /// robot flies). Input is read while a command runs: "stop" ([`crate::dialogue::is_stop`])
 /// brings the robot to rest within one control tick, and other lines are answered, in order,
 /// once the command's turn has ended.
-pub async fn serve<R, W>(mut dialogue: Dialogue, input: R, mut output: W, format: Format) -> std::io::Result<()>
+pub async fn serve<R, W>(dialogue: Dialogue, input: R, output: W, format: Format) -> std::io::Result<()>
 where
     R: AsyncRead + Unpin,
     W: AsyncWrite + Unpin,
 {
+    serve_linked(dialogue, input, output, format, None).await
+}
+
+/// [`serve`] for a daemon connection with its [`shared::Link`]: also writes the watched lines
+/// of other sessions' flights ([`render_watched`]) as they come, publishes this session's
+/// flights, and when the client goes away mid-turn stops its flight and interrupts its
+/// synthesis (the link's cancel flag) before returning.
+pub async fn serve_linked<R, W>(
+    mut dialogue: Dialogue,
+    input: R,
+    mut output: W,
+    format: Format,
+    mut link: Option<shared::Link>,
+) -> std::io::Result<()>
+where
+    R: AsyncRead + Unpin,
+    W: AsyncWrite + Unpin,
+{
+    // Whatever ends this session (the client gone, an IO error, the daemon shutting down)
+    // stops the turn still running.
+    let _cancel = Cancel(dialogue.stop_flag(), link.as_ref().map(|l| l.canceller()));
     let mut lines = Lines::new(input);
     let mut queued: std::collections::VecDeque<Queued> = std::collections::VecDeque::new();
     let mut eof = false;
@@ -188,7 +304,7 @@ where
         let item = match queued.pop_front() {
             Some(q) => q,
             None if eof => break,
-            None => match lines.next().await? {
+            None => match next_line(&mut lines, &mut link, &mut output, format).await? {
                 Some(l) => Queued::Line(l, false),
                 None => break,
             },
@@ -197,8 +313,12 @@ where
         let start = Instant::now();
         stop.store(matches!(item, Queued::Line(_, true)), Ordering::Relaxed);
         let (tx, mut rx) = tokio::sync::mpsc::unbounded_channel::<String>();
+        let mut publisher = link.as_ref().map(|l| l.publisher());
         let mut handle = tokio::task::spawn_blocking(move || {
             let mut emit = |r: Reply| {
+                if let Some(p) = publisher.as_mut() {
+                    p.reply(turn, &r);
+                }
                 let _ = tx.send(render(&r, format, turn, start.elapsed().as_secs_f64() * 1000.0));
             };
             match item {
@@ -237,8 +357,12 @@ where
                         queued.push_back(Queued::Stop);
                     }
                     Some(l) => queued.push_back(Queued::Line(l, false)),
+                    None if link.as_ref().is_some_and(|l| l.hung_up()) => {
+                        return Err(std::io::Error::new(std::io::ErrorKind::ConnectionAborted, "client gone mid-turn"));
+                    }
                     None => eof = true,
                 },
+                Some(w) = watched(&mut link) => write_watched(&mut output, &w, format).await?,
             }
         };
         if dialogue.wants_quit() {

@@ -3,13 +3,26 @@
 //! dialogue's [`Shared`] implementation). A session takes the robot's world at the start of
 //! each turn when it changed, records each fact through the robot (journal first, then the
 //! shared world) before acknowledging it, and holds the robot's motion while it executes a
-//! command; another session's command meanwhile is refused as busy. `serve` is one session of
-//! a robot, the daemon one per connection.
+//! command; another session's command meanwhile is refused as busy, and another session's
+//! "stop" stops it. `serve` is one session of a robot, the daemon one per connection.
+//!
+//! With a simulator, the robot is one plant ([`SharedPlants`]) that every session's commands
+//! fly in turn. A daemon session also has a [`Link`]: the watched flights of other sessions
+//! (`:watch`) and the flags that cancel its turn when its client goes away.
 
 use super::journal::{Journal, Opened};
-use crate::dialogue::{Learned, Shared};
+use crate::dialogue::{Kind, Learned, PlantFactory, Reply, Shared};
+use crate::executor::{ExecError, Halt, Plant};
 use crate::world::World;
-use std::sync::{Arc, Mutex, MutexGuard};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Condvar, Mutex, MutexGuard};
+use std::time::Duration;
+
+/// Watched lines a watcher may lag behind by; a watcher further behind misses lines.
+pub const WATCH_BACKLOG: usize = 1024;
+
+/// How long "stop" waits for another session's flight to come to rest before it answers.
+const STOP_WAIT: Duration = Duration::from_secs(60);
 
 struct State {
     /// The world as loaded, robot in its start region: what `:reset` returns to.
@@ -19,15 +32,24 @@ struct State {
     /// Bumped on every change of `world`.
     generation: u64,
     journal: Option<Journal>,
-    /// The session commanding the robot's motion.
-    mover: Option<u64>,
+    /// The session commanding the robot's motion, and its dialogue's stop flag.
+    mover: Option<(u64, Option<Arc<AtomicBool>>)>,
     next_session: u64,
+    /// The sessions watching flights (`:watch`), and where their watched lines go.
+    watchers: Vec<(u64, tokio::sync::mpsc::Sender<Watched>)>,
+}
+
+struct Inner {
+    state: Mutex<State>,
+    /// Notified whenever a motion ends.
+    moved: Condvar,
 }
 
 /// The robot's shared state; cheap to clone (all clones are the same robot).
 #[derive(Clone)]
 pub struct Robot {
-    state: Arc<Mutex<State>>,
+    inner: Arc<Inner>,
+    plants: Option<SharedPlants>,
 }
 
 impl Robot {
@@ -53,20 +75,39 @@ impl Robot {
             }
         };
         Ok(Robot {
-            state: Arc::new(Mutex::new(State {
-                initial,
-                world: current,
-                generation: 0,
-                journal,
-                mover: None,
-                next_session: 1,
-            })),
+            inner: Arc::new(Inner {
+                state: Mutex::new(State {
+                    initial,
+                    world: current,
+                    generation: 0,
+                    journal,
+                    mover: None,
+                    next_session: 1,
+                    watchers: Vec::new(),
+                }),
+                moved: Condvar::new(),
+            }),
+            plants: None,
         })
+    }
+
+    /// The same robot flying in one plant made by `factory` (a simulator), shared by all its
+    /// sessions: [`Robot::plants`] gives each session's dialogue its handle. Call it before
+    /// making sessions.
+    pub fn with_plants(mut self, factory: Box<dyn PlantFactory>) -> Robot {
+        self.plants = Some(SharedPlants::new(factory));
+        self
+    }
+
+    /// The robot's one plant, for a session's dialogue
+    /// ([`Dialogue::with_plants`](crate::dialogue::Dialogue::with_plants)), if it has one.
+    pub fn plants(&self) -> Option<SharedPlants> {
+        self.plants.clone()
     }
 
     fn lock(&self) -> MutexGuard<'_, State> {
         // A panicking session must not take the robot down with it.
-        self.state.lock().unwrap_or_else(|e| e.into_inner())
+        self.inner.state.lock().unwrap_or_else(|e| e.into_inner())
     }
 
     /// A new session (numbered from 1) for one conversation.
@@ -78,6 +119,8 @@ impl Robot {
             id,
             robot: self.clone(),
             seen: None,
+            stop: None,
+            watch: None,
         }
     }
 
@@ -88,7 +131,7 @@ impl Robot {
 
     /// The session commanding the robot's motion, if one is.
     pub fn mover(&self) -> Option<u64> {
-        self.lock().mover
+        self.lock().mover.as_ref().map(|(id, _)| *id)
     }
 
     /// Syncs the journal (for shutdown; every entry already was synced when appended).
@@ -98,6 +141,25 @@ impl Robot {
             None => Ok(()),
         }
     }
+
+    /// Sends `reply` of session `from`'s turn `turn` to every other session that watches.
+    fn publish(&self, from: u64, turn: u64, reply: &Reply) {
+        let mut st = self.lock();
+        st.watchers.retain(|(id, tx)| {
+            if *id == from {
+                return true;
+            }
+            match tx.try_send(Watched {
+                session: from,
+                turn,
+                reply: reply.clone(),
+            }) {
+                // A watcher that lags more than WATCH_BACKLOG lines behind misses this one.
+                Ok(()) | Err(tokio::sync::mpsc::error::TrySendError::Full(_)) => true,
+                Err(tokio::sync::mpsc::error::TrySendError::Closed(_)) => false,
+            }
+        });
+    }
 }
 
 /// One conversation's handle on a [`Robot`].
@@ -106,12 +168,43 @@ pub struct Session {
     robot: Robot,
     /// The generation of the world this session's dialogue has.
     seen: Option<u64>,
+    /// The stop flag of this session's dialogue.
+    stop: Option<Arc<AtomicBool>>,
+    /// Where this session's watched lines go, once it has a [`Link`].
+    watch: Option<tokio::sync::mpsc::Sender<Watched>>,
 }
 
 impl Session {
     /// This session's number.
     pub fn id(&self) -> u64 {
         self.id
+    }
+
+    /// `stop` is this session's dialogue's stop flag
+    /// ([`Dialogue::stop_flag`](crate::dialogue::Dialogue::stop_flag)): another session's
+    /// "stop" sets it while this session moves the robot.
+    pub fn with_stop(mut self, stop: Arc<AtomicBool>) -> Session {
+        self.stop = Some(stop);
+        self
+    }
+
+    /// The link of this session's connection ([`Link`]): `cancel` interrupts its syntheses
+    /// (the flag of its repair configuration, [`crate::repair::Config::cancel`]), and
+    /// `hung_up` tells, once the connection's input has ended, whether the client has gone
+    /// (rather than only finished sending).
+    pub fn link(&mut self, cancel: Arc<AtomicBool>, hung_up: Box<dyn Fn() -> bool + Send>) -> Link {
+        let (tx, rx) = tokio::sync::mpsc::channel(WATCH_BACKLOG);
+        self.watch = Some(tx);
+        Link {
+            publisher: Publisher {
+                robot: self.robot.clone(),
+                session: self.id,
+                flying: false,
+            },
+            watched: rx,
+            cancel,
+            hung_up,
+        }
     }
 }
 
@@ -132,7 +225,7 @@ impl Shared for Session {
         let mut world = st.world.clone();
         learned.apply(&st.initial, &mut world)?;
         if matches!(learned, Learned::Reset)
-            && let Some(m) = st.mover
+            && let Some((m, _)) = st.mover
             && m != self.id
         {
             return Err(format!("the robot is busy: session {m} is commanding it"));
@@ -143,6 +236,12 @@ impl Shared for Session {
         }
         st.world = world;
         changed(&mut self.seen, st);
+        if matches!(learned, Learned::Reset)
+            && let Some(p) = &self.robot.plants
+        {
+            // The robot is back at its start: the next flight starts a fresh plant there.
+            p.clear();
+        }
         Ok(())
     }
 
@@ -158,9 +257,9 @@ impl Shared for Session {
     fn begin_motion(&mut self) -> Result<(), u64> {
         let mut st = self.robot.lock();
         match st.mover {
-            Some(m) if m != self.id => Err(m),
+            Some((m, _)) if m != self.id => Err(m),
             _ => {
-                st.mover = Some(self.id);
+                st.mover = Some((self.id, self.stop.clone()));
                 Ok(())
             }
         }
@@ -169,21 +268,255 @@ impl Shared for Session {
     fn end_motion(&mut self, location: &str) {
         let mut guard = self.robot.lock();
         let st = &mut *guard;
-        if st.mover == Some(self.id) {
+        if st.mover.as_ref().is_some_and(|(m, _)| *m == self.id) {
             st.mover = None;
         }
         if st.world.robot_region() != Some(location) && st.world.set_robot_region(location).is_ok() {
             changed(&mut self.seen, st);
         }
+        self.robot.inner.moved.notify_all();
+    }
+
+    fn stop_other(&mut self) -> Option<(u64, String)> {
+        let st = self.robot.lock();
+        let (m, flag) = st.mover.clone().filter(|(m, _)| *m != self.id)?;
+        if let Some(f) = flag {
+            f.store(true, Ordering::Relaxed);
+        }
+        // Until that motion has ended (the robot at rest), or at most STOP_WAIT.
+        let (st, _) = self
+            .robot
+            .inner
+            .moved
+            .wait_timeout_while(st, STOP_WAIT, |st| st.mover.as_ref().is_some_and(|(x, _)| *x == m))
+            .unwrap_or_else(|e| e.into_inner());
+        Some((m, st.world.robot_region().unwrap_or_default().to_string()))
+    }
+
+    fn watch(&mut self, on: bool) -> Result<(), String> {
+        let Some(tx) = &self.watch else {
+            return Err("there is nothing to watch: this session is not on a daemon".into());
+        };
+        let mut st = self.robot.lock();
+        st.watchers.retain(|(id, _)| *id != self.id);
+        if on {
+            st.watchers.push((self.id, tx.clone()));
+        }
+        Ok(())
     }
 }
 
 impl Drop for Session {
-    /// A session that ends (its client gone) gives up the robot's motion.
+    /// A session that ends (its client gone) gives up the robot's motion and its watch.
     fn drop(&mut self) {
         let mut st = self.robot.lock();
-        if st.mover == Some(self.id) {
+        if st.mover.as_ref().is_some_and(|(m, _)| *m == self.id) {
             st.mover = None;
+            self.robot.inner.moved.notify_all();
         }
+        st.watchers.retain(|(id, _)| *id != self.id);
+    }
+}
+
+/// A reply of another session's flight, for a session that watches (`:watch`).
+#[derive(Clone, Debug)]
+pub struct Watched {
+    /// The session commanding the flight.
+    pub session: u64,
+    /// That session's turn.
+    pub turn: u64,
+    /// The reply (`plan`, `event`, and the `done`, `failure` or `info` that ends the flight).
+    pub reply: Reply,
+}
+
+/// What a daemon connection's `serve` needs beyond its dialogue: the lines it watches, the
+/// publishing of its own flights to the watchers, and how to cancel its turn when its client
+/// goes away.
+pub struct Link {
+    publisher: Publisher,
+    watched: tokio::sync::mpsc::Receiver<Watched>,
+    cancel: Arc<AtomicBool>,
+    hung_up: Box<dyn Fn() -> bool + Send>,
+}
+
+impl Link {
+    /// Publishes this session's flights to the watchers (one per turn: it follows the turn's
+    /// replies).
+    pub fn publisher(&self) -> Publisher {
+        Publisher {
+            flying: false,
+            ..self.publisher.clone()
+        }
+    }
+
+    /// The next watched line (cancel-safe); `None` never comes while the session lives.
+    pub async fn watched(&mut self) -> Option<Watched> {
+        self.watched.recv().await
+    }
+
+    /// The session's number.
+    pub fn session(&self) -> u64 {
+        self.publisher.session
+    }
+
+    /// What interrupts this session's syntheses (the client is gone).
+    pub fn canceller(&self) -> Canceller {
+        Canceller(Arc::clone(&self.cancel))
+    }
+
+    /// Once the input has ended: whether the client has gone away.
+    pub fn hung_up(&self) -> bool {
+        (self.hung_up)()
+    }
+}
+
+/// Interrupts a session's syntheses ([`Link::canceller`]).
+pub struct Canceller(Arc<AtomicBool>);
+
+impl Canceller {
+    /// Sets the session's cancel flag: its syntheses stop as if out of time.
+    pub fn cancel(&self) {
+        self.0.store(true, Ordering::Relaxed);
+    }
+}
+
+/// Sends the replies of one turn's flights to the sessions that watch: from each `plan` to
+/// the reply that ends the flight (`done`, `failure`, or the `info` that says where it
+/// stopped).
+#[derive(Clone)]
+pub struct Publisher {
+    robot: Robot,
+    session: u64,
+    flying: bool,
+}
+
+impl Publisher {
+    /// One reply of turn `turn`, in order.
+    pub fn reply(&mut self, turn: u64, reply: &Reply) {
+        if reply.kind == Kind::Plan {
+            self.flying = true;
+        }
+        if self.flying {
+            self.robot.publish(self.session, turn, reply);
+            self.flying = matches!(reply.kind, Kind::Plan | Kind::Event);
+        }
+    }
+}
+
+struct PlantSlot {
+    factory: Mutex<Box<dyn PlantFactory>>,
+    plant: Mutex<Option<Box<dyn Plant + Send>>>,
+}
+
+/// The robot's one plant (a simulator) for all its sessions: a [`PlantFactory`] whose plants
+/// are handles on the same plant, made by the wrapped factory at the first flight (and again
+/// after a plant failed or `:reset`). The motion lock ([`Shared::begin_motion`]) lets one
+/// session fly it at a time.
+#[derive(Clone)]
+pub struct SharedPlants {
+    slot: Arc<PlantSlot>,
+}
+
+impl SharedPlants {
+    /// Plants made by `factory`, one at a time.
+    pub fn new(factory: Box<dyn PlantFactory>) -> SharedPlants {
+        SharedPlants {
+            slot: Arc::new(PlantSlot {
+                factory: Mutex::new(factory),
+                plant: Mutex::new(None),
+            }),
+        }
+    }
+
+    fn plant(&self) -> MutexGuard<'_, Option<Box<dyn Plant + Send>>> {
+        self.slot.plant.lock().unwrap_or_else(|e| e.into_inner())
+    }
+
+    /// Drops the plant: the next flight starts a fresh one.
+    pub fn clear(&self) {
+        *self.plant() = None;
+    }
+}
+
+impl PlantFactory for SharedPlants {
+    fn make(&mut self, start: &str, world: &World) -> Result<Box<dyn Plant + Send>, ExecError> {
+        let mut plant = self.plant();
+        if plant.is_none() {
+            let mut factory = self.slot.factory.lock().unwrap_or_else(|e| e.into_inner());
+            *plant = Some(factory.make(start, world)?);
+        }
+        Ok(Box::new(PlantHandle {
+            plants: self.clone(),
+            location: start.to_string(),
+        }))
+    }
+
+    fn after_run(&mut self, plant: &dyn Plant) -> Result<(), ExecError> {
+        self.slot
+            .factory
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .after_run(plant)
+    }
+}
+
+/// A session's handle on the shared plant.
+struct PlantHandle {
+    plants: SharedPlants,
+    /// The last location seen (for a plant that has been dropped meanwhile).
+    location: String,
+}
+
+impl PlantHandle {
+    /// Runs `f` on the plant; a plant that fails (other than by a move with no hatch, or a
+    /// stop) is dropped, so the next flight starts a fresh one.
+    fn with<T>(&mut self, f: impl FnOnce(&mut (dyn Plant + Send)) -> Result<T, ExecError>) -> Result<T, ExecError> {
+        let mut slot = self.plants.plant();
+        let Some(plant) = slot.as_mut() else {
+            return Err(ExecError::Sim(
+                "the simulator was restarted: give the command again".into(),
+            ));
+        };
+        let r = f(plant.as_mut());
+        self.location = plant.location();
+        if matches!(&r, Err(e) if !matches!(e, ExecError::NoPassage { .. } | ExecError::Stopped)) {
+            *slot = None;
+        }
+        r
+    }
+}
+
+impl Plant for PlantHandle {
+    fn location(&self) -> String {
+        match self.plants.plant().as_ref() {
+            Some(p) => p.location(),
+            None => self.location.clone(),
+        }
+    }
+
+    fn advance(&mut self, target: &str) -> Result<String, ExecError> {
+        self.with(|p| p.advance(target))
+    }
+
+    fn advance_then(&mut self, target: &str, then: Option<&str>) -> Result<String, ExecError> {
+        self.with(|p| p.advance_then(target, then))
+    }
+
+    fn settle(&mut self) -> Result<(), ExecError> {
+        self.with(|p| p.settle())
+    }
+
+    fn hold(&mut self) -> Result<Halt, ExecError> {
+        self.with(|p| p.hold())
+    }
+
+    fn watch_stop(&mut self, stop: Arc<AtomicBool>) {
+        if let Some(p) = self.plants.plant().as_mut() {
+            p.watch_stop(stop);
+        }
+    }
+
+    fn trajectory_csv(&self) -> Option<String> {
+        self.plants.plant().as_ref().and_then(|p| p.trajectory_csv())
     }
 }

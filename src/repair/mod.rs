@@ -201,6 +201,10 @@ pub struct Config {
     pub physical_prior: bool,
     /// Node limit of each synthesis (default: the solver's).
     pub node_limit: Option<usize>,
+    /// Set it (from another thread) to interrupt the syntheses of a diagnosis as if their
+    /// time had run out ([`Options::cancel`]; default: none): the command is then refused as
+    /// out of time.
+    pub cancel: Option<std::sync::Arc<std::sync::atomic::AtomicBool>>,
 }
 
 impl Config {
@@ -210,6 +214,7 @@ impl Config {
         if let Some(n) = self.node_limit {
             o.node_limit = n;
         }
+        o.cancel = self.cancel.clone();
         o
     }
 }
@@ -222,6 +227,7 @@ impl Default for Config {
             max_syntheses: 5000,
             physical_prior: true,
             node_limit: None,
+            cancel: None,
         }
     }
 }
