@@ -75,29 +75,60 @@ fn wait_exit(child: &mut Child, limit: Duration) -> std::process::ExitStatus {
 }
 
 struct Client {
-    to: UnixStream,
-    from: BufReader<UnixStream>,
+    to: Box<dyn Write>,
+    from: Box<dyn BufRead>,
+    /// Watched lines (`:watch`) read so far.
+    watched: Vec<serde_json::Value>,
 }
 
 impl Client {
     fn new(socket: &Path) -> Client {
         let s = UnixStream::connect(socket).unwrap();
-        s.set_read_timeout(Some(Duration::from_secs(10))).unwrap();
+        s.set_read_timeout(Some(Duration::from_secs(30))).unwrap();
         Client {
-            to: s.try_clone().unwrap(),
-            from: BufReader::new(s),
+            to: Box::new(s.try_clone().unwrap()),
+            from: Box::new(BufReader::new(s)),
+            watched: vec![],
         }
+    }
+
+    /// The next line, whatever it is.
+    fn line(&mut self) -> serde_json::Value {
+        let mut l = String::new();
+        assert!(self.from.read_line(&mut l).unwrap() > 0, "connection closed");
+        serde_json::from_str(&l).unwrap()
+    }
+
+    /// The next line of this session's own replies (watched lines are kept aside).
+    fn reply(&mut self) -> serde_json::Value {
+        loop {
+            let v = self.line();
+            if v.get("session").is_some() {
+                self.watched.push(v);
+            } else {
+                return v;
+            }
+        }
+    }
+
+    /// Sends one line without reading.
+    fn send(&mut self, line: &str) {
+        self.to.write_all(line.as_bytes()).unwrap();
+        self.to.write_all(b"\n").unwrap();
     }
 
     /// Sends one line (bytes, newline added) and reads the replies of its turn.
     fn turn(&mut self, line: &[u8]) -> Vec<serde_json::Value> {
         self.to.write_all(line).unwrap();
         self.to.write_all(b"\n").unwrap();
+        self.rest_of_turn()
+    }
+
+    /// Reads replies up to the end of the turn.
+    fn rest_of_turn(&mut self) -> Vec<serde_json::Value> {
         let mut out = vec![];
         loop {
-            let mut l = String::new();
-            assert!(self.from.read_line(&mut l).unwrap() > 0, "connection closed mid-turn");
-            let v: serde_json::Value = serde_json::from_str(&l).unwrap();
+            let v = self.reply();
             let end = v["end_of_turn"] == true;
             out.push(v);
             if end {
@@ -341,4 +372,289 @@ fn one_session_moves_the_robot_at_a_time() {
     // A session that goes away gives the robot up.
     drop(s2);
     assert_eq!(robot.mover(), None);
+}
+
+fn texts(replies: &[serde_json::Value]) -> Vec<String> {
+    replies
+        .iter()
+        .map(|v| format!("{}: {}", v["kind"].as_str().unwrap(), v["text"].as_str().unwrap()))
+        .collect()
+}
+
+const FACTS: &str =
+    "the kibo capsule is connected to the harmony capsule. the harmony capsule is connected to the columbus capsule";
+
+/// Starts session `a`'s flight from kibo to columbus (built-in simulator at ten times real
+/// time: it leaves kibo after about 3 s) and reads its plan and first events: the robot is
+/// on its way out of kibo.
+fn take_off(a: &mut Client) {
+    assert_eq!(a.turn(FACTS.as_bytes()).len(), 2);
+    a.send("go to the columbus capsule");
+    let first: Vec<serde_json::Value> = (0..3).map(|_| a.reply()).collect();
+    assert_eq!(
+        texts(&first),
+        [
+            "plan: i can do that: the kibo capsule, then the harmony capsule, then the columbus capsule",
+            "event: in_kibo go_kibo",
+            "event: in_kibo go_harmony"
+        ]
+    );
+}
+
+/// `daemon --sim builtin`: one simulated robot for all sessions. While session 1 flies it,
+/// session 2's command is refused as busy but its fact is acknowledged and journaled at once;
+/// session 3 watches the flight; session 2's "stop" stops session 1's flight (both get a
+/// reply saying where the robot is), and session 2 then flies the same robot from there.
+#[test]
+fn sim_robot_is_shared_watched_and_stopped_from_any_session() {
+    let d = tmp("sim");
+    let sock = d.join("s");
+    let journal = d.join("j.jsonl");
+    let j = journal.to_str().unwrap();
+    let _daemon = daemon(
+        &sock,
+        &["--start", "kibo", "--sim", "builtin", "--speed", "10", "--journal", j],
+    );
+    let mut a = Client::new(&sock);
+    let mut b = Client::new(&sock);
+    let mut c = Client::new(&sock);
+    assert_eq!(
+        texts(&c.turn(b":watch")),
+        ["info: watching: you will see every flight another session commands"]
+    );
+    take_off(&mut a);
+    let (kind, busy) = b.one("go to the harmony capsule");
+    assert_eq!(kind, "refusal");
+    assert_eq!(
+        busy,
+        "the robot is busy: session 2 is commanding it; try again when it is done"
+    );
+    // A fact from another session during the flight: acknowledged and on disk now.
+    assert_eq!(
+        b.one("the kibo capsule is not connected to the columbus capsule").0,
+        "ack"
+    );
+    let on_disk = std::fs::read_to_string(&journal).unwrap();
+    assert!(
+        on_disk.ends_with("{\"entry\":\"connected\",\"a\":\"kibo\",\"b\":\"columbus\",\"holds\":false}\n"),
+        "{on_disk}"
+    );
+    assert_eq!(
+        texts(&b.turn(b"stop")),
+        ["info: stopped session 2's flight: i am in the kibo capsule"]
+    );
+    assert_eq!(texts(&a.rest_of_turn()), ["info: stopped: i am in the kibo capsule"]);
+    // The watcher saw the whole flight, as session 2's turn 2 (session 1 was the probe that
+    // saw the daemon up).
+    let mut watched = vec![c.line()];
+    while watched.last().unwrap()["kind"] == "plan" || watched.last().unwrap()["kind"] == "event" {
+        watched.push(c.line());
+    }
+    assert!(
+        watched
+            .iter()
+            .all(|v| v["session"] == 2 && v["turn"] == 2 && v["end_of_turn"] == false)
+    );
+    assert_eq!(
+        texts(&watched),
+        [
+            "plan: i can do that: the kibo capsule, then the harmony capsule, then the columbus capsule",
+            "event: in_kibo go_kibo",
+            "event: in_kibo go_harmony",
+            "info: stopped: i am in the kibo capsule"
+        ]
+    );
+    // The robot is free again and flies for session 2 from where it stopped.
+    let r = b.turn(b"go to the harmony capsule");
+    assert_eq!(
+        r[0]["text"],
+        "i can do that: the kibo capsule, then the harmony capsule"
+    );
+    assert_eq!(r.last().unwrap()["text"], "done: i am in the harmony capsule", "{r:?}");
+    // Nobody flies: "stop" says so, in every session.
+    assert_eq!(
+        texts(&a.turn(b"stop")),
+        ["info: i am not moving: i am in the harmony capsule"]
+    );
+    assert_eq!(
+        texts(&c.turn(b":unwatch")),
+        ["info: no longer watching other sessions' flights"]
+    );
+}
+
+/// A client that leaves mid-flight stops its flight: the robot comes to rest where it is
+/// (still in kibo) and is free for the next session at once; without the cancel the flight
+/// would go on to columbus and the next command would start there.
+#[test]
+fn a_client_gone_mid_flight_stops_the_robot() {
+    let d = tmp("gone");
+    let sock = d.join("s");
+    let _daemon = daemon(&sock, &["--start", "kibo", "--sim", "builtin", "--speed", "10"]);
+    let mut a = Client::new(&sock);
+    take_off(&mut a);
+    drop(a);
+    let mut b = Client::new(&sock);
+    let start = Instant::now();
+    let r = loop {
+        let r = b.turn(b"go to the harmony capsule");
+        if r[0]["kind"] != "refusal" {
+            break r;
+        }
+        assert!(start.elapsed() < Duration::from_secs(120), "still busy: {r:?}");
+        std::thread::sleep(Duration::from_millis(20));
+    };
+    assert_eq!(
+        r[0]["text"], "i can do that: the kibo capsule, then the harmony capsule",
+        "{r:?}"
+    );
+    assert_eq!(r.last().unwrap()["kind"], "done", "{r:?}");
+}
+
+/// The daemon's stderr line that says where it listens.
+fn listening(daemon: &mut Daemon) -> String {
+    let mut err = BufReader::new(daemon.0.stderr.take().unwrap());
+    let mut line = String::new();
+    err.read_line(&mut line).unwrap();
+    line
+}
+
+/// `--tcp` on loopback with `--token-file`: the first line must be the token (a wrong one is
+/// an error and the connection is closed); a non-loopback address, a token file others can
+/// read and `--tcp` alone are refused at start. `connect --tcp` speaks the text form.
+#[test]
+fn tcp_sessions_need_the_token() {
+    use std::net::TcpStream;
+    let d = tmp("tcp");
+    let sock = d.join("s");
+    let token = d.join("token");
+    std::fs::write(&token, "s3cret-token\n").unwrap();
+    std::fs::set_permissions(&token, std::fs::Permissions::from_mode(0o600)).unwrap();
+    let t = token.to_str().unwrap();
+    let mut daemon = daemon(&sock, &["--start", "kibo", "--tcp", "127.0.0.1:0", "--token-file", t]);
+    let line = listening(&mut daemon);
+    let addr = line.trim().rsplit(' ').next().unwrap().to_string();
+    assert!(addr.starts_with("127.0.0.1:"), "{line}");
+    let tcp = |first: &str| -> (Client, serde_json::Value) {
+        let s = TcpStream::connect(&addr).unwrap();
+        s.set_read_timeout(Some(Duration::from_secs(10))).unwrap();
+        let mut c = Client {
+            to: Box::new(s.try_clone().unwrap()),
+            from: Box::new(BufReader::new(s)),
+            watched: vec![],
+        };
+        c.send(first);
+        let r = c.reply();
+        (c, r)
+    };
+    for wrong in ["s3cret-tokeN", "s3cret", "", "where are you?"] {
+        let (mut c, r) = tcp(wrong);
+        assert_eq!(
+            (&r["kind"], &r["turn"], &r["text"]),
+            (
+                &"error".into(),
+                &0.into(),
+                &"wrong token: the first line must be the daemon's token".into()
+            ),
+            "{wrong:?}"
+        );
+        let mut rest = String::new();
+        assert_eq!(c.from.read_line(&mut rest).unwrap_or(0), 0, "not closed: {rest}");
+    }
+    let (mut c, r) = tcp("s3cret-token");
+    assert_eq!(r["kind"], "info", "{r}");
+    assert!(
+        r["text"]
+            .as_str()
+            .unwrap()
+            .starts_with("authenticated: you are session "),
+        "{r}"
+    );
+    let r = c.turn(b"where are you?");
+    assert_eq!(
+        (&r[0]["turn"], &r[0]["text"]),
+        (&1.into(), &"i am in the kibo capsule".into())
+    );
+    // connect --tcp.
+    let mut child = Command::new(BIN)
+        .args(["connect", "--tcp", &addr, "--token-file", t])
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    child.stdin.take().unwrap().write_all(b"where are you?\n").unwrap();
+    let out = child.wait_with_output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert_eq!(
+        String::from_utf8(out.stdout).unwrap(),
+        "robot: i am in the kibo capsule\n.\n"
+    );
+    // Refused at start.
+    let open = d.join("open");
+    std::fs::write(&open, "tok\n").unwrap();
+    std::fs::set_permissions(&open, std::fs::Permissions::from_mode(0o644)).unwrap();
+    let o = open.to_str().unwrap();
+    let cases: [(&[&str], &str); 4] = [
+        (&["--tcp", "0.0.0.0:0", "--token-file", t], "not a loopback address"),
+        (
+            &["--tcp", "192.168.1.1:7000", "--token-file", t],
+            "not a loopback address",
+        ),
+        (
+            &["--tcp", "127.0.0.1:0", "--token-file", o],
+            "open to others (mode 644)",
+        ),
+        (&["--tcp", "127.0.0.1:0"], "--token-file"),
+    ];
+    for (k, (args, why)) in cases.iter().enumerate() {
+        let mut p = spawn(&d.join(format!("r{k}")), args);
+        assert!(!wait_exit(&mut p, Duration::from_secs(5)).success(), "{args:?}");
+        let mut err = String::new();
+        std::io::Read::read_to_string(&mut p.stderr.take().unwrap(), &mut err).unwrap();
+        assert!(err.contains(why), "{args:?}: {err}");
+    }
+}
+
+/// `connect` after `:watch` keeps printing the flights other sessions command, in the text
+/// form with the commanding session's number, until the daemon closes.
+#[test]
+fn connect_watches_flights() {
+    let d = tmp("watch");
+    let sock = d.join("s");
+    let mut daemon = daemon(&sock, &["--start", "kibo"]);
+    let mut child = Command::new(BIN)
+        .arg("connect")
+        .arg(&sock)
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    child.stdin.take().unwrap().write_all(b":watch\n").unwrap();
+    let mut out = BufReader::new(child.stdout.take().unwrap());
+    let mut line = String::new();
+    out.read_line(&mut line).unwrap();
+    assert_eq!(
+        line,
+        "robot: watching: you will see every flight another session commands\n"
+    );
+    out.read_line(&mut line).unwrap();
+    let mut a = Client::new(&sock);
+    a.one("the kibo capsule is connected to the harmony capsule");
+    assert_eq!(a.turn(b"go to the harmony capsule").last().unwrap()["kind"], "done");
+    let status = Command::new("kill")
+        .args(["-TERM", &daemon.0.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(status.success());
+    wait_exit(&mut daemon.0, Duration::from_secs(5));
+    let mut rest = String::new();
+    std::io::Read::read_to_string(&mut out, &mut rest).unwrap();
+    assert!(child.wait().unwrap().success());
+    assert_eq!(
+        rest,
+        "session 3: robot: i can do that: the kibo capsule, then the harmony capsule\n\
+         session 3: event: in_kibo go_kibo\nsession 3: event: in_kibo go_harmony\n\
+         session 3: event: in_harmony go_harmony\nsession 3: robot: done: i am in the harmony capsule\n"
+    );
 }
