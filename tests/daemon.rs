@@ -658,3 +658,31 @@ fn connect_watches_flights() {
          session 3: event: in_harmony go_harmony\nsession 3: robot: done: i am in the harmony capsule\n"
     );
 }
+
+/// A daemon session's syntheses stop when its cancel flag is set (its client gone): the
+/// command is refused as out of time instead of planned.
+#[test]
+fn a_cancelled_session_stops_synthesizing() {
+    use std::sync::Arc;
+    use std::sync::atomic::{AtomicBool, Ordering};
+    let world = World::load(Path::new(&world_file())).unwrap();
+    let cancel = Arc::new(AtomicBool::new(false));
+    let config = specrepair::repair::Config {
+        cancel: Some(Arc::clone(&cancel)),
+        ..Default::default()
+    };
+    let mut d = Dialogue::new(Grammar::builtin(), world, Some("kibo"))
+        .unwrap()
+        .with_repair(config);
+    kinds(&mut d, "the kibo capsule is connected to the harmony capsule");
+    cancel.store(true, Ordering::Relaxed);
+    assert_eq!(
+        kinds(&mut d, "go to the harmony capsule"),
+        [(
+            Kind::Refusal,
+            "i cannot decide how to do that from the kibo capsule: the solver ran out of time".to_string()
+        )]
+    );
+    cancel.store(false, Ordering::Relaxed);
+    assert_eq!(kinds(&mut d, "go to the harmony capsule").last().unwrap().0, Kind::Done);
+}

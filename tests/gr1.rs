@@ -307,3 +307,43 @@ fn budget_exceeded_is_an_outcome() {
         }
     ));
 }
+
+/// `Options::cancel` stops a solve as its time limit does: set before the solve, or from
+/// another thread while a long one runs (moving_obstacle 64x64_27 takes about 8 s).
+#[test]
+fn cancel_interrupts_a_solve() {
+    use std::sync::Arc;
+    use std::sync::atomic::{AtomicBool, Ordering};
+    let read = |name: &str| {
+        let path = format!("{}/tests/data/slugs/benchmarks/{name}", env!("CARGO_MANIFEST_DIR"));
+        slugsin::parse(&std::fs::read_to_string(path).unwrap()).unwrap()
+    };
+    let small = read("cinderella_stepmother_n5c2_6_by_4.slugsin");
+    let cancel = Arc::new(AtomicBool::new(true));
+    let opts = Options {
+        cancel: Some(Arc::clone(&cancel)),
+        ..Options::default()
+    };
+    let cancelled = gr1::synthesize(&small, &opts);
+    assert!(matches!(
+        cancelled,
+        Outcome::BudgetExceeded {
+            exceeded: gr1::Exceeded::Time,
+            ..
+        }
+    ));
+    assert_eq!(gr1::realizable(&small, &opts), Err(gr1::Exceeded::Time));
+    cancel.store(false, Ordering::Relaxed);
+    assert!(gr1::synthesize(&small, &opts).verdict().is_some());
+    // From another thread, mid-solve.
+    let big = read("moving_obstacle_64x64_27glitches.slugsin");
+    let setter = {
+        let cancel = Arc::clone(&cancel);
+        std::thread::spawn(move || {
+            std::thread::sleep(std::time::Duration::from_millis(100));
+            cancel.store(true, Ordering::Relaxed);
+        })
+    };
+    assert_eq!(gr1::realizable(&big, &opts), Err(gr1::Exceeded::Time));
+    setter.join().unwrap();
+}
