@@ -686,3 +686,71 @@ fn a_cancelled_session_stops_synthesizing() {
     cancel.store(false, Ordering::Relaxed);
     assert_eq!(kinds(&mut d, "go to the harmony capsule").last().unwrap().0, Kind::Done);
 }
+
+/// A 16 × 16 grid of modules 6 m apart, every link known except those across its middle
+/// column: the first question about "go to module 255" takes seconds of synthesis.
+fn big_grid(path: &Path) {
+    let n = 16;
+    let mut t = String::from("name = \"grid\"\nrobot = \"m0\"\n");
+    for i in 0..n * n {
+        t.push_str(&format!(
+            "[[region]]\nid = \"m{i}\"\nname = \"module {i}\"\nposition_iss = [{}.0, {}.0, 0.0]\n",
+            6 * (i % n),
+            6 * (i / n)
+        ));
+    }
+    for i in 0..n * n {
+        let right = (i % n + 1 < n && i % n != n / 2 - 1).then_some(i + 1);
+        let down = (i / n + 1 < n).then_some(i + n);
+        for j in right.into_iter().chain(down) {
+            t.push_str(&format!(
+                "[[connection]]\nbetween = [\"m{i}\", \"m{j}\"]\nconnected = true\n"
+            ));
+        }
+    }
+    std::fs::write(path, t).unwrap();
+}
+
+/// A client that leaves during a long synthesis interrupts it: the daemon's log says the
+/// turn was cancelled and ended as out of time (uncancelled, it ends with a question after
+/// seconds), and the daemon goes on serving.
+#[test]
+fn a_client_gone_mid_synthesis_interrupts_it() {
+    let d = tmp("synth");
+    let sock = d.join("s");
+    let world = d.join("grid.toml");
+    big_grid(&world);
+    let mut child = Daemon(
+        Command::new(BIN)
+            .args(["daemon", "--world", world.to_str().unwrap(), "--socket"])
+            .arg(&sock)
+            .env("SPECREPAIR_LOG", "info")
+            .stdin(Stdio::null())
+            .stdout(Stdio::null())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap(),
+    );
+    let (tx, log) = std::sync::mpsc::channel::<String>();
+    let err = child.0.stderr.take().unwrap();
+    std::thread::spawn(move || {
+        for l in BufReader::new(err).lines() {
+            let Ok(l) = l else { return };
+            if tx.send(l).is_err() {
+                return;
+            }
+        }
+    });
+    assert!(log.recv().unwrap().contains("listening on"));
+    let mut a = Client::new(&sock);
+    a.send("go to module 255");
+    std::thread::sleep(Duration::from_millis(300));
+    drop(a);
+    let line = log.recv_timeout(Duration::from_secs(120)).unwrap();
+    assert!(
+        line.contains("session 1: the client left during turn 1: its turn was cancelled and ended with"),
+        "{line}"
+    );
+    assert!(line.contains("the solver ran out of time"), "{line}");
+    assert_eq!(Client::new(&sock).one("where are you?").0, "answer");
+}

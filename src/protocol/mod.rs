@@ -29,6 +29,31 @@ impl Drop for Cancel {
     }
 }
 
+/// The client of session `session` has gone during turn `turn`: stops the turn's flight and
+/// interrupts its synthesis (`cancel`), waits for it to end (its replies go nowhere), and says
+/// so in the log.
+async fn abandon(
+    session: u64,
+    cancel: shared::Canceller,
+    turn: u64,
+    stop: &std::sync::atomic::AtomicBool,
+    handle: tokio::task::JoinHandle<Dialogue>,
+    mut rx: tokio::sync::mpsc::UnboundedReceiver<String>,
+) -> std::io::Error {
+    stop.store(true, Ordering::Relaxed);
+    cancel.cancel();
+    let _ = handle.await;
+    let mut last = String::new();
+    while let Ok(text) = rx.try_recv() {
+        last = text;
+    }
+    tracing::info!(
+        "session {session}: the client left during turn {turn}: its turn was cancelled and ended with {}",
+        last.trim_end()
+    );
+    std::io::Error::new(std::io::ErrorKind::ConnectionAborted, "the client left mid-turn")
+}
+
 /// The next watched line of `link` (never ready without one).
 async fn watched(link: &mut Option<shared::Link>) -> Option<shared::Watched> {
     match link.as_mut() {
@@ -357,8 +382,9 @@ where
                         queued.push_back(Queued::Stop);
                     }
                     Some(l) => queued.push_back(Queued::Line(l, false)),
-                    None if link.as_ref().is_some_and(|l| l.hung_up()) => {
-                        return Err(std::io::Error::new(std::io::ErrorKind::ConnectionAborted, "client gone mid-turn"));
+                    None if let Some(l) = link.as_ref().filter(|l| l.hung_up()) => {
+                        let (session, cancel) = (l.session(), l.canceller());
+                        return Err(abandon(session, cancel, turn, &stop, handle, rx).await);
                     }
                     None => eof = true,
                 },
