@@ -49,7 +49,8 @@ fn spawn(socket: &Path, extra: &[&str]) -> Child {
         .unwrap()
 }
 
-/// Starts a daemon and waits (at most 5 s) until it accepts connections.
+/// Starts a daemon and waits (at most 30 s: a PyBullet bridge starts first) until it accepts
+/// connections.
 fn daemon(socket: &Path, extra: &[&str]) -> Daemon {
     let mut d = Daemon(spawn(socket, extra));
     let start = Instant::now();
@@ -57,7 +58,7 @@ fn daemon(socket: &Path, extra: &[&str]) -> Daemon {
         if let Some(status) = d.0.try_wait().unwrap() {
             panic!("daemon exited: {status}");
         }
-        assert!(start.elapsed() < Duration::from_secs(5), "no socket after 5 s");
+        assert!(start.elapsed() < Duration::from_secs(30), "no socket after 30 s");
         std::thread::sleep(Duration::from_millis(5));
     }
     d
@@ -753,4 +754,25 @@ fn a_client_gone_mid_synthesis_interrupts_it() {
     );
     assert!(line.contains("the solver ran out of time"), "{line}");
     assert_eq!(Client::new(&sock).one("where are you?").0, "answer");
+}
+
+/// `daemon --sim pybullet` (needs `SPECREPAIR_PYTHON`, as `scripts/test.sh` sets): two
+/// sessions fly one PyBullet robot in turn, the second from where the first left it.
+#[test]
+fn pybullet_robot_is_shared() {
+    let d = tmp("pyb");
+    let sock = d.join("s");
+    let _daemon = daemon(&sock, &["--start", "kibo", "--sim", "pybullet"]);
+    let mut a = Client::new(&sock);
+    let mut b = Client::new(&sock);
+    a.one("the kibo capsule is connected to the harmony capsule");
+    let r = a.turn(b"go to the harmony capsule");
+    assert_eq!(r.last().unwrap()["text"], "done: i am in the harmony capsule", "{r:?}");
+    let r = b.turn(b"go to the kibo capsule");
+    assert_eq!(
+        r[0]["text"], "i can do that: the harmony capsule, then the kibo capsule",
+        "{r:?}"
+    );
+    assert_eq!(r.last().unwrap()["text"], "done: i am in the kibo capsule", "{r:?}");
+    assert_eq!(a.one("where are you?").1, "i am in the kibo capsule");
 }
