@@ -537,7 +537,7 @@ fn daemon(a: DaemonArgs) -> Result<(), String> {
             d = d.with_plants(Box::new(p));
         }
         let mut s = robot.session().with_stop(d.stop_flag());
-        let link = s.link(cancel, hung_up);
+        let link = s.link(grammar.clone(), cancel, hung_up);
         Ok((d.with_shared(Box::new(s)), link))
     };
     // Fails now, before serving, if a dialogue cannot be made in this world.

@@ -776,3 +776,36 @@ fn pybullet_robot_is_shared() {
     assert_eq!(r.last().unwrap()["text"], "done: i am in the kibo capsule", "{r:?}");
     assert_eq!(a.one("where are you?").1, "i am in the kibo capsule");
 }
+
+/// A fact a session states while its own command flies is recorded at once (journal, shared
+/// world: another session knows it before the flight ends), and acknowledged in its own turn
+/// after the flight's turn; the journal holds it once.
+#[test]
+fn facts_told_during_the_own_flight_are_shared_at_once() {
+    let d = tmp("early");
+    let sock = d.join("s");
+    let journal = d.join("j.jsonl");
+    let j = journal.to_str().unwrap();
+    let _daemon = daemon(
+        &sock,
+        &["--start", "kibo", "--sim", "builtin", "--speed", "10", "--journal", j],
+    );
+    let mut a = Client::new(&sock);
+    let mut b = Client::new(&sock);
+    take_off(&mut a);
+    a.send("the kibo capsule is not connected to the columbus capsule");
+    let fact = "the kibo capsule is not connected to the columbus capsule";
+    let start = Instant::now();
+    while !b.one(":world").1.contains(fact) {
+        assert!(start.elapsed() < Duration::from_secs(30), "not shared");
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    assert_eq!(b.one("stop").1, "stopped session 2's flight: i am in the kibo capsule");
+    assert_eq!(texts(&a.rest_of_turn()), ["info: stopped: i am in the kibo capsule"]);
+    let r = a.rest_of_turn();
+    assert_eq!(texts(&r), [format!("ack: ok: {fact}")]);
+    assert_eq!(r[0]["turn"], 3);
+    let on_disk = std::fs::read_to_string(&journal).unwrap();
+    let entry = r#"{"entry":"connected","a":"kibo","b":"columbus","holds":false}"#;
+    assert_eq!(on_disk.matches(entry).count(), 1, "{on_disk}");
+}

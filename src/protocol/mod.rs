@@ -381,7 +381,12 @@ where
                         }
                         queued.push_back(Queued::Stop);
                     }
-                    Some(l) => queued.push_back(Queued::Line(l, false)),
+                    Some(l) => {
+                        if let (Some(link), Ok(bytes)) = (&link, &l) {
+                            link.record(bytes);
+                        }
+                        queued.push_back(Queued::Line(l, false));
+                    }
                     None if let Some(l) = link.as_ref().filter(|l| l.hung_up()) => {
                         let (session, cancel) = (l.session(), l.canceller());
                         return Err(abandon(session, cancel, turn, &stop, handle, rx).await);

@@ -142,6 +142,49 @@ impl Robot {
         }
     }
 
+    /// Records the facts of `line` now, if it states facts and nothing else (journal, then the
+    /// shared world), for a line that waits for its turn behind a running command; its turn
+    /// acknowledges them later. Anything else, or a fact the world cannot hold, is left to
+    /// that turn.
+    fn record(&self, grammar: &crate::language::Grammar, line: &[u8]) {
+        use crate::language::Symbol;
+        let Ok(text) = std::str::from_utf8(line) else {
+            return;
+        };
+        let text = text.trim();
+        if text.is_empty() || text.starts_with([':', '#']) {
+            return;
+        }
+        let world = self.world();
+        let Ok(symbols) = crate::language::understand_all(grammar, &world, text) else {
+            return;
+        };
+        let mut facts = Vec::new();
+        for s in symbols {
+            match s {
+                Symbol::Declare(f) => facts.push(f),
+                Symbol::DeclareAll(fs) => facts.extend(fs),
+                _ => return,
+            }
+        }
+        let mut guard = self.lock();
+        let st = &mut *guard;
+        for f in facts {
+            let learned = Learned::Fact(f);
+            let mut next = st.world.clone();
+            if learned.apply(&st.initial, &mut next).is_err() || next == st.world {
+                return;
+            }
+            if let Some(j) = st.journal.as_mut()
+                && j.append(&learned).is_err()
+            {
+                return;
+            }
+            st.world = next;
+            st.generation += 1;
+        }
+    }
+
     /// Sends `reply` of session `from`'s turn `turn` to every other session that watches.
     fn publish(&self, from: u64, turn: u64, reply: &Reply) {
         let mut st = self.lock();
@@ -188,11 +231,17 @@ impl Session {
         self
     }
 
-    /// The link of this session's connection ([`Link`]): `cancel` interrupts its syntheses
+    /// The link of this session's connection ([`Link`]): `grammar` reads the facts of lines
+    /// that wait behind a running command ([`Link::record`]), `cancel` interrupts its syntheses
     /// (the flag of its repair configuration, [`crate::repair::Config::cancel`]), and
     /// `hung_up` tells, once the connection's input has ended, whether the client has gone
     /// (rather than only finished sending).
-    pub fn link(&mut self, cancel: Arc<AtomicBool>, hung_up: Box<dyn Fn() -> bool + Send>) -> Link {
+    pub fn link(
+        &mut self,
+        grammar: crate::language::Grammar,
+        cancel: Arc<AtomicBool>,
+        hung_up: Box<dyn Fn() -> bool + Send>,
+    ) -> Link {
         let (tx, rx) = tokio::sync::mpsc::channel(WATCH_BACKLOG);
         self.watch = Some(tx);
         Link {
@@ -204,6 +253,7 @@ impl Session {
             watched: rx,
             cancel,
             hung_up,
+            grammar,
         }
     }
 }
@@ -229,6 +279,12 @@ impl Shared for Session {
             && m != self.id
         {
             return Err(format!("the robot is busy: session {m} is commanding it"));
+        }
+        // A fact the robot already knows (recorded early, [`Link::record`], or by another
+        // session) is durable already: the world holds nothing that is not in the world
+        // file or the journal.
+        if world == st.world && matches!(learned, Learned::Fact(_)) {
+            return Ok(());
         }
         // Durable before it is shared and acknowledged.
         if let Some(j) = st.journal.as_mut() {
@@ -337,9 +393,18 @@ pub struct Link {
     watched: tokio::sync::mpsc::Receiver<Watched>,
     cancel: Arc<AtomicBool>,
     hung_up: Box<dyn Fn() -> bool + Send>,
+    /// The session's grammar, to read the facts of lines that wait ([`Link::record`]).
+    grammar: crate::language::Grammar,
 }
 
 impl Link {
+    /// A line read while this session's command runs, waiting for its turn: if it states
+    /// facts and nothing else, they are recorded (journal, shared world) now, so that other
+    /// sessions know them at once; its turn acknowledges them, in order.
+    pub fn record(&self, line: &[u8]) {
+        self.publisher.robot.record(&self.grammar, line);
+    }
+
     /// Publishes this session's flights to the watchers (one per turn: it follows the turn's
     /// replies).
     pub fn publisher(&self) -> Publisher {
