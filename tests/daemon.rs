@@ -481,6 +481,16 @@ fn sim_robot_is_shared_watched_and_stopped_from_any_session() {
         texts(&c.turn(b":unwatch")),
         ["info: no longer watching other sessions' flights"]
     );
+    // `:reset` from another session puts the robot back at its start: the next flight, with
+    // session 3's plant handle from before, starts a fresh simulator there.
+    assert_eq!(a.one(":reset").0, "info");
+    assert_eq!(b.one(FACTS.split(". ").next().unwrap()).0, "ack");
+    let r = b.turn(b"go to the harmony capsule");
+    assert_eq!(
+        r[0]["text"],
+        "i can do that: the kibo capsule, then the harmony capsule"
+    );
+    assert_eq!(r.last().unwrap()["text"], "done: i am in the harmony capsule", "{r:?}");
 }
 
 /// A client that leaves mid-flight stops its flight: the robot comes to rest where it is

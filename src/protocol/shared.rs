@@ -296,7 +296,7 @@ impl Shared for Session {
             && let Some(p) = &self.robot.plants
         {
             // The robot is back at its start: the next flight starts a fresh plant there.
-            p.clear();
+            p.clear(st.world.robot_region().unwrap_or_default());
         }
         Ok(())
     }
@@ -470,13 +470,25 @@ impl Publisher {
 
 struct PlantSlot {
     factory: Mutex<Box<dyn PlantFactory>>,
-    plant: Mutex<Option<Box<dyn Plant + Send>>>,
+    state: Mutex<PlantState>,
+}
+
+struct PlantState {
+    plant: Option<Box<dyn Plant + Send>>,
+    /// The world of the first plant (for the regions' goal points), to make the next one.
+    world: Option<World>,
+    /// Where the next plant starts: where the robot was last seen, or its start after
+    /// `:reset`.
+    restart: String,
 }
 
 /// The robot's one plant (a simulator) for all its sessions: a [`PlantFactory`] whose plants
-/// are handles on the same plant, made by the wrapped factory at the first flight (and again
-/// after a plant failed or `:reset`). The motion lock ([`Shared::begin_motion`]) lets one
-/// session fly it at a time.
+/// are handles on the same plant, made by the wrapped factory at the first flight (and again,
+/// where the robot was, after a plant failed, or at the start after `:reset`: every session's
+/// handle flies the new one). The motion lock ([`Shared::begin_motion`]) lets one session fly
+/// it at a time. (Lock order: the plant's state, then the factory to make one;
+/// [`PlantFactory::after_run`] holds the factory while it reads the plant, which only the
+/// moving session does.)
 #[derive(Clone)]
 pub struct SharedPlants {
     slot: Arc<PlantSlot>,
@@ -488,31 +500,53 @@ impl SharedPlants {
         SharedPlants {
             slot: Arc::new(PlantSlot {
                 factory: Mutex::new(factory),
-                plant: Mutex::new(None),
+                state: Mutex::new(PlantState {
+                    plant: None,
+                    world: None,
+                    restart: String::new(),
+                }),
             }),
         }
     }
 
-    fn plant(&self) -> MutexGuard<'_, Option<Box<dyn Plant + Send>>> {
-        self.slot.plant.lock().unwrap_or_else(|e| e.into_inner())
+    fn state(&self) -> MutexGuard<'_, PlantState> {
+        self.slot.state.lock().unwrap_or_else(|e| e.into_inner())
     }
 
-    /// Drops the plant: the next flight starts a fresh one.
-    pub fn clear(&self) {
-        *self.plant() = None;
+    /// The plant, made (at `st.restart`) if there is none.
+    fn ensure<'a>(&self, st: &'a mut PlantState) -> Result<&'a mut Box<dyn Plant + Send>, ExecError> {
+        if st.plant.is_none() {
+            let world = st
+                .world
+                .clone()
+                .ok_or_else(|| ExecError::Sim("no simulator has been started".into()))?;
+            let mut factory = self.slot.factory.lock().unwrap_or_else(|e| e.into_inner());
+            st.plant = Some(factory.make(&st.restart, &world)?);
+        }
+        st.plant
+            .as_mut()
+            .ok_or_else(|| ExecError::Sim("no simulator has been started".into()))
+    }
+
+    /// Drops the plant: the next flight starts a fresh one in region `start`.
+    pub fn clear(&self, start: &str) {
+        let mut st = self.state();
+        st.plant = None;
+        st.restart = start.to_string();
     }
 }
 
 impl PlantFactory for SharedPlants {
     fn make(&mut self, start: &str, world: &World) -> Result<Box<dyn Plant + Send>, ExecError> {
-        let mut plant = self.plant();
-        if plant.is_none() {
-            let mut factory = self.slot.factory.lock().unwrap_or_else(|e| e.into_inner());
-            *plant = Some(factory.make(start, world)?);
+        let mut st = self.state();
+        if st.plant.is_none() {
+            st.world = Some(world.clone());
+            st.restart = start.to_string();
         }
+        let location = self.ensure(&mut st)?.location();
         Ok(Box::new(PlantHandle {
             plants: self.clone(),
-            location: start.to_string(),
+            location,
         }))
     }
 
@@ -528,24 +562,24 @@ impl PlantFactory for SharedPlants {
 /// A session's handle on the shared plant.
 struct PlantHandle {
     plants: SharedPlants,
-    /// The last location seen (for a plant that has been dropped meanwhile).
+    /// The last location seen (if no plant can be made).
     location: String,
 }
 
 impl PlantHandle {
-    /// Runs `f` on the plant; a plant that fails (other than by a move with no hatch, or a
-    /// stop) is dropped, so the next flight starts a fresh one.
+    /// Runs `f` on the plant (made first if there is none); a plant that fails (other than by
+    /// a move with no hatch, or a stop) is dropped, so the next flight starts a fresh one
+    /// where the robot was.
     fn with<T>(&mut self, f: impl FnOnce(&mut (dyn Plant + Send)) -> Result<T, ExecError>) -> Result<T, ExecError> {
-        let mut slot = self.plants.plant();
-        let Some(plant) = slot.as_mut() else {
-            return Err(ExecError::Sim(
-                "the simulator was restarted: give the command again".into(),
-            ));
-        };
+        let plants = self.plants.clone();
+        let mut st = plants.state();
+        let plant = plants.ensure(&mut st)?;
         let r = f(plant.as_mut());
-        self.location = plant.location();
+        let here = plant.location();
+        self.location = here.clone();
+        st.restart = here;
         if matches!(&r, Err(e) if !matches!(e, ExecError::NoPassage { .. } | ExecError::Stopped)) {
-            *slot = None;
+            st.plant = None;
         }
         r
     }
@@ -553,9 +587,10 @@ impl PlantHandle {
 
 impl Plant for PlantHandle {
     fn location(&self) -> String {
-        match self.plants.plant().as_ref() {
-            Some(p) => p.location(),
-            None => self.location.clone(),
+        let mut st = self.plants.state();
+        match self.plants.ensure(&mut st) {
+            Ok(p) => p.location(),
+            Err(_) => self.location.clone(),
         }
     }
 
@@ -576,12 +611,13 @@ impl Plant for PlantHandle {
     }
 
     fn watch_stop(&mut self, stop: Arc<AtomicBool>) {
-        if let Some(p) = self.plants.plant().as_mut() {
+        let _ = self.with(|p| {
             p.watch_stop(stop);
-        }
+            Ok(())
+        });
     }
 
     fn trajectory_csv(&self) -> Option<String> {
-        self.plants.plant().as_ref().and_then(|p| p.trajectory_csv())
+        self.plants.state().plant.as_ref().and_then(|p| p.trajectory_csv())
     }
 }
