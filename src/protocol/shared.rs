@@ -144,8 +144,9 @@ impl Robot {
 
     /// Records the facts of `line` now, if it states facts and nothing else (journal, then the
     /// shared world), for a line that waits for its turn behind a running command; its turn
-    /// acknowledges them later. Anything else, or a fact the world cannot hold, is left to
-    /// that turn.
+    /// acknowledges them later. Anything else — a fact the robot already knows either way, or
+    /// one the world cannot hold — is left to that turn (from the first such fact of the
+    /// line on).
     fn record(&self, grammar: &crate::language::Grammar, line: &[u8]) {
         use crate::language::Symbol;
         let Ok(text) = std::str::from_utf8(line) else {
@@ -170,6 +171,11 @@ impl Robot {
         let mut guard = self.lock();
         let st = &mut *guard;
         for f in facts {
+            // Only what the robot does not know yet: a correction waits for its turn, so
+            // that a line recorded late never undoes a later one.
+            if !matches!(st.world.knowledge(&f.atom), Ok(crate::world::Knowledge::Unknown)) {
+                return;
+            }
             let learned = Learned::Fact(f);
             let mut next = st.world.clone();
             if learned.apply(&st.initial, &mut next).is_err() || next == st.world {
@@ -253,7 +259,11 @@ impl Session {
             watched: rx,
             cancel,
             hung_up,
-            grammar,
+            recorder: Arc::new(Recorder {
+                robot: self.robot.clone(),
+                grammar,
+                queue: Mutex::new((std::collections::VecDeque::new(), false)),
+            }),
         }
     }
 }
@@ -393,16 +403,69 @@ pub struct Link {
     watched: tokio::sync::mpsc::Receiver<Watched>,
     cancel: Arc<AtomicBool>,
     hung_up: Box<dyn Fn() -> bool + Send>,
-    /// The session's grammar, to read the facts of lines that wait ([`Link::record`]).
+    /// Records the facts of lines that wait ([`Link::record`]).
+    recorder: Arc<Recorder>,
+}
+
+/// Lines that wait behind a running command at most this many deep are recorded early
+/// ([`Link::record`]); their turns record the others.
+pub const RECORD_BACKLOG: usize = 64;
+
+/// A session's early recording of facts: its lines in order, worked off by one blocking task
+/// at a time (reading a line against a large world is not for the daemon's IO thread).
+struct Recorder {
+    robot: Robot,
     grammar: crate::language::Grammar,
+    /// The lines to record, and whether a task is working them off.
+    queue: Mutex<(std::collections::VecDeque<Vec<u8>>, bool)>,
+}
+
+impl Recorder {
+    fn queue(&self) -> MutexGuard<'_, (std::collections::VecDeque<Vec<u8>>, bool)> {
+        self.queue.lock().unwrap_or_else(|e| e.into_inner())
+    }
+
+    /// Records the queued lines in order until none is left.
+    fn drain(&self) {
+        loop {
+            let line = {
+                let mut q = self.queue();
+                match q.0.pop_front() {
+                    Some(l) => l,
+                    None => {
+                        q.1 = false;
+                        return;
+                    }
+                }
+            };
+            self.robot.record(&self.grammar, &line);
+        }
+    }
 }
 
 impl Link {
     /// A line read while this session's command runs, waiting for its turn: if it states
-    /// facts and nothing else, they are recorded (journal, shared world) now, so that other
-    /// sessions know them at once; its turn acknowledges them, in order.
+    /// facts the robot does not know yet and nothing else, they are recorded (journal, shared
+    /// world) now, on a blocking thread, so that other sessions know them at once; its turn
+    /// acknowledges them, in order.
     pub fn record(&self, line: &[u8]) {
-        self.publisher.robot.record(&self.grammar, line);
+        let mut q = self.recorder.queue();
+        if q.0.len() >= RECORD_BACKLOG {
+            return;
+        }
+        q.0.push_back(line.to_vec());
+        if q.1 {
+            return;
+        }
+        q.1 = true;
+        drop(q);
+        let recorder = Arc::clone(&self.recorder);
+        match tokio::runtime::Handle::try_current() {
+            Ok(rt) => {
+                rt.spawn_blocking(move || recorder.drain());
+            }
+            Err(_) => recorder.drain(),
+        }
     }
 
     /// Publishes this session's flights to the watchers (one per turn: it follows the turn's
