@@ -241,6 +241,10 @@ pub struct Config {
     pub prior: Prior,
     /// Node limit of each synthesis (default: the solver's).
     pub node_limit: Option<usize>,
+    /// Set it (from another thread) to interrupt the syntheses of a diagnosis as if their
+    /// time had run out ([`Options::cancel`]; default: none): the command is then refused as
+    /// out of time.
+    pub cancel: Option<std::sync::Arc<std::sync::atomic::AtomicBool>>,
 }
 
 impl Config {
@@ -250,6 +254,7 @@ impl Config {
         if let Some(n) = self.node_limit {
             o.node_limit = n;
         }
+        o.cancel = self.cancel.clone();
         o
     }
 }
@@ -263,6 +268,7 @@ impl Default for Config {
             physical_prior: true,
             prior: Prior::default(),
             node_limit: None,
+            cancel: None,
         }
     }
 }
