@@ -116,7 +116,7 @@ pub fn reply(data: &[u8]) {
     let Ok(text) = std::str::from_utf8(data) else {
         return;
     };
-    if let Err(e) = daemon::parse_reply(text) {
+    if let Err(e) = daemon::parse_line(text) {
         error_ok(&e);
     }
 }
