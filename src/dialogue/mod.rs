@@ -549,7 +549,10 @@ impl Dialogue {
                 self.memory.clear();
                 emit(Reply::new(Kind::Info, "reset: the world is as it was at the start"));
             }
-            _ => emit(Reply::new(Kind::Error, format!("unknown command :{cmd} (try :help)"))),
+            _ => emit(Reply::new(
+                Kind::Error,
+                format!("unknown command :{} (try :help)", crate::spec::excerpt(cmd)),
+            )),
         }
     }
 
