@@ -195,25 +195,6 @@ proptest! {
     /// `Game::cox` works on the relations split into state invariants and the rest; it must
     /// equal `∀x'. ρe → ∃y'. ρs ∧ T` on the whole relations, for any `T`.
     #[test]
-    fn split_controllable_predecessor_equals_the_monolithic_one(
-        (s, t) in spec().prop_flat_map(|s| {
-            let vars: Vec<(String, bool)> = s.inputs.iter().chain(&s.outputs).map(|n| (n.clone(), true)).collect();
-            (Just(s), expr(vars))
-        })
-    ) {
-        // One cluster per line of ρe, and the default clustering.
-        for cluster_nodes in [0, gr1::solve::CLUSTER_NODES] {
-            let opts = Options { node_limit: 1 << 14, cluster_nodes, ..Options::default() };
-            let g = gr1::solve::Game::new(&s, &opts).expect("small spec");
-            let b = &g.b;
-            let t = b.expr(&t).expect("small formula");
-            let ex = b.and_exists(&t, &g.safety_sys, &b.cube_post_out).unwrap();
-            let whole = b.imp_forall(&g.safety_env, &ex, &b.cube_post_in).unwrap();
-            prop_assert!(g.cox(&t).unwrap() == whole);
-        }
-    }
-
-    #[test]
     fn cooperative_never_wins_where_standard_loses(s in spec()) {
         for sem in [Semantics::Standard, Semantics::Robotics] {
             let std = gr1::synthesize(&s, &Options { semantics: sem, ..Options::default() }).verdict();

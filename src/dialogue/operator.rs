@@ -3,7 +3,7 @@
 //! long each reply takes). No IO: the truth is a function of the fact asked about.
 
 use super::{Dialogue, Kind, Reply};
-use crate::gr1::bdd::work_clock;
+use crate::gr1::work_clock;
 use crate::world::Atom;
 use std::time::Instant;
 
@@ -16,7 +16,7 @@ pub struct Turn {
     pub replies: Vec<Reply>,
     /// Seconds the dialogue took to handle the line.
     pub seconds: f64,
-    /// CPU seconds of the calling thread for the line ([`crate::gr1::bdd::work_clock`]): what
+    /// CPU seconds of the calling thread for the line ([`crate::gr1::work_clock`]): what
     /// the dialogue itself spent, whatever else the machine runs.
     pub cpu_seconds: f64,
 }

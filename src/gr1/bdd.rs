@@ -3,7 +3,7 @@
 //!
 //! Variable order: the current copy `v` and the next copy `v'` of every declared variable
 //! sit on adjacent levels `2r` and `2r+1` (interleaved, as slugs does). The rank `r` comes
-//! from a static order heuristic ([`static_order`]): the bits of one integer variable
+//! from a static order heuristic: the bits of one integer variable
 //! (`x@0.MIN.MAX`, `x@1`, …) stay together, most significant first, except that wide integers
 //! compared or added with each other interleave their bits (`interleave_related`); the
 //! groups are arranged with the FORCE heuristic so that the variables of each formula line lie
@@ -141,6 +141,7 @@ impl Exported {
     }
 
     /// Whether no inner node was exported.
+    #[cfg(test)]
     pub fn is_empty(&self) -> bool {
         self.nodes.is_empty()
     }
@@ -501,8 +502,10 @@ fn pair_partners(
 /// order). The groups are then placed by the FORCE heuristic (Aloul, Markov, Sakallah 2003):
 /// every formula line is a hyperedge over the groups it mentions; each round moves every group
 /// to the mean centre of gravity of its hyperedges; the arrangement with the least total
-/// hyperedge span wins.
-pub fn static_order(spec: &Spec) -> Vec<usize> {
+/// hyperedge span wins. ([`Bdds::new`] starts from the same arrangement; the tests compare
+/// against this one.)
+#[cfg(test)]
+fn static_order(spec: &Spec) -> Vec<usize> {
     let (groups, arr) = force_groups(spec);
     flatten(&groups, &arr)
 }
@@ -804,7 +807,8 @@ fn worker_stack_fits(threads: u32) -> bool {
 
 impl Bdds {
     /// Creates the manager for `spec`'s variables with room for `node_limit` inner nodes, in
-    /// the [`static_order`]; [`Bdds::reorder`] later refines it in place.
+    /// a static order (the FORCE arrangement of the variables' groups); [`Bdds::reorder`]
+    /// later refines it in place.
     /// `threads` worker threads share each operation (oxidd's parallel apply; 1 = sequential).
     pub fn new(
         spec: &Spec,
@@ -1185,6 +1189,7 @@ impl Bdds {
     }
 
     /// Evaluates `f` on an assignment given as (variable number, value) pairs.
+    #[cfg(test)]
     pub fn eval(&self, f: &F, assignment: &[(u32, bool)]) -> bool {
         f.eval(assignment.iter().copied())
     }

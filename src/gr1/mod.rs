@@ -10,14 +10,14 @@
 //! assert!(out.is_realizable());
 //! ```
 
-pub mod bdd;
-pub mod counter;
-pub mod enumerated;
+mod bdd;
+mod counter;
+mod enumerated;
 pub mod explicit;
 pub mod solve;
 pub mod strategy;
 
-pub use bdd::Exceeded;
+pub use bdd::{Exceeded, work_clock};
 pub use counter::CounterStrategy;
 pub use solve::{Options, Reordering, Semantics};
 pub use strategy::{Node, Strategy};
@@ -30,7 +30,7 @@ use std::time::Instant;
 /// A solved game, kept so that strategies can be extracted on demand.
 pub struct Solved {
     /// The symbolic game.
-    pub game: solve::Game,
+    pub(crate) game: solve::Game,
     /// The system's winning region and preferred transitions.
     solution: Solution,
     semantics: Semantics,
@@ -237,7 +237,7 @@ impl Solved {
     }
 
     /// The size of the enumerated game (states, transitions) when it was solved on its
-    /// reachable states ([`enumerated`]), `None` when symbolically.
+    /// reachable states (the `enumerated` module), `None` when symbolically.
     pub fn enumerated(&self) -> Option<(usize, usize)> {
         match &self.solution {
             Solution::Enumerated(e) => Some((e.states(), e.transitions())),

@@ -56,7 +56,7 @@ pub struct Options {
     /// 5x5_2_10errors 7.6 → 7.7 s wall.
     pub threads: u32,
     /// Solve on the enumerated reachable states when there are few of them (default true;
-    /// see [`gr1::enumerated`](super::enumerated)). Not for the cooperative strategy.
+    /// see the `gr1::enumerated` module). Not for the cooperative strategy.
     pub enumerate: bool,
     /// Specs with fewer variables (bits) than this are not enumerated (default
     /// [`ENUMERATE_MIN_VARIABLES`]): the symbolic solver is fast on them.
@@ -85,7 +85,7 @@ pub const GROW_AFTER: Duration = Duration::from_secs(5);
 /// [`Options::grow_after`] for `specrepair synth`, which solves one spec per process.
 pub const GROW_AFTER_CLI: Duration = Duration::from_secs(2);
 
-/// When the solver sifts its variable order (see [`Bdds::reorder`]).
+/// When the solver sifts its variable order (moves groups of variables to their best levels).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Reordering {
     /// Sift the formula lines when they are not tiny, and reorder dynamically while the
@@ -121,8 +121,9 @@ impl Default for Options {
 /// saves (the dialogue's small robot specs are solved many times per repair).
 const INITIAL_SIFT_MIN_NODES: usize = 2000;
 
-/// The symbolic game built from a specification.
-pub struct Game {
+/// The symbolic game built from a specification (crate-internal: its BDDs are the BDD
+/// library's types, which are not public API).
+pub(crate) struct Game {
     /// Manager and variable bookkeeping.
     pub b: Bdds,
     /// θe
@@ -161,6 +162,7 @@ struct Step {
 
 impl Game {
     /// Builds the BDDs of `spec`.
+    #[cfg(test)]
     pub fn new(spec: &Spec, opts: &Options) -> R<Game> {
         Game::with_hint(spec, opts, Arc::default())
     }
@@ -403,7 +405,7 @@ impl Game {
 }
 
 /// The result of the fixpoint computation.
-pub struct Winning {
+pub(crate) struct Winning {
     /// The winning positions `W` (over current variables).
     pub positions: F,
     /// slugs' `strategyDumpingData`: preferred transitions per goal, best first.
@@ -427,7 +429,7 @@ pub struct Winning {
 /// An attempt that runs out of nodes leaves its current `Z` and memo for the next attempt (in
 /// a larger table), which continues from there: every `Z` the iteration passes lies above the
 /// greatest fixpoint, so starting from one reaches the same fixpoint.
-pub fn winning_standard(g: &Game, keep: bool, early: Option<Semantics>) -> R<Winning> {
+pub(crate) fn winning_standard(g: &Game, keep: bool, early: Option<Semantics>) -> R<Winning> {
     let (mut z, mut memo) = match Resume::take(g)? {
         Some(Resume::Standard(z, memo)) => (z, memo),
         _ => (g.b.t(), vec![Vec::new(); g.guarantees.len()]),
@@ -618,7 +620,7 @@ fn standard_rounds(g: &Game, keep: bool, early: Option<Semantics>, z: &mut F, me
 ///
 /// Like [`winning_standard`], an attempt that runs out of nodes leaves its current `Z` for the
 /// next one, which continues from it.
-pub fn winning_cooperative(g: &mut Game, early: Option<Semantics>) -> R<Winning> {
+pub(crate) fn winning_cooperative(g: &mut Game, early: Option<Semantics>) -> R<Winning> {
     let mut z = match Resume::take(g)? {
         Some(Resume::Cooperative(z)) => z,
         _ => g.b.t(),
@@ -771,7 +773,7 @@ fn cooperative_rounds(g: &Game, early: Option<Semantics>, z: &mut F) -> R<(Winni
 }
 
 /// Whether the initial condition is inside the winning region, under `sem`.
-pub fn initially_winning(g: &Game, w: &F, sem: Semantics) -> R<bool> {
+pub(crate) fn initially_winning(g: &Game, w: &F, sem: Semantics) -> R<bool> {
     let b = &g.b;
     let r = match sem {
         Semantics::Standard => {
@@ -890,6 +892,76 @@ mod tests {
         assert_eq!(g1.guarantees.len(), g2.guarantees.len());
         for (a, b) in g1.guarantees.iter().zip(&g2.guarantees) {
             assert!(carry(&g2, &g1, b) == *a);
+        }
+    }
+
+    mod split {
+        use super::*;
+        use crate::spec::Expr;
+        use proptest::prelude::*;
+
+        /// A random formula over `vars` (name, primed).
+        fn expr(vars: Vec<(&'static str, bool)>) -> impl Strategy<Value = Expr> {
+            let leaf = proptest::sample::select(vars).prop_map(|(n, next)| Expr::Var {
+                name: n.to_string(),
+                next,
+            });
+            leaf.prop_recursive(3, 10, 2, |inner| {
+                prop_oneof![
+                    inner.clone().prop_map(Expr::not),
+                    (inner.clone(), inner.clone()).prop_map(|(a, b)| a.and(b)),
+                    (inner.clone(), inner.clone()).prop_map(|(a, b)| a.or(b)),
+                    (inner.clone(), inner).prop_map(|(a, b)| a.xor(b)),
+                ]
+            })
+        }
+
+        const ENV: [(&str, bool); 6] = [
+            ("x0", false),
+            ("x1", false),
+            ("y0", false),
+            ("y1", false),
+            ("x0", true),
+            ("x1", true),
+        ];
+        const ALL: [(&str, bool); 8] = [
+            ("x0", false),
+            ("x1", false),
+            ("y0", false),
+            ("y1", false),
+            ("x0", true),
+            ("x1", true),
+            ("y0", true),
+            ("y1", true),
+        ];
+
+        proptest! {
+            /// The controllable predecessor on the split relations (one cluster per line of
+            /// ρe, and the default clustering) equals the monolithic
+            /// `∀x'. ρe → ∃y'. ρs ∧ T`.
+            #[test]
+            fn split_controllable_predecessor_equals_the_monolithic_one(
+                env_trans in proptest::collection::vec(expr(ENV.to_vec()), 0..=3),
+                sys_trans in proptest::collection::vec(expr(ALL.to_vec()), 0..=2),
+                t in expr(ALL.to_vec()),
+            ) {
+                let spec = Spec {
+                    inputs: vec!["x0".into(), "x1".into()],
+                    outputs: vec!["y0".into(), "y1".into()],
+                    env_trans,
+                    sys_trans,
+                    ..Spec::default()
+                };
+                for cluster_nodes in [0, CLUSTER_NODES] {
+                    let opts = Options { node_limit: 1 << 14, cluster_nodes, ..Options::default() };
+                    let g = Game::new(&spec, &opts).expect("small spec");
+                    let b = &g.b;
+                    let t = b.expr(&t).expect("small formula");
+                    let ex = b.and_exists(&t, &g.safety_sys, &b.cube_post_out).unwrap();
+                    let whole = b.imp_forall(&g.safety_env, &ex, &b.cube_post_in).unwrap();
+                    prop_assert!(g.cox(&t).unwrap() == whole);
+                }
+            }
         }
     }
 }

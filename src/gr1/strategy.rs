@@ -35,7 +35,7 @@ pub struct Strategy {
 }
 
 /// Extracts an explicit strategy the way slugs' `XExtractExplicitStrategy` does.
-pub fn extract(g: &Game, w: &Winning) -> R<Strategy> {
+pub(crate) fn extract(g: &Game, w: &Winning) -> R<Strategy> {
     let b = &g.b;
     let mut positional = Vec::with_capacity(g.guarantees.len());
     for i in 0..g.guarantees.len() {
