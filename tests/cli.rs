@@ -792,6 +792,32 @@ fn stop_brings_the_flying_robot_to_rest() {
         "done: i am in the harmony capsule",
         "{out}"
     );
+    // A patrol on the world model goes on between turns until "stop", whether the stop is read
+    // while the patrol's turn runs or after it.
+    let out = serve(
+        &["--world", &paper, "--start", "kibo", "--json"],
+        b"the kibo capsule is connected to the harmony capsule
+          patrol the kibo capsule and the harmony capsule
+stop
+stop
+",
+    );
+    let turns = json_turns(&out);
+    assert_eq!(
+        texts(&turns[1]).last().unwrap(),
+        "info: i keep patrolling until you say stop or give me a new command: i am in the harmony capsule",
+        "{out}"
+    );
+    assert_eq!(
+        texts(&turns[2]),
+        ["info: stopped: i am in the harmony capsule"],
+        "{out}"
+    );
+    assert_eq!(
+        texts(&turns[3]),
+        ["info: i am not moving: i am in the harmony capsule"],
+        "{out}"
+    );
     // Nothing flying: "stop" on its own line, after the turn before it has ended.
     let out = serve(&["--json"], b"halt!\n");
     assert_eq!(

@@ -361,7 +361,8 @@ impl Dialogue {
     /// it stopped a flight, else that nothing was moving.
     pub fn confirm_stop(&mut self, emit: &mut dyn FnMut(Reply)) {
         self.refresh();
-        let stopped = std::mem::take(&mut self.stopped);
+        // A stopped flight, or a patrol on the world model (which goes on between turns).
+        let stopped = std::mem::take(&mut self.stopped) | std::mem::take(&mut self.patrolling);
         Self::one_turn(emit, |emit| {
             if stopped {
                 emit(Reply::new(Kind::Info, self.say(&Sentence::Stopped(&self.location))));
