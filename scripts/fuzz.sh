@@ -1,11 +1,12 @@
 #!/bin/sh
 # Coverage-guided fuzzing of the parsers with AFL++ (cargo-afl): slugsin, structured slugs,
-# world files, journal lines, the daemon's replies, and protocol sessions (English, dialogue).
+# world files, journal lines, the daemon's and the PyBullet bridge's replies, and protocol
+# sessions (English, dialogue).
 #
 #   cargo install cargo-afl        # once; builds AFL++ too
 #   scripts/fuzz.sh [SECONDS] [TARGET...]
 #
-# Runs each target (default: all six) for SECONDS (default 600) from the committed
+# Runs each target (default: all seven) for SECONDS (default 600) from the committed
 # seeds in fuzz/seeds/TARGET, findings in fuzz/out/TARGET (ignored by git). A crash or hang
 # found: copy the input to fuzz/regressions/TARGET/ (tests/fuzz_seeds.rs replays it), fix it,
 # and add a regression test. Not part of the test suite.
@@ -13,7 +14,7 @@ set -eu
 cd "$(dirname "$0")/../fuzz"
 secs=${1:-600}
 [ $# -gt 0 ] && shift
-targets=${*:-slugsin structured world journal reply session}
+targets=${*:-slugsin structured world journal reply session bridge}
 cargo afl build --release
 for t in $targets; do
     mkdir -p "out/$t"

@@ -25,13 +25,14 @@ type Check = fn(&[u8]);
 
 #[test]
 fn seeds_and_regressions_pass_the_fuzz_checks() {
-    let targets: [(&str, Check); 6] = [
+    let targets: [(&str, Check); 7] = [
         ("slugsin", fuzz_checks::slugsin),
         ("structured", fuzz_checks::structured),
         ("world", fuzz_checks::world),
         ("journal", fuzz_checks::journal),
         ("reply", fuzz_checks::reply),
         ("session", fuzz_checks::session),
+        ("bridge", fuzz_checks::bridge),
     ];
     for (target, check) in targets {
         let seeds = inputs(&format!("seeds/{target}"));

@@ -250,8 +250,9 @@ impl PyBulletSim {
         if protocol != Some(PROTOCOL_VERSION) {
             return Err(SimError::Unavailable(format!(
                 "PyBullet bridge speaks protocol {}, this build expects \
-                 {PROTOCOL_VERSION} (reply: {hello})",
-                protocol.map_or("(none)".to_owned(), |p| p.to_string())
+                 {PROTOCOL_VERSION} (reply: {})",
+                protocol.map_or("(none)".to_owned(), |p| p.to_string()),
+                crate::spec::shortened(&hello.to_string(), MAX_QUOTED_REPLY)
             )));
         }
         sim.info.pybullet_version = str_field(&hello, "pybullet");
@@ -330,14 +331,17 @@ impl PyBulletSim {
         };
         let value: Value = serde_json::from_str(&reply).map_err(|e| {
             self.kill_and_die(format!(
-                "PyBullet bridge protocol violation: reply to `{cmd}` is not JSON ({e}): {reply:.200}"
+                "PyBullet bridge protocol violation: reply to `{cmd}` is not JSON ({}): {}",
+                crate::spec::shortened(&e.to_string(), MAX_QUOTED_REPLY),
+                crate::spec::shortened(&reply, MAX_QUOTED_REPLY)
             ))
         })?;
         match value.get("ok").and_then(Value::as_bool) {
             Some(true) => Ok(value),
             Some(false) => {
-                let kind = str_field(&value, "error");
-                let message = str_field(&value, "message");
+                // The bridge's own words, control characters escaped.
+                let kind = crate::spec::printable(&str_field(&value, "error"));
+                let message = crate::spec::printable(&str_field(&value, "message"));
                 if kind == "import" {
                     Err(SimError::Unavailable(format!(
                         "pybullet is not importable by `{}`: {message} (install it with \
@@ -351,7 +355,8 @@ impl PyBulletSim {
                 }
             }
             None => Err(self.kill_and_die(format!(
-                "PyBullet bridge protocol violation: reply to `{cmd}` has no `ok`: {reply:.200}"
+                "PyBullet bridge protocol violation: reply to `{cmd}` has no `ok`: {}",
+                crate::spec::shortened(&reply, MAX_QUOTED_REPLY)
             ))),
         }
     }
@@ -398,25 +403,43 @@ impl PyBulletSim {
     }
 
     fn read_state(&self, reply: &Value) -> Result<RigidState, SimError> {
-        let s = &reply["state"];
-        let bad = |what: &str| {
-            SimError::Failed(format!(
-                "PyBullet bridge protocol violation: state without valid {what}: {s}"
-            ))
-        };
-        let q = s["attitude_xyzw"]
-            .as_array()
-            .filter(|a| a.len() == 4)
-            .and_then(|a| a.iter().map(Value::as_f64).collect::<Option<Vec<f64>>>())
-            .ok_or_else(|| bad("attitude_xyzw"))?;
-        Ok(RigidState {
-            time_s: s["time_s"].as_f64().ok_or_else(|| bad("time_s"))?,
-            position_iss: vec3_field(s, "position_iss_m")?,
-            attitude_iss_from_body: UnitQuaternion::from_quaternion(Quaternion::new(q[3], q[0], q[1], q[2])),
-            velocity_iss: vec3_field(s, "velocity_iss_m_s")?,
-            omega_body: vec3_field(s, "omega_body_rad_s")?,
-        })
+        read_state(reply)
     }
+}
+
+/// The most characters of a bridge reply an error quotes.
+const MAX_QUOTED_REPLY: usize = 200;
+
+/// The robot's state in a bridge reply (`{"state": {"time_s", "position_iss_m",
+/// "attitude_xyzw", "velocity_iss_m_s", "omega_body_rad_s"}}`): finite numbers and an
+/// attitude quaternion that can be normalised, or a protocol violation that quotes at most
+/// 200 characters of the state.
+pub fn read_state(reply: &Value) -> Result<RigidState, SimError> {
+    let s = &reply["state"];
+    let bad = |what: &str| {
+        SimError::Failed(format!(
+            "PyBullet bridge protocol violation: state without valid {what}: {}",
+            crate::spec::shortened(&s.to_string(), MAX_QUOTED_REPLY)
+        ))
+    };
+    let q = s["attitude_xyzw"]
+        .as_array()
+        .filter(|a| a.len() == 4)
+        .and_then(|a| a.iter().map(Value::as_f64).collect::<Option<Vec<f64>>>())
+        .map(|q| Quaternion::new(q[3], q[0], q[1], q[2]))
+        .filter(|q| q.norm().is_finite() && q.norm() > 1e-9)
+        .ok_or_else(|| bad("attitude_xyzw"))?;
+    let state = RigidState {
+        time_s: s["time_s"]
+            .as_f64()
+            .filter(|t| t.is_finite())
+            .ok_or_else(|| bad("time_s"))?,
+        position_iss: vec3_field(s, "position_iss_m")?,
+        attitude_iss_from_body: UnitQuaternion::from_quaternion(q),
+        velocity_iss: vec3_field(s, "velocity_iss_m_s")?,
+        omega_body: vec3_field(s, "omega_body_rad_s")?,
+    };
+    Ok(state)
 }
 
 impl Simulator for PyBulletSim {
@@ -482,9 +505,11 @@ fn vec3_field(v: &Value, key: &str) -> Result<Vector3<f64>, SimError> {
         .and_then(Value::as_array)
         .filter(|a| a.len() == 3)
         .and_then(|a| Some(Vector3::new(a[0].as_f64()?, a[1].as_f64()?, a[2].as_f64()?)))
+        .filter(|x| x.iter().all(|c| c.is_finite()))
         .ok_or_else(|| {
             SimError::Failed(format!(
-                "PyBullet bridge protocol violation: `{key}` is not 3 numbers in {v}"
+                "PyBullet bridge protocol violation: `{key}` is not 3 numbers in {}",
+                crate::spec::shortened(&v.to_string(), MAX_QUOTED_REPLY)
             ))
         })
 }

@@ -2,6 +2,7 @@
 //! smoke test (`tests/fuzz_seeds.rs`): no panic (AFL records a panic as a crash), an error
 //! position inside the text and a short quote, and the round trips.
 
+use specrepair::adapters::pybullet;
 use specrepair::dialogue::{Dialogue, MAX_LINE_BYTES};
 use specrepair::language::Grammar;
 use specrepair::protocol::{daemon, journal};
@@ -146,5 +147,30 @@ pub fn session(data: &[u8]) {
         if d.wants_quit() {
             break;
         }
+    }
+}
+
+/// The PyBullet bridge's replies: a JSON line whose robot state
+/// (`adapters::pybullet::read_state`) is finite with a unit attitude, or a short, printable
+/// protocol violation.
+pub fn bridge(data: &[u8]) {
+    let Ok(text) = std::str::from_utf8(data) else {
+        return;
+    };
+    let Ok(value) = serde_json::from_str::<serde_json::Value>(text) else {
+        return;
+    };
+    match pybullet::read_state(&value) {
+        Ok(s) => {
+            let numbers = [s.time_s]
+                .into_iter()
+                .chain(s.position_iss.iter().copied())
+                .chain(s.velocity_iss.iter().copied())
+                .chain(s.omega_body.iter().copied());
+            assert!(numbers.into_iter().all(f64::is_finite), "non-finite state {s:?}");
+            let n = s.attitude_iss_from_body.quaternion().norm();
+            assert!((n - 1.0).abs() < 1e-9, "attitude of norm {n}");
+        }
+        Err(e) => error_ok(&e.to_string()),
     }
 }
