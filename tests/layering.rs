@@ -19,7 +19,8 @@ const ARROWS: &[(&str, &[&str])] = &[
     ("repair", &["language", "spec", "gr1", "world"]),
     ("language", &["world"]),
     ("executor", &["sim", "spec", "gr1", "world"]),
-    ("adapters", &["executor", "sim", "world"]),
+    // `spec::shortened` quotes a bridge's reply in an error.
+    ("adapters", &["executor", "sim", "spec", "world"]),
     ("sim", &[]),
     // `spec::robot` builds the robot's specification from a world model.
     ("spec", &["world"]),
