@@ -17,7 +17,7 @@ use specrepair::dialogue::operator::{Conversation, converse};
 use specrepair::dialogue::{Dialogue, Kind};
 use specrepair::language::Grammar;
 use specrepair::repair::{Config, Engine, Prior};
-use specrepair::world::{Atom, World};
+use specrepair::world::{Atom, World, topology};
 use std::collections::BTreeSet;
 use std::time::Instant;
 
@@ -76,26 +76,7 @@ fn paper(start: &str, lines: &[&str], reps: usize) {
 
 /// `cols` × `rows` modules 6 m apart, all neighbouring links known except `missing`.
 fn grid(cols: usize, rows: usize, missing: &[(usize, usize)]) -> World {
-    let mut t = String::from("name = \"grid\"\nrobot = \"m0\"\n");
-    for i in 0..cols * rows {
-        t.push_str(&format!(
-            "[[region]]\nid = \"m{i}\"\nname = \"module {i}\"\nposition_iss = [{}.0, {}.0, 0.0]\n",
-            6 * (i % cols),
-            6 * (i / cols)
-        ));
-    }
-    let mut w = World::from_toml(&t).unwrap();
-    for i in 0..cols * rows {
-        let right = (i % cols + 1 < cols).then_some(i + 1);
-        let down = (i / cols + 1 < rows).then_some(i + cols);
-        for j in right.into_iter().chain(down) {
-            if !missing.contains(&(i, j)) {
-                w.add_fact(&Atom::connected(format!("m{i}"), format!("m{j}")).holds())
-                    .unwrap();
-            }
-        }
-    }
-    w
+    World::from_toml(&topology::grid_toml(cols, rows, |i, j| !missing.contains(&(i, j)))).unwrap()
 }
 
 /// Time to the first question and from the "yes" to the plan (wall ms, medians), the same two

@@ -64,6 +64,13 @@ fn daemon(socket: &Path, extra: &[&str]) -> Daemon {
     d
 }
 
+/// A daemon flying the built-in simulator (at 10x real time) from Kibo, with `extra` options.
+fn sim_daemon(socket: &Path, extra: &[&str]) -> Daemon {
+    let mut args = vec!["--start", "kibo", "--sim", "builtin", "--speed", "10"];
+    args.extend_from_slice(extra);
+    daemon(socket, &args)
+}
+
 fn wait_exit(child: &mut Child, limit: Duration) -> std::process::ExitStatus {
     let start = Instant::now();
     loop {
@@ -412,10 +419,7 @@ fn sim_robot_is_shared_watched_and_stopped_from_any_session() {
     let sock = d.join("s");
     let journal = d.join("j.jsonl");
     let j = journal.to_str().unwrap();
-    let _daemon = daemon(
-        &sock,
-        &["--start", "kibo", "--sim", "builtin", "--speed", "10", "--journal", j],
-    );
+    let _daemon = sim_daemon(&sock, &["--journal", j]);
     let mut a = Client::new(&sock);
     let mut b = Client::new(&sock);
     let mut c = Client::new(&sock);
@@ -500,7 +504,7 @@ fn sim_robot_is_shared_watched_and_stopped_from_any_session() {
 fn a_client_gone_mid_flight_stops_the_robot() {
     let d = tmp("gone");
     let sock = d.join("s");
-    let _daemon = daemon(&sock, &["--start", "kibo", "--sim", "builtin", "--speed", "10"]);
+    let _daemon = sim_daemon(&sock, &[]);
     let mut a = Client::new(&sock);
     take_off(&mut a);
     drop(a);
@@ -702,23 +706,8 @@ fn a_cancelled_session_stops_synthesizing() {
 /// column: the first question about "go to module 255" takes seconds of synthesis.
 fn big_grid(path: &Path) {
     let n = 16;
-    let mut t = String::from("name = \"grid\"\nrobot = \"m0\"\n");
-    for i in 0..n * n {
-        t.push_str(&format!(
-            "[[region]]\nid = \"m{i}\"\nname = \"module {i}\"\nposition_iss = [{}.0, {}.0, 0.0]\n",
-            6 * (i % n),
-            6 * (i / n)
-        ));
-    }
-    for i in 0..n * n {
-        let right = (i % n + 1 < n && i % n != n / 2 - 1).then_some(i + 1);
-        let down = (i / n + 1 < n).then_some(i + n);
-        for j in right.into_iter().chain(down) {
-            t.push_str(&format!(
-                "[[connection]]\nbetween = [\"m{i}\", \"m{j}\"]\nconnected = true\n"
-            ));
-        }
-    }
+    let across_the_middle = |i: usize, j: usize| j == i + 1 && i % n == n / 2 - 1;
+    let t = specrepair::world::topology::grid_toml(n, n, |i, j| !across_the_middle(i, j));
     std::fs::write(path, t).unwrap();
 }
 
@@ -796,10 +785,7 @@ fn facts_told_during_the_own_flight_are_shared_at_once() {
     let sock = d.join("s");
     let journal = d.join("j.jsonl");
     let j = journal.to_str().unwrap();
-    let _daemon = daemon(
-        &sock,
-        &["--start", "kibo", "--sim", "builtin", "--speed", "10", "--journal", j],
-    );
+    let _daemon = sim_daemon(&sock, &["--journal", j]);
     let mut a = Client::new(&sock);
     let mut b = Client::new(&sock);
     take_off(&mut a);

@@ -2,10 +2,13 @@
 //! do not cover: world files (`World::from_toml`) and journal lines
 //! (`protocol::journal::parse_line`). Mutated copies of the shipped worlds and of real journal
 //! lines never panic; what they yield is either a world or journal entry that writes back and
-//! reads again the same, or an error that is short, printable and (for TOML syntax) says where.
+//! reads again the same, or an error that is short, printable and (for TOML syntax) says where
+//! — the checks of the fuzz targets (`tests/fuzz_checks`), on mutations of real inputs.
+
+#[allow(dead_code)] // the world and journal checks only
+mod fuzz_checks;
 
 use proptest::prelude::*;
-use specrepair::protocol::journal;
 use specrepair::world::World;
 
 const WORLDS: [&str; 4] = [
@@ -96,57 +99,23 @@ fn apply(text: &str, edits: &[Edit]) -> String {
     t
 }
 
-/// An error message fit for a terminal: not empty, no control characters but newlines, and
-/// not quoting kilobytes of the input.
-fn printable(msg: &str) -> Result<(), TestCaseError> {
-    prop_assert!(!msg.trim().is_empty(), "empty error");
-    prop_assert!(
-        !msg.chars().any(|c| c.is_control() && c != '\n'),
-        "control character in {msg:?}"
-    );
-    prop_assert!(msg.len() < 2000, "{} bytes of error", msg.len());
-    Ok(())
-}
-
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(400))]
 
     #[test]
     fn mutated_world_files_load_or_say_why(w in 0..WORLDS.len(), edits in prop::collection::vec(edit(), 1..4)) {
-        let text = apply(WORLDS[w], &edits);
-        match World::from_toml(&text) {
-            Ok(world) => {
-                // A world that loads is one the dialogue can start in.
-                prop_assert!(!world.regions().is_empty() || world.robot_region().is_none());
-                for r in world.regions() {
-                    prop_assert_eq!(world.region_index(&r.id).map(|i| &world.regions()[i].id), Some(&r.id));
-                }
-            }
-            Err(e) => printable(&e.to_string())?,
-        }
+        fuzz_checks::world(apply(WORLDS[w], &edits).as_bytes());
     }
 
     #[test]
     fn mutated_journal_lines_parse_or_say_why(k in 0..JOURNAL_LINES.len(), edits in prop::collection::vec(edit(), 1..3)) {
-        let text = apply(JOURNAL_LINES[k], &edits);
-        match journal::parse_line(text.as_bytes()) {
-            // What parses writes back as a line that parses to the same entry.
-            Ok(learned) => {
-                let again = journal::line(&learned);
-                prop_assert!(again.ends_with('\n'));
-                let back = journal::parse_line(again.trim_end().as_bytes());
-                prop_assert_eq!(back.ok(), Some(learned));
-            }
-            Err(e) => {
-                prop_assert!(e.starts_with("not a journal entry"), "{e}");
-            }
-        }
+        fuzz_checks::journal(apply(JOURNAL_LINES[k], &edits).as_bytes());
     }
 
     /// Bytes that are not UTF-8 are an error, never a panic.
     #[test]
     fn journal_lines_of_any_bytes_never_panic(bytes in prop::collection::vec(any::<u8>(), 0..200)) {
-        let _ = journal::parse_line(&bytes);
+        fuzz_checks::journal(&bytes);
     }
 }
 

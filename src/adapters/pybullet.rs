@@ -252,7 +252,7 @@ impl PyBulletSim {
                 "PyBullet bridge speaks protocol {}, this build expects \
                  {PROTOCOL_VERSION} (reply: {})",
                 protocol.map_or("(none)".to_owned(), |p| p.to_string()),
-                crate::spec::shortened(&hello.to_string(), MAX_QUOTED_REPLY)
+                crate::spec::shortened(&hello.to_string(), crate::spec::MAX_QUOTED_CHARS)
             )));
         }
         sim.info.pybullet_version = str_field(&hello, "pybullet");
@@ -332,8 +332,8 @@ impl PyBulletSim {
         let value: Value = serde_json::from_str(&reply).map_err(|e| {
             self.kill_and_die(format!(
                 "PyBullet bridge protocol violation: reply to `{cmd}` is not JSON ({}): {}",
-                crate::spec::shortened(&e.to_string(), MAX_QUOTED_REPLY),
-                crate::spec::shortened(&reply, MAX_QUOTED_REPLY)
+                crate::spec::shortened(&e.to_string(), crate::spec::MAX_QUOTED_CHARS),
+                crate::spec::shortened(&reply, crate::spec::MAX_QUOTED_CHARS)
             ))
         })?;
         match value.get("ok").and_then(Value::as_bool) {
@@ -356,7 +356,7 @@ impl PyBulletSim {
             }
             None => Err(self.kill_and_die(format!(
                 "PyBullet bridge protocol violation: reply to `{cmd}` has no `ok`: {}",
-                crate::spec::shortened(&reply, MAX_QUOTED_REPLY)
+                crate::spec::shortened(&reply, crate::spec::MAX_QUOTED_CHARS)
             ))),
         }
     }
@@ -401,25 +401,18 @@ impl PyBulletSim {
         self.dead = Some(msg.clone());
         SimError::Failed(msg)
     }
-
-    fn read_state(&self, reply: &Value) -> Result<RigidState, SimError> {
-        read_state(reply)
-    }
 }
-
-/// The most characters of a bridge reply an error quotes.
-const MAX_QUOTED_REPLY: usize = 200;
 
 /// The robot's state in a bridge reply (`{"state": {"time_s", "position_iss_m",
 /// "attitude_xyzw", "velocity_iss_m_s", "omega_body_rad_s"}}`): finite numbers and an
 /// attitude quaternion that can be normalised, or a protocol violation that quotes at most
-/// 200 characters of the state.
+/// [`crate::spec::MAX_QUOTED_CHARS`] characters of the state.
 pub fn read_state(reply: &Value) -> Result<RigidState, SimError> {
     let s = &reply["state"];
     let bad = |what: &str| {
         SimError::Failed(format!(
             "PyBullet bridge protocol violation: state without valid {what}: {}",
-            crate::spec::shortened(&s.to_string(), MAX_QUOTED_REPLY)
+            crate::spec::shortened(&s.to_string(), crate::spec::MAX_QUOTED_CHARS)
         ))
     };
     let q = s["attitude_xyzw"]
@@ -455,7 +448,7 @@ impl Simulator for PyBulletSim {
                 "omega_body_rad_s": v3(&state.omega_body),
             }
         }))?;
-        self.state = self.read_state(&reply)?;
+        self.state = read_state(&reply)?;
         self.last_contacts = 0;
         Ok(())
     }
@@ -463,7 +456,7 @@ impl Simulator for PyBulletSim {
     fn step(&mut self, thrusts_n: &[f64; NOZZLES], dt_s: f64) -> Result<RigidState, SimError> {
         super::check_step(thrusts_n, dt_s)?;
         let reply = self.request(&json!({"cmd": "step", "thrusts_n": thrusts_n, "dt_s": dt_s}))?;
-        self.state = self.read_state(&reply)?;
+        self.state = read_state(&reply)?;
         self.last_contacts = reply["contacts"].as_u64().unwrap_or(0) as usize;
         Ok(self.state)
     }
@@ -509,7 +502,7 @@ fn vec3_field(v: &Value, key: &str) -> Result<Vector3<f64>, SimError> {
         .ok_or_else(|| {
             SimError::Failed(format!(
                 "PyBullet bridge protocol violation: `{key}` is not 3 numbers in {}",
-                crate::spec::shortened(&v.to_string(), MAX_QUOTED_REPLY)
+                crate::spec::shortened(&v.to_string(), crate::spec::MAX_QUOTED_CHARS)
             ))
         })
 }

@@ -361,15 +361,18 @@ impl Dialogue {
     /// it stopped a flight, else that nothing was moving.
     pub fn confirm_stop(&mut self, emit: &mut dyn FnMut(Reply)) {
         self.refresh();
-        // A stopped flight, or a patrol on the world model (which goes on between turns).
-        let stopped = std::mem::take(&mut self.stopped) | std::mem::take(&mut self.patrolling);
-        Self::one_turn(emit, |emit| {
-            if stopped {
-                emit(Reply::new(Kind::Info, self.say(&Sentence::Stopped(&self.location))));
-            } else {
-                self.stop_here_or_other(emit);
-            }
-        });
+        Self::one_turn(emit, |emit| self.answer_stop(emit));
+    }
+
+    /// "stop": where the robot came to rest if this session's flight was stopped or a patrol
+    /// on the world model (which goes on between turns) ends; else
+    /// [`Dialogue::stop_here_or_other`].
+    fn answer_stop(&mut self, emit: &mut dyn FnMut(Reply)) {
+        if std::mem::take(&mut self.stopped) | std::mem::take(&mut self.patrolling) {
+            emit(Reply::new(Kind::Info, self.say(&Sentence::Stopped(&self.location))));
+        } else {
+            self.stop_here_or_other(emit);
+        }
     }
 
     /// "stop" when this session's own command is not flying: stops another session's flight
@@ -476,12 +479,7 @@ impl Dialogue {
         // "stop" between commands: a patrol on the world model ends; else this session moves
         // nothing, and another session may.
         if self.grammar.is_stop(line) {
-            if std::mem::take(&mut self.patrolling) {
-                emit(Reply::new(Kind::Info, self.say(&Sentence::Stopped(&self.location))));
-            } else {
-                self.stop_here_or_other(emit);
-            }
-            return;
+            return self.answer_stop(emit);
         }
         match language::understand_all(&self.grammar, &self.world, line) {
             Err(e) => emit(Reply::new(Kind::Error, e.to_string())),
@@ -920,7 +918,8 @@ impl Dialogue {
         let Some(factory) = &mut self.factory else {
             planned.iter().for_each(|ev| emit(event(ev)));
             self.last_strategy = Some(strategy);
-            if patrol && planned.len() > 1 {
+            // A patrol that moves goes on; one that holds where the robot is ends.
+            if patrol && route.len() > 1 {
                 self.set_location(abstract_plant.location(), true);
                 let lap = Sentence::Lap {
                     lap: 1,
@@ -948,31 +947,31 @@ impl Dialogue {
             },
         };
         plant.watch_stop(Arc::clone(&self.stop));
+        // A command's run is a patrol whose first lap ends it.
         let mut laps = 0;
-        let result = if patrol {
-            self.patrol_flight.store(true, Ordering::Relaxed);
+        self.patrol_flight.store(patrol, Ordering::Relaxed);
+        let result = {
             let (grammar, world) = (&self.grammar, &self.world);
             // Events and laps go out through the one `emit`, in the order they happen.
             let out = std::cell::RefCell::new(&mut *emit);
-            let mut say_lap = |lap: usize, region: &str| {
+            let mut on_lap = |lap: usize, region: &str| {
                 laps = lap;
-                let lap = language::say(grammar, world, &Sentence::Lap { lap, region });
-                (out.borrow_mut())(Reply::new(Kind::Info, lap).then_more());
-                true
+                if patrol {
+                    let lap = language::say(grammar, world, &Sentence::Lap { lap, region });
+                    (out.borrow_mut())(Reply::new(Kind::Info, lap).then_more());
+                }
+                patrol
             };
             let mut on_event = |ev: &executor::Event| (out.borrow_mut())(event(ev));
-            let flown = executor::patrol(&strategy, plant.as_mut(), &goals, &mut on_event, &mut say_lap);
-            self.patrol_flight.store(false, Ordering::Relaxed);
-            flown.map(Some)
-        } else {
-            executor::run(&strategy, plant.as_mut(), &goals, &mut |ev| emit(event(ev))).map(|()| None)
+            executor::patrol(&strategy, plant.as_mut(), &goals, &mut on_event, &mut on_lap)
         };
+        self.patrol_flight.store(false, Ordering::Relaxed);
         if let Err(e) = factory.after_run(plant.as_ref()) {
             emit(Reply::new(Kind::Failure, e.to_string()).then_more());
         }
         self.last_strategy = Some(strategy);
         match result {
-            Ok(Some(flown)) if flown >= executor::MAX_LAPS => {
+            Ok(flown) if flown >= executor::MAX_LAPS => {
                 self.set_location(plant.location(), true);
                 let ended = Sentence::PatrolEnded {
                     laps: flown,

@@ -236,25 +236,24 @@ fn drive(
     let mut last = event(node);
     on_event(&last);
     let mut laps = 0;
-    // Moves since the last lap ended: a lap without one is a goal that holds by staying put,
-    // and ends the run as a goal that ends.
+    // Moves since the last lap ended. After a lap, the region it ended in counts for the next
+    // lap only once the robot has left it (not while it settles there); a first lap without
+    // a move is a goal that holds by staying put, and ends the run as a goal that ends.
     let mut moves = 0;
-    // A lap ended: settle and stop, or start the next one with no goal reached yet.
-    let mut lap_done = |reached: &mut Vec<bool>, laps: &mut usize, moves: &mut usize, plant: &mut dyn Plant| {
-        *laps += 1;
-        if std::mem::take(moves) > 0 && more(*laps, &plant.location()) {
-            reached.iter_mut().for_each(|r| *r = false);
-            Ok::<bool, RunError>(false)
-        } else {
-            plant.settle()?;
-            Ok(true)
-        }
-    };
-    if check(node, &mut reached) && lap_done(&mut reached, &mut laps, &mut moves, plant)? {
-        return Ok(laps);
-    }
     let mut steps = 0;
-    while steps < MAX_STEPS {
+    loop {
+        if (laps == 0 || moves > 0) && check(node, &mut reached) {
+            laps += 1;
+            if moves == 0 || !more(laps, &plant.location()) {
+                plant.settle()?;
+                return Ok(laps);
+            }
+            reached.fill(false);
+            (moves, steps) = (0, 0);
+        }
+        if steps == MAX_STEPS {
+            return Err(RunError::Steps(MAX_STEPS));
+        }
         steps += 1;
         let ev = event(node);
         let target = ev
@@ -306,14 +305,5 @@ fn drive(
             on_event(&ev);
             last = ev;
         }
-        // After a lap, the region it ended in counts for the next lap once the robot has
-        // left it (not while it settles there).
-        if (laps == 0 || moves > 0) && check(node, &mut reached) {
-            if lap_done(&mut reached, &mut laps, &mut moves, plant)? {
-                return Ok(laps);
-            }
-            steps = 0;
-        }
     }
-    Err(RunError::Steps(MAX_STEPS))
 }

@@ -916,14 +916,7 @@ mod tests {
             })
         }
 
-        const ENV: [(&str, bool); 6] = [
-            ("x0", false),
-            ("x1", false),
-            ("y0", false),
-            ("y1", false),
-            ("x0", true),
-            ("x1", true),
-        ];
+        /// The variables (name, primed) of ρs; ρe's are the first six (no primed outputs).
         const ALL: [(&str, bool); 8] = [
             ("x0", false),
             ("x1", false),
@@ -941,7 +934,7 @@ mod tests {
             /// `∀x'. ρe → ∃y'. ρs ∧ T`.
             #[test]
             fn split_controllable_predecessor_equals_the_monolithic_one(
-                env_trans in proptest::collection::vec(expr(ENV.to_vec()), 0..=3),
+                env_trans in proptest::collection::vec(expr(ALL[..6].to_vec()), 0..=3),
                 sys_trans in proptest::collection::vec(expr(ALL.to_vec()), 0..=2),
                 t in expr(ALL.to_vec()),
             ) {

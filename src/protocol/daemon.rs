@@ -290,7 +290,7 @@ pub fn parse_line(line: &str) -> Result<Line, String> {
         end_of_turn: bool,
     }
     let w: Wire = serde_json::from_str(line).map_err(|e| {
-        let why = crate::spec::shortened(&e.to_string(), super::journal::MAX_QUOTED);
+        let why = crate::spec::shortened(&e.to_string(), crate::spec::MAX_QUOTED_CHARS);
         format!("not a reply ({why}): {}", crate::spec::excerpt(line))
     })?;
     Ok(Line {

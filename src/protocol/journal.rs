@@ -77,16 +77,14 @@ pub fn line(learned: &Learned) -> String {
     s
 }
 
-/// The most characters of a JSON parser's message an error quotes (it may quote the input).
-pub const MAX_QUOTED: usize = 200;
-
-/// Parses one journal line (without its newline). An error quotes at most [`MAX_QUOTED`]
-/// characters of the parser's message, control characters escaped.
+/// Parses one journal line (without its newline). An error quotes at most
+/// [`crate::spec::MAX_QUOTED_CHARS`] characters of the parser's message, control characters
+/// escaped.
 pub fn parse_line(bytes: &[u8]) -> Result<Learned, String> {
     serde_json::from_slice::<Line>(bytes).map(Line::learned).map_err(|e| {
         format!(
             "not a journal entry ({})",
-            crate::spec::shortened(&e.to_string(), MAX_QUOTED)
+            crate::spec::shortened(&e.to_string(), crate::spec::MAX_QUOTED_CHARS)
         )
     })
 }

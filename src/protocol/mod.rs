@@ -100,17 +100,56 @@ pub enum Format {
 /// lines with two spaces).
 pub const TEXT_END_OF_TURN: &str = ".";
 
+/// A reply as a JSON line: a session's own (`elapsed_ms`, no `session`) or a watched one
+/// (`session`, no `elapsed_ms`).
 #[derive(serde::Serialize)]
 struct JsonReply<'a> {
     kind: Kind,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    session: Option<u64>,
     turn: u64,
     text: &'a str,
     #[serde(skip_serializing_if = "Option::is_none")]
     inputs: Option<&'a [String]>,
     #[serde(skip_serializing_if = "Option::is_none")]
     outputs: Option<&'a [String]>,
-    elapsed_ms: f64,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    elapsed_ms: Option<f64>,
     end_of_turn: bool,
+}
+
+impl<'a> JsonReply<'a> {
+    fn new(reply: &'a Reply, turn: u64) -> JsonReply<'a> {
+        let is_event = reply.kind == Kind::Event;
+        JsonReply {
+            kind: reply.kind,
+            session: None,
+            turn,
+            text: &reply.text,
+            inputs: is_event.then_some(reply.inputs.as_slice()),
+            outputs: is_event.then_some(reply.outputs.as_slice()),
+            elapsed_ms: None,
+            end_of_turn: reply.end_of_turn,
+        }
+    }
+
+    /// The line, newline included. Serializing these plain fields cannot fail; should it, the
+    /// line still says so and keeps the turn's framing.
+    fn line(&self) -> String {
+        let mut s = serde_json::to_string(self).unwrap_or_else(|e| {
+            let text = e.to_string();
+            serde_json::to_string(&JsonReply {
+                kind: Kind::Error,
+                text: &text,
+                inputs: None,
+                outputs: None,
+                ..*self
+            })
+            .unwrap_or_default()
+        });
+        s.push('\n');
+        s
+    }
 }
 
 /// Renders one reply to input line `turn` (1-based) in `format`, `elapsed_ms` after the line
@@ -145,26 +184,11 @@ pub fn render(reply: &Reply, format: Format, turn: u64, elapsed_ms: f64) -> Stri
             }
             out
         }
-        Format::Json => {
-            let is_event = reply.kind == Kind::Event;
-            let j = JsonReply {
-                kind: reply.kind,
-                turn,
-                text: &reply.text,
-                inputs: is_event.then_some(reply.inputs.as_slice()),
-                outputs: is_event.then_some(reply.outputs.as_slice()),
-                elapsed_ms: (elapsed_ms * 1000.0).round() / 1000.0,
-                end_of_turn: reply.end_of_turn,
-            };
-            // Serializing these plain fields cannot fail; should it, the line still says so and
-            // keeps the turn's framing.
-            let mut s = serde_json::to_string(&j).unwrap_or_else(|e| {
-                serde_json::json!({"kind": "error", "turn": turn, "text": e.to_string(), "elapsed_ms": 0.0, "end_of_turn": reply.end_of_turn})
-                    .to_string()
-            });
-            s.push('\n');
-            s
+        Format::Json => JsonReply {
+            elapsed_ms: Some((elapsed_ms * 1000.0).round() / 1000.0),
+            ..JsonReply::new(reply, turn)
         }
+        .line(),
     }
 }
 
@@ -184,38 +208,13 @@ pub fn render_watched(w: &shared::Watched, format: Format) -> String {
                 .map(|l| format!("session {}: {l}\n", w.session))
                 .collect()
         }
-        Format::Json => {
-            let is_event = w.reply.kind == Kind::Event;
-            let j = WatchedReply {
-                kind: w.reply.kind,
-                session: w.session,
-                turn: w.turn,
-                text: &w.reply.text,
-                inputs: is_event.then_some(w.reply.inputs.as_slice()),
-                outputs: is_event.then_some(w.reply.outputs.as_slice()),
-                end_of_turn: false,
-            };
-            let mut s = serde_json::to_string(&j).unwrap_or_else(|e| {
-                serde_json::json!({"kind": "error", "session": w.session, "turn": w.turn, "text": e.to_string(), "end_of_turn": false})
-                    .to_string()
-            });
-            s.push('\n');
-            s
+        Format::Json => JsonReply {
+            session: Some(w.session),
+            end_of_turn: false,
+            ..JsonReply::new(&w.reply, w.turn)
         }
+        .line(),
     }
-}
-
-#[derive(serde::Serialize)]
-struct WatchedReply<'a> {
-    kind: Kind,
-    session: u64,
-    turn: u64,
-    text: &'a str,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    inputs: Option<&'a [String]>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    outputs: Option<&'a [String]>,
-    end_of_turn: bool,
 }
 
 /// Input lines of at most `MAX_LINE_BYTES` (longer lines are consumed and returned as

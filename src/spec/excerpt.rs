@@ -3,6 +3,10 @@
 /// The most characters of a token an error message quotes.
 pub const MAX_EXCERPT_CHARS: usize = 40;
 
+/// The most characters of another parser's message (e.g. serde_json's, which may quote the
+/// input) or of a peer's reply that an error message quotes ([`shortened`]).
+pub const MAX_QUOTED_CHARS: usize = 200;
+
 /// `text` as an error message may quote it: at most [`MAX_EXCERPT_CHARS`] characters (then
 /// `…`), control characters escaped (`\u{1b}`, `\n`, `\t`), so that a hostile file can neither
 /// flood stderr with a megabyte token nor send escape sequences to the terminal.

@@ -8,7 +8,7 @@ pub mod slugsin;
 pub mod structured;
 
 pub use ast::{Expr, Section, Spec};
-pub use excerpt::{MAX_EXCERPT_CHARS, excerpt, printable, shortened};
+pub use excerpt::{MAX_EXCERPT_CHARS, MAX_QUOTED_CHARS, excerpt, printable, shortened};
 
 /// The two text formats of a slugs specification.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

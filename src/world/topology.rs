@@ -169,3 +169,27 @@ pub fn grown(seed: u64, modules: usize) -> (super::World, BTreeSet<(String, Stri
         .collect();
     (world, truth)
 }
+
+/// A grid world's file, for tests and benchmarks: `cols` × `rows` modules `m0`… 6 m apart
+/// (row by row, named "module 0"…), the robot in `m0`, and a known connection between the
+/// neighbours `i` < `j` (right and down) for which `known(i, j)` holds; the others unknown.
+pub fn grid_toml(cols: usize, rows: usize, known: impl Fn(usize, usize) -> bool) -> String {
+    let mut t = String::from("name = \"grid\"\nrobot = \"m0\"\n");
+    for i in 0..cols * rows {
+        t.push_str(&format!(
+            "[[region]]\nid = \"m{i}\"\nname = \"module {i}\"\nposition_iss = [{}.0, {}.0, 0.0]\n",
+            6 * (i % cols),
+            6 * (i / cols)
+        ));
+    }
+    for i in 0..cols * rows {
+        let right = (i % cols + 1 < cols).then_some(i + 1);
+        let down = (i / cols + 1 < rows).then_some(i + cols);
+        for j in right.into_iter().chain(down).filter(|&j| known(i, j)) {
+            t.push_str(&format!(
+                "[[connection]]\nbetween = [\"m{i}\", \"m{j}\"]\nconnected = true\n"
+            ));
+        }
+    }
+    t
+}

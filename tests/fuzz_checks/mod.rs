@@ -73,14 +73,16 @@ pub fn structured(data: &[u8]) {
     }
 }
 
-/// An error fit for a terminal: not empty, no control characters but newlines, and not
-/// quoting kilobytes of the input.
-fn error_ok(message: &str) {
+/// Whether `text` has no control characters but newlines.
+fn printable_lines(text: &str) -> bool {
+    !text.chars().any(|c| c.is_control() && c != '\n')
+}
+
+/// A message of several lines (a TOML error shows the offending line) fit for a terminal: not
+/// empty, no control characters but newlines, and not quoting kilobytes of the input.
+fn lines_ok(message: &str) {
     assert!(!message.trim().is_empty(), "empty error");
-    assert!(
-        !message.chars().any(|c| c.is_control() && c != '\n'),
-        "control character in {message:?}"
-    );
+    assert!(printable_lines(message), "control character in {message:?}");
     assert!(message.len() < 2000, "{} bytes of error", message.len());
 }
 
@@ -92,11 +94,13 @@ pub fn world(data: &[u8]) {
     };
     match World::from_toml(text) {
         Ok(w) => {
+            // A world that loads is one the dialogue can start in.
+            assert!(!w.regions().is_empty() || w.robot_region().is_none());
             for r in w.regions() {
                 assert_eq!(w.region_index(&r.id).map(|i| &w.regions()[i].id), Some(&r.id));
             }
         }
-        Err(e) => error_ok(&e.to_string()),
+        Err(e) => lines_ok(&e.to_string()),
     }
 }
 
@@ -108,7 +112,10 @@ pub fn journal(data: &[u8]) {
             assert!(again.ends_with('\n'));
             assert_eq!(journal::parse_line(again.trim_end().as_bytes()).ok(), Some(learned));
         }
-        Err(e) => error_ok(&e),
+        Err(e) => {
+            assert!(e.starts_with("not a journal entry"), "{e}");
+            message_ok(&e);
+        }
     }
 }
 
@@ -118,7 +125,7 @@ pub fn reply(data: &[u8]) {
         return;
     };
     if let Err(e) = daemon::parse_line(text) {
-        error_ok(&e);
+        message_ok(&e);
     }
 }
 
@@ -138,11 +145,7 @@ pub fn session(data: &[u8]) {
         assert_eq!(ends.iter().filter(|e| **e).count(), 1, "turn ends {ends:?}");
         assert_eq!(ends.last(), Some(&true), "the last reply ends the turn");
         for r in &replies {
-            assert!(
-                !r.text.chars().any(|c| c.is_control() && c != '\n'),
-                "control character in {:?}",
-                r.text
-            );
+            assert!(printable_lines(&r.text), "control character in {:?}", r.text);
         }
         if d.wants_quit() {
             break;
@@ -171,6 +174,6 @@ pub fn bridge(data: &[u8]) {
             let n = s.attitude_iss_from_body.quaternion().norm();
             assert!((n - 1.0).abs() < 1e-9, "attitude of norm {n}");
         }
-        Err(e) => error_ok(&e.to_string()),
+        Err(e) => message_ok(&e.to_string()),
     }
 }
