@@ -3,7 +3,7 @@
 //! `CORPUS_FILTER=substring[,substring…]` to run a subset (rows matching any of them),
 //! `CORPUS_SLUGS_MIN`/`CORPUS_SLUGS_MAX` to keep rows by slugs' time (rows without one count as
 //! infinitely slow), `CORPUS_SEMANTICS=standard|robotics` to keep one semantics,
-//! `CORPUS_LIMIT_S` for the per-spec budget (default 300 s), and `CORPUS_GROW_AFTER_S` for
+//! `CORPUS_LIMIT_S` for the per-spec budget (default 300 s), and `CORPUS_GROW_AFTER` (work units) for
 //! [`gr1::Options::grow_after`] (default: the command line's, `GROW_AFTER_CLI`).
 
 use specrepair::gr1::{self, Semantics};
@@ -33,7 +33,7 @@ fn main() {
     let (lo, hi) = (bound("CORPUS_SLUGS_MIN", 0.0), bound("CORPUS_SLUGS_MAX", f64::INFINITY));
     let filters: Vec<&str> = filter.split(',').collect();
     let semantics = std::env::var("CORPUS_SEMANTICS").unwrap_or_default();
-    let grow_after: Option<f64> = std::env::var("CORPUS_GROW_AFTER_S").ok().and_then(|s| s.parse().ok());
+    let grow_after: Option<u64> = std::env::var("CORPUS_GROW_AFTER").ok().and_then(|s| s.parse().ok());
     let tsv = std::fs::read_to_string(root.join("expected.tsv")).expect("expected.tsv");
     println!("file\tsemantics\texpected\tours\tour_cpu_s\tour_wall_s\tslugs_s\tspeedup");
     for line in tsv.lines().skip(1) {
@@ -64,7 +64,7 @@ fn main() {
         let opts = gr1::Options {
             semantics: sem,
             time_limit: Some(Duration::from_secs_f64(limit)),
-            grow_after: grow_after.map_or(gr1::solve::GROW_AFTER_CLI, Duration::from_secs_f64),
+            grow_after: grow_after.unwrap_or(gr1::solve::GROW_AFTER_CLI),
             ..Default::default()
         };
         let (c0, t0) = (cpu_seconds(), Instant::now());

@@ -1,5 +1,5 @@
 //! A seeded family of LTLMoP-style region-navigation GR(1) specifications (issue 17: "never
-//! lose to slugs, on navigation specs"), shared by `benches/navigation.rs` and
+//! lose to slugs, on navigation specs"), shared by `benches/families.rs` and
 //! `tests/navigation_family.rs` through `#[path]`.
 //!
 //! A spec is a robot in a region graph: `regions` points in the unit square, each joined to its

@@ -90,13 +90,13 @@ pub struct Bdds {
     hint: Arc<OrderHint>,
     /// Whether the order came from an [`OrderHint`].
     pub hinted: bool,
-    /// When a larger table follows this one: how long this attempt may run before it gives up
-    /// (see [`OrderHint::set_give_up`]).
-    give_up: Option<Duration>,
-    /// Set once the solve is done: the time rule of `give_up` no longer applies.
+    /// When a larger table follows this one: how much work ([`Bdds::work`]) this attempt may
+    /// do before it gives up (see [`OrderHint::set_give_up`]).
+    give_up: Option<u64>,
+    /// Set once the solve is done: the work rule of `give_up` no longer applies.
     solved: AtomicBool,
-    /// The work clock when this attempt was started (see [`work_clock`]).
-    started: Duration,
+    /// Apply-cache entries of the manager: each garbage collection clears the cache.
+    cache: usize,
 }
 
 /// A variable order handed from one attempt at a spec to the next (the solver retries with a
@@ -105,7 +105,7 @@ pub struct Bdds {
 #[derive(Default)]
 pub struct OrderHint(
     Mutex<Option<Vec<Vec<VarNo>>>>,
-    Mutex<Option<Duration>>,
+    Mutex<Option<u64>>,
     Mutex<Option<Exported>>,
 );
 
@@ -151,8 +151,8 @@ impl OrderHint {
     /// Tells the next attempt whether a larger table follows it (`Some`): such an attempt
     /// gives up early once its table stays more than `GIVE_UP_LIVE` full after a garbage
     /// collection, instead of thrashing the collector until an operation fails, or once it
-    /// has run for the given time (see [`Options::grow_after`](super::Options::grow_after)).
-    pub fn set_give_up(&self, after: Option<Duration>) {
+    /// has done the given work (see [`Options::grow_after`](super::Options::grow_after)).
+    pub fn set_give_up(&self, after: Option<u64>) {
         *self.1.lock().unwrap_or_else(|e| e.into_inner()) = after;
     }
 }
@@ -164,7 +164,7 @@ const GIVE_UP_LIVE: f64 = 0.6;
 /// Table fill at which such an attempt collects garbage to look.
 const GIVE_UP_CHECK: f64 = 0.8;
 
-/// When [`Bdds::tick`] reorders next.
+/// When [`Bdds::tick`] reorders next, and the work done so far.
 #[derive(Default)]
 struct Dynamic {
     enabled: bool,
@@ -172,16 +172,35 @@ struct Dynamic {
     grow_at: usize,
     /// Table size (live and dead nodes) at which to collect garbage and look.
     check_at: usize,
-    /// When the last pass ended and how long it took.
-    last_end: Option<Duration>,
-    last_secs: f64,
+    /// The work done when the last pass ended, and the pass's own work.
+    last_end: Option<u64>,
+    last_work: u64,
+    /// Work done in this manager (see [`Bdds::work`]).
+    work: u64,
+    /// The table size (live and dead nodes) when `work` was last brought up to date.
+    seen: usize,
 }
 
 impl Dynamic {
-    /// Sets the next thresholds from the live-node count `live` after a pass (or at start).
-    fn rearm(&mut self, live: usize) {
+    /// Sets the next thresholds from the live-node count `live` after a pass (or at start),
+    /// in a manager whose apply cache has `cache` entries. Looking costs a garbage
+    /// collection, which clears the apply cache: the next look waits for at least an eighth
+    /// of the cache's size in new nodes, so that clearing a large cache is paid for (in the
+    /// full table, looking every 4,096 nodes spent 84% of a 64-region navigation solve in
+    /// clearing its 2^22-entry cache: 7.8 s against 0.9 s in the 2^20 table).
+    fn rearm(&mut self, live: usize, cache: usize) {
         self.grow_at = (REORDER_GROWTH * live).max(REORDER_MIN_NODES);
-        self.check_at = self.grow_at.min(live + live.max(REORDER_MIN_NODES));
+        self.check_at = self
+            .grow_at
+            .min(live + live.max(REORDER_MIN_NODES))
+            .max(live + cache / 8);
+    }
+
+    /// Counts the nodes the table gained since the last count: new nodes are the solver's
+    /// work. `now` is the table size (live and dead).
+    fn count(&mut self, now: usize) {
+        self.work += now.saturating_sub(self.seen) as u64;
+        self.seen = now;
     }
 }
 
@@ -644,10 +663,12 @@ struct Stop;
 
 /// Swaps level `u` with the level below, if the table has room for the nodes a swap may
 /// create (at most two per node on level `u`); a swap that ran out of room would abort.
-fn swap_down<M: Manager>(m: &M, u: LevelNo, cap: usize) -> Result<(), Stop>
+fn swap_down<M: Manager>(m: &M, u: LevelNo, cap: usize, moved: &std::cell::Cell<u64>) -> Result<(), Stop>
 where
     M::InnerNode: oxidd::HasLevel,
 {
+    // The swap rebuilds the nodes of both levels: that is its work.
+    moved.set(moved.get() + (m.level(u).len() + m.level(u + 1).len()) as u64);
     let need = 2 * m.level(u).len() + 1024;
     let room = |m: &M| m.num_inner_nodes() + need < cap / 10 * 9;
     if !room(m) {
@@ -664,21 +685,33 @@ where
 
 /// Moves the block of `wa` levels starting at level `start` below the `wb` levels under it,
 /// keeping both blocks' internal order.
-fn block_down<M: Manager>(m: &M, start: usize, wa: usize, wb: usize, cap: usize) -> Result<(), Stop>
+fn block_down<M: Manager>(
+    m: &M,
+    start: usize,
+    wa: usize,
+    wb: usize,
+    cap: usize,
+    moved: &std::cell::Cell<u64>,
+) -> Result<(), Stop>
 where
     M::InnerNode: oxidd::HasLevel,
 {
     for i in (0..wa).rev() {
         for j in 0..wb {
-            swap_down(m, (start + i + j) as LevelNo, cap)?;
+            swap_down(m, (start + i + j) as LevelNo, cap, moved)?;
         }
     }
     Ok(())
 }
 
 /// The sifting pass of [`Bdds::reorder`] over `blocks` (top to bottom), inside `reorder`.
-fn sift_blocks<M: Manager>(m: &mut M, blocks: &mut [Vec<VarNo>], cap: usize, stop: &dyn Fn() -> bool)
-where
+fn sift_blocks<M: Manager>(
+    m: &mut M,
+    blocks: &mut [Vec<VarNo>],
+    cap: usize,
+    stop: &dyn Fn() -> bool,
+    moved: &std::cell::Cell<u64>,
+) where
     M::InnerNode: oxidd::HasLevel,
 {
     let m = &*m;
@@ -693,7 +726,7 @@ where
     let start_of = |blocks: &[Vec<VarNo>], p: usize| -> usize { blocks[..p].iter().map(Vec::len).sum() };
     // Moves the block at position p one position down (swapping it with the block below).
     let down = |blocks: &mut [Vec<VarNo>], p: usize| -> Result<(), Stop> {
-        block_down(m, start_of(blocks, p), blocks[p].len(), blocks[p + 1].len(), cap)?;
+        block_down(m, start_of(blocks, p), blocks[p].len(), blocks[p + 1].len(), cap, moved)?;
         blocks.swap(p, p + 1);
         Ok(())
     };
@@ -928,7 +961,7 @@ impl Bdds {
             hinted: false,
             give_up: None,
             solved: AtomicBool::new(false),
-            started: work_clock(),
+            cache: node_limit.clamp(1 << 12, 1 << 22),
         })
     }
 
@@ -950,29 +983,38 @@ impl Bdds {
         if self.past_deadline() {
             return Err(Exceeded::Time);
         }
+        let mut st = self.dynamic.lock().unwrap_or_else(|e| e.into_inner());
+        let size = self.node_count();
+        st.count(size);
         if let Some(after) = self.give_up
-            && (work_clock().saturating_sub(self.started) > after && !self.solved.load(Ordering::Relaxed)
-                || self.node_count() as f64 > GIVE_UP_CHECK * self.capacity as f64
-                    && self.collect_garbage() as f64 > GIVE_UP_LIVE * self.capacity as f64)
+            && (st.work > after && !self.solved.load(Ordering::Relaxed)
+                || size as f64 > GIVE_UP_CHECK * self.capacity as f64 && {
+                    let live = self.collect_garbage();
+                    st.seen = live;
+                    live as f64 > GIVE_UP_LIVE * self.capacity as f64
+                })
         {
             return Err(Exceeded::Nodes);
         }
-        let mut st = self.dynamic.lock().unwrap_or_else(|e| e.into_inner());
-        if !st.enabled || self.node_count() <= st.check_at {
+        if !st.enabled || size <= st.check_at {
             return Ok(());
         }
         let live = self.collect_garbage();
-        // Sifting is paid for by the work it saves: no pass until the solver has worked at
-        // least as long since the last one as that pass took.
+        st.seen = live;
+        // Sifting is paid for by the work it saves: no pass until the solver has done at
+        // least as much work since the last one as that pass did.
         if live > st.grow_at
             && st
                 .last_end
-                .is_none_or(|e| work_clock().saturating_sub(e).as_secs_f64() >= st.last_secs * SIFT_SHARE)
+                .is_none_or(|e| (st.work - e) as f64 >= st.last_work as f64 * SIFT_SHARE)
         {
             drop(st);
             self.reorder();
         } else {
-            st.check_at = st.grow_at.min(live + live.max(REORDER_MIN_NODES));
+            st.check_at = st
+                .grow_at
+                .min(live + live.max(REORDER_MIN_NODES))
+                .max(live + self.cache / 8);
         }
         Ok(())
     }
@@ -995,13 +1037,27 @@ impl Bdds {
     /// relies on; but not before the solver has worked `SIFT_SHARE` times as long as the
     /// last pass took, so sifting never takes much more than half the time.
     pub fn enable_reordering(&self) {
-        let live = self.collect_garbage();
         let mut st = self.dynamic.lock().unwrap_or_else(|e| e.into_inner());
+        st.count(self.node_count());
+        let live = self.collect_garbage();
         *st = Dynamic {
             enabled: true,
+            work: st.work,
+            seen: live,
             ..Dynamic::default()
         };
-        st.rearm(live);
+        st.rearm(live, self.cache);
+    }
+
+    /// The work this manager has done: the BDD nodes it has created (counted between
+    /// operations, from the table's growth between garbage collections) plus the nodes that
+    /// sifting moved. Unlike time, it does not depend on the machine's load, so the solver's
+    /// own decisions (when an attempt gives up for a larger table, when a sifting pass has
+    /// been paid for) take the same path on a busy machine as on a quiet one (issue 17).
+    pub fn work(&self) -> u64 {
+        let mut st = self.dynamic.lock().unwrap_or_else(|e| e.into_inner());
+        st.count(self.node_count());
+        st.work
     }
 
     /// Collects garbage and returns the live-node count.
@@ -1024,13 +1080,17 @@ impl Bdds {
         let cap = self.capacity;
         let stop = || self.past_deadline();
         let t0 = Instant::now();
-        let w0 = work_clock();
         let mut before = 0;
+        let moved = std::cell::Cell::new(0u64);
+        {
+            let mut st = self.dynamic.lock().unwrap_or_else(|e| e.into_inner());
+            st.count(self.node_count());
+        }
         let live = self.mgr.with_manager_exclusive(|m| {
             m.gc();
             before = m.num_inner_nodes();
             if blocks.len() >= 2 {
-                m.reorder(|m| sift_blocks(m, &mut blocks, cap, &stop));
+                m.reorder(|m| sift_blocks(m, &mut blocks, cap, &stop, &moved));
                 m.gc();
             }
             m.num_inner_nodes()
@@ -1038,14 +1098,17 @@ impl Bdds {
         *self.hint.0.lock().unwrap_or_else(|e| e.into_inner()) = Some(blocks.clone());
         drop(blocks);
         let mut st = self.dynamic.lock().unwrap_or_else(|e| e.into_inner());
-        st.last_end = Some(work_clock());
-        st.last_secs = work_clock().saturating_sub(w0).as_secs_f64();
-        st.rearm(live);
+        st.last_work = moved.get();
+        st.work += moved.get();
+        st.seen = live;
+        st.last_end = Some(st.work);
+        st.rearm(live, self.cache);
         drop(st);
         tracing::debug!(
             blocks = n_blocks,
             before,
             after = live,
+            moved = moved.get(),
             seconds = t0.elapsed().as_secs_f64(),
             "sifted"
         );

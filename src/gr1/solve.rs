@@ -44,11 +44,11 @@ pub struct Options {
     /// controllable predecessor when the whole relation is large (default:
     /// [`CLUSTER_NODES`]; 0 always partitions, one line per cluster).
     pub cluster_nodes: usize,
-    /// How long (CPU time of the solving thread, [`work_clock`](super::bdd::work_clock), so
-    /// that the machine's load does not change the path) an attempt in a node table smaller
-    /// than `node_limit` may run before it gives up and starts again in the next larger table (default: [`GROW_AFTER`]; see
-    /// `gr1::with_growing_table`).
-    pub grow_after: Duration,
+    /// How much work (BDD nodes created, and nodes moved by sifting) an attempt in a node
+    /// table smaller than `node_limit` may do before it gives up and starts again in the next
+    /// larger table (default: [`GROW_AFTER`]; see `gr1::with_growing_table`). Work, not time,
+    /// so that the machine's load does not change the path a solve takes.
+    pub grow_after: u64,
     /// Worker threads that share each BDD operation in the full-size node table (default 1;
     /// the smaller tables always run on one). Wall time against CPU time, measured on the
     /// 2-core box with 2 threads: moving_obstacle 64x64_27 13.1 → 9.2 s wall (12.2 → 13.8 s
@@ -77,13 +77,20 @@ pub const ENUMERATE_MIN_VARIABLES: usize = 16;
 /// one (its apply cache costs about 60 ms): mid-sized specs run faster in it (the 154 corpus
 /// rows slugs decides within a minute: 31 s in all when every spec that outgrows 2^16 nodes
 /// goes straight to the full table, 24 s with the 2^20 table between). But a spec that needs
-/// the full table loses the time until the smaller attempt gives up. 5 s suits the dialogue,
-/// which solves many mid-sized specs: its 64-region chain world's candidate checks run 1–5 s
-/// in the 2^20 table (with 1 s: 15 s to the first question instead of 7–9 s).
-pub const GROW_AFTER: Duration = Duration::from_secs(5);
+/// the full table loses the time until the smaller attempt gives up. About 5 s of work suits
+/// the dialogue, which solves many mid-sized specs (session 5: its 64-region chain world's
+/// candidate checks ran 1–5 s in the 2^20 table; with 1 s, 15 s to the first question
+/// instead of 7–9 s). Until session 10 this was CPU time, which a loaded machine inflates.
+pub const GROW_AFTER: u64 = 5 * WORK_PER_SECOND;
 
 /// [`Options::grow_after`] for `specrepair synth`, which solves one spec per process.
-pub const GROW_AFTER_CLI: Duration = Duration::from_secs(2);
+pub const GROW_AFTER_CLI: u64 = 2 * WORK_PER_SECOND;
+
+/// About how much work ([`Options::grow_after`]) the solver does per second of CPU time on
+/// the development box, to state the work budgets in familiar terms. It depends on the spec:
+/// measured 1.3 M/s in moving_obstacle 24x24's fixpoint (quantifications that create few
+/// nodes), 6–7 M/s in factory_assembly, 9.5 M/s in a sifting pass.
+pub const WORK_PER_SECOND: u64 = 4_000_000;
 
 /// When the solver sifts its variable order (moves groups of variables to their best levels).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -253,6 +260,7 @@ impl Game {
         };
         tracing::debug!(
             seconds = t0.elapsed().as_secs_f64(),
+            work = game.b.work(),
             nodes = game.b.node_count(),
             env_trans = game.b.size(&game.safety_env),
             sys_trans = game.b.size(&game.safety_sys),
@@ -590,6 +598,7 @@ fn standard_rounds(g: &Game, keep: bool, early: Option<Semantics>, z: &mut F, me
             seconds = t0.elapsed().as_secs_f64(),
             z_nodes = b.size(&next_z),
             live_nodes = b.node_count(),
+            work = b.work(),
             "Z iteration"
         );
         if next_z == *z {
@@ -814,6 +823,54 @@ mod tests {
             .remove(0)
     }
 
+    /// The solver's own decisions (sifting passes, giving up a table) run on work, not time:
+    /// the same solve does the same work and stops at the same point whether or not other
+    /// threads load the machine (issue 17: with time, a busy box took another, slower path).
+    #[test]
+    fn work_does_not_depend_on_load() {
+        let text = std::fs::read_to_string(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/tests/data/slugs/benchmarks/factory_assembly_5x3_1_0errors.slugsin"
+        ))
+        .expect("corpus file");
+        let spec = crate::spec::slugsin::parse(&text).expect("spec");
+        // (work when the game was built, work at the end, outcome) of a solve that may do
+        // `budget` work before it gives up.
+        let run = |budget: Option<u64>| {
+            let hint = Arc::new(OrderHint::default());
+            hint.set_give_up(budget);
+            let g = Game::with_hint(&spec, &Options::default(), hint).expect("game");
+            let built = g.b.work();
+            let won = winning_standard(&g, false, None).map(|w| g.b.size(&w.positions));
+            (built, g.b.work(), won)
+        };
+        let quiet = run(None);
+        assert!(quiet.2.is_ok(), "solved");
+        assert!(quiet.1 > quiet.0, "the fixpoint works");
+        // Gives up halfway through the fixpoint.
+        let halfway = Some((quiet.0 + quiet.1) / 2);
+        let stopped = run(halfway);
+        assert_eq!(stopped.2, Err(Exceeded::Nodes), "gave up");
+        let stop = Arc::new(std::sync::atomic::AtomicBool::new(false));
+        let burners: Vec<_> = (0..3)
+            .map(|_| {
+                let stop = stop.clone();
+                std::thread::spawn(move || {
+                    let mut x = 1u64;
+                    while !stop.load(std::sync::atomic::Ordering::Relaxed) {
+                        x = std::hint::black_box(x.wrapping_mul(6364136223846793005).wrapping_add(1));
+                    }
+                })
+            })
+            .collect();
+        let busy = (run(None), run(halfway));
+        stop.store(true, std::sync::atomic::Ordering::Relaxed);
+        for b in burners {
+            b.join().expect("burner");
+        }
+        assert_eq!(busy, (quiet, stopped));
+    }
+
     /// Functions survive export and import into a manager with another variable order.
     #[test]
     fn export_import_round_trip() {
@@ -849,7 +906,7 @@ mod tests {
         let mut resumed = 0;
         for bits in 8..16 {
             let hint = Arc::new(OrderHint::default());
-            hint.set_give_up(Some(Duration::from_secs(3600)));
+            hint.set_give_up(Some(u64::MAX));
             let small = Options {
                 node_limit: 1 << bits,
                 ..Options::default()
