@@ -34,6 +34,12 @@ fn show(s: &Symbol) -> String {
         Symbol::Command(Command::AvoidAlways(r)) => format!("always avoid {r}"),
         Symbol::Command(Command::Allow(r)) => format!("allow {r}"),
         Symbol::Command(Command::Stay(r)) => format!("stay {r}"),
+        Symbol::Command(Command::Whenever { trigger, target }) => format!("whenever {trigger} go {target}"),
+        Symbol::Command(Command::Forget(None)) => "forget conditions".to_string(),
+        Symbol::Command(Command::Forget(Some(r))) => format!("forget conditions about {r}"),
+        Symbol::Social(Social::Hello) => "social hello".to_string(),
+        Symbol::Social(Social::Thanks) => "social thanks".to_string(),
+        Symbol::Social(Social::Praise) => "social praise".to_string(),
     }
 }
 
@@ -290,7 +296,7 @@ fn errors_say_which_word_and_what_was_expected() {
     );
     check(
         "go to the Bridge of the ship",
-        "error: unexpected word \"of\" at column 18: expected a word, a noun (capsule, module), \"and\", a noun phrase, \"please\", \"via\", or the end of the sentence",
+        "error: unexpected word \"of\" at column 18: expected a word, a noun (capsule, module), \"and\", a noun phrase, \"please\", \"via\", \"if\", or the end of the sentence",
     );
     // Coordinated facts: one statement, several facts (or a clear error).
     for (said, meaning) in [
@@ -365,7 +371,7 @@ fn errors_say_which_word_and_what_was_expected() {
     );
     check(
         "go to the kibo capsule quickly",
-        "error: unknown word \"quickly\" at column 24: expected \"and\", a noun phrase, \"please\", \"via\", or the end of the sentence",
+        "error: unknown word \"quickly\" at column 24: expected \"and\", a noun phrase, \"please\", \"via\", \"if\", or the end of the sentence",
     );
     check(
         "the kibo capsule is blah",
@@ -546,6 +552,18 @@ fn statements_and_replies() {
     );
     assert_eq!(cmd(Command::Avoid("columbus".into())), "avoid the columbus capsule");
     assert_eq!(cmd(Command::Stay("destiny".into())), "stay in the destiny capsule");
+    assert_eq!(
+        cmd(Command::Whenever {
+            trigger: "kibo".into(),
+            target: "unity".into()
+        }),
+        "if you are in the kibo capsule then go to the unity capsule"
+    );
+    assert_eq!(cmd(Command::Forget(None)), "forget the conditions");
+    assert_eq!(
+        cmd(Command::Forget(Some("cupola".into()))),
+        "forget the conditions about the cupola"
+    );
     assert_eq!(generate(&g, &w, &Symbol::Answer(false)).unwrap(), "no");
     assert_eq!(
         generate(&g, &w, &Symbol::Query(QueryKind::WhereAreYou)).unwrap(),

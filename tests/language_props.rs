@@ -95,6 +95,11 @@ fn symbol() -> impl Strategy<Value = Symbol> {
         region().prop_map(|r| Symbol::Command(Command::AvoidAlways(r))),
         region().prop_map(|r| Symbol::Command(Command::Allow(r))),
         region().prop_map(|r| Symbol::Command(Command::Stay(r))),
+        (region(), region())
+            .prop_filter("distinct", |(a, b)| a != b)
+            .prop_map(|(trigger, target)| Symbol::Command(Command::Whenever { trigger, target })),
+        Just(Symbol::Command(Command::Forget(None))),
+        region().prop_map(|r| Symbol::Command(Command::Forget(Some(r)))),
     ]
 }
 

@@ -10,6 +10,7 @@ use crate::executor::{self, AbstractPlant, ExecError, Plant};
 use crate::gr1::{self, Strategy};
 use crate::language::{self, Command, Grammar, QueryKind, Sentence, Symbol};
 use crate::repair::{self, Diagnosis, Reason, Task};
+use crate::spec::robot::Response;
 use crate::spec::{self, Spec};
 use crate::world::{Atom, Fact, Knowledge, World};
 use std::sync::Arc;
@@ -214,6 +215,9 @@ pub struct Dialogue {
     avoid: Vec<String>,
     /// Regions every command avoids until allowed again ("always avoid A").
     standing: Vec<String>,
+    /// Conditional orders every command follows until forgotten ("whenever you are in A, go
+    /// to B").
+    responses: Vec<Response>,
     /// Facts the person could not tell ("i don't know"), until told or `:reset`.
     undecided: Vec<Atom>,
     pending: Option<Pending>,
@@ -243,7 +247,7 @@ pub fn is_stop(line: &str) -> bool {
     language::grammar::is_stop_builtin(line)
 }
 
-const HELP: &str = "say a fact (\"the kibo capsule is connected to the harmony capsule\"), a command (\"go to the columbus capsule\", \"visit A and then B\", \"patrol A and B\", \"avoid A\", \"stay in A\"), answer yes, no or \"i don't know\", or ask \"where are you?\", \"where is the laptop?\", \"what is connected to harmony?\", \"what modules do you know?\". Commands: :help :world :spec :export structuredslugs :strategy dot :reset :watch :unwatch :quit";
+const HELP: &str = "say a fact (\"the kibo capsule is connected to the harmony capsule\"), a command (\"go to the columbus capsule\", \"visit A and then B\", \"patrol A and B\", \"avoid A\", \"stay in A\", \"if you are in A then go to B\", \"forget the conditions\"), answer yes, no or \"i don't know\", or ask \"where are you?\", \"where is the laptop?\", \"what is connected to harmony?\", \"what modules do you know?\". Commands: :help :world :spec :export structuredslugs :strategy dot :reset :watch :unwatch :quit";
 
 impl Dialogue {
     /// A dialogue in `world`, robot in `start` (any name of a region, see
@@ -269,6 +273,7 @@ impl Dialogue {
             location,
             avoid: vec![],
             standing: vec![],
+            responses: vec![],
             undecided: vec![],
             pending: None,
             last_spec: None,
@@ -540,6 +545,7 @@ impl Dialogue {
                 self.avoid.clear();
                 self.undecided.clear();
                 self.standing.clear();
+                self.responses.clear();
                 self.patrolling = false;
                 self.pending = None;
                 self.last_spec = None;
@@ -577,6 +583,14 @@ impl Dialogue {
         }
         if !self.standing.is_empty() {
             lines.push(format!("always avoiding: {}", self.standing.join(", ")));
+        }
+        if !self.responses.is_empty() {
+            let orders: Vec<(String, String)> = self
+                .responses
+                .iter()
+                .map(|r| (r.trigger.clone(), r.target.clone()))
+                .collect();
+            lines.push(self.say(&Sentence::Conditions(&orders)));
         }
         lines.join("\n")
     }
@@ -746,9 +760,44 @@ impl Dialogue {
                 emit(Reply::new(Kind::Ack, self.say(&Sentence::WillAvoid(&r))));
             }
             Symbol::Command(Command::AvoidAlways(r)) => {
+                // A conditional order that sends the robot there contradicts it.
+                if let Some(c) = self.responses.iter().find(|c| c.target == r) {
+                    let s = Sentence::AvoidConditional {
+                        region: &r,
+                        trigger: &c.trigger,
+                    };
+                    return emit(Reply::new(Kind::Refusal, self.say(&s)));
+                }
                 add_new(&mut self.standing, r.clone());
                 emit(Reply::new(Kind::Ack, self.say(&Sentence::WillAlwaysAvoid(&r))));
             }
+            Symbol::Command(Command::Whenever { trigger, target }) => {
+                // It contradicts a standing order to avoid its target.
+                if self.standing.contains(&target) {
+                    let s = Sentence::ConditionAvoided {
+                        trigger: &trigger,
+                        target: &target,
+                    };
+                    return emit(Reply::new(Kind::Refusal, self.say(&s)));
+                }
+                let s = Sentence::WillRespond {
+                    trigger: &trigger,
+                    target: &target,
+                };
+                let ack = Reply::new(Kind::Ack, self.say(&s));
+                add_new(&mut self.responses, Response { trigger, target });
+                emit(ack);
+            }
+            Symbol::Command(Command::Forget(about)) => {
+                let before = self.responses.len();
+                match &about {
+                    None => self.responses.clear(),
+                    Some(r) => self.responses.retain(|c| c.trigger != *r && c.target != *r),
+                }
+                let n = before - self.responses.len();
+                emit(Reply::new(Kind::Ack, self.say(&Sentence::Forgotten(n))));
+            }
+            Symbol::Social(s) => emit(Reply::new(Kind::Info, self.say(&Sentence::Social(s)))),
             Symbol::Command(Command::Allow(r)) => {
                 let was = self.standing.contains(&r) || self.avoid.contains(&r);
                 self.standing.retain(|x| *x != r);
@@ -775,6 +824,7 @@ impl Dialogue {
                     command,
                     avoid,
                     undecided: self.undecided.clone(),
+                    respond: self.responses.clone(),
                 };
                 if self
                     .world
@@ -791,7 +841,10 @@ impl Dialogue {
 
     /// Diagnoses `task`: executes its controller, asks about the next hypothesis, or says why
     /// not.
-    fn pursue(&mut self, task: Task, emit: &mut dyn FnMut(Reply)) {
+    fn pursue(&mut self, mut task: Task, emit: &mut dyn FnMut(Reply)) {
+        // The conditional orders in force now (one may have been given while a question was
+        // pending).
+        task.respond.clone_from(&self.responses);
         match repair::diagnose(&self.world, &self.location, &task, &self.config, &mut self.memory) {
             Diagnosis::Realizable(solution) => {
                 let repair::Solution { spec, solved } = *solution;
@@ -849,6 +902,8 @@ impl Dialogue {
                 from,
                 nodes: *e == gr1::Exceeded::Nodes,
             },
+            Reason::EndsInTrigger { region, then } => Sentence::EndsInCondition { region, then },
+            Reason::ConditionAvoided { trigger, target } => Sentence::ConditionAvoided { trigger, target },
         })
     }
 

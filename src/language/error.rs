@@ -124,8 +124,9 @@ pub enum LanguageError {
         /// What was needed, e.g. "a region".
         expected: String,
     },
-    /// A conditional order ("if you are in A then go to B"): not understood yet.
-    #[error("conditions such as \"{condition}\" (column {column}) are not understood yet: give the order itself{}", suggestion.as_ref().map(|s| format!(" (did you mean \"{s}\"?)")).unwrap_or_default())]
+    /// A conditional order the robot cannot follow: it senses only where it is, so it follows
+    /// "if you are in A then go to B" and "when you get to A, stay there", and nothing else.
+    #[error("i can follow only conditions on where i am with an order to go somewhere (\"if you are in A then go to B\"), not \"{condition}\" (column {column}): give the order itself{}", suggestion.as_ref().map(|s| format!(" (did you mean \"{s}\"?)")).unwrap_or_default())]
     Conditional {
         /// The condition as written ("if you are in kibo").
         condition: String,

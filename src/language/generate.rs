@@ -109,8 +109,9 @@ fn candidates(grammar: &Grammar, world: &World, symbol: &Symbol) -> Vec<String> 
             fill(&t.question.objects_in, &[("region", region(grammar, world, r))])
         }
         Symbol::Query(QueryKind::AreYouIn(r)) => fill(&t.question.are_you_in, &[("region", region(grammar, world, r))]),
-        // Not something the robot says: it states facts one at a time.
-        Symbol::DeclareAll(_) => Vec::new(),
+        // Not something the robot says: it states facts one at a time, and answers social
+        // talk with replies.
+        Symbol::DeclareAll(_) | Symbol::Social(_) => Vec::new(),
         Symbol::Declare(Fact { atom, holds }) => match atom {
             Atom::Connected(a, b) => fill(
                 if *holds {
@@ -155,6 +156,15 @@ fn candidates(grammar: &Grammar, world: &World, symbol: &Symbol) -> Vec<String> 
                 Command::AvoidAlways(r) => fill(&t.command.avoid_always, &[("region", region(grammar, world, r))]),
                 Command::Allow(r) => fill(&t.command.allow, &[("region", region(grammar, world, r))]),
                 Command::Stay(r) => fill(&t.command.stay, &[("region", region(grammar, world, r))]),
+                Command::Whenever { trigger, target } => fill(
+                    &t.command.whenever,
+                    &[
+                        ("trigger", region(grammar, world, trigger)),
+                        ("target", region(grammar, world, target)),
+                    ],
+                ),
+                Command::Forget(None) => t.command.forget.clone(),
+                Command::Forget(Some(r)) => fill(&t.command.forget_about, &[("region", region(grammar, world, r))]),
             }
         }
     }
@@ -226,6 +236,42 @@ pub enum Sentence<'a> {
     WillAlwaysAvoid(&'a str),
     /// A standing order to avoid a region is cancelled (`false`: there was none).
     Allowed(&'a str, bool),
+    /// A standing conditional order is noted: whenever the robot is in `trigger` it goes on
+    /// to `target`.
+    WillRespond {
+        /// The region the condition names.
+        trigger: &'a str,
+        /// Where the robot then goes.
+        target: &'a str,
+    },
+    /// Conditional orders were forgotten (how many; 0: there were none).
+    Forgotten(usize),
+    /// A conditional order sends the robot to a region the person said to avoid.
+    ConditionAvoided {
+        /// The region the condition names.
+        trigger: &'a str,
+        /// The avoided region it sends the robot to.
+        target: &'a str,
+    },
+    /// An order to avoid a region that a conditional order sends the robot to.
+    AvoidConditional {
+        /// The region to avoid.
+        region: &'a str,
+        /// The condition's region.
+        trigger: &'a str,
+    },
+    /// A command would end in a conditional order's region, which sends the robot on.
+    EndsInCondition {
+        /// Where the command would end.
+        region: &'a str,
+        /// Where the order sends the robot from there.
+        then: &'a str,
+    },
+    /// `:world`'s line of the conditional orders in force (each said back as an order that
+    /// parses to it).
+    Conditions(&'a [(String, String)]),
+    /// The answer to social talk.
+    Social(super::ground::Social),
     /// No connection between modules is known.
     NoConnectionsKnown,
     /// A pending question is dropped for a new command.
@@ -414,6 +460,40 @@ pub fn say(grammar: &Grammar, world: &World, sentence: &Sentence) -> String {
         Sentence::WillAlwaysAvoid(id) => r.will_always_avoid.replace("{region}", &reg(id)),
         Sentence::Allowed(id, true) => r.allowed.replace("{region}", &reg(id)),
         Sentence::Allowed(id, false) => r.not_avoided.replace("{region}", &reg(id)),
+        Sentence::WillRespond { trigger, target } => r
+            .will_respond
+            .replace("{region}", &reg(trigger))
+            .replace("{target}", &reg(target)),
+        Sentence::Forgotten(0) => r.nothing_to_forget.clone(),
+        Sentence::Forgotten(n) => r.forgotten.replace("{count}", &n.to_string()),
+        Sentence::ConditionAvoided { trigger, target } => r
+            .condition_avoided
+            .replace("{region}", &reg(trigger))
+            .replace("{target}", &reg(target)),
+        Sentence::AvoidConditional { region, trigger } => r
+            .avoid_conditional
+            .replace("{region}", &reg(region))
+            .replace("{target}", &reg(trigger)),
+        Sentence::EndsInCondition { region, then } => r
+            .ends_in_condition
+            .replace("{region}", &reg(region))
+            .replace("{target}", &reg(then)),
+        Sentence::Conditions(orders) => {
+            let said: Vec<String> = orders
+                .iter()
+                .filter_map(|(trigger, target)| {
+                    let c = Command::Whenever {
+                        trigger: trigger.clone(),
+                        target: target.clone(),
+                    };
+                    generate(grammar, world, &Symbol::Command(c)).ok()
+                })
+                .collect();
+            r.conditions.replace("{statement}", &said.join("; "))
+        }
+        Sentence::Social(super::ground::Social::Hello) => r.hello.clone(),
+        Sentence::Social(super::ground::Social::Thanks) => r.thanks.clone(),
+        Sentence::Social(super::ground::Social::Praise) => r.praise.clone(),
         Sentence::NoConnectionsKnown => r.no_connections_known.clone(),
         Sentence::DroppingQuestion => r.dropping_question.clone(),
         Sentence::NoQuestion => r.no_question.clone(),

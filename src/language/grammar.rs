@@ -117,6 +117,9 @@ pub(crate) struct Commands {
     pub stay: Vec<String>,
     pub avoid_always: Vec<String>,
     pub allow: Vec<String>,
+    pub whenever: Vec<String>,
+    pub forget: Vec<String>,
+    pub forget_about: Vec<String>,
     pub visit_conjunction: String,
     pub patrol_conjunction: String,
 }
@@ -181,6 +184,16 @@ pub(crate) struct Replies {
     pub too_many_possibilities: String,
     pub out_of_nodes: String,
     pub out_of_time: String,
+    pub will_respond: String,
+    pub forgotten: String,
+    pub nothing_to_forget: String,
+    pub condition_avoided: String,
+    pub avoid_conditional: String,
+    pub ends_in_condition: String,
+    pub conditions: String,
+    pub hello: String,
+    pub thanks: String,
+    pub praise: String,
 }
 
 #[derive(Debug, Clone, Deserialize)]

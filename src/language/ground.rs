@@ -34,6 +34,29 @@ pub enum Command {
     Allow(String),
     /// "stay in A": reach the region (id) and remain there.
     Stay(String),
+    /// "if you are in A then go to B", "whenever you get to A, go to B": a standing order,
+    /// in every command until forgotten: each time the robot is in `trigger` it goes on to
+    /// `target` (region ids, different).
+    Whenever {
+        /// The region the condition names.
+        trigger: String,
+        /// Where the robot then goes.
+        target: String,
+    },
+    /// "forget the conditions" (`None`: every conditional order), "forget the condition
+    /// about A" (those that name the region).
+    Forget(Option<String>),
+}
+
+/// A social remark: answered in a word, never an error.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Social {
+    /// "hello", "hi".
+    Hello,
+    /// "thanks", "thank you".
+    Thanks,
+    /// "good job", "well done".
+    Praise,
 }
 
 /// A question the human asks the robot.
@@ -76,6 +99,8 @@ pub enum Symbol {
     /// A yes/no question about an atom: "is the kibo capsule connected to the columbus
     /// capsule?" (what the robot asks; it parses so that generated questions can be checked).
     Ask(Atom),
+    /// "hello", "thanks", "good job".
+    Social(Social),
 }
 
 impl Symbol {
@@ -86,7 +111,7 @@ impl Symbol {
             Symbol::DeclareAll(fs) => fs.first().map(|f| f.atom.category()),
             Symbol::Ask(a) => Some(a.category()),
             Symbol::Command(_) => Some(Category::Action),
-            Symbol::Answer(_) | Symbol::Unsure | Symbol::Query(_) => None,
+            Symbol::Answer(_) | Symbol::Unsure | Symbol::Query(_) | Symbol::Social(_) => None,
         }
     }
 }
@@ -124,7 +149,9 @@ fn has_class(t: &ParseTree, class: &str) -> bool {
             .any(|c| find_word(c, &[class]).is_some())
 }
 
-const VERBS: &[&str] = &["goto", "enter", "carry", "visit", "patrol", "avoid", "stay", "unavoid"];
+const VERBS: &[&str] = &[
+    "goto", "enter", "carry", "visit", "patrol", "avoid", "stay", "unavoid", "forget",
+];
 
 impl Grounder<'_> {
     fn text(&self, t: &ParseTree) -> String {
@@ -144,7 +171,17 @@ impl Grounder<'_> {
         let kids = s.children();
         match children_labels(s).as_slice() {
             ["VP"] => Ok(self.command(&kids[0])?.into_iter().map(Symbol::Command).collect()),
-            ["SBAR"] => Err(self.conditional(&kids[0])),
+            ["SBAR"] => self.conditional(&kids[0]).map(|c| vec![Symbol::Command(c)]),
+            ["SOC"] => {
+                let kind = if find_word(&kids[0], &["hello"]).is_some() {
+                    Social::Hello
+                } else if find_word(&kids[0], &["thanks"]).is_some() {
+                    Social::Thanks
+                } else {
+                    Social::Praise
+                };
+                Ok(vec![Symbol::Social(kind)])
+            }
             ["EX", "NP"] => {
                 let holds = find_word(s, &["hatch"]).is_some();
                 match self.targets(&kids[1])?.as_slice() {
@@ -159,10 +196,48 @@ impl Grounder<'_> {
         }
     }
 
-    /// A conditional order is not understood yet: the error names the condition and offers
-    /// the order without it where that is a sentence on its own.
-    fn conditional(&self, sbar: &ParseTree) -> LanguageError {
+    /// A conditional order. The robot senses only its own region, so a condition is "you
+    /// are in A" or "you get to A": with "go to B" it is a standing order
+    /// ([`Command::Whenever`]); "when you get to A, stay there" is staying in A (and "if you
+    /// are in A, stay there" too, where the robot is in A). Anything else is refused, naming
+    /// the condition and offering the order without it where that is a sentence on its own.
+    fn conditional(&self, sbar: &ParseTree) -> Result<Command, LanguageError> {
         let kids = sbar.children();
+        let clause = kids.iter().find(|c| c.label() == "S");
+        let order = kids.iter().find(|c| c.label() == "VP");
+        // "you are in A", "you get to A", "you reach A" (not "the laptop is in A").
+        let place = clause.filter(|c| find_word(c, &["you"]).is_some()).and_then(|c| {
+            find_child(c, "PP")
+                .and_then(|pp| find_child(pp, "NP"))
+                .or_else(|| find_child(c, "NP"))
+        });
+        let arriving = clause.is_some_and(|c| find_word(c, &["goto", "enter"]).is_some());
+        if let (Some(np), Some(vp)) = (place, order) {
+            let trigger = match self.single(np)? {
+                Target::Region(r) => r,
+                Target::Object(_) => return Err(self.ungroundable(np, "a region, not an object")),
+            };
+            let stay_there = find_word(vp, &["there"]).is_some() && find_word(vp, &["stay"]).is_some();
+            let here = self.world.robot_region() == Some(trigger.as_str());
+            match self.command(vp) {
+                _ if stay_there && (arriving || here) => return Ok(Command::Stay(trigger)),
+                Ok(cs) => match cs.as_slice() {
+                    [Command::GoTo(Target::Region(target))] if *target != trigger => {
+                        return Ok(Command::Whenever {
+                            trigger,
+                            target: target.clone(),
+                        });
+                    }
+                    [Command::GoTo(Target::Region(_))] => {
+                        return Err(self.ungroundable(vp, "a region other than the one the condition names"));
+                    }
+                    [Command::Stay(r)] if *r == trigger && (arriving || here) => return Ok(Command::Stay(trigger)),
+                    _ => {}
+                },
+                Err(e @ LanguageError::NotInWorld { .. }) => return Err(e),
+                Err(_) => {}
+            }
+        }
         let condition = kids
             .iter()
             .take_while(|c| c.label() != "VP")
@@ -170,23 +245,16 @@ impl Grounder<'_> {
             .map(|c| self.text(c))
             .collect::<Vec<_>>()
             .join(" ");
-        let order = kids.iter().find(|c| c.label() == "VP");
-        // "when you get to A, stay there": "stay in A".
-        let place = kids
-            .iter()
-            .find(|c| c.label() == "S")
-            .and_then(|c| find_child(c, "PP"))
-            .and_then(|pp| find_child(pp, "NP"));
         let alone = match order {
             Some(vp) if self.command(vp).is_ok() => Some(self.text(vp)),
             Some(vp) if find_word(vp, &["there"]).is_some() => place.map(|np| format!("stay in {}", self.text(np))),
             _ => None,
         };
-        LanguageError::Conditional {
+        Err(LanguageError::Conditional {
             condition,
             column: sbar.span().column,
             suggestion: alone,
-        }
+        })
     }
 
     fn sentence_one(&self, s: &ParseTree) -> Result<Symbol, LanguageError> {
@@ -392,6 +460,27 @@ impl Grounder<'_> {
                 None => Target::Region(home.to_string()),
             };
             return Ok(vec![Command::GoTo(target)]);
+        }
+        // "forget the conditions", "forget the condition about A".
+        if verb.class == "forget" {
+            let Some(np) = find_child(vp, "NP") else {
+                return Ok(vec![Command::Forget(None)]);
+            };
+            return self
+                .targets(np)?
+                .into_iter()
+                .map(|t| match t {
+                    Target::Region(r) => Ok(Command::Forget(Some(r))),
+                    Target::Object(_) => Err(self.ungroundable(np, "a region")),
+                })
+                .collect::<Result<Vec<_>, _>>()
+                .and_then(|cs| {
+                    if cs.len() > 1 && !self.many {
+                        Err(self.ungroundable(np, "one region"))
+                    } else {
+                        Ok(cs)
+                    }
+                });
         }
         // "fetch the laptop": the robot carries nothing; it can go there.
         if verb.class == "carry" {

@@ -19,7 +19,7 @@ pub use generate::{
     Sentence, describe_location, generate, generate_question, generate_statement, say, try_generate_question,
 };
 pub use grammar::Grammar;
-pub use ground::{Command, QueryKind, Symbol, Target};
+pub use ground::{Command, QueryKind, Social, Symbol, Target};
 pub use parse::{ParseTree, Word, parse, parse_all};
 pub use tokens::{MAX_WORDS, Span, Token, tokenize};
 

@@ -27,7 +27,7 @@ mod search;
 use crate::gr1::{self, Options, Outcome, Semantics};
 use crate::language::{Command, Target};
 use crate::spec::Spec;
-use crate::spec::robot::{self, Goal};
+use crate::spec::robot::{self, Goal, Response};
 use crate::world::{Atom, Fact, Knowledge, World};
 use route::{Graph, Shape, Stop};
 
@@ -41,6 +41,8 @@ pub struct Task {
     /// Facts the person was asked about and could not tell ("i don't know"): repair looks
     /// for a way that does not depend on them.
     pub undecided: Vec<Atom>,
+    /// Standing conditional orders in force ("whenever you are in A, go to B").
+    pub respond: Vec<Response>,
 }
 
 impl Task {
@@ -50,6 +52,7 @@ impl Task {
             command,
             avoid: Vec::new(),
             undecided: Vec::new(),
+            respond: Vec::new(),
         }
     }
 }
@@ -87,14 +90,17 @@ pub fn goal(world: &World, command: &Command) -> Goal {
         Command::Visit(ts) => Goal::Sequence(ts.iter().map(|t| target_regions(world, t)).collect()),
         Command::Patrol(ts) => Goal::Patrol(ts.iter().flat_map(|t| target_regions(world, t)).collect()),
         Command::Stay(r) => Goal::Stay(r.clone()),
-        // Not goals (the dialogue keeps them as avoid lists); the closest spec is staying.
+        // Not goals (the dialogue keeps them as avoid lists and standing orders); the closest
+        // spec is staying.
         Command::Avoid(r) | Command::AvoidAlways(r) | Command::Allow(r) => Goal::Stay(r.clone()),
+        Command::Whenever { target, .. } => Goal::Stay(target.clone()),
+        Command::Forget(_) => Goal::Reach(Vec::new()),
     }
 }
 
 /// The specification of `task` in `world`, robot in `start`.
 pub fn spec_for(world: &World, start: &str, task: &Task) -> Spec {
-    robot::generate(world, start, &goal(world, &task.command), &task.avoid)
+    robot::generate(world, start, &goal(world, &task.command), &task.avoid, &task.respond)
 }
 
 /// Whether `task` is realizable in `world`.
@@ -173,6 +179,21 @@ pub enum Reason {
     },
     /// The solver ran out of its node or time budget.
     Budget(gr1::Exceeded),
+    /// The command ends in a region where a standing conditional order sends the robot on.
+    EndsInTrigger {
+        /// Where the command would end (the order's trigger).
+        region: String,
+        /// Where the order sends the robot from there.
+        then: String,
+    },
+    /// The robot is in a conditional order's trigger, so it owes a visit to its target, and
+    /// the person said to avoid that target.
+    ConditionAvoided {
+        /// The order's trigger.
+        trigger: String,
+        /// The avoided target.
+        target: String,
+    },
 }
 
 /// Which repair engine [`diagnose`] uses.
@@ -294,6 +315,7 @@ pub struct SpecKey {
     start: String,
     goal: Goal,
     avoid: Vec<String>,
+    respond: Vec<Response>,
 }
 
 impl SpecKey {
@@ -304,6 +326,7 @@ impl SpecKey {
             start: start.to_string(),
             goal: goal(world, &task.command),
             avoid: task.avoid.clone(),
+            respond: task.respond.clone(),
         }
     }
 }
@@ -501,18 +524,17 @@ impl Problem {
                 }
             }
         };
-        let (stops, stop_targets): (Vec<Stop>, Vec<Vec<String>>) = match &task.command {
-            Command::Stay(r) | Command::Avoid(r) | Command::AvoidAlways(r) | Command::Allow(r) => {
-                let (s, n) = stop(&Target::Region(r.clone()))?;
-                (vec![s], vec![n])
-            }
-            c => targets_of(c)
-                .into_iter()
-                .map(stop)
-                .collect::<Option<Vec<_>>>()?
-                .into_iter()
-                .unzip(),
+        let named: Vec<(Stop, Vec<String>)> = match &task.command {
+            Command::Stay(r)
+            | Command::Avoid(r)
+            | Command::AvoidAlways(r)
+            | Command::Allow(r)
+            | Command::Whenever { target: r, .. } => vec![stop(&Target::Region(r.clone()))?],
+            Command::Forget(_) => vec![stop(&Target::Region(start.to_string()))?],
+            c => targets_of(c).into_iter().map(stop).collect::<Option<Vec<_>>>()?,
         };
+        let (stops, stop_targets): (Vec<Stop>, Vec<Vec<String>>) =
+            with_responses(named, start, &task.respond, &ix).into_iter().unzip();
         let shape = match &task.command {
             Command::Patrol(_) => Shape::All(stops),
             _ => Shape::Ordered(stops),
@@ -564,6 +586,75 @@ impl Problem {
         }
         None
     }
+}
+
+/// The route relaxation of standing conditional orders (a guide: synthesis verifies the
+/// candidate): the robot owes a visit to a response's target after every stop that is its
+/// trigger alone, and first of all when it starts there; the target is inserted as a stop
+/// right after (chains of responses followed a bounded number of times). Each stop comes
+/// with its target region ids.
+fn with_responses(
+    stops: Vec<(Stop, Vec<String>)>,
+    start: &str,
+    respond: &[Response],
+    ix: &dyn Fn(&str) -> Option<usize>,
+) -> Vec<(Stop, Vec<String>)> {
+    if respond.is_empty() {
+        return stops;
+    }
+    let owed_after = |at: &str| -> Vec<(Stop, Vec<String>)> {
+        respond
+            .iter()
+            .filter(|r| r.trigger == at)
+            .filter_map(|r| Some((vec![(ix(&r.target)?, None)], vec![r.target.clone()])))
+            .collect()
+    };
+    let mut out = owed_after(start);
+    out.extend(stops);
+    let (mut k, mut inserted) = (0, 0);
+    while k < out.len() && inserted <= 4 * respond.len() {
+        if let [one] = out[k].1.as_slice() {
+            let more: Vec<_> = owed_after(one)
+                .into_iter()
+                .filter(|s| out.get(k + 1) != Some(s))
+                .collect();
+            inserted += more.len();
+            for (j, s) in more.into_iter().enumerate() {
+                out.insert(k + 1 + j, s);
+            }
+        }
+        k += 1;
+    }
+    out
+}
+
+/// A command that ends in a conditional order's trigger (the order sends the robot on from
+/// there: it cannot end there), or a start in a trigger whose target is avoided: refused
+/// before any synthesis.
+fn conflicting_response(start: &str, task: &Task) -> Option<Reason> {
+    let end = match &task.command {
+        Command::Stay(r) | Command::GoTo(Target::Region(r)) => Some(r),
+        Command::Visit(ts) => match ts.last() {
+            Some(Target::Region(r)) => Some(r),
+            _ => None,
+        },
+        _ => None,
+    };
+    for resp in &task.respond {
+        if end == Some(&resp.trigger) {
+            return Some(Reason::EndsInTrigger {
+                region: resp.trigger.clone(),
+                then: resp.target.clone(),
+            });
+        }
+        if resp.trigger == start && task.avoid.contains(&resp.target) {
+            return Some(Reason::ConditionAvoided {
+                trigger: resp.trigger.clone(),
+                target: resp.target.clone(),
+            });
+        }
+    }
+    None
 }
 
 /// A region the command names that the person said to avoid: a contradiction, refused
@@ -631,6 +722,9 @@ fn diagnose_inner(
 ) -> Result<Diagnosis, gr1::Exceeded> {
     if let Some(target) = avoided_target(task) {
         return Ok(Diagnosis::Hopeless(Reason::TargetAvoided { target }));
+    }
+    if let Some(why) = conflicting_response(start, task) {
+        return Ok(Diagnosis::Hopeless(why));
     }
     if let Some(s) = memory.take_if(&SpecKey::new(world, start, task)) {
         return Ok(Diagnosis::Realizable(Box::new(s)));

@@ -2,8 +2,10 @@
 //! "Kripke structure to slugs" step).
 //!
 //! Propositions: inputs `in_<region>` (the region the robot is sensed in, exactly one true),
-//! outputs `go_<region>` (the move it commands, exactly one true), and for sequenced visits
-//! one memory output `seen_<k>` per intermediate target.
+//! outputs `go_<region>` (the move it commands, exactly one true), for sequenced visits
+//! one memory output `seen_<k>` per intermediate target, and for each standing conditional
+//! order ("whenever you are in A, go to B", a [`Response`]) one memory output `owe_<k>`: the
+//! robot has been in A and not yet in B since.
 //!
 //! - `[ENV_INIT]`: the robot is in its current region. `[SYS_INIT]`: it commands to stay
 //!   there, no visit remembered.
@@ -14,7 +16,10 @@
 //!   region before the next one; avoided regions are never commanded; memory outputs record
 //!   visits.
 //! - `[ENV_LIVENESS]`: every commanded move eventually completes.
-//! - `[SYS_LIVENESS]`: the command's goals.
+//! - `[SYS_LIVENESS]`: the command's goals; a goal that ends (reach, stay, the last stop of a
+//!   visit) holds only with nothing owed (`¬owe_k` for every response); a patrol has one more
+//!   goal per response, `¬owe_k`. Together with `owe_k' ↔ (owe_k ∨ in_A') ∧ ¬in_B'` this is
+//!   `□(in_A → ◇ in_B)`, and a run that ends owes nothing.
 //!
 //! Synthesis as in the paper with slugs: `--sysInitRoboticsSemantics` (the standard GR(1)
 //! strategy; see `repair::solver_options` for why not `--cooperativeGR1Strategy`).
@@ -33,6 +38,21 @@ pub enum Goal {
     Patrol(Vec<String>),
     /// Remain in (or get to and remain in) the region.
     Stay(String),
+}
+
+/// A standing conditional order: whenever the robot is in `trigger` it goes on to `target`
+/// (`□(in_trigger → ◇ in_target)`; the robot's own region is the only thing it senses).
+#[derive(Clone, Debug, PartialEq, Eq, Hash)]
+pub struct Response {
+    /// The region whose being sensed starts the obligation.
+    pub trigger: String,
+    /// The region that discharges it.
+    pub target: String,
+}
+
+/// The memory output of the `k`-th response: owed a visit to its target.
+pub fn owed(k: usize) -> String {
+    format!("owe_{k}")
 }
 
 /// The input proposition of a region.
@@ -69,9 +89,9 @@ fn in_any(regions: &[String], next: bool) -> Expr {
     }))
 }
 
-/// Builds the specification for `goal` in `world`, with the robot in `start` and the regions
-/// in `avoid` forbidden.
-pub fn generate(world: &World, start: &str, goal: &Goal, avoid: &[String]) -> Spec {
+/// Builds the specification for `goal` in `world`, with the robot in `start`, the regions
+/// in `avoid` forbidden and the standing conditional orders `responses` in force.
+pub fn generate(world: &World, start: &str, goal: &Goal, avoid: &[String], responses: &[Response]) -> Spec {
     let regions: Vec<String> = world.regions().iter().map(|r| r.id.clone()).collect();
     let ins: Vec<String> = regions.iter().map(|r| input(r)).collect();
     let outs: Vec<String> = regions.iter().map(|r| output(r)).collect();
@@ -140,12 +160,34 @@ pub fn generate(world: &World, start: &str, goal: &Goal, avoid: &[String]) -> Sp
         }
     }
 
+    // Standing conditional orders: owe_k is set when the robot is sensed in the trigger and
+    // cleared when it is sensed in the target (in the start region it is owed at once).
+    let mut nothing_owed = Vec::new();
+    for (k, resp) in responses.iter().enumerate() {
+        let name = owed(k);
+        spec.outputs.push(name.clone());
+        let owes = Expr::var(name.clone());
+        spec.sys_init.push(if resp.trigger == start && resp.target != start {
+            owes.clone()
+        } else {
+            owes.clone().not()
+        });
+        let becomes = owes
+            .clone()
+            .or(Expr::next(input(&resp.trigger)))
+            .and(Expr::next(input(&resp.target)).not());
+        spec.sys_trans.push(Expr::next(name).iff(becomes));
+        nothing_owed.push(owes.not());
+    }
+    // A goal that ends holds only with nothing owed.
+    let settled = |g: Expr| Expr::all(std::iter::once(g).chain(nothing_owed.iter().cloned()));
+
     match goal {
         Goal::Reach(targets) => {
-            spec.sys_liveness.push(arrived(targets));
+            spec.sys_liveness.push(settled(arrived(targets)));
         }
         Goal::Stay(r) => {
-            spec.sys_liveness.push(arrived(std::slice::from_ref(r)));
+            spec.sys_liveness.push(settled(arrived(std::slice::from_ref(r))));
             spec.sys_trans.push(
                 Expr::var(input(r))
                     .and(Expr::var(output(r)))
@@ -156,6 +198,7 @@ pub fn generate(world: &World, start: &str, goal: &Goal, avoid: &[String]) -> Sp
             for r in rs {
                 spec.sys_liveness.push(Expr::var(input(r)));
             }
+            spec.sys_liveness.extend(nothing_owed);
         }
         Goal::Sequence(stops) => {
             // seen_k: stops 0..=k have been visited in order; the goal is the last stop
@@ -178,11 +221,11 @@ pub fn generate(world: &World, start: &str, goal: &Goal, avoid: &[String]) -> Sp
                 spec.sys_trans.push(Expr::next(name.clone()).iff(becomes));
                 seen = Expr::var(name);
             }
-            spec.sys_liveness.push(if before.is_empty() {
+            spec.sys_liveness.push(settled(if before.is_empty() {
                 arrived(last)
             } else {
                 arrived(last).and(seen)
-            });
+            }));
         }
     }
     spec
