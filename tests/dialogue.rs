@@ -337,6 +337,36 @@ fn iss_dialogues() {
                 "yes, the harmony capsule is connected to the destiny capsule",
             ],
         ),
+        // Standing conditional orders: said back in `:world`, followed by every command (the
+        // route to the lab keeps out of harmony, which would send the robot on to columbus),
+        // contradictions said before synthesis, forgotten on request; social talk.
+        (
+            "iss_conditional",
+            "kibo",
+            &[
+                "hello",
+                "the kibo capsule is connected to the harmony capsule",
+                "the harmony capsule is connected to the destiny capsule",
+                "kibo is connected to columbus",
+                "if you are in harmony then go to columbus",
+                ":world",
+                "go to the lab",
+                "yes",
+                "go to harmony",
+                "always avoid columbus",
+                "go to kibo",
+                "patrol kibo and node 2",
+                "stop",
+                "forget the condition about columbus",
+                "always avoid columbus",
+                "whenever you are in kibo, go to columbus",
+                "go to node 2 whenever you get to the lab",
+                "forget the conditions",
+                "when you get to node 2, stay there",
+                "if the laptop is in kibo then go to kibo",
+                "thanks, good job",
+            ],
+        ),
         // Issue 16's operator forms: questions about the robot and the known ways, standing
         // and one-shot orders about several regions, "stay here", stop words from the lexicon.
         (

@@ -104,3 +104,92 @@ fn counterstrategy_format() {
     };
     snap("counterstrategy_e2", &solved.counterstrategy().unwrap().to_slugs_text());
 }
+
+/// One conditional case: (snapshot name, known connections, start, command, the standing
+/// conditional orders (trigger, target), realizable).
+type Conditional<'a> = (
+    &'a str,
+    &'a [(&'a str, &'a str)],
+    &'a str,
+    Command,
+    &'a [(&'a str, &'a str)],
+    bool,
+);
+
+/// Data-driven: specs with standing conditional orders ("whenever you are in A, go to B":
+/// one `owe_k` memory output each) in the paper's world, their verdicts, and a check of each
+/// realizable one's strategy by the explicit checker. The verdicts are the reference slugs'
+/// (a188d83, `--sysInitRoboticsSemantics` on the snapshots' slugsin, session 10).
+#[test]
+fn conditional_specs() {
+    use specrepair::spec::robot::Response;
+    let r = |x: &str| Target::Region(x.into());
+    let cases: Vec<Conditional> = vec![
+        // From columbus to kibo, but harmony (on the only way) sends the robot back to
+        // columbus: it never gets through.
+        (
+            "spec_conditional_unrealizable",
+            &[("kibo", "harmony"), ("harmony", "columbus")],
+            "columbus",
+            Command::GoTo(r("kibo")),
+            &[("harmony", "columbus")],
+            false,
+        ),
+        // With kibo–columbus the robot flies around harmony.
+        (
+            "spec_conditional_repaired",
+            &[("kibo", "harmony"), ("harmony", "columbus"), ("kibo", "columbus")],
+            "columbus",
+            Command::GoTo(r("kibo")),
+            &[("harmony", "columbus")],
+            true,
+        ),
+        // A patrol through the trigger: each lap goes on to columbus (¬owe_0 is a goal).
+        (
+            "spec_conditional_patrol",
+            &[("kibo", "harmony"), ("harmony", "columbus")],
+            "kibo",
+            Command::Patrol(vec![r("kibo"), r("harmony")]),
+            &[("harmony", "columbus")],
+            true,
+        ),
+        // Starting in the trigger: the visit is owed at once, then the goal.
+        (
+            "spec_conditional_start_in_trigger",
+            &[("kibo", "harmony"), ("harmony", "columbus")],
+            "kibo",
+            Command::GoTo(r("harmony")),
+            &[("kibo", "columbus")],
+            true,
+        ),
+    ];
+    let opts = repair::solver_options();
+    for (name, facts, start, command, orders, realizable) in cases {
+        let task = Task {
+            respond: orders
+                .iter()
+                .map(|(a, b)| Response {
+                    trigger: a.to_string(),
+                    target: b.to_string(),
+                })
+                .collect(),
+            ..Task::new(command)
+        };
+        let s = repair::spec_for(&paper_world(facts), start, &task);
+        let text = slugsin::write(&s);
+        assert_eq!(slugsin::parse(&text).unwrap(), s);
+        match gr1::synthesize(&s, &opts) {
+            Outcome::Realizable(solved) => {
+                assert!(realizable, "{name}: realizable");
+                let st = solved.strategy().unwrap();
+                gr1::explicit::Explicit::new(&s)
+                    .unwrap()
+                    .check(&st, gr1::Semantics::Robotics)
+                    .unwrap();
+            }
+            Outcome::Unrealizable(_) => assert!(!realizable, "{name}: unrealizable"),
+            Outcome::BudgetExceeded { .. } => panic!("{name}: budget"),
+        }
+        snap(name, &format!("# realizable: {realizable}\n{text}"));
+    }
+}
