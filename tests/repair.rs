@@ -666,3 +666,77 @@ fn geometric_prior_asks_less_on_generated_stations() {
         assert!(g <= d && d < n, "seed {seed}: geometric {g}, distance {d}, none {n}");
     }
 }
+
+/// Standing conditional orders: a command that would end in a trigger (a region, or every
+/// region its object is known to be in) and a start in a trigger whose target is avoided are
+/// refused before any synthesis; otherwise the order shapes the route (the paper's world:
+/// from columbus to kibo past harmony, which sends the robot back to columbus, needs
+/// kibo–columbus).
+#[test]
+fn conditional_orders() {
+    use specrepair::spec::robot::Response;
+    let paper = with(
+        world("kibo-harmony-columbus"),
+        &[("kibo", "harmony", true), ("harmony", "columbus", true)],
+    );
+    let when = |task: Task, a: &str, b: &str| Task {
+        respond: vec![Response {
+            trigger: a.into(),
+            target: b.into(),
+        }],
+        ..task
+    };
+    let cfg = Config::default();
+    let cases: Vec<(&str, &str, Task, Result<Vec<&str>, &str>)> = vec![
+        (
+            "around the trigger",
+            "columbus",
+            when(go("kibo"), "harmony", "columbus"),
+            Ok(vec!["kibo-columbus"]),
+        ),
+        (
+            "ends in the trigger",
+            "columbus",
+            when(go("harmony"), "harmony", "kibo"),
+            Err("EndsInTrigger { region: \"harmony\", then: \"kibo\" }"),
+        ),
+        (
+            "stays in the trigger",
+            "kibo",
+            when(Task::new(Command::Stay("kibo".into())), "kibo", "columbus"),
+            Err("EndsInTrigger { region: \"kibo\", then: \"columbus\" }"),
+        ),
+        (
+            "starts in the trigger, target avoided",
+            "kibo",
+            Task {
+                avoid: vec!["columbus".into()],
+                ..when(go("harmony"), "kibo", "columbus")
+            },
+            Err("ConditionAvoided { trigger: \"kibo\", target: \"columbus\" }"),
+        ),
+        (
+            "starts in the trigger",
+            "kibo",
+            when(go("harmony"), "kibo", "columbus"),
+            Err("realizable"),
+        ),
+    ];
+    for (name, start, task, expected) in cases {
+        let got = outcome(&diagnose(&paper, start, &task, &cfg));
+        let expected = expected.map(|v| v.into_iter().map(String::from).collect::<Vec<_>>());
+        assert_eq!(got, expected.map_err(String::from), "{name}");
+    }
+    // An object known only in a trigger region.
+    let mut w = world("iss");
+    w.add_fact(&Atom::object_in("laptop", "cupola").holds()).unwrap();
+    let task = when(
+        Task::new(Command::GoTo(Target::Object("laptop".into()))),
+        "cupola",
+        "unity",
+    );
+    assert_eq!(
+        outcome(&diagnose(&w, "kibo", &task, &cfg)),
+        Err("EndsInTrigger { region: \"cupola\", then: \"unity\" }".to_string())
+    );
+}

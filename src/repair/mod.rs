@@ -631,22 +631,25 @@ fn with_responses(
 /// A command that ends in a conditional order's trigger (the order sends the robot on from
 /// there: it cannot end there), or a start in a trigger whose target is avoided: refused
 /// before any synthesis.
-fn conflicting_response(start: &str, task: &Task) -> Option<Reason> {
-    let end = match &task.command {
-        Command::Stay(r) | Command::GoTo(Target::Region(r)) => Some(r),
-        Command::Visit(ts) => match ts.last() {
-            Some(Target::Region(r)) => Some(r),
-            _ => None,
-        },
-        _ => None,
+fn conflicting_response(world: &World, start: &str, task: &Task) -> Option<Reason> {
+    // Where the command may end: a region, or the regions an object is known to be in.
+    let ends: Vec<String> = match &task.command {
+        Command::Stay(r) => vec![r.clone()],
+        Command::GoTo(t) => target_regions(world, t),
+        Command::Visit(ts) => ts.last().map(|t| target_regions(world, t)).unwrap_or_default(),
+        _ => Vec::new(),
     };
+    let triggers = |r: &String| task.respond.iter().find(|c| c.trigger == *r);
+    if let Some(first) = ends.first()
+        && let Some(resp) = triggers(first)
+        && ends.iter().all(|r| triggers(r).is_some())
+    {
+        return Some(Reason::EndsInTrigger {
+            region: first.clone(),
+            then: resp.target.clone(),
+        });
+    }
     for resp in &task.respond {
-        if end == Some(&resp.trigger) {
-            return Some(Reason::EndsInTrigger {
-                region: resp.trigger.clone(),
-                then: resp.target.clone(),
-            });
-        }
         if resp.trigger == start && task.avoid.contains(&resp.target) {
             return Some(Reason::ConditionAvoided {
                 trigger: resp.trigger.clone(),
@@ -723,7 +726,7 @@ fn diagnose_inner(
     if let Some(target) = avoided_target(task) {
         return Ok(Diagnosis::Hopeless(Reason::TargetAvoided { target }));
     }
-    if let Some(why) = conflicting_response(start, task) {
+    if let Some(why) = conflicting_response(world, start, task) {
         return Ok(Diagnosis::Hopeless(why));
     }
     if let Some(s) = memory.take_if(&SpecKey::new(world, start, task)) {
