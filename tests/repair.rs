@@ -687,7 +687,8 @@ fn conditional_orders() {
         ..task
     };
     let cfg = Config::default();
-    let cases: Vec<(&str, &str, Task, Result<Vec<&str>, &str>)> = vec![
+    type Case<'a> = (&'a str, &'a str, Task, Result<Vec<&'a str>, &'a str>);
+    let cases: Vec<Case> = vec![
         (
             "around the trigger",
             "columbus",
