@@ -7,12 +7,13 @@
 use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use specrepair::adapters::builtin::BuiltinSim;
 use specrepair::adapters::pybullet::{PyBulletConfig, PyBulletSim, station_keepin_boxes};
-use specrepair::adapters::{NOZZLES, Simulator};
 use specrepair::sim::RigidState;
+use specrepair::sim::builtin::BuiltinSim;
+use specrepair::sim::propulsion::NOZZLES;
 use specrepair::sim::propulsion::Propulsion;
 use specrepair::sim::robot::RobotModel;
+use specrepair::sim::simulator::Simulator;
 use specrepair::sim::station::Station;
 
 /// Control period, 62.5 Hz (NASA astrobee/config/hw/pmc_actuator.config).

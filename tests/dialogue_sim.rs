@@ -187,7 +187,7 @@ fn missing_python_is_reported() {
 /// a fresh plant from the factory.
 #[test]
 fn dead_plant_is_replaced_on_next_command() {
-    use specrepair::dialogue::PlantFactory;
+    use specrepair::executor::PlantFactory;
     use specrepair::executor::{ExecError, Plant};
     struct Flaky {
         at: String,
@@ -238,7 +238,7 @@ fn dead_plant_is_replaced_on_next_command() {
 /// plant that records its calls, on E1 and E2.
 #[test]
 fn moves_know_the_next_region_and_the_run_ends_settled() {
-    use specrepair::dialogue::PlantFactory;
+    use specrepair::executor::PlantFactory;
     use specrepair::executor::{ExecError, Plant};
     use std::sync::{Arc, Mutex};
     type Log = Arc<Mutex<Vec<String>>>;

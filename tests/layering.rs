@@ -28,15 +28,10 @@ const ARROWS: &[(&str, &[&str])] = &[
     ("world", &[]),
 ];
 
-/// Arrows the code has that the design does not want (ARCHITECTURE.md, "Known exceptions").
-const KNOWN_EXCEPTIONS: &[(&str, &str)] = &[
-    // The simulator plant factory implements `dialogue::PlantFactory`.
-    ("adapters", "dialogue"),
-    // The nozzle count lives with the simulator trait.
-    ("sim", "adapters"),
-    // `executor::physical` flies a `Simulator` and builds the built-in one.
-    ("executor", "adapters"),
-];
+/// Arrows the code has that the design does not want (ARCHITECTURE.md, "Module arrows").
+/// None today: plant ownership moved to `executor` (`PlantFactory`), the `Simulator` trait, the
+/// built-in simulator and `NOZZLES` to `sim`.
+const KNOWN_EXCEPTIONS: &[(&str, &str)] = &[];
 
 /// Modules that do no IO: no files, sockets, processes or async runtime.
 const NO_IO: &[&str] = &["dialogue", "repair", "gr1", "spec"];

@@ -7,13 +7,14 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use nalgebra::{Matrix3, UnitQuaternion, Vector3, Vector6};
-use specrepair::adapters::builtin::BuiltinSim;
 use specrepair::adapters::pybullet::{PyBulletConfig, PyBulletSim, station_keepin_boxes};
-use specrepair::adapters::{NOZZLES, SimError, Simulator};
 use specrepair::sim::RigidState;
 use specrepair::sim::allocation::{nasa_fam_unclamped, pseudo_inverse};
+use specrepair::sim::builtin::BuiltinSim;
+use specrepair::sim::propulsion::NOZZLES;
 use specrepair::sim::propulsion::Propulsion;
 use specrepair::sim::robot::RobotModel;
+use specrepair::sim::simulator::{SimError, Simulator};
 use specrepair::sim::station::{Aabb, Station};
 
 // Flight mass properties, numbers from NASA Astrobee flight software (Apache-2.0),

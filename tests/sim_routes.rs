@@ -16,7 +16,7 @@ struct RouteReport {
 /// Flies `route[0] -> route[1] -> ...` as the executor does: each move told where the robot
 /// goes next (hatch to hatch), then settles at the goal. Checks the invariants on every tick
 /// and that the robot ends at rest at the goal point, within the flight mode's tolerance.
-fn fly(route: &[&str]) -> (PhysicalPlant<specrepair::adapters::builtin::BuiltinSim>, RouteReport) {
+fn fly(route: &[&str]) -> (PhysicalPlant<specrepair::sim::builtin::BuiltinSim>, RouteReport) {
     let mut plant = PhysicalPlant::builtin(route[0], PhysicalConfig::default()).unwrap();
     let mut results = Vec::new();
     for (k, target) in route.iter().enumerate().skip(1) {
@@ -86,7 +86,7 @@ fn keepin_margin(st: &specrepair::sim::station::Station, p: &nalgebra::Vector3<f
     r
 }
 
-fn check_invariants(plant: &PhysicalPlant<specrepair::adapters::builtin::BuiltinSim>) {
+fn check_invariants(plant: &PhysicalPlant<specrepair::sim::builtin::BuiltinSim>) {
     let st = plant.station();
     let lim = plant.limits();
     for row in plant.trajectory() {

@@ -1,61 +1,12 @@
-//! Simulator adapters: the [`Simulator`] trait that the executor flies, with the built-in
-//! dynamics simulator and the out-of-process PyBullet bridge as implementations.
+//! Simulator adapters: the out-of-process PyBullet bridge (an implementation of
+//! [`crate::sim::simulator::Simulator`]) and the factory that makes the dialogue's simulator
+//! plants ([`SimPlantFactory`], an [`crate::executor::PlantFactory`]).
 
 pub mod pybullet;
 
-use crate::sim::RigidState;
-
-/// Number of propulsion nozzles on Astrobee (6 per propulsion module).
-pub const NOZZLES: usize = 12;
-
-/// Why a simulator could not carry out a request.
-#[derive(Debug, thiserror::Error)]
-pub enum SimError {
-    /// The simulator process or library is not available (e.g. Python or pybullet missing).
-    #[error("simulator unavailable: {0}")]
-    Unavailable(String),
-    /// The simulator died or broke its protocol mid-run.
-    #[error("simulator failed: {0}")]
-    Failed(String),
-}
-
-/// Rejects a step request every simulator refuses: a non-positive or non-finite step length,
-/// or a negative or non-finite nozzle thrust.
-pub fn check_step(thrusts_n: &[f64; NOZZLES], dt_s: f64) -> Result<(), SimError> {
-    if !(dt_s.is_finite() && dt_s > 0.0) {
-        return Err(SimError::Failed(format!("step length {dt_s} s is not positive")));
-    }
-    if let Some(i) = thrusts_n.iter().position(|u| !(u.is_finite() && *u >= 0.0)) {
-        return Err(SimError::Failed(format!(
-            "nozzle {} thrust {} N is negative or not finite",
-            i + 1,
-            thrusts_n[i]
-        )));
-    }
-    Ok(())
-}
-
-/// A physics engine that flies the robot. Allocation and control stay in Rust; an
-/// implementation only integrates the dynamics.
-pub trait Simulator {
-    /// Puts the robot at rest-or-moving `state` and resets time to `state.time_s`.
-    fn reset(&mut self, state: &RigidState) -> Result<(), SimError>;
-    /// Applies the 12 nozzle thrusts \[N\] (each along its nozzle's force direction, at its
-    /// position) for `dt_s` seconds and returns the state afterwards.
-    fn step(&mut self, thrusts_n: &[f64; NOZZLES], dt_s: f64) -> Result<RigidState, SimError>;
-    /// The current state.
-    fn state(&self) -> RigidState;
-    /// Contact points between the robot and the station's walls after the last step. The
-    /// default, 0, is for simulators without a collision model (the keep-in check stands in).
-    fn contacts(&self) -> usize {
-        0
-    }
-}
-pub mod builtin;
-
-use crate::dialogue::PlantFactory;
 use crate::executor::physical::{PhysicalConfig, PhysicalPlant};
-use crate::executor::{ExecError, Plant};
+use crate::executor::{ExecError, Plant, PlantFactory};
+use crate::sim::simulator::Simulator;
 use crate::world::World;
 use std::path::PathBuf;
 

@@ -24,10 +24,11 @@ use std::time::{Duration, Instant};
 use nalgebra::{Quaternion, UnitQuaternion, Vector3};
 use serde_json::{Value, json};
 
-use super::{NOZZLES, SimError, Simulator};
 use crate::sim::RigidState;
+use crate::sim::propulsion::NOZZLES;
 use crate::sim::propulsion::Propulsion;
 use crate::sim::robot::RobotModel;
+use crate::sim::simulator::{SimError, Simulator, check_step};
 use crate::sim::station::{Aabb, Station};
 
 /// Protocol version this adapter speaks; the bridge reports its own in `hello`.
@@ -454,7 +455,7 @@ impl Simulator for PyBulletSim {
     }
 
     fn step(&mut self, thrusts_n: &[f64; NOZZLES], dt_s: f64) -> Result<RigidState, SimError> {
-        super::check_step(thrusts_n, dt_s)?;
+        check_step(thrusts_n, dt_s)?;
         let reply = self.request(&json!({"cmd": "step", "thrusts_n": thrusts_n, "dt_s": dt_s}))?;
         self.state = read_state(&reply)?;
         self.last_contacts = reply["contacts"].as_u64().unwrap_or(0) as usize;

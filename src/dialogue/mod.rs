@@ -6,7 +6,7 @@
 
 pub mod operator;
 
-use crate::executor::{self, AbstractPlant, ExecError, Plant};
+use crate::executor::{self, AbstractPlant, ExecError, Plant, PlantFactory};
 use crate::gr1::{self, Strategy};
 use crate::language::{self, Command, Grammar, QueryKind, Sentence, Symbol};
 use crate::repair::{self, Diagnosis, Reason, Task};
@@ -84,18 +84,6 @@ impl Reply {
     fn then_more(mut self) -> Reply {
         self.end_of_turn = false;
         self
-    }
-}
-
-/// Makes the plant commands are executed on.
-pub trait PlantFactory: Send {
-    /// A fresh plant with the robot in region `start` of `world` (e.g. for its regions'
-    /// goal points).
-    fn make(&mut self, start: &str, world: &World) -> Result<Box<dyn Plant + Send>, ExecError>;
-    /// Called after each command's run with the plant, e.g. to draw its trajectory. An error
-    /// is reported to the person as a `failure` reply; the dialogue goes on.
-    fn after_run(&mut self, _plant: &dyn Plant) -> Result<(), ExecError> {
-        Ok(())
     }
 }
 

@@ -73,11 +73,25 @@ pub trait Plant {
         None
     }
 }
+
+/// Makes the plant commands are executed on (a simulator, e.g. `adapters::SimPlantFactory`):
+/// the dialogue asks for one at its first flight and keeps it.
+pub trait PlantFactory: Send {
+    /// A fresh plant with the robot in region `start` of `world` (e.g. for its regions'
+    /// goal points).
+    fn make(&mut self, start: &str, world: &World) -> Result<Box<dyn Plant + Send>, ExecError>;
+    /// Called after each command's run with the plant, e.g. to draw its trajectory. An error
+    /// is reported to the person as a `failure` reply; the dialogue goes on.
+    fn after_run(&mut self, _plant: &dyn Plant) -> Result<(), ExecError> {
+        Ok(())
+    }
+}
+
 pub mod physical;
 
 use crate::gr1::Strategy;
 use crate::spec::Expr;
-use crate::world::Kripke;
+use crate::world::{Kripke, World};
 
 /// The abstract plant of the paper's figures: the world model itself, where every permitted
 /// move completes at once.

@@ -15,13 +15,13 @@ use std::path::Path;
 use nalgebra::{UnitQuaternion, Vector3};
 
 use super::{ExecError, Halt, Plant};
-use crate::adapters::builtin::BuiltinSim;
-use crate::adapters::{NOZZLES, Simulator};
 use crate::sim::RigidState;
 use crate::sim::allocation::{AllocStatus, QpAllocator, QpConfig};
+use crate::sim::builtin::BuiltinSim;
 use crate::sim::control::{Controller, GncConfig, WaypointReference};
-use crate::sim::propulsion::{Propulsion, ThrustLimits};
+use crate::sim::propulsion::{NOZZLES, Propulsion, ThrustLimits};
 use crate::sim::robot::RobotModel;
+use crate::sim::simulator::Simulator;
 use crate::sim::station::Station;
 
 /// Options of a [`PhysicalPlant`].

@@ -11,8 +11,8 @@
 //! (`:watch`) and the flags that cancel its turn when its client goes away.
 
 use super::journal::{Journal, Opened};
-use crate::dialogue::{Kind, Learned, PlantFactory, Reply, Shared};
-use crate::executor::{ExecError, Halt, Plant};
+use crate::dialogue::{Kind, Learned, Reply, Shared};
+use crate::executor::{ExecError, Halt, Plant, PlantFactory};
 use crate::world::World;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Condvar, Mutex, MutexGuard};

@@ -13,8 +13,7 @@ use clarabel::algebra::CscMatrix;
 use clarabel::solver::{DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
 use nalgebra::{DMatrix, SMatrix, SVector, Vector6};
 
-use super::propulsion::{ThrustLimits, WrenchMatrix};
-use crate::adapters::NOZZLES;
+use super::propulsion::{NOZZLES, ThrustLimits, WrenchMatrix};
 
 /// How an allocation ended.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

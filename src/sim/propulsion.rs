@@ -15,7 +15,9 @@ use nalgebra::{SMatrix, Vector3, Vector6};
 use serde::Deserialize;
 
 use super::error::{LoadError, all_finite, parse_json, read_text};
-use crate::adapters::NOZZLES;
+
+/// Number of propulsion nozzles on Astrobee (6 per propulsion module).
+pub const NOZZLES: usize = 12;
 
 /// The wrench matrix: column `i` is `[f_i; (r_i - com) x f_i]` for a unit thrust of nozzle `i`.
 pub type WrenchMatrix = SMatrix<f64, 6, NOZZLES>;

@@ -3,11 +3,11 @@
 
 use nalgebra::{SVector, Vector3};
 
-use super::{NOZZLES, SimError, Simulator};
-use crate::sim::RigidState;
-use crate::sim::dynamics::RigidBody;
-use crate::sim::propulsion::{Propulsion, WrenchMatrix};
-use crate::sim::robot::RobotModel;
+use super::RigidState;
+use super::dynamics::RigidBody;
+use super::propulsion::{NOZZLES, Propulsion, WrenchMatrix};
+use super::robot::RobotModel;
+use super::simulator::{SimError, Simulator, check_step};
 
 /// Built-in rigid-body simulator.
 #[derive(Clone, Debug)]
@@ -66,7 +66,7 @@ impl Simulator for BuiltinSim {
     }
 
     fn step(&mut self, thrusts_n: &[f64; NOZZLES], dt_s: f64) -> Result<RigidState, SimError> {
-        super::check_step(thrusts_n, dt_s)?;
+        check_step(thrusts_n, dt_s)?;
         let w = self.wrench_matrix * SVector::<f64, NOZZLES>::from(*thrusts_n);
         let force = Vector3::new(w[0], w[1], w[2]);
         let torque = Vector3::new(w[3], w[4], w[5]);
