@@ -7,7 +7,20 @@
 //! - **daemon**: `specrepair daemon` on the seven-module world and `PROTOCOL_SESSIONS`
 //!   concurrent sessions (default 50) of `PROTOCOL_TURNS` turns each (default 100), cycling
 //!   through a fact, a query, a command and an answer: p50/p99 per kind of input, and the
-//!   slowest turn.
+//!   slowest turn;
+//! - **isolation**: `specrepair daemon --journal` on a 16 × 16 grid of modules (every link
+//!   known except those across the middle column): one session states `ISOLATION_FACTS`
+//!   facts (default 400), one per turn, first alone, then while a second session
+//!   synthesizes one command after another ("go to module 255", "… 254", …: each a new
+//!   hypothesis, seconds of synthesis): round trip and the daemon's own `elapsed_ms` of the
+//!   ack, p50/p99/max;
+//! - **cancel**: `specrepair daemon` on a `CANCEL_GRID` × `CANCEL_GRID` grid (default 24: 576
+//!   modules, the middle column's links unknown); a client sends "go to module 575" and leaves
+//!   after each of `CANCEL_AFTER_MS` (default `300,1000,3000`): the time from its leaving to
+//!   the daemon's log line that says the turn was cancelled.
+//!
+//! Parts: `PROTOCOL_PART` (default `journal,daemon`; also `isolation`, `cancel`). The binary:
+//! `PROTOCOL_BIN` (default this build's), to compare two builds on the same box.
 //!
 //! Latencies include the socket or pipe and the client's own reading (one thread per session).
 
@@ -17,7 +30,9 @@ use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
-const BIN: &str = env!("CARGO_BIN_EXE_specrepair");
+fn bin() -> String {
+    std::env::var("PROTOCOL_BIN").unwrap_or_else(|_| env!("CARGO_BIN_EXE_specrepair").to_string())
+}
 
 fn world(name: &str) -> String {
     format!("{}/specs/worlds/{name}.toml", env!("CARGO_MANIFEST_DIR"))
@@ -66,7 +81,7 @@ fn journal_part() {
     for journal in [false, true] {
         let path = std::env::temp_dir().join(format!("sr-bench-journal-{}", std::process::id()));
         let _ = std::fs::remove_file(&path);
-        let mut cmd = Command::new(BIN);
+        let mut cmd = Command::new(bin());
         cmd.args(["serve", "--json", "--world", &world("iss-full"), "--start", "kibo"]);
         if journal {
             cmd.arg("--journal").arg(&path);
@@ -114,7 +129,7 @@ impl Drop for Daemon {
 
 fn start_daemon(socket: &Path) -> Daemon {
     let _ = std::fs::remove_file(socket);
-    let child = Command::new(BIN)
+    let child = Command::new(bin())
         .args(["daemon", "--socket"])
         .arg(socket)
         .args(["--world", &world("iss"), "--start", "kibo"])
@@ -202,12 +217,198 @@ fn daemon_part() {
     }
 }
 
+fn env_usize(name: &str, default: usize) -> usize {
+    std::env::var(name).ok().and_then(|v| v.parse().ok()).unwrap_or(default)
+}
+
+/// A grid world of `n` × `n` modules whose links across the middle column are unknown, in a
+/// file under `dir`.
+fn grid_world(dir: &Path, n: usize) -> PathBuf {
+    let across_the_middle = |i: usize, j: usize| j == i + 1 && i % n == n / 2 - 1;
+    let path = dir.join(format!("grid-{n}.toml"));
+    std::fs::write(
+        &path,
+        specrepair::world::topology::grid_toml(n, n, |i, j| !across_the_middle(i, j)),
+    )
+    .expect("world");
+    path
+}
+
+/// A daemon on `world` with `extra` arguments and its stderr lines on a channel.
+fn grid_daemon(socket: &Path, world: &Path, extra: &[&str]) -> (Daemon, std::sync::mpsc::Receiver<String>) {
+    let _ = std::fs::remove_file(socket);
+    let mut child = Command::new(bin())
+        .args(["daemon", "--socket"])
+        .arg(socket)
+        .arg("--world")
+        .arg(world)
+        .args(extra)
+        .env("SPECREPAIR_LOG", "info")
+        .stdin(Stdio::null())
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("daemon");
+    let err = child.stderr.take().expect("stderr");
+    let (tx, rx) = std::sync::mpsc::channel();
+    std::thread::spawn(move || {
+        for l in BufReader::new(err).lines() {
+            let Ok(l) = l else { return };
+            if tx.send(l).is_err() {
+                return;
+            }
+        }
+    });
+    let d = Daemon(child, socket.to_path_buf());
+    let t = Instant::now();
+    while UnixStream::connect(socket).is_err() {
+        assert!(t.elapsed() < Duration::from_secs(30), "no socket");
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    (d, rx)
+}
+
+/// Facts about pairs of modules that no route needs (a module of the first row and one of
+/// the last: not connected), each new to the robot.
+fn isolation_facts(n: usize, count: usize) -> Vec<String> {
+    (0..count)
+        .map(|k| {
+            format!(
+                "module {} is not connected to module {}",
+                k % n,
+                n * (n - 1) + (k / n) % n
+            )
+        })
+        .collect()
+}
+
+fn states(socket: &Path, facts: &[String]) -> (Vec<f64>, Vec<f64>) {
+    let stream = UnixStream::connect(socket).expect("connect");
+    let mut to = stream.try_clone().expect("clone");
+    let mut from = BufReader::new(stream);
+    let (mut rtt, mut server) = (Vec::new(), Vec::new());
+    for f in facts {
+        let t = Instant::now();
+        writeln!(to, "{f}").expect("write");
+        let turn = read_turn(&mut from);
+        rtt.push(t.elapsed().as_secs_f64() * 1e3);
+        let ack = turn.last().expect("a reply");
+        assert_eq!(ack["kind"].as_str(), Some("ack"), "{turn:?}");
+        server.push(ack["elapsed_ms"].as_f64().unwrap_or(f64::NAN));
+    }
+    (rtt, server)
+}
+
+fn print_latencies(what: &str, rtt: &mut [f64], server: &mut [f64]) {
+    println!(
+        "  {what:<28} round trip p50 {:>6.2} p99 {:>6.2} max {:>6.2} ms; daemon p50 {:>6.2} p99 {:>6.2} max {:>6.2} ms",
+        percentile(rtt, 0.5),
+        percentile(rtt, 0.99),
+        percentile(rtt, 1.0),
+        percentile(server, 0.5),
+        percentile(server, 0.99),
+        percentile(server, 1.0),
+    );
+}
+
+fn isolation_part() {
+    let n = 16;
+    let count = env_usize("ISOLATION_FACTS", 400);
+    let dir = std::env::temp_dir().join(format!("sr-bench-iso-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("dir");
+    let world = grid_world(&dir, n);
+    let journal = dir.join("journal");
+    let socket = dir.join("s");
+    println!("isolation: daemon --journal, {n} x {n} grid, {count} facts from one session, one per turn");
+    let (_daemon, _log) = grid_daemon(&socket, &world, &["--journal", journal.to_str().expect("path")]);
+    let facts = isolation_facts(n, 2 * count);
+    let (mut rtt, mut server) = states(&socket, &facts[..count]);
+    print_latencies("alone", &mut rtt, &mut server);
+    let done = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+    let synthesizer = {
+        let socket = socket.clone();
+        let done = std::sync::Arc::clone(&done);
+        std::thread::spawn(move || {
+            let stream = UnixStream::connect(&socket).expect("connect");
+            let mut to = stream.try_clone().expect("clone");
+            let mut from = BufReader::new(stream);
+            let mut commands = 0;
+            // Each target is a new hypothesis: a synthesis of seconds.
+            for target in (n * n / 2..n * n).rev().filter(|t| t % n >= n / 2) {
+                if done.load(std::sync::atomic::Ordering::Relaxed) {
+                    break;
+                }
+                writeln!(to, "go to module {target}").expect("write");
+                let turn = read_turn(&mut from);
+                assert!(!turn.is_empty(), "the daemon closed the session");
+                commands += 1;
+            }
+            commands
+        })
+    };
+    // Let the first synthesis start.
+    std::thread::sleep(Duration::from_millis(500));
+    let (mut rtt, mut server) = states(&socket, &facts[count..]);
+    done.store(true, std::sync::atomic::Ordering::Relaxed);
+    let commands = synthesizer.join().expect("synthesizer");
+    print_latencies(&format!("while {commands} commands run"), &mut rtt, &mut server);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+fn cancel_part() {
+    let n = env_usize("CANCEL_GRID", 24);
+    let afters: Vec<u64> = std::env::var("CANCEL_AFTER_MS")
+        .unwrap_or_else(|_| "300,1000,3000".into())
+        .split(',')
+        .filter_map(|v| v.parse().ok())
+        .collect();
+    let dir = std::env::temp_dir().join(format!("sr-bench-cancel-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("dir");
+    let world = grid_world(&dir, n);
+    let socket = dir.join("s");
+    println!(
+        "cancel: daemon, {n} x {n} grid, \"go to module {}\", the client leaves mid-turn",
+        n * n - 1
+    );
+    let (_daemon, log) = grid_daemon(&socket, &world, &[]);
+    for after in afters {
+        let stream = UnixStream::connect(&socket).expect("connect");
+        let mut to = stream.try_clone().expect("clone");
+        writeln!(to, "go to module {}", n * n - 1).expect("write");
+        std::thread::sleep(Duration::from_millis(after));
+        let left = Instant::now();
+        let _ = stream.shutdown(std::net::Shutdown::Both);
+        drop((stream, to));
+        let line = loop {
+            let l = log.recv_timeout(Duration::from_secs(600)).expect("a log line");
+            if l.contains("the client left during turn") {
+                break l;
+            }
+        };
+        println!(
+            "  left after {after:>5} ms: turn ended {:>7.1} ms later ({})",
+            left.elapsed().as_secs_f64() * 1e3,
+            line.rsplit("ended with ").next().unwrap_or("").trim()
+        );
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 fn main() {
     let parts = std::env::var("PROTOCOL_PART").unwrap_or_else(|_| "journal,daemon".into());
-    if parts.split(',').any(|p| p == "journal") {
+    let part = |name: &str| parts.split(',').any(|p| p == name);
+    if part("journal") {
         journal_part();
     }
-    if parts.split(',').any(|p| p == "daemon") {
+    if part("daemon") {
         daemon_part();
+    }
+    if part("isolation") {
+        isolation_part();
+    }
+    if part("cancel") {
+        cancel_part();
     }
 }

@@ -666,3 +666,73 @@ fn geometric_prior_asks_less_on_generated_stations() {
         assert!(g <= d && d < n, "seed {seed}: geometric {g}, distance {d}, none {n}");
     }
 }
+
+/// A 24 × 24 grid of modules (576) whose links across the middle column are unknown: 165,000
+/// candidate facts, and a route to module 575 that needs one of them.
+fn big_grid() -> World {
+    let n = 24;
+    let across_the_middle = |i: usize, j: usize| j == i + 1 && i % n == n / 2 - 1;
+    World::from_toml(&specrepair::world::topology::grid_toml(n, n, |i, j| {
+        !across_the_middle(i, j)
+    }))
+    .expect("grid")
+}
+
+/// A cancel flag set before a diagnosis starts is seen by the steps before the first
+/// synthesis, which used to ignore it: pricing every candidate fact (`repair::candidates`),
+/// the route searches (`route::Graph`) and the diagnosis as a whole, which ends as out of
+/// time without building a spec. On the 576-module grid the steps before the first
+/// synthesis took seconds; a cancelled diagnosis now takes milliseconds of CPU (bounded here
+/// by 1 s of the thread's CPU time, which load on the machine does not change much).
+#[test]
+fn a_cancelled_diagnosis_stops_before_synthesis() {
+    use repair::route::{Graph, Shape};
+    use std::sync::Arc;
+    use std::sync::atomic::{AtomicBool, Ordering};
+    let w = big_grid();
+    let cancel = Arc::new(AtomicBool::new(true));
+    let cfg = Config {
+        cancel: Some(Arc::clone(&cancel)),
+        ..Config::default()
+    };
+    let task = go("m575");
+    assert_eq!(
+        repair::candidates(&w, "m0", &task, &cfg).err(),
+        Some(gr1::Exceeded::Time),
+        "pricing the candidates sees the flag"
+    );
+
+    let mut g = Graph::new(3, &[1.0]).with_cancel(Some(Arc::clone(&cancel)));
+    g.edge(0, 1, None);
+    g.edge(1, 2, Some(0));
+    let to_2 = Shape::Ordered(vec![vec![(2, None)]]);
+    assert_eq!(
+        g.route(0, &to_2, &|_| true),
+        Err(gr1::Exceeded::Time),
+        "a route search sees it"
+    );
+    assert_eq!(g.minimal_route(0, &to_2, &|_| true), Err(gr1::Exceeded::Time));
+
+    let cpu = gr1::work_clock();
+    let d = diagnose(&w, "m0", &task, &cfg);
+    let spent = gr1::work_clock().saturating_sub(cpu);
+    assert!(
+        matches!(d, Diagnosis::Hopeless(Reason::Budget(gr1::Exceeded::Time))),
+        "{d:?}"
+    );
+    assert!(
+        spent < std::time::Duration::from_secs(1),
+        "a cancelled diagnosis took {spent:?} of CPU"
+    );
+
+    // Without the flag the same graph has its route, and the candidates are there.
+    cancel.store(false, Ordering::Relaxed);
+    assert_eq!(g.route(0, &to_2, &|_| true), Ok(Some(vec![0])));
+    assert_eq!(g.minimal_route(0, &to_2, &|_| true), Ok(Some(vec![0])));
+    let n = 24 * 24;
+    let known = 2 * 24 * 23 - 24;
+    assert_eq!(
+        repair::candidates(&w, "m0", &task, &cfg).map(|c| c.len()),
+        Ok(n * (n - 1) / 2 - known)
+    );
+}

@@ -506,7 +506,7 @@ fn pair_partners(
 /// against this one.)
 #[cfg(test)]
 fn static_order(spec: &Spec) -> Vec<usize> {
-    let (groups, arr) = force_groups(spec);
+    let (groups, arr) = force_groups(spec, &|| false);
     flatten(&groups, &arr)
 }
 
@@ -515,7 +515,11 @@ fn flatten(groups: &[Vec<usize>], arr: &[usize]) -> Vec<usize> {
     arr.iter().flat_map(|&g| groups[g].iter().rev().copied()).collect()
 }
 
-fn force_groups(spec: &Spec) -> (Vec<Vec<usize>>, Vec<usize>) {
+/// The variable groups and their FORCE arrangement (see [`static_order`]). When `stop()` says
+/// so (the solve's time limit has passed or it was cancelled) it returns early with the best
+/// arrangement so far: the solve then fails at its first check anyway, and a large spec's
+/// arrangement takes a while (a 576-region robot spec: 165,000 hyperedges).
+fn force_groups(spec: &Spec, stop: &dyn Fn() -> bool) -> (Vec<Vec<usize>>, Vec<usize>) {
     let names: Vec<&String> = spec.inputs.iter().chain(&spec.outputs).collect();
     let index = spec.variable_index();
     let mut gid: HashMap<&str, usize> = HashMap::new();
@@ -537,9 +541,20 @@ fn force_groups(spec: &Spec) -> (Vec<Vec<usize>>, Vec<usize>) {
         &spec.env_liveness,
         &spec.sys_liveness,
     ];
+    if stop() {
+        let arr = (0..groups.len()).collect();
+        return (groups, arr);
+    }
     let (groups, var_group) = interleave_related(groups, var_group, &sections, &index);
+    if stop() {
+        let arr = (0..groups.len()).collect();
+        return (groups, arr);
+    }
     let (groups, var_group) = pair_partners(groups, var_group, &sections, &index);
     let ng = groups.len();
+    if stop() {
+        return (groups, (0..ng).collect());
+    }
     let mut edges: Vec<Vec<usize>> = Vec::new();
     let push = |vs: Vec<usize>, edges: &mut Vec<Vec<usize>>| {
         let mut gs: Vec<usize> = vs.into_iter().map(|v| var_group[v]).collect();
@@ -592,7 +607,7 @@ fn force_groups(spec: &Spec) -> (Vec<Vec<usize>>, Vec<usize>) {
     let mut pos = positions(&arr);
     let mut best = (span(&pos), arr.clone());
     for _ in 0..50 {
-        if edges.is_empty() {
+        if edges.is_empty() || stop() {
             break;
         }
         let cog: Vec<f64> = edges
@@ -810,16 +825,29 @@ impl Bdds {
     /// a static order (the FORCE arrangement of the variables' groups); [`Bdds::reorder`]
     /// later refines it in place.
     /// `threads` worker threads share each operation (oxidd's parallel apply; 1 = sequential).
+    /// `cancel` being set (from another thread) stops the solve as its time limit does
+    /// ([`Exceeded::Time`]): here already, and then at every check between operations.
     pub fn new(
         spec: &Spec,
         node_limit: usize,
         threads: u32,
         time_limit: Option<Duration>,
         hint: Arc<OrderHint>,
+        cancel: Option<Arc<AtomicBool>>,
     ) -> R<Bdds> {
         let deadline = time_limit.map(|d| Instant::now() + d);
-        let (groups, arr) = force_groups(spec);
+        let past = || {
+            cancel.as_ref().is_some_and(|c| c.load(Ordering::Relaxed)) || deadline.is_some_and(|d| Instant::now() > d)
+        };
+        if past() {
+            return Err(Exceeded::Time);
+        }
+        let (groups, arr) = force_groups(spec, &past);
+        if past() {
+            return Err(Exceeded::Time);
+        }
         let mut b = Bdds::with_order(spec, node_limit, threads, &groups, &arr, deadline)?;
+        b.cancel = cancel;
         // An order found by an earlier attempt on the same spec (with a smaller table) is
         // taken over while the manager holds nothing but the variables, which is cheap.
         let found = hint.0.lock().unwrap_or_else(|e| e.into_inner()).clone();
@@ -936,12 +964,6 @@ impl Bdds {
     fn past_deadline(&self) -> bool {
         self.cancel.as_ref().is_some_and(|c| c.load(Ordering::Relaxed))
             || self.deadline.is_some_and(|d| Instant::now() > d)
-    }
-
-    /// From now on, `cancel` being set stops the solve as its time limit does
-    /// ([`Exceeded::Time`]), at the next check between operations.
-    pub fn set_cancel(&mut self, cancel: Option<Arc<AtomicBool>>) {
-        self.cancel = cancel;
     }
 
     /// Fails with [`Exceeded::Time`] once the time budget has passed. Between operations it
@@ -1429,7 +1451,7 @@ mod tests {
             text.push_str(&format!("{n}\n"));
         }
         let spec = crate::spec::slugsin::parse(&text).expect("spec");
-        let b = Bdds::new(&spec, 1 << 16, 1, None, Arc::default()).expect("manager");
+        let b = Bdds::new(&spec, 1 << 16, 1, None, Arc::default(), None).expect("manager");
         let var = |n: &str, next: bool| if next { Expr::next(n) } else { Expr::var(n) };
         for next in [false, true] {
             let mut pairs: Vec<(usize, usize)> = (0..7).flat_map(|i| (i + 1..7).map(move |j| (i, j))).collect();

@@ -134,6 +134,14 @@ fn with_growing_table<T>(
 
 /// Decides realizability of `spec` (and prepares strategy extraction).
 pub fn synthesize(spec: &Spec, opts: &Options) -> Outcome {
+    // A cancelled solve need not copy the spec first (a 576-region robot spec: 0.3 s).
+    if opts.cancelled() {
+        return Outcome::BudgetExceeded {
+            exceeded: Exceeded::Time,
+            nodes: 0,
+            seconds: 0.0,
+        };
+    }
     let deadline = opts.time_limit.map(|d| Instant::now() + d);
     synthesize_above(
         &Arc::new(spec.clone()),

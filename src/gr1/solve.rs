@@ -98,6 +98,15 @@ pub enum Reordering {
     Always,
 }
 
+impl Options {
+    /// Whether [`Options::cancel`] is set.
+    pub fn cancelled(&self) -> bool {
+        self.cancel
+            .as_ref()
+            .is_some_and(|c| c.load(std::sync::atomic::Ordering::Relaxed))
+    }
+}
+
 impl Default for Options {
     fn default() -> Self {
         Options {
@@ -171,8 +180,14 @@ impl Game {
     /// (and leaving the order it finds there).
     pub fn with_hint(spec: &Spec, opts: &Options, hint: Arc<OrderHint>) -> R<Game> {
         let t0 = std::time::Instant::now();
-        let mut b = Bdds::new(spec, opts.node_limit, opts.threads, opts.time_limit, hint)?;
-        b.set_cancel(opts.cancel.clone());
+        let b = Bdds::new(
+            spec,
+            opts.node_limit,
+            opts.threads,
+            opts.time_limit,
+            hint,
+            opts.cancel.clone(),
+        )?;
         let goals = |es: &[crate::spec::Expr]| -> R<Vec<F>> {
             if es.is_empty() {
                 Ok(vec![b.t()])

@@ -257,7 +257,22 @@ impl Config {
         o.cancel = self.cancel.clone();
         o
     }
+
+    /// `Err(Exceeded::Time)` once [`Config::cancel`] is set: what the next synthesis would
+    /// say at its first check. The loops of a diagnosis that walk every candidate fact (half a
+    /// million in a 1,000-region world) and the route searches check it as they go, so that a
+    /// cancelled turn ends promptly before any synthesis starts.
+    pub fn check(&self) -> Result<(), gr1::Exceeded> {
+        match &self.cancel {
+            Some(c) if c.load(std::sync::atomic::Ordering::Relaxed) => Err(gr1::Exceeded::Time),
+            _ => Ok(()),
+        }
+    }
 }
+
+/// Iterations of a loop over the candidate facts between two checks of the cancel flag
+/// ([`Config::check`]): a few hundred microseconds of pricing at most.
+const CHECK_EVERY: usize = 256;
 
 impl Default for Config {
     fn default() -> Self {
@@ -348,33 +363,53 @@ fn targets_of(command: &Command) -> Vec<&Target> {
 /// The candidate queue: unknown connections (paper order, or nearest first with positions),
 /// then unknown locations of the objects the command mentions. Connections to regions the
 /// person said to avoid are left out (they never help), except those of the region the robot
-/// starts in, which it may leave.
-pub fn candidates(world: &World, start: &str, task: &Task, cfg: &Config) -> Vec<Atom> {
-    let mut conns = world.unknown_connections();
-    if uses_prior(world, cfg) {
-        // Each price is computed once (the geometric one walks every region); stable.
-        let mut keyed: Vec<(f64, Atom)> = conns.into_iter().map(|a| (cost(world, &a, cfg.prior), a)).collect();
-        keyed.sort_by(|a, b| a.0.total_cmp(&b.0));
-        conns = keyed.into_iter().map(|(_, a)| a).collect();
+/// starts in, which it may leave. `Err(Exceeded::Time)` when [`Config::cancel`] is set.
+pub fn candidates(world: &World, start: &str, task: &Task, cfg: &Config) -> Result<Vec<Atom>, gr1::Exceeded> {
+    Ok(priced_candidates(world, start, task, cfg)?
+        .into_iter()
+        .map(|(a, _)| a)
+        .collect())
+}
+
+/// [`candidates`], each with its prior cost ([`prior_cost`] with the prior in use, else 1).
+fn priced_candidates(world: &World, start: &str, task: &Task, cfg: &Config) -> Result<Vec<(Atom, f64)>, gr1::Exceeded> {
+    let conns = world.unknown_connections();
+    let prior = uses_prior(world, cfg);
+    let prices = Prices::new(world, cfg.prior);
+    // Each price is computed once (the geometric one walks every region).
+    let mut out = Vec::with_capacity(conns.len());
+    for (k, a) in conns.into_iter().enumerate() {
+        if k.is_multiple_of(CHECK_EVERY) {
+            cfg.check()?;
+        }
+        let c = if prior { prices.cost(&a) } else { 1.0 };
+        out.push((a, c));
     }
-    let mut out = conns;
+    if prior {
+        // Stable: equal prices keep the paper's order.
+        out.sort_by(|a, b| a.1.total_cmp(&b.1));
+    }
+    let connections = out.len();
     for o in &objects_of(&task.command) {
         for r in world.regions() {
             let a = Atom::object_in(o.clone(), r.id.clone());
-            if world.knowledge(&a) == Ok(Knowledge::Unknown) && !out.contains(&a) {
-                out.push(a);
+            // Only object locations can equal an object location: the connections need no look.
+            if world.knowledge(&a) == Ok(Knowledge::Unknown) && !out[connections..].iter().any(|(b, _)| *b == a) {
+                let c = if prior { prices.cost(&a) } else { 1.0 };
+                out.push((a, c));
             }
         }
     }
+    cfg.check()?;
     let avoided = |r: &String| r != start && task.avoid.contains(r);
-    out.retain(|a| {
+    out.retain(|(a, _)| {
         !task.undecided.contains(a)
             && match a {
                 Atom::Connected(x, y) => !avoided(x) && !avoided(y),
                 Atom::ObjectIn(..) => true,
             }
     });
-    out
+    Ok(out)
 }
 
 fn hypothetical(world: &World, facts: &[&Atom]) -> Option<World> {
@@ -398,38 +433,68 @@ pub fn prior_cost(world: &World, atom: &Atom, cfg: &Config) -> f64 {
 }
 
 fn cost(world: &World, atom: &Atom, prior: Prior) -> f64 {
-    let Atom::Connected(x, y) = atom else {
-        return 0.0;
-    };
-    let (Some(p), Some(q)) = (
-        world.region(x).and_then(|r| r.position_iss),
-        world.region(y).and_then(|r| r.position_iss),
-    ) else {
-        return 0.0;
-    };
-    let delta: [f64; 3] = std::array::from_fn(|k| q[k] - p[k]);
-    let d2: f64 = delta.iter().map(|v| v * v).sum();
-    if prior == Prior::Distance || d2 == 0.0 {
-        return d2;
+    Prices::new(world, prior).cost(atom)
+}
+
+/// The prior of one world, with its regions' positions by index and the ids looked up once:
+/// pricing every unknown connection of a large world walks every region for each of them.
+struct Prices {
+    index: std::collections::HashMap<String, usize>,
+    positions: Vec<Option<[f64; 3]>>,
+    prior: Prior,
+}
+
+impl Prices {
+    fn new(world: &World, prior: Prior) -> Prices {
+        let regions = world.regions();
+        let mut index = std::collections::HashMap::with_capacity(regions.len());
+        for (i, r) in regions.iter().enumerate() {
+            // The first region of an id, as `World::region` finds it.
+            index.entry(r.id.clone()).or_insert(i);
+        }
+        Prices {
+            index,
+            positions: regions.iter().map(|r| r.position_iss).collect(),
+            prior,
+        }
     }
-    let d = d2.sqrt();
-    let alignment = match delta.iter().filter(|v| v.abs() < ALIGNED * d).count() {
-        0 => SKEWED,
-        1 => 1.0,
-        _ => AXIAL,
-    };
-    let blockers = world
-        .regions()
-        .iter()
-        .filter(|r| r.id != *x && r.id != *y)
-        .filter_map(|r| r.position_iss)
-        .filter(|c| {
-            let t = (0..3).map(|k| (c[k] - p[k]) * delta[k]).sum::<f64>() / d2;
-            let off: f64 = (0..3).map(|k| (c[k] - p[k] - t * delta[k]).powi(2)).sum();
-            t > 0.0 && t < 1.0 && off < BLOCKING_RADIUS * BLOCKING_RADIUS
-        })
-        .count();
-    d2 * alignment * (1.0 + BLOCKED * blockers as f64)
+
+    /// [`prior_cost`] of `atom`.
+    fn cost(&self, atom: &Atom) -> f64 {
+        let Atom::Connected(x, y) = atom else {
+            return 0.0;
+        };
+        let (Some(&i), Some(&j)) = (self.index.get(x), self.index.get(y)) else {
+            return 0.0;
+        };
+        let (Some(p), Some(q)) = (self.positions[i], self.positions[j]) else {
+            return 0.0;
+        };
+        let delta: [f64; 3] = std::array::from_fn(|k| q[k] - p[k]);
+        let d2: f64 = delta.iter().map(|v| v * v).sum();
+        if self.prior == Prior::Distance || d2 == 0.0 {
+            return d2;
+        }
+        let d = d2.sqrt();
+        let alignment = match delta.iter().filter(|v| v.abs() < ALIGNED * d).count() {
+            0 => SKEWED,
+            1 => 1.0,
+            _ => AXIAL,
+        };
+        let blockers = self
+            .positions
+            .iter()
+            .enumerate()
+            .filter(|&(k, _)| k != i && k != j)
+            .filter_map(|(_, c)| *c)
+            .filter(|c| {
+                let t = (0..3).map(|k| (c[k] - p[k]) * delta[k]).sum::<f64>() / d2;
+                let off: f64 = (0..3).map(|k| (c[k] - p[k] - t * delta[k]).powi(2)).sum();
+                t > 0.0 && t < 1.0 && off < BLOCKING_RADIUS * BLOCKING_RADIUS
+            })
+            .count();
+        d2 * alignment * (1.0 + BLOCKED * blockers as f64)
+    }
 }
 
 /// The route problem of a task: the region graph with the candidate facts as priced edges.
@@ -445,15 +510,16 @@ struct Problem {
 }
 
 impl Problem {
-    fn new(world: &World, start: &str, task: &Task, cfg: &Config) -> Option<Problem> {
-        let cands = candidates(world, start, task, cfg);
-        let prior = uses_prior(world, cfg);
-        let costs: Vec<f64> = cands
-            .iter()
-            .map(|a| if prior { cost(world, a, cfg.prior) } else { 1.0 })
-            .collect();
-        let ix = |id: &str| world.region_index(id);
-        let mut graph = Graph::new(world.regions().len(), &costs);
+    /// The route problem, `Ok(None)` if the task names a region the world lacks, or
+    /// `Err(Exceeded::Time)` when [`Config::cancel`] is set.
+    fn new(world: &World, start: &str, task: &Task, cfg: &Config) -> Result<Option<Problem>, gr1::Exceeded> {
+        let (cands, costs): (Vec<Atom>, Vec<f64>) = priced_candidates(world, start, task, cfg)?.into_iter().unzip();
+        let mut index = std::collections::HashMap::with_capacity(world.regions().len());
+        for (i, r) in world.regions().iter().enumerate() {
+            index.entry(r.id.as_str()).or_insert(i);
+        }
+        let ix = |id: &str| index.get(id).copied();
+        let mut graph = Graph::new(world.regions().len(), &costs).with_cancel(cfg.cancel.clone());
         let k = world.kripke();
         for i in 0..world.regions().len() {
             for &j in k.successor_indices(i) {
@@ -463,10 +529,28 @@ impl Problem {
             }
         }
         for (f, a) in cands.iter().enumerate() {
+            if f.is_multiple_of(CHECK_EVERY) {
+                cfg.check()?;
+            }
             if let Atom::Connected(x, y) = a {
-                graph.edge(ix(x)?, ix(y)?, Some(f));
+                let (Some(i), Some(j)) = (ix(x), ix(y)) else {
+                    return Ok(None);
+                };
+                graph.edge(i, j, Some(f));
             }
         }
+        Ok(Problem::finish(graph, cands, world, start, task, &ix))
+    }
+
+    /// The rest of [`Problem::new`]: the avoided regions and the stops.
+    fn finish(
+        mut graph: Graph,
+        cands: Vec<Atom>,
+        world: &World,
+        start: &str,
+        task: &Task,
+        ix: &dyn Fn(&str) -> Option<usize>,
+    ) -> Option<Problem> {
         let unrestricted = graph.clone();
         let start_ix = ix(start)?;
         // An avoided start region can be stayed in or left, never entered again.
@@ -528,12 +612,12 @@ impl Problem {
     }
 
     /// Why no set of facts can help, if the graph has no route even with every candidate.
-    fn why_not(&self, world: &World, task: &Task) -> Option<Reason> {
+    fn why_not(&self, world: &World, task: &Task) -> Result<Option<Reason>, gr1::Exceeded> {
         for o in objects_of(&task.command) {
             if robot::object_regions(world, &o).is_empty()
                 && !self.cands.iter().any(|a| matches!(a, Atom::ObjectIn(x, _) if *x == o))
             {
-                return Some(Reason::ObjectNowhere { object: o });
+                return Ok(Some(Reason::ObjectNowhere { object: o }));
             }
         }
         let stops = match &self.shape {
@@ -542,27 +626,27 @@ impl Problem {
         let all = |_: usize| true;
         for (stop, names) in stops.iter().zip(&self.stop_targets) {
             let one = Shape::Ordered(vec![stop.clone()]);
-            if self.graph.route(self.start, &one, &all).is_none() {
+            if self.graph.route(self.start, &one, &all)?.is_none() {
                 let target = names.first().cloned().unwrap_or_default();
-                return Some(if task.avoid.contains(&target) {
+                return Ok(Some(if task.avoid.contains(&target) {
                     Reason::TargetAvoided { target }
-                } else if self.unrestricted.route(self.start, &one, &all).is_some() {
+                } else if self.unrestricted.route(self.start, &one, &all)?.is_some() {
                     Reason::AvoidedOnEveryRoute {
                         target,
                         avoided: task.avoid.clone(),
                     }
                 } else {
                     Reason::Unreachable { target }
-                });
+                }));
             }
         }
         // Each stop alone is reachable; together they are not only when the robot would
         // have to come back to the avoided region it starts in.
         let start = &world.regions()[self.start].id;
-        if task.avoid.contains(start) && self.graph.route(self.start, &self.shape, &all).is_none() {
-            return Some(Reason::TargetAvoided { target: start.clone() });
+        if task.avoid.contains(start) && self.graph.route(self.start, &self.shape, &all)?.is_none() {
+            return Ok(Some(Reason::TargetAvoided { target: start.clone() }));
         }
-        None
+        Ok(None)
     }
 }
 
@@ -584,23 +668,27 @@ fn avoided_target(task: &Task) -> Option<String> {
 
 /// With no route that avoids the undecided facts: the undecided facts on the cheapest route
 /// that may use them, if there is one (what the robot would need to know).
-fn undecided_route(world: &World, start: &str, task: &Task, cfg: &Config) -> Option<Vec<Fact>> {
+fn undecided_route(world: &World, start: &str, task: &Task, cfg: &Config) -> Result<Option<Vec<Fact>>, gr1::Exceeded> {
     if task.undecided.is_empty() {
-        return None;
+        return Ok(None);
     }
     let open = Task {
         undecided: Vec::new(),
         ..task.clone()
     };
-    let p = Problem::new(world, start, &open, cfg)?;
-    let facts = p.graph.minimal_route(p.start, &p.shape, &|_| true)?;
+    let Some(p) = Problem::new(world, start, &open, cfg)? else {
+        return Ok(None);
+    };
+    let Some(facts) = p.graph.minimal_route(p.start, &p.shape, &|_| true)? else {
+        return Ok(None);
+    };
     let needed: Vec<Fact> = facts
         .iter()
         .map(|&f| &p.cands[f])
         .filter(|a| task.undecided.contains(a))
         .map(|a| a.clone().holds())
         .collect();
-    (!needed.is_empty()).then_some(needed)
+    Ok((!needed.is_empty()).then_some(needed))
 }
 
 /// Synthesizes `spec`: `Ok(Some(solved))` if realizable, `Ok(None)` if not.
@@ -635,16 +723,21 @@ fn diagnose_inner(
     if let Some(s) = memory.take_if(&SpecKey::new(world, start, task)) {
         return Ok(Diagnosis::Realizable(Box::new(s)));
     }
-    let problem = Problem::new(world, start, task, cfg);
-    let why = || problem.as_ref().and_then(|p| p.why_not(world, task));
+    let problem = Problem::new(world, start, task, cfg)?;
+    let why = || match &problem {
+        Some(p) => p.why_not(world, task),
+        None => Ok(None),
+    };
     // The guided engine synthesizes the world as known only when the relaxation has a route
     // without new facts; the enumeration always does.
     let known_route = match (&problem, cfg.engine) {
-        (Some(p), Engine::Guided) => p.graph.route(p.start, &p.shape, &|_| false).is_some(),
+        (Some(p), Engine::Guided) => p.graph.route(p.start, &p.shape, &|_| false)?.is_some(),
         _ => true,
     };
     if known_route {
         let spec = spec_for(world, start, task);
+        // Building a large world's spec takes a while (0.2 s at 576 regions).
+        cfg.check()?;
         if let Some(solved) = solve(&spec, cfg)? {
             return Ok(Diagnosis::Realizable(Box::new(Solution { spec, solved })));
         }
@@ -652,14 +745,14 @@ fn diagnose_inner(
     let Some(p) = problem.as_ref().filter(|_| cfg.engine == Engine::Guided) else {
         return search::repair(world, start, task, cfg, &why);
     };
-    let Some(mut facts) = p.graph.minimal_route(p.start, &p.shape, &|_| true) else {
-        if let Some(facts) = undecided_route(world, start, task, cfg) {
+    let Some(mut facts) = p.graph.minimal_route(p.start, &p.shape, &|_| true)? else {
+        if let Some(facts) = undecided_route(world, start, task, cfg)? {
             return Ok(Diagnosis::Hopeless(Reason::NeedsUndecided { facts }));
         }
         // No route with every candidate: some stop is out of reach on its own, or the route
         // would enter the avoided start again (`why_not` tells which).
         let target = p.stop_targets.iter().flatten().next().cloned().unwrap_or_default();
-        return Ok(Diagnosis::Hopeless(why().unwrap_or(Reason::Unreachable { target })));
+        return Ok(Diagnosis::Hopeless(why()?.unwrap_or(Reason::Unreachable { target })));
     };
     // Ask the least likely fact first: every fact of the set must be confirmed before the
     // plan, and a "no" to any of them ends the set, so the doubtful ones go first (with no
@@ -675,6 +768,7 @@ fn diagnose_inner(
         return Ok(ask());
     }
     let hspec = spec_for(&hyp, start, task);
+    cfg.check()?;
     match solve(&hspec, cfg)? {
         Some(solved) => {
             memory.verified = Some((hkey, Solution { spec: hspec, solved }));

@@ -10,9 +10,19 @@
 //!
 //! Prices are compared as `(prior cost, number of facts, sum of queue positions)`: with no
 //! prior this is fewest facts first, then the earliest in the paper's candidate queue.
+//!
+//! A search checks its graph's cancel flag ([`Graph::with_cancel`]) every [`CHECK_EVERY`]
+//! states and then gives up with [`Exceeded::Time`], as a synthesis does.
 
 use std::cmp::Ordering;
 use std::collections::BinaryHeap;
+use std::sync::Arc;
+use std::sync::atomic::AtomicBool;
+
+use crate::gr1::Exceeded;
+
+/// States a search settles between two checks of the cancel flag.
+pub const CHECK_EVERY: usize = 4096;
 
 /// The price of a set of facts (see the module documentation).
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
@@ -51,6 +61,8 @@ pub struct Graph {
     enterable: Vec<bool>,
     /// Price of each candidate fact on its own.
     price: Vec<Price>,
+    /// Set from another thread: searches stop with [`Exceeded::Time`].
+    cancel: Option<Arc<AtomicBool>>,
 }
 
 /// One stop of a route: any of these regions, each entered as a target either for free
@@ -83,6 +95,20 @@ impl Graph {
                     queue: k,
                 })
                 .collect(),
+            cancel: None,
+        }
+    }
+
+    /// The same graph, whose searches stop with [`Exceeded::Time`] once `cancel` is set.
+    pub fn with_cancel(mut self, cancel: Option<Arc<AtomicBool>>) -> Graph {
+        self.cancel = cancel;
+        self
+    }
+
+    fn check(&self) -> Result<(), Exceeded> {
+        match &self.cancel {
+            Some(c) if c.load(std::sync::atomic::Ordering::Relaxed) => Err(Exceeded::Time),
+            _ => Ok(()),
         }
     }
 
@@ -111,7 +137,7 @@ impl Graph {
         sources: &[(usize, usize)],
         usable: &dyn Fn(usize) -> bool,
         advance: &dyn Fn(usize, usize) -> Vec<Option<usize>>,
-    ) -> Search {
+    ) -> Result<Search, Exceeded> {
         let n = self.adj.len();
         let idx = |r: usize, l: usize| l * n + r;
         let mut best: Vec<Option<Price>> = vec![None; n * layers];
@@ -121,7 +147,12 @@ impl Graph {
             best[idx(r, l)] = Some(Price::default());
             heap.push(Entry(Price::default(), idx(r, l)));
         }
+        let mut popped = 0usize;
         while let Some(Entry(p, s)) = heap.pop() {
+            popped += 1;
+            if popped.is_multiple_of(CHECK_EVERY) {
+                self.check()?;
+            }
             if best[s].is_some_and(|b| b.cmp(&p) == Ordering::Less) {
                 continue;
             }
@@ -147,13 +178,19 @@ impl Graph {
                 }
             }
         }
-        Search { best, pred }
+        Ok(Search { best, pred })
     }
 
     /// The facts of the cheapest route of `shape` from `start` using only the candidate facts
     /// `usable` allows, or `None` if there is no route. The facts are in route order, each
-    /// once.
-    pub fn route(&self, start: usize, shape: &Shape, usable: &dyn Fn(usize) -> bool) -> Option<Vec<usize>> {
+    /// once. `Err(Exceeded::Time)` when cancelled.
+    pub fn route(
+        &self,
+        start: usize,
+        shape: &Shape,
+        usable: &dyn Fn(usize) -> bool,
+    ) -> Result<Option<Vec<usize>>, Exceeded> {
+        self.check()?;
         let n = self.adj.len();
         let mut facts: Vec<usize> = Vec::new();
         let push = |fs: Vec<usize>, facts: &mut Vec<usize>| {
@@ -169,8 +206,10 @@ impl Graph {
                 let advance = |r: usize, l: usize| -> Vec<Option<usize>> {
                     stops[l].iter().filter(|(x, _)| *x == r).map(|&(_, f)| f).collect()
                 };
-                let s = self.search(layers, &[(start, 0)], usable, &advance);
-                let (_, goal) = s.cheapest((layers - 1) * n..layers * n)?;
+                let s = self.search(layers, &[(start, 0)], usable, &advance)?;
+                let Some((_, goal)) = s.cheapest((layers - 1) * n..layers * n) else {
+                    return Ok(None);
+                };
                 push(s.path_facts(goal), &mut facts);
             }
             Shape::All(stops) => {
@@ -189,7 +228,7 @@ impl Graph {
                 let sealed = !self.enterable[start];
                 if sealed && let Some(entries) = stops.iter().map(at_start).collect::<Option<Vec<_>>>() {
                     push(entries.into_iter().flatten().collect(), &mut facts);
-                    return Some(facts);
+                    return Ok(Some(facts));
                 }
                 let mut tree = if sealed {
                     vec![start]
@@ -208,7 +247,7 @@ impl Graph {
                             }
                             stop.iter().filter(|(x, _)| *x == r).map(|&(_, f)| f).collect()
                         };
-                        let s = self.search(2, &sources, usable, &advance);
+                        let s = self.search(2, &sources, usable, &advance)?;
                         let Some((p, goal)) = s.cheapest(n..2 * n) else {
                             continue;
                         };
@@ -216,7 +255,9 @@ impl Graph {
                             best = Some((p, k, goal % n, s.path_facts(goal)));
                         }
                     }
-                    let (_, k, entered, fs) = best?;
+                    let Some((_, k, entered, fs)) = best else {
+                        return Ok(None);
+                    };
                     push(fs, &mut facts);
                     todo.remove(k);
                     let root = if sealed { entered } else { start };
@@ -224,7 +265,7 @@ impl Graph {
                 }
             }
         }
-        Some(facts)
+        Ok(Some(facts))
     }
 
     /// Regions reachable from `start` over known connections and the facts `facts`.
@@ -247,17 +288,25 @@ impl Graph {
 
     /// The cheapest route's facts, with every fact removed that the route does not need
     /// (tried most expensive first): a minimal set, by construction of the checks.
-    pub fn minimal_route(&self, start: usize, shape: &Shape, usable: &dyn Fn(usize) -> bool) -> Option<Vec<usize>> {
-        let mut facts = self.route(start, shape, usable)?;
+    /// `Err(Exceeded::Time)` when cancelled.
+    pub fn minimal_route(
+        &self,
+        start: usize,
+        shape: &Shape,
+        usable: &dyn Fn(usize) -> bool,
+    ) -> Result<Option<Vec<usize>>, Exceeded> {
+        let Some(mut facts) = self.route(start, shape, usable)? else {
+            return Ok(None);
+        };
         let mut by_price = facts.clone();
         by_price.sort_by(|&a, &b| self.price[b].cmp(&self.price[a]));
         for f in by_price {
             let without: Vec<usize> = facts.iter().copied().filter(|&g| g != f).collect();
-            if self.route(start, shape, &|g| without.contains(&g)).is_some() {
+            if self.route(start, shape, &|g| without.contains(&g))?.is_some() {
                 facts = without;
             }
         }
-        Some(facts)
+        Ok(Some(facts))
     }
 
     /// The prior cost of candidate fact `f`.

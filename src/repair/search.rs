@@ -3,7 +3,9 @@
 //! engine's gain is measured side by side (`cargo bench --bench dialogue`), and as the
 //! fallback when a guided candidate fails its verification.
 
-use super::{Config, Diagnosis, Reason, Task, candidates, cost, hypothetical, realizable, spec_for, uses_prior};
+use super::{
+    Config, Diagnosis, Prices, Reason, Task, candidates, cost, hypothetical, realizable, spec_for, uses_prior,
+};
 use crate::gr1::{self, Options};
 use crate::world::{Atom, Fact, World};
 
@@ -32,7 +34,8 @@ fn candidate_sets(world: &World, cands: &[Atom], cfg: &Config) -> Vec<Vec<usize>
         }
     }
     if uses_prior(world, cfg) {
-        let c: Vec<f64> = cands.iter().map(|a| cost(world, a, cfg.prior)).collect();
+        let prices = Prices::new(world, cfg.prior);
+        let c: Vec<f64> = cands.iter().map(|a| prices.cost(a)).collect();
         // Stable: equal costs keep size-then-queue order.
         sets.sort_by(|a, b| {
             let ca: f64 = a.iter().map(|&i| c[i]).sum();
@@ -54,9 +57,9 @@ pub(super) fn repair(
     start: &str,
     task: &Task,
     cfg: &Config,
-    hopeless: &dyn Fn() -> Option<Reason>,
+    hopeless: &dyn Fn() -> Result<Option<Reason>, gr1::Exceeded>,
 ) -> Result<Diagnosis, gr1::Exceeded> {
-    let cands = candidates(world, start, task, cfg);
+    let cands = candidates(world, start, task, cfg)?;
     // If even the world where every unknown fact holds does not work, nothing will. This is a
     // shortcut only: with many regions the all-connected world is the costliest to solve, so
     // it gets a smaller node budget and, past it, the search goes on.
@@ -78,7 +81,7 @@ pub(super) fn repair(
     };
     let too_many = Reason::TooManyFacts { max: cfg.max_facts };
     if !hopeful {
-        return Ok(Diagnosis::Hopeless(hopeless().unwrap_or(too_many)));
+        return Ok(Diagnosis::Hopeless(hopeless()?.unwrap_or(too_many)));
     }
     let mut budget = cfg.max_syntheses;
     for set in candidate_sets(world, &cands, cfg) {
@@ -99,5 +102,5 @@ pub(super) fn repair(
             return Ok(Diagnosis::Ask(facts));
         }
     }
-    Ok(Diagnosis::Hopeless(hopeless().unwrap_or(too_many)))
+    Ok(Diagnosis::Hopeless(hopeless()?.unwrap_or(too_many)))
 }
