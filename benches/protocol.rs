@@ -301,7 +301,7 @@ fn states(socket: &Path, facts: &[String]) -> (Vec<f64>, Vec<f64>) {
 
 fn print_latencies(what: &str, rtt: &mut [f64], server: &mut [f64]) {
     println!(
-        "  {what:<28} round trip p50 {:>6.2} p99 {:>6.2} max {:>6.2} ms; daemon p50 {:>6.2} p99 {:>6.2} max {:>6.2} ms",
+        "  {what:<28}\n    round trip p50 {:>6.2} p99 {:>6.2} max {:>6.2} ms; daemon p50 {:>6.2} p99 {:>6.2} max {:>6.2} ms",
         percentile(rtt, 0.5),
         percentile(rtt, 0.99),
         percentile(rtt, 1.0),
@@ -325,34 +325,33 @@ fn isolation_part() {
     let facts = isolation_facts(n, 2 * count);
     let (mut rtt, mut server) = states(&socket, &facts[..count]);
     print_latencies("alone", &mut rtt, &mut server);
-    let done = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
-    let synthesizer = {
+    // The other session: one command after another, each a new hypothesis (a synthesis of
+    // seconds), until the daemon goes (the thread is not joined).
+    let commands = std::sync::Arc::new(std::sync::atomic::AtomicUsize::new(0));
+    {
         let socket = socket.clone();
-        let done = std::sync::Arc::clone(&done);
+        let commands = std::sync::Arc::clone(&commands);
         std::thread::spawn(move || {
             let stream = UnixStream::connect(&socket).expect("connect");
             let mut to = stream.try_clone().expect("clone");
             let mut from = BufReader::new(stream);
-            let mut commands = 0;
-            // Each target is a new hypothesis: a synthesis of seconds.
             for target in (n * n / 2..n * n).rev().filter(|t| t % n >= n / 2) {
-                if done.load(std::sync::atomic::Ordering::Relaxed) {
-                    break;
+                if writeln!(to, "go to module {target}").is_err() || read_turn(&mut from).is_empty() {
+                    return;
                 }
-                writeln!(to, "go to module {target}").expect("write");
-                let turn = read_turn(&mut from);
-                assert!(!turn.is_empty(), "the daemon closed the session");
-                commands += 1;
+                commands.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
             }
-            commands
-        })
-    };
+        });
+    }
     // Let the first synthesis start.
     std::thread::sleep(Duration::from_millis(500));
     let (mut rtt, mut server) = states(&socket, &facts[count..]);
-    done.store(true, std::sync::atomic::Ordering::Relaxed);
-    let commands = synthesizer.join().expect("synthesizer");
-    print_latencies(&format!("while {commands} commands run"), &mut rtt, &mut server);
+    let ended = commands.load(std::sync::atomic::Ordering::Relaxed);
+    print_latencies(
+        &format!("while a session synthesizes ({ended} commands ended meanwhile)"),
+        &mut rtt,
+        &mut server,
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }
 

@@ -152,6 +152,12 @@ pub trait Shared: Send {
         let _ = on;
         Err(NOTHING_TO_WATCH.into())
     }
+    /// Runs `work`, a long computation (the repair and synthesis of a command) that the turns
+    /// of other sessions need not wait for: a daemon runs it on a thread of lower scheduling
+    /// priority. The default runs it here.
+    fn solving(&mut self, work: &mut (dyn FnMut() + Send)) {
+        work();
+    }
 }
 
 /// Why `:watch` cannot work in a dialogue that has no other sessions.
@@ -780,7 +786,17 @@ impl Dialogue {
     /// Diagnoses `task`: executes its controller, asks about the next hypothesis, or says why
     /// not.
     fn pursue(&mut self, task: Task, emit: &mut dyn FnMut(Reply)) {
-        match repair::diagnose(&self.world, &self.location, &task, &self.config, &mut self.memory) {
+        let mut diagnosis = None;
+        let (world, location, config, memory) = (&self.world, &self.location, &self.config, &mut self.memory);
+        let mut work = || diagnosis = Some(repair::diagnose(world, location, &task, config, memory));
+        match self.shared.as_mut() {
+            Some(s) => s.solving(&mut work),
+            None => work(),
+        }
+        let Some(diagnosis) = diagnosis else {
+            return emit(Reply::new(Kind::Error, "the repair of this command did not run"));
+        };
+        match diagnosis {
             Diagnosis::Realizable(solution) => {
                 let repair::Solution { spec, solved } = *solution;
                 let patrol = matches!(task.command, Command::Patrol(_));

@@ -359,6 +359,27 @@ impl Shared for Session {
         Some((m, st.world.robot_region().unwrap_or_default().to_string()))
     }
 
+    fn solving(&mut self, work: &mut (dyn FnMut() + Send)) {
+        if self.watch.is_none() {
+            // Not a daemon session (no link): there are no other sessions' turns to yield to.
+            return work();
+        }
+        // A thread of its own, so that the turn's pooled thread keeps its priority (lowering
+        // a priority needs no privilege, raising it again does). One spawn per command.
+        let work = Mutex::new(work);
+        let run = || (work.lock().unwrap_or_else(|e| e.into_inner()))();
+        std::thread::scope(|s| {
+            let spawned = std::thread::Builder::new().name("solving".into()).spawn_scoped(s, || {
+                lower_priority();
+                run();
+            });
+            if spawned.is_err() {
+                // No thread to be had: solve here, at the turn's priority.
+                run();
+            }
+        });
+    }
+
     fn watch(&mut self, on: bool) -> Result<(), String> {
         let Some(tx) = &self.watch else {
             return Err("there is nothing to watch: this session is not on a daemon".into());
@@ -369,6 +390,24 @@ impl Shared for Session {
             st.watchers.push((self.id, tx.clone()));
         }
         Ok(())
+    }
+}
+
+/// How much a daemon thread that repairs and synthesizes a command ([`Shared::solving`])
+/// raises its nice value: a fact stated in another session wakes a thread at the daemon's
+/// priority, which then runs before the solver on a busy machine instead of sharing a core
+/// with it (the Linux scheduler weighs nice +10 at about a tenth of nice 0).
+pub const SOLVING_NICE: i32 = 10;
+
+/// Raises the calling thread's nice value by [`SOLVING_NICE`] (Linux: `setpriority` on the
+/// thread id, which is the thread's own priority there; elsewhere nothing).
+fn lower_priority() {
+    #[cfg(target_os = "linux")]
+    // SAFETY: `gettid`, `getpriority` and `setpriority` take and return plain integers.
+    unsafe {
+        let tid = libc::gettid() as libc::id_t;
+        let now = libc::getpriority(libc::PRIO_PROCESS, tid);
+        libc::setpriority(libc::PRIO_PROCESS, tid, (now + SOLVING_NICE).min(19));
     }
 }
 
