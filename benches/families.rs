@@ -187,7 +187,7 @@ fn robot_case(family: &str, name: String, world: &World, start: &str, goal: &str
     Case {
         family: family.to_string(),
         name,
-        spec: robot::generate(world, start, &Goal::Reach(vec![goal.to_string()]), &[]),
+        spec: robot::generate(world, start, &Goal::Reach(vec![goal.to_string()]), &[], &[]),
         file: None,
         semantics: vec![Semantics::Robotics],
         solver: Solver::Dialogue,

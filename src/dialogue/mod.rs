@@ -6,7 +6,7 @@
 
 pub mod operator;
 
-use crate::executor::{self, AbstractPlant, ExecError, Plant};
+use crate::executor::{self, AbstractPlant, ExecError, Plant, PlantFactory};
 use crate::gr1::{self, Strategy};
 use crate::language::{self, Command, Grammar, QueryKind, Sentence, Symbol};
 use crate::repair::{self, Diagnosis, Reason, Task};
@@ -88,18 +88,6 @@ impl Reply {
     }
 }
 
-/// Makes the plant commands are executed on.
-pub trait PlantFactory: Send {
-    /// A fresh plant with the robot in region `start` of `world` (e.g. for its regions'
-    /// goal points).
-    fn make(&mut self, start: &str, world: &World) -> Result<Box<dyn Plant + Send>, ExecError>;
-    /// Called after each command's run with the plant, e.g. to draw its trajectory. An error
-    /// is reported to the person as a `failure` reply; the dialogue goes on.
-    fn after_run(&mut self, _plant: &dyn Plant) -> Result<(), ExecError> {
-        Ok(())
-    }
-}
-
 /// A change of the robot's knowledge that outlives the turn it was learned in: what a journal
 /// records and what the sessions of one robot share.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -164,6 +152,12 @@ pub trait Shared: Send {
     fn watch(&mut self, on: bool) -> Result<(), String> {
         let _ = on;
         Err(NOTHING_TO_WATCH.into())
+    }
+    /// Runs `work`, a long computation (the repair and synthesis of a command) that the turns
+    /// of other sessions need not wait for: a daemon runs it on a thread of lower scheduling
+    /// priority. The default runs it here.
+    fn solving(&mut self, work: &mut (dyn FnMut() + Send)) {
+        work();
     }
 }
 
@@ -845,7 +839,17 @@ impl Dialogue {
         // The conditional orders in force now (one may have been given while a question was
         // pending).
         task.respond.clone_from(&self.responses);
-        match repair::diagnose(&self.world, &self.location, &task, &self.config, &mut self.memory) {
+        let mut diagnosis = None;
+        let (world, location, config, memory) = (&self.world, &self.location, &self.config, &mut self.memory);
+        let mut work = || diagnosis = Some(repair::diagnose(world, location, &task, config, memory));
+        match self.shared.as_mut() {
+            Some(s) => s.solving(&mut work),
+            None => work(),
+        }
+        let Some(diagnosis) = diagnosis else {
+            return emit(Reply::new(Kind::Error, "the repair of this command did not run"));
+        };
+        match diagnosis {
             Diagnosis::Realizable(solution) => {
                 let repair::Solution { spec, solved } = *solution;
                 let patrol = matches!(task.command, Command::Patrol(_));
