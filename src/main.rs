@@ -145,6 +145,11 @@ struct DaemonArgs {
     /// must be mode 600).
     #[arg(long = "token-file", requires = "tcp")]
     token_file: Option<PathBuf>,
+    /// Serve at most this many sessions at once (fewer if the file-descriptor limit leaves no
+    /// room); a connection past it gets an error and is closed.
+    #[arg(long = "max-sessions", default_value_t = specrepair::protocol::daemon::MAX_SESSIONS as u64,
+          value_parser = clap::value_parser!(u64).range(1..))]
+    max_sessions: u64,
 }
 
 /// The simulator of `--sim` (`None` for the world model), checking a PyBullet bridge now so
@@ -556,7 +561,12 @@ fn daemon(a: DaemonArgs) -> Result<(), String> {
         ),
         None => eprintln!("specrepair daemon: listening on {}", socket.path().display()),
     }
-    let served = rt.block_on(daemon::run(&socket, tcp.as_ref(), session));
+    let served = rt.block_on(daemon::run(
+        &socket,
+        tcp.as_ref(),
+        usize::try_from(a.max_sessions).unwrap_or(usize::MAX),
+        session,
+    ));
     // Stopped accepting: give running turns a moment, then flush the journal and remove the
     // socket (dropping it).
     rt.shutdown_timeout(Duration::from_millis(500));

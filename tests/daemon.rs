@@ -300,6 +300,43 @@ fn hostile_input_gets_errors_and_the_daemon_keeps_serving() {
 }
 
 #[test]
+fn sessions_past_the_limit_are_refused_at_once() {
+    let d = tmp("limit");
+    let sock = d.join("s");
+    let _daemon = daemon(&sock, &["--max-sessions", "2"]);
+    let mut a = Client::new(&sock);
+    assert_eq!(a.one("where are you?").0, "answer");
+    let mut b = Client::new(&sock);
+    assert_eq!(b.one("where are you?").0, "answer");
+    // The third is told why, at once and without a line of its own, and closed.
+    let mut c = Client::new(&sock);
+    let r = c.line();
+    assert_eq!(
+        (&r["kind"], &r["turn"], &r["end_of_turn"]),
+        (&"error".into(), &0.into(), &true.into())
+    );
+    assert!(
+        r["text"].as_str().unwrap().contains("too many sessions (2 open)"),
+        "{r:?}"
+    );
+    let mut rest = String::new();
+    assert_eq!(c.from.read_line(&mut rest).unwrap(), 0, "closed");
+    // A session that ends frees its place.
+    drop(a);
+    let served = (0..100).any(|_| {
+        let mut n = Client::new(&sock);
+        n.send("where are you?");
+        let ok = n.line()["kind"] == "answer";
+        if !ok {
+            std::thread::sleep(Duration::from_millis(50));
+        }
+        ok
+    });
+    assert!(served, "no place freed");
+    assert_eq!(b.one(":help").0, "info");
+}
+
+#[test]
 fn connect_speaks_the_text_form() {
     let d = tmp("connect");
     let sock = d.join("s");

@@ -161,7 +161,65 @@ fn peer_closed(fd: std::os::fd::RawFd) -> bool {
     n == 1 && p.revents & (libc::POLLHUP | libc::POLLERR) != 0
 }
 
-/// Serves `socket` (and `tcp`, if given) until SIGTERM or SIGINT: each connection gets a
+/// Sessions a daemon serves at once unless told otherwise (`daemon --max-sessions`). Each
+/// holds a dialogue of its own (2,000 idle sessions took 797 MB, about 0.4 MB each) and a file
+/// descriptor; past the limit, or past what the process's file-descriptor limit leaves room
+/// for, a connection is told so and closed at once, so that a flood of idle connections
+/// neither exhausts memory nor leaves later clients waiting in the listen queue (with 1,500
+/// held under a 1,024-descriptor limit, a new client got no answer within 30 s).
+pub const MAX_SESSIONS: usize = 64;
+
+/// Descriptors kept free of sessions (the journal, the listeners, a bridge's pipes).
+const RESERVED_FDS: usize = 32;
+
+/// The most sessions this process can hold: `wanted`, but no more than its soft
+/// file-descriptor limit leaves room for (at least one).
+pub fn session_limit(wanted: usize) -> usize {
+    let mut lim = libc::rlimit {
+        rlim_cur: 0,
+        rlim_max: 0,
+    };
+    // SAFETY: one valid rlimit for the call to fill.
+    let fds = if unsafe { libc::getrlimit(libc::RLIMIT_NOFILE, &mut lim) } == 0 {
+        usize::try_from(lim.rlim_cur).unwrap_or(usize::MAX)
+    } else {
+        usize::MAX
+    };
+    wanted.min(fds.saturating_sub(RESERVED_FDS)).max(1)
+}
+
+/// One session's place among the `open` ones; freed when the session ends.
+struct Slot(Arc<std::sync::atomic::AtomicUsize>);
+
+impl Slot {
+    /// A place, if fewer than `max` are taken.
+    fn take(open: &Arc<std::sync::atomic::AtomicUsize>, max: usize) -> Option<Slot> {
+        use std::sync::atomic::Ordering::SeqCst;
+        open.fetch_update(SeqCst, SeqCst, |n| (n < max).then_some(n + 1))
+            .ok()
+            .map(|_| Slot(Arc::clone(open)))
+    }
+}
+
+impl Drop for Slot {
+    fn drop(&mut self) {
+        self.0.fetch_sub(1, std::sync::atomic::Ordering::SeqCst);
+    }
+}
+
+/// Tells a connection past the session limit so (one `error`, turn 0) and closes it.
+async fn refuse<S: tokio::io::AsyncWrite + Unpin>(mut stream: S, max: usize) {
+    use tokio::io::AsyncWriteExt;
+    let r = Reply::new(Kind::Error, format!("too many sessions ({max} open): try again later"));
+    let line = render(&r, Format::Json, 0, 0.0);
+    // A client that does not read must not hold the refusal up.
+    let _ = tokio::time::timeout(TOKEN_WAIT, stream.write_all(line.as_bytes())).await;
+    let _ = stream.shutdown().await;
+}
+
+/// Serves `socket` (and `tcp`, if given) until SIGTERM or SIGINT, at most `max_sessions`
+/// connections at once (see [`MAX_SESSIONS`]; the ones past it get an `error` and are
+/// closed): each connection gets a
 /// dialogue and link from `session` (an error drops the connection; each should have its
 /// own [`Session`](super::shared::Session) of the robot) and speaks the JSON protocol of
 /// `serve --json` ([`serve_linked`]) on its own task, its turns on blocking threads. A TCP
@@ -172,8 +230,11 @@ fn peer_closed(fd: std::os::fd::RawFd) -> bool {
 pub async fn run(
     socket: &Socket,
     tcp: Option<&Tcp>,
+    max_sessions: usize,
     session: impl Fn(HungUp) -> Result<(Dialogue, Link), String>,
 ) -> std::io::Result<()> {
+    let max = session_limit(max_sessions);
+    let open = Arc::new(std::sync::atomic::AtomicUsize::new(0));
     use std::os::fd::AsRawFd;
     use tokio::signal::unix::{SignalKind, signal};
     socket.listener.set_nonblocking(true)?;
@@ -198,6 +259,10 @@ pub async fn run(
         tokio::select! {
             accepted = listener.accept() => match accepted {
                 Ok((stream, _)) => {
+                    let Some(slot) = Slot::take(&open, max) else {
+                        tokio::spawn(refuse(stream, max));
+                        continue;
+                    };
                     let fd = stream.as_raw_fd();
                     let (dialogue, link) = match session(Box::new(move || peer_closed(fd))) {
                         Ok(d) => d,
@@ -207,6 +272,7 @@ pub async fn run(
                         }
                     };
                     tokio::spawn(async move {
+                        let _slot = slot;
                         let (r, w) = stream.into_split();
                         if let Err(e) = serve_linked(dialogue, r, w, Format::Json, Some(link)).await {
                             tracing::debug!("connection ended: {e}");
@@ -221,12 +287,17 @@ pub async fn run(
             },
             accepted = accept_tcp() => match accepted {
                 Ok(mut stream) => {
+                    let Some(slot) = Slot::take(&open, max) else {
+                        tokio::spawn(refuse(stream, max));
+                        continue;
+                    };
                     let token = tcp.as_ref().map(|(_, t)| Arc::clone(t)).unwrap_or_default();
                     // TCP cannot tell a client that only stopped sending from one that left:
                     // the end of its input is the end of the session.
                     let made = session(Box::new(|| true));
                     tokio::spawn(async move {
                         use tokio::io::AsyncWriteExt;
+                        let _slot = slot;
                         let given = token_line(&mut stream).await;
                         let ok = given.as_deref().is_some_and(|g| same_token(g, &token));
                         let (dialogue, link) = match made {
