@@ -13,7 +13,7 @@
 //! (comma-separated) runs only those parts; `DIALOGUE_SEARCH=0` skips the baseline;
 //! `DIALOGUE_SEEDS=n` sets how many generated stations `family` runs (default 10).
 
-use specrepair::dialogue::operator::{Conversation, converse};
+use specrepair::dialogue::{Conversation, converse};
 use specrepair::dialogue::{Dialogue, Kind};
 use specrepair::language::Grammar;
 use specrepair::repair::{Config, Engine, Prior};

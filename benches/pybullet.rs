@@ -7,14 +7,14 @@
 use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use specrepair::adapters::pybullet::{PyBulletConfig, PyBulletSim, station_keepin_boxes};
+use specrepair::adapters::{PyBulletConfig, PyBulletSim, station_keepin_boxes};
+use specrepair::sim::BuiltinSim;
+use specrepair::sim::NOZZLES;
+use specrepair::sim::Propulsion;
 use specrepair::sim::RigidState;
-use specrepair::sim::builtin::BuiltinSim;
-use specrepair::sim::propulsion::NOZZLES;
-use specrepair::sim::propulsion::Propulsion;
-use specrepair::sim::robot::RobotModel;
-use specrepair::sim::simulator::Simulator;
-use specrepair::sim::station::Station;
+use specrepair::sim::RobotModel;
+use specrepair::sim::Simulator;
+use specrepair::sim::Station;
 
 /// Control period, 62.5 Hz (NASA astrobee/config/hw/pmc_actuator.config).
 const DT_S: f64 = 0.016;

@@ -7,11 +7,11 @@ use std::time::{Duration, Instant};
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::Vector6;
-use specrepair::executor::physical::{PhysicalConfig, PhysicalPlant};
 use specrepair::executor::{Halt, Plant};
-use specrepair::sim::allocation::{QpAllocator, QpConfig, nasa_fam, pseudo_inverse};
-use specrepair::sim::propulsion::Propulsion;
-use specrepair::sim::robot::RobotModel;
+use specrepair::executor::{PhysicalConfig, PhysicalPlant};
+use specrepair::sim::Propulsion;
+use specrepair::sim::RobotModel;
+use specrepair::sim::{QpAllocator, QpConfig, nasa_fam, pseudo_inverse};
 
 fn wrenches() -> Vec<Vector6<f64>> {
     // Deterministic spread of feasible and saturated requests.

@@ -150,16 +150,16 @@ struct DaemonArgs {
 /// The simulator of `--sim` (`None` for the world model), checking a PyBullet bridge now so
 /// that a missing Python or pybullet is reported at start-up.
 fn sim_kind(sim: &str, python: Option<PathBuf>) -> Result<Option<specrepair::adapters::SimKind>, String> {
-    use specrepair::adapters::{SimKind, pybullet};
+    use specrepair::adapters::{self, SimKind};
     Ok(match sim {
         "builtin" => Some(SimKind::Builtin),
         "pybullet" => {
-            let python = python.unwrap_or_else(pybullet::python_from_env);
-            let cfg = pybullet::PyBulletConfig {
+            let python = python.unwrap_or_else(adapters::python_from_env);
+            let cfg = adapters::PyBulletConfig {
                 python: python.clone(),
-                ..pybullet::PyBulletConfig::astrobee().map_err(|e| e.to_string())?
+                ..adapters::PyBulletConfig::astrobee().map_err(|e| e.to_string())?
             };
-            pybullet::PyBulletSim::start(&cfg).map_err(|e| format!("--sim pybullet: {e}"))?;
+            adapters::PyBulletSim::start(&cfg).map_err(|e| format!("--sim pybullet: {e}"))?;
             Some(SimKind::PyBullet { python })
         }
         _ => None,
@@ -187,11 +187,8 @@ fn load_world(path: Option<&Path>, start: Option<&str>) -> Result<specrepair::wo
 
 /// The robot of `serve` and `daemon`: `world`, with the journal (if any) opened, its torn last
 /// line reported and cut, and its entries replayed.
-fn robot(
-    world: specrepair::world::World,
-    journal: Option<&Path>,
-) -> Result<specrepair::protocol::shared::Robot, String> {
-    use specrepair::protocol::{journal::Journal, shared::Robot};
+fn robot(world: specrepair::world::World, journal: Option<&Path>) -> Result<specrepair::protocol::Robot, String> {
+    use specrepair::protocol::{Journal, Robot};
     let opened = match journal {
         None => None,
         Some(p) => {
@@ -479,7 +476,7 @@ fn serve(a: ServeArgs) -> Result<(), String> {
         use std::io::Write as _;
         std::fs::File::create(path)
             .and_then(|mut f| {
-                f.write_all(specrepair::executor::physical::csv_header().as_bytes())?;
+                f.write_all(specrepair::executor::csv_header().as_bytes())?;
                 f.flush()
             })
             .map_err(|e| format!("--trajectory {}: {e}", path.display()))?;
@@ -577,7 +574,7 @@ fn connect(socket: Option<&Path>, tcp: Option<&str>, token_file: Option<&Path>) 
 }
 
 fn plot(file: &Path, output: &Path) -> Result<(), String> {
-    use specrepair::sim::{plot::plot_svg, station::Station};
+    use specrepair::sim::{Station, plot_svg};
     let csv = std::fs::read_to_string(file).map_err(|e| format!("cannot read {}: {e}", file.display()))?;
     let station = Station::default_iss().map_err(|e| e.to_string())?;
     let svg = plot_svg(&station, &csv).map_err(|e| format!("{}: {e}", file.display()))?;

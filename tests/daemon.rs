@@ -4,7 +4,7 @@
 
 use specrepair::dialogue::{Dialogue, Kind, Reply, Shared};
 use specrepair::language::Grammar;
-use specrepair::protocol::shared::Robot;
+use specrepair::protocol::Robot;
 use specrepair::world::World;
 use std::io::{BufRead, BufReader, Write};
 use std::os::unix::fs::PermissionsExt;

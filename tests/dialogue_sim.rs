@@ -6,7 +6,7 @@
 use specrepair::adapters::{SimKind, SimPlantFactory};
 use specrepair::dialogue::{Dialogue, Kind, Reply};
 use specrepair::language::Grammar;
-use specrepair::sim::station::Station;
+use specrepair::sim::Station;
 use specrepair::world::World;
 
 fn paper_world() -> World {
@@ -64,7 +64,7 @@ fn norm(v: [f64; 3]) -> f64 {
 /// ends within the nominal flight mode's position tolerance of the goal centroid with a speed
 /// below the stopping threshold.
 fn flown(kind: SimKind, name: &str, start: &str, lines: &[&str], goal: &str) -> [f64; 3] {
-    let gnc = specrepair::sim::control::GncConfig::default_astrobee().unwrap();
+    let gnc = specrepair::sim::GncConfig::default_astrobee().unwrap();
     let tolerance_m = gnc.flight_mode("nominal").unwrap().tolerance_pos_m;
     let csv_path = std::env::temp_dir().join(format!("specrepair-{name}-{}.csv", std::process::id()));
     let abstract_run = talk(None, start, lines, None);
@@ -110,7 +110,7 @@ fn e2_builtin() {
 /// a failure means the count stayed zero for the whole flight.
 #[test]
 fn e2_pybullet() {
-    let python = specrepair::adapters::pybullet::python_from_env();
+    let python = specrepair::adapters::python_from_env();
     let pybullet = flown(SimKind::PyBullet { python }, "e2-pybullet", "kibo", E2, "columbus");
     let builtin = flown(SimKind::Builtin, "e2-builtin-vs-pybullet", "kibo", E2, "columbus");
     let gap = norm([0, 1, 2].map(|k| pybullet[k] - builtin[k]));

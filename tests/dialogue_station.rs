@@ -4,7 +4,7 @@
 //! 40-bay map a cross-segment flight. Each must end with the robot at its goal, having
 //! learned only true facts and flown only through real hatches; one transcript is a snapshot.
 
-use specrepair::dialogue::operator::{Conversation, converse};
+use specrepair::dialogue::{Conversation, converse};
 use specrepair::dialogue::{Dialogue, Kind};
 use specrepair::language::Grammar;
 use specrepair::protocol::{Format, render};

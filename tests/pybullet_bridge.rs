@@ -7,15 +7,15 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use nalgebra::{Matrix3, UnitQuaternion, Vector3, Vector6};
-use specrepair::adapters::pybullet::{PyBulletConfig, PyBulletSim, station_keepin_boxes};
+use specrepair::adapters::{PyBulletConfig, PyBulletSim, station_keepin_boxes};
+use specrepair::sim::BuiltinSim;
+use specrepair::sim::NOZZLES;
+use specrepair::sim::Propulsion;
 use specrepair::sim::RigidState;
-use specrepair::sim::allocation::{nasa_fam_unclamped, pseudo_inverse};
-use specrepair::sim::builtin::BuiltinSim;
-use specrepair::sim::propulsion::NOZZLES;
-use specrepair::sim::propulsion::Propulsion;
-use specrepair::sim::robot::RobotModel;
-use specrepair::sim::simulator::{SimError, Simulator};
-use specrepair::sim::station::{Aabb, Station};
+use specrepair::sim::RobotModel;
+use specrepair::sim::{Aabb, Station};
+use specrepair::sim::{SimError, Simulator};
+use specrepair::sim::{nasa_fam_unclamped, pseudo_inverse};
 
 // Flight mass properties, numbers from NASA Astrobee flight software (Apache-2.0),
 // astrobee/config/worlds/iss.config (world_inertia_*), via shared/reference/astrobee.json.
@@ -144,7 +144,7 @@ fn pybullet_not_importable_is_unavailable_with_the_bridge_message() {
     // A `pybullet` module that fails to import shadows the real one.
     let dir = TempDir::new("noimport");
     dir.write("pybullet.py", "raise ImportError('no pybullet in this test')\n");
-    let python = specrepair::adapters::pybullet::python_from_env();
+    let python = specrepair::adapters::python_from_env();
     let wrapper = dir.write(
         "python",
         &format!(

@@ -804,7 +804,7 @@ fn big_grid() -> World {
 /// by 1 s of the thread's CPU time, which load on the machine does not change much).
 #[test]
 fn a_cancelled_diagnosis_stops_before_synthesis() {
-    use repair::route::{Graph, Shape};
+    use repair::{Graph, Shape};
     use std::sync::Arc;
     use std::sync::atomic::{AtomicBool, Ordering};
     let w = big_grid();

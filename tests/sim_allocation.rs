@@ -3,11 +3,9 @@
 
 use nalgebra::Vector6;
 use proptest::prelude::*;
-use specrepair::sim::allocation::{
-    AllocStatus, Allocation, QpAllocator, QpConfig, nasa_fam, nasa_fam_unclamped, pseudo_inverse,
-};
-use specrepair::sim::propulsion::{Propulsion, ThrustLimits, WrenchMatrix};
-use specrepair::sim::robot::RobotModel;
+use specrepair::sim::RobotModel;
+use specrepair::sim::{AllocStatus, Allocation, QpAllocator, QpConfig, nasa_fam, nasa_fam_unclamped, pseudo_inverse};
+use specrepair::sim::{Propulsion, ThrustLimits, WrenchMatrix};
 
 struct Setup {
     b: WrenchMatrix,

@@ -3,9 +3,9 @@
 //! no snapshot).
 
 use specrepair::executor::Plant;
-use specrepair::executor::physical::{PhysicalConfig, PhysicalPlant};
-use specrepair::sim::plot::plot_svg;
-use specrepair::sim::station::Station;
+use specrepair::executor::{PhysicalConfig, PhysicalPlant};
+use specrepair::sim::Station;
+use specrepair::sim::plot_svg;
 
 #[test]
 fn plot_of_a_fixed_path_is_stable() {

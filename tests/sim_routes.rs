@@ -1,8 +1,8 @@
 //! End-to-end routes in the built-in simulator (E1, E2): the robot flies module to module
 //! through hatches, stays in the keep-in volume, and keeps every thrust within bounds.
 
-use specrepair::executor::physical::{PhysicalConfig, PhysicalPlant};
 use specrepair::executor::{ExecError, Plant};
+use specrepair::executor::{PhysicalConfig, PhysicalPlant};
 
 /// What a route run reports, for snapshots.
 #[derive(Debug, serde::Serialize)]
@@ -16,7 +16,7 @@ struct RouteReport {
 /// Flies `route[0] -> route[1] -> ...` as the executor does: each move told where the robot
 /// goes next (hatch to hatch), then settles at the goal. Checks the invariants on every tick
 /// and that the robot ends at rest at the goal point, within the flight mode's tolerance.
-fn fly(route: &[&str]) -> (PhysicalPlant<specrepair::sim::builtin::BuiltinSim>, RouteReport) {
+fn fly(route: &[&str]) -> (PhysicalPlant<specrepair::sim::BuiltinSim>, RouteReport) {
     let mut plant = PhysicalPlant::builtin(route[0], PhysicalConfig::default()).unwrap();
     let mut results = Vec::new();
     for (k, target) in route.iter().enumerate().skip(1) {
@@ -78,7 +78,7 @@ fn fly(route: &[&str]) -> (PhysicalPlant<specrepair::sim::builtin::BuiltinSim>, 
 }
 
 /// Largest radius (to 1 cm) for which the keep-in check still passes at `p`.
-fn keepin_margin(st: &specrepair::sim::station::Station, p: &nalgebra::Vector3<f64>) -> f64 {
+fn keepin_margin(st: &specrepair::sim::Station, p: &nalgebra::Vector3<f64>) -> f64 {
     let mut r = 0.25;
     while st.is_free(p, r + 0.01) && r < 2.0 {
         r += 0.01;
@@ -86,7 +86,7 @@ fn keepin_margin(st: &specrepair::sim::station::Station, p: &nalgebra::Vector3<f
     r
 }
 
-fn check_invariants(plant: &PhysicalPlant<specrepair::sim::builtin::BuiltinSim>) {
+fn check_invariants(plant: &PhysicalPlant<specrepair::sim::BuiltinSim>) {
     let st = plant.station();
     let lim = plant.limits();
     for row in plant.trajectory() {
@@ -99,9 +99,7 @@ fn check_invariants(plant: &PhysicalPlant<specrepair::sim::builtin::BuiltinSim>)
             assert!((0.0..=lim.u_max_n[i] + 1e-9).contains(&c), "nozzle {i} commanded {c}");
             assert!((0.0..=lim.u_max_n[i] + 1e-9).contains(&a), "nozzle {i} applied {a}");
         }
-        let nozzles = specrepair::sim::propulsion::Propulsion::default_astrobee()
-            .unwrap()
-            .nozzles;
+        let nozzles = specrepair::sim::Propulsion::default_astrobee().unwrap().nozzles;
         for pmc in 0..2 {
             let s: f64 = (0..12)
                 .filter(|&i| nozzles[i].pmc == pmc)
@@ -182,7 +180,7 @@ fn moves_that_turn_back_enter_the_module_first() {
 /// within the braking distance of the acceleration limit plus the position tolerance.
 #[test]
 fn hold_stops_from_cruise_speed() {
-    let gnc = specrepair::sim::control::GncConfig::default_astrobee().unwrap();
+    let gnc = specrepair::sim::GncConfig::default_astrobee().unwrap();
     let mode = gnc.flight_mode(&PhysicalConfig::default().flight_mode).unwrap();
     let (v_max, a_max) = (mode.hard_limit_vel_m_s, mode.hard_limit_accel_m_s2);
     // Moves that pass through `to` toward `then` are at cruise speed when `to` is sensed.

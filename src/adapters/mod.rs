@@ -1,12 +1,17 @@
 //! Simulator adapters: the out-of-process PyBullet bridge (an implementation of
-//! [`crate::sim::simulator::Simulator`]) and the factory that makes the dialogue's simulator
+//! [`crate::sim::Simulator`]) and the factory that makes the dialogue's simulator
 //! plants ([`SimPlantFactory`], an [`crate::executor::PlantFactory`]).
 
-pub mod pybullet;
+mod pybullet;
 
-use crate::executor::physical::{PhysicalConfig, PhysicalPlant};
+pub use pybullet::{
+    BRIDGE_SOURCE, BridgeInfo, NozzleGeometry, PROTOCOL_VERSION, PYTHON_ENV, PyBulletConfig, PyBulletSim,
+    python_from_env, read_state, station_keepin_boxes,
+};
+
 use crate::executor::{ExecError, Plant, PlantFactory};
-use crate::sim::simulator::Simulator;
+use crate::executor::{PhysicalConfig, PhysicalPlant};
+use crate::sim::Simulator;
 use crate::world::World;
 use std::path::PathBuf;
 
@@ -47,7 +52,7 @@ impl SimPlantFactory {
         }
     }
 
-    /// Also draws the plant's whole trajectory ([`crate::sim::plot::plot_svg`]) to `path`
+    /// Also draws the plant's whole trajectory ([`crate::sim::plot_svg`]) to `path`
     /// after every run.
     pub fn with_plot(mut self, path: PathBuf) -> SimPlantFactory {
         self.plot = Some(path);
@@ -83,7 +88,7 @@ impl PlantFactory for SimPlantFactory {
                 self.prepare(PhysicalPlant::builtin(start, self.config.clone())?, world)?,
             )),
             SimKind::PyBullet { python } => {
-                use crate::sim::{control::GncConfig, propulsion::Propulsion, robot::RobotModel, station::Station};
+                use crate::sim::{GncConfig, Propulsion, RobotModel, Station};
                 let robot = RobotModel::default_astrobee().map_err(sim_err)?;
                 let propulsion = Propulsion::default_astrobee().map_err(sim_err)?;
                 let gnc = GncConfig::default_astrobee().map_err(sim_err)?;
@@ -103,8 +108,8 @@ impl PlantFactory for SimPlantFactory {
             return Ok(());
         };
         let fail = |e: &dyn std::fmt::Display| ExecError::Record(format!("plot {}: {e}", path.display()));
-        let station = crate::sim::station::Station::default_iss().map_err(|e| fail(&e))?;
-        let svg = crate::sim::plot::plot_svg(&station, &csv).map_err(|e| fail(&e))?;
+        let station = crate::sim::Station::default_iss().map_err(|e| fail(&e))?;
+        let svg = crate::sim::plot_svg(&station, &csv).map_err(|e| fail(&e))?;
         std::fs::write(path, svg).map_err(|e| fail(&e))
     }
 }

@@ -24,12 +24,12 @@ use std::time::{Duration, Instant};
 use nalgebra::{Quaternion, UnitQuaternion, Vector3};
 use serde_json::{Value, json};
 
+use crate::sim::NOZZLES;
+use crate::sim::Propulsion;
 use crate::sim::RigidState;
-use crate::sim::propulsion::NOZZLES;
-use crate::sim::propulsion::Propulsion;
-use crate::sim::robot::RobotModel;
-use crate::sim::simulator::{SimError, Simulator, check_step};
-use crate::sim::station::{Aabb, Station};
+use crate::sim::RobotModel;
+use crate::sim::{Aabb, Station};
+use crate::sim::{SimError, Simulator, check_step};
 
 /// Protocol version this adapter speaks; the bridge reports its own in `hello`.
 pub const PROTOCOL_VERSION: u64 = 1;

@@ -4,7 +4,9 @@
 //!
 //! **Invariant:** no IO here. Replies go to a callback; the `protocol` module prints them.
 
-pub mod operator;
+mod operator;
+
+pub use operator::{Conversation, Turn, converse};
 
 use crate::executor::{self, AbstractPlant, ExecError, Plant, PlantFactory};
 use crate::gr1::{self, Strategy};
@@ -238,7 +240,7 @@ pub struct Dialogue {
 /// see [`Grammar::is_stop`]), read once; no parse. The protocol calls it on raw lines while a
 /// command runs.
 pub fn is_stop(line: &str) -> bool {
-    language::grammar::is_stop_builtin(line)
+    language::is_stop_builtin(line)
 }
 
 const HELP: &str = "say a fact (\"the kibo capsule is connected to the harmony capsule\"), a command (\"go to the columbus capsule\", \"visit A and then B\", \"patrol A and B\", \"avoid A\", \"stay in A\", \"if you are in A then go to B\", \"forget the conditions\"), answer yes, no or \"i don't know\", or ask \"where are you?\", \"where is the laptop?\", \"what is connected to harmony?\", \"what modules do you know?\". Commands: :help :world :spec :export structuredslugs :strategy dot :reset :watch :unwatch :quit";

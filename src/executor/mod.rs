@@ -87,7 +87,9 @@ pub trait PlantFactory: Send {
     }
 }
 
-pub mod physical;
+mod physical;
+
+pub use physical::{PhysicalConfig, PhysicalPlant, PlantStats, RegionChange, TrajectoryRow, csv_header};
 
 use crate::gr1::Strategy;
 use crate::spec::Expr;

@@ -15,14 +15,14 @@ use std::path::Path;
 use nalgebra::{UnitQuaternion, Vector3};
 
 use super::{ExecError, Halt, Plant};
+use crate::sim::BuiltinSim;
 use crate::sim::RigidState;
-use crate::sim::allocation::{AllocStatus, QpAllocator, QpConfig};
-use crate::sim::builtin::BuiltinSim;
-use crate::sim::control::{Controller, GncConfig, WaypointReference};
-use crate::sim::propulsion::{NOZZLES, Propulsion, ThrustLimits};
-use crate::sim::robot::RobotModel;
-use crate::sim::simulator::Simulator;
-use crate::sim::station::Station;
+use crate::sim::RobotModel;
+use crate::sim::Simulator;
+use crate::sim::Station;
+use crate::sim::{AllocStatus, QpAllocator, QpConfig};
+use crate::sim::{Controller, GncConfig, WaypointReference};
+use crate::sim::{NOZZLES, Propulsion, ThrustLimits};
 
 /// Options of a [`PhysicalPlant`].
 #[derive(Clone, Debug, PartialEq)]

@@ -1,18 +1,18 @@
 //! Module `language` (see ARCHITECTURE.md).
 //!
 //! Structured English in and out. [`parse`](fn@parse) turns an utterance into a constituency
-//! [`ParseTree`] with the phrase rules and lexicon of `grammar/` ([`Grammar`]); [`ground`](mod@ground) maps
+//! [`ParseTree`] with the phrase rules and lexicon of `grammar/` ([`Grammar`]); grounding maps
 //! the tree to exactly one [`Symbol`] of the [`World`]; [`understand`]
 //! does both. Generation ([`generate`](fn@generate), [`generate_question`]) inverts grounding: it fills the
 //! templates of `grammar/generation.toml` and keeps the first phrase that understands back to the
 //! intended symbol.
 
-pub mod error;
-pub mod generate;
-pub mod grammar;
-pub mod ground;
-pub mod parse;
-pub mod tokens;
+mod error;
+mod generate;
+mod grammar;
+mod ground;
+mod parse;
+mod tokens;
 
 pub use error::{Expected, GenerationError, GrammarError, LanguageError, RegionNameError};
 pub use generate::{
@@ -22,6 +22,8 @@ pub use grammar::Grammar;
 pub use ground::{Command, QueryKind, Social, Symbol, Target};
 pub use parse::{ParseTree, Word, parse, parse_all};
 pub use tokens::{MAX_WORDS, Span, Token, tokenize};
+
+pub(crate) use grammar::is_stop_builtin;
 
 use crate::world::World;
 

@@ -3,13 +3,21 @@
 //! the last reply of each turn) or as JSON lines with `kind`, `turn`, `text`, `inputs`,
 //! `outputs`, `elapsed_ms` and `end_of_turn`. Every input line is a turn, numbered from 1, and
 //! its last reply ends it. `PROTOCOL.md` describes the protocol in full. [`journal`] keeps what
-//! the robot learns on disk, [`shared`] shares it (and the robot) between sessions, and
+//! the robot learns on disk, [`Robot`] shares it (and the robot) between sessions, and
 //! [`daemon`] serves sessions on a Unix socket. Only this module (with
 //! `adapters` and the binary) does IO.
 
+// `daemon` and `journal` are namespaces of free functions (`daemon::run`, `daemon::connect`,
+// `journal::line`, `journal::parse_line`: the two `parse_line`s would clash if re-exported).
 pub mod daemon;
 pub mod journal;
-pub mod shared;
+mod shared;
+
+pub use daemon::{HungUp, Line, Peer, Socket, Tcp};
+pub use journal::{Journal, Opened, Torn};
+pub use shared::{
+    Canceller, Link, Publisher, RECORD_BACKLOG, Robot, SOLVING_NICE, Session, SharedPlants, WATCH_BACKLOG, Watched,
+};
 
 use crate::dialogue::{Dialogue, Kind, MAX_LINE_BYTES, Reply};
 use std::sync::atomic::Ordering;

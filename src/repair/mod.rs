@@ -7,7 +7,7 @@
 //!
 //! The guided engine (default, [`Engine::Guided`]) does one analysis per command instead of
 //! one synthesis per hypothesis: the goal is relaxed to a route problem on the region graph
-//! ([`route`]), with every unknown fact an edge priced by the prior; the cheapest route,
+//! ([`Graph`]), with every unknown fact an edge priced by the prior; the cheapest route,
 //! stripped of every fact it does not need, is the candidate repair, and one synthesis of
 //! that hypothetical world verifies it. The verified game is kept ([`Memory`]): when the
 //! person has confirmed every fact, the world's specification is the verified one and the
@@ -21,15 +21,16 @@
 //! **Invariant:** repair does no IO; it only generates specs and calls the solver. It says
 //! nothing in English: a [`Reason`] is rendered by the dialogue from `grammar/generation.toml`.
 
-pub mod route;
+mod route;
 mod search;
+
+pub use route::{Graph, Price, Shape, Stop};
 
 use crate::gr1::{self, Options, Outcome, Semantics};
 use crate::language::{Command, Target};
 use crate::spec::Spec;
 use crate::spec::robot::{self, Goal, Response};
 use crate::world::{Atom, Fact, Knowledge, World};
-use route::{Graph, Shape, Stop};
 
 /// A command in context: what to do, and what to avoid while doing it.
 #[derive(Clone, Debug, PartialEq)]

@@ -1,6 +1,6 @@
 //! The [`Simulator`] trait that the executor flies: a physics engine that integrates the
 //! robot's dynamics under the 12 nozzle thrusts. Implementations: [`super::builtin::BuiltinSim`]
-//! (in process) and `adapters::pybullet::PyBulletSim` (a child process).
+//! (in process) and `adapters::PyBulletSim` (a child process).
 
 use super::RigidState;
 use super::propulsion::NOZZLES;

@@ -1,8 +1,10 @@
 //! Specifications in the slugs formats: the syntax tree, the `.slugsin` reader and writer, the
 //! `.structuredslugs` compiler, and generation of robot specifications from a world model.
 
-pub mod ast;
+mod ast;
 mod excerpt;
+// Namespaces of free functions, used as such: `robot::generate`, `slugsin::{parse, write}`,
+// `structured::{parse, compile}` (the `parse`s would clash if re-exported).
 pub mod robot;
 pub mod slugsin;
 pub mod structured;

@@ -2,13 +2,14 @@
 //!
 //! The robot's world model: regions (ISS modules), objects, three-valued knowledge of
 //! connectivity and object locations, the robot's region, and the Kripke structure of permitted
-//! moves that spec generation reads. Loading from TOML lives in [`load`]; nothing here does IO
+//! moves that spec generation reads. Loading from TOML lives in [`World::from_toml`]; nothing here does IO
 //! except [`World::load`].
 
-pub mod fact;
-pub mod kripke;
-pub mod load;
-pub mod model;
+mod fact;
+mod kripke;
+mod load;
+mod model;
+// A namespace of free functions that build worlds (`topology::grid_toml`, `topology::hatches`).
 pub mod topology;
 
 pub use fact::{Atom, Category, Fact, FactError, Knowledge, Update};

@@ -2,7 +2,7 @@
 //! smoke test (`tests/fuzz_seeds.rs`): no panic (AFL records a panic as a crash), an error
 //! position inside the text and a short quote, and the round trips.
 
-use specrepair::adapters::pybullet;
+use specrepair::adapters;
 use specrepair::dialogue::{Dialogue, MAX_LINE_BYTES};
 use specrepair::language::Grammar;
 use specrepair::protocol::{daemon, journal};
@@ -154,7 +154,7 @@ pub fn session(data: &[u8]) {
 }
 
 /// The PyBullet bridge's replies: a JSON line whose robot state
-/// (`adapters::pybullet::read_state`) is finite with a unit attitude, or a short, printable
+/// (`adapters::read_state`) is finite with a unit attitude, or a short, printable
 /// protocol violation.
 pub fn bridge(data: &[u8]) {
     let Ok(text) = std::str::from_utf8(data) else {
@@ -163,7 +163,7 @@ pub fn bridge(data: &[u8]) {
     let Ok(value) = serde_json::from_str::<serde_json::Value>(text) else {
         return;
     };
-    match pybullet::read_state(&value) {
+    match adapters::read_state(&value) {
         Ok(s) => {
             let numbers = [s.time_s]
                 .into_iter()

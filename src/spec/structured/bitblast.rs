@@ -5,7 +5,7 @@ use super::MAX_NODES;
 use super::declarations::Decls;
 use super::error::ErrorKind;
 use super::infix::{Cmp, F, N};
-use crate::spec::ast::Expr;
+use crate::spec::Expr;
 
 pub(super) struct Compiler<'a> {
     pub(super) decls: &'a Decls,

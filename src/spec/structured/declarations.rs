@@ -4,9 +4,9 @@
 
 use super::MAX_BITS;
 use super::error::{ErrorKind, StructuredError};
-use crate::spec::ast::{Expr, Section, Spec};
 use crate::spec::excerpt;
 use crate::spec::slugsin::VarKind;
+use crate::spec::{Expr, Section, Spec};
 use std::collections::HashMap;
 
 /// A bounded integer variable and its Boolean encoding.

@@ -3,7 +3,7 @@
 use super::declarations::{IntVar, is_declarable, range_constraints};
 use super::lexer::is_identifier;
 use super::{MAX_BITS, MAX_NESTING};
-use crate::spec::ast::{Expr, Section, Spec};
+use crate::spec::{Expr, Section, Spec};
 
 /// Prints a [`Spec`] as readable `.structuredslugs`.
 ///

@@ -57,8 +57,8 @@ pub use declarations::IntVar;
 pub use error::{ErrorKind, StructuredError};
 pub use export::write;
 
-use crate::spec::ast::{Expr, Section, Spec};
 use crate::spec::slugsin;
+use crate::spec::{Expr, Section, Spec};
 use declarations::{Decls, Line, range_constraints, split_sections};
 
 /// How deeply infix formulas may nest (parentheses, unary operators, `->`/`<->` chains, `+`

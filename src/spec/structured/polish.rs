@@ -3,7 +3,7 @@
 
 use super::declarations::{Decls, Line};
 use super::error::{ErrorKind, StructuredError};
-use crate::spec::ast::Expr;
+use crate::spec::Expr;
 use crate::spec::slugsin::{self, ParseErrorKind};
 
 /// slugs' test for lines that are already slugsin: any `$` token, or a well-formed Polish
