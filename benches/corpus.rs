@@ -64,7 +64,7 @@ fn main() {
         let opts = gr1::Options {
             semantics: sem,
             time_limit: Some(Duration::from_secs_f64(limit)),
-            grow_after: grow_after.unwrap_or(gr1::solve::GROW_AFTER_CLI),
+            grow_after: grow_after.unwrap_or(gr1::GROW_AFTER_CLI),
             ..Default::default()
         };
         let (c0, t0) = (cpu_seconds(), Instant::now());

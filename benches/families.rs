@@ -530,7 +530,7 @@ fn solve(case: &Case, sem: Semantics, limit: Duration) -> (Result<bool, gr1::Exc
                 grow_after: std::env::var("FAM_GROW_AFTER")
                     .ok()
                     .and_then(|s| s.parse().ok())
-                    .unwrap_or(gr1::solve::GROW_AFTER_CLI),
+                    .unwrap_or(gr1::GROW_AFTER_CLI),
                 ..Default::default()
             };
             gr1::realizable(&case.spec, &opts)

@@ -347,7 +347,7 @@ fn synth(a: SynthArgs) -> Result<(), String> {
         node_limit: a.node_limit,
         time_limit: limit.map(|l| l.saturating_sub(started.elapsed())),
         // One spec per process: a spec that outgrows the 2^20 node table moves on sooner.
-        grow_after: gr1::solve::GROW_AFTER_CLI,
+        grow_after: gr1::GROW_AFTER_CLI,
         threads: a.threads,
         ..Default::default()
     };

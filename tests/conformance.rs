@@ -88,7 +88,7 @@ fn every_decided_row_agrees_with_slugs() {
         let opts = gr1::Options {
             semantics: row.semantics,
             time_limit: Some(Duration::from_secs(120)),
-            grow_after: gr1::solve::GROW_AFTER_CLI,
+            grow_after: gr1::GROW_AFTER_CLI,
             ..Default::default()
         };
         let t = Instant::now();
@@ -169,7 +169,7 @@ fn enumerated_and_symbolic_solvers_agree() {
         let opts = gr1::Options {
             semantics: row.semantics,
             time_limit: Some(Duration::from_secs(20)),
-            grow_after: gr1::solve::GROW_AFTER_CLI,
+            grow_after: gr1::GROW_AFTER_CLI,
             // Every row with few enough states, whatever its number of variables.
             enumerate_min_variables: 0,
             ..Default::default()

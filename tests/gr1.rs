@@ -94,7 +94,7 @@ fn check_with(s: &Spec, semantics: Semantics, cooperative: bool, reordering: Reo
         cluster_nodes: if reordering == Reordering::Always {
             0
         } else {
-            gr1::solve::CLUSTER_NODES
+            gr1::CLUSTER_NODES
         },
         // Small as they are, the random specs are enumerated too (the cross-check below).
         enumerate_min_variables: 0,

@@ -13,13 +13,16 @@
 mod bdd;
 mod counter;
 mod enumerated;
+// A namespace of free functions over explicit states (`explicit::eval`), used as such.
 pub mod explicit;
-pub mod solve;
-pub mod strategy;
+mod solve;
+mod strategy;
 
 pub use bdd::{Exceeded, work_clock};
 pub use counter::CounterStrategy;
-pub use solve::{Options, Reordering, Semantics};
+pub use solve::{
+    CLUSTER_NODES, ENUMERATE_MIN_VARIABLES, GROW_AFTER, GROW_AFTER_CLI, Options, Reordering, Semantics, WORK_PER_SECOND,
+};
 pub use strategy::{Node, Strategy};
 
 use crate::spec::Spec;
@@ -94,7 +97,7 @@ impl Outcome {
 
 /// Node tables tried in turn, up to `Options::node_limit`. Creating a manager costs time in
 /// proportion to its apply cache, so small specs (the dialogue solves many) start small, and
-/// mid-sized ones run in a table whose cache suits them (see [`solve::GROW_AFTER`]). An
+/// mid-sized ones run in a table whose cache suits them (see [`GROW_AFTER`]). An
 /// attempt that can still grow gives up as soon as its table stays 60% full after a garbage
 /// collection: without that, a table that is almost big enough thrashes the collector before
 /// it fails (moving_obstacle 32x32: 6.4 s lost in a 2^20 table, then 2.2 s in the full one);
