@@ -40,6 +40,7 @@ fn show(s: &Symbol) -> String {
         Symbol::Social(Social::Hello) => "social hello".to_string(),
         Symbol::Social(Social::Thanks) => "social thanks".to_string(),
         Symbol::Social(Social::Praise) => "social praise".to_string(),
+        Symbol::Social(Social::Bye) => "social bye".to_string(),
     }
 }
 

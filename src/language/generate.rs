@@ -494,6 +494,7 @@ pub fn say(grammar: &Grammar, world: &World, sentence: &Sentence) -> String {
         Sentence::Social(super::ground::Social::Hello) => r.hello.clone(),
         Sentence::Social(super::ground::Social::Thanks) => r.thanks.clone(),
         Sentence::Social(super::ground::Social::Praise) => r.praise.clone(),
+        Sentence::Social(super::ground::Social::Bye) => r.bye.clone(),
         Sentence::NoConnectionsKnown => r.no_connections_known.clone(),
         Sentence::DroppingQuestion => r.dropping_question.clone(),
         Sentence::NoQuestion => r.no_question.clone(),

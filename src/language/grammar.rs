@@ -194,6 +194,7 @@ pub(crate) struct Replies {
     pub hello: String,
     pub thanks: String,
     pub praise: String,
+    pub bye: String,
 }
 
 #[derive(Debug, Clone, Deserialize)]

@@ -57,6 +57,8 @@ pub enum Social {
     Thanks,
     /// "good job", "well done".
     Praise,
+    /// "bye", "goodbye".
+    Bye,
 }
 
 /// A question the human asks the robot.
@@ -175,6 +177,8 @@ impl Grounder<'_> {
             ["SOC"] => {
                 let kind = if find_word(&kids[0], &["hello"]).is_some() {
                     Social::Hello
+                } else if find_word(&kids[0], &["bye"]).is_some() {
+                    Social::Bye
                 } else if find_word(&kids[0], &["thanks"]).is_some() {
                     Social::Thanks
                 } else {
