@@ -26,6 +26,7 @@ fn show(s: &Symbol) -> String {
         Symbol::Query(QueryKind::WhereIs(o)) => format!("query where {o}"),
         Symbol::Query(QueryKind::ConnectedTo(r)) => format!("query connected {r}"),
         Symbol::Query(QueryKind::Regions) => "query regions".to_string(),
+        Symbol::Query(QueryKind::World) => "query world".to_string(),
         Symbol::Query(QueryKind::Help) => "query help".to_string(),
         Symbol::Command(Command::GoTo(x)) => format!("go {}", t(x)),
         Symbol::Command(Command::Visit(xs)) => format!("visit {}", list(xs)),

@@ -87,6 +87,7 @@ fn symbol() -> impl Strategy<Value = Symbol> {
         region().prop_map(|r| Symbol::Query(QueryKind::RouteTo(r))),
         region().prop_map(|r| Symbol::Query(QueryKind::ObjectsIn(r))),
         Just(Symbol::Query(QueryKind::Regions)),
+        Just(Symbol::Query(QueryKind::World)),
         Just(Symbol::Query(QueryKind::Help)),
         target().prop_map(|t| Symbol::Command(Command::GoTo(t))),
         prop::collection::vec(target(), 1..5).prop_map(|t| Symbol::Command(Command::Visit(t))),

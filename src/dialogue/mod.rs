@@ -740,6 +740,7 @@ impl Dialogue {
                         location: self.world.robot_region(),
                     }),
                     QueryKind::Help => HELP.to_string(),
+                    QueryKind::World => self.describe_world(),
                 };
                 emit(Reply::new(Kind::Answer, text));
             }

@@ -104,6 +104,7 @@ fn candidates(grammar: &Grammar, world: &World, symbol: &Symbol) -> Vec<String> 
         }
         Symbol::Query(QueryKind::Regions) => t.question.regions.clone(),
         Symbol::Query(QueryKind::Help) => t.question.help.clone(),
+        Symbol::Query(QueryKind::World) => t.question.world.clone(),
         Symbol::Query(QueryKind::RouteTo(r)) => fill(&t.question.route_to, &[("region", region(grammar, world, r))]),
         Symbol::Query(QueryKind::ObjectsIn(r)) => {
             fill(&t.question.objects_in, &[("region", region(grammar, world, r))])

@@ -96,6 +96,7 @@ pub(crate) struct Questions {
     pub connected_to: Vec<String>,
     pub regions: Vec<String>,
     pub help: Vec<String>,
+    pub world: Vec<String>,
 }
 
 #[derive(Debug, Clone, Deserialize)]

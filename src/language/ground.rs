@@ -80,6 +80,8 @@ pub enum QueryKind {
     Regions,
     /// "help", "what can you do?"
     Help,
+    /// "what do you know?", "show me the world": everything the robot knows (as `:world`).
+    World,
 }
 
 /// The one semantic symbol an utterance grounds to.
@@ -341,6 +343,13 @@ impl Grounder<'_> {
                 Target::Object(o) => Ok(QueryKind::WhereIs(o)),
                 Target::Region(_) => Err(self.ungroundable(np, "an object")),
             };
+        }
+        if find_word(q, &["world"]).is_some()
+            || find_word(q, &["what"]).is_some()
+                && find_word(q, &["know"]).is_some()
+                && find_word(q, &["kinds"]).is_none()
+        {
+            return Ok(QueryKind::World);
         }
         if find_word(q, &["know", "list"]).is_some() {
             return Ok(QueryKind::Regions);
