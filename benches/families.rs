@@ -400,10 +400,17 @@ fn main() {
         .collect();
     let filter = |name: &str| filters.is_empty() || filters.iter().any(|f| name.contains(f));
     let limit_s: f64 = env_or("FAM_LIMIT_S", "60").parse().unwrap_or(60.0);
-    let limit = Duration::from_secs_f64(limit_s);
-    let slugs = std::env::var("SLUGS").ok().filter(|s| !s.is_empty());
-    let dir = std::env::temp_dir().join(format!("families_bench_{}", std::process::id()));
-    std::fs::create_dir_all(&dir).expect("temp dir");
+    let run = Run {
+        slugs: std::env::var("SLUGS").ok().filter(|s| !s.is_empty()),
+        limit: Duration::from_secs_f64(limit_s),
+        dir: std::env::temp_dir().join(format!("families_bench_{}", std::process::id())),
+        keep: std::env::var("FAM_WRITE").ok().map(PathBuf::from),
+        grow_after: std::env::var("FAM_GROW_AFTER")
+            .ok()
+            .and_then(|s| s.parse().ok())
+            .unwrap_or(gr1::GROW_AFTER_CLI),
+    };
+    std::fs::create_dir_all(&run.dir).expect("temp dir");
     println!("family\tspec\tsemantics\tours\tours_s\tslugs\tslugs_s\tslugs_kb\tratio");
     let mut summaries: Vec<(String, Summary)> = Vec::new();
     for family in families.split(',').map(str::trim) {
@@ -416,137 +423,142 @@ fn main() {
                 continue;
             }
         };
-        for case in cases {
-            run_case(&case, slugs.as_deref(), limit, &dir, &mut summaries);
+        // Each generator gives its families' cases one family after the other.
+        for group in cases.chunk_by(|a, b| a.family == b.family) {
+            let mut sum = Summary::default();
+            for case in group {
+                run.case(case, &mut sum);
+            }
+            sum.print(&group[0].family, run.slugs.is_some());
+            summaries.push((group[0].family.clone(), sum));
         }
     }
     println!("# summary (limit {limit_s} s per solve)");
     for (family, s) in &summaries {
-        s.print(family, slugs.is_some());
+        s.print(family, run.slugs.is_some());
     }
-    let _ = std::fs::remove_dir_all(&dir);
+    let _ = std::fs::remove_dir_all(&run.dir);
 }
 
-/// Runs one case in each of its semantics on both sides, prints its rows and adds them to its
-/// family's summary (printed when the family's last case has run).
-fn run_case(case: &Case, slugs: Option<&str>, limit: Duration, dir: &Path, summaries: &mut Vec<(String, Summary)>) {
-    // Families come in runs: print one's summary when the next begins.
-    if summaries.last().is_none_or(|(f, _)| *f != case.family) {
-        if let Some((f, s)) = summaries.last() {
-            s.print(f, slugs.is_some());
+/// How the rows run: the slugs to compare with, the budget per solve, where generated specs
+/// go (a temp dir, or `FAM_WRITE` to keep them), our table-growth work budget.
+struct Run {
+    slugs: Option<String>,
+    limit: Duration,
+    dir: PathBuf,
+    keep: Option<PathBuf>,
+    grow_after: u64,
+}
+
+impl Run {
+    /// The slugsin file of `case` for slugs and `FAM_WRITE`: the corpus file itself, or the
+    /// generated spec written once (`None` when nothing reads it).
+    fn file(&self, case: &Case) -> Option<PathBuf> {
+        if let Some(f) = &case.file {
+            return Some(f.clone());
         }
-        if !summaries.iter().any(|(f, _)| *f == case.family) {
-            summaries.push((case.family.clone(), Summary::default()));
-        }
-    }
-    let Some(sum) = summaries.iter_mut().find(|(f, _)| *f == case.family).map(|(_, s)| s) else {
-        return;
-    };
-    let written;
-    let file = match (&case.file, slugs) {
-        (Some(f), _) => f.as_path(),
-        (None, Some(_)) => {
-            written = dir.join(format!("{}.slugsin", case.name.replace('/', "_")));
-            std::fs::write(&written, slugsin::write(&case.spec)).expect("write spec");
-            written.as_path()
-        }
-        (None, None) => Path::new(""),
-    };
-    if let (None, Ok(keep)) = (&case.file, std::env::var("FAM_WRITE")) {
-        let path = Path::new(&keep).join(format!("{}.slugsin", case.name.replace('/', "_")));
-        if let Err(e) = std::fs::create_dir_all(&keep).and_then(|()| std::fs::write(&path, slugsin::write(&case.spec)))
-        {
-            println!("# {}: {e}", path.display());
-        }
-    }
-    for &sem in &case.semantics {
-        let sem_name = match sem {
-            Semantics::Standard => "standard",
-            Semantics::Robotics => "robotics",
-        };
-        let row = format!("{} {sem_name}", case.name);
-        let (ours, ours_s) = solve(case, sem, limit);
-        let ours_text = match &ours {
-            Ok(v) => verdict_text(Some(*v)).to_string(),
-            Err(gr1::Exceeded::Nodes) => "budget:nodes".to_string(),
-            Err(gr1::Exceeded::Time) => "budget:time".to_string(),
-        };
-        let ours = ours.ok();
-        sum.rows += 1;
-        sum.ours_s += ours_s;
-        match ours {
-            Some(true) => sum.realizable += 1,
-            Some(false) => sum.unrealizable += 1,
-            None => sum.budget.push(format!("{row}: {ours_text} after {ours_s:.1} s")),
-        }
-        let (mut sv, mut ss, mut skb, mut ratio) = (String::new(), String::new(), String::new(), String::new());
-        if let Some(slugs) = slugs {
-            let run = run_slugs(slugs, file, dir, sem == Semantics::Robotics, limit);
-            sum.slugs_s += run.seconds;
-            sv = match run.verdict {
-                Some(v) => verdict_text(Some(v)).to_string(),
-                None => run.note.clone(),
-            };
-            if run.note.starts_with("error") {
-                sum.slugs_errors += 1;
+        let dir = self.keep.as_ref().or(self.slugs.as_ref().map(|_| &self.dir))?;
+        let path = dir.join(format!("{}.slugsin", case.name.replace('/', "_")));
+        match std::fs::create_dir_all(dir).and_then(|()| std::fs::write(&path, slugsin::write(&case.spec))) {
+            Ok(()) => Some(path),
+            Err(e) => {
+                println!("# {}: {e}", path.display());
+                None
             }
-            ss = format!("{:.3}", run.seconds);
-            skb = run.peak_kb.map(|k| k.to_string()).unwrap_or_default();
-            match (ours, run.verdict) {
-                (Some(a), Some(b)) => {
-                    let r = ours_s / run.seconds.max(1e-3);
-                    ratio = format!("{r:.3}");
-                    if a != b {
-                        sum.mismatches.push(format!("{row}: ours {a}, slugs {b}"));
-                        ratio += "\tMISMATCH";
-                    }
-                    if run.seconds > RATIO_MIN_SLUGS_S {
-                        sum.ratios.push((r, row.clone()));
-                    }
+        }
+    }
+
+    /// Runs one case in each of its semantics on both sides, prints its rows and adds them to
+    /// its family's summary.
+    fn case(&self, case: &Case, sum: &mut Summary) {
+        let file = self.file(case);
+        for &sem in &case.semantics {
+            let sem_name = match sem {
+                Semantics::Standard => "standard",
+                Semantics::Robotics => "robotics",
+            };
+            let row = format!("{} {sem_name}", case.name);
+            let (ours, ours_s) = self.solve(case, sem);
+            let ours_text = match &ours {
+                Ok(v) => verdict_text(Some(*v)).to_string(),
+                Err(gr1::Exceeded::Nodes) => "budget:nodes".to_string(),
+                Err(gr1::Exceeded::Time) => "budget:time".to_string(),
+            };
+            let ours = ours.ok();
+            sum.rows += 1;
+            sum.ours_s += ours_s;
+            match ours {
+                Some(true) => sum.realizable += 1,
+                Some(false) => sum.unrealizable += 1,
+                None => sum.budget.push(format!("{row}: {ours_text} after {ours_s:.1} s")),
+            }
+            let (mut sv, mut ss, mut skb, mut ratio) = (String::new(), String::new(), String::new(), String::new());
+            if let (Some(slugs), Some(file)) = (&self.slugs, &file) {
+                let run = run_slugs(slugs, file, &self.dir, sem == Semantics::Robotics, self.limit);
+                sum.slugs_s += run.seconds;
+                sv = match run.verdict {
+                    Some(v) => verdict_text(Some(v)).to_string(),
+                    None => run.note.clone(),
+                };
+                if run.note.starts_with("error") {
+                    sum.slugs_errors += 1;
                 }
-                (None, Some(_)) => sum.slugs_only += 1,
-                (Some(_), None) => sum.ours_only += 1,
-                (None, None) => {}
+                ss = format!("{:.3}", run.seconds);
+                skb = run.peak_kb.map(|k| k.to_string()).unwrap_or_default();
+                match (ours, run.verdict) {
+                    (Some(a), Some(b)) => {
+                        let r = ours_s / run.seconds.max(1e-3);
+                        ratio = format!("{r:.3}");
+                        if a != b {
+                            sum.mismatches.push(format!("{row}: ours {a}, slugs {b}"));
+                            ratio += "\tMISMATCH";
+                        }
+                        if run.seconds > RATIO_MIN_SLUGS_S {
+                            sum.ratios.push((r, row.clone()));
+                        }
+                    }
+                    (None, Some(_)) => sum.slugs_only += 1,
+                    (Some(_), None) => sum.ours_only += 1,
+                    (None, None) => {}
+                }
             }
+            println!(
+                "{}\t{}\t{sem_name}\t{ours_text}\t{ours_s:.3}\t{sv}\t{ss}\t{skb}\t{ratio}",
+                case.family, case.name
+            );
         }
-        println!(
-            "{}\t{}\t{sem_name}\t{ours_text}\t{ours_s:.3}\t{sv}\t{ss}\t{skb}\t{ratio}",
-            case.family, case.name
-        );
+        if let (None, None, Some(file)) = (&case.file, &self.keep, &file) {
+            let _ = std::fs::remove_file(file);
+        }
     }
-    if case.file.is_none() && slugs.is_some() {
-        let _ = std::fs::remove_file(file);
-    }
-}
 
-/// Our side of one row: the verdict and the wall seconds.
-fn solve(case: &Case, sem: Semantics, limit: Duration) -> (Result<bool, gr1::Exceeded>, f64) {
-    let t0 = Instant::now();
-    let out = match case.solver {
-        Solver::Cli => {
-            let opts = gr1::Options {
-                semantics: sem,
-                time_limit: Some(limit),
-                grow_after: std::env::var("FAM_GROW_AFTER")
-                    .ok()
-                    .and_then(|s| s.parse().ok())
-                    .unwrap_or(gr1::GROW_AFTER_CLI),
-                ..Default::default()
-            };
-            gr1::realizable(&case.spec, &opts)
-        }
-        Solver::Dialogue => {
-            let opts = gr1::Options {
-                semantics: sem,
-                time_limit: Some(limit),
-                ..repair::solver_options()
-            };
-            match gr1::synthesize(&case.spec, &opts) {
-                gr1::Outcome::Realizable(solved) => solved.strategy().map(|_| true),
-                gr1::Outcome::Unrealizable(_) => Ok(false),
-                gr1::Outcome::BudgetExceeded { exceeded, .. } => Err(exceeded),
+    /// Our side of one row: the verdict and the wall seconds.
+    fn solve(&self, case: &Case, sem: Semantics) -> (Result<bool, gr1::Exceeded>, f64) {
+        let limit = self.limit;
+        let t0 = Instant::now();
+        let out = match case.solver {
+            Solver::Cli => {
+                let opts = gr1::Options {
+                    semantics: sem,
+                    time_limit: Some(limit),
+                    grow_after: self.grow_after,
+                    ..Default::default()
+                };
+                gr1::realizable(&case.spec, &opts)
             }
-        }
-    };
-    (out, t0.elapsed().as_secs_f64())
+            Solver::Dialogue => {
+                let opts = gr1::Options {
+                    semantics: sem,
+                    time_limit: Some(limit),
+                    ..repair::solver_options()
+                };
+                match gr1::synthesize(&case.spec, &opts) {
+                    gr1::Outcome::Realizable(solved) => solved.strategy().map(|_| true),
+                    gr1::Outcome::Unrealizable(_) => Ok(false),
+                    gr1::Outcome::BudgetExceeded { exceeded, .. } => Err(exceeded),
+                }
+            }
+        };
+        (out, t0.elapsed().as_secs_f64())
+    }
 }

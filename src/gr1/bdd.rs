@@ -164,6 +164,11 @@ const GIVE_UP_LIVE: f64 = 0.6;
 /// Table fill at which such an attempt collects garbage to look.
 const GIVE_UP_CHECK: f64 = 0.8;
 
+/// Whether a solve with this cancel flag and deadline must stop ([`Exceeded::Time`]).
+fn passed(cancel: Option<&Arc<AtomicBool>>, deadline: Option<Instant>) -> bool {
+    cancel.is_some_and(|c| c.load(Ordering::Relaxed)) || deadline.is_some_and(|d| Instant::now() > d)
+}
+
 /// When [`Bdds::tick`] reorders next, and the work done so far.
 #[derive(Default)]
 struct Dynamic {
@@ -190,6 +195,12 @@ impl Dynamic {
     /// clearing its 2^22-entry cache: 7.8 s against 0.9 s in the 2^20 table).
     fn rearm(&mut self, live: usize, cache: usize) {
         self.grow_at = (REORDER_GROWTH * live).max(REORDER_MIN_NODES);
+        self.look_again(live, cache);
+    }
+
+    /// Sets the table size of the next look from the live-node count `live` (see
+    /// [`Dynamic::rearm`]).
+    fn look_again(&mut self, live: usize, cache: usize) {
         self.check_at = self
             .grow_at
             .min(live + live.max(REORDER_MIN_NODES))
@@ -560,20 +571,23 @@ fn force_groups(spec: &Spec, stop: &dyn Fn() -> bool) -> (Vec<Vec<usize>>, Vec<u
         &spec.env_liveness,
         &spec.sys_liveness,
     ];
-    if stop() {
+    // Stopped early: the groups as they are, in their own order.
+    let unarranged = |groups: Vec<Vec<usize>>| {
         let arr = (0..groups.len()).collect();
-        return (groups, arr);
+        (groups, arr)
+    };
+    if stop() {
+        return unarranged(groups);
     }
     let (groups, var_group) = interleave_related(groups, var_group, &sections, &index);
     if stop() {
-        let arr = (0..groups.len()).collect();
-        return (groups, arr);
+        return unarranged(groups);
     }
     let (groups, var_group) = pair_partners(groups, var_group, &sections, &index);
-    let ng = groups.len();
     if stop() {
-        return (groups, (0..ng).collect());
+        return unarranged(groups);
     }
+    let ng = groups.len();
     let mut edges: Vec<Vec<usize>> = Vec::new();
     let push = |vs: Vec<usize>, edges: &mut Vec<Vec<usize>>| {
         let mut gs: Vec<usize> = vs.into_iter().map(|v| var_group[v]).collect();
@@ -869,9 +883,7 @@ impl Bdds {
         cancel: Option<Arc<AtomicBool>>,
     ) -> R<Bdds> {
         let deadline = time_limit.map(|d| Instant::now() + d);
-        let past = || {
-            cancel.as_ref().is_some_and(|c| c.load(Ordering::Relaxed)) || deadline.is_some_and(|d| Instant::now() > d)
-        };
+        let past = || passed(cancel.as_ref(), deadline);
         if past() {
             return Err(Exceeded::Time);
         }
@@ -915,7 +927,8 @@ impl Bdds {
         if !worker_stack_fits(threads.max(1)) {
             return Err(Exceeded::Nodes);
         }
-        let mgr = oxidd::bcdd::new_manager(node_limit, node_limit.clamp(1 << 12, 1 << 22), threads.max(1));
+        let cache = node_limit.clamp(1 << 12, 1 << 22);
+        let mgr = oxidd::bcdd::new_manager(node_limit, cache, threads.max(1));
         let mut rank = vec![0usize; n];
         for (r, k) in flatten(groups, arr).into_iter().enumerate() {
             rank[k] = r;
@@ -989,14 +1002,13 @@ impl Bdds {
             hinted: false,
             give_up: None,
             solved: AtomicBool::new(false),
-            cache: node_limit.clamp(1 << 12, 1 << 22),
+            cache,
         })
     }
 
     /// Whether the time budget has passed (or the solve was cancelled).
     fn past_deadline(&self) -> bool {
-        self.cancel.as_ref().is_some_and(|c| c.load(Ordering::Relaxed))
-            || self.deadline.is_some_and(|d| Instant::now() > d)
+        passed(self.cancel.as_ref(), self.deadline)
     }
 
     /// Fails with [`Exceeded::Time`] once the time budget has passed. Between operations it
@@ -1006,6 +1018,11 @@ impl Bdds {
             return Err(Exceeded::Time);
         }
         let mut st = self.dynamic.lock().unwrap_or_else(|e| e.into_inner());
+        // Nothing to decide (the full table's fixpoint): the work is counted later, from the
+        // table's growth since the last count.
+        if self.give_up.is_none() && !st.enabled {
+            return Ok(());
+        }
         let size = self.node_count();
         st.count(size);
         if let Some(after) = self.give_up
@@ -1033,10 +1050,7 @@ impl Bdds {
             drop(st);
             self.reorder();
         } else {
-            st.check_at = st
-                .grow_at
-                .min(live + live.max(REORDER_MIN_NODES))
-                .max(live + self.cache / 8);
+            st.look_again(live, self.cache);
         }
         Ok(())
     }

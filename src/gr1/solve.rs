@@ -843,12 +843,9 @@ mod tests {
     /// threads load the machine (issue 17: with time, a busy box took another, slower path).
     #[test]
     fn work_does_not_depend_on_load() {
-        let text = std::fs::read_to_string(concat!(
-            env!("CARGO_MANIFEST_DIR"),
-            "/tests/data/slugs/benchmarks/factory_assembly_5x3_1_0errors.slugsin"
-        ))
-        .expect("corpus file");
-        let spec = crate::spec::slugsin::parse(&text).expect("spec");
+        // Embedded: the test reads nothing from the build tree at run time.
+        let text = include_str!("../../tests/data/slugs/benchmarks/factory_assembly_5x3_1_0errors.slugsin");
+        let spec = crate::spec::slugsin::parse(text).expect("spec");
         // (work when the game was built, work at the end, outcome) of a solve that may do
         // `budget` work before it gives up.
         let run = |budget: Option<u64>| {

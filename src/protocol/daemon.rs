@@ -207,6 +207,27 @@ impl Drop for Slot {
     }
 }
 
+/// A place for a new connection, with the connection; `None` when every place is taken, the
+/// connection then being told so and closed ([`refuse`]) on a task of its own.
+fn admit<S>(open: &Arc<std::sync::atomic::AtomicUsize>, max: usize, stream: S) -> Option<(Slot, S)>
+where
+    S: tokio::io::AsyncWrite + Unpin + Send + 'static,
+{
+    match Slot::take(open, max) {
+        Some(slot) => Some((slot, stream)),
+        None => {
+            tokio::spawn(refuse(stream, max));
+            None
+        }
+    }
+}
+
+/// After a failed `accept` (e.g. out of file descriptors): waits a little instead of spinning.
+async fn accept_failed(e: std::io::Error) {
+    tracing::warn!("accept: {e}");
+    tokio::time::sleep(std::time::Duration::from_millis(50)).await;
+}
+
 /// Tells a connection past the session limit so (one `error`, turn 0) and closes it.
 async fn refuse<S: tokio::io::AsyncWrite + Unpin>(mut stream: S, max: usize) {
     use tokio::io::AsyncWriteExt;
@@ -259,8 +280,7 @@ pub async fn run(
         tokio::select! {
             accepted = listener.accept() => match accepted {
                 Ok((stream, _)) => {
-                    let Some(slot) = Slot::take(&open, max) else {
-                        tokio::spawn(refuse(stream, max));
+                    let Some((slot, stream)) = admit(&open, max, stream) else {
                         continue;
                     };
                     let fd = stream.as_raw_fd();
@@ -279,16 +299,11 @@ pub async fn run(
                         }
                     });
                 }
-                Err(e) => {
-                    // E.g. out of file descriptors: wait a little instead of spinning.
-                    tracing::warn!("accept: {e}");
-                    tokio::time::sleep(std::time::Duration::from_millis(50)).await;
-                }
+                Err(e) => accept_failed(e).await,
             },
             accepted = accept_tcp() => match accepted {
-                Ok(mut stream) => {
-                    let Some(slot) = Slot::take(&open, max) else {
-                        tokio::spawn(refuse(stream, max));
+                Ok(stream) => {
+                    let Some((slot, mut stream)) = admit(&open, max, stream) else {
                         continue;
                     };
                     let token = tcp.as_ref().map(|(_, t)| Arc::clone(t)).unwrap_or_default();
@@ -322,10 +337,7 @@ pub async fn run(
                         }
                     });
                 }
-                Err(e) => {
-                    tracing::warn!("accept: {e}");
-                    tokio::time::sleep(std::time::Duration::from_millis(50)).await;
-                }
+                Err(e) => accept_failed(e).await,
             },
             _ = term.recv() => return Ok(()),
             _ = int.recv() => return Ok(()),
