@@ -393,6 +393,27 @@ fn iss_dialogues() {
                 "go to zvezda",
             ],
         ),
+        // Fresh operator lines (session 11): a word before the sentence, two orders in one
+        // sentence, "what are you doing?" with and without a question pending, "can you get
+        // to …?", "what do you know about …?", coming back, a name the world lacks.
+        (
+            "iss_operator_fresh",
+            "kibo",
+            &[
+                "astrobee, what are you doing?",
+                "fyi kibo is connected to harmony",
+                "go to the lab but avoid columbus",
+                "what are you doing?",
+                "yes",
+                "can you get to the cupola?",
+                "what do you know about node 2?",
+                "tell me about the laptop",
+                "fly to node 2 and then come back here",
+                "go to kibo avoiding the lab",
+                "leonardo is connected to unity",
+                "cancel that",
+            ],
+        ),
     ];
     for (name, start, lines) in cases {
         let (t, _) = talk("iss", start, lines);

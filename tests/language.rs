@@ -28,6 +28,8 @@ fn show(s: &Symbol) -> String {
         Symbol::Query(QueryKind::Regions) => "query regions".to_string(),
         Symbol::Query(QueryKind::World) => "query world".to_string(),
         Symbol::Query(QueryKind::Help) => "query help".to_string(),
+        Symbol::Query(QueryKind::Doing) => "query doing".to_string(),
+        Symbol::Query(QueryKind::About(x)) => format!("query about {}", t(x)),
         Symbol::Command(Command::GoTo(x)) => format!("go {}", t(x)),
         Symbol::Command(Command::Visit(xs)) => format!("visit {}", list(xs)),
         Symbol::Command(Command::Patrol(xs)) => format!("patrol {}", list(xs)),
@@ -298,7 +300,7 @@ fn errors_say_which_word_and_what_was_expected() {
     );
     check(
         "go to the Bridge of the ship",
-        "error: unexpected word \"of\" at column 18: expected a word, a noun (capsule, module), \"and\", a noun phrase, \"please\", \"via\", \"if\", or the end of the sentence",
+        "error: unexpected word \"of\" at column 18: expected a word, a noun (capsule, module), \"and\", a noun phrase, \"please\", \"via\", \"avoiding\", \"if\", or the end of the sentence",
     );
     // Coordinated facts: one statement, several facts (or a clear error).
     for (said, meaning) in [
@@ -373,7 +375,7 @@ fn errors_say_which_word_and_what_was_expected() {
     );
     check(
         "go to the kibo capsule quickly",
-        "error: unknown word \"quickly\" at column 24: expected \"and\", a noun phrase, \"please\", \"via\", \"if\", or the end of the sentence",
+        "error: unknown word \"quickly\" at column 24: expected \"and\", a noun phrase, \"please\", \"via\", \"avoiding\", \"if\", or the end of the sentence",
     );
     check(
         "the kibo capsule is blah",

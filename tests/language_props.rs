@@ -89,6 +89,8 @@ fn symbol() -> impl Strategy<Value = Symbol> {
         Just(Symbol::Query(QueryKind::Regions)),
         Just(Symbol::Query(QueryKind::World)),
         Just(Symbol::Query(QueryKind::Help)),
+        Just(Symbol::Query(QueryKind::Doing)),
+        target().prop_map(|t| Symbol::Query(QueryKind::About(t))),
         target().prop_map(|t| Symbol::Command(Command::GoTo(t))),
         prop::collection::vec(target(), 1..5).prop_map(|t| Symbol::Command(Command::Visit(t))),
         prop::collection::vec(target(), 1..5).prop_map(|t| Symbol::Command(Command::Patrol(t))),

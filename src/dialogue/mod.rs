@@ -10,7 +10,7 @@ pub use operator::{Conversation, Turn, converse};
 
 use crate::executor::{self, AbstractPlant, ExecError, Plant, PlantFactory};
 use crate::gr1::{self, Strategy};
-use crate::language::{self, Command, Grammar, QueryKind, Sentence, Symbol};
+use crate::language::{self, Command, Grammar, QueryKind, Sentence, Symbol, Target};
 use crate::repair::{self, Diagnosis, Reason, Task};
 use crate::spec::robot::Response;
 use crate::spec::{self, Spec};
@@ -741,6 +741,28 @@ impl Dialogue {
                     }),
                     QueryKind::Help => HELP.to_string(),
                     QueryKind::World => self.describe_world(),
+                    QueryKind::Doing => match &self.pending {
+                        Some(p) => self.say(&Sentence::Waiting(&p.asking.atom)),
+                        None if self.patrolling => self.say(&Sentence::Patrolling(&self.location)),
+                        None => self.say(&Sentence::Idle(&self.location)),
+                    },
+                    QueryKind::About(x) => {
+                        let id = match x {
+                            Target::Region(id) | Target::Object(id) => id.as_str(),
+                        };
+                        let about: Vec<Fact> = self
+                            .world
+                            .known_facts()
+                            .into_iter()
+                            .filter(|f| match &f.atom {
+                                Atom::Connected(a, b) | Atom::ObjectIn(a, b) => a == id || b == id,
+                            })
+                            .collect();
+                        self.say(&Sentence::About {
+                            target: x,
+                            facts: &about,
+                        })
+                    }
                 };
                 emit(Reply::new(Kind::Answer, text));
             }

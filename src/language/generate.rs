@@ -105,6 +105,8 @@ fn candidates(grammar: &Grammar, world: &World, symbol: &Symbol) -> Vec<String> 
         Symbol::Query(QueryKind::Regions) => t.question.regions.clone(),
         Symbol::Query(QueryKind::Help) => t.question.help.clone(),
         Symbol::Query(QueryKind::World) => t.question.world.clone(),
+        Symbol::Query(QueryKind::Doing) => t.question.doing.clone(),
+        Symbol::Query(QueryKind::About(x)) => fill(&t.question.about, &[("target", referring(grammar, world, x))]),
         Symbol::Query(QueryKind::RouteTo(r)) => fill(&t.question.route_to, &[("region", region(grammar, world, r))]),
         Symbol::Query(QueryKind::ObjectsIn(r)) => {
             fill(&t.question.objects_in, &[("region", region(grammar, world, r))])
@@ -426,6 +428,19 @@ pub enum Sentence<'a> {
         /// Nodes (true) or time (false).
         nodes: bool,
     },
+    /// "what are you doing?" while a question is pending: the question.
+    Waiting(&'a Atom),
+    /// "what are you doing?" with nothing to do: where the robot waits.
+    Idle(&'a str),
+    /// "what do you know about A?": the known facts that name it (none: nothing known).
+    About {
+        /// The region or object asked about.
+        target: &'a Target,
+        /// The facts.
+        facts: &'a [Fact],
+    },
+    /// A stated fact contradicts what a flight showed: the observation is kept.
+    KeptObservation(&'a Fact),
 }
 
 /// `a, b and c` with the templates' separators.
@@ -451,6 +466,10 @@ pub fn say(grammar: &Grammar, world: &World, sentence: &Sentence) -> String {
             .into_iter()
             .next()
             .unwrap_or_else(|| id.to_string())
+    };
+    let refer = |t: &Target| match t {
+        Target::Region(id) => reg(id),
+        Target::Object(id) => obj(id),
     };
     match sentence {
         Sentence::Acknowledged(f) => r.acknowledged.replace(
@@ -607,5 +626,23 @@ pub fn say(grammar: &Grammar, world: &World, sentence: &Sentence) -> String {
         Sentence::OutOfBudget { from, nodes } => {
             if *nodes { &r.out_of_nodes } else { &r.out_of_time }.replace("{region}", &reg(from))
         }
+        Sentence::Waiting(atom) => r
+            .waiting
+            .replace("{statement}", &generate_question(grammar, world, atom)),
+        Sentence::Idle(id) => r.idle.replace("{region}", &reg(id)),
+        Sentence::About { target, facts: [] } => r.nothing_about.replace("{target}", &refer(target)),
+        Sentence::About { target, facts } => {
+            let said: Vec<String> = facts
+                .iter()
+                .filter_map(|f| generate_statement(grammar, world, f).ok())
+                .collect();
+            r.about
+                .replace("{target}", &refer(target))
+                .replace("{statement}", &list(&said, r))
+        }
+        Sentence::KeptObservation(f) => r.kept_observation.replace(
+            "{statement}",
+            &generate_statement(grammar, world, f).unwrap_or_default(),
+        ),
     }
 }

@@ -97,6 +97,8 @@ pub(crate) struct Questions {
     pub regions: Vec<String>,
     pub help: Vec<String>,
     pub world: Vec<String>,
+    pub doing: Vec<String>,
+    pub about: Vec<String>,
 }
 
 #[derive(Debug, Clone, Deserialize)]
@@ -196,6 +198,11 @@ pub(crate) struct Replies {
     pub thanks: String,
     pub praise: String,
     pub bye: String,
+    pub waiting: String,
+    pub idle: String,
+    pub about: String,
+    pub nothing_about: String,
+    pub kept_observation: String,
 }
 
 #[derive(Debug, Clone, Deserialize)]

@@ -82,6 +82,12 @@ pub enum QueryKind {
     Help,
     /// "what do you know?", "show me the world": everything the robot knows (as `:world`).
     World,
+    /// "what are you doing?", "status?": the question it waits on, or that it waits for a
+    /// command.
+    Doing,
+    /// "what do you know about kibo?", "tell me about the laptop": the known facts that name
+    /// the region or object.
+    About(Target),
 }
 
 /// The one semantic symbol an utterance grounds to.
@@ -154,7 +160,7 @@ fn has_class(t: &ParseTree, class: &str) -> bool {
 }
 
 const VERBS: &[&str] = &[
-    "goto", "enter", "carry", "visit", "patrol", "avoid", "stay", "unavoid", "forget",
+    "goto", "enter", "carry", "visit", "patrol", "avoid", "avoiding", "stay", "unavoid", "forget",
 ];
 
 impl Grounder<'_> {
@@ -174,7 +180,10 @@ impl Grounder<'_> {
     fn sentence(&self, s: &ParseTree) -> Result<Vec<Symbol>, LanguageError> {
         let kids = s.children();
         match children_labels(s).as_slice() {
+            // "astrobee, …", "fyi …": the sentence after the word.
+            [_, "S"] if kids[0].word().is_some_and(|w| w.class == "preface") => self.sentence(&kids[1]),
             ["VP"] => Ok(self.command(&kids[0])?.into_iter().map(Symbol::Command).collect()),
+            ["CMDS"] => self.joined(&kids[0]),
             ["SBAR"] => self.conditional(&kids[0]).map(|c| vec![Symbol::Command(c)]),
             ["SOC"] => {
                 let kind = if find_word(&kids[0], &["hello"]).is_some() {
@@ -200,6 +209,25 @@ impl Grounder<'_> {
             }
             _ => self.sentence_one(s).map(|x| vec![x]),
         }
+    }
+
+    /// Two orders in one sentence ("avoid A and go to B", "go to B but avoid A", "go to B
+    /// avoiding A"): each order's commands, the orders that shape a command (avoid, standing
+    /// orders, conditions) before the commands that move the robot, so that a one-shot avoid
+    /// applies to the command it was joined to.
+    fn joined(&self, cmds: &ParseTree) -> Result<Vec<Symbol>, LanguageError> {
+        let mut all = Vec::new();
+        for vp in cmds.children().iter().filter(|c| c.label() == "VP") {
+            all.extend(self.command(vp)?);
+        }
+        let moves = |c: &Command| {
+            matches!(
+                c,
+                Command::GoTo(_) | Command::Visit(_) | Command::Patrol(_) | Command::Stay(_)
+            )
+        };
+        let (motion, orders): (Vec<Command>, Vec<Command>) = all.into_iter().partition(moves);
+        Ok(orders.into_iter().chain(motion).map(Symbol::Command).collect())
     }
 
     /// A conditional order. The robot senses only its own region, so a condition is "you
@@ -306,9 +334,19 @@ impl Grounder<'_> {
             Target::Region(r) => Ok(r),
             Target::Object(_) => Err(self.ungroundable(np, "a region")),
         };
-        if find_word(q, &["how"]).is_some() {
+        if find_word(q, &["how", "canreach"]).is_some() {
             let np = find_child(q, "NP").ok_or_else(|| self.ungroundable(q, "a region"))?;
             return region(np).map(QueryKind::RouteTo);
+        }
+        if find_word(q, &["doing", "status"]).is_some() {
+            return Ok(QueryKind::Doing);
+        }
+        // "what do you know about A?", "tell me about A".
+        if (find_word(q, &["what"]).is_some() && find_word(q, &["know"]).is_some()
+            || find_word(q, &["about"]).is_some())
+            && let Some(np) = find_child(q, "NP")
+        {
+            return self.single(np).map(QueryKind::About);
         }
         if find_word(q, &["what"]).is_some()
             && find_word(q, &["you"]).is_none()
@@ -568,7 +606,7 @@ impl Grounder<'_> {
             _ if motion => Command::Visit(targets),
             "visit" => Command::Visit(targets),
             "patrol" => Command::Patrol(targets),
-            "avoid" => return each(Command::Avoid),
+            "avoid" | "avoiding" => return each(Command::Avoid),
             _ => Command::Stay(one_region("one region")?),
         }])
     }
@@ -640,6 +678,13 @@ impl Grounder<'_> {
             return match self.world.object(id) {
                 Some(_) => Ok(Target::Object(id.to_string())),
                 None => Err(not_known()),
+            };
+        }
+        // "come back here": where the robot is when it is told.
+        if find_word(np, &["herenp", "comeback"]).is_some() {
+            return match self.world.robot_region() {
+                Some(here) => Ok(Target::Region(here.to_string())),
+                None => Err(self.ungroundable(np, "a region (i do not know where i am)")),
             };
         }
         Err(not_known())

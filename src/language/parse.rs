@@ -599,6 +599,30 @@ pub(crate) fn parse_rule_with(
                     });
                 }
             }
+            // "leonardo is connected to unity": unknown first words followed by what the
+            // grammar says of a region (rule PRED) are a name this world lacks.
+            if pos == 0 && near_word.is_none() {
+                let k = tokens.iter().take_while(|t| !vocab.is_known(&t.text)).count();
+                let k = k + tokens[k..]
+                    .iter()
+                    .take_while(|t| vocab.in_class("head", &t.text))
+                    .count();
+                let rest = tokens.get(k).and_then(|r| input.get(r.span.start..));
+                let predicate = grammar.rule_index("PRED");
+                if let (Some(rest), Some(rule), true) = (rest, predicate, k > 0)
+                    && parse_rule_with(grammar, vocab, rest, rule).is_ok()
+                {
+                    let last = &tokens[k - 1];
+                    let phrase = input.get(t.span.start..last.span.end).unwrap_or(&word).to_string();
+                    let said: Vec<&str> = tokens[..k].iter().map(|t| t.text.as_str()).collect();
+                    return Err(LanguageError::NotInWorld {
+                        phrase,
+                        column: t.span.column,
+                        suggestion: vocab.nearest_name_in_world(&said.join(" ")),
+                        known: vocab.listing(),
+                    });
+                }
+            }
             if vocab.is_known(&t.text) {
                 Err(LanguageError::UnexpectedWord {
                     word,
