@@ -160,7 +160,7 @@ fn has_class(t: &ParseTree, class: &str) -> bool {
 }
 
 const VERBS: &[&str] = &[
-    "goto", "enter", "carry", "visit", "patrol", "avoid", "avoiding", "stay", "unavoid", "forget",
+    "goto", "enter", "carry", "visit", "patrol", "avoid", "avoiding", "purpose", "stay", "unavoid", "forget",
 ];
 
 impl Grounder<'_> {
@@ -313,6 +313,15 @@ impl Grounder<'_> {
             ["SQ"] => {
                 let sq = &kids[0];
                 let (np, rest) = match sq.children() {
+                    // "is there a hatch between A and B?"
+                    [_, np] if find_word(sq, &["hatchq"]).is_some() => {
+                        return match self.targets(np)?.as_slice() {
+                            [Target::Region(a), Target::Region(b)] if a != b => {
+                                Ok(Symbol::Ask(Atom::Connected(a.clone(), b.clone())))
+                            }
+                            _ => Err(self.ungroundable(np, "two regions (\"between A and B\")")),
+                        };
+                    }
                     [_, np, rest] => (np, rest),
                     _ => return Err(self.ungroundable(sq, "a yes/no question")),
                 };
@@ -337,6 +346,9 @@ impl Grounder<'_> {
         if find_word(q, &["how", "canreach"]).is_some() {
             let np = find_child(q, "NP").ok_or_else(|| self.ungroundable(q, "a region"))?;
             return region(np).map(QueryKind::RouteTo);
+        }
+        if find_word(q, &["howmany"]).is_some() {
+            return Ok(QueryKind::Regions);
         }
         if find_word(q, &["doing", "status"]).is_some() {
             return Ok(QueryKind::Doing);
@@ -587,7 +599,7 @@ impl Grounder<'_> {
                 .collect()
         };
         // "go to A and stay (there)"; "infinitely often visit A and B".
-        let motion = matches!(verb.class.as_str(), "goto" | "enter");
+        let motion = matches!(verb.class.as_str(), "goto" | "enter" | "purpose");
         if find_word(vp, &["there"]).is_some() || motion && find_word(vp, &["stay"]).is_some() {
             return Ok(vec![Command::Stay(one_region("one region")?)]);
         }
