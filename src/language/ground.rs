@@ -240,11 +240,13 @@ impl Grounder<'_> {
         let clause = kids.iter().find(|c| c.label() == "S");
         let order = kids.iter().find(|c| c.label() == "VP");
         // "you are in A", "you get to A", "you reach A" (not "the laptop is in A").
-        let place = clause.filter(|c| find_word(c, &["you"]).is_some()).and_then(|c| {
-            find_child(c, "PP")
-                .and_then(|pp| find_child(pp, "NP"))
-                .or_else(|| find_child(c, "NP"))
-        });
+        let place = clause
+            .filter(|c| find_word(c, &["you", "youare"]).is_some())
+            .and_then(|c| {
+                find_child(c, "PP")
+                    .and_then(|pp| find_child(pp, "NP"))
+                    .or_else(|| find_child(c, "NP"))
+            });
         let arriving = clause.is_some_and(|c| find_word(c, &["goto", "enter"]).is_some());
         if let (Some(np), Some(vp)) = (place, order) {
             let trigger = match self.single(np)? {
@@ -347,6 +349,9 @@ impl Grounder<'_> {
             let np = find_child(q, "NP").ok_or_else(|| self.ungroundable(q, "a region"))?;
             return region(np).map(QueryKind::RouteTo);
         }
+        if find_word(q, &["yourloc"]).is_some() {
+            return Ok(QueryKind::WhereAreYou);
+        }
         if find_word(q, &["howmany"]).is_some() {
             return Ok(QueryKind::Regions);
         }
@@ -377,6 +382,14 @@ impl Grounder<'_> {
                 Target::Object(_) => Err(self.ungroundable(np, "a region")),
             };
         }
+        // "what do you know?", "tell me what you know about the station".
+        if find_word(q, &["world"]).is_some()
+            || find_word(q, &["what"]).is_some()
+                && find_word(q, &["know", "knowv"]).is_some()
+                && find_word(q, &["kinds"]).is_none()
+        {
+            return Ok(QueryKind::World);
+        }
         if find_word(q, &["you"]).is_some() {
             // "are you in kibo?"; "where are you?"
             let Some(pp) = find_child(q, "PP") else {
@@ -393,13 +406,6 @@ impl Grounder<'_> {
                 Target::Object(o) => Ok(QueryKind::WhereIs(o)),
                 Target::Region(_) => Err(self.ungroundable(np, "an object")),
             };
-        }
-        if find_word(q, &["world"]).is_some()
-            || find_word(q, &["what"]).is_some()
-                && find_word(q, &["know"]).is_some()
-                && find_word(q, &["kinds"]).is_none()
-        {
-            return Ok(QueryKind::World);
         }
         if find_word(q, &["know", "list"]).is_some() {
             return Ok(QueryKind::Regions);
