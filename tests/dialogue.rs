@@ -414,6 +414,20 @@ fn iss_dialogues() {
                 "cancel that",
             ],
         ),
+        // Several commands in one line: where a command asks first, the rest of the line waits
+        // for it (the next command would drop the question), and follows in the answer's turn;
+        // a new command drops both.
+        (
+            "iss_queued_commands",
+            "kibo",
+            &[
+                "kibo is connected to harmony",
+                "go to the lab. then go to kibo. harmony is connected to columbus",
+                "yes",
+                "go to the cupola, then go to node 2",
+                "go to columbus",
+            ],
+        ),
     ];
     for (name, start, lines) in cases {
         let (t, _) = talk("iss", start, lines);

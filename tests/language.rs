@@ -300,7 +300,7 @@ fn errors_say_which_word_and_what_was_expected() {
     );
     check(
         "go to the Bridge of the ship",
-        "error: unexpected word \"of\" at column 18: expected a word, a noun (capsule, module), \"and\", a noun phrase, \"please\", \"via\", \"avoiding\", \"to get to\", \"if\", or the end of the sentence",
+        "error: unexpected word \"of\" at column 18: expected a word, a noun (capsule, module), \"and\", a noun phrase, \"please\", \"via\", a command verb (go, visit, patrol, avoid, stay), \"avoiding\", \"to get to\", \"if\", or the end of the sentence",
     );
     // Coordinated facts: one statement, several facts (or a clear error).
     for (said, meaning) in [
@@ -375,7 +375,7 @@ fn errors_say_which_word_and_what_was_expected() {
     );
     check(
         "go to the kibo capsule quickly",
-        "error: unknown word \"quickly\" at column 24: expected \"and\", a noun phrase, \"please\", \"via\", \"avoiding\", \"to get to\", \"if\", or the end of the sentence",
+        "error: unknown word \"quickly\" at column 24: expected \"and\", a noun phrase, \"please\", \"via\", a command verb (go, visit, patrol, avoid, stay), \"avoiding\", \"to get to\", \"if\", or the end of the sentence",
     );
     check(
         "the kibo capsule is blah",

@@ -233,6 +233,10 @@ pub struct Dialogue {
     patrol_flight: Arc<AtomicBool>,
     /// A patrol on the world model goes on, until "stop" or the next command.
     patrolling: bool,
+    /// The rest of a line whose command waits for an answer ("go to A, then patrol B and C"):
+    /// run when that command is done or refused, dropped with it (a new command, "stop",
+    /// `:reset`).
+    queued: Vec<Symbol>,
 }
 
 /// Whether `line` tells the robot to stop ("stop", "halt!", "cancel", "stop now", …): one of
@@ -284,6 +288,7 @@ impl Dialogue {
             stopped: false,
             patrol_flight: Arc::default(),
             patrolling: false,
+            queued: Vec::new(),
         })
     }
 
@@ -369,6 +374,7 @@ impl Dialogue {
     /// on the world model (which goes on between turns) ends; else
     /// [`Dialogue::stop_here_or_other`].
     fn answer_stop(&mut self, emit: &mut dyn FnMut(Reply)) {
+        self.queued.clear();
         if std::mem::take(&mut self.stopped) | std::mem::take(&mut self.patrolling) {
             emit(Reply::new(Kind::Info, self.say(&Sentence::Stopped(&self.location))));
         } else {
@@ -484,17 +490,34 @@ impl Dialogue {
         }
         match language::understand_all(&self.grammar, &self.world, line) {
             Err(e) => emit(Reply::new(Kind::Error, e.to_string())),
-            Ok(syms) => {
-                // Several sentences: one turn, each sentence's replies in order.
-                let n = syms.len();
-                for (k, sym) in syms.into_iter().enumerate() {
-                    if k + 1 == n {
-                        self.symbol(sym, emit);
-                    } else {
-                        self.symbol(sym, &mut |r: Reply| emit(r.then_more()));
-                    }
-                }
+            Ok(syms) => self.symbols(syms, emit),
+        }
+    }
+
+    /// Several sentences: one turn, each sentence's replies in order. Where a command waits for
+    /// an answer, the commands after it wait too ([`Dialogue::queued`]): each would drop its
+    /// question. Facts and questions after it are answered at once.
+    fn symbols(&mut self, syms: Vec<Symbol>, emit: &mut dyn FnMut(Reply)) {
+        let mut rest = syms.into_iter().peekable();
+        while let Some(sym) = rest.next() {
+            if rest.peek().is_none() {
+                return self.symbol(sym, emit);
             }
+            self.symbol(sym, &mut |r: Reply| emit(r.then_more()));
+            if self.pending.is_some() && matches!(rest.peek(), Some(Symbol::Command(_))) {
+                self.queued = rest.collect();
+                return;
+            }
+        }
+    }
+
+    /// Runs what waited for the command just done or refused ([`Dialogue::queued`]).
+    fn run_queued(&mut self, emit: &mut dyn FnMut(Reply)) {
+        let queued = std::mem::take(&mut self.queued);
+        // A stopped flight takes the rest of its line with it; a patrol on the world model
+        // goes on until stopped, and the next command would end it.
+        if !queued.is_empty() && !self.stopped && !self.patrolling {
+            self.symbols(queued, emit);
         }
     }
 
@@ -544,6 +567,7 @@ impl Dialogue {
                 self.responses.clear();
                 self.patrolling = false;
                 self.pending = None;
+                self.queued.clear();
                 self.last_spec = None;
                 self.last_strategy = None;
                 self.plant = None;
@@ -827,6 +851,8 @@ impl Dialogue {
                 // A new command ends a patrol.
                 self.patrolling = false;
                 if let Some(p) = self.pending.take() {
+                    // The rest of the line it was said in goes with it.
+                    self.queued.clear();
                     emit(Reply::new(Kind::Info, self.say(&Sentence::DroppingQuestion)).then_more());
                     // The dropped command never ran: what the person said to avoid for it
                     // holds for the one that replaces it.
@@ -878,8 +904,13 @@ impl Dialogue {
             Diagnosis::Realizable(solution) => {
                 let repair::Solution { spec, solved } = *solution;
                 let patrol = matches!(task.command, Command::Patrol(_));
-                let Some((from, to)) = self.execute(spec, &solved, patrol, emit) else {
-                    return;
+                // What waited for this command follows in the same turn.
+                let queued = !self.queued.is_empty();
+                let flown = self.execute(spec, &solved, patrol, &mut |r: Reply| {
+                    emit(if queued { r.then_more() } else { r })
+                });
+                let Some((from, to)) = flown else {
+                    return self.run_queued(emit);
                 };
                 // The flight showed that no hatch joins the two regions: that outranks what
                 // the person said. Record it, say so, and go on with the command from where
@@ -898,7 +929,12 @@ impl Dialogue {
             Diagnosis::Hopeless(why) => {
                 // `:spec` shows the command's spec in the world as it is.
                 self.last_spec = Some(LastSpec::of(&self.world, &self.location, &task));
-                emit(Reply::new(Kind::Refusal, self.explain(&why)));
+                let refusal = Reply::new(Kind::Refusal, self.explain(&why));
+                if self.queued.is_empty() {
+                    return emit(refusal);
+                }
+                emit(refusal.then_more());
+                self.run_queued(emit);
             }
             Diagnosis::Ask(facts) => {
                 self.last_spec = Some(LastSpec::of(&self.world, &self.location, &task));

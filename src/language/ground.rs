@@ -184,6 +184,8 @@ impl Grounder<'_> {
             [_, "S"] if kids[0].word().is_some_and(|w| w.class == "preface") => self.sentence(&kids[1]),
             ["VP"] => Ok(self.command(&kids[0])?.into_iter().map(Symbol::Command).collect()),
             ["CMDS"] => self.joined(&kids[0]),
+            // "no, but harmony is connected to columbus": the answer and the fact.
+            ["INTJ", "CC", "NP", "VP"] => Ok(vec![self.answer(&kids[0], None, s)?, self.declare(&kids[2], &kids[3])?]),
             ["SBAR"] => self.conditional(&kids[0]).map(|c| vec![Symbol::Command(c)]),
             ["SOC"] => {
                 let kind = if find_word(&kids[0], &["hello"]).is_some() {
@@ -227,7 +229,24 @@ impl Grounder<'_> {
             )
         };
         let (motion, orders): (Vec<Command>, Vec<Command>) = all.into_iter().partition(moves);
-        Ok(orders.into_iter().chain(motion).map(Symbol::Command).collect())
+        // "visit A then B then come back home": goals one after the other are one visit.
+        let goals = |c: &Command| match c {
+            Command::GoTo(t) => Some(vec![t.clone()]),
+            Command::Visit(ts) => Some(ts.clone()),
+            _ => None,
+        };
+        let mut merged: Vec<Command> = Vec::new();
+        for c in motion {
+            match (merged.last().and_then(goals), goals(&c)) {
+                (Some(mut before), Some(after)) => {
+                    before.extend(after);
+                    merged.pop();
+                    merged.push(Command::Visit(before));
+                }
+                _ => merged.push(c),
+            }
+        }
+        Ok(orders.into_iter().chain(merged).map(Symbol::Command).collect())
     }
 
     /// A conditional order. The robot senses only its own region, so a condition is "you
@@ -314,7 +333,14 @@ impl Grounder<'_> {
             }
             ["SQ"] => {
                 let sq = &kids[0];
-                let (np, rest) = match sq.children() {
+                // "… or not?": words after the question change nothing.
+                let parts: Vec<ParseTree> = sq
+                    .children()
+                    .iter()
+                    .filter(|c| c.word().is_none_or(|w| w.class != "end"))
+                    .cloned()
+                    .collect();
+                let (np, rest) = match parts.as_slice() {
                     // "is there a hatch between A and B?"
                     [_, np] if find_word(sq, &["hatchq"]).is_some() => {
                         return match self.targets(np)?.as_slice() {
