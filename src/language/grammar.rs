@@ -228,6 +228,8 @@ pub struct Grammar {
     pub(crate) lexicon: Lexicon,
     /// Lexicon phrases split into words, per class (regions/objects: per id, in file order).
     pub(crate) class_words: HashMap<String, Vec<Vec<String>>>,
+    /// Every word of [`Grammar::class_words`]: what parsing knows before a world's names.
+    pub(crate) class_known: std::collections::HashSet<String>,
     pub(crate) region_words: Vec<(String, Vec<Vec<String>>)>,
     pub(crate) object_words: Vec<(String, Vec<Vec<String>>)>,
     pub(crate) templates: Templates,
@@ -472,7 +474,13 @@ impl Grammar {
         let split = |ws: &[String]| -> Vec<Vec<String>> {
             ws.iter().map(|w| phrase_words(w)).filter(|w| !w.is_empty()).collect()
         };
-        let class_words = lex.class.iter().map(|(k, v)| (k.clone(), split(&v.words))).collect();
+        let class_words: HashMap<String, Vec<Vec<String>>> =
+            lex.class.iter().map(|(k, v)| (k.clone(), split(&v.words))).collect();
+        let class_known = class_words
+            .iter()
+            .filter(|(class, _)| !matches!(class.as_str(), "region" | "object"))
+            .flat_map(|(_, phrases)| phrases.iter().flatten().cloned())
+            .collect();
         let region_words = lex.region.iter().map(|(k, v)| (k.clone(), split(&v.words))).collect();
         let object_words = lex.object.iter().map(|(k, v)| (k.clone(), split(&v.words))).collect();
         let stop_phrases = stop_phrases(&lex);
@@ -482,6 +490,7 @@ impl Grammar {
             start,
             lexicon: lex,
             class_words,
+            class_known,
             region_words,
             object_words,
             templates,

@@ -128,7 +128,7 @@ impl Symbol {
 
 struct Grounder<'a> {
     world: &'a World,
-    vocab: &'a Vocabulary,
+    vocab: &'a Vocabulary<'a>,
     input: &'a str,
     /// Whether a sentence may stand for several symbols ("avoid A and B": one avoid each).
     many: bool,

@@ -119,25 +119,27 @@ impl fmt::Display for ParseTree {
 /// A phrase (its words) and, for regions and objects, the id it refers to.
 type Entry = (Vec<String>, Option<String>);
 
-/// The words a class can match in one parse: lexicon phrases, plus world names for regions and
-/// objects.
-pub(crate) struct Vocabulary {
-    /// class → (phrase words, sense)
-    entries: HashMap<String, Vec<Entry>>,
-    known: HashSet<String>,
+/// The words a class can match in one parse: lexicon phrases (borrowed from the grammar, so
+/// that a vocabulary costs only the world's names), plus world names for regions and objects.
+pub(crate) struct Vocabulary<'g> {
+    /// class → phrases (classes other than region and object)
+    classes: &'g HashMap<String, Vec<Vec<String>>>,
+    /// Every word of `classes`.
+    class_known: &'g HashSet<String>,
+    /// (phrase words, id) of the world's regions, then of its objects.
+    regions: Vec<Entry>,
+    objects: Vec<Entry>,
+    /// Every word of `regions` and `objects`.
+    names_known: HashSet<String>,
     /// The world's regions and objects by their world names, as an error lists them.
     listing: Vec<String>,
     /// Every phrase that names a region or object of the world.
     in_world: Vec<String>,
 }
 
-impl Vocabulary {
-    pub(crate) fn new(grammar: &Grammar, world: &World) -> Vocabulary {
-        let mut entries: HashMap<String, Vec<Entry>> = HashMap::new();
-        for (class, phrases) in &grammar.class_words {
-            entries.insert(class.clone(), phrases.iter().map(|p| (p.clone(), None)).collect());
-        }
-        let heads: Vec<Vec<String>> = grammar.class_words.get("head").cloned().unwrap_or_default();
+impl<'g> Vocabulary<'g> {
+    pub(crate) fn new(grammar: &'g Grammar, world: &World) -> Vocabulary<'g> {
+        let heads: &[Vec<String>] = grammar.class_words.get("head").map(Vec::as_slice).unwrap_or_default();
         let strip_head = |name: &str| -> Vec<String> {
             let mut w = phrase_words(name);
             if w.len() > 1
@@ -191,11 +193,9 @@ impl Vocabulary {
                 .collect(),
             &grammar.object_words,
         );
-        entries.insert("region".to_string(), regions);
-        entries.insert("object".to_string(), objects);
-        let known = entries
-            .values()
-            .flatten()
+        let names_known = regions
+            .iter()
+            .chain(&objects)
             .flat_map(|(p, _)| p.iter().cloned())
             .collect();
         let listing = world
@@ -204,27 +204,39 @@ impl Vocabulary {
             .map(|r| strip_head(&r.name).join(" "))
             .chain(world.objects().iter().map(|o| format!("the {}", o.name)))
             .collect();
-        let in_world = ["region", "object"]
-            .into_iter()
-            .flat_map(|class| {
-                let exists = move |id: &str| match class {
-                    "region" => world.region(id).is_some(),
-                    _ => world.object(id).is_some(),
-                };
-                entries
-                    .get(class)
-                    .into_iter()
-                    .flatten()
-                    .filter(move |(_, sense)| sense.as_deref().is_some_and(exists))
-                    .map(|(p, _)| p.join(" "))
-            })
+        let in_world = regions
+            .iter()
+            .filter(|(_, id)| id.as_deref().is_some_and(|id| world.region(id).is_some()))
+            .chain(
+                objects
+                    .iter()
+                    .filter(|(_, id)| id.as_deref().is_some_and(|id| world.object(id).is_some())),
+            )
+            .map(|(p, _)| p.join(" "))
             .collect();
         Vocabulary {
-            entries,
-            known,
+            classes: &grammar.class_words,
+            class_known: &grammar.class_known,
+            regions,
+            objects,
+            names_known,
             listing,
             in_world,
         }
+    }
+
+    /// The phrases of a class (words, and the id a region or object phrase refers to), in
+    /// lexicon order.
+    fn phrases<'s>(&'s self, class: &str) -> impl Iterator<Item = (&'s [String], Option<&'s str>)> + 's {
+        let (names, words): (&[Entry], &[Vec<String>]) = match class {
+            "region" => (&self.regions, &[]),
+            "object" => (&self.objects, &[]),
+            _ => (&[], self.classes.get(class).map(Vec::as_slice).unwrap_or_default()),
+        };
+        names
+            .iter()
+            .map(|(p, s)| (p.as_slice(), s.as_deref()))
+            .chain(words.iter().map(|p| (p.as_slice(), None)))
     }
 
     /// The world's regions and objects, as a list for an error: "kibo, harmony, …, the
@@ -247,7 +259,7 @@ impl Vocabulary {
         // letters ("noo", "vist") are commoner typos than a wrong letter.
         let mut best: Option<((usize, bool), &str)> = None;
         for class in classes {
-            for (p, _) in self.entries.get(class).into_iter().flatten() {
+            for (p, _) in self.phrases(class) {
                 let Some(first) = p.first() else { continue };
                 let d = strsim::osa_distance(word, first);
                 let key = (d, first.chars().count() == n);
@@ -261,13 +273,11 @@ impl Vocabulary {
 
     /// Whether `word` is a word of the class (a one-word phrase of it).
     pub(crate) fn in_class(&self, class: &str, word: &str) -> bool {
-        self.entries
-            .get(class)
-            .is_some_and(|es| es.iter().any(|(p, _)| p.len() == 1 && p[0] == word))
+        self.phrases(class).any(|(p, _)| p.len() == 1 && p[0] == word)
     }
 
     pub(crate) fn is_known(&self, word: &str) -> bool {
-        self.known.contains(word)
+        self.class_known.contains(word) || self.names_known.contains(word)
     }
 
     /// The known word nearest to `word`, if it looks like a typo of it (words of three
@@ -276,8 +286,14 @@ impl Vocabulary {
         if word.chars().count() <= 3 {
             return None;
         }
-        let mut known: Vec<&str> = self.known.iter().map(String::as_str).collect();
+        let mut known: Vec<&str> = self
+            .class_known
+            .iter()
+            .chain(&self.names_known)
+            .map(String::as_str)
+            .collect();
         known.sort_unstable();
+        known.dedup();
         super::error::nearest(word, known).map(str::to_string)
     }
 
@@ -293,10 +309,8 @@ impl Vocabulary {
 
     /// The phrases (words joined by spaces) that refer to region `id`, in lexicon order.
     pub(crate) fn region_phrases(&self, id: &str) -> Vec<String> {
-        self.entries
-            .get("region")
-            .into_iter()
-            .flatten()
+        self.regions
+            .iter()
             .filter(|(_, sense)| sense.as_deref() == Some(id))
             .map(|(p, _)| p.join(" "))
             .collect()
@@ -334,7 +348,7 @@ const END: &str = "the end of the sentence";
 
 struct Parser<'a> {
     grammar: &'a Grammar,
-    vocab: &'a Vocabulary,
+    vocab: &'a Vocabulary<'a>,
     tokens: &'a [Token],
     memo: HashMap<(usize, usize), (Parses, Failure)>,
     failure: Failure,
@@ -382,13 +396,14 @@ impl Parser<'_> {
             {
                 out.push((leaf(pos + 1, None, self.tokens), pos + 1));
             }
-        } else if let Some(entries) = self.vocab.entries.get(class) {
-            let mut matches: Vec<(usize, Option<String>)> = entries
-                .iter()
+        } else {
+            let mut matches: Vec<(usize, Option<String>)> = self
+                .vocab
+                .phrases(class)
                 .filter(|(p, _)| {
                     pos + p.len() <= self.tokens.len() && p.iter().zip(&self.tokens[pos..]).all(|(w, t)| *w == t.text)
                 })
-                .map(|(p, s)| (pos + p.len(), s.clone()))
+                .map(|(p, s)| (pos + p.len(), s.map(str::to_string)))
                 .collect();
             // Longest phrase first; ties keep lexicon order.
             matches.sort_by_key(|(end, _)| std::cmp::Reverse(*end));
