@@ -115,6 +115,27 @@ pub struct Propulsion {
     pub fam_per_pmc_coefficient_s2_n: f64,
 }
 
+/// The maximiser of `f` on `[lo, hi]` for `f` that rises, then falls (golden-section search).
+fn argmax_unimodal(mut lo: f64, mut hi: f64, f: impl Fn(f64) -> f64) -> f64 {
+    let g = 0.5 * (5f64.sqrt() - 1.0);
+    let (mut a, mut b) = (hi - g * (hi - lo), lo + g * (hi - lo));
+    let (mut fa, mut fb) = (f(a), f(b));
+    for _ in 0..60 {
+        if fa < fb {
+            lo = a;
+            (a, fa) = (b, fb);
+            b = lo + g * (hi - lo);
+            fb = f(b);
+        } else {
+            hi = b;
+            (b, fb) = (a, fa);
+            a = hi - g * (hi - lo);
+            fa = f(a);
+        }
+    }
+    0.5 * (lo + hi)
+}
+
 fn bisect(mut lo: f64, mut hi: f64, f: impl Fn(f64) -> f64, target: f64) -> f64 {
     // f increasing on [lo, hi]; clamp outside.
     if target <= f(lo) {
@@ -360,6 +381,45 @@ impl Propulsion {
             * (self.area_of_cq(cq) - self.leak_area_m2[0])
     }
 
+    /// Rising branch of the FAM table `b(CQ)`: from the leak area's coefficient up to the
+    /// coefficient where `b` reaches the per-PMC limit. `b` rises to its peak (about CQ 0.3145,
+    /// where NASA's table ends) and falls after it, so the search for the limit stays left of
+    /// the peak: searched over the whole `0..=cq_max` it would land on the table's end, where the
+    /// pressure is a fifth of the peak's, and every sum above `b(cq_max)` would get that pressure.
+    fn fam_cq_range(&self) -> (f64, f64) {
+        let cq_lo = bisect(0.0, self.cq_max, |q| self.area_of_cq(q), self.leak_area_m2[0]);
+        let peak = argmax_unimodal(cq_lo, self.cq_max, |q| self.fam_b_of_cq(q));
+        let cq_hi = bisect(cq_lo, peak, |q| self.fam_b_of_cq(q), self.fam_per_pmc_coefficient_s2_n);
+        (cq_lo, cq_hi)
+    }
+
+    fn fam_pressure_in_range(&self, cq_lo: f64, cq_hi: f64, sum_n: f64, omega_rad_s: f64) -> f64 {
+        let cq = bisect(
+            cq_lo,
+            cq_hi,
+            |q| self.fam_b_of_cq(q),
+            sum_n / (omega_rad_s * omega_rad_s),
+        );
+        omega_rad_s * omega_rad_s * self.cp_of_cq(cq) * self.impeller_diameter_m.powi(2) * self.air_density_kg_m3
+    }
+
+    /// NASA's FAM step 3: the plenum pressure the FAM assumes for a PMC whose commanded thrusts
+    /// sum to `sum_u_over_cd_n = sum_i u_i / Cd_i` (clamped to `0..=`[`Self::per_pmc_limit_n`]) \[Pa\].
+    /// Decreasing in the sum: the more a PMC is asked for, the lower its pressure; 0 with the
+    /// impeller off.
+    pub fn fam_plenum_pressure_pa(&self, sum_u_over_cd_n: f64, omega_rad_s: f64) -> f64 {
+        if !(omega_rad_s > 0.0) || !omega_rad_s.is_finite() {
+            return 0.0;
+        }
+        let (cq_lo, cq_hi) = self.fam_cq_range();
+        let s = if sum_u_over_cd_n.is_finite() {
+            sum_u_over_cd_n.max(0.0)
+        } else {
+            0.0
+        };
+        self.fam_pressure_in_range(cq_lo, cq_hi, s, omega_rad_s)
+    }
+
     /// NASA's FAM steps 3-4: the nozzle areas that command `thrusts_n` at `omega_rad_s`
     /// (plenum pressure from `sum u_i/Cd_i`, then `A_i = u_i / (2 Cd_i^2 dp)` clamped to the
     /// nozzle's closed..open range) [m^2].
@@ -368,24 +428,12 @@ impl Propulsion {
         if omega_rad_s <= 0.0 {
             return std::array::from_fn(|i| self.closed_area_m2(i));
         }
-        // Rising branch of b(CQ): from the leak area up to the table's peak coefficient.
-        let cq_lo = bisect(0.0, self.cq_max, |q| self.area_of_cq(q), self.leak_area_m2[0]);
-        let cq_hi = bisect(
-            cq_lo,
-            self.cq_max,
-            |q| self.fam_b_of_cq(q),
-            self.fam_per_pmc_coefficient_s2_n,
-        );
+        let (cq_lo, cq_hi) = self.fam_cq_range();
         for pmc in 0..2 {
             let s: f64 = (0..6)
                 .map(|k| thrusts_n[6 * pmc + k].max(0.0) / self.nozzles[6 * pmc + k].discharge_coeff)
                 .sum();
-            let cq = bisect(cq_lo, cq_hi, |q| self.fam_b_of_cq(q), s / (omega_rad_s * omega_rad_s));
-            let dp = omega_rad_s
-                * omega_rad_s
-                * self.cp_of_cq(cq)
-                * self.impeller_diameter_m.powi(2)
-                * self.air_density_kg_m3;
+            let dp = self.fam_pressure_in_range(cq_lo, cq_hi, s, omega_rad_s);
             for k in 0..6 {
                 let i = 6 * pmc + k;
                 let cd = self.nozzles[i].discharge_coeff;
@@ -503,6 +551,46 @@ mod tests {
         // Rx+ at (0.1524, 0.101854, -0.039624) pushing -x: torque r x f.
         let t = Vector3::new(0.1524, 0.101854, -0.039624).cross(&Vector3::new(-1.0, 0.0, 0.0));
         assert!((b.fixed_view::<3, 1>(3, 0) - t).norm() < 1e-12);
+    }
+
+    #[test]
+    fn fam_pressure_falls_continuously_up_to_the_per_pmc_limit() {
+        // The FAM table is b's rising branch: the pressure falls smoothly with the sum and has no
+        // jump where b(cq_max) (0.2587 N at 2500 rpm) is passed on the way to the limit.
+        let p = p();
+        let w = p.impeller_speed_rad_s(2).unwrap();
+        let lim = p.per_pmc_limit_n(w);
+        let n = 300;
+        let dps: Vec<f64> = (0..=n)
+            .map(|k| p.fam_plenum_pressure_pa(lim * k as f64 / n as f64, w))
+            .collect();
+        for (k, d) in dps.windows(2).enumerate() {
+            assert!(
+                d[1] < d[0] && d[0] - d[1] < 0.1 * d[0],
+                "step {k}: {} -> {} Pa",
+                d[0],
+                d[1]
+            );
+        }
+        assert_eq!(p.fam_plenum_pressure_pa(f64::NAN, w), dps[0]);
+        assert_eq!(p.fam_plenum_pressure_pa(1.0, 0.0), 0.0);
+    }
+
+    #[test]
+    fn delivered_equals_commanded_near_the_per_pmc_limit() {
+        // sum u/Cd = 0.288 N on PMC1, above b(cq_max) w^2 and below the 0.3021 N limit, every
+        // area within its range: the plenum delivers the command.
+        let p = p();
+        let w = p.impeller_speed_rad_s(2).unwrap();
+        let mut cmd = [0.0; NOZZLES];
+        cmd[1] = 0.08;
+        cmd[2] = 0.07;
+        cmd[4] = 0.07;
+        cmd[5] = 0.03;
+        let got = p.delivered_thrusts_n(&cmd, w);
+        for i in [1, 2, 4, 5] {
+            assert!((got[i] - cmd[i]).abs() < 1e-3, "nozzle {}: {got:?}", i + 1);
+        }
     }
 
     #[test]
