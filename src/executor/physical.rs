@@ -1,6 +1,7 @@
 //! A [`Plant`] that flies the robot in a physics simulator: at 62.5 Hz, NASA's controller gives
-//! a body wrench, the QP allocates it to the 12 nozzles, the FAM/plenum model turns the
-//! commanded thrusts into delivered ones, and the simulator integrates them.
+//! a body wrench, the QP allocates it to the 12 nozzles ([`PlenumAllocator`], whose limits come
+//! from the plenum model), the FAM/plenum model turns the commanded thrusts into delivered ones,
+//! and the simulator integrates them.
 //!
 //! Invariants: the robot never flies between modules that share no hatch ([`ExecError::NoPassage`]);
 //! every tick it is inside the station's keep-in volume with its collision radius and touches
@@ -20,7 +21,7 @@ use crate::sim::RigidState;
 use crate::sim::RobotModel;
 use crate::sim::Simulator;
 use crate::sim::Station;
-use crate::sim::{AllocStatus, QpAllocator, QpConfig};
+use crate::sim::{AllocStatus, Allocation, PlenumAllocator, QpAllocator, QpConfig};
 use crate::sim::{Controller, GncConfig, WaypointReference};
 use crate::sim::{NOZZLES, Propulsion, ThrustLimits};
 
@@ -33,7 +34,9 @@ pub struct PhysicalConfig {
     /// Pacing: 0 = as fast as possible (default); `s > 0` = `s` times real time (1 = real time).
     pub speed: f64,
     /// Pass commanded thrusts through NASA's FAM area step and plenum model before applying them
-    /// (default true). Without it the simulator receives the commanded thrusts.
+    /// (default true), and allocate with the plenum's limits ([`PlenumAllocator`]). Without it
+    /// the simulator receives the commanded thrusts, allocated within the linear limits
+    /// ([`QpAllocator`]).
     pub plenum_model: bool,
     /// Largest simulated time one `advance` may take before it fails \[s\] (default 900).
     pub max_advance_s: f64,
@@ -91,7 +94,7 @@ pub struct PhysicalPlant<S: Simulator> {
     station: Station,
     propulsion: Propulsion,
     controller: Controller,
-    allocator: QpAllocator,
+    allocator: Allocator,
     reference: WaypointReference,
     limits: ThrustLimits,
     impeller_rad_s: f64,
@@ -109,6 +112,22 @@ pub struct PhysicalPlant<S: Simulator> {
     stop: Option<std::sync::Arc<std::sync::atomic::AtomicBool>>,
     changes: Vec<RegionChange>,
     stats: PlantStats,
+}
+
+/// The plant's thrust allocation: within the plenum's limits when the plenum model is flown
+/// (and the impeller turns), else within the linear ones.
+enum Allocator {
+    Linear(QpAllocator),
+    Plenum(Box<PlenumAllocator>),
+}
+
+impl Allocator {
+    fn allocate(&mut self, wrench: &nalgebra::Vector6<f64>) -> Allocation {
+        match self {
+            Allocator::Linear(a) => a.allocate(wrench),
+            Allocator::Plenum(a) => a.allocate(wrench),
+        }
+    }
 }
 
 /// Where the trajectory CSV is streamed as the robot flies.
@@ -167,7 +186,13 @@ impl<S: Simulator> PhysicalPlant<S> {
         let b = propulsion.wrench_matrix(&robot.com_body_m);
         let pmc_of: [usize; NOZZLES] = std::array::from_fn(|i| propulsion.nozzles[i].pmc);
         let cd: [f64; NOZZLES] = std::array::from_fn(|i| propulsion.nozzles[i].discharge_coeff);
-        let allocator = QpAllocator::new(&b, &limits, &pmc_of, &cd, QpConfig::default()).map_err(sim_err)?;
+        let allocator = if config.plenum_model && impeller_rad_s > 0.0 {
+            Allocator::Plenum(Box::new(
+                PlenumAllocator::new(&b, &propulsion, impeller_rad_s, QpConfig::default()).map_err(sim_err)?,
+            ))
+        } else {
+            Allocator::Linear(QpAllocator::new(&b, &limits, &pmc_of, &cd, QpConfig::default()).map_err(sim_err)?)
+        };
         let start_state = RigidState::at_rest(centroid);
         sim.reset(&start_state).map_err(sim_err)?;
         Ok(PhysicalPlant {

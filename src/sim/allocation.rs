@@ -5,6 +5,14 @@
 //!   `min ||W (B u - w)||^2 + eps ||u||^2  s.t.  0 <= u_i <= u_max_i,  sum_{i in pmc} u_i/Cd_i <= L`
 //!   solved with Clarabel. The problem is built once; each tick only `q = -2 B^T W^2 w` is
 //!   updated. A request beyond capability gives the closest achievable (weighted) wrench.
+//! * [`PlenumAllocator`]: the same least-squares QP over the thrusts the plenum will
+//!   *deliver*, with limits from the plenum model instead of linear ones: each nozzle at most
+//!   `2 Cd_i^2 A_max_i dp` (its FAM area fully open) where the PMC's pressure `dp` falls with the
+//!   PMC's load `sum u_i / Cd_i` (an inner piecewise-linear bound of the FAM's pressure curve,
+//!   through an auxiliary pressure variable per PMC), then the commands the FAM turns into those
+//!   thrusts (PMC2's smaller leak area delivers a few per cent more than commanded). The result,
+//!   passed through [`Propulsion::delivered_thrusts_n`], delivers the request when the model
+//!   can, and the closest deliverable wrench otherwise.
 //! * [`nasa_fam`]: NASA's FAM (`gnc/pmc/src/fam.cc`, numbers from NASA Astrobee flight software
 //!   (Apache-2.0)): SVD pseudo-inverse, null-space shift per axis group, then the clamp to the
 //!   nozzle range. It does not optimise; a saturated request is distorted.
@@ -13,7 +21,7 @@ use clarabel::algebra::CscMatrix;
 use clarabel::solver::{DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
 use nalgebra::{DMatrix, SMatrix, SVector, Vector6};
 
-use super::propulsion::{NOZZLES, ThrustLimits, WrenchMatrix};
+use super::propulsion::{NOZZLES, Propulsion, ThrustLimits, WrenchMatrix};
 
 /// How an allocation ended.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -31,7 +39,8 @@ pub enum AllocStatus {
 pub struct Allocation {
     /// Nozzle thrusts \[N\], each within `0..=u_max_i`.
     pub thrusts_n: [f64; NOZZLES],
-    /// The wrench these thrusts produce, `B u`.
+    /// The wrench these thrusts produce: `B u` for [`QpAllocator`] and [`nasa_fam`], the wrench
+    /// the plenum model delivers for them (as the allocator predicts it) for [`PlenumAllocator`].
     pub achieved: Vector6<f64>,
     /// Euclidean norm of `B u - w` (unweighted; N and N m mixed).
     pub residual: f64,
@@ -84,17 +93,42 @@ const EXACT_TOL: f64 = 1e-5;
 #[error("cannot build the allocation QP: {0}")]
 pub struct AllocError(String);
 
-fn dense_upper_csc(m: &DMatrix<f64>) -> CscMatrix<f64> {
-    let n = m.ncols();
+/// Upper triangle of the dense square `m` as an `n x n` CSC matrix (`n >= m.ncols()`; the
+/// columns past `m` are empty).
+fn dense_upper_csc(m: &DMatrix<f64>, n: usize) -> CscMatrix<f64> {
     let (mut colptr, mut rowval, mut nzval) = (vec![0], Vec::new(), Vec::new());
     for j in 0..n {
-        for i in 0..=j {
-            rowval.push(i);
-            nzval.push(m[(i, j)]);
+        if j < m.ncols() {
+            for i in 0..=j {
+                rowval.push(i);
+                nzval.push(m[(i, j)]);
+            }
         }
         colptr.push(rowval.len());
     }
     CscMatrix::new(n, n, colptr, rowval, nzval)
+}
+
+/// The least-squares Hessian `2 (B^T W^2 B + eps I)` and `B^T W^2`.
+fn least_squares(b: &WrenchMatrix, config: &QpConfig) -> (DMatrix<f64>, SMatrix<f64, NOZZLES, 6>) {
+    let w2 = SMatrix::<f64, 6, 6>::from_diagonal(&Vector6::from(config.weights.map(|w| w * w)));
+    let bt_w2 = b.transpose() * w2;
+    let h = (bt_w2 * b) * 2.0 + SMatrix::<f64, NOZZLES, NOZZLES>::identity() * (2.0 * config.eps);
+    (DMatrix::from_column_slice(NOZZLES, NOZZLES, h.as_slice()), bt_w2)
+}
+
+/// Clarabel settings for the per-tick QPs (see [`QpConfig::tolerance`]).
+fn qp_settings(config: &QpConfig) -> Result<clarabel::solver::DefaultSettings<f64>, AllocError> {
+    DefaultSettingsBuilder::default()
+        .verbose(false)
+        .presolve_enable(false)
+        .max_iter(100)
+        .tol_gap_abs(config.tolerance)
+        .tol_gap_rel(config.tolerance)
+        .tol_feas(config.tolerance)
+        .iterative_refinement_enable(false)
+        .build()
+        .map_err(|e| AllocError(e.to_string()))
 }
 
 impl QpAllocator {
@@ -112,10 +146,8 @@ impl QpAllocator {
         {
             return Err(AllocError("limits must be finite and non-negative".into()));
         }
-        let w2 = SMatrix::<f64, 6, 6>::from_diagonal(&Vector6::from(config.weights.map(|w| w * w)));
-        let bt_w2 = b.transpose() * w2;
-        let h = (bt_w2 * b) * 2.0 + SMatrix::<f64, NOZZLES, NOZZLES>::identity() * (2.0 * config.eps);
-        let p = dense_upper_csc(&DMatrix::from_column_slice(NOZZLES, NOZZLES, h.as_slice()));
+        let (h, bt_w2) = least_squares(b, &config);
+        let p = dense_upper_csc(&h, NOZZLES);
         let mut pmc_inv_cd = [[0.0; NOZZLES]; 2];
         for i in 0..NOZZLES {
             if pmc_of[i] > 1 || discharge_coeff[i].partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
@@ -142,16 +174,7 @@ impl QpAllocator {
         bvec[NOZZLES..2 * NOZZLES].copy_from_slice(&limits.u_max_n);
         bvec[2 * NOZZLES] = limits.pmc_limit_n;
         bvec[2 * NOZZLES + 1] = limits.pmc_limit_n;
-        let settings = DefaultSettingsBuilder::default()
-            .verbose(false)
-            .presolve_enable(false)
-            .max_iter(100)
-            .tol_gap_abs(config.tolerance)
-            .tol_gap_rel(config.tolerance)
-            .tol_feas(config.tolerance)
-            .iterative_refinement_enable(false)
-            .build()
-            .map_err(|e| AllocError(e.to_string()))?;
+        let settings = qp_settings(&config)?;
         let q = vec![0.0; NOZZLES];
         let solver = DefaultSolver::new(&p, &q, &a, &bvec, &[SupportedConeT::NonnegativeConeT(m)], settings)
             .map_err(|e| AllocError(e.to_string()))?;
@@ -207,6 +230,268 @@ impl QpAllocator {
             AllocStatus::Saturated
         };
         finish(&self.b, u, wrench, status)
+    }
+}
+
+/// A function of a PMC's load `S = sum u_i / Cd_i` tabulated on `0..=s_max` (linear
+/// interpolation, clamped at the ends).
+#[derive(Clone, Debug, PartialEq)]
+struct LoadTable {
+    s_max: f64,
+    values: Vec<f64>,
+}
+
+impl LoadTable {
+    /// Table points of [`PlenumAllocator`]'s curves.
+    const POINTS: usize = 257;
+
+    fn new(s_max: f64, f: impl Fn(f64) -> f64) -> LoadTable {
+        let n = Self::POINTS - 1;
+        LoadTable {
+            s_max,
+            values: (0..=n).map(|k| f(s_max * k as f64 / n as f64)).collect(),
+        }
+    }
+
+    fn load(&self, k: usize) -> f64 {
+        self.s_max * k as f64 / (self.values.len() - 1) as f64
+    }
+
+    fn at(&self, s: f64) -> f64 {
+        let n = self.values.len() - 1;
+        let x = if s.is_finite() { (s / self.s_max).clamp(0.0, 1.0) * n as f64 } else { 0.0 };
+        let k = (x.floor() as usize).min(n - 1);
+        let t = x - k as f64;
+        self.values[k] * (1.0 - t) + self.values[k + 1] * t
+    }
+}
+
+/// Linear interpolation of `(xs, ys)` at `x` (`xs` rising; clamped at the ends).
+fn interpolate(xs: &[f64], ys: &[f64], x: f64) -> f64 {
+    let k = xs.partition_point(|v| *v <= x).clamp(1, xs.len() - 1);
+    let t = ((x - xs[k - 1]) / (xs[k] - xs[k - 1])).clamp(0.0, 1.0);
+    ys[k - 1] * (1.0 - t) + ys[k] * t
+}
+
+/// Chords of [`PlenumAllocator`]'s pressure bound per PMC.
+const PRESSURE_CHORDS: usize = 3;
+
+/// Thrust allocation that knows the plenum (see the module documentation): a Clarabel QP over
+/// the 12 delivered thrusts `d` and one scaled pressure `z_p` per PMC,
+///
+/// `min ||W (B d - w)||^2 + eps ||d||^2` subject to `d >= 0`,
+/// `d_i <= k_i dp_ref z_p` (`k_i = 2 Cd_i^2 A_max_i`: nozzle `i`'s FAM area at most fully open),
+/// `dp_ref z_p <= chord_pt(S_p)` for the chords `t` of PMC `p`'s pressure curve, and
+/// `S_p <= S_end_p` (the load of the FAM table's end),
+///
+/// where `S_p = sum_{i in p} d_i / Cd_i` is the PMC's delivered load. The pressure curve is the
+/// plenum's pressure against the delivered load when the FAM commands it: `g dp_fam(S_u)` at
+/// `S_p = g S_u`, `dp_fam` being the FAM's pressure for the commanded load `S_u` and `g` the
+/// PMC's gain (the plenum's pressure over the FAM's: 1 for PMC1, whose leak area the FAM uses,
+/// a few per cent above 1 for PMC2). The curve falls concavely, so its chords lie below it
+/// (checked on the table when built, and lowered by any excess): every solution is deliverable.
+/// The commands are `u_i = d_i / g(S_u)`.
+///
+/// The QP is built once for one impeller speed; each tick updates only `q`. It costs about a
+/// quarter more than [`QpAllocator`]'s (14 variables, 32 rows against 12 and 26).
+pub struct PlenumAllocator {
+    solver: DefaultSolver<f64>,
+    b: WrenchMatrix,
+    bt_w2: SMatrix<f64, NOZZLES, 6>,
+    limits: ThrustLimits,
+    pmc_of: [usize; NOZZLES],
+    inv_cd: [f64; NOZZLES],
+    gain: [LoadTable; 2],
+    q: Vec<f64>,
+    weights: Vector6<f64>,
+}
+
+impl PlenumAllocator {
+    /// Builds the QP for wrench matrix `b` (of `propulsion`'s nozzles about the CoM) at impeller
+    /// speed `omega_rad_s`. Fails for a speed that is not positive and finite.
+    pub fn new(
+        b: &WrenchMatrix,
+        propulsion: &Propulsion,
+        omega_rad_s: f64,
+        config: QpConfig,
+    ) -> Result<PlenumAllocator, AllocError> {
+        if !(omega_rad_s.is_finite() && omega_rad_s > 0.0) {
+            return Err(AllocError(format!("impeller speed {omega_rad_s} rad/s: need > 0")));
+        }
+        if propulsion.nozzles.len() != NOZZLES {
+            return Err(AllocError(format!("{} nozzles, need {NOZZLES}", propulsion.nozzles.len())));
+        }
+        let limits = propulsion.limits(omega_rad_s);
+        let s_max = limits.pmc_limit_n;
+        let pmc_of: [usize; NOZZLES] = std::array::from_fn(|i| propulsion.nozzles[i].pmc);
+        let inv_cd: [f64; NOZZLES] = std::array::from_fn(|i| 1.0 / propulsion.nozzles[i].discharge_coeff);
+        if pmc_of.iter().any(|&p| p > 1) || !(s_max.is_finite() && s_max > 0.0) {
+            return Err(AllocError("bad PMC of a nozzle or per-PMC limit".into()));
+        }
+        let gain: [LoadTable; 2] = std::array::from_fn(|p| {
+            LoadTable::new(s_max, |s| {
+                let fam = propulsion.fam_plenum_pressure_pa(s, omega_rad_s);
+                let a_tot = propulsion.leak_area_m2[p] + s / (2.0 * fam);
+                propulsion.plenum_pressure_pa(a_tot, omega_rad_s) / fam
+            })
+        });
+        // Per PMC, the delivered pressure D against the delivered load S_d = g S_u, on the
+        // commanded-load grid: D = g dp_fam(S_u).
+        let curves: [(Vec<f64>, Vec<f64>); 2] = std::array::from_fn(|p| {
+            (0..LoadTable::POINTS)
+                .map(|k| {
+                    let (s_u, g) = (gain[p].load(k), gain[p].values[k]);
+                    (s_u * g, g * propulsion.fam_plenum_pressure_pa(s_u, omega_rad_s))
+                })
+                .unzip()
+        });
+        let dp_ref = curves.iter().flat_map(|c| c.1.iter().copied()).fold(0.0, f64::max);
+        let usable = curves.iter().all(|(x, y)| {
+            x.windows(2).all(|w| w[1] > w[0]) && y.iter().all(|v| v.is_finite() && *v > 0.0)
+        });
+        if !(usable && dp_ref.is_finite()) {
+            return Err(AllocError("the plenum model gives no positive, rising curve".into()));
+        }
+        // Chords between loads denser toward the limit, where the curve bends most; lowered by
+        // any excess over the curve, so that they bound it from below.
+        let chords: [Vec<(f64, f64)>; 2] = std::array::from_fn(|p| {
+            let (x, y) = &curves[p];
+            let s_end = x[x.len() - 1];
+            let knots: Vec<(f64, f64)> = (0..=PRESSURE_CHORDS)
+                .map(|t| {
+                    let f = 1.0 - t as f64 / PRESSURE_CHORDS as f64;
+                    let s = s_end * (1.0 - f * f);
+                    (s, interpolate(x, y, s))
+                })
+                .collect();
+            let lines: Vec<(f64, f64)> = knots
+                .windows(2)
+                .map(|k| {
+                    let slope = (k[1].1 - k[0].1) / (k[1].0 - k[0].0);
+                    (slope, k[0].1 - slope * k[0].0)
+                })
+                .collect();
+            let bound = |s: f64| lines.iter().map(|(g, h)| h + g * s).fold(f64::INFINITY, f64::min);
+            let excess = x.iter().zip(y).map(|(s, d)| bound(*s) - d).fold(0.0, f64::max);
+            lines.into_iter().map(|(g, h)| (g, h - excess)).collect()
+        });
+        let (h, bt_w2) = least_squares(b, &config);
+        let n = NOZZLES + 2;
+        let p = dense_upper_csc(&h, n);
+        // Rows: -d <= 0 (12), caps (12), chords (per PMC), PMC rows (2).
+        let (cap0, chord0) = (NOZZLES, 2 * NOZZLES);
+        let pmc0 = chord0 + 2 * PRESSURE_CHORDS;
+        let m = pmc0 + 2;
+        let (mut ri, mut ci, mut vi) = (Vec::new(), Vec::new(), Vec::new());
+        let mut bvec = vec![0.0; m];
+        for i in 0..NOZZLES {
+            let nz = &propulsion.nozzles[i];
+            let k = 2.0 * nz.discharge_coeff * nz.discharge_coeff * propulsion.max_area_m2(i);
+            ri.extend([i, cap0 + i, cap0 + i, pmc0 + pmc_of[i]]);
+            ci.extend([i, i, NOZZLES + pmc_of[i], i]);
+            vi.extend([-1.0, 1.0, -k * dp_ref, inv_cd[i]]);
+        }
+        for (pmc, lines) in chords.iter().enumerate() {
+            for (t, (g, h0)) in lines.iter().enumerate() {
+                let row = chord0 + PRESSURE_CHORDS * pmc + t;
+                ri.push(row);
+                ci.push(NOZZLES + pmc);
+                vi.push(1.0);
+                for i in (0..NOZZLES).filter(|&i| pmc_of[i] == pmc) {
+                    ri.push(row);
+                    ci.push(i);
+                    vi.push(-g * inv_cd[i] / dp_ref);
+                }
+                bvec[row] = h0 / dp_ref;
+            }
+            let s_end = curves[pmc].0[LoadTable::POINTS - 1];
+            bvec[pmc0 + pmc] = s_end;
+        }
+        let a = CscMatrix::new_from_triplets(m, n, ri, ci, vi);
+        let q = vec![0.0; n];
+        let solver = DefaultSolver::new(
+            &p,
+            &q,
+            &a,
+            &bvec,
+            &[SupportedConeT::NonnegativeConeT(m)],
+            qp_settings(&config)?,
+        )
+        .map_err(|e| AllocError(e.to_string()))?;
+        Ok(PlenumAllocator {
+            solver,
+            b: *b,
+            bt_w2,
+            limits,
+            pmc_of,
+            inv_cd,
+            gain,
+            q,
+            weights: Vector6::from(config.weights),
+        })
+    }
+
+    /// The linear limits every command stays within (per-nozzle single-open maximum and the
+    /// per-PMC row); the plenum limits inside them are tighter.
+    pub fn limits(&self) -> &ThrustLimits {
+        &self.limits
+    }
+
+    /// Allocates one wrench: the thrusts to command, and in [`Allocation::achieved`] the wrench
+    /// the plenum model delivers for them.
+    pub fn allocate(&mut self, wrench: &Vector6<f64>) -> Allocation {
+        if !wrench.iter().all(|v| v.is_finite()) {
+            return finish(&self.b, [0.0; NOZZLES], wrench, AllocStatus::SolverFailed);
+        }
+        let q = self.bt_w2 * wrench * -2.0;
+        self.q[..NOZZLES].copy_from_slice(q.as_slice());
+        if self.solver.update_q(&self.q).is_err() {
+            return finish(&self.b, [0.0; NOZZLES], wrench, AllocStatus::SolverFailed);
+        }
+        self.solver.solve();
+        let sol = &self.solver.solution;
+        if !matches!(sol.status, SolverStatus::Solved | SolverStatus::AlmostSolved) {
+            return finish(&self.b, [0.0; NOZZLES], wrench, AllocStatus::SolverFailed);
+        }
+        let delivered: [f64; NOZZLES] = std::array::from_fn(|i| sol.x[i].max(0.0));
+        // Commands: per PMC the load S_u with S_u g(S_u) = S_d (a contraction: g is within a
+        // few per cent of 1 and flat), then u_i = d_i / g(S_u).
+        let mut u = [0.0; NOZZLES];
+        for pmc in 0..2 {
+            let s_d: f64 = (0..NOZZLES)
+                .filter(|&i| self.pmc_of[i] == pmc)
+                .map(|i| delivered[i] * self.inv_cd[i])
+                .sum();
+            let mut g = self.gain[pmc].at(s_d);
+            for _ in 0..3 {
+                g = self.gain[pmc].at(s_d / g);
+            }
+            let mut s_u = 0.0;
+            for i in (0..NOZZLES).filter(|&i| self.pmc_of[i] == pmc) {
+                u[i] = (delivered[i] / g).clamp(0.0, self.limits.u_max_n[i]);
+                s_u += u[i] * self.inv_cd[i];
+            }
+            // Interior-point iterates may exceed a row by ~1e-9: back onto the per-PMC limit.
+            if s_u > self.limits.pmc_limit_n {
+                let k = self.limits.pmc_limit_n / s_u;
+                for i in (0..NOZZLES).filter(|&i| self.pmc_of[i] == pmc) {
+                    u[i] *= k;
+                }
+            }
+        }
+        let achieved = self.b * SVector::<f64, NOZZLES>::from(delivered);
+        let r = achieved - wrench;
+        let status = if r.component_mul(&self.weights).norm() < EXACT_TOL {
+            AllocStatus::Exact
+        } else {
+            AllocStatus::Saturated
+        };
+        Allocation {
+            thrusts_n: u,
+            achieved,
+            residual: r.norm(),
+            status,
+        }
     }
 }
 

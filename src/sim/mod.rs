@@ -13,7 +13,8 @@ mod state;
 mod station;
 
 pub use allocation::{
-    AllocError, AllocStatus, Allocation, FAM_AXIS_GROUPS, QpAllocator, QpConfig, nasa_fam, nasa_fam_unclamped,
+    AllocError, AllocStatus, Allocation, FAM_AXIS_GROUPS, PlenumAllocator, QpAllocator, QpConfig, nasa_fam,
+    nasa_fam_unclamped,
     pseudo_inverse,
 };
 pub use builtin::BuiltinSim;
