@@ -259,7 +259,11 @@ impl LoadTable {
 
     fn at(&self, s: f64) -> f64 {
         let n = self.values.len() - 1;
-        let x = if s.is_finite() { (s / self.s_max).clamp(0.0, 1.0) * n as f64 } else { 0.0 };
+        let x = if s.is_finite() {
+            (s / self.s_max).clamp(0.0, 1.0) * n as f64
+        } else {
+            0.0
+        };
         let k = (x.floor() as usize).min(n - 1);
         let t = x - k as f64;
         self.values[k] * (1.0 - t) + self.values[k + 1] * t
@@ -274,7 +278,7 @@ fn interpolate(xs: &[f64], ys: &[f64], x: f64) -> f64 {
 }
 
 /// Chords of [`PlenumAllocator`]'s pressure bound per PMC.
-const PRESSURE_CHORDS: usize = 3;
+const PRESSURE_CHORDS: usize = 4;
 
 /// Thrust allocation that knows the plenum (see the module documentation): a Clarabel QP over
 /// the 12 delivered thrusts `d` and one scaled pressure `z_p` per PMC,
@@ -293,7 +297,7 @@ const PRESSURE_CHORDS: usize = 3;
 /// The commands are `u_i = d_i / g(S_u)`.
 ///
 /// The QP is built once for one impeller speed; each tick updates only `q`. It costs about a
-/// quarter more than [`QpAllocator`]'s (14 variables, 32 rows against 12 and 26).
+/// third more than [`QpAllocator`]'s (14 variables, 34 rows against 12 and 26).
 pub struct PlenumAllocator {
     solver: DefaultSolver<f64>,
     b: WrenchMatrix,
@@ -319,7 +323,10 @@ impl PlenumAllocator {
             return Err(AllocError(format!("impeller speed {omega_rad_s} rad/s: need > 0")));
         }
         if propulsion.nozzles.len() != NOZZLES {
-            return Err(AllocError(format!("{} nozzles, need {NOZZLES}", propulsion.nozzles.len())));
+            return Err(AllocError(format!(
+                "{} nozzles, need {NOZZLES}",
+                propulsion.nozzles.len()
+            )));
         }
         let limits = propulsion.limits(omega_rad_s);
         let s_max = limits.pmc_limit_n;
@@ -346,9 +353,9 @@ impl PlenumAllocator {
                 .unzip()
         });
         let dp_ref = curves.iter().flat_map(|c| c.1.iter().copied()).fold(0.0, f64::max);
-        let usable = curves.iter().all(|(x, y)| {
-            x.windows(2).all(|w| w[1] > w[0]) && y.iter().all(|v| v.is_finite() && *v > 0.0)
-        });
+        let usable = curves
+            .iter()
+            .all(|(x, y)| x.windows(2).all(|w| w[1] > w[0]) && y.iter().all(|v| v.is_finite() && *v > 0.0));
         if !(usable && dp_ref.is_finite()) {
             return Err(AllocError("the plenum model gives no positive, rising curve".into()));
         }

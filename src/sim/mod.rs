@@ -14,8 +14,7 @@ mod station;
 
 pub use allocation::{
     AllocError, AllocStatus, Allocation, FAM_AXIS_GROUPS, PlenumAllocator, QpAllocator, QpConfig, nasa_fam,
-    nasa_fam_unclamped,
-    pseudo_inverse,
+    nasa_fam_unclamped, pseudo_inverse,
 };
 pub use builtin::BuiltinSim;
 pub use control::{Controller, FlightMode, Gains, GncConfig, Reference, WaypointReference};
