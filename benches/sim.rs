@@ -1,5 +1,5 @@
-//! Benchmarks of the built-in simulator: the allocation QP per control tick (against NASA's
-//! pseudo-inverse FAM), one full control tick of the plant, and the E2 route
+//! Benchmarks of the built-in simulator: the allocation QPs per control tick (linear limits and
+//! the plenum's, against NASA's pseudo-inverse FAM), the plenum model, and the E2 route
 //! (kibo -> harmony -> columbus, then settle) with its simulated-time / wall-time ratio.
 
 use std::hint::black_box;
@@ -11,7 +11,7 @@ use specrepair::executor::{Halt, Plant};
 use specrepair::executor::{PhysicalConfig, PhysicalPlant};
 use specrepair::sim::Propulsion;
 use specrepair::sim::RobotModel;
-use specrepair::sim::{QpAllocator, QpConfig, nasa_fam, pseudo_inverse};
+use specrepair::sim::{PlenumAllocator, QpAllocator, QpConfig, nasa_fam, pseudo_inverse};
 
 fn wrenches() -> Vec<Vector6<f64>> {
     // Deterministic spread of feasible and saturated requests.
@@ -76,6 +76,14 @@ fn benches(c: &mut Criterion) {
             black_box(qp.allocate(black_box(&ws[k])))
         })
     });
+    let w = p.impeller_speed_rad_s(2).expect("speed");
+    let mut plenum = PlenumAllocator::new(&b, &p, w, QpConfig::default()).expect("plenum allocator");
+    c.bench_function("plenum_allocate_per_tick", |bench| {
+        bench.iter(|| {
+            k = (k + 1) % ws.len();
+            black_box(plenum.allocate(black_box(&ws[k])))
+        })
+    });
     c.bench_function("nasa_fam_per_tick", |bench| {
         bench.iter(|| {
             k = (k + 1) % ws.len();
@@ -85,7 +93,6 @@ fn benches(c: &mut Criterion) {
     let mut cmd = [0.0; 12];
     cmd[1] = 0.05;
     cmd[9] = 0.03;
-    let w = p.impeller_speed_rad_s(2).expect("speed");
     c.bench_function("plenum_model_per_tick", |bench| {
         bench.iter(|| black_box(p.delivered_thrusts_n(black_box(&cmd), w)))
     });

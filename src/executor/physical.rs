@@ -117,7 +117,7 @@ pub struct PhysicalPlant<S: Simulator> {
 /// The plant's thrust allocation: within the plenum's limits when the plenum model is flown
 /// (and the impeller turns), else within the linear ones.
 enum Allocator {
-    Linear(QpAllocator),
+    Linear(Box<QpAllocator>),
     Plenum(Box<PlenumAllocator>),
 }
 
@@ -191,7 +191,9 @@ impl<S: Simulator> PhysicalPlant<S> {
                 PlenumAllocator::new(&b, &propulsion, impeller_rad_s, QpConfig::default()).map_err(sim_err)?,
             ))
         } else {
-            Allocator::Linear(QpAllocator::new(&b, &limits, &pmc_of, &cd, QpConfig::default()).map_err(sim_err)?)
+            Allocator::Linear(Box::new(
+                QpAllocator::new(&b, &limits, &pmc_of, &cd, QpConfig::default()).map_err(sim_err)?,
+            ))
         };
         let start_state = RigidState::at_rest(centroid);
         sim.reset(&start_state).map_err(sim_err)?;

@@ -120,7 +120,8 @@ fn argmax_unimodal(mut lo: f64, mut hi: f64, f: impl Fn(f64) -> f64) -> f64 {
     let g = 0.5 * (5f64.sqrt() - 1.0);
     let (mut a, mut b) = (hi - g * (hi - lo), lo + g * (hi - lo));
     let (mut fa, mut fb) = (f(a), f(b));
-    for _ in 0..60 {
+    // 40 steps narrow the bracket to 0.618^40 = 4e-9 of its width.
+    for _ in 0..40 {
         if fa < fb {
             lo = a;
             (a, fa) = (b, fb);
@@ -408,7 +409,7 @@ impl Propulsion {
     /// Decreasing in the sum: the more a PMC is asked for, the lower its pressure; 0 with the
     /// impeller off.
     pub fn fam_plenum_pressure_pa(&self, sum_u_over_cd_n: f64, omega_rad_s: f64) -> f64 {
-        if !(omega_rad_s > 0.0) || !omega_rad_s.is_finite() {
+        if !omega_rad_s.is_finite() || omega_rad_s <= 0.0 {
             return 0.0;
         }
         let (cq_lo, cq_hi) = self.fam_cq_range();
