@@ -333,3 +333,82 @@ fn trajectory_streams_and_write_errors_stop_the_flight() {
     }
     assert!(plant.trajectory().len() < 1000, "stopped at the first failed row");
 }
+
+/// A contact stops the flight (plant level): the built-in simulator with a wall across the
+/// route, reporting a contact once the robot's collision sphere reaches it. The move fails with
+/// the contact, on the first tick that touches; the recorded trajectory ends before the wall. The
+/// same wall beside the route (behind the start) is never touched and the move completes.
+#[test]
+fn a_contact_stops_the_flight() {
+    use nalgebra::Vector3;
+    use specrepair::sim::{BuiltinSim, GncConfig, Propulsion, RigidState, RobotModel, SimError, Simulator, Station};
+    /// `inner` with a plane wall: a contact when the robot's centre is within `radius_m` of the
+    /// plane through `point` with normal `normal` (pointing into the wall), or beyond it.
+    struct Walled {
+        inner: BuiltinSim,
+        point: Vector3<f64>,
+        normal: Vector3<f64>,
+        radius_m: f64,
+    }
+    impl Simulator for Walled {
+        fn reset(&mut self, state: &RigidState) -> Result<(), SimError> {
+            self.inner.reset(state)
+        }
+        fn step(&mut self, thrusts_n: &[f64; 12], dt_s: f64) -> Result<RigidState, SimError> {
+            self.inner.step(thrusts_n, dt_s)
+        }
+        fn state(&self) -> RigidState {
+            self.inner.state()
+        }
+        fn contacts(&self) -> usize {
+            usize::from((self.inner.state().position_iss - self.point).dot(&self.normal) >= -self.radius_m)
+        }
+    }
+    let (from, to) = ("kibo", "harmony");
+    let robot = RobotModel::default_astrobee().unwrap();
+    let propulsion = Propulsion::default_astrobee().unwrap();
+    let gnc = GncConfig::default_astrobee().unwrap();
+    let station = Station::default_iss().unwrap();
+    let radius_m = station.robot_collision_radius_m;
+    let (a, b) = (station.centroid(from).unwrap(), station.centroid(to).unwrap());
+    let normal = (b - a).normalize();
+    // Across the route halfway, and behind the start (1 m past Kibo's centroid, facing away).
+    for (point, normal, blocks) in [((a + b) / 2.0, normal, true), (a - normal, -normal, false)] {
+        let sim = Walled {
+            inner: BuiltinSim::new(&robot, &propulsion),
+            point,
+            normal,
+            radius_m,
+        };
+        let config = PhysicalConfig::default();
+        let mut plant =
+            PhysicalPlant::new(sim, station.clone(), &robot, propulsion.clone(), &gnc, from, config).unwrap();
+        let got = plant.advance(to);
+        let into_wall = |p: &Vector3<f64>| (p - point).dot(&normal) + radius_m;
+        if !blocks {
+            assert_eq!(got.unwrap(), to);
+            assert!(
+                plant
+                    .trajectory()
+                    .iter()
+                    .all(|r| into_wall(&r.state.position_iss) < 0.0)
+            );
+            continue;
+        }
+        match got {
+            Err(ExecError::Sim(msg)) => assert!(msg.contains("touched the station"), "{msg}"),
+            other => panic!("flew through the wall: {other:?}"),
+        }
+        let last = plant.trajectory().last().unwrap().state.position_iss;
+        assert!(into_wall(&last) < 0.0, "recorded a touching tick at {last:?}");
+        let stopped = plant.state();
+        assert!(into_wall(&stopped.position_iss) >= 0.0);
+        assert!(into_wall(&stopped.position_iss) < 0.01, "flew on after the contact");
+        eprintln!(
+            "wall at {:.2} m from {from}: stopped at t = {:.2} s, {:.3} m/s",
+            (point - a).norm(),
+            stopped.time_s,
+            stopped.velocity_iss.norm()
+        );
+    }
+}
