@@ -385,8 +385,9 @@ impl Propulsion {
     /// Rising branch of the FAM table `b(CQ)`: from the leak area's coefficient up to the
     /// coefficient where `b` reaches the per-PMC limit. `b` rises to its peak (about CQ 0.3145,
     /// where NASA's table ends) and falls after it, so the search for the limit stays left of
-    /// the peak: searched over the whole `0..=cq_max` it would land on the table's end, where the
-    /// pressure is a fifth of the peak's, and every sum above `b(cq_max)` would get that pressure.
+    /// the peak: searched over the whole `0..=cq_max` it would land on the table's end, and
+    /// every sum above `b(cq_max)` would get the pressure there, lower than anywhere on the
+    /// rising branch (9.3 Pa against 23.3 Pa at the limit, at 2500 rpm).
     fn fam_cq_range(&self) -> (f64, f64) {
         let cq_lo = bisect(0.0, self.cq_max, |q| self.area_of_cq(q), self.leak_area_m2[0]);
         let peak = argmax_unimodal(cq_lo, self.cq_max, |q| self.fam_b_of_cq(q));
