@@ -379,7 +379,7 @@ fn errors_say_which_word_and_what_was_expected() {
     );
     check(
         "the kibo capsule is blah",
-        "error: unknown word \"blah\" at column 21: expected \"not\", \"connected\", or \"in\"",
+        "error: unknown word \"blah\" at column 21: expected \"allowed\", \"not\", \"connected\", or \"in\"",
     );
     check("go to kibo @ once", "error: invalid character '@' at column 12");
     check(

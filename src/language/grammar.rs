@@ -513,12 +513,24 @@ impl Grammar {
     }
 
     /// Whether `line` is, whole, one of the lexicon's stop phrases (class `stop`: "stop",
-    /// "halt!", "stop now", …), case and punctuation aside. No parse: cheap enough for every
-    /// line read while the robot flies.
+    /// "halt!", "stop now", …), case and punctuation aside, or several of them ("cancel that,
+    /// stop moving"). No parse: cheap enough for every line read while the robot flies.
     pub fn is_stop(&self, line: &str) -> bool {
-        let words = stop_words(line);
-        self.stop_phrases.contains(&words)
+        stops(&self.stop_phrases, line)
     }
+}
+
+/// Whether the line is one stop phrase, or stop phrases separated by `,`, `;`, `.` or `!`.
+fn stops(phrases: &[Vec<String>], line: &str) -> bool {
+    if phrases.contains(&stop_words(line)) {
+        return true;
+    }
+    let parts: Vec<Vec<String>> = line
+        .split([',', ';', '.', '!'])
+        .map(stop_words)
+        .filter(|w| !w.is_empty())
+        .collect();
+    parts.len() > 1 && parts.iter().all(|p| phrases.contains(p))
 }
 
 /// The words of a line as [`Grammar::is_stop`] compares them: lowercased, split at every
@@ -539,8 +551,7 @@ pub fn is_stop_builtin(line: &str) -> bool {
             .map(|l| stop_phrases(&l))
             .unwrap_or_default()
     });
-    let words = stop_words(line);
-    phrases.contains(&words)
+    stops(phrases, line)
 }
 
 /// The lexicon's stop phrases (class `stop`), each split as [`stop_words`] splits a line.

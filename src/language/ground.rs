@@ -160,7 +160,18 @@ fn has_class(t: &ParseTree, class: &str) -> bool {
 }
 
 const VERBS: &[&str] = &[
-    "goto", "enter", "carry", "visit", "patrol", "avoid", "avoiding", "purpose", "stay", "unavoid", "forget",
+    "goto",
+    "enter",
+    "carry",
+    "visit",
+    "patrol",
+    "avoid",
+    "avoiding",
+    "purpose",
+    "stay",
+    "unavoid",
+    "forget",
+    "allowedadj",
 ];
 
 impl Grounder<'_> {
@@ -317,6 +328,11 @@ impl Grounder<'_> {
         match children_labels(s).as_slice() {
             ["NP", "VP"] => self.declare(&kids[0], &kids[1]),
             ["INTJ"] => self.answer(&kids[0], None, s),
+            // "negative, no connection": two answer words that agree.
+            ["INTJ", "INTJ"] => match (self.answer(&kids[0], None, s)?, self.answer(&kids[1], None, s)?) {
+                (a, b) if a == b => Ok(a),
+                _ => Err(LanguageError::Contradiction { phrase: self.text(s) }),
+            },
             ["INTJ", "S"] => self.answer(&kids[0], Some(&kids[1]), s),
             // "yes, kibo is connected to harmony": the statement says it all; an answer word
             // that contradicts its own statement ("no, kibo is connected …") still states it.
@@ -374,6 +390,18 @@ impl Grounder<'_> {
         if find_word(q, &["how", "canreach"]).is_some() {
             let np = find_child(q, "NP").ok_or_else(|| self.ungroundable(q, "a region"))?;
             return region(np).map(QueryKind::RouteTo);
+        }
+        // "laptop location?"
+        if find_word(q, &["locword"]).is_some()
+            && let Some(np) = find_child(q, "NP")
+        {
+            return match self.single(np)? {
+                Target::Object(o) => Ok(QueryKind::WhereIs(o)),
+                Target::Region(_) => Err(self.ungroundable(np, "an object")),
+            };
+        }
+        if find_word(q, &["everything"]).is_some() {
+            return Ok(QueryKind::World);
         }
         if find_word(q, &["yourloc"]).is_some() {
             return Ok(QueryKind::WhereAreYou);
@@ -448,7 +476,7 @@ impl Grounder<'_> {
         }
         let yes = has_class(intj, "yes");
         if let Some(tag) = tag
-            && has_class(tag, "neg") == yes
+            && (has_class(tag, "neg") || has_class(tag, "nohatch")) == yes
         {
             return Err(LanguageError::Contradiction { phrase: self.text(s) });
         }
@@ -557,6 +585,21 @@ impl Grounder<'_> {
             return Ok(vec![Command::GoTo(target)]);
         }
         // "forget the conditions", "forget the condition about A".
+        // "cancel the standing order about A": A may be entered again.
+        if verb.class == "forget" && find_word(vp, &["order"]).is_some() {
+            let np = find_child(vp, "NP").ok_or_else(|| {
+                self.ungroundable(vp, "the region it is about (\"cancel the standing order about A\")")
+            })?;
+            let allowed: Vec<Command> = self
+                .targets(np)?
+                .into_iter()
+                .map(|t| self.region_of(np, t).map(Command::Allow))
+                .collect::<Result<_, _>>()?;
+            if allowed.len() > 1 && !self.many {
+                return Err(self.ungroundable(np, "one region"));
+            }
+            return Ok(allowed);
+        }
         if verb.class == "forget" {
             let Some(np) = find_child(vp, "NP") else {
                 return Ok(vec![Command::Forget(None)]);
@@ -639,7 +682,7 @@ impl Grounder<'_> {
             return Ok(vec![Command::Patrol(targets)]);
         }
         // Standing orders: "always avoid A", "never go to A"; "you may go to A again".
-        if find_word(vp, &["permit"]).is_some() || verb.class == "unavoid" {
+        if find_word(vp, &["permit"]).is_some() || matches!(verb.class.as_str(), "unavoid" | "allowedadj") {
             return each(Command::Allow);
         }
         if find_word(vp, &["always"]).is_some() && verb.class == "avoid" || find_word(vp, &["never"]).is_some() {
