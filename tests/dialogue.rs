@@ -428,6 +428,23 @@ fn iss_dialogues() {
                 "go to columbus",
             ],
         ),
+        // A line understood only without a few words: the robot names them and asks whether
+        // the rest was meant; "yes" does it, "no" asks for another way, anything else is taken
+        // as it is. A name the world lacks is said as it is.
+        (
+            "iss_did_you_mean",
+            "kibo",
+            &[
+                "kibo is connected to harmony",
+                "I want you go to node 2 and after that to the JEM.",
+                "yes",
+                "Astrobee, report your location, over.",
+                "no",
+                "whats ur status",
+                "where are you?",
+                "Astrobee, proceed to Zvezda, over.",
+            ],
+        ),
     ];
     for (name, start, lines) in cases {
         let (t, _) = talk("iss", start, lines);

@@ -763,6 +763,9 @@ fn operator_corpus() {
     let world = World::iss();
     let grammar = Grammar::builtin();
     let (mut understood_n, mut rejected_n, mut total, mut wrong) = (0, 0, 0, Vec::new());
+    // Lines understood only without a few words, which the robot proposes for a yes
+    // (`language::guess`): "guess READING".
+    let mut guessed_n = 0;
     let mut blessed = String::new();
     let suggests = |e: &str| e.contains("did you mean") || e.contains("(it knows ") || e.contains(": expected ");
     let (mut slowest, mut spent) = (std::time::Duration::ZERO, std::time::Duration::ZERO);
@@ -792,10 +795,21 @@ fn operator_corpus() {
         };
         total += 1;
         let error = got.strip_prefix("error: ");
+        // The dialogue proposes a guess where there is one, else the error's suggestion.
+        let guess = error.and_then(|_| specrepair::language::guess(&grammar, &world, utterance));
         if let Some(e) = error
+            && guess.is_none()
             && !suggests(e)
         {
             wrong.push(format!("{utterance:?}: the error proposes nothing: {e:?}"));
+        }
+        if let Some(reading) = expected.strip_prefix("guess ") {
+            guessed_n += 1;
+            if guess.as_ref().map(|g| g.reading.as_str()) != Some(reading) {
+                wrong.push(format!("{utterance:?}: expected the guess {reading:?}, got {guess:?}"));
+            }
+            blessed.push_str(&format!("{utterance}\t{expected}\n"));
+            continue;
         }
         let ok = match (expected.strip_prefix("reject"), error) {
             (Some(needle), Some(e)) => {
@@ -809,10 +823,12 @@ fn operator_corpus() {
                 got == expected
             }
         };
+        let bless_guess = guess.as_ref().map(|g| format!("guess {}", g.reading));
         blessed.push_str(&format!(
             "{utterance}\t{}\n",
-            match error {
-                None if expected == "error" => got.as_str(),
+            match (error, &bless_guess) {
+                (None, _) if expected == "error" => got.as_str(),
+                (Some(_), Some(g)) if expected == "error" => g.as_str(),
                 _ => expected,
             }
         ));
@@ -824,11 +840,12 @@ fn operator_corpus() {
         std::fs::write(path, blessed).expect("bless");
         return;
     }
-    let gaps = total - understood_n - rejected_n;
+    let gaps = total - understood_n - rejected_n - guessed_n;
     let mean = spent / total as u32;
     eprintln!(
         "operator corpus: {total} lines, {understood_n} understood, {rejected_n} rejected as they should be \
-         (with a suggestion), {gaps} not understood yet; {} as meant ({:.1}%); understanding took \
+         (with a suggestion), {guessed_n} understood without a few words (the robot asks), {gaps} \
+         not understood yet; {} as meant ({:.1}%); understanding took \
          {mean:?} a line on average, {slowest:?} at most (best of 3 runs each)",
         understood_n + rejected_n,
         100.0 * (understood_n + rejected_n) as f64 / total as f64
@@ -842,4 +859,53 @@ fn operator_corpus() {
         (understood_n + rejected_n) * 10 >= total * 9,
         "fewer than 90% of the corpus handled as meant"
     );
+}
+
+/// A guess never leaves out a name or a word that turns a line around ("not", "never", "no",
+/// "avoid"), never guesses for a line that is understood or that names what the world lacks,
+/// and leaves out as few words as it can.
+#[test]
+fn guesses_keep_names_and_polarity() {
+    let g = Grammar::builtin();
+    let w = World::iss();
+    let guess = |s: &str| specrepair::language::guess(&g, &w, s);
+    for (line, reading, unused) in [
+        ("I want you go to node 2", "you go to node 2", &["I", "want"][..]),
+        (
+            "Astrobee, report your location, over.",
+            "Astrobee your location over",
+            &["report"],
+        ),
+        (
+            "kibo and columbus are not connected at each other",
+            "kibo and columbus are not connected",
+            &["at", "each", "other"],
+        ),
+    ] {
+        let got = guess(line).unwrap_or_else(|| panic!("no guess for {line:?}"));
+        let got_unused: Vec<&str> = got.unused.iter().map(String::as_str).collect();
+        assert_eq!(
+            (got.reading.as_str(), got_unused.as_slice()),
+            (reading, unused),
+            "{line:?}"
+        );
+    }
+    for line in [
+        "go to kibo",
+        "go to zvezda",
+        "blah blah blah blah",
+        "never blah go to kibo",
+    ] {
+        let got = guess(line);
+        assert!(
+            got.as_ref().is_none_or(|g| g.unused.iter().all(|u| u != "never")),
+            "{line:?}: {got:?}"
+        );
+        if line != "never blah go to kibo" {
+            assert!(got.is_none(), "{line:?}: {got:?}");
+        }
+    }
+    // "not" is never left out, so a negative line cannot turn positive.
+    let got = guess("kibo is not blah connected to harmony").expect("a guess");
+    assert!(got.reading.contains("not"), "{got:?}");
 }

@@ -237,6 +237,10 @@ pub struct Dialogue {
     /// run when that command is done or refused, dropped with it (a new command, "stop",
     /// `:reset`).
     queued: Vec<Symbol>,
+    /// What a line not understood as typed would mean without some of its words, while the
+    /// robot asks whether that was meant ([`language::guess`]): "yes" does it, anything else
+    /// drops it.
+    confirming: Option<Vec<Symbol>>,
 }
 
 /// Whether `line` tells the robot to stop ("stop", "halt!", "cancel", "stop now", …): one of
@@ -289,6 +293,7 @@ impl Dialogue {
             patrol_flight: Arc::default(),
             patrolling: false,
             queued: Vec::new(),
+            confirming: None,
         })
     }
 
@@ -375,6 +380,7 @@ impl Dialogue {
     /// [`Dialogue::stop_here_or_other`].
     fn answer_stop(&mut self, emit: &mut dyn FnMut(Reply)) {
         self.queued.clear();
+        self.confirming = None;
         if std::mem::take(&mut self.stopped) | std::mem::take(&mut self.patrolling) {
             emit(Reply::new(Kind::Info, self.say(&Sentence::Stopped(&self.location))));
         } else {
@@ -488,9 +494,27 @@ impl Dialogue {
         if self.grammar.is_stop(line) {
             return self.answer_stop(emit);
         }
+        let confirming = self.confirming.take();
         match language::understand_all(&self.grammar, &self.world, line) {
-            Err(e) => emit(Reply::new(Kind::Error, e.to_string())),
-            Ok(syms) => self.symbols(syms, emit),
+            Ok(syms) => match (confirming, syms.as_slice()) {
+                (Some(meant), [Symbol::Answer(true)]) => self.symbols(meant, emit),
+                (Some(_), [Symbol::Answer(false) | Symbol::Unsure]) => {
+                    emit(Reply::new(Kind::Info, self.say(&Sentence::SayAgain)));
+                }
+                _ => self.symbols(syms, emit),
+            },
+            // Understood without a few of its words: ask whether that was meant.
+            Err(e) => match language::guess(&self.grammar, &self.world, line) {
+                Some(g) => {
+                    let q = self.say(&Sentence::DidYouMean {
+                        unused: &g.unused,
+                        reading: &g.reading,
+                    });
+                    self.confirming = Some(g.symbols);
+                    emit(Reply::new(Kind::Question, q));
+                }
+                None => emit(Reply::new(Kind::Error, e.to_string())),
+            },
         }
     }
 
@@ -568,6 +592,7 @@ impl Dialogue {
                 self.patrolling = false;
                 self.pending = None;
                 self.queued.clear();
+                self.confirming = None;
                 self.last_spec = None;
                 self.last_strategy = None;
                 self.plant = None;

@@ -441,6 +441,16 @@ pub enum Sentence<'a> {
     },
     /// A stated fact contradicts what a flight showed: the observation is kept.
     KeptObservation(&'a Fact),
+    /// A line understood only without some of its words: the robot asks whether it meant the
+    /// line without them.
+    DidYouMean {
+        /// The words left out, as typed.
+        unused: &'a [String],
+        /// The line without them.
+        reading: &'a str,
+    },
+    /// The person said no to [`Sentence::DidYouMean`].
+    SayAgain,
 }
 
 /// `a, b and c` with the templates' separators.
@@ -640,6 +650,13 @@ pub fn say(grammar: &Grammar, world: &World, sentence: &Sentence) -> String {
                 .replace("{target}", &refer(target))
                 .replace("{statement}", &list(&said, r))
         }
+        Sentence::DidYouMean { unused, reading } => {
+            let quoted: Vec<String> = unused.iter().map(|w| format!("\"{w}\"")).collect();
+            r.did_you_mean
+                .replace("{unused}", &list(&quoted, r))
+                .replace("{statement}", reading)
+        }
+        Sentence::SayAgain => r.say_again.clone(),
         Sentence::KeptObservation(f) => r.kept_observation.replace(
             "{statement}",
             &generate_statement(grammar, world, f).unwrap_or_default(),

@@ -203,6 +203,8 @@ pub(crate) struct Replies {
     pub about: String,
     pub nothing_about: String,
     pub kept_observation: String,
+    pub did_you_mean: String,
+    pub say_again: String,
 }
 
 #[derive(Debug, Clone, Deserialize)]

@@ -58,6 +58,127 @@ pub fn understand_all(grammar: &Grammar, world: &World, input: &str) -> Result<V
     understand_all_with(grammar, &vocab, world, input)
 }
 
+/// A reading of a line that is not understood as typed: the line without a few words that
+/// block it ("you go to destiny and after that to unity": without "you", "after" and "that"),
+/// for the robot to propose and the person to confirm. See [`guess`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct Guess {
+    /// What the line means without the words left out.
+    pub symbols: Vec<Symbol>,
+    /// The words left out, as typed, in order.
+    pub unused: Vec<String>,
+    /// The line without them.
+    pub reading: String,
+}
+
+/// Most words a guess leaves out, and most readings it tries.
+const GUESS_DROPS: usize = 3;
+const GUESS_TRIES: usize = 600;
+/// Lines longer than this get no guess.
+const GUESS_MAX_WORDS: usize = 16;
+
+/// Word classes whose one-word phrases a guess never leaves out: leaving out "no", "avoid" or
+/// "always" would change what the line says, and names are what it is about.
+const KEPT_CLASSES: &[&str] = &[
+    "no",
+    "yes",
+    "unsure",
+    "avoid",
+    "avoiding",
+    "always",
+    "unavoid",
+    "permit",
+    "stop",
+    "forget",
+    "cond",
+    "allowedadj",
+];
+/// Classes none of whose words a guess leaves out ("not", "n't", "never", "no hatch").
+const KEPT_WORDS: &[&str] = &["neg", "never", "nohatch"];
+
+/// For a line [`understand_all`] refuses: the reading with the fewest words left out (at most
+/// three, never a name, a negation or an order's polarity: see `KEPT_CLASSES`) that is
+/// understood, if any. Readings are tried fewest words first, then leftmost; at most
+/// `GUESS_TRIES` of them, so a guess costs at most a few tens of milliseconds. None for a line
+/// that is understood, or that names what the world lacks ("go to zvezda", "go to tranquilty":
+/// that error names the world's regions, or the one meant).
+pub fn guess(grammar: &Grammar, world: &World, input: &str) -> Option<Guess> {
+    let vocab = parse::Vocabulary::new(grammar, world);
+    match understand_all_with(grammar, &vocab, world, input) {
+        Ok(_) | Err(LanguageError::NotInWorld { .. }) => return None,
+        Err(_) => {}
+    }
+    let tokens = tokenize(input).ok()?;
+    if tokens.len() < 2 || tokens.len() > GUESS_MAX_WORDS {
+        return None;
+    }
+    let kept = |t: &Token| {
+        vocab.is_name_word(&t.text)
+            || KEPT_CLASSES.iter().any(|c| vocab.in_class(c, &t.text))
+            || KEPT_WORDS.iter().any(|c| vocab.in_any_phrase(c, &t.text))
+    };
+    let droppable: Vec<usize> = (0..tokens.len()).filter(|&i| !kept(&tokens[i])).collect();
+    let mut tries = 0;
+    for k in 1..=GUESS_DROPS.min(droppable.len()) {
+        for drop in combinations(droppable.len(), k) {
+            let left_out: Vec<usize> = drop.iter().map(|&d| droppable[d]).collect();
+            if left_out.len() == tokens.len() {
+                continue;
+            }
+            tries += 1;
+            if tries > GUESS_TRIES {
+                return None;
+            }
+            let reading: Vec<&str> = (0..tokens.len())
+                .filter(|i| !left_out.contains(i))
+                .map(|i| {
+                    input
+                        .get(tokens[i].span.start..tokens[i].span.end)
+                        .unwrap_or(&tokens[i].text)
+                })
+                .collect();
+            let reading = reading.join(" ");
+            if let Ok(symbols) = understand_all_with(grammar, &vocab, world, &reading) {
+                let unused = left_out
+                    .iter()
+                    .map(|&i| {
+                        input
+                            .get(tokens[i].span.start..tokens[i].span.end)
+                            .unwrap_or(&tokens[i].text)
+                            .to_string()
+                    })
+                    .collect();
+                return Some(Guess {
+                    symbols,
+                    unused,
+                    reading,
+                });
+            }
+        }
+    }
+    None
+}
+
+/// The `k`-element subsets of `0..n`, in lexicographic order.
+fn combinations(n: usize, k: usize) -> Vec<Vec<usize>> {
+    let mut out = Vec::new();
+    let mut cur: Vec<usize> = (0..k).collect();
+    if k == 0 || k > n {
+        return out;
+    }
+    loop {
+        out.push(cur.clone());
+        // The rightmost index that can still move right.
+        let Some(i) = (0..k).rev().find(|&i| cur[i] < n - k + i) else {
+            return out;
+        };
+        cur[i] += 1;
+        for j in i + 1..k {
+            cur[j] = cur[j - 1] + 1;
+        }
+    }
+}
+
 /// One sentence's symbols: one, or one per region of an order about several ("avoid A and
 /// B").
 fn understand_all_with(

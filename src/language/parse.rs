@@ -276,6 +276,16 @@ impl<'g> Vocabulary<'g> {
         self.phrases(class).any(|(p, _)| p.len() == 1 && p[0] == word)
     }
 
+    /// Whether `word` is a word of a region's or object's name.
+    pub(crate) fn is_name_word(&self, word: &str) -> bool {
+        self.names_known.contains(word)
+    }
+
+    /// Whether `word` is a word of some phrase of the class.
+    pub(crate) fn in_any_phrase(&self, class: &str, word: &str) -> bool {
+        self.phrases(class).any(|(p, _)| p.iter().any(|w| w == word))
+    }
+
     pub(crate) fn is_known(&self, word: &str) -> bool {
         self.class_known.contains(word) || self.names_known.contains(word)
     }
