@@ -227,3 +227,135 @@ fn load_errors_say_where_and_why() {
     let e = World::load("/nonexistent/w.toml").unwrap_err().to_string();
     assert!(e.starts_with("/nonexistent/w.toml: "), "{e}");
 }
+
+/// Each known fact keeps where it came from: the world file's connections and object places
+/// are `File`, what the person says is `Person`, an observation is `Observed`; unknown atoms
+/// have no source.
+#[test]
+fn facts_keep_their_source() {
+    let toml = r#"
+        name = "sources"
+        robot = "kibo"
+        [[region]]
+        id = "kibo"
+        name = "kibo capsule"
+        [[region]]
+        id = "harmony"
+        name = "harmony capsule"
+        [[region]]
+        id = "columbus"
+        name = "columbus capsule"
+        [[object]]
+        id = "laptop"
+        name = "laptop"
+        region = "columbus"
+        [[connection]]
+        between = ["kibo", "harmony"]
+        connected = true
+    "#;
+    let mut w = World::from_toml(toml).unwrap();
+    let (kh, hc, kc) = (
+        Atom::connected("harmony", "kibo"),
+        Atom::connected("harmony", "columbus"),
+        Atom::connected("kibo", "columbus"),
+    );
+    assert_eq!(w.source(&kh), Some(Source::File));
+    assert_eq!(w.source(&Atom::object_in("laptop", "columbus")), Some(Source::File));
+    // Known not to be elsewhere, from the same source.
+    assert_eq!(w.source(&Atom::object_in("laptop", "kibo")), Some(Source::File));
+    assert_eq!(w.source(&hc), None);
+    assert_eq!(w.source(&Atom::connected("kibo", "kibo")), None);
+    assert_eq!(w.source(&Atom::connected("kibo", "mir")), None);
+    assert_eq!(w.add_fact(&hc.clone().holds()), Ok(Update::Added));
+    assert_eq!(w.source(&hc), Some(Source::Person));
+    assert_eq!(
+        w.add_fact_from(&kc.clone().fails(), Source::Observed),
+        Ok(Update::Added)
+    );
+    assert_eq!(w.source(&kc), Some(Source::Observed));
+    // Saying again what the file says leaves the file its source; seeing it makes it seen.
+    assert_eq!(w.add_fact(&kh.clone().holds()), Ok(Update::Unchanged));
+    assert_eq!(w.source(&kh), Some(Source::File));
+    assert_eq!(
+        w.add_fact_from(&hc.clone().holds(), Source::Observed),
+        Ok(Update::Unchanged)
+    );
+    assert_eq!(w.source(&hc), Some(Source::Observed));
+    assert_eq!(w.known_facts().len(), 4);
+    // A hypothetical world is the person's.
+    let h = paper().with_fact(&kc.clone().holds()).unwrap();
+    assert_eq!(h.source(&kc), Some(Source::Person));
+}
+
+/// An observation outranks what the person said (and the world file): the person's
+/// contradicting fact is kept out, the world unchanged. The person still revises the file and
+/// themselves; an observation revises anything, another observation included.
+#[test]
+fn an_observation_outranks_the_person() {
+    assert!(Source::Observed.outranks(Source::Person) && Source::Observed.outranks(Source::File));
+    assert!(!Source::Person.outranks(Source::File) && !Source::File.outranks(Source::Person));
+    assert!(!Source::Observed.outranks(Source::Observed));
+    let mut w = paper();
+    let kc = Atom::connected("kibo", "columbus");
+    let kh = Atom::connected("kibo", "harmony");
+    w.add_fact(&kc.clone().holds()).unwrap();
+    // The flight found no hatch: the observation revises the person.
+    assert_eq!(
+        w.add_fact_from(&kc.clone().fails(), Source::Observed),
+        Ok(Update::Revised)
+    );
+    let seen = w.clone();
+    assert_eq!(w.add_fact(&kc.clone().holds()), Ok(Update::Kept));
+    assert_eq!(w, seen);
+    assert_eq!(w.knowledge(&kc), Ok(Knowledge::False));
+    assert_eq!(w.source(&kc), Some(Source::Observed));
+    assert!(!w.kripke().permits("kibo", "columbus"));
+    // Agreeing with it changes nothing.
+    assert_eq!(w.add_fact(&kc.clone().fails()), Ok(Update::Unchanged));
+    assert_eq!(w.source(&kc), Some(Source::Observed));
+    // A new observation may revise an old one.
+    assert_eq!(
+        w.add_fact_from(&kc.clone().holds(), Source::Observed),
+        Ok(Update::Revised)
+    );
+    assert_eq!(w.knowledge(&kc), Ok(Knowledge::True));
+    // The person revises the person, as before.
+    w.add_fact(&kh.clone().holds()).unwrap();
+    assert_eq!(w.add_fact(&kh.clone().fails()), Ok(Update::Revised));
+    assert_eq!(w.source(&kh), Some(Source::Person));
+
+    // Object places: seen in one region, the person cannot put it in another, nor take it
+    // out of that one; an object seen not to be somewhere stays not there when the person
+    // puts it elsewhere.
+    let mut w = World::iss();
+    let (lk, lc, lu) = (
+        Atom::object_in("laptop", "kibo"),
+        Atom::object_in("laptop", "columbus"),
+        Atom::object_in("laptop", "cupola"),
+    );
+    w.add_fact_from(&lk.clone().holds(), Source::Observed).unwrap();
+    let seen = w.clone();
+    assert_eq!(w.add_fact(&lc.clone().holds()), Ok(Update::Kept));
+    assert_eq!(w.add_fact(&lk.clone().fails()), Ok(Update::Kept));
+    assert_eq!(w, seen);
+    assert_eq!(w.source(&lc), Some(Source::Observed));
+    let mut w = World::iss();
+    w.add_fact_from(&lk.clone().fails(), Source::Observed).unwrap();
+    w.add_fact(&lc.clone().holds()).unwrap();
+    assert_eq!(w.source(&lc), Some(Source::Person));
+    assert_eq!(w.source(&lu), Some(Source::Person));
+    assert_eq!(w.source(&lk), Some(Source::Observed));
+    assert_eq!(w.add_fact(&lk.clone().holds()), Ok(Update::Kept));
+    assert_eq!(w.knowledge(&lc), Ok(Knowledge::True));
+    // An object the file places is the person's to move.
+    let mut w = World::iss();
+    let dock = w.objects().iter().find(|o| o.region.is_some()).unwrap().clone();
+    let at = dock.region.clone().unwrap();
+    let elsewhere = w.regions().iter().find(|r| r.id != at).unwrap().id.clone();
+    assert_eq!(w.source(&Atom::object_in(&dock.id, &at)), Some(Source::File));
+    assert_eq!(
+        w.add_fact(&Atom::object_in(&dock.id, &elsewhere).holds()),
+        Ok(Update::Revised)
+    );
+    assert_eq!(w.source(&Atom::object_in(&dock.id, &at)), Some(Source::Person));
+}

@@ -155,8 +155,33 @@ pub enum Update {
     Added,
     /// The world already knew exactly this.
     Unchanged,
-    /// The world believed the opposite; the new fact replaced it (the human is the authority).
+    /// The world believed the opposite; the new fact replaced it (the human is the authority
+    /// over the world file and over what they said before; an observation over anything).
     Revised,
+    /// The world believed the opposite from a source that outranks the new fact's (an
+    /// observation in flight, [`Source::outranks`]): it keeps what it knew and nothing changed.
+    Kept,
+}
+
+/// Where a known fact came from. An observation outranks what the person said and what the
+/// world file describes ([`Source::outranks`]); between the file and the person the latest
+/// word counts.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Source {
+    /// The world file (or the regions and objects a [`World`](super::World) was built with).
+    File,
+    /// The person: a sentence that stated it, or the answer to a question.
+    Person,
+    /// The robot saw it in flight (a move the plant found no hatch for).
+    Observed,
+}
+
+impl Source {
+    /// Whether a fact from this source stands against a contradicting fact from `other`:
+    /// only an observation does, and only against the file or the person.
+    pub fn outranks(self, other: Source) -> bool {
+        self == Source::Observed && other != Source::Observed
+    }
 }
 
 /// A fact or query that names something the world does not have.

@@ -25,7 +25,7 @@ use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
 
-use super::fact::{Atom, Fact};
+use super::fact::{Atom, Fact, Source};
 use super::model::{Object, Region, World};
 
 /// Why a world could not be built or loaded.
@@ -232,9 +232,11 @@ impl World {
                 atom: Atom::Connected(a, b),
                 holds: c.connected,
             };
-            world.add_fact(&fact).map_err(|e| WorldError::Invalid {
-                reason: format!("connection {}: {e}", fact.atom),
-            })?;
+            world
+                .add_fact_from(&fact, Source::File)
+                .map_err(|e| WorldError::Invalid {
+                    reason: format!("connection {}: {e}", fact.atom),
+                })?;
         }
         if let Some(r) = file.robot {
             world.set_robot_region(&r).map_err(|e| WorldError::Invalid {

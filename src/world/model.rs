@@ -3,7 +3,7 @@
 use std::collections::{BTreeMap, BTreeSet};
 use std::sync::Arc;
 
-use super::fact::{Atom, Fact, FactError, Knowledge, Update};
+use super::fact::{Atom, Fact, FactError, Knowledge, Source, Update};
 use super::kripke::Kripke;
 use super::load::WorldError;
 
@@ -37,6 +37,8 @@ pub struct Object {
 
 /// The robot's model of the world: fixed regions and objects plus three-valued knowledge of
 /// connectivity (unordered region pairs) and object locations, and the robot's region.
+/// Beside the truth of each known fact it keeps where the fact came from ([`World::source`]):
+/// an observation in flight outranks what the person said ([`Source::outranks`]).
 ///
 /// Cloning is cheap (regions are shared; knowledge is a few small maps), so a hypothetical world
 /// is `world.with_fact(fact)`.
@@ -45,10 +47,13 @@ pub struct World {
     name: String,
     regions: Arc<[Region]>,
     objects: Vec<Object>,
-    /// Key `(i, j)` with `i < j`, indices into `regions`.
-    connected: BTreeMap<(usize, usize), bool>,
-    /// `(object index, region index)` known *not* to hold.
-    not_in: BTreeSet<(usize, usize)>,
+    /// Key `(i, j)` with `i < j`, indices into `regions`: whether they are connected, and
+    /// where that came from.
+    connected: BTreeMap<(usize, usize), (bool, Source)>,
+    /// Where each object's known region (`objects[i].region`, where it is `Some`) came from.
+    located: Vec<Source>,
+    /// `(object index, region index)` known *not* to hold, and where that came from.
+    not_in: BTreeMap<(usize, usize), Source>,
     robot: Option<usize>,
     /// Where "go home" goes: a region or object id (the dock), if the world names one.
     home: Option<String>,
@@ -56,6 +61,7 @@ pub struct World {
 
 impl World {
     /// A world with these regions and objects, no connection known and the robot nowhere.
+    /// The objects' regions are the world file's facts ([`Source::File`]).
     ///
     /// Errors when ids repeat (regions and objects share one namespace) or an object's region
     /// is not one of `regions`.
@@ -80,9 +86,10 @@ impl World {
         Ok(World {
             name: name.into(),
             regions: regions.into(),
+            located: vec![Source::File; objects.len()],
             objects,
             connected: BTreeMap::new(),
-            not_in: BTreeSet::new(),
+            not_in: BTreeMap::new(),
             robot: None,
             home: None,
         })
@@ -179,8 +186,8 @@ impl World {
                     return Ok(Knowledge::True);
                 }
                 Ok(match self.connected.get(&(i, j)) {
-                    Some(true) => Knowledge::True,
-                    Some(false) => Knowledge::False,
+                    Some((true, _)) => Knowledge::True,
+                    Some((false, _)) => Knowledge::False,
                     None => Knowledge::Unknown,
                 })
             }
@@ -189,47 +196,97 @@ impl World {
                 Ok(match &self.objects[oi].region {
                     Some(known) if known == r => Knowledge::True,
                     Some(_) => Knowledge::False,
-                    None if self.not_in.contains(&(oi, ri)) => Knowledge::False,
+                    None if self.not_in.contains_key(&(oi, ri)) => Knowledge::False,
                     None => Knowledge::Unknown,
                 })
             }
         }
     }
 
-    /// Add what a sentence or an answer said. An object is in one region at a time, so
-    /// `ObjectIn(o, r)` holding makes every other region of `o` known false. A fact that
-    /// contradicts what the world knew replaces it ([`Update::Revised`]).
+    /// Where the robot's knowledge of `atom` came from; `None` where it does not know it (or
+    /// the atom names something this world does not have, or a region with itself, which is
+    /// no fact). An object known to be in one region is known not to be in the others from
+    /// the same source; where a second source also says it is not there, the one that
+    /// outranks counts.
+    pub fn source(&self, atom: &Atom) -> Option<Source> {
+        match atom {
+            Atom::Connected(a, b) => self.connected.get(&self.pair(a, b).ok()?).map(|&(_, s)| s),
+            Atom::ObjectIn(o, r) => {
+                let (oi, ri) = (self.object_index(o).ok()?, self.index(r).ok()?);
+                let located = self.objects[oi].region.as_ref().map(|_| self.located[oi]);
+                if self.objects[oi].region.as_deref() == Some(r.as_str()) {
+                    return located;
+                }
+                match (self.not_in.get(&(oi, ri)).copied(), located) {
+                    (Some(said), Some(derived)) if derived.outranks(said) => Some(derived),
+                    (said, derived) => said.or(derived),
+                }
+            }
+        }
+    }
+
+    /// Add what the person said (a sentence or an answer): [`World::add_fact_from`] with
+    /// [`Source::Person`].
     pub fn add_fact(&mut self, fact: &Fact) -> Result<Update, FactError> {
+        self.add_fact_from(fact, Source::Person)
+    }
+
+    /// Add a fact that came from `source`. An object is in one region at a time, so
+    /// `ObjectIn(o, r)` holding makes every other region of `o` known false. A fact that
+    /// contradicts what the world knew replaces it ([`Update::Revised`]) unless what the world
+    /// knew came from a source that outranks this one ([`Source::outranks`]: an observation
+    /// against the person or the file), which it keeps ([`Update::Kept`]). A fact the world
+    /// already knew is [`Update::Unchanged`]; an observation of it becomes its source.
+    pub fn add_fact_from(&mut self, fact: &Fact, source: Source) -> Result<Update, FactError> {
         let before = self.knowledge(&fact.atom)?;
+        if let Atom::Connected(a, b) = &fact.atom
+            && a == b
+        {
+            return Err(FactError::SameRegion(a.clone()));
+        }
+        let update = match before.as_bool() {
+            None => Update::Added,
+            Some(known) => {
+                let old = self.source(&fact.atom).unwrap_or(Source::File);
+                if known == fact.holds && !source.outranks(old) {
+                    return Ok(Update::Unchanged);
+                }
+                if known != fact.holds && old.outranks(source) {
+                    return Ok(Update::Kept);
+                }
+                if known == fact.holds {
+                    Update::Unchanged
+                } else {
+                    Update::Revised
+                }
+            }
+        };
         match &fact.atom {
             Atom::Connected(a, b) => {
                 let key = self.pair(a, b)?;
-                if key.0 == key.1 {
-                    return Err(FactError::SameRegion(a.clone()));
-                }
-                self.connected.insert(key, fact.holds);
+                self.connected.insert(key, (fact.holds, source));
             }
             Atom::ObjectIn(o, r) => {
                 let (oi, ri) = (self.object_index(o)?, self.index(r)?);
                 if fact.holds {
-                    self.not_in.retain(|&(x, _)| x != oi);
+                    // What was seen of the object's other regions still holds.
+                    self.not_in
+                        .retain(|&(x, y), s| x != oi || (y != ri && *s == Source::Observed));
                     self.objects[oi].region = Some(r.clone());
+                    self.located[oi] = source;
                 } else {
                     if self.objects[oi].region.as_deref() == Some(r.as_str()) {
                         self.objects[oi].region = None;
                     }
-                    self.not_in.insert((oi, ri));
+                    self.not_in.insert((oi, ri), source);
                 }
             }
         }
-        Ok(match before.as_bool() {
-            None => Update::Added,
-            Some(b) if b == fact.holds => Update::Unchanged,
-            Some(_) => Update::Revised,
-        })
+        Ok(update)
     }
 
-    /// A copy of this world with one more fact: a hypothetical world.
+    /// A copy of this world with one more fact (as the person's, [`World::add_fact`]): a
+    /// hypothetical world.
     pub fn with_fact(&self, fact: &Fact) -> Result<World, FactError> {
         let mut w = self.clone();
         w.add_fact(fact)?;
@@ -262,7 +319,7 @@ impl World {
                 continue;
             }
             for (ri, r) in self.regions.iter().enumerate() {
-                if !self.not_in.contains(&(oi, ri)) {
+                if !self.not_in.contains_key(&(oi, ri)) {
                     out.push(Atom::object_in(&o.id, &r.id));
                 }
             }
@@ -293,7 +350,7 @@ impl World {
         let mut out: Vec<Fact> = self
             .connected
             .iter()
-            .map(|(&(i, j), &holds)| Fact {
+            .map(|(&(i, j), &(holds, _))| Fact {
                 atom: Atom::connected(&self.regions[i].id, &self.regions[j].id),
                 holds,
             })
@@ -302,7 +359,7 @@ impl World {
             if let Some(r) = &o.region {
                 out.push(Atom::object_in(&o.id, r).holds());
             }
-            for &(_, ri) in self.not_in.iter().filter(|(x, _)| *x == oi) {
+            for &(_, ri) in self.not_in.keys().filter(|(x, _)| *x == oi) {
                 out.push(Atom::object_in(&o.id, &self.regions[ri].id).fails());
             }
         }
@@ -317,7 +374,7 @@ impl World {
         };
         self.connected
             .iter()
-            .any(|(&(a, b), &holds)| holds && (a == i || b == i))
+            .any(|(&(a, b), &(holds, _))| holds && (a == i || b == i))
     }
 
     /// The permitted moves: from each region to itself and to every region it is known to be
@@ -325,7 +382,7 @@ impl World {
     pub fn kripke(&self) -> Kripke {
         let n = self.regions.len();
         let mut successors: Vec<Vec<usize>> = (0..n).map(|i| vec![i]).collect();
-        for (&(i, j), &holds) in &self.connected {
+        for (&(i, j), &(holds, _)) in &self.connected {
             if holds {
                 successors[i].push(j);
                 successors[j].push(i);
