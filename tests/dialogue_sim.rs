@@ -162,6 +162,76 @@ fn impossible_move_is_learned_from() {
     }
 }
 
+/// What the flight showed outranks what the person says afterwards: told again that kibo and
+/// columbus are connected, the robot keeps what it saw (one `info` sentence, nothing recorded),
+/// asks its pending question again in the same turn, and `:world` lists the connection as seen
+/// in flight, a statement that reads back as the fact it states.
+#[test]
+fn an_observation_outranks_the_person() {
+    let r = talk(
+        Some(SimKind::Builtin),
+        "kibo",
+        &[
+            "the kibo capsule is connected to the columbus capsule",
+            "go to the columbus capsule",
+            "the kibo capsule is connected to the columbus capsule",
+            ":world",
+            "yes",
+            "yes",
+        ],
+        None,
+    );
+    assert!(of_kind(&r, Kind::Error).is_empty(), "{r:?}");
+    assert_eq!(of_kind(&r, Kind::Failure).len(), 1, "{r:?}");
+    let question = "is the kibo capsule connected to the harmony capsule?";
+    let kept = "i keep what i saw in flight: the kibo capsule is not connected to the columbus capsule";
+    let k = r
+        .iter()
+        .position(|x| x.text == kept)
+        .expect("the kept-observation sentence");
+    assert_eq!(r[k].kind, Kind::Info, "{r:?}");
+    assert!(!r[k].end_of_turn, "the turn goes on: {r:?}");
+    assert_eq!(
+        (r[k + 1].kind, r[k + 1].text.as_str()),
+        (Kind::Question, question),
+        "{r:?}"
+    );
+    assert!(r[k + 1].end_of_turn, "{r:?}");
+    // The second statement was not acknowledged: only the first one was.
+    assert_eq!(of_kind(&r, Kind::Ack).len(), 1, "{r:?}");
+    let world = &r[k + 2].text;
+    assert!(world.starts_with("world kibo-harmony-columbus"), "{world}");
+    let seen: Vec<&str> = world
+        .lines()
+        .filter_map(|l| l.strip_prefix("seen in flight: "))
+        .collect();
+    assert_eq!(
+        seen,
+        ["the kibo capsule is not connected to the columbus capsule"],
+        "{world}"
+    );
+    assert!(
+        !world.contains("the kibo capsule is connected to the columbus capsule"),
+        "{world}"
+    );
+    let fact = specrepair::world::Atom::connected("kibo", "columbus").fails();
+    assert_eq!(
+        specrepair::language::understand(&Grammar::builtin(), &paper_world(), seen[0]),
+        Ok(specrepair::language::Symbol::Declare(fact))
+    );
+    // The command goes on with the answers, over harmony.
+    assert_eq!(
+        r.last().map(|x| x.text.as_str()),
+        Some("done: i am in the columbus capsule"),
+        "{r:?}"
+    );
+    assert_eq!(
+        events(&r).last().map(String::as_str),
+        Some("in_columbus go_columbus"),
+        "{r:?}"
+    );
+}
+
 /// A bridge that cannot start (no interpreter) is a `failure` after the plan, not a crash.
 #[test]
 fn missing_python_is_reported() {

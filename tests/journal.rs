@@ -260,3 +260,94 @@ fn kill_9_loses_no_acknowledged_fact() {
     }
     assert!(total_acked > 0);
 }
+
+/// `source` round-trips: the person's facts are written without it (as every journal before
+/// the field), observations with `"source":"observed"`; a line without it, or with
+/// `"person"`, is the person's; replaying restores the sources.
+#[test]
+fn the_source_of_a_fact_round_trips() {
+    use specrepair::dialogue::Learned;
+    use specrepair::protocol::journal::{line, parse_line};
+    use specrepair::world::{Atom, Source};
+    let kc = Atom::connected("kibo", "columbus").fails();
+    let person = Learned::Fact(kc.clone());
+    let seen = Learned::Observed(kc.clone());
+    assert_eq!(
+        line(&person),
+        "{\"entry\":\"connected\",\"a\":\"kibo\",\"b\":\"columbus\",\"holds\":false}\n"
+    );
+    assert_eq!(
+        line(&seen),
+        "{\"entry\":\"connected\",\"a\":\"kibo\",\"b\":\"columbus\",\"holds\":false,\"source\":\"observed\"}\n"
+    );
+    let laptop = Atom::object_in("laptop", "kibo").holds();
+    for l in [
+        person.clone(),
+        seen.clone(),
+        Learned::Fact(laptop.clone()),
+        Learned::Observed(laptop),
+        Learned::Reset,
+    ] {
+        assert_eq!(parse_line(line(&l).trim_end().as_bytes()), Ok(l.clone()), "{l}");
+    }
+    let with = |source: &str| {
+        format!("{{\"entry\":\"connected\",\"a\":\"kibo\",\"b\":\"columbus\",\"holds\":false,\"source\":{source}}}")
+    };
+    assert_eq!(parse_line(with("\"person\"").as_bytes()), Ok(person));
+    assert_eq!(parse_line(with("\"observed\"").as_bytes()), Ok(seen));
+    for bad in ["\"file\"", "\"dream\"", "true"] {
+        assert!(parse_line(with(bad).as_bytes()).is_err(), "{bad}");
+    }
+    // Replayed, an observation keeps its source, and outranks a later line of the person's
+    // that contradicts it (which the robot never writes, but a hand-edited journal may hold).
+    let d = tmp("source");
+    let j = d.join("j.jsonl");
+    let old = "{\"entry\":\"connected\",\"a\":\"kibo\",\"b\":\"harmony\",\"holds\":true}\n";
+    let observed =
+        "{\"entry\":\"connected\",\"a\":\"kibo\",\"b\":\"columbus\",\"holds\":false,\"source\":\"observed\"}\n";
+    let contrary = "{\"entry\":\"connected\",\"a\":\"kibo\",\"b\":\"columbus\",\"holds\":true}\n";
+    std::fs::write(&j, format!("{old}{observed}{contrary}")).unwrap();
+    let opened = specrepair::protocol::Journal::open(&j).unwrap();
+    let w = specrepair::world::World::load(world()).unwrap();
+    let robot = specrepair::protocol::Robot::new(w, Some(opened)).unwrap();
+    let w = robot.world();
+    assert_eq!(w.source(&Atom::connected("kibo", "harmony")), Some(Source::Person));
+    assert_eq!(w.source(&Atom::connected("kibo", "columbus")), Some(Source::Observed));
+    assert!(w.known_facts().contains(&Atom::connected("kibo", "columbus").fails()));
+}
+
+/// A process that replays an observation lists it apart in `:world`, keeps it against the
+/// person's word (saying so, recording nothing), and records the rest of the line.
+#[test]
+fn a_replayed_observation_outranks_the_person() {
+    let d = tmp("observed");
+    let j = d.join("j.jsonl");
+    let observed =
+        "{\"entry\":\"connected\",\"a\":\"kibo\",\"b\":\"columbus\",\"holds\":false,\"source\":\"observed\"}\n";
+    std::fs::write(&j, observed).unwrap();
+    let out = serve(&j, "kibo is connected to columbus and kibo is connected to harmony\n");
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let r = replies(&out);
+    let texts: Vec<(&str, &str)> = r
+        .iter()
+        .map(|x| (x["kind"].as_str().unwrap(), x["text"].as_str().unwrap()))
+        .collect();
+    assert_eq!(texts.len(), 2, "{texts:?}");
+    assert_eq!(texts[0].0, "info", "{texts:?}");
+    assert_eq!(
+        texts[0].1,
+        "i keep what i saw in flight: the kibo capsule is not connected to the columbus capsule"
+    );
+    assert_eq!(texts[1].0, "ack", "{texts:?}");
+    let lines = journal_lines(&j);
+    assert_eq!(lines.len(), 2, "{lines:?}");
+    assert_eq!(lines[1]["b"], "harmony");
+    let listed = world_facts(&j);
+    let seen: Vec<&String> = listed.iter().filter(|l| l.starts_with("seen in flight: ")).collect();
+    assert_eq!(seen.len(), 1, "{listed:?}");
+    assert_eq!(
+        seen[0],
+        "seen in flight: the kibo capsule is not connected to the columbus capsule"
+    );
+    assert_eq!(listed.last(), Some(seen[0]), "seen in flight comes last: {listed:?}");
+}

@@ -14,7 +14,7 @@ use crate::language::{self, Command, Grammar, QueryKind, Sentence, Symbol, Targe
 use crate::repair::{self, Diagnosis, Reason, Task};
 use crate::spec::robot::Response;
 use crate::spec::{self, Spec};
-use crate::world::{Atom, Fact, Knowledge, World};
+use crate::world::{Atom, Fact, Knowledge, Source, Update, World};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 
@@ -94,8 +94,11 @@ impl Reply {
 /// records and what the sessions of one robot share.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub enum Learned {
-    /// A fact the person stated or established by answering a question.
+    /// A fact the person stated or established by answering a question ([`Source::Person`]).
     Fact(Fact),
+    /// A fact the robot saw in flight ([`Source::Observed`]): a move the plant found no hatch
+    /// for. It outranks what the person said.
+    Observed(Fact),
     /// `:reset`: the world is as the world file describes it again.
     Reset,
 }
@@ -104,21 +107,33 @@ impl std::fmt::Display for Learned {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
             Learned::Fact(fact) => write!(f, "{fact}"),
+            Learned::Observed(fact) => write!(f, "{fact} (seen in flight)"),
             Learned::Reset => write!(f, "reset"),
         }
     }
 }
 
 impl Learned {
-    /// Applies this change to `world`; `initial` is the world as loaded (what `Reset` returns
-    /// to). An error names the fact the world cannot hold (an unknown region or object, a
-    /// region connected to itself).
-    pub fn apply(&self, initial: &World, world: &mut World) -> Result<(), String> {
+    /// The fact learned and where it came from; `None` for `Reset`.
+    pub fn fact(&self) -> Option<(&Fact, Source)> {
         match self {
-            Learned::Fact(f) => world.add_fact(f).map(|_| ()).map_err(|e| e.to_string()),
-            Learned::Reset => {
+            Learned::Fact(f) => Some((f, Source::Person)),
+            Learned::Observed(f) => Some((f, Source::Observed)),
+            Learned::Reset => None,
+        }
+    }
+
+    /// Applies this change to `world`; `initial` is the world as loaded (what `Reset` returns
+    /// to). For a fact, how the world changed: [`Update::Kept`] (the world is unchanged) where
+    /// the person contradicts what the robot saw in flight; `None` for `Reset`. An error names
+    /// the fact the world cannot hold (an unknown region or object, a region connected to
+    /// itself).
+    pub fn apply(&self, initial: &World, world: &mut World) -> Result<Option<Update>, String> {
+        match self.fact() {
+            Some((f, source)) => world.add_fact_from(f, source).map(Some).map_err(|e| e.to_string()),
+            None => {
                 *world = initial.clone();
-                Ok(())
+                Ok(None)
             }
         }
     }
@@ -162,6 +177,10 @@ pub trait Shared: Send {
         work();
     }
 }
+
+/// What starts a `:world` line that states a fact the robot saw in flight (the rest of the line
+/// is the statement, as the person would say it).
+const SEEN_IN_FLIGHT: &str = "seen in flight: ";
 
 /// Why `:watch` cannot work in a dialogue that has no other sessions.
 const NOTHING_TO_WATCH: &str = "there is nothing to watch: this is the robot's only session";
@@ -411,15 +430,18 @@ impl Dialogue {
     }
 
     /// Records `learned` (through the shared state, if any) and applies it to the world; on an
-    /// error the world is unchanged.
-    fn learn(&mut self, learned: Learned) -> Result<(), String> {
+    /// error the world is unchanged. `Ok(false)`: the person's fact contradicts what the robot
+    /// saw in flight, which it keeps ([`Update::Kept`]); nothing was recorded.
+    fn learn(&mut self, learned: Learned) -> Result<bool, String> {
         let mut world = self.world.clone();
-        learned.apply(&self.initial, &mut world)?;
+        if learned.apply(&self.initial, &mut world)? == Some(Update::Kept) {
+            return Ok(false);
+        }
         if let Some(s) = self.shared.as_mut() {
             s.learn(&learned)?;
         }
         self.world = world;
-        Ok(())
+        Ok(true)
     }
 
     /// Where the robot is now: the world model's region and the shared state's.
@@ -581,6 +603,8 @@ impl Dialogue {
         }
     }
 
+    /// `:world`: the header, the regions, one line per known fact (what the robot saw in
+    /// flight last, each after [`SEEN_IN_FLIGHT`]), the standing orders.
     fn describe_world(&self) -> String {
         let mut lines = vec![format!(
             "world {}: robot in the {}",
@@ -596,11 +620,18 @@ impl Dialogue {
                 .collect::<Vec<_>>()
                 .join(", ")
         ));
+        // The world file's and the person's facts, then what the robot saw in flight, each
+        // on a line of its own after `seen in flight: `.
+        let mut seen = Vec::new();
         for f in self.world.known_facts() {
             if let Ok(s) = language::generate_statement(&self.grammar, &self.world, &f) {
-                lines.push(s);
+                match self.world.source(&f.atom) {
+                    Some(Source::Observed) => seen.push(format!("{SEEN_IN_FLIGHT}{s}")),
+                    _ => lines.push(s),
+                }
             }
         }
+        lines.extend(seen);
         if !self.standing.is_empty() {
             lines.push(format!("always avoiding: {}", self.standing.join(", ")));
         }
@@ -657,13 +688,22 @@ impl Dialogue {
     }
 
     /// Records the facts one by one, acknowledging each (a fact that cannot be recorded is an
-    /// error and ends the turn), then pursues a pending command again.
+    /// error and ends the turn; one that contradicts what the robot saw in flight is not
+    /// recorded, and the robot says it keeps what it saw), then pursues a pending command
+    /// again.
     fn declare(&mut self, facts: Vec<Fact>, emit: &mut dyn FnMut(Reply)) {
         let n = facts.len();
         for (k, fact) in facts.into_iter().enumerate() {
             let ack = match self.learn(Learned::Fact(fact.clone())) {
                 Err(e) => return emit(Reply::new(Kind::Error, e)),
-                Ok(()) => Reply::new(Kind::Ack, self.say(&Sentence::Acknowledged(&fact))),
+                Ok(true) => Reply::new(Kind::Ack, self.say(&Sentence::Acknowledged(&fact))),
+                Ok(false) => {
+                    let seen = Fact {
+                        holds: !fact.holds,
+                        ..fact.clone()
+                    };
+                    Reply::new(Kind::Info, self.say(&Sentence::KeptObservation(&seen)))
+                }
             };
             // With more facts, or a question pending (the command is pursued again in this
             // turn), the turn goes on.
@@ -913,14 +953,14 @@ impl Dialogue {
                     return self.run_queued(emit);
                 };
                 // The flight showed that no hatch joins the two regions: that outranks what
-                // the person said. Record it, say so, and go on with the command from where
-                // the robot is (a new plan, or questions). Each round learns one more false
-                // connection, so this ends.
+                // the person said. Record it as seen, say so, and go on with the command from
+                // where the robot is (a new plan, or questions). Each round learns one more
+                // false connection, so this ends.
                 let fact = Fact {
                     atom: Atom::connected(from.clone(), to.clone()),
                     holds: false,
                 };
-                if let Err(e) = self.learn(Learned::Fact(fact)) {
+                if let Err(e) = self.learn(Learned::Observed(fact)) {
                     return emit(Reply::new(Kind::Error, e));
                 }
                 emit(Reply::new(Kind::Info, self.say(&Sentence::NoPassage { from: &from, to: &to })).then_more());

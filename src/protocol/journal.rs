@@ -6,15 +6,20 @@
 //! ```text
 //! {"entry":"connected","a":"kibo","b":"harmony","holds":true}
 //! {"entry":"object_in","object":"laptop","region":"columbus","holds":false}
+//! {"entry":"connected","a":"kibo","b":"columbus","holds":false,"source":"observed"}
 //! {"entry":"reset"}
 //! ```
+//!
+//! `source` says where a fact came from: `"observed"` (seen in flight), or `"person"` (stated,
+//! or an answer), which is what a line without it means; the person's facts are written
+//! without it.
 //!
 //! A last line that was cut short by a crash (no trailing newline, or not a journal entry) is
 //! torn: [`Journal::open`] reports it and truncates the file before it, so later appends stay
 //! valid. Any other bad line is an error naming its line number.
 
 use crate::dialogue::Learned;
-use crate::world::{Atom, Fact};
+use crate::world::{Atom, Fact, Source};
 use std::fs::{File, OpenOptions};
 use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
@@ -26,45 +31,86 @@ enum Line {
         a: String,
         b: String,
         holds: bool,
+        #[serde(default, skip_serializing_if = "Origin::is_person")]
+        source: Origin,
     },
     ObjectIn {
         object: String,
         region: String,
         holds: bool,
+        #[serde(default, skip_serializing_if = "Origin::is_person")]
+        source: Origin,
     },
     Reset,
 }
 
+/// A journal line's `source`: the sources a journal records (the world file's facts are in
+/// the world file).
+#[derive(Clone, Copy, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+enum Origin {
+    #[default]
+    Person,
+    Observed,
+}
+
+impl Origin {
+    fn is_person(&self) -> bool {
+        *self == Origin::Person
+    }
+}
+
 impl Line {
     fn of(learned: &Learned) -> Line {
-        match learned {
-            Learned::Reset => Line::Reset,
-            Learned::Fact(Fact { atom, holds }) => match atom {
-                Atom::Connected(a, b) => Line::Connected {
-                    a: a.clone(),
-                    b: b.clone(),
-                    holds: *holds,
-                },
-                Atom::ObjectIn(o, r) => Line::ObjectIn {
-                    object: o.clone(),
-                    region: r.clone(),
-                    holds: *holds,
-                },
+        let Some((Fact { atom, holds }, source)) = learned.fact() else {
+            return Line::Reset;
+        };
+        let source = match source {
+            Source::Observed => Origin::Observed,
+            Source::Person | Source::File => Origin::Person,
+        };
+        match atom {
+            Atom::Connected(a, b) => Line::Connected {
+                a: a.clone(),
+                b: b.clone(),
+                holds: *holds,
+                source,
+            },
+            Atom::ObjectIn(o, r) => Line::ObjectIn {
+                object: o.clone(),
+                region: r.clone(),
+                holds: *holds,
+                source,
             },
         }
     }
 
     fn learned(self) -> Learned {
-        match self {
-            Line::Connected { a, b, holds } => Learned::Fact(Fact {
-                atom: Atom::Connected(a, b),
+        let (fact, source) = match self {
+            Line::Connected { a, b, holds, source } => (
+                Fact {
+                    atom: Atom::Connected(a, b),
+                    holds,
+                },
+                source,
+            ),
+            Line::ObjectIn {
+                object,
+                region,
                 holds,
-            }),
-            Line::ObjectIn { object, region, holds } => Learned::Fact(Fact {
-                atom: Atom::ObjectIn(object, region),
-                holds,
-            }),
-            Line::Reset => Learned::Reset,
+                source,
+            } => (
+                Fact {
+                    atom: Atom::ObjectIn(object, region),
+                    holds,
+                },
+                source,
+            ),
+            Line::Reset => return Learned::Reset,
+        };
+        match source {
+            Origin::Person => Learned::Fact(fact),
+            Origin::Observed => Learned::Observed(fact),
         }
     }
 }

@@ -172,7 +172,8 @@ impl Robot {
         let st = &mut *guard;
         for f in facts {
             // Only what the robot does not know yet: a correction waits for its turn, so
-            // that a line recorded late never undoes a later one.
+            // that a line recorded late never undoes a later one (and a fact that
+            // contradicts what the robot saw in flight is never recorded: that turn says so).
             if !matches!(st.world.knowledge(&f.atom), Ok(crate::world::Knowledge::Unknown)) {
                 return;
             }
@@ -292,8 +293,9 @@ impl Shared for Session {
         }
         // A fact the robot already knows (recorded early, [`Link::record`], or by another
         // session) is durable already: the world holds nothing that is not in the world
-        // file or the journal.
-        if world == st.world && matches!(learned, Learned::Fact(_)) {
+        // file or the journal. One that contradicts what the robot saw in flight leaves the
+        // world as it was ([`crate::world::Update::Kept`]) and is not recorded either.
+        if world == st.world && learned.fact().is_some() {
             return Ok(());
         }
         // Durable before it is shared and acknowledged.
