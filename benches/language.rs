@@ -1,0 +1,61 @@
+//! Benchmark: understanding operator lines (issue 16).
+//!
+//! Run with `cargo bench --bench language`. Over every line of the operator corpus
+//! (`tests/data/utterances/operator.tsv`, the seven-module world), best of `LANG_RUNS` runs
+//! (default 5) per line:
+//! - `understand_all` (parse and ground, as the dialogue reads a line): mean, p99 and slowest;
+//! - `guess` on the lines `understand_all` refuses (the reading without a few words that the
+//!   robot proposes): mean and slowest.
+
+use specrepair::language::{Grammar, guess, understand_all};
+use specrepair::world::World;
+use std::time::{Duration, Instant};
+
+fn best_of(runs: usize, mut f: impl FnMut()) -> Duration {
+    (0..runs)
+        .map(|_| {
+            let t = Instant::now();
+            f();
+            t.elapsed()
+        })
+        .min()
+        .unwrap_or_default()
+}
+
+fn summary(name: &str, mut times: Vec<Duration>) {
+    if times.is_empty() {
+        println!("{name}: no lines");
+        return;
+    }
+    times.sort();
+    let mean = times.iter().sum::<Duration>() / times.len() as u32;
+    let p99 = times[(times.len() * 99 / 100).min(times.len() - 1)];
+    let max = times[times.len() - 1];
+    println!("{name}: {} lines, mean {mean:?}, p99 {p99:?}, slowest {max:?}", times.len());
+}
+
+fn main() {
+    let runs: usize = std::env::var("LANG_RUNS").ok().and_then(|s| s.parse().ok()).unwrap_or(5);
+    let corpus = include_str!("../tests/data/utterances/operator.tsv");
+    let grammar = Grammar::builtin();
+    let world = World::iss();
+    let lines: Vec<&str> = corpus
+        .lines()
+        .filter(|l| !l.starts_with('#') && !l.trim().is_empty())
+        .map(|l| l.split_once('\t').map_or(l, |(u, _)| u))
+        .collect();
+    let mut understood = Vec::new();
+    let mut guessed = Vec::new();
+    for line in &lines {
+        understood.push(best_of(runs, || {
+            let _ = understand_all(&grammar, &world, line);
+        }));
+        if understand_all(&grammar, &world, line).is_err() {
+            guessed.push(best_of(runs, || {
+                let _ = guess(&grammar, &world, line);
+            }));
+        }
+    }
+    summary("understand_all", understood);
+    summary("guess (refused lines)", guessed);
+}
