@@ -31,11 +31,17 @@ fn summary(name: &str, mut times: Vec<Duration>) {
     let mean = times.iter().sum::<Duration>() / times.len() as u32;
     let p99 = times[(times.len() * 99 / 100).min(times.len() - 1)];
     let max = times[times.len() - 1];
-    println!("{name}: {} lines, mean {mean:?}, p99 {p99:?}, slowest {max:?}", times.len());
+    println!(
+        "{name}: {} lines, mean {mean:?}, p99 {p99:?}, slowest {max:?}",
+        times.len()
+    );
 }
 
 fn main() {
-    let runs: usize = std::env::var("LANG_RUNS").ok().and_then(|s| s.parse().ok()).unwrap_or(5);
+    let runs: usize = std::env::var("LANG_RUNS")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(5);
     let corpus = include_str!("../tests/data/utterances/operator.tsv");
     let grammar = Grammar::builtin();
     let world = World::iss();
