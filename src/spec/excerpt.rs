@@ -14,16 +14,23 @@ pub fn excerpt(text: &str) -> String {
     shortened(text, MAX_EXCERPT_CHARS)
 }
 
-/// Like [`excerpt`], at most `max_chars` characters: for a library's message that quotes
-/// the input (e.g. serde_json's "unknown variant `…`").
+/// Like [`excerpt`], at most `max_chars` characters (then `…`): for a library's message that
+/// quotes the input (e.g. serde_json's "unknown variant `…`"). The limit counts the escaped
+/// text, so a run of control characters (each up to six characters escaped, `\u{7f}`) is no
+/// longer than a run of letters.
 pub fn shortened(text: &str, max_chars: usize) -> String {
     let mut out = String::new();
-    for (k, c) in text.chars().enumerate() {
-        if k == max_chars {
+    let mut len = 0;
+    let mut one = String::new();
+    for c in text.chars() {
+        one.clear();
+        push_printable(&mut one, c);
+        len += one.chars().count();
+        if len > max_chars {
             out.push('…');
             break;
         }
-        push_printable(&mut out, c);
+        out.push_str(&one);
     }
     out
 }
@@ -61,5 +68,9 @@ mod tests {
         let long = "y".repeat(1_000_000);
         assert_eq!(excerpt(&long), format!("{}…", "y".repeat(40)));
         assert_eq!(excerpt(&"z".repeat(40)), "z".repeat(40));
+        // The limit counts what is printed: DEL escapes to six characters (fuzzing, `reply`).
+        let dels = excerpt(&"\u{7f}".repeat(1000));
+        assert_eq!(dels, format!("{}…", "\\u{7f}".repeat(6)));
+        assert!(super::shortened(&"\u{7f}".repeat(1000), 200).chars().count() <= 201);
     }
 }
