@@ -435,9 +435,19 @@ impl Dialogue {
     /// turn: a turn without a reply that ends it gets an `end` reply.
     fn one_turn(emit: &mut dyn FnMut(Reply), turn: impl FnOnce(&mut dyn FnMut(Reply))) {
         let mut ended = false;
-        turn(&mut |r: Reply| {
+        turn(&mut |mut r: Reply| {
             debug_assert!(!ended, "a reply after the end of the turn: {r:?}");
             ended = r.end_of_turn;
+            // No reply carries a control character but newlines, whatever it quotes of the
+            // input (a tab inside an unknown name, fuzzing's `session` target found).
+            if r.text.chars().any(|c| c.is_control() && c != '\n') {
+                r.text = r
+                    .text
+                    .split('\n')
+                    .map(crate::spec::printable)
+                    .collect::<Vec<_>>()
+                    .join("\n");
+            }
             emit(r)
         });
         if !ended {
