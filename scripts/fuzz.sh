@@ -3,7 +3,7 @@
 # world files, journal lines, the daemon's and the PyBullet bridge's replies, and protocol
 # sessions (English, dialogue).
 #
-#   cargo install cargo-afl        # once; builds AFL++ too
+#   cargo install cargo-afl --locked && cargo afl config --build   # once (AFL++ too)
 #   scripts/fuzz.sh [SECONDS] [TARGET...]
 #
 # Runs each target (default: all seven) for SECONDS (default 600) from the committed
