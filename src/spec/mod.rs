@@ -2,7 +2,6 @@
 //! `.structuredslugs` compiler, and generation of robot specifications from a world model.
 
 mod ast;
-mod excerpt;
 // Namespaces of free functions, used as such: `robot::generate`, `slugsin::{parse, write}`,
 // `structured::{parse, compile}` (the `parse`s would clash if re-exported).
 pub mod robot;
@@ -10,7 +9,9 @@ pub mod slugsin;
 pub mod structured;
 
 pub use ast::{Expr, Section, Spec};
-pub use excerpt::{MAX_EXCERPT_CHARS, MAX_QUOTED_CHARS, excerpt, printable, shortened};
+// The excerpt helpers live in `world` (its world-file errors quote too), and are spec's as
+// well: every parser's errors quote through them.
+pub use crate::world::{MAX_EXCERPT_CHARS, MAX_QUOTED_CHARS, excerpt, printable, shortened};
 
 /// The two text formats of a slugs specification.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -25,6 +25,7 @@ use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
 
+use super::excerpt::{MAX_EXCERPT_CHARS, push_printable};
 use super::fact::{Atom, Fact, Source};
 use super::model::{Object, Region, World};
 
@@ -93,12 +94,9 @@ struct ConnectionEntry {
     connected: bool,
 }
 
-/// 1-based line and column of a byte offset.
-/// The most characters of one quoted value an error message keeps.
-const MAX_QUOTED_CHARS: usize = 40;
-
 /// `message` with every quoted part (`"…"` or `` `…` ``, as serde and our own messages quote
-/// values) cut to [`MAX_QUOTED_CHARS`] characters plus `…`, and control characters escaped.
+/// values) cut to [`MAX_EXCERPT_CHARS`] characters plus `…`, and control characters escaped
+/// as every error message's quote is (`world::excerpt`).
 fn shorten_quotes(message: &str) -> String {
     let mut out = String::with_capacity(message.len().min(1024));
     let mut quote: Option<char> = None;
@@ -115,18 +113,14 @@ fn shorten_quotes(message: &str) -> String {
             kept = 0;
         } else if inside {
             kept += 1;
-            if kept == MAX_QUOTED_CHARS + 1 {
+            if kept == MAX_EXCERPT_CHARS + 1 {
                 out.push('…');
             }
-            if kept > MAX_QUOTED_CHARS {
+            if kept > MAX_EXCERPT_CHARS {
                 continue;
             }
         }
-        if c.is_control() {
-            out.extend(c.escape_default());
-        } else {
-            out.push(c);
-        }
+        push_printable(&mut out, c);
     }
     out
 }

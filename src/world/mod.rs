@@ -6,6 +6,7 @@
 //! Loading from TOML lives in [`World::from_toml`]; nothing here does IO except
 //! [`World::load`].
 
+mod excerpt;
 mod fact;
 mod kripke;
 mod load;
@@ -13,6 +14,7 @@ mod model;
 // A namespace of free functions that build worlds (`topology::grid_toml`, `topology::hatches`).
 pub mod topology;
 
+pub use excerpt::{MAX_EXCERPT_CHARS, MAX_QUOTED_CHARS, excerpt, printable, shortened};
 pub use fact::{Atom, Category, Fact, FactError, Knowledge, Source, Update};
 pub use kripke::Kripke;
 pub use load::WorldError;

@@ -42,7 +42,8 @@ pub fn printable(text: &str) -> String {
     out
 }
 
-fn push_printable(out: &mut String, c: char) {
+/// Pushes `c`, escaped if it is a control character.
+pub(crate) fn push_printable(out: &mut String, c: char) {
     if c.is_control() {
         out.extend(c.escape_default());
     } else {
