@@ -258,3 +258,33 @@ impl World {
         World::from_toml(include_str!("../../specs/worlds/iss.toml")).expect("the shipped world file is valid (tested)")
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::shorten_quotes;
+
+    /// Quoted values are cut at 40 characters; control characters are escaped inside quotes and
+    /// out, as every other error message's quotes are.
+    #[test]
+    fn quotes_are_short_and_printable() {
+        let long = "x".repeat(100);
+        let cases = [
+            (
+                format!("unknown region `{long}`"),
+                format!("unknown region `{}…`", "x".repeat(40)),
+            ),
+            (
+                "bad \"a\u{1b}[31m\" here\t".to_string(),
+                "bad \"a\\u{1b}[31m\" here\\t".to_string(),
+            ),
+            ("no quotes".to_string(), "no quotes".to_string()),
+            (
+                "escaped \"a\\\"b\" quote".to_string(),
+                "escaped \"a\\\"b\" quote".to_string(),
+            ),
+        ];
+        for (message, want) in cases {
+            assert_eq!(shorten_quotes(&message), want, "{message:?}");
+        }
+    }
+}
