@@ -154,3 +154,48 @@ fn the_checker_sees_paths_and_ignores_comments() {
     let used: Vec<String> = used_modules(text).into_iter().collect();
     assert_eq!(used, ["spec", "world"]);
 }
+
+/// Nothing the project builds, tests or runs reads the workplace's reference folder beside the
+/// repository (a user has only the repository: what the tests need is vendored under
+/// `tests/data/`). Every file of the code, the tests, the benches, the fuzz targets, the
+/// scripts, the bridge and CI is checked for a path into it, comments included (a comment that
+/// names such a path is a recipe for reading it).
+#[test]
+fn nothing_reads_outside_the_repository() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    // Built from parts, so that this file does not match itself.
+    let outside = ["..", "/", "shared"].concat();
+    let mut files = Vec::new();
+    fn walk(dir: &Path, out: &mut Vec<std::path::PathBuf>) {
+        let Ok(entries) = std::fs::read_dir(dir) else { return };
+        for entry in entries.flatten() {
+            let path = entry.path();
+            let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("");
+            if path.is_dir() {
+                if !matches!(name, "target" | "out" | ".venv" | "__pycache__") {
+                    walk(&path, out);
+                }
+            } else if path
+                .extension()
+                .and_then(|e| e.to_str())
+                .is_some_and(|e| matches!(e, "rs" | "sh" | "py" | "toml"))
+                || name == "run"
+            {
+                out.push(path);
+            }
+        }
+    }
+    for dir in [
+        "src", "tests", "benches", "fuzz", "scripts", "adapters", ".ci", "grammar", "specs",
+    ] {
+        walk(&root.join(dir), &mut files);
+    }
+    files.push(root.join("Cargo.toml"));
+    assert!(files.len() > 50, "found only {} files to check", files.len());
+    let reading: Vec<String> = files
+        .iter()
+        .filter(|f| std::fs::read_to_string(f).is_ok_and(|t| t.contains(&outside)))
+        .map(|f| f.display().to_string())
+        .collect();
+    assert!(reading.is_empty(), "these files name {outside}: {reading:?}");
+}
