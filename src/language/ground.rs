@@ -328,6 +328,8 @@ impl Grounder<'_> {
         match children_labels(s).as_slice() {
             ["NP", "VP"] => self.declare(&kids[0], &kids[1]),
             ["INTJ"] => self.answer(&kids[0], None, s),
+            // "unable to confirm, over", "no thanks".
+            ["INTJ", _] if kids[1].word().is_some_and(|w| w.class == "end") => self.answer(&kids[0], None, s),
             // "negative, no connection": two answer words that agree.
             ["INTJ", "INTJ"] => match (self.answer(&kids[0], None, s)?, self.answer(&kids[1], None, s)?) {
                 (a, b) if a == b => Ok(a),
