@@ -477,6 +477,13 @@ pub fn say(grammar: &Grammar, world: &World, sentence: &Sentence) -> String {
             .next()
             .unwrap_or_else(|| id.to_string())
     };
+    // The facts said as statements (those that can be said).
+    let statements = |facts: &[Fact]| -> Vec<String> {
+        facts
+            .iter()
+            .filter_map(|f| generate_statement(grammar, world, f).ok())
+            .collect()
+    };
     let refer = |t: &Target| match t {
         Target::Region(id) => reg(id),
         Target::Object(id) => obj(id),
@@ -620,10 +627,7 @@ pub fn say(grammar: &Grammar, world: &World, sentence: &Sentence) -> String {
                 .replace("{avoided}", &names.join(&r.avoided_separator))
         }
         Sentence::NeedsUndecided { from, facts } => {
-            let said: Vec<String> = facts
-                .iter()
-                .filter_map(|f| generate_statement(grammar, world, f).ok())
-                .collect();
+            let said = statements(facts);
             r.needs_undecided
                 .replace("{region}", &reg(from))
                 .replace("{statement}", &said.join(" and whether "))
@@ -642,10 +646,7 @@ pub fn say(grammar: &Grammar, world: &World, sentence: &Sentence) -> String {
         Sentence::Idle(id) => r.idle.replace("{region}", &reg(id)),
         Sentence::About { target, facts: [] } => r.nothing_about.replace("{target}", &refer(target)),
         Sentence::About { target, facts } => {
-            let said: Vec<String> = facts
-                .iter()
-                .filter_map(|f| generate_statement(grammar, world, f).ok())
-                .collect();
+            let said = statements(facts);
             r.about
                 .replace("{target}", &refer(target))
                 .replace("{statement}", &list(&said, r))

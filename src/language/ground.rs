@@ -352,11 +352,10 @@ impl Grounder<'_> {
             ["SQ"] => {
                 let sq = &kids[0];
                 // "… or not?": words after the question change nothing.
-                let parts: Vec<ParseTree> = sq
+                let parts: Vec<&ParseTree> = sq
                     .children()
                     .iter()
                     .filter(|c| c.word().is_none_or(|w| w.class != "end"))
-                    .cloned()
                     .collect();
                 let (np, rest) = match parts.as_slice() {
                     // "is there a hatch between A and B?"

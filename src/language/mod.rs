@@ -117,6 +117,12 @@ pub fn guess(grammar: &Grammar, world: &World, input: &str) -> Option<Guess> {
             || KEPT_CLASSES.iter().any(|c| vocab.in_class(c, &t.text))
             || KEPT_WORDS.iter().any(|c| vocab.in_any_phrase(c, &t.text))
     };
+    // A word as typed (tokens are lowercased).
+    let typed = |i: usize| {
+        input
+            .get(tokens[i].span.start..tokens[i].span.end)
+            .unwrap_or(&tokens[i].text)
+    };
     let droppable: Vec<usize> = (0..tokens.len()).filter(|&i| !kept(&tokens[i])).collect();
     let mut tries = 0;
     for k in 1..=GUESS_DROPS.min(droppable.len()) {
@@ -129,25 +135,10 @@ pub fn guess(grammar: &Grammar, world: &World, input: &str) -> Option<Guess> {
             if tries > GUESS_TRIES {
                 return None;
             }
-            let reading: Vec<&str> = (0..tokens.len())
-                .filter(|i| !left_out.contains(i))
-                .map(|i| {
-                    input
-                        .get(tokens[i].span.start..tokens[i].span.end)
-                        .unwrap_or(&tokens[i].text)
-                })
-                .collect();
+            let reading: Vec<&str> = (0..tokens.len()).filter(|i| !left_out.contains(i)).map(typed).collect();
             let reading = reading.join(" ");
             if let Ok(symbols) = understand_all_with(grammar, &vocab, world, &reading) {
-                let unused = left_out
-                    .iter()
-                    .map(|&i| {
-                        input
-                            .get(tokens[i].span.start..tokens[i].span.end)
-                            .unwrap_or(&tokens[i].text)
-                            .to_string()
-                    })
-                    .collect();
+                let unused = left_out.iter().map(|&i| typed(i).to_string()).collect();
                 return Some(Guess {
                     symbols,
                     unused,

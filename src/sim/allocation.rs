@@ -118,6 +118,26 @@ fn least_squares(b: &WrenchMatrix, config: &QpConfig) -> (DMatrix<f64>, SMatrix<
 }
 
 /// Clarabel settings for the per-tick QPs (see [`QpConfig::tolerance`]).
+/// Solves an allocation QP for `wrench`: its linear term `-2 Bᵀ W² wrench` goes into the first
+/// [`NOZZLES`] entries of `q` (any others, e.g. pressure variables, keep theirs). The solution
+/// vector, or `None` when the wrench is not finite or the solver fails.
+fn solve_for<'s>(
+    solver: &'s mut DefaultSolver<f64>,
+    q: &mut Vec<f64>,
+    bt_w2: &SMatrix<f64, NOZZLES, 6>,
+    wrench: &Vector6<f64>,
+) -> Option<&'s [f64]> {
+    if !wrench.iter().all(|v| v.is_finite()) {
+        return None;
+    }
+    let linear = bt_w2 * wrench * -2.0;
+    q[..NOZZLES].copy_from_slice(linear.as_slice());
+    solver.update_q(q).ok()?;
+    solver.solve();
+    let sol = &solver.solution;
+    matches!(sol.status, SolverStatus::Solved | SolverStatus::AlmostSolved).then_some(sol.x.as_slice())
+}
+
 fn qp_settings(config: &QpConfig) -> Result<clarabel::solver::DefaultSettings<f64>, AllocError> {
     DefaultSettingsBuilder::default()
         .verbose(false)
@@ -196,20 +216,10 @@ impl QpAllocator {
 
     /// Allocates one wrench (updates `q`, solves).
     pub fn allocate(&mut self, wrench: &Vector6<f64>) -> Allocation {
-        if !wrench.iter().all(|v| v.is_finite()) {
+        let Some(x) = solve_for(&mut self.solver, &mut self.q, &self.bt_w2, wrench) else {
             return finish(&self.b, [0.0; NOZZLES], wrench, AllocStatus::SolverFailed);
-        }
-        let q = self.bt_w2 * wrench * -2.0;
-        self.q.copy_from_slice(q.as_slice());
-        if self.solver.update_q(&self.q).is_err() {
-            return finish(&self.b, [0.0; NOZZLES], wrench, AllocStatus::SolverFailed);
-        }
-        self.solver.solve();
-        let sol = &self.solver.solution;
-        if !matches!(sol.status, SolverStatus::Solved | SolverStatus::AlmostSolved) {
-            return finish(&self.b, [0.0; NOZZLES], wrench, AllocStatus::SolverFailed);
-        }
-        let mut u: [f64; NOZZLES] = std::array::from_fn(|i| sol.x[i].clamp(0.0, self.limits.u_max_n[i]));
+        };
+        let mut u: [f64; NOZZLES] = std::array::from_fn(|i| x[i].clamp(0.0, self.limits.u_max_n[i]));
         // Interior-point iterates may exceed a row by ~1e-9: scale the PMC back onto its limit.
         for row in &self.pmc_inv_cd {
             let s: f64 = (0..NOZZLES).map(|i| row[i] * u[i]).sum();
@@ -447,20 +457,10 @@ impl PlenumAllocator {
     /// Allocates one wrench: the thrusts to command, and in [`Allocation::achieved`] the wrench
     /// the plenum model delivers for them.
     pub fn allocate(&mut self, wrench: &Vector6<f64>) -> Allocation {
-        if !wrench.iter().all(|v| v.is_finite()) {
+        let Some(x) = solve_for(&mut self.solver, &mut self.q, &self.bt_w2, wrench) else {
             return finish(&self.b, [0.0; NOZZLES], wrench, AllocStatus::SolverFailed);
-        }
-        let q = self.bt_w2 * wrench * -2.0;
-        self.q[..NOZZLES].copy_from_slice(q.as_slice());
-        if self.solver.update_q(&self.q).is_err() {
-            return finish(&self.b, [0.0; NOZZLES], wrench, AllocStatus::SolverFailed);
-        }
-        self.solver.solve();
-        let sol = &self.solver.solution;
-        if !matches!(sol.status, SolverStatus::Solved | SolverStatus::AlmostSolved) {
-            return finish(&self.b, [0.0; NOZZLES], wrench, AllocStatus::SolverFailed);
-        }
-        let delivered: [f64; NOZZLES] = std::array::from_fn(|i| sol.x[i].max(0.0));
+        };
+        let delivered: [f64; NOZZLES] = std::array::from_fn(|i| x[i].max(0.0));
         // Commands: per PMC the load S_u with S_u g(S_u) = S_d (a contraction: g is within a
         // few per cent of 1 and flat), then u_i = d_i / g(S_u).
         let mut u = [0.0; NOZZLES];
