@@ -381,7 +381,7 @@ fn errors_say_which_word_and_what_was_expected() {
         "the kibo capsule is blah",
         "error: unknown word \"blah\" at column 21: expected \"allowed\", \"not\", \"connected\", or \"in\"",
     );
-    check("go to kibo @ once", "error: invalid character '@' at column 12");
+    check("go to kibo $ once", "error: invalid character '$' at column 12");
     check(
         "the kibo capsule is in the harmony capsule",
         "error: \"the kibo capsule\" at column 1: expected an object",
@@ -662,14 +662,23 @@ fn stop_words_come_from_the_lexicon() {
         "cancel that",
         "never mind",
         "scratch that",
+        // Several, and a call sign or closing word around them.
+        "please cancel",
+        "stop stop stop",
+        "wait wait stop!!",
+        "nvm cancel that",
+        "Astrobee, disregard last command, over.",
+        "Astrobee hold position, all stop",
     ] {
         assert!(g.is_stop(s) && specrepair::dialogue::is_stop(s), "{s}");
     }
     for s in [
         "stop avoiding kibo",
         "go to kibo",
-        "please cancel",
-        "stop stop",
+        "stop by the lab",
+        "astrobee, over",
+        "hold position",
+        "please",
         "",
         "stopping",
     ] {
@@ -766,6 +775,8 @@ fn operator_corpus() {
     // Lines understood only without a few words, which the robot proposes for a yes
     // (`language::guess`): "guess READING".
     let mut guessed_n = 0;
+    // Replies to a question understood by their answer first ("answer-first FORM").
+    let mut answered_n = 0;
     let mut blessed = String::new();
     let suggests = |e: &str| e.contains("did you mean") || e.contains("(it knows ") || e.contains(": expected ");
     let (mut slowest, mut spent) = (std::time::Duration::ZERO, std::time::Duration::ZERO);
@@ -797,8 +808,24 @@ fn operator_corpus() {
         let error = got.strip_prefix("error: ");
         // The dialogue proposes a guess where there is one, else the error's suggestion.
         let guess = error.and_then(|_| specrepair::language::guess(&grammar, &world, utterance));
+        // A reply to the robot's question that starts with its answer (`answer_first`).
+        let answered = error.and_then(|_| specrepair::language::answer_first(&grammar, &world, utterance));
+        let answered = answered.map(|a| {
+            let syms = a.symbols.iter().map(show).collect::<Vec<_>>().join(" | ");
+            let unused: Vec<String> = a.unused.iter().map(|u| format!("{u:?}")).collect();
+            format!("answer-first {syms}; not used: {}", unused.join(", "))
+        });
+        if let Some(form) = expected.strip_prefix("answer-first ") {
+            answered_n += 1;
+            if answered.as_deref().and_then(|a| a.strip_prefix("answer-first ")) != Some(form) {
+                wrong.push(format!("{utterance:?}: expected {expected:?}, got {answered:?}"));
+            }
+            blessed.push_str(&format!("{utterance}\t{expected}\n"));
+            continue;
+        }
         if let Some(e) = error
             && guess.is_none()
+            && answered.is_none()
             && !suggests(e)
         {
             wrong.push(format!("{utterance:?}: the error proposes nothing: {e:?}"));
@@ -828,6 +855,7 @@ fn operator_corpus() {
             "{utterance}\t{}\n",
             match (error, &bless_guess) {
                 (None, _) if expected == "error" => got.as_str(),
+                (Some(_), _) if expected == "error" && answered.is_some() => answered.as_deref().unwrap_or_default(),
                 (Some(_), Some(g)) if expected == "error" => g.as_str(),
                 _ => expected,
             }
@@ -840,15 +868,16 @@ fn operator_corpus() {
         std::fs::write(path, blessed).expect("bless");
         return;
     }
-    let gaps = total - understood_n - rejected_n - guessed_n;
+    let gaps = total - understood_n - rejected_n - guessed_n - answered_n;
     let mean = spent / total as u32;
     eprintln!(
         "operator corpus: {total} lines, {understood_n} understood, {rejected_n} rejected as they should be \
-         (with a suggestion), {guessed_n} understood without a few words (the robot asks), {gaps} \
-         not understood yet; {} as meant ({:.1}%); understanding took \
-         {mean:?} a line on average, {slowest:?} at most (best of 3 runs each)",
-        understood_n + rejected_n,
-        100.0 * (understood_n + rejected_n) as f64 / total as f64
+         (with a suggestion), {answered_n} replies understood by the answer they start with, \
+         {guessed_n} understood without a few words (the robot asks), {gaps} not understood yet; \
+         {} as meant ({:.1}%); understanding took {mean:?} a line on average, {slowest:?} at \
+         most (best of 3 runs each)",
+        understood_n + rejected_n + answered_n,
+        100.0 * (understood_n + rejected_n + answered_n) as f64 / total as f64
     );
     // Optimised builds only: understanding stays under a millisecond a line on average.
     if !cfg!(debug_assertions) {
@@ -856,7 +885,7 @@ fn operator_corpus() {
     }
     assert!(wrong.is_empty(), "{}", wrong.join("\n"));
     assert!(
-        (understood_n + rejected_n) * 10 >= total * 9,
+        (understood_n + rejected_n + answered_n) * 10 >= total * 9,
         "fewer than 90% of the corpus handled as meant"
     );
 }

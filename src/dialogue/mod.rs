@@ -535,6 +535,22 @@ impl Dialogue {
                 }
                 _ => self.symbols(syms, emit),
             },
+            // An answer first, with more after it: the answer, and what is understood of the
+            // rest; the person hears what was not used.
+            Err(_) if let Some(a) = self.answer_first(line, confirming.is_some()) => {
+                if !a.unused.is_empty() {
+                    let answer = match a.symbols.first() {
+                        Some(Symbol::Answer(yes)) => Some(*yes),
+                        _ => None,
+                    };
+                    let took = self.say(&Sentence::TookAnswer {
+                        answer,
+                        unused: &a.unused,
+                    });
+                    emit(Reply::new(Kind::Info, took).then_more());
+                }
+                self.symbols(a.symbols, emit)
+            }
             // Understood without a few of its words: ask whether that was meant.
             Err(e) => match language::guess(&self.grammar, &self.world, line) {
                 Some(g) => {
@@ -548,6 +564,15 @@ impl Dialogue {
                 None => emit(Reply::new(Kind::Error, e.to_string())),
             },
         }
+    }
+
+    /// [`language::answer_first`] while the robot waits for an answer to its own question
+    /// (not to a "did you mean", which a bare yes or no answers).
+    fn answer_first(&self, line: &str, confirming: bool) -> Option<language::Answered> {
+        if self.pending.is_none() || confirming {
+            return None;
+        }
+        language::answer_first(&self.grammar, &self.world, line)
     }
 
     /// Several sentences: one turn, each sentence's replies in order. Where a command waits for

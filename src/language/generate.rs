@@ -451,6 +451,19 @@ pub enum Sentence<'a> {
     },
     /// The person said no to [`Sentence::DidYouMean`].
     SayAgain,
+    /// An answer said first, with words after it that were not understood (see
+    /// [`super::answer_first`]).
+    TookAnswer {
+        /// The answer: yes, no, or (none) "i don't know".
+        answer: Option<bool>,
+        /// The parts not understood, as typed.
+        unused: &'a [String],
+    },
+}
+
+/// Each of `words` in double quotes.
+fn quoted(words: &[String]) -> Vec<String> {
+    words.iter().map(|w| format!("\"{w}\"")).collect()
 }
 
 /// `a, b and c` with the templates' separators.
@@ -652,10 +665,21 @@ pub fn say(grammar: &Grammar, world: &World, sentence: &Sentence) -> String {
                 .replace("{statement}", &list(&said, r))
         }
         Sentence::DidYouMean { unused, reading } => {
-            let quoted: Vec<String> = unused.iter().map(|w| format!("\"{w}\"")).collect();
-            r.did_you_mean
-                .replace("{unused}", &list(&quoted, r))
+            let template = if unused.is_empty() { &r.did_you_mean_plain } else { &r.did_you_mean };
+            template
+                .replace("{unused}", &list(&quoted(unused), r))
                 .replace("{statement}", reading)
+        }
+        Sentence::TookAnswer { answer, unused } => {
+            let a = &grammar.templates.answer;
+            let words = match answer {
+                Some(true) => &a.yes,
+                Some(false) => &a.no,
+                None => &a.unsure,
+            };
+            r.took_answer
+                .replace("{answer}", words.first().map(String::as_str).unwrap_or_default())
+                .replace("{unused}", &list(&quoted(unused), r))
         }
         Sentence::SayAgain => r.say_again.clone(),
         Sentence::KeptObservation(f) => r.kept_observation.replace(

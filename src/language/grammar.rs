@@ -204,7 +204,9 @@ pub(crate) struct Replies {
     pub nothing_about: String,
     pub kept_observation: String,
     pub did_you_mean: String,
+    pub did_you_mean_plain: String,
     pub say_again: String,
+    pub took_answer: String,
 }
 
 #[derive(Debug, Clone, Deserialize)]
@@ -235,8 +237,18 @@ pub struct Grammar {
     pub(crate) region_words: Vec<(String, Vec<Vec<String>>)>,
     pub(crate) object_words: Vec<(String, Vec<Vec<String>>)>,
     pub(crate) templates: Templates,
-    /// The stop phrases (class `stop`), split as [`Grammar::is_stop`] compares them.
-    pub(crate) stop_phrases: Vec<Vec<String>>,
+    /// The stop phrases (class `stop`) and the words said around them (class `stopfill`),
+    /// split as [`Grammar::is_stop`] compares them.
+    pub(crate) stop_phrases: StopPhrases,
+}
+
+/// What [`Grammar::is_stop`] compares a line with.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct StopPhrases {
+    /// Class `stop`: "stop", "cancel that", "all stop".
+    stop: Vec<Vec<String>>,
+    /// Class `stopfill`: a call sign or closing word around them ("astrobee", "over").
+    fill: Vec<Vec<String>>,
 }
 
 /// Classes grounding reads; a lexicon must declare them.
@@ -514,25 +526,34 @@ impl Grammar {
         self.lexicon.object.get(id).map(|e| e.words.as_slice()).unwrap_or(&[])
     }
 
-    /// Whether `line` is, whole, one of the lexicon's stop phrases (class `stop`: "stop",
-    /// "halt!", "stop now", …), case and punctuation aside, or several of them ("cancel that,
-    /// stop moving"). No parse: cheap enough for every line read while the robot flies.
+    /// Whether `line` is, whole, the lexicon's stop phrases (class `stop`: "stop", "halt!",
+    /// "stop now", …), case and punctuation aside: one, or several ("cancel that, stop moving",
+    /// "stop stop stop"), with words of class `stopfill` around them ("Astrobee, all stop,
+    /// over"). No parse: cheap enough for every line read while the robot flies.
     pub fn is_stop(&self, line: &str) -> bool {
         stops(&self.stop_phrases, line)
     }
 }
 
-/// Whether the line is one stop phrase, or stop phrases separated by `,`, `;`, `.` or `!`.
-fn stops(phrases: &[Vec<String>], line: &str) -> bool {
-    if phrases.contains(&stop_words(line)) {
-        return true;
+/// Whether the line's words are stop phrases (at least one) and filling words, one after
+/// another, and nothing else.
+fn stops(phrases: &StopPhrases, line: &str) -> bool {
+    let words = stop_words(line);
+    // reach[i]: whether the first i words are phrases; said[i]: and one of them a stop.
+    let n = words.len();
+    let mut reach = vec![None; n + 1];
+    reach[0] = Some(false);
+    for i in 0..n {
+        let Some(said) = reach[i] else { continue };
+        let fits = |p: &Vec<String>| words.get(i..i + p.len()).is_some_and(|w| w == p.as_slice());
+        for (p, is_stop) in phrases.stop.iter().map(|p| (p, true)).chain(phrases.fill.iter().map(|p| (p, false))) {
+            if !p.is_empty() && fits(p) {
+                let to = &mut reach[i + p.len()];
+                *to = Some(to.unwrap_or(false) || said || is_stop);
+            }
+        }
     }
-    let parts: Vec<Vec<String>> = line
-        .split([',', ';', '.', '!'])
-        .map(stop_words)
-        .filter(|w| !w.is_empty())
-        .collect();
-    parts.len() > 1 && parts.iter().all(|p| phrases.contains(p))
+    reach[n] == Some(true)
 }
 
 /// The words of a line as [`Grammar::is_stop`] compares them: lowercased, split at every
@@ -547,7 +568,7 @@ fn stop_words(line: &str) -> Vec<String> {
 /// [`Grammar::is_stop`] of the shipped grammar (`grammar/lexicon.toml`, compiled in), without
 /// building the rest of it: the lexicon's stop phrases are read once, on first use.
 pub fn is_stop_builtin(line: &str) -> bool {
-    static PHRASES: std::sync::OnceLock<Vec<Vec<String>>> = std::sync::OnceLock::new();
+    static PHRASES: std::sync::OnceLock<StopPhrases> = std::sync::OnceLock::new();
     let phrases = PHRASES.get_or_init(|| {
         toml::from_str::<Lexicon>(include_str!("../../grammar/lexicon.toml"))
             .map(|l| stop_phrases(&l))
@@ -556,17 +577,18 @@ pub fn is_stop_builtin(line: &str) -> bool {
     stops(phrases, line)
 }
 
-/// The lexicon's stop phrases (class `stop`), each split as [`stop_words`] splits a line.
-fn stop_phrases(lexicon: &Lexicon) -> Vec<Vec<String>> {
-    lexicon
-        .class
-        .get("stop")
-        .map(|c| {
-            c.words
-                .iter()
-                .map(|w| stop_words(w))
-                .filter(|w| !w.is_empty())
-                .collect()
-        })
-        .unwrap_or_default()
+/// The lexicon's stop phrases (class `stop`) and filling words (class `stopfill`), each split
+/// as [`stop_words`] splits a line.
+fn stop_phrases(lexicon: &Lexicon) -> StopPhrases {
+    let class = |name: &str| -> Vec<Vec<String>> {
+        lexicon
+            .class
+            .get(name)
+            .map(|c| c.words.iter().map(|w| stop_words(w)).filter(|w| !w.is_empty()).collect())
+            .unwrap_or_default()
+    };
+    StopPhrases {
+        stop: class("stop"),
+        fill: class("stopfill"),
+    }
 }

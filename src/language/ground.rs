@@ -250,9 +250,17 @@ impl Grounder<'_> {
         for c in motion {
             match (merged.last().and_then(goals), goals(&c)) {
                 (Some(mut before), Some(after)) => {
-                    before.extend(after);
+                    // "RTB - head back to the dock": the same goal twice is one.
+                    for t in after {
+                        if before.last() != Some(&t) {
+                            before.push(t);
+                        }
+                    }
                     merged.pop();
-                    merged.push(Command::Visit(before));
+                    merged.push(match <[Target; 1]>::try_from(before) {
+                        Ok([one]) => Command::GoTo(one),
+                        Err(before) => Command::Visit(before),
+                    });
                 }
                 _ => merged.push(c),
             }
@@ -571,20 +579,11 @@ impl Grounder<'_> {
     /// The command of a verb phrase; several where one order names several regions ("avoid A
     /// and B") and the sentence may stand for several symbols.
     fn command(&self, vp: &ParseTree) -> Result<Vec<Command>, LanguageError> {
-        let verb = find_word(vp, VERBS).ok_or_else(|| self.ungroundable(vp, "a command verb"))?;
-        if find_word(vp, &["home"]).is_some() {
-            let home = self.world.home().ok_or_else(|| {
-                self.ungroundable(
-                    vp,
-                    "a world with a home (this one names none: a world file's `home` says where it is)",
-                )
-            })?;
-            let target = match self.world.object(home) {
-                Some(_) => Target::Object(home.to_string()),
-                None => Target::Region(home.to_string()),
-            };
-            return Ok(vec![Command::GoTo(target)]);
+        // "go home", "rtb": the world's home ("A and then back home" is a sequence's goal).
+        if vp.children().iter().any(|k| k.word().is_some_and(|w| w.class == "home")) {
+            return Ok(vec![Command::GoTo(self.home(vp)?)]);
         }
+        let verb = find_word(vp, VERBS).ok_or_else(|| self.ungroundable(vp, "a command verb"))?;
         // "forget the conditions", "forget the condition about A".
         // "cancel the standing order about A": A may be entered again.
         if verb.class == "forget" && find_word(vp, &["order"]).is_some() {
@@ -746,6 +745,20 @@ impl Grounder<'_> {
         self.vocab.nearest_name_in_world(&words.join(" "))
     }
 
+    /// The world's home (its `home`: an object or a region), for `tree` ("go home").
+    fn home(&self, tree: &ParseTree) -> Result<Target, LanguageError> {
+        let home = self.world.home().ok_or_else(|| {
+            self.ungroundable(
+                tree,
+                "a world with a home (this one names none: a world file's `home` says where it is)",
+            )
+        })?;
+        Ok(match self.world.object(home) {
+            Some(_) => Target::Object(home.to_string()),
+            None => Target::Region(home.to_string()),
+        })
+    }
+
     /// A base noun phrase: determiner, region or object name, head noun.
     fn base(&self, np: &ParseTree) -> Result<Target, LanguageError> {
         let not_known = || LanguageError::NotInWorld {
@@ -767,6 +780,9 @@ impl Grounder<'_> {
                 Some(_) => Ok(Target::Object(id.to_string())),
                 None => Err(not_known()),
             };
+        }
+        if find_word(np, &["home"]).is_some() {
+            return self.home(np);
         }
         // "come back here": where the robot is when it is told.
         if find_word(np, &["herenp", "comeback"]).is_some() {

@@ -42,20 +42,37 @@ pub fn understand(grammar: &Grammar, world: &World, input: &str) -> Result<Symbo
 /// its error if it is not understood either (its columns are the line's).
 pub fn understand_all(grammar: &Grammar, world: &World, input: &str) -> Result<Vec<Symbol>, LanguageError> {
     let vocab = parse::Vocabulary::new(grammar, world);
+    understand_line(grammar, &vocab, world, input)
+}
+
+/// [`understand_all`] with a vocabulary already built.
+fn understand_line(
+    grammar: &Grammar,
+    vocab: &parse::Vocabulary,
+    world: &World,
+    input: &str,
+) -> Result<Vec<Symbol>, LanguageError> {
     // Sentences the person marked are kept apart where each is understood on its own; a
     // line whose parts are not (a name with inner periods, "u.s. lab") is one sentence.
     let parts = sentences(input);
     if parts.len() > 1 {
-        let mut all = Vec::new();
+        let mut all: Vec<Symbol> = Vec::new();
         for p in &parts {
-            match understand_all_with(grammar, &vocab, world, p) {
-                Ok(syms) => all.extend(syms),
-                Err(_) => return understand_all_with(grammar, &vocab, world, input),
+            match understand_all_with(grammar, vocab, world, p) {
+                // "help?? what cmds u take": the same twice in a row is said once.
+                Ok(syms) => {
+                    for s in syms {
+                        if all.last() != Some(&s) {
+                            all.push(s);
+                        }
+                    }
+                }
+                Err(_) => return understand_all_with(grammar, vocab, world, input),
             }
         }
         return Ok(all);
     }
-    understand_all_with(grammar, &vocab, world, input)
+    understand_all_with(grammar, vocab, world, input)
 }
 
 /// A reading of a line that is not understood as typed: the line without a few words that
@@ -93,18 +110,25 @@ const KEPT_CLASSES: &[&str] = &[
     "cond",
     "allowedadj",
 ];
-/// Classes none of whose words a guess leaves out ("not", "n't", "never", "no hatch").
+/// More classes whose one-word phrases a guess never leaves out ("not", "n't", "never").
 const KEPT_WORDS: &[&str] = &["neg", "never", "nohatch"];
+
+/// Classes of the words that give an order its sense ("always", "avoid", "not"): a word the
+/// lexicon lacks right before one may turn it around ("unset always avoid columbus").
+const ORDER_WORDS: &[&str] = &["always", "never", "neg", "avoid", "avoiding", "unavoid", "permit", "forget"];
 
 /// For a line [`understand_all`] refuses: the reading with the fewest words left out (at most
 /// three, never a name, a negation or an order's polarity: see `KEPT_CLASSES`) that is
-/// understood, if any. Readings are tried fewest words first, then leftmost; at most
-/// `GUESS_TRIES` of them, so a guess costs at most a few tens of milliseconds. None for a line
-/// that is understood, or that names what the world lacks ("go to zvezda", "go to tranquilty":
-/// that error names the world's regions, or the one meant).
+/// understood, if any. A word the lexicon lacks but that is one or two letters from one of its
+/// words ("conected") is read as that word first. A word the lexicon lacks right before a
+/// polarity word ("unset always avoid columbus") is never left out: it may turn the order
+/// around. Readings are tried fewest words first, then leftmost; at most `GUESS_TRIES` of
+/// them, so a guess costs at most a few tens of milliseconds. None for a line that is
+/// understood, or that names what the world lacks ("go to zvezda", "go to tranquilty": that
+/// error names the world's regions, or the one meant).
 pub fn guess(grammar: &Grammar, world: &World, input: &str) -> Option<Guess> {
     let vocab = parse::Vocabulary::new(grammar, world);
-    match understand_all_with(grammar, &vocab, world, input) {
+    match understand_line(grammar, &vocab, world, input) {
         Ok(_) | Err(LanguageError::NotInWorld { .. }) => return None,
         Err(_) => {}
     }
@@ -112,20 +136,33 @@ pub fn guess(grammar: &Grammar, world: &World, input: &str) -> Option<Guess> {
     if tokens.len() < 2 || tokens.len() > GUESS_MAX_WORDS {
         return None;
     }
-    let kept = |t: &Token| {
-        vocab.is_name_word(&t.text)
-            || KEPT_CLASSES.iter().any(|c| vocab.in_class(c, &t.text))
-            || KEPT_WORDS.iter().any(|c| vocab.in_any_phrase(c, &t.text))
-    };
-    // A word as typed (tokens are lowercased).
+    // A word of one of those classes on its own ("always", "avoid", "not"; "you" of "you must
+    // never" is not one).
+    let polar = |w: &str| KEPT_CLASSES.iter().chain(KEPT_WORDS).any(|c| vocab.in_class(c, w));
+    let kept = |w: &str| vocab.is_name_word(w) || polar(w);
+    // A word as typed (tokens are lowercased), or the lexicon's word it is a typo of.
     let typed = |i: usize| {
         input
             .get(tokens[i].span.start..tokens[i].span.end)
             .unwrap_or(&tokens[i].text)
     };
-    let droppable: Vec<usize> = (0..tokens.len()).filter(|&i| !kept(&tokens[i])).collect();
+    let read: Vec<String> = (0..tokens.len())
+        .map(|i| match vocab.is_known(&tokens[i].text) {
+            true => typed(i).to_string(),
+            false => vocab.nearest(&tokens[i].text).unwrap_or_else(|| typed(i).to_string()),
+        })
+        .collect();
+    let corrected = (0..tokens.len()).any(|i| read[i] != typed(i));
+    let order = |w: &str| ORDER_WORDS.iter().any(|c| vocab.in_class(c, w));
+    let unknown_before_kept = |i: usize| {
+        !vocab.is_known(&tokens[i].text) && read.get(i + 1).is_some_and(|n| order(&n.to_lowercase()))
+    };
+    let droppable: Vec<usize> = (0..tokens.len())
+        .filter(|&i| !kept(&read[i].to_lowercase()) && !unknown_before_kept(i))
+        .collect();
     let mut tries = 0;
-    for k in 1..=GUESS_DROPS.min(droppable.len()) {
+    let first = if corrected { 0 } else { 1 };
+    'words: for k in first..=GUESS_DROPS.min(droppable.len()) {
         for drop in combinations(droppable.len(), k) {
             let left_out: Vec<usize> = drop.iter().map(|&d| droppable[d]).collect();
             if left_out.len() == tokens.len() {
@@ -133,11 +170,14 @@ pub fn guess(grammar: &Grammar, world: &World, input: &str) -> Option<Guess> {
             }
             tries += 1;
             if tries > GUESS_TRIES {
-                return None;
+                break 'words;
             }
-            let reading: Vec<&str> = (0..tokens.len()).filter(|i| !left_out.contains(i)).map(typed).collect();
+            let reading: Vec<&str> = (0..tokens.len())
+                .filter(|i| !left_out.contains(i))
+                .map(|i| read[i].as_str())
+                .collect();
             let reading = reading.join(" ");
-            if let Ok(symbols) = understand_all_with(grammar, &vocab, world, &reading) {
+            if let Ok(symbols) = understand_line(grammar, &vocab, world, &reading) {
                 let unused = left_out.iter().map(|&i| typed(i).to_string()).collect();
                 return Some(Guess {
                     symbols,
@@ -147,6 +187,128 @@ pub fn guess(grammar: &Grammar, world: &World, input: &str) -> Option<Guess> {
             }
         }
     }
+    // Whole parts between commas (or other marks) left out: an explanation after the order
+    // ("don't ever go in columbus, people are sleeping in there"), a closing word.
+    let clauses = clauses(input, &tokens);
+    if !(2..=GUESS_MAX_CLAUSES).contains(&clauses.len()) {
+        return None;
+    }
+    let may_leave = |c: &std::ops::Range<usize>| c.clone().all(|i| droppable.contains(&i));
+    let mut subsets: Vec<Vec<usize>> = (1..(1usize << clauses.len()) - 1)
+        .map(|bits| (0..clauses.len()).filter(|c| bits & (1 << c) != 0).collect::<Vec<_>>())
+        .filter(|out| out.iter().all(|&c| may_leave(&clauses[c])))
+        .collect();
+    subsets.sort_by_key(|out| out.iter().map(|&c| clauses[c].len()).sum::<usize>());
+    for out in subsets {
+        let left = |i: &usize| out.iter().any(|&c| clauses[c].contains(i));
+        let reading: Vec<&str> = (0..tokens.len())
+            .filter(|i| !left(i))
+            .map(|i| read[i].as_str())
+            .collect();
+        let reading = reading.join(" ");
+        if let Ok(symbols) = understand_line(grammar, &vocab, world, &reading) {
+            let unused = out
+                .iter()
+                .map(|&c| clauses[c].clone().map(typed).collect::<Vec<_>>().join(" "))
+                .collect();
+            return Some(Guess {
+                symbols,
+                unused,
+                reading,
+            });
+        }
+    }
+    None
+}
+
+/// Most parts between commas a guess looks at (it tries each way of leaving some out).
+const GUESS_MAX_CLAUSES: usize = 6;
+
+/// The line's parts between marks (`,` `;` `:` `.` `!` `?`, a dash between spaces), as ranges
+/// of token indices.
+fn clauses(input: &str, tokens: &[Token]) -> Vec<std::ops::Range<usize>> {
+    let mut out = Vec::new();
+    let mut start = 0;
+    for i in 1..=tokens.len() {
+        let between = match tokens.get(i) {
+            Some(t) => input.get(tokens[i - 1].span.end..t.span.start).unwrap_or_default(),
+            None => "",
+        };
+        let dash = between.contains('-') && between.contains(char::is_whitespace);
+        if i == tokens.len() || dash || between.contains([',', ';', ':', '.', '!', '?']) {
+            out.push(start..i);
+            start = i;
+        }
+    }
+    out
+}
+
+/// A reply to a yes/no question that starts with its answer and goes on with more than the
+/// grammar reads ("affirm, node 2 and lab share the forward hatch", "nope kibo only hooks up
+/// to node 2"). See [`answer_first`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct Answered {
+    /// The answer ([`Symbol::Answer`] or [`Symbol::Unsure`]), then what the understood parts
+    /// after it say.
+    pub symbols: Vec<Symbol>,
+    /// The parts after the answer that were not understood, as typed.
+    pub unused: Vec<String>,
+}
+
+/// Classes whose phrases start a command or a statement: an answer word that is one of them
+/// ("ok", "right", "skip") is not taken as the answer when more follows.
+const STARTERS: &[&str] = &[
+    "preface", "please", "modal", "avoid", "goto", "enter", "visit", "patrol", "stay", "permit", "allowedadj",
+    "carry", "unavoid", "forget", "stop",
+];
+
+/// Most words an answer said first may have ("that's affirmative", "i'm not entirely sure").
+const ANSWER_MAX_WORDS: usize = 8;
+
+/// For a line [`understand_all`] refuses, said while the robot waits for a yes or no: its
+/// longest first words (at most `ANSWER_MAX_WORDS`) that are understood as an answer, and of
+/// the rest, each sentence understood on its own (facts: "negative. JEM only mates to Node
+/// 2." keeps both if the second is understood) or, if not, kept as unused. None if the line is
+/// understood, or does not start with an answer. The dialogue calls it only while a question
+/// is open: without one, "yes …" answers nothing.
+pub fn answer_first(grammar: &Grammar, world: &World, input: &str) -> Option<Answered> {
+    let vocab = parse::Vocabulary::new(grammar, world);
+    if understand_line(grammar, &vocab, world, input).is_ok() {
+        return None;
+    }
+    let tokens = tokenize(input).ok()?;
+    for k in (1..=tokens.len().min(ANSWER_MAX_WORDS)).rev() {
+        let end = tokens[k - 1].span.end;
+        let Some(Ok(mut symbols)) = input.get(..end).map(|head| understand_line(grammar, &vocab, world, head)) else {
+            continue;
+        };
+        if !matches!(symbols.first(), Some(Symbol::Answer(_) | Symbol::Unsure)) {
+            continue;
+        }
+        // "ok go home", "skip node 1": a word that is an answer and something else starts
+        // something else.
+        let words: Vec<String> = tokens[..k].iter().map(|t| t.text.clone()).collect();
+        if vocab.in_one_of(&words, STARTERS) {
+            continue;
+        }
+        let mut unused = Vec::new();
+        let rest = input.get(end..).unwrap_or_default().trim_start_matches(|c: char| c.is_whitespace() || c.is_ascii_punctuation());
+        // A second answer ("i'm not sure, so i'd rather not guess") would answer the next
+        // question.
+        let not_answers = |more: Vec<Symbol>| more.into_iter().filter(|s| !matches!(s, Symbol::Answer(_) | Symbol::Unsure));
+        match understand_line(grammar, &vocab, world, rest) {
+            Ok(more) => symbols.extend(not_answers(more)),
+            Err(_) => {
+                for part in sentences(rest) {
+                    match understand_line(grammar, &vocab, world, &part) {
+                        Ok(more) => symbols.extend(not_answers(more)),
+                        Err(_) => unused.push(part.trim_end_matches(|c: char| c.is_ascii_punctuation()).to_string()),
+                    }
+                }
+            }
+        }
+        return Some(Answered { symbols, unused });
+    }
     None
 }
 
@@ -154,7 +316,10 @@ pub fn guess(grammar: &Grammar, world: &World, input: &str) -> Option<Guess> {
 fn combinations(n: usize, k: usize) -> Vec<Vec<usize>> {
     let mut out = Vec::new();
     let mut cur: Vec<usize> = (0..k).collect();
-    if k == 0 || k > n {
+    if k == 0 {
+        return vec![Vec::new()];
+    }
+    if k > n {
         return out;
     }
     loop {

@@ -276,14 +276,17 @@ impl<'g> Vocabulary<'g> {
         self.phrases(class).any(|(p, _)| p.len() == 1 && p[0] == word)
     }
 
+    /// Whether `phrase` (lowercased words) is a phrase of one of `classes` ("ok" is a yes, a
+    /// preface and a please).
+    pub(crate) fn in_one_of(&self, phrase: &[String], classes: &[&str]) -> bool {
+        classes
+            .iter()
+            .any(|c| self.classes.get(*c).is_some_and(|ps| ps.iter().any(|p| p == phrase)))
+    }
+
     /// Whether `word` is a word of a region's or object's name.
     pub(crate) fn is_name_word(&self, word: &str) -> bool {
         self.names_known.contains(word)
-    }
-
-    /// Whether `word` is a word of some phrase of the class.
-    pub(crate) fn in_any_phrase(&self, class: &str, word: &str) -> bool {
-        self.phrases(class).any(|(p, _)| p.iter().any(|w| w == word))
     }
 
     pub(crate) fn is_known(&self, word: &str) -> bool {

@@ -55,6 +55,15 @@ fn is_separator(c: char) -> bool {
                 | '\u{2019}'
                 | '\u{201c}'
                 | '\u{201d}'
+                | '<'
+                | '>'
+                | '='
+                | '@'
+                | '+'
+                | '*'
+                | '|'
+                | '~'
+                | '^'
         )
 }
 
@@ -161,16 +170,21 @@ pub fn tokenize(input: &str) -> Result<Vec<Token>, LanguageError> {
 
 /// Split a lexicon phrase into words the way [`tokenize`] splits input (errors become no words).
 pub fn phrase_words(phrase: &str) -> Vec<String> {
-    // A split-off suffix on its own ("'s", as tokenize splits "it's").
-    if let Some(rest) = phrase.strip_prefix('\'')
-        && !rest.is_empty()
-        && rest.chars().all(char::is_alphanumeric)
-    {
-        return vec![phrase.to_lowercase()];
+    // A split-off suffix on its own ("'s", as tokenize splits "it's"), also inside a phrase
+    // ("'s been stowed in").
+    let suffix = |w: &str| w.strip_prefix('\'').is_some_and(|r| !r.is_empty() && r.chars().all(char::is_alphanumeric));
+    let mut out = Vec::new();
+    for w in phrase.split_whitespace() {
+        if suffix(w) {
+            out.push(w.to_lowercase());
+        } else {
+            match tokenize(w) {
+                Ok(ts) => out.extend(ts.into_iter().map(|t| t.text)),
+                Err(_) => return Vec::new(),
+            }
+        }
     }
-    tokenize(phrase)
-        .map(|t| t.into_iter().map(|t| t.text).collect())
-        .unwrap_or_default()
+    out
 }
 
 #[cfg(test)]
@@ -203,8 +217,8 @@ mod tests {
     #[test]
     fn bad_characters_and_long_input() {
         assert_eq!(
-            tokenize("go @"),
-            Err(LanguageError::InvalidCharacter { ch: '@', column: 4 })
+            tokenize("go $"),
+            Err(LanguageError::InvalidCharacter { ch: '$', column: 4 })
         );
         assert!(matches!(
             tokenize(&"a ".repeat(MAX_WORDS + 1)),
