@@ -445,6 +445,25 @@ fn iss_dialogues() {
                 "Astrobee, proceed to Zvezda, over.",
             ],
         ),
+        // A reply that starts with its answer and goes on with more than the grammar reads is
+        // that answer, and the robot says what it could not use; a word that starts a command
+        // ("ok") is not taken as yes. A typo of a grammar word is proposed corrected; a stop
+        // phrase may come with a call sign and "over".
+        (
+            "iss_answer_first",
+            "kibo",
+            &[
+                "the kibo capsule is connected to the harmony capsule",
+                "go to the destiny capsule",
+                "affirm, Node 2 and Lab share the forward hatch",
+                "go to the columbus capsule",
+                "idk ask someone else lol",
+                "ok go to the kibo capsule",
+                "is kibo conected to columbus",
+                "yes",
+                "Astrobee, disregard last command, over.",
+            ],
+        ),
     ];
     for (name, start, lines) in cases {
         let (t, _) = talk("iss", start, lines);

@@ -938,3 +938,46 @@ fn guesses_keep_names_and_polarity() {
     let got = guess("kibo is not blah connected to harmony").expect("a guess");
     assert!(got.reading.contains("not"), "{got:?}");
 }
+
+/// A reply taken by the answer it starts with: never where the first word starts something
+/// else ("ok", "right", "skip"), never for a line that is understood, and never a second
+/// answer (it would answer the next question).
+#[test]
+fn answers_first_only_where_the_answer_is_plain() {
+    let g = Grammar::builtin();
+    let w = World::iss();
+    let first = |s: &str| specrepair::language::answer_first(&g, &w, s);
+    for line in [
+        "ok go home little guy",
+        "ok lift the keep-out on node 1, you're clear to transit it",
+        "skip node1 this time, just get to the cupola blah",
+        "right, go to kibo blah",
+        "yes",
+        "no, kibo is not connected to harmony",
+        "go to kibo",
+        "blah yes",
+    ] {
+        assert_eq!(first(line), None, "{line:?}");
+    }
+    for (line, answer, unused) in [
+        (
+            "nope kibo only hooks up to node two blah",
+            Symbol::Answer(false),
+            &["kibo only hooks up to node two blah"][..],
+        ),
+        (
+            "affirm, cupola's on the node 3 nadir port, over",
+            Symbol::Answer(true),
+            &["cupola's on the node 3 nadir port, over"],
+        ),
+        (
+            "Honestly, I'm not entirely certain, so I'd rather not guess.",
+            Symbol::Unsure,
+            &[],
+        ),
+    ] {
+        let got = first(line).unwrap_or_else(|| panic!("{line:?}: no answer"));
+        assert_eq!(got.symbols, vec![answer], "{line:?}");
+        assert_eq!(got.unused, unused, "{line:?}");
+    }
+}

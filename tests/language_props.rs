@@ -116,7 +116,8 @@ proptest! {
     }
 
     /// Sentences joined by ". " or "; then " mean each sentence in turn (answers aside: "no.
-    /// A is not connected to B" is one answer that restates its fact).
+    /// A is not connected to B" is one answer that restates its fact), the same sentence twice
+    /// in a row once.
     #[test]
     fn joined_sentences_mean_each_in_turn(
         syms in prop::collection::vec(symbol().prop_filter("not an answer", |s| !matches!(s, Symbol::Answer(_) | Symbol::Unsure)), 1..4),
@@ -126,7 +127,9 @@ proptest! {
         let w = world();
         let said: Vec<String> = syms.iter().map(|s| generate(&g, &w, s).expect("generates")).collect();
         let line = said.join(if semi { "; then " } else { ". " });
-        prop_assert_eq!(understand_all(&g, &w, &line), Ok(syms.clone()), "{}", line);
+        let mut once = syms.clone();
+        once.dedup();
+        prop_assert_eq!(understand_all(&g, &w, &line), Ok(once), "{}", line);
     }
 
     #[test]

@@ -665,7 +665,11 @@ pub fn say(grammar: &Grammar, world: &World, sentence: &Sentence) -> String {
                 .replace("{statement}", &list(&said, r))
         }
         Sentence::DidYouMean { unused, reading } => {
-            let template = if unused.is_empty() { &r.did_you_mean_plain } else { &r.did_you_mean };
+            let template = if unused.is_empty() {
+                &r.did_you_mean_plain
+            } else {
+                &r.did_you_mean
+            };
             template
                 .replace("{unused}", &list(&quoted(unused), r))
                 .replace("{statement}", reading)

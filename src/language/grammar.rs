@@ -546,7 +546,12 @@ fn stops(phrases: &StopPhrases, line: &str) -> bool {
     for i in 0..n {
         let Some(said) = reach[i] else { continue };
         let fits = |p: &Vec<String>| words.get(i..i + p.len()).is_some_and(|w| w == p.as_slice());
-        for (p, is_stop) in phrases.stop.iter().map(|p| (p, true)).chain(phrases.fill.iter().map(|p| (p, false))) {
+        for (p, is_stop) in phrases
+            .stop
+            .iter()
+            .map(|p| (p, true))
+            .chain(phrases.fill.iter().map(|p| (p, false)))
+        {
             if !p.is_empty() && fits(p) {
                 let to = &mut reach[i + p.len()];
                 *to = Some(to.unwrap_or(false) || said || is_stop);
@@ -584,7 +589,13 @@ fn stop_phrases(lexicon: &Lexicon) -> StopPhrases {
         lexicon
             .class
             .get(name)
-            .map(|c| c.words.iter().map(|w| stop_words(w)).filter(|w| !w.is_empty()).collect())
+            .map(|c| {
+                c.words
+                    .iter()
+                    .map(|w| stop_words(w))
+                    .filter(|w| !w.is_empty())
+                    .collect()
+            })
             .unwrap_or_default()
     };
     StopPhrases {

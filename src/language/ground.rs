@@ -580,7 +580,11 @@ impl Grounder<'_> {
     /// and B") and the sentence may stand for several symbols.
     fn command(&self, vp: &ParseTree) -> Result<Vec<Command>, LanguageError> {
         // "go home", "rtb": the world's home ("A and then back home" is a sequence's goal).
-        if vp.children().iter().any(|k| k.word().is_some_and(|w| w.class == "home")) {
+        if vp
+            .children()
+            .iter()
+            .any(|k| k.word().is_some_and(|w| w.class == "home"))
+        {
             return Ok(vec![Command::GoTo(self.home(vp)?)]);
         }
         let verb = find_word(vp, VERBS).ok_or_else(|| self.ungroundable(vp, "a command verb"))?;

@@ -115,7 +115,9 @@ const KEPT_WORDS: &[&str] = &["neg", "never", "nohatch"];
 
 /// Classes of the words that give an order its sense ("always", "avoid", "not"): a word the
 /// lexicon lacks right before one may turn it around ("unset always avoid columbus").
-const ORDER_WORDS: &[&str] = &["always", "never", "neg", "avoid", "avoiding", "unavoid", "permit", "forget"];
+const ORDER_WORDS: &[&str] = &[
+    "always", "never", "neg", "avoid", "avoiding", "unavoid", "permit", "forget",
+];
 
 /// For a line [`understand_all`] refuses: the reading with the fewest words left out (at most
 /// three, never a name, a negation or an order's polarity: see `KEPT_CLASSES`) that is
@@ -154,9 +156,8 @@ pub fn guess(grammar: &Grammar, world: &World, input: &str) -> Option<Guess> {
         .collect();
     let corrected = (0..tokens.len()).any(|i| read[i] != typed(i));
     let order = |w: &str| ORDER_WORDS.iter().any(|c| vocab.in_class(c, w));
-    let unknown_before_kept = |i: usize| {
-        !vocab.is_known(&tokens[i].text) && read.get(i + 1).is_some_and(|n| order(&n.to_lowercase()))
-    };
+    let unknown_before_kept =
+        |i: usize| !vocab.is_known(&tokens[i].text) && read.get(i + 1).is_some_and(|n| order(&n.to_lowercase()));
     let droppable: Vec<usize> = (0..tokens.len())
         .filter(|&i| !kept(&read[i].to_lowercase()) && !unknown_before_kept(i))
         .collect();
@@ -258,8 +259,21 @@ pub struct Answered {
 /// Classes whose phrases start a command or a statement: an answer word that is one of them
 /// ("ok", "right", "skip") is not taken as the answer when more follows.
 const STARTERS: &[&str] = &[
-    "preface", "please", "modal", "avoid", "goto", "enter", "visit", "patrol", "stay", "permit", "allowedadj",
-    "carry", "unavoid", "forget", "stop",
+    "preface",
+    "please",
+    "modal",
+    "avoid",
+    "goto",
+    "enter",
+    "visit",
+    "patrol",
+    "stay",
+    "permit",
+    "allowedadj",
+    "carry",
+    "unavoid",
+    "forget",
+    "stop",
 ];
 
 /// Most words an answer said first may have ("that's affirmative", "i'm not entirely sure").
@@ -279,7 +293,10 @@ pub fn answer_first(grammar: &Grammar, world: &World, input: &str) -> Option<Ans
     let tokens = tokenize(input).ok()?;
     for k in (1..=tokens.len().min(ANSWER_MAX_WORDS)).rev() {
         let end = tokens[k - 1].span.end;
-        let Some(Ok(mut symbols)) = input.get(..end).map(|head| understand_line(grammar, &vocab, world, head)) else {
+        let Some(Ok(mut symbols)) = input
+            .get(..end)
+            .map(|head| understand_line(grammar, &vocab, world, head))
+        else {
             continue;
         };
         if !matches!(symbols.first(), Some(Symbol::Answer(_) | Symbol::Unsure)) {
@@ -292,10 +309,16 @@ pub fn answer_first(grammar: &Grammar, world: &World, input: &str) -> Option<Ans
             continue;
         }
         let mut unused = Vec::new();
-        let rest = input.get(end..).unwrap_or_default().trim_start_matches(|c: char| c.is_whitespace() || c.is_ascii_punctuation());
+        let rest = input
+            .get(end..)
+            .unwrap_or_default()
+            .trim_start_matches(|c: char| c.is_whitespace() || c.is_ascii_punctuation());
         // A second answer ("i'm not sure, so i'd rather not guess") would answer the next
         // question.
-        let not_answers = |more: Vec<Symbol>| more.into_iter().filter(|s| !matches!(s, Symbol::Answer(_) | Symbol::Unsure));
+        let not_answers = |more: Vec<Symbol>| {
+            more.into_iter()
+                .filter(|s| !matches!(s, Symbol::Answer(_) | Symbol::Unsure))
+        };
         match understand_line(grammar, &vocab, world, rest) {
             Ok(more) => symbols.extend(not_answers(more)),
             Err(_) => {

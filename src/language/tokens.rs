@@ -172,7 +172,10 @@ pub fn tokenize(input: &str) -> Result<Vec<Token>, LanguageError> {
 pub fn phrase_words(phrase: &str) -> Vec<String> {
     // A split-off suffix on its own ("'s", as tokenize splits "it's"), also inside a phrase
     // ("'s been stowed in").
-    let suffix = |w: &str| w.strip_prefix('\'').is_some_and(|r| !r.is_empty() && r.chars().all(char::is_alphanumeric));
+    let suffix = |w: &str| {
+        w.strip_prefix('\'')
+            .is_some_and(|r| !r.is_empty() && r.chars().all(char::is_alphanumeric))
+    };
     let mut out = Vec::new();
     for w in phrase.split_whitespace() {
         if suffix(w) {
