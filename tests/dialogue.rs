@@ -446,7 +446,8 @@ fn iss_dialogues() {
             ],
         ),
         // A reply that starts with its answer and goes on with more than the grammar reads is
-        // that answer, and the robot says what it could not use; a word that starts a command
+        // that answer, and the robot says what it could not use; an answer with a statement
+        // about another fact is both; a word that starts a command
         // ("ok") is not taken as yes. A typo of a grammar word is proposed corrected; a stop
         // phrase may come with a call sign and "over".
         (
@@ -457,6 +458,7 @@ fn iss_dialogues() {
                 "go to the destiny capsule",
                 "affirm, Node 2 and Lab share the forward hatch",
                 "go to the columbus capsule",
+                "nope kibo only hooks up to node 2",
                 "idk ask someone else lol",
                 "ok go to the kibo capsule",
                 "is kibo conected to columbus",

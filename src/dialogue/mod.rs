@@ -533,6 +533,17 @@ impl Dialogue {
                 (Some(_), [Symbol::Answer(false) | Symbol::Unsure]) => {
                     emit(Reply::new(Kind::Info, self.say(&Sentence::SayAgain)));
                 }
+                // The facts first, then the answer, which pursues the command once.
+                (None, _) if let Some(answer) = self.answer_before_facts(line, &syms) => {
+                    let facts = syms.into_iter().flat_map(|s| match s {
+                        Symbol::Declare(f) => vec![f],
+                        Symbol::DeclareAll(fs) => fs,
+                        _ => Vec::new(),
+                    });
+                    if self.acknowledge(facts.collect(), &mut |r: Reply| emit(r.then_more())) {
+                        self.symbol(answer, emit);
+                    }
+                }
                 _ => self.symbols(syms, emit),
             },
             // An answer first, with more after it: the answer, and what is understood of the
@@ -564,6 +575,24 @@ impl Dialogue {
                 None => emit(Reply::new(Kind::Error, e.to_string())),
             },
         }
+    }
+
+    /// "nope kibo only hooks up to node 2" while the robot asks about kibo and destiny: the
+    /// statements are about other facts than the one asked, so the answer the line starts
+    /// with ([`language::leading_answer`]) answers the question. Where a statement is about
+    /// the fact asked ("yes, kibo is connected to harmony"), it answers it itself.
+    fn answer_before_facts(&self, line: &str, syms: &[Symbol]) -> Option<Symbol> {
+        let asked = &self.pending.as_ref()?.asking.atom;
+        let other = |f: &Fact| f.atom != *asked;
+        let all_other = syms.iter().all(|s| match s {
+            Symbol::Declare(f) => other(f),
+            Symbol::DeclareAll(fs) => fs.iter().all(other),
+            _ => false,
+        });
+        if syms.is_empty() || !all_other {
+            return None;
+        }
+        language::leading_answer(&self.grammar, &self.world, line)
     }
 
     /// [`language::answer_first`] while the robot waits for an answer to its own question
@@ -752,10 +781,24 @@ impl Dialogue {
     /// recorded, and the robot says it keeps what it saw), then pursues a pending command
     /// again.
     fn declare(&mut self, facts: Vec<Fact>, emit: &mut dyn FnMut(Reply)) {
+        if !self.acknowledge(facts, emit) {
+            return;
+        }
+        if let Some(mut p) = self.pending.take() {
+            p.task.undecided = self.undecided.clone();
+            self.pursue(p.task, emit);
+        }
+    }
+
+    /// Learns each fact and says so (or that a flight showed otherwise); false after an error.
+    fn acknowledge(&mut self, facts: Vec<Fact>, emit: &mut dyn FnMut(Reply)) -> bool {
         let n = facts.len();
         for (k, fact) in facts.into_iter().enumerate() {
             let ack = match self.learn(Learned::Fact(fact.clone())) {
-                Err(e) => return emit(Reply::new(Kind::Error, e)),
+                Err(e) => {
+                    emit(Reply::new(Kind::Error, e));
+                    return false;
+                }
                 Ok(true) => Reply::new(Kind::Ack, self.say(&Sentence::Acknowledged(&fact))),
                 Ok(false) => {
                     let seen = Fact {
@@ -774,10 +817,7 @@ impl Dialogue {
             });
             self.undecided.retain(|a| *a != fact.atom);
         }
-        if let Some(mut p) = self.pending.take() {
-            p.task.undecided = self.undecided.clone();
-            self.pursue(p.task, emit);
-        }
+        true
     }
 
     fn symbol(&mut self, sym: Symbol, emit: &mut dyn FnMut(Reply)) {

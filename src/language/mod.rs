@@ -290,12 +290,50 @@ pub fn answer_first(grammar: &Grammar, world: &World, input: &str) -> Option<Ans
     if understand_line(grammar, &vocab, world, input).is_ok() {
         return None;
     }
+    let (mut symbols, end) = leading(grammar, &vocab, world, input)?;
+    let mut unused = Vec::new();
+    let rest = input
+        .get(end..)
+        .unwrap_or_default()
+        .trim_start_matches(|c: char| c.is_whitespace() || c.is_ascii_punctuation());
+    // A second answer ("i'm not sure, so i'd rather not guess") would answer the next
+    // question.
+    let not_answers = |more: Vec<Symbol>| {
+        more.into_iter()
+            .filter(|s| !matches!(s, Symbol::Answer(_) | Symbol::Unsure))
+    };
+    match understand_line(grammar, &vocab, world, rest) {
+        Ok(more) => symbols.extend(not_answers(more)),
+        Err(_) => {
+            for part in sentences(rest) {
+                match understand_line(grammar, &vocab, world, &part) {
+                    Ok(more) => symbols.extend(not_answers(more)),
+                    Err(_) => unused.push(part.trim_end_matches(|c: char| c.is_ascii_punctuation()).to_string()),
+                }
+            }
+        }
+    }
+    Some(Answered { symbols, unused })
+}
+
+/// The answer a line starts with ("nope kibo only hooks up to node 2": no), as
+/// [`answer_first`] finds it, whether or not the whole line is understood. The dialogue uses
+/// it where the line is understood as a statement about another fact than the one asked: the
+/// statement alone would drop the answer.
+pub fn leading_answer(grammar: &Grammar, world: &World, input: &str) -> Option<Symbol> {
+    let vocab = parse::Vocabulary::new(grammar, world);
+    leading(grammar, &vocab, world, input).and_then(|(s, _)| s.into_iter().next())
+}
+
+/// The longest first words (at most `ANSWER_MAX_WORDS`, not all of them) understood as an
+/// answer, and not a phrase that starts something else: their symbols and where they end.
+fn leading(grammar: &Grammar, vocab: &parse::Vocabulary, world: &World, input: &str) -> Option<(Vec<Symbol>, usize)> {
     let tokens = tokenize(input).ok()?;
-    for k in (1..=tokens.len().min(ANSWER_MAX_WORDS)).rev() {
+    for k in (1..tokens.len().min(ANSWER_MAX_WORDS + 1)).rev() {
         let end = tokens[k - 1].span.end;
-        let Some(Ok(mut symbols)) = input
+        let Some(Ok(symbols)) = input
             .get(..end)
-            .map(|head| understand_line(grammar, &vocab, world, head))
+            .map(|head| understand_line(grammar, vocab, world, head))
         else {
             continue;
         };
@@ -308,29 +346,7 @@ pub fn answer_first(grammar: &Grammar, world: &World, input: &str) -> Option<Ans
         if vocab.in_one_of(&words, STARTERS) {
             continue;
         }
-        let mut unused = Vec::new();
-        let rest = input
-            .get(end..)
-            .unwrap_or_default()
-            .trim_start_matches(|c: char| c.is_whitespace() || c.is_ascii_punctuation());
-        // A second answer ("i'm not sure, so i'd rather not guess") would answer the next
-        // question.
-        let not_answers = |more: Vec<Symbol>| {
-            more.into_iter()
-                .filter(|s| !matches!(s, Symbol::Answer(_) | Symbol::Unsure))
-        };
-        match understand_line(grammar, &vocab, world, rest) {
-            Ok(more) => symbols.extend(not_answers(more)),
-            Err(_) => {
-                for part in sentences(rest) {
-                    match understand_line(grammar, &vocab, world, &part) {
-                        Ok(more) => symbols.extend(not_answers(more)),
-                        Err(_) => unused.push(part.trim_end_matches(|c: char| c.is_ascii_punctuation()).to_string()),
-                    }
-                }
-            }
-        }
-        return Some(Answered { symbols, unused });
+        return Some((symbols, end));
     }
     None
 }
