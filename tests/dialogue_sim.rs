@@ -383,6 +383,61 @@ fn moves_know_the_next_region_and_the_run_ends_settled() {
     }
 }
 
+/// A world file's `goal_attitude` (`[x, y, z, w]`, body to ISS) is how a flight that ends in
+/// that region faces when `done` comes: E2 into Columbus with a 90° yaw ends within the flight
+/// mode's `tolerance_att` of it (the trajectory CSV's last `qx,qy,qz,qw`), at the goal point.
+#[test]
+fn world_goal_attitudes_are_how_flights_end() {
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/specs/worlds/kibo-harmony-columbus.toml"
+    ))
+    .unwrap();
+    let h = std::f64::consts::FRAC_1_SQRT_2;
+    let world = World::from_toml(&text.replace(
+        "id = \"columbus\"\n",
+        &format!("id = \"columbus\"\ngoal_attitude = [0.0, 0.0, {h}, {h}]\n"),
+    ))
+    .unwrap();
+    let csv_path = std::env::temp_dir().join(format!("specrepair-attitude-{}.csv", std::process::id()));
+    let mut d = Dialogue::new(Grammar::builtin(), world, Some("kibo"))
+        .unwrap()
+        .with_plants(Box::new(SimPlantFactory::new(
+            SimKind::Builtin,
+            0.0,
+            Some(csv_path.clone()),
+        )));
+    let mut r = Vec::new();
+    for l in E2 {
+        d.handle(l, &mut |x| r.push(x));
+    }
+    assert_eq!(r.last().map(|x| x.kind), Some(Kind::Done), "{r:?}");
+    assert_eq!(events(&r), events(&talk(None, "kibo", E2, None)));
+    let csv = std::fs::read_to_string(&csv_path).unwrap();
+    let _ = std::fs::remove_file(&csv_path);
+    let last: Vec<f64> = csv
+        .lines()
+        .last()
+        .unwrap()
+        .split(',')
+        .skip(4)
+        .take(4)
+        .map(|x| x.parse().unwrap())
+        .collect();
+    // The angle between two unit quaternions: 2 acos |<a, b>|.
+    let dot = (last[2] * h + last[3] * h).abs().min(1.0);
+    let error_rad = 2.0 * dot.acos();
+    let gnc = specrepair::sim::GncConfig::default_astrobee().unwrap();
+    let mode = gnc.flight_mode("nominal").unwrap();
+    assert!(
+        error_rad <= mode.tolerance_att_rad,
+        "ended {error_rad:.4} rad off: {last:?}"
+    );
+    let (p, _) = end_state(&csv);
+    let c = Station::default_iss().unwrap().centroid("columbus").unwrap();
+    assert!(norm([p[0] - c.x, p[1] - c.y, p[2] - c.z]) <= mode.tolerance_pos_m);
+}
+
 /// A world file's `goal_iss` is where a flight that ends in that region comes to rest; a goal
 /// outside the module is a `failure` naming the region when the flight would start.
 #[test]

@@ -17,7 +17,17 @@ struct RouteReport {
 /// goes next (hatch to hatch), then settles at the goal. Checks the invariants on every tick
 /// and that the robot ends at rest at the goal point, within the flight mode's tolerance.
 fn fly(route: &[&str]) -> (PhysicalPlant<specrepair::sim::BuiltinSim>, RouteReport) {
-    let mut plant = PhysicalPlant::builtin(route[0], PhysicalConfig::default()).unwrap();
+    fly_plant(
+        PhysicalPlant::builtin(route[0], PhysicalConfig::default()).unwrap(),
+        route,
+    )
+}
+
+/// [`fly`] with a plant made by the caller (at rest in `route[0]`).
+fn fly_plant(
+    mut plant: PhysicalPlant<specrepair::sim::BuiltinSim>,
+    route: &[&str],
+) -> (PhysicalPlant<specrepair::sim::BuiltinSim>, RouteReport) {
     let mut results = Vec::new();
     for (k, target) in route.iter().enumerate().skip(1) {
         let got = plant.advance_then(target, route.get(k + 1).copied()).unwrap();
@@ -227,6 +237,127 @@ fn goal_points_are_where_moves_end() {
         let plant = PhysicalPlant::builtin("kibo", PhysicalConfig::default()).unwrap();
         assert!(plant.with_goal(bad.0, bad.1).is_err(), "{bad:?}");
     }
+}
+
+/// A quaternion turning the body by `deg` about the ISS axis `axis` (from the ISS frame's axes).
+fn turned(axis: nalgebra::Unit<nalgebra::Vector3<f64>>, deg: f64) -> nalgebra::UnitQuaternion<f64> {
+    nalgebra::UnitQuaternion::from_axis_angle(&axis, deg.to_radians())
+}
+
+/// Attitude goals: a route that ends in a region with a goal attitude turns to it at the end
+/// and settles within the flight mode's `tolerance_att` of it, below the angular stopping
+/// threshold; the reference never exceeds the flight mode's angular-rate and -acceleration
+/// limits; until the goal region is sensed the setpoint keeps the ISS frame's axes; the
+/// keep-in and thrust checks hold on every tick. Prints flight time and end errors for
+/// BENCHMARKS-sim.md.
+#[test]
+fn routes_end_at_the_goal_attitude() {
+    use nalgebra::Vector3;
+    let gnc = specrepair::sim::GncConfig::default_astrobee().unwrap();
+    let mode = gnc.flight_mode(&PhysicalConfig::default().flight_mode).unwrap();
+    let z = Vector3::z_axis();
+    // (route, goal attitude of its last region)
+    let cases = [
+        (&["kibo", "harmony", "columbus"][..], turned(z, 90.0)),
+        (&["columbus", "harmony", "kibo"][..], turned(z, -90.0)),
+        (&["kibo", "harmony", "columbus"][..], turned(Vector3::x_axis(), 180.0)),
+        (
+            &["kibo", "harmony", "destiny", "unity", "tranquility", "cupola"][..],
+            turned(z, 90.0),
+        ),
+        // Staying where it is: the settle turns in place.
+        (&["harmony", "harmony"][..], turned(z, 90.0)),
+    ];
+    for (route, attitude) in cases {
+        let goal = route[route.len() - 1];
+        let plant = PhysicalPlant::builtin(route[0], PhysicalConfig::default())
+            .unwrap()
+            .with_goal_attitude(goal, attitude)
+            .unwrap();
+        assert_eq!(plant.goal_attitude_of(goal), Some(attitude));
+        let (plant, report) = fly_plant(plant, route);
+        assert_eq!(report.results.last().map(String::as_str), Some(goal));
+        let end = plant.state();
+        let error_rad = end.attitude_iss_from_body.angle_to(&attitude);
+        assert!(error_rad <= mode.tolerance_att_rad, "{route:?}: {error_rad} rad off");
+        assert!(end.omega_body.norm() < gnc.stopping_omega_thresh_rad_s);
+        let rows = plant.trajectory();
+        let (mut max_w, mut max_alpha, mut max_w_flown) = (0.0f64, 0.0f64, 0.0f64);
+        for r in rows {
+            max_w = max_w.max(r.setpoint.omega_body.norm());
+            max_alpha = max_alpha.max(r.setpoint.alpha_body.norm());
+            max_w_flown = max_w_flown.max(r.state.omega_body.norm());
+        }
+        assert!(max_w <= mode.hard_limit_omega_rad_s + 1e-12, "{route:?}: {max_w} rad/s");
+        assert!(
+            max_alpha <= mode.hard_limit_alpha_rad_s2 + 1e-12,
+            "{route:?}: {max_alpha} rad/s^2"
+        );
+        // Intermediate moves keep the ISS frame's axes: the turn begins in the move that ends in
+        // the goal region (which began when the region before it was sensed).
+        let changes = plant.region_changes();
+        let last_move = changes[changes.len().saturating_sub(2)].time_s;
+        let first_turn = rows
+            .iter()
+            .find(|r| r.setpoint.attitude_iss_from_body.angle() > 1e-9)
+            .unwrap()
+            .state
+            .time_s;
+        assert!(first_turn >= last_move, "{route:?}: turned at {first_turn} s");
+        let max_lag_m = rows
+            .iter()
+            .map(|r| (r.state.position_iss - r.setpoint.position_iss).norm())
+            .fold(0.0, f64::max);
+        let (plain, _) = fly(route);
+        eprintln!(
+            "{route:?} facing {:?}: settled at {:.1} s (without the goal attitude {:.1} s), turn began {:.1} s, \
+             end attitude error {:.4} rad, end rate {:.4} rad/s, reference rate at most {:.4} rad/s \
+             (robot {:.4}), {} saturated ticks, position lag at most {:.3} m",
+            attitude
+                .scaled_axis()
+                .map(|a| (a.to_degrees() * 10.0).round() / 10.0)
+                .as_slice(),
+            end.time_s,
+            plain.state().time_s,
+            first_turn,
+            error_rad,
+            end.omega_body.norm(),
+            max_w,
+            max_w_flown,
+            plant.stats().saturated_ticks,
+            max_lag_m
+        );
+    }
+}
+
+/// A move that flies on from a region the robot faced a goal attitude in turns back to the ISS
+/// frame's axes on the way: facing Harmony's goal attitude, flown on through Destiny to Unity,
+/// the robot is aligned with the ISS frame when it reaches Unity.
+#[test]
+fn moves_that_fly_on_turn_back_to_the_iss_axes() {
+    let gnc = specrepair::sim::GncConfig::default_astrobee().unwrap();
+    let mode = gnc.flight_mode(&PhysicalConfig::default().flight_mode).unwrap();
+    let facing = turned(nalgebra::Vector3::z_axis(), 90.0);
+    let mut plant = PhysicalPlant::builtin("kibo", PhysicalConfig::default())
+        .unwrap()
+        .with_goal_attitude("harmony", facing)
+        .unwrap();
+    plant.advance("harmony").unwrap();
+    plant.settle().unwrap();
+    assert!(plant.state().attitude_iss_from_body.angle_to(&facing) <= mode.tolerance_att_rad);
+    plant.advance_then("destiny", Some("unity")).unwrap();
+    plant.advance("unity").unwrap();
+    plant.settle().unwrap();
+    let end = plant.state();
+    assert!(end.attitude_iss_from_body.angle() <= mode.tolerance_att_rad, "{end:?}");
+    check_invariants(&plant);
+    let max_w = plant
+        .trajectory()
+        .iter()
+        .map(|r| r.setpoint.omega_body.norm())
+        .fold(0.0, f64::max);
+    assert!(max_w <= mode.hard_limit_omega_rad_s + 1e-12);
+    assert!(plant.with_goal_attitude("mars", facing).is_err());
 }
 
 #[test]

@@ -219,6 +219,14 @@ fn load_errors_say_where_and_why() {
             "name = \"w\"\n[[region]]\nid = \"a\"\nname = \"alpha\"\ngoal_iss = [1.0, 2.0]\n",
             "line 5",
         ),
+        (
+            "name = \"w\"\n[[region]]\nid = \"a\"\nname = \"alpha\"\ngoal_iss = [1.0, 2.0, 3.0, 4.0]\n",
+            "line 5, column 12: invalid length 4, expected 3 numbers",
+        ),
+        (
+            "name = \"w\"\n[[region]]\nid = \"a\"\nname = \"alpha\"\nposition_iss = [1.0, 2.0, 3.0, 4.0]\n",
+            "line 5, column 16: invalid length 4, expected 3 numbers",
+        ),
     ];
     for (text, want) in cases {
         let got = load_err(text);
@@ -226,6 +234,80 @@ fn load_errors_say_where_and_why() {
     }
     let e = World::load("/nonexistent/w.toml").unwrap_err().to_string();
     assert!(e.starts_with("/nonexistent/w.toml: "), "{e}");
+}
+
+/// A region's `goal_attitude` is a unit quaternion `[x, y, z, w]` (body to ISS): finite, its
+/// squared norm within `QUATERNION_NORM2_TOLERANCE` of 1, normalised; anything else is refused
+/// naming the region, and a wrong length (also a longer array, which serde would cut) by the
+/// line and column it is on.
+#[test]
+fn goal_attitudes_are_unit_quaternions() {
+    let h = std::f64::consts::FRAC_1_SQRT_2;
+    // (the value in the file, the quaternion read or the error's text)
+    let cases: &[(&str, Result<[f64; 4], &str>)] = &[
+        ("[0.0, 0.0, 0.0, 1.0]", Ok([0.0, 0.0, 0.0, 1.0])),
+        ("[0, 0, 0.7071068, 0.7071068]", Ok([0.0, 0.0, h, h])),
+        // Typed to three decimals: |q|^2 = 0.9997, normalised.
+        ("[0.0, 0.0, 0.707, 0.707]", Ok([0.0, 0.0, h, h])),
+        ("[0.0, 0.0, -1.0, 0.0]", Ok([0.0, 0.0, -1.0, 0.0])),
+        // |q|^2 = 1.0099 and 0.9901: just inside.
+        ("[0.0, 0.0, 0.0, 1.00494]", Ok([0.0, 0.0, 0.0, 1.0])),
+        ("[0.0, 0.0, 0.0, 0.99504]", Ok([0.0, 0.0, 0.0, 1.0])),
+        // |q|^2 = 1.0201 and 0.9801: just outside.
+        (
+            "[0.0, 0.0, 0.0, 1.01]",
+            Err("region \"a\": goal_attitude is not a unit quaternion [x, y, z, w]: its norm is 1.0100"),
+        ),
+        (
+            "[0.0, 0.0, 0.0, 0.99]",
+            Err("region \"a\": goal_attitude is not a unit quaternion [x, y, z, w]: its norm is 0.9900"),
+        ),
+        (
+            "[0.0, 0.0, 0.0, 0.0]",
+            Err("region \"a\": goal_attitude is not a unit quaternion [x, y, z, w]: its norm is 0.0000"),
+        ),
+        (
+            "[1.0, 1.0, 1.0, 1.0]",
+            Err("region \"a\": goal_attitude is not a unit quaternion [x, y, z, w]: its norm is 2.0000"),
+        ),
+        (
+            "[0.0, nan, 0.0, 1.0]",
+            Err("region \"a\": goal_attitude is not a finite quaternion"),
+        ),
+        (
+            "[0.0, 0.0, inf, 1.0]",
+            Err("region \"a\": goal_attitude is not a finite quaternion"),
+        ),
+        (
+            "[0.0, 0.0, 1.0]",
+            Err("line 5, column 17: invalid length 3, expected 4 numbers"),
+        ),
+        (
+            "[0.0, 0.0, 0.0, 1.0, 0.0]",
+            Err("line 5, column 17: invalid length 5, expected 4 numbers"),
+        ),
+        ("\"yaw 90\"", Err("line 5, column 17")),
+    ];
+    for (value, want) in cases {
+        let text = format!("name = \"w\"\n[[region]]\nid = \"a\"\nname = \"alpha\"\ngoal_attitude = {value}\n");
+        match (World::from_toml(&text), want) {
+            (Ok(w), Ok(q)) => {
+                let got = w.region("a").unwrap().goal_attitude.unwrap();
+                let off = got.iter().zip(q).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+                assert!(off < 1e-6, "{value}: read {got:?}, want {q:?}");
+                let n2: f64 = got.iter().map(|v| v * v).sum();
+                assert!((n2 - 1.0).abs() < 1e-12, "{value}: not normalised");
+            }
+            (Err(e), Err(why)) => {
+                let e = e.to_string();
+                assert!(e.contains(why), "{value}: {e:?} lacks {why:?}");
+            }
+            (got, want) => panic!("{value}: got {got:?}, want {want:?}"),
+        }
+    }
+    assert_eq!(QUATERNION_NORM2_TOLERANCE, 0.01);
+    // No goal attitude: none (the ISS frame's axes).
+    assert!(paper().regions().iter().all(|r| r.goal_attitude.is_none()));
 }
 
 /// Each known fact keeps where it came from: the world file's connections and object places

@@ -13,6 +13,7 @@ use crate::executor::{ExecError, Plant, PlantFactory};
 use crate::executor::{PhysicalConfig, PhysicalPlant};
 use crate::sim::Simulator;
 use crate::world::World;
+use nalgebra::{Quaternion, UnitQuaternion};
 use std::path::PathBuf;
 
 /// Which physics engine flies the robot.
@@ -59,14 +60,20 @@ impl SimPlantFactory {
         self
     }
 
-    /// Gives the plant the world's goal points and its recorder.
+    /// Gives the plant the world's goal points and attitudes and its recorder.
     fn prepare<S: Simulator>(&self, mut plant: PhysicalPlant<S>, world: &World) -> Result<PhysicalPlant<S>, ExecError> {
         for r in world.regions() {
+            let in_region = |e: ExecError| match e {
+                ExecError::Sim(why) => ExecError::Sim(format!("world region {}: {why}", r.id)),
+                other => other,
+            };
             if let Some(goal) = r.goal_iss {
-                plant = plant.with_goal(&r.id, goal.into()).map_err(|e| match e {
-                    ExecError::Sim(why) => ExecError::Sim(format!("world region {}: {why}", r.id)),
-                    other => other,
-                })?;
+                plant = plant.with_goal(&r.id, goal.into()).map_err(in_region)?;
+            }
+            if let Some([x, y, z, w]) = r.goal_attitude {
+                // The world file's [x, y, z, w] is a unit quaternion (checked when it was read).
+                let q = UnitQuaternion::new_normalize(Quaternion::new(w, x, y, z));
+                plant = plant.with_goal_attitude(&r.id, q).map_err(in_region)?;
             }
         }
         let Some(path) = &self.trajectory else {

@@ -22,7 +22,7 @@ use crate::sim::RobotModel;
 use crate::sim::Simulator;
 use crate::sim::Station;
 use crate::sim::{AllocStatus, Allocation, PlenumAllocator, QpAllocator, QpConfig};
-use crate::sim::{Controller, GncConfig, WaypointReference};
+use crate::sim::{Controller, GncConfig, Reference, WaypointReference};
 use crate::sim::{NOZZLES, Propulsion, ThrustLimits};
 
 /// Options of a [`PhysicalPlant`].
@@ -62,6 +62,8 @@ pub struct TrajectoryRow {
     pub commanded_n: [f64; NOZZLES],
     /// Thrusts applied to the simulator \[N\].
     pub applied_n: [f64; NOZZLES],
+    /// The setpoint the controller tracked this tick (position, attitude and their rates).
+    pub setpoint: Reference,
     /// Sensed region after the tick (last sensed region when between modules).
     pub region: String,
 }
@@ -104,6 +106,7 @@ pub struct PhysicalPlant<S: Simulator> {
     settle_pos_m: f64,
     settle_att_rad: f64,
     goals: Vec<(String, Vector3<f64>)>,
+    goal_attitudes: Vec<(String, UnitQuaternion<f64>)>,
     config: PhysicalConfig,
     location: String,
     trajectory: Vec<TrajectoryRow>,
@@ -201,7 +204,8 @@ impl<S: Simulator> PhysicalPlant<S> {
             sim,
             controller: Controller::new(gnc, robot.mass_kg, robot.inertia_body_kg_m2),
             allocator,
-            reference: WaypointReference::new(centroid, 0.0, mode.hard_limit_vel_m_s, mode.hard_limit_accel_m_s2),
+            reference: WaypointReference::new(centroid, 0.0, mode.hard_limit_vel_m_s, mode.hard_limit_accel_m_s2)
+                .with_turn_limits(mode.hard_limit_omega_rad_s, mode.hard_limit_alpha_rad_s2),
             limits,
             impeller_rad_s,
             dt_s: gnc.dt_s(),
@@ -210,6 +214,7 @@ impl<S: Simulator> PhysicalPlant<S> {
             settle_pos_m: mode.tolerance_pos_m,
             settle_att_rad: mode.tolerance_att_rad,
             goals: Vec::new(),
+            goal_attitudes: Vec::new(),
             config,
             changes: vec![RegionChange {
                 time_s: 0.0,
@@ -307,6 +312,7 @@ impl<S: Simulator> PhysicalPlant<S> {
             state: next,
             commanded_n: alloc.thrusts_n,
             applied_n: applied,
+            setpoint,
             region: self.location.clone(),
         };
         if let Some(r) = &mut self.recorder {
@@ -363,13 +369,55 @@ impl<S: Simulator> PhysicalPlant<S> {
         )
     }
 
-    /// Arrived: the setpoint is at rest, the robot within the flight mode's position and
-    /// attitude tolerance of it, and slower than the stopping thresholds.
-    fn settled_at(&self, s: &RigidState, goal: &Vector3<f64>) -> bool {
-        let setpoint = self.reference.sample(s.time_s);
-        s.time_s >= self.reference.end_s()
+    /// With `attitude_iss_from_body` (body to ISS) as the goal attitude of module `region` (id
+    /// or synonym) instead of the ISS frame's axes: what a move that ends there turns to
+    /// before it comes to rest ([`Self::goal_attitude_of`]). An unknown module is an error.
+    pub fn with_goal_attitude(
+        mut self,
+        region: &str,
+        attitude_iss_from_body: UnitQuaternion<f64>,
+    ) -> Result<PhysicalPlant<S>, ExecError> {
+        let id = self
+            .station
+            .module(region)
+            .ok_or_else(|| sim_err(format!("goal attitude for unknown module {region:?}")))?
+            .id
+            .clone();
+        self.goal_attitudes.retain(|(g, _)| *g != id);
+        self.goal_attitudes.push((id, attitude_iss_from_body));
+        Ok(self)
+    }
+
+    /// The goal attitude of a module (body to ISS): the one given by
+    /// [`Self::with_goal_attitude`], else aligned with the ISS frame (identity). A move that
+    /// ends in the module turns to it with a reference within the flight mode's angular-rate and
+    /// angular-acceleration limits, timed to end with the last leg where that leg is long
+    /// enough; moves that fly on (toward another module) turn back to the ISS frame's axes.
+    pub fn goal_attitude_of(&self, region: &str) -> Option<UnitQuaternion<f64>> {
+        let m = self.station.module(region)?;
+        Some(
+            self.goal_attitudes
+                .iter()
+                .find(|(g, _)| *g == m.id)
+                .map_or_else(UnitQuaternion::identity, |(_, q)| *q),
+        )
+    }
+
+    /// Turns the setpoint to `attitude` so that the turn ends when the last leg does (or at
+    /// once from `now_s`, when the turn takes longer than what is left of the legs), after any
+    /// turn already under way.
+    fn turn_on_arrival(&mut self, attitude: UnitQuaternion<f64>, now_s: f64) {
+        let start = self.reference.end_s() - self.reference.turn_duration_s(&attitude);
+        self.reference.turn_to(attitude, start.max(now_s));
+    }
+
+    /// Arrived: the setpoint is at rest (every leg and turn ended), the robot within the
+    /// flight mode's position and attitude tolerance of the goal point and attitude, and
+    /// slower than the stopping thresholds.
+    fn settled_at(&self, s: &RigidState, goal: &Vector3<f64>, attitude: &UnitQuaternion<f64>) -> bool {
+        s.time_s >= self.reference.rest_s()
             && (s.position_iss - goal).norm() <= self.settle_pos_m
-            && s.attitude_iss_from_body.angle_to(&setpoint.attitude_iss_from_body) <= self.settle_att_rad
+            && s.attitude_iss_from_body.angle_to(attitude) <= self.settle_att_rad
             && s.velocity_iss.norm() < self.stop_vel_m_s
             && s.omega_body.norm() < self.stop_omega_rad_s
     }
@@ -428,19 +476,21 @@ impl<S: Simulator> PhysicalPlant<S> {
         }
     }
 
-    /// Flies to the goal point of the current region and waits until the robot has settled
-    /// there; returns early with the new region when the sensed region changes on the way
-    /// (only when `may_leave`; otherwise that is an error).
+    /// Flies to the goal point of the current region, turns to its goal attitude, and waits
+    /// until the robot has settled there; returns early with the new region when the sensed
+    /// region changes on the way (only when `may_leave`; otherwise that is an error).
     fn settle_in_place(&mut self, may_leave: bool) -> Result<String, ExecError> {
         let here = self.location.clone();
-        let goal = self
+        let (goal, attitude) = self
             .goal_of(&here)
+            .zip(self.goal_attitude_of(&here))
             .ok_or_else(|| sim_err(format!("no goal point for {here}")))?;
         let now = self.sim.state().time_s;
         let deadline = now + self.config.max_advance_s;
         if (self.reference.end_iss() - goal).norm() > 1e-9 {
             self.fly_path(&[goal], now);
         }
+        self.turn_on_arrival(attitude, now);
         loop {
             let s = self.tick()?;
             self.stop_if_told()?;
@@ -453,7 +503,7 @@ impl<S: Simulator> PhysicalPlant<S> {
                     self.location, s.time_s
                 )));
             }
-            if self.settled_at(&s, &goal) {
+            if self.settled_at(&s, &goal, &attitude) {
                 return Ok(here);
             }
             if s.time_s > deadline {
@@ -536,9 +586,9 @@ impl<S: Simulator> Plant for PhysicalPlant<S> {
         result
     }
 
-    /// Brakes the setpoint at the flight mode's acceleration limit
-    /// ([`WaypointReference::brake`]) and flies until it is at rest and the robot is slower
-    /// than the stopping thresholds.
+    /// Brakes the setpoint at the flight mode's acceleration limit, and a turn under way at
+    /// its angular-acceleration limit ([`WaypointReference::brake`]), and flies until it is at
+    /// rest and the robot is slower than the stopping thresholds.
     fn hold(&mut self) -> Result<Halt, ExecError> {
         let result = self.brake_to_rest();
         self.flush()?;
@@ -585,6 +635,16 @@ impl<S: Simulator> PhysicalPlant<S> {
             points.insert(0, home);
         }
         self.fly_path(&points, now);
+        match then {
+            None => {
+                let attitude = self.goal_attitude_of(&goal).ok_or_else(no_passage)?;
+                self.turn_on_arrival(attitude, now);
+            }
+            // Flying on: the ISS frame's axes, as between modules.
+            Some(_) => {
+                self.reference.turn_to(UnitQuaternion::identity(), now);
+            }
+        }
         loop {
             let s = self.tick()?;
             self.stop_if_told()?;
@@ -621,7 +681,7 @@ impl<S: Simulator> PhysicalPlant<S> {
         let deadline = s0.time_s + self.config.max_advance_s;
         loop {
             let s = self.tick()?;
-            if s.time_s >= self.reference.end_s()
+            if s.time_s >= self.reference.rest_s()
                 && s.velocity_iss.norm() < self.stop_vel_m_s
                 && s.omega_body.norm() < self.stop_omega_rad_s
             {

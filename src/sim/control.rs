@@ -290,46 +290,41 @@ impl Controller {
     }
 }
 
-/// One straight leg that starts at speed `v0` (0 for rest-to-rest) along its direction, speeds up
-/// to at most the velocity limit, and stops at its end with a trapezoidal (or triangular) profile.
+/// A one-dimensional profile that starts at speed `v0` (0 for rest-to-rest), speeds up at the
+/// acceleration limit to at most the speed limit, and comes to rest after `length` with a
+/// trapezoidal (or triangular) speed profile. Shared by the straight legs (metres) and the
+/// turns (radians).
 #[derive(Clone, Copy, Debug, PartialEq)]
-struct Leg {
-    from_iss: Vector3<f64>,
-    to_iss: Vector3<f64>,
-    start_s: f64,
-    v0_m_s: f64,
+struct Profile {
+    v0: f64,
     accel_s: f64,
     cruise_s: f64,
     decel_s: f64,
-    peak_m_s: f64,
-    accel_m_s2: f64,
+    peak: f64,
+    accel: f64,
 }
 
-impl Leg {
-    /// `None` when a start speed `v0` cannot be brought to rest within the leg's length.
-    fn new(from_iss: Vector3<f64>, to_iss: Vector3<f64>, start_s: f64, v0: f64, v_max: f64, a_max: f64) -> Option<Leg> {
-        let d = (to_iss - from_iss).norm();
+impl Profile {
+    /// `None` when the start speed `v0` cannot be brought to rest within `length`.
+    fn new(length: f64, v0: f64, v_max: f64, a_max: f64) -> Option<Profile> {
         let v0 = v0.clamp(0.0, v_max);
-        let stop_m = v0 * v0 / (2.0 * a_max);
-        if d + 1e-9 < stop_m {
+        let stop = v0 * v0 / (2.0 * a_max);
+        if length + 1e-9 < stop {
             return None;
         }
-        let full_m = (v_max * v_max - v0 * v0) / (2.0 * a_max) + v_max * v_max / (2.0 * a_max);
-        let (peak, cruise_s) = if d >= full_m {
-            (v_max, (d - full_m) / v_max)
+        let full = (v_max * v_max - v0 * v0) / (2.0 * a_max) + v_max * v_max / (2.0 * a_max);
+        let (peak, cruise_s) = if length >= full {
+            (v_max, (length - full) / v_max)
         } else {
-            (((2.0 * a_max * d + v0 * v0) / 2.0).sqrt().max(v0), 0.0)
+            (((2.0 * a_max * length + v0 * v0) / 2.0).sqrt().max(v0), 0.0)
         };
-        Some(Leg {
-            from_iss,
-            to_iss,
-            start_s,
-            v0_m_s: v0,
+        Some(Profile {
+            v0,
             accel_s: (peak - v0) / a_max,
             cruise_s,
             decel_s: peak / a_max,
-            peak_m_s: peak,
-            accel_m_s2: a_max,
+            peak,
+            accel: a_max,
         })
     }
 
@@ -337,40 +332,144 @@ impl Leg {
         self.accel_s + self.cruise_s + self.decel_s
     }
 
+    /// Distance, speed and acceleration `t` seconds after the start (`t` within the profile).
+    fn sample(&self, t: f64) -> (f64, f64, f64) {
+        let t = t.max(0.0);
+        let (a, ta, tc, v0, vp) = (self.accel, self.accel_s, self.cruise_s, self.v0, self.peak);
+        let s_a = v0 * ta + 0.5 * a * ta * ta;
+        if t < ta {
+            (v0 * t + 0.5 * a * t * t, v0 + a * t, a)
+        } else if t < ta + tc {
+            (s_a + vp * (t - ta), vp, 0.0)
+        } else {
+            let td = t - ta - tc;
+            (s_a + vp * tc + vp * td - 0.5 * a * td * td, (vp - a * td).max(0.0), -a)
+        }
+    }
+}
+
+/// One straight leg along a [`Profile`] within the velocity and acceleration limits.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Leg {
+    from_iss: Vector3<f64>,
+    to_iss: Vector3<f64>,
+    start_s: f64,
+    profile: Profile,
+}
+
+impl Leg {
+    /// `None` when a start speed `v0` cannot be brought to rest within the leg's length.
+    fn new(from_iss: Vector3<f64>, to_iss: Vector3<f64>, start_s: f64, v0: f64, v_max: f64, a_max: f64) -> Option<Leg> {
+        let profile = Profile::new((to_iss - from_iss).norm(), v0, v_max, a_max)?;
+        Some(Leg {
+            from_iss,
+            to_iss,
+            start_s,
+            profile,
+        })
+    }
+
     fn end_s(&self) -> f64 {
-        self.start_s + self.duration_s()
+        self.start_s + self.profile.duration_s()
     }
 
     fn sample(&self, t_s: f64) -> Reference {
         let dir = (self.to_iss - self.from_iss)
             .try_normalize(1e-12)
             .unwrap_or_else(Vector3::zeros);
-        if t_s - self.start_s >= self.duration_s() {
+        if t_s - self.start_s >= self.profile.duration_s() {
             return Reference::hold(self.to_iss);
         }
-        let t = (t_s - self.start_s).max(0.0);
-        let (a, ta, tc, v0, vp) = (self.accel_m_s2, self.accel_s, self.cruise_s, self.v0_m_s, self.peak_m_s);
-        let s_a = v0 * ta + 0.5 * a * ta * ta;
-        let (s, v, acc) = if t < ta {
-            (v0 * t + 0.5 * a * t * t, v0 + a * t, a)
-        } else if t < ta + tc {
-            (s_a + vp * (t - ta), vp, 0.0)
-        } else {
-            let td = t - ta - tc;
-            (s_a + vp * tc + vp * td - 0.5 * a * td * td, vp - a * td, -a)
-        };
+        let (s, v, acc) = self.profile.sample(t_s - self.start_s);
         let mut r = Reference::hold(self.from_iss + dir * s);
-        r.velocity_iss = dir * v.max(0.0);
+        r.velocity_iss = dir * v;
         r.accel_iss = dir * acc;
         r
     }
 }
 
+/// One turn about a fixed body axis along a [`Profile`] of the rotation angle, within the
+/// angular-rate and angular-acceleration limits: the attitude at `t` is
+/// `from * exp(θ(t) axis_body)`, so the body rate is `θ'(t) axis_body` and the angular
+/// acceleration `θ''(t) axis_body`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Turn {
+    from: UnitQuaternion<f64>,
+    axis_body: Vector3<f64>,
+    angle_rad: f64,
+    start_s: f64,
+    profile: Profile,
+}
+
+impl Turn {
+    /// The shortest turn from `from` to `to` (at most π), starting at rate `w0` about that
+    /// axis; `None` for no turn (the two within 1e-9 rad) or when `w0` cannot be brought to rest
+    /// within the angle.
+    fn new(
+        from: UnitQuaternion<f64>,
+        to: &UnitQuaternion<f64>,
+        start_s: f64,
+        w0: f64,
+        w_max: f64,
+        alpha_max: f64,
+    ) -> Option<Turn> {
+        let (axis, angle) = (from.inverse() * to).axis_angle()?;
+        if angle < 1e-9 {
+            return None;
+        }
+        Turn::about(from, axis.into_inner(), angle, start_s, w0, w_max, alpha_max)
+    }
+
+    /// A turn by `angle` about the unit `axis_body`.
+    fn about(
+        from: UnitQuaternion<f64>,
+        axis_body: Vector3<f64>,
+        angle: f64,
+        start_s: f64,
+        w0: f64,
+        w_max: f64,
+        alpha_max: f64,
+    ) -> Option<Turn> {
+        Some(Turn {
+            from,
+            axis_body,
+            angle_rad: angle,
+            start_s,
+            profile: Profile::new(angle, w0, w_max, alpha_max)?,
+        })
+    }
+
+    fn end_s(&self) -> f64 {
+        self.start_s + self.profile.duration_s()
+    }
+
+    /// Attitude, body rate and angular acceleration at `t_s` (the start attitude before the
+    /// start, the end attitude at rest after the end).
+    fn sample(&self, t_s: f64) -> (UnitQuaternion<f64>, Vector3<f64>, Vector3<f64>) {
+        let (angle, rate, accel) = if t_s >= self.end_s() {
+            (self.angle_rad, 0.0, 0.0)
+        } else if t_s < self.start_s {
+            (0.0, 0.0, 0.0)
+        } else {
+            self.profile.sample(t_s - self.start_s)
+        };
+        let axis = nalgebra::Unit::new_unchecked(self.axis_body);
+        (
+            self.from * UnitQuaternion::from_axis_angle(&axis, angle),
+            self.axis_body * rate,
+            self.axis_body * accel,
+        )
+    }
+}
+
 /// A reference through waypoints: straight legs, speed and acceleration within the flight
-/// mode's limits; attitude held aligned with the ISS frame. A leg pushed with
+/// mode's limits; attitude aligned with the ISS frame unless told to turn. A leg pushed with
 /// [`WaypointReference::push`] starts at rest when the previous one has ended; the leg in
 /// progress can be redirected without stopping ([`WaypointReference::redirect`]) or braked to a
-/// stop ([`WaypointReference::brake`]).
+/// stop ([`WaypointReference::brake`]). Turns ([`WaypointReference::turn_to`]) run beside the
+/// legs, one after another, rest to rest about a fixed body axis within the angular-rate and
+/// angular-acceleration limits ([`WaypointReference::with_turn_limits`]), with the body rate
+/// and angular acceleration as feed-forward.
 #[derive(Clone, Debug, PartialEq)]
 pub struct WaypointReference {
     legs: Vec<Leg>,
@@ -379,6 +478,11 @@ pub struct WaypointReference {
     v_max_m_s: f64,
     a_max_m_s2: f64,
     passed_iss: Vec<Vector3<f64>>,
+    turns: Vec<Turn>,
+    end_attitude_iss_from_body: UnitQuaternion<f64>,
+    turn_end_s: f64,
+    /// Angular-rate and angular-acceleration limits; `None`: no turns.
+    turn_limits: Option<(f64, f64)>,
 }
 
 impl WaypointReference {
@@ -391,7 +495,69 @@ impl WaypointReference {
             v_max_m_s,
             a_max_m_s2,
             passed_iss: Vec::new(),
+            turns: Vec::new(),
+            end_attitude_iss_from_body: UnitQuaternion::identity(),
+            turn_end_s: now_s,
+            turn_limits: None,
         }
+    }
+
+    /// With turns limited to `omega_max_rad_s` and `alpha_max_rad_s2` (a flight mode's
+    /// `hard_limit_omega`/`hard_limit_alpha`). Default: none, and [`Self::turn_to`] refuses
+    /// every turn (the attitude stays aligned with the ISS frame). Limits that are not finite
+    /// and positive mean none.
+    pub fn with_turn_limits(mut self, omega_max_rad_s: f64, alpha_max_rad_s2: f64) -> WaypointReference {
+        let ok = |x: f64| x.is_finite() && x > 0.0;
+        self.turn_limits = (ok(omega_max_rad_s) && ok(alpha_max_rad_s2)).then_some((omega_max_rad_s, alpha_max_rad_s2));
+        self
+    }
+
+    /// Appends a turn, rest to rest, from the attitude the last turn ends in to
+    /// `attitude_iss_from_body` (the shortest way, about a fixed body axis), starting when the
+    /// last turn ends or at `start_s` if that is later. Returns false, and changes nothing, when
+    /// there is nothing to turn (within 1e-9 rad) or no turn limits are set.
+    pub fn turn_to(&mut self, attitude_iss_from_body: UnitQuaternion<f64>, start_s: f64) -> bool {
+        let Some((w_max, alpha_max)) = self.turn_limits else {
+            return false;
+        };
+        let start = self.turn_end_s.max(start_s);
+        let Some(turn) = Turn::new(
+            self.end_attitude_iss_from_body,
+            &attitude_iss_from_body,
+            start,
+            0.0,
+            w_max,
+            alpha_max,
+        ) else {
+            return false;
+        };
+        self.turn_end_s = turn.end_s();
+        self.end_attitude_iss_from_body = attitude_iss_from_body;
+        self.turns.push(turn);
+        true
+    }
+
+    /// How long a turn from the attitude the last turn ends in to `attitude_iss_from_body`
+    /// takes \[s\] (0 when there is nothing to turn or no turn limits are set).
+    pub fn turn_duration_s(&self, attitude_iss_from_body: &UnitQuaternion<f64>) -> f64 {
+        self.turn_limits
+            .and_then(|(w, a)| Turn::new(self.end_attitude_iss_from_body, attitude_iss_from_body, 0.0, 0.0, w, a))
+            .map_or(0.0, |t| t.end_s())
+    }
+
+    /// The attitude the last turn ends in (body to ISS).
+    pub fn end_attitude_iss_from_body(&self) -> UnitQuaternion<f64> {
+        self.end_attitude_iss_from_body
+    }
+
+    /// Time the last turn ends \[s\].
+    pub fn turn_end_s(&self) -> f64 {
+        self.turn_end_s
+    }
+
+    /// Time from which the setpoint is at rest: every leg and every turn has ended \[s\].
+    pub fn rest_s(&self) -> f64 {
+        self.end_s.max(self.turn_end_s)
     }
 
     /// Appends a leg from the current end point to `waypoint_iss`, starting at rest when the
@@ -452,9 +618,12 @@ impl WaypointReference {
     }
 
     /// From `now_s` on, decelerates the setpoint from its current velocity at the acceleration
-    /// limit along a straight line and then holds where it stopped. Returns that point.
+    /// limit along a straight line and then holds where it stopped; a turn under way is
+    /// braked the same way about its axis at the angular-acceleration limit, and turns not
+    /// yet begun are dropped. Returns the point where the setpoint stops.
     pub fn brake(&mut self, now_s: f64) -> Vector3<f64> {
         let r = self.sample(now_s);
+        self.brake_turn(&r, now_s);
         let v0 = r.velocity_iss.norm();
         self.legs.clear();
         self.passed_iss.clear();
@@ -471,6 +640,23 @@ impl WaypointReference {
         self.end_iss
     }
 
+    /// [`Self::brake`]'s part for the attitude, from the setpoint `r` at `now_s`.
+    fn brake_turn(&mut self, r: &Reference, now_s: f64) {
+        self.turns.clear();
+        self.end_attitude_iss_from_body = r.attitude_iss_from_body;
+        self.turn_end_s = now_s;
+        let w0 = r.omega_body.norm();
+        let (Some((w_max, alpha_max)), Some(axis)) = (self.turn_limits, r.omega_body.try_normalize(1e-12)) else {
+            return;
+        };
+        let angle = w0 * w0 / (2.0 * alpha_max);
+        if let Some(turn) = Turn::about(r.attitude_iss_from_body, axis, angle, now_s, w0, w_max, alpha_max) {
+            self.turn_end_s = turn.end_s();
+            self.end_attitude_iss_from_body = turn.sample(turn.end_s()).0;
+            self.turns.push(turn);
+        }
+    }
+
     /// Final waypoint.
     pub fn end_iss(&self) -> Vector3<f64> {
         self.end_iss
@@ -483,16 +669,22 @@ impl WaypointReference {
 
     /// The setpoint at time `t_s`.
     pub fn sample(&self, t_s: f64) -> Reference {
-        // Legs are few (< 10); finished ones are dropped by `prune`.
-        match self.legs.iter().find(|l| t_s < l.end_s()) {
+        // Legs and turns are few (< 10); finished ones are dropped by `prune`.
+        let mut r = match self.legs.iter().find(|l| t_s < l.end_s()) {
             Some(l) => l.sample(t_s),
             None => Reference::hold(self.end_iss),
+        };
+        match self.turns.iter().find(|t| t_s < t.end_s()) {
+            Some(t) => (r.attitude_iss_from_body, r.omega_body, r.alpha_body) = t.sample(t_s),
+            None => r.attitude_iss_from_body = self.end_attitude_iss_from_body,
         }
+        r
     }
 
-    /// Drops legs finished before `t_s` (keeps sampling O(1)).
+    /// Drops legs and turns finished before `t_s` (keeps sampling O(1)).
     pub fn prune(&mut self, t_s: f64) {
         self.legs.retain(|l| l.end_s() > t_s);
+        self.turns.retain(|t| t.end_s() > t_s);
     }
 }
 
@@ -592,6 +784,101 @@ mod tests {
             assert!((r.end_s() - t - speed / a).abs() < 1e-9, "t {t}");
             check_limits(&r, t, v, a);
             assert_eq!(r.sample(r.end_s() + 5.0).position_iss, stop);
+        }
+    }
+
+    /// Samples the turns of `r` every tick from `t0` to their end + 1 s: body rate and
+    /// angular acceleration within the limits, the rate the derivative of the attitude (to
+    /// the tick's finite difference), the attitude continuous; at rest after the end.
+    fn check_turn_limits(r: &WaypointReference, t0: f64, w_max: f64, alpha_max: f64) {
+        let dt = 0.016;
+        let mut t = t0;
+        while t < r.turn_end_s() + 1.0 {
+            let (a, b) = (r.sample(t), r.sample(t + dt));
+            assert!(a.omega_body.norm() <= w_max + 1e-12, "t {t}: {}", a.omega_body.norm());
+            assert!(a.alpha_body.norm() <= alpha_max + 1e-12, "t {t}");
+            let step = a.attitude_iss_from_body.angle_to(&b.attitude_iss_from_body);
+            assert!(step <= w_max * dt + 1e-9, "t {t}: jump {step}");
+            // Body rate: the attitude advances by exp(mean rate * dt) in the body frame (exact
+            // while the rate is linear in time; across a kink where its slope changes by up to
+            // 2 alpha, off by at most alpha dt^2 / 4).
+            let w_mid = (a.omega_body + b.omega_body) / 2.0;
+            let predicted = a.attitude_iss_from_body * UnitQuaternion::from_scaled_axis(w_mid * dt);
+            let miss = predicted.angle_to(&b.attitude_iss_from_body);
+            assert!(miss <= alpha_max * dt * dt / 4.0 + 1e-12, "t {t}: {miss}");
+            t += dt;
+        }
+        let end = r.sample(r.turn_end_s() + 1.0);
+        assert_eq!((end.omega_body, end.alpha_body), (Vector3::zeros(), Vector3::zeros()));
+    }
+
+    #[test]
+    fn turns_respect_the_limits_and_arrive() {
+        let (w, a) = (0.1745, 0.1745);
+        let yaw = |deg: f64| UnitQuaternion::from_euler_angles(0.0, 0.0, deg.to_radians());
+        // (goal attitudes in order, total time of the turns)
+        let quarter = 1.0 + (std::f64::consts::FRAC_PI_2 - w) / w + 1.0; // ramp, cruise, ramp
+        let cases = [
+            (vec![yaw(90.0)], quarter),
+            (vec![yaw(-90.0)], quarter),
+            // Small: a triangular profile, 2 sqrt(angle / alpha).
+            (vec![yaw(1.0)], 2.0 * (1f64.to_radians() / a).sqrt()),
+            (vec![yaw(90.0), UnitQuaternion::identity()], 2.0 * quarter),
+            (vec![UnitQuaternion::from_euler_angles(0.3, -0.4, 2.5)], f64::NAN),
+        ];
+        for (goals, total_s) in cases {
+            let mut r = WaypointReference::new(Vector3::zeros(), 0.0, 0.2, 0.0175).with_turn_limits(w, a);
+            r.push(Vector3::new(2.0, 0.0, 0.0), 0.0);
+            for g in &goals {
+                let d = r.turn_duration_s(g);
+                assert!(r.turn_to(*g, 3.0));
+                assert!(d > 0.0);
+            }
+            if total_s.is_finite() {
+                assert!(
+                    (r.turn_end_s() - 3.0 - total_s).abs() < 1e-9,
+                    "{goals:?}: {}",
+                    r.turn_end_s()
+                );
+            }
+            check_turn_limits(&r, 0.0, w, a);
+            // The position is untouched by the turns, the attitude held from 0 to 3 s.
+            assert_eq!(r.sample(1.5).attitude_iss_from_body, UnitQuaternion::identity());
+            assert_eq!(r.sample(r.rest_s() + 1.0).position_iss, Vector3::new(2.0, 0.0, 0.0));
+            let last = *goals.last().unwrap();
+            assert!(r.sample(r.rest_s()).attitude_iss_from_body.angle_to(&last) < 1e-12);
+            assert_eq!(r.rest_s(), r.end_s().max(r.turn_end_s()));
+        }
+        // Nothing to turn, or no limits: refused.
+        let mut r = WaypointReference::new(Vector3::zeros(), 0.0, 0.2, 0.0175);
+        assert!(!r.turn_to(yaw(90.0), 0.0));
+        assert_eq!(r.turn_duration_s(&yaw(90.0)), 0.0);
+        let mut r = r.with_turn_limits(w, a);
+        assert!(!r.turn_to(UnitQuaternion::identity(), 0.0));
+        assert!(
+            !WaypointReference::new(Vector3::zeros(), 0.0, 0.2, 0.0175)
+                .with_turn_limits(f64::NAN, a)
+                .turn_to(yaw(90.0), 0.0)
+        );
+    }
+
+    #[test]
+    fn brake_stops_a_turn_at_the_acceleration_limit() {
+        let (w, a) = (0.1745, 0.1745);
+        let goal = UnitQuaternion::from_euler_angles(0.0, 0.0, std::f64::consts::PI * 0.9);
+        for t in [0.5, 5.0, 20.0] {
+            let mut r = WaypointReference::new(Vector3::zeros(), 0.0, 0.2, 0.0175).with_turn_limits(w, a);
+            assert!(r.turn_to(goal, 0.0));
+            let s = r.sample(t);
+            r.brake(t);
+            let rate = s.omega_body.norm();
+            assert!((r.turn_end_s() - t - rate / a).abs() < 1e-9, "t {t}");
+            let after = r.sample(t);
+            assert!(after.attitude_iss_from_body.angle_to(&s.attitude_iss_from_body) < 1e-12);
+            check_turn_limits(&r, t, w, a);
+            let stop = r.sample(r.rest_s() + 5.0).attitude_iss_from_body;
+            let braked = s.attitude_iss_from_body.angle_to(&stop);
+            assert!((braked - rate * rate / (2.0 * a)).abs() < 1e-9, "t {t}: {braked}");
         }
     }
 

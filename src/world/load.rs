@@ -10,6 +10,7 @@
 //! name = "kibo capsule"               # spoken name, without determiner
 //! position_iss = [10.93, -7.16, 4.85] # optional centroid, ISS frame, metres
 //! goal_iss = [11.25, -6.95, 4.49]     # optional: where a flight that ends here comes to rest
+//! goal_attitude = [0, 0, 0.7071068, 0.7071068] # optional: how it faces there (see below)
 //!
 //! [[object]]
 //! id = "laptop"
@@ -20,10 +21,22 @@
 //! between = ["kibo", "harmony"]
 //! connected = true
 //! ```
+//!
+//! `goal_attitude` is the robot's attitude at rest at the end of a flight that ends in the
+//! region: a unit quaternion `[x, y, z, w]` (scalar last), body to ISS — it rotates body-frame
+//! vectors into the ISS frame, the orientation of the body in the ISS frame, as in Astrobee's
+//! pose messages (`geometry_msgs/Pose` orientation, `x y z w` as in its Lua config and launch
+//! files; `doc/general_documentation/conventions.md` of NASA's `astrobee`) and in our
+//! trajectory CSV's `qx,qy,qz,qw`. ISS frame: x forward, y starboard, z nadir (deck); body
+//! frame: x forward, y starboard, z down. The example is a 90° yaw (about z): the body's x
+//! axis points to ISS +y (starboard). Without it the robot stays aligned with the ISS frame
+//! (`[0, 0, 0, 1]`). Each number must be finite and the squared norm within
+//! [`QUATERNION_NORM2_TOLERANCE`] of 1 (tf2's test); it is normalised.
 
 use std::path::{Path, PathBuf};
 
-use serde::Deserialize;
+use serde::de::Error as _;
+use serde::{Deserialize, Deserializer};
 
 use super::excerpt::{MAX_EXCERPT_CHARS, push_printable};
 use super::fact::{Atom, Fact, Source};
@@ -70,10 +83,12 @@ struct WorldFile {
 struct RegionEntry {
     id: String,
     name: String,
-    #[serde(default)]
+    #[serde(default, deserialize_with = "exactly::<_, 3>")]
     position_iss: Option<[f64; 3]>,
-    #[serde(default)]
+    #[serde(default, deserialize_with = "exactly::<_, 3>")]
     goal_iss: Option<[f64; 3]>,
+    #[serde(default, deserialize_with = "exactly::<_, 4>")]
+    goal_attitude: Option<[f64; 4]>,
     #[serde(default)]
     aliases: Vec<String>,
 }
@@ -92,6 +107,41 @@ struct ObjectEntry {
 struct ConnectionEntry {
     between: [String; 2],
     connected: bool,
+}
+
+/// An array of exactly `N` numbers: serde's fixed-size arrays take the first `N` of a longer
+/// TOML array and drop the rest, so `goal_iss = [1, 2, 3, 4]` would read as `[1, 2, 3]`. The
+/// error is serde's, so it says the line and column.
+fn exactly<'de, D: Deserializer<'de>, const N: usize>(d: D) -> Result<Option<[f64; N]>, D::Error> {
+    let Some(v) = Option::<Vec<f64>>::deserialize(d)? else {
+        return Ok(None);
+    };
+    let n = v.len();
+    <[f64; N]>::try_from(v)
+        .map(Some)
+        .map_err(|_| D::Error::invalid_length(n, &format!("{N} numbers").as_str()))
+}
+
+/// How far a goal attitude's squared norm may lie from 1 before it is refused rather than
+/// normalised: 0.01, tf2's `QUATERNION_NORMALIZATION_TOLERANCE` (`10e-3`, `ros/geometry2`
+/// `tf2/src/buffer_core.cpp`, which refuses a transform whose `|q|^2` is further from 1),
+/// the transform library Astrobee's flight software uses. It accepts quaternions typed to three
+/// decimals (`[0, 0, 0.707, 0.707]`, `|q|^2 = 0.9997`).
+pub const QUATERNION_NORM2_TOLERANCE: f64 = 0.01;
+
+/// The unit quaternion `[x, y, z, w]` for a world file's `goal_attitude`, or why not.
+fn unit_quaternion(q: [f64; 4]) -> Result<[f64; 4], String> {
+    if q.iter().any(|v| !v.is_finite()) {
+        return Err("goal_attitude is not a finite quaternion".to_string());
+    }
+    let norm2: f64 = q.iter().map(|v| v * v).sum();
+    if (norm2 - 1.0).abs() > QUATERNION_NORM2_TOLERANCE {
+        return Err(format!(
+            "goal_attitude is not a unit quaternion [x, y, z, w]: its norm is {:.4}",
+            norm2.sqrt()
+        ));
+    }
+    Ok(q.map(|v| v / norm2.sqrt()))
 }
 
 /// `message` with every quoted part (`"…"` or `` `…` ``, as serde and our own messages quote
@@ -180,6 +230,17 @@ impl World {
                 reason: format!("region {:?}: goal_iss is not a finite point", r.id),
             });
         }
+        let mut attitudes = Vec::with_capacity(file.region.len());
+        for r in &file.region {
+            attitudes.push(
+                r.goal_attitude
+                    .map(unit_quaternion)
+                    .transpose()
+                    .map_err(|why| WorldError::Invalid {
+                        reason: format!("region {:?}: {why}", r.id),
+                    })?,
+            );
+        }
         // Every name and alias says one region only.
         let mut said: std::collections::HashMap<String, &str> = std::collections::HashMap::new();
         for r in &file.region {
@@ -202,11 +263,13 @@ impl World {
         let regions = file
             .region
             .into_iter()
-            .map(|r| Region {
+            .zip(attitudes)
+            .map(|(r, goal_attitude)| Region {
                 id: r.id,
                 name: r.name,
                 position_iss: r.position_iss,
                 goal_iss: r.goal_iss,
+                goal_attitude,
                 aliases: r.aliases,
             })
             .collect();

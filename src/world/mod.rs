@@ -17,5 +17,5 @@ pub mod topology;
 pub use excerpt::{MAX_EXCERPT_CHARS, MAX_QUOTED_CHARS, excerpt, printable, shortened};
 pub use fact::{Atom, Category, Fact, FactError, Knowledge, Source, Update};
 pub use kripke::Kripke;
-pub use load::WorldError;
+pub use load::{QUATERNION_NORM2_TOLERANCE, WorldError};
 pub use model::{Object, Region, World};

@@ -19,6 +19,10 @@ pub struct Region {
     /// Where a flight that ends in this region comes to rest (ISS frame, metres); `None`: the
     /// station model's centroid of the module.
     pub goal_iss: Option<[f64; 3]>,
+    /// The attitude a flight that ends in this region turns to before it comes to rest: a unit
+    /// quaternion `[x, y, z, w]` (scalar last), body to ISS, as in Astrobee's pose messages
+    /// (the world file format is in `src/world/load.rs`); `None`: aligned with the ISS frame.
+    pub goal_attitude: Option<[f64; 4]>,
     /// Other names a person may use for it (the world file's `aliases`, e.g. `"quest"` for
     /// the quest airlock), understood like the lexicon's synonyms.
     pub aliases: Vec<String>,

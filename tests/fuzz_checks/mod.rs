@@ -98,6 +98,11 @@ pub fn world(data: &[u8]) {
             assert!(!w.regions().is_empty() || w.robot_region().is_none());
             for r in w.regions() {
                 assert_eq!(w.region_index(&r.id).map(|i| &w.regions()[i].id), Some(&r.id));
+                // A goal attitude that loads is a unit quaternion.
+                if let Some(q) = r.goal_attitude {
+                    let norm2: f64 = q.iter().map(|v| v * v).sum();
+                    assert!((norm2 - 1.0).abs() < 1e-9, "{q:?}");
+                }
             }
         }
         Err(e) => lines_ok(&e.to_string()),
