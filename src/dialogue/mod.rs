@@ -178,10 +178,6 @@ pub trait Shared: Send {
     }
 }
 
-/// What starts a `:world` line that states a fact the robot saw in flight (the rest of the line
-/// is the statement, as the person would say it).
-const SEEN_IN_FLIGHT: &str = "seen in flight: ";
-
 /// Why `:watch` cannot work in a dialogue that has no other sessions.
 const NOTHING_TO_WATCH: &str = "there is nothing to watch: this is the robot's only session";
 
@@ -639,7 +635,7 @@ impl Dialogue {
     }
 
     /// `:world`: the header, the regions, one line per known fact (what the robot saw in
-    /// flight last, each after [`SEEN_IN_FLIGHT`]), the standing orders.
+    /// flight last, each as [`Sentence::SeenInFlight`]), the standing orders.
     fn describe_world(&self) -> String {
         let mut lines = vec![format!(
             "world {}: robot in the {}",
@@ -656,12 +652,13 @@ impl Dialogue {
                 .join(", ")
         ));
         // The world file's and the person's facts, then what the robot saw in flight, each
-        // on a line of its own after `seen in flight: `.
+        // on a line of its own (the `seen_in_flight` template); a fact that cannot be said is
+        // left out.
         let mut seen = Vec::new();
         for f in self.world.known_facts() {
             if let Ok(s) = language::generate_statement(&self.grammar, &self.world, &f) {
                 match self.world.source(&f.atom) {
-                    Some(Source::Observed) => seen.push(format!("{SEEN_IN_FLIGHT}{s}")),
+                    Some(Source::Observed) => seen.push(self.say(&Sentence::SeenInFlight(&f))),
                     _ => lines.push(s),
                 }
             }

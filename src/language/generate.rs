@@ -273,6 +273,8 @@ pub enum Sentence<'a> {
     /// `:world`'s line of the conditional orders in force (each said back as an order that
     /// parses to it).
     Conditions(&'a [(String, String)]),
+    /// `:world`'s line of a fact the robot saw in flight (said as the person would state it).
+    SeenInFlight(&'a Fact),
     /// The answer to social talk.
     Social(super::ground::Social),
     /// No connection between modules is known.
@@ -659,6 +661,10 @@ pub fn say(grammar: &Grammar, world: &World, sentence: &Sentence) -> String {
         }
         Sentence::SayAgain => r.say_again.clone(),
         Sentence::KeptObservation(f) => r.kept_observation.replace(
+            "{statement}",
+            &generate_statement(grammar, world, f).unwrap_or_default(),
+        ),
+        Sentence::SeenInFlight(f) => r.seen_in_flight.replace(
             "{statement}",
             &generate_statement(grammar, world, f).unwrap_or_default(),
         ),

@@ -194,6 +194,7 @@ pub(crate) struct Replies {
     pub avoid_conditional: String,
     pub ends_in_condition: String,
     pub conditions: String,
+    pub seen_in_flight: String,
     pub hello: String,
     pub thanks: String,
     pub praise: String,
