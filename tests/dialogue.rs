@@ -454,6 +454,85 @@ fn iss_dialogues() {
 
 /// Data-driven: the kind and text of the last reply of a dialogue, for refusals (no repair
 /// makes the command possible) as opposed to answers to queries, and the `end` of a comment.
+/// A yes/no answer that contradicts what the robot saw in flight is not recorded: the reply
+/// says so in the sentence it uses for a stated fact ("i keep what i saw in flight: …"), and
+/// the repair goes on as for a stated fact. The observation arrives between the question and
+/// the answer, as another session's flight would bring it (`Shared::learn` of an
+/// `Learned::Observed` on a second session of the same `protocol::Robot`).
+#[test]
+fn an_answer_that_contradicts_an_observation() {
+    use specrepair::dialogue::{Learned, Shared};
+    use specrepair::protocol::Robot;
+    use specrepair::world::Atom;
+    let kc = || Atom::connected("kibo", "columbus");
+    let facts = "the kibo capsule is connected to the harmony capsule";
+    // (snapshot, lines before the observation, what was seen, lines after it, the final kind)
+    let cases = [
+        (
+            "answer_contradicts_observation_yes",
+            [facts, "go to the columbus capsule"],
+            kc().fails(),
+            vec!["yes", "yes"],
+            Kind::Done,
+        ),
+        (
+            "answer_contradicts_observation_no",
+            [facts, "go to the columbus capsule"],
+            kc().holds(),
+            vec!["no"],
+            Kind::Done,
+        ),
+    ];
+    for (name, before, seen, after, last) in cases {
+        let robot = Robot::new(world("kibo-harmony-columbus"), None).unwrap();
+        let mut other = robot.session();
+        let mut d = Dialogue::new(Grammar::builtin(), world("kibo-harmony-columbus"), Some("kibo"))
+            .unwrap()
+            .with_shared(Box::new(robot.session()));
+        let mut out = String::new();
+        let turn = |d: &mut Dialogue, l: &str, out: &mut String| {
+            out.push_str(&format!("human: {l}\n"));
+            let mut replies = Vec::new();
+            d.handle(l, &mut |r| {
+                out.push_str(&render(&r, Format::Text, 0, 0.0));
+                replies.push(r);
+            });
+            assert_one_end(l, &replies);
+            replies
+        };
+        for l in before {
+            turn(&mut d, l, &mut out);
+        }
+        assert!(
+            out.contains("robot: is the kibo capsule connected to the columbus capsule?"),
+            "{out}"
+        );
+        other.learn(&Learned::Observed(seen.clone())).unwrap();
+        out.push_str(&format!("(another session's flight: {seen})\n"));
+        let mut replies = Vec::new();
+        for l in &after {
+            replies.extend(turn(&mut d, l, &mut out));
+        }
+        let kept = format!(
+            "i keep what i saw in flight: the kibo capsule is {}connected to the columbus capsule",
+            if seen.holds { "" } else { "not " }
+        );
+        assert_eq!(replies[0].kind, Kind::Info, "{name}: {out}");
+        assert_eq!(replies[0].text, kept, "{name}");
+        assert!(!replies[0].end_of_turn, "{name}: the repair goes on in the same turn");
+        assert_eq!(replies.last().map(|r| r.kind), Some(last), "{name}: {out}");
+        // Nothing of the answer was recorded: the robot's world keeps the observation.
+        let w = robot.world();
+        assert_eq!(
+            w.source(&seen.atom),
+            Some(specrepair::world::Source::Observed),
+            "{name}"
+        );
+        assert!(w.known_facts().contains(&seen), "{name}");
+        snap(name, &out);
+    }
+}
+
 #[test]
 fn final_reply_kinds() {
     let cupola_walled: Vec<String> = ["kibo", "harmony", "columbus", "destiny", "unity", "tranquility"]

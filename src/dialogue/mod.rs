@@ -729,13 +729,7 @@ impl Dialogue {
             let ack = match self.learn(Learned::Fact(fact.clone())) {
                 Err(e) => return emit(Reply::new(Kind::Error, e)),
                 Ok(true) => Reply::new(Kind::Ack, self.say(&Sentence::Acknowledged(&fact))),
-                Ok(false) => {
-                    let seen = Fact {
-                        holds: !fact.holds,
-                        ..fact.clone()
-                    };
-                    Reply::new(Kind::Info, self.say(&Sentence::KeptObservation(&seen)))
-                }
+                Ok(false) => self.kept_observation(&fact),
             };
             // With more facts, or a question pending (the command is pursued again in this
             // turn), the turn goes on.
@@ -750,6 +744,16 @@ impl Dialogue {
             p.task.undecided = self.undecided.clone();
             self.pursue(p.task, emit);
         }
+    }
+
+    /// The `info` reply for a fact the person gave (stated, or a yes/no answer) that was not
+    /// recorded because it contradicts what the robot saw in flight: it keeps what it saw.
+    fn kept_observation(&self, given: &Fact) -> Reply {
+        let seen = Fact {
+            holds: !given.holds,
+            ..given.clone()
+        };
+        Reply::new(Kind::Info, self.say(&Sentence::KeptObservation(&seen)))
     }
 
     fn symbol(&mut self, sym: Symbol, emit: &mut dyn FnMut(Reply)) {
@@ -772,10 +776,17 @@ impl Dialogue {
                         atom: p.asking.atom.clone(),
                         holds: yes == p.asking.holds,
                     };
-                    if let Err(e) = self.learn(Learned::Fact(fact)) {
-                        // The question is still open.
-                        self.pending = Some(p);
-                        return emit(Reply::new(Kind::Error, e));
+                    match self.learn(Learned::Fact(fact.clone())) {
+                        Err(e) => {
+                            // The question is still open.
+                            self.pending = Some(p);
+                            return emit(Reply::new(Kind::Error, e));
+                        }
+                        Ok(true) => {}
+                        // The answer contradicts what the robot saw in flight (another
+                        // session's flight, since the question was asked): it keeps what it
+                        // saw, says so, and goes on with the command as for a stated fact.
+                        Ok(false) => emit(self.kept_observation(&fact).then_more()),
                     }
                     self.pursue(p.task, emit);
                 }
