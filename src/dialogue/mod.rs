@@ -178,10 +178,6 @@ pub trait Shared: Send {
     }
 }
 
-/// What starts a `:world` line that states a fact the robot saw in flight (the rest of the line
-/// is the statement, as the person would say it).
-const SEEN_IN_FLIGHT: &str = "seen in flight: ";
-
 /// Why `:watch` cannot work in a dialogue that has no other sessions.
 const NOTHING_TO_WATCH: &str = "there is nothing to watch: this is the robot's only session";
 
@@ -693,7 +689,7 @@ impl Dialogue {
     }
 
     /// `:world`: the header, the regions, one line per known fact (what the robot saw in
-    /// flight last, each after [`SEEN_IN_FLIGHT`]), the standing orders.
+    /// flight last, each as [`Sentence::SeenInFlight`]), the standing orders.
     fn describe_world(&self) -> String {
         let mut lines = vec![format!(
             "world {}: robot in the {}",
@@ -710,12 +706,13 @@ impl Dialogue {
                 .join(", ")
         ));
         // The world file's and the person's facts, then what the robot saw in flight, each
-        // on a line of its own after `seen in flight: `.
+        // on a line of its own (the `seen_in_flight` template); a fact that cannot be said is
+        // left out.
         let mut seen = Vec::new();
         for f in self.world.known_facts() {
             if let Ok(s) = language::generate_statement(&self.grammar, &self.world, &f) {
                 match self.world.source(&f.atom) {
-                    Some(Source::Observed) => seen.push(format!("{SEEN_IN_FLIGHT}{s}")),
+                    Some(Source::Observed) => seen.push(self.say(&Sentence::SeenInFlight(&f))),
                     _ => lines.push(s),
                 }
             }
@@ -800,13 +797,7 @@ impl Dialogue {
                     return false;
                 }
                 Ok(true) => Reply::new(Kind::Ack, self.say(&Sentence::Acknowledged(&fact))),
-                Ok(false) => {
-                    let seen = Fact {
-                        holds: !fact.holds,
-                        ..fact.clone()
-                    };
-                    Reply::new(Kind::Info, self.say(&Sentence::KeptObservation(&seen)))
-                }
+                Ok(false) => self.kept_observation(&fact),
             };
             // With more facts, or a question pending (the command is pursued again in this
             // turn), the turn goes on.
@@ -818,6 +809,16 @@ impl Dialogue {
             self.undecided.retain(|a| *a != fact.atom);
         }
         true
+    }
+
+    /// The `info` reply for a fact the person gave (stated, or a yes/no answer) that was not
+    /// recorded because it contradicts what the robot saw in flight: it keeps what it saw.
+    fn kept_observation(&self, given: &Fact) -> Reply {
+        let seen = Fact {
+            holds: !given.holds,
+            ..given.clone()
+        };
+        Reply::new(Kind::Info, self.say(&Sentence::KeptObservation(&seen)))
     }
 
     fn symbol(&mut self, sym: Symbol, emit: &mut dyn FnMut(Reply)) {
@@ -840,10 +841,17 @@ impl Dialogue {
                         atom: p.asking.atom.clone(),
                         holds: yes == p.asking.holds,
                     };
-                    if let Err(e) = self.learn(Learned::Fact(fact)) {
-                        // The question is still open.
-                        self.pending = Some(p);
-                        return emit(Reply::new(Kind::Error, e));
+                    match self.learn(Learned::Fact(fact.clone())) {
+                        Err(e) => {
+                            // The question is still open.
+                            self.pending = Some(p);
+                            return emit(Reply::new(Kind::Error, e));
+                        }
+                        Ok(true) => {}
+                        // The answer contradicts what the robot saw in flight (another
+                        // session's flight, since the question was asked): it keeps what it
+                        // saw, says so, and goes on with the command as for a stated fact.
+                        Ok(false) => emit(self.kept_observation(&fact).then_more()),
                     }
                     self.pursue(p.task, emit);
                 }
