@@ -438,7 +438,7 @@ fn iss_dialogues() {
                 "kibo is connected to harmony",
                 "I want you go to node 2 and after that to the JEM.",
                 "yes",
-                "Astrobee, report your location, over.",
+                "Astrobee, send your location, over.",
                 "no",
                 "whats ur status",
                 "where are you?",

@@ -375,7 +375,7 @@ fn errors_say_which_word_and_what_was_expected() {
     );
     check(
         "go to the kibo capsule quickly",
-        "error: unknown word \"quickly\" at column 24: expected \"and\", a noun phrase, \"please\", \"via\", a command verb (go, visit, patrol, avoid, stay), \"avoiding\", \"to get to\", \"if\", or the end of the sentence",
+        "error: unknown word \"quickly\" at column 24: expected \"and\", a noun phrase, a command verb (go, visit, patrol, avoid, stay), \"please\", \"via\", \"avoiding\", \"to get to\", \"if\", or the end of the sentence",
     );
     check(
         "the kibo capsule is blah",
@@ -901,9 +901,9 @@ fn guesses_keep_names_and_polarity() {
     for (line, reading, unused) in [
         ("I want you go to node 2", "you go to node 2", &["I", "want"][..]),
         (
-            "Astrobee, report your location, over.",
+            "Astrobee, send your location, over.",
             "Astrobee your location over",
-            &["report"],
+            &["send"],
         ),
         (
             "kibo and columbus are not connected at each other",

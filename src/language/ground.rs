@@ -191,8 +191,16 @@ impl Grounder<'_> {
     fn sentence(&self, s: &ParseTree) -> Result<Vec<Symbol>, LanguageError> {
         let kids = s.children();
         match children_labels(s).as_slice() {
-            // "astrobee, …", "fyi …": the sentence after the word.
-            [_, "S"] if kids[0].word().is_some_and(|w| w.class == "preface") => self.sentence(&kids[1]),
+            // "astrobee, …", "fyi …", "Step 3: …": the sentence after the words.
+            [.., "S"]
+                if kids.len() > 1
+                    && kids[..kids.len() - 1].iter().all(|k| {
+                        k.word()
+                            .is_some_and(|w| matches!(w.class.as_str(), "preface" | "label" | "number"))
+                    }) =>
+            {
+                self.sentence(&kids[kids.len() - 1])
+            }
             ["VP"] => Ok(self.command(&kids[0])?.into_iter().map(Symbol::Command).collect()),
             ["CMDS"] => self.joined(&kids[0]),
             // "no, but harmony is connected to columbus": the answer and the fact.
@@ -739,14 +747,19 @@ impl Grounder<'_> {
     /// The name of a region or object of the world nearest to the words of `np` after its
     /// determiner, if they look like a typo of it ("the cupolla": "cupola").
     fn nearest_name(&self, np: &ParseTree) -> Option<String> {
-        let words: Vec<&str> = np
-            .children()
-            .iter()
-            .filter_map(ParseTree::word)
-            .filter(|w| w.class != "det" && w.class != "head")
-            .map(|w| w.text.as_str())
-            .collect();
-        self.vocab.nearest_name_in_world(&words.join(" "))
+        let words = |skip: &[&str]| {
+            np.children()
+                .iter()
+                .filter_map(ParseTree::word)
+                .filter(|w| !skip.contains(&w.class.as_str()))
+                .map(|w| w.text.as_str())
+                .collect::<Vec<_>>()
+                .join(" ")
+        };
+        // "the cupolla capsule": without the head noun; "node 22": with it.
+        self.vocab
+            .nearest_name_in_world(&words(&["det", "head"]))
+            .or_else(|| self.vocab.nearest_name_in_world(&words(&["det"])))
     }
 
     /// The world's home (its `home`: an object or a region), for `tree` ("go home").

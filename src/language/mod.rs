@@ -113,6 +113,9 @@ const KEPT_CLASSES: &[&str] = &[
 /// More classes whose one-word phrases a guess never leaves out ("not", "n't", "never").
 const KEPT_WORDS: &[&str] = &["neg", "never", "nohatch"];
 
+/// Classes of a command's verb: a guess never leaves one out.
+const VERB_CLASSES: &[&str] = &["goto", "enter", "visit", "patrol", "stay", "comeback", "carry"];
+
 /// Classes of the words that give an order its sense ("always", "avoid", "not"): a word the
 /// lexicon lacks right before one may turn it around ("unset always avoid columbus").
 const ORDER_WORDS: &[&str] = &[
@@ -135,13 +138,17 @@ pub fn guess(grammar: &Grammar, world: &World, input: &str) -> Option<Guess> {
         Err(_) => {}
     }
     let tokens = tokenize(input).ok()?;
-    if tokens.len() < 2 || tokens.len() > GUESS_MAX_WORDS {
+    if tokens.len() < 2 {
         return None;
     }
     // A word of one of those classes on its own ("always", "avoid", "not"; "you" of "you must
     // never" is not one).
     let polar = |w: &str| KEPT_CLASSES.iter().chain(KEPT_WORDS).any(|c| vocab.in_class(c, w));
-    let kept = |w: &str| vocab.is_name_word(w) || polar(w);
+    // A command's verb: without it, "return to your dock in the jem" would read as a fact.
+    let verb = |w: &str| VERB_CLASSES.iter().any(|c| vocab.in_class(c, w));
+    // The words of names in the line ("experiment" of "japanese experiment module", not alone).
+    let named = names_in(&vocab, &tokens);
+    let kept = |i: usize, w: &str| named[i] || polar(w) || verb(w);
     // A word as typed (tokens are lowercased), or the lexicon's word it is a typo of.
     let typed = |i: usize| {
         input
@@ -151,19 +158,58 @@ pub fn guess(grammar: &Grammar, world: &World, input: &str) -> Option<Guess> {
     let read: Vec<String> = (0..tokens.len())
         .map(|i| match vocab.is_known(&tokens[i].text) {
             true => typed(i).to_string(),
-            false => vocab.nearest(&tokens[i].text).unwrap_or_else(|| typed(i).to_string()),
+            false => vocab
+                .nearest_class_word(&tokens[i].text)
+                .unwrap_or_else(|| typed(i).to_string()),
         })
         .collect();
     let corrected = (0..tokens.len()).any(|i| read[i] != typed(i));
     let order = |w: &str| ORDER_WORDS.iter().any(|c| vocab.in_class(c, w));
     let unknown_before_kept =
         |i: usize| !vocab.is_known(&tokens[i].text) && read.get(i + 1).is_some_and(|n| order(&n.to_lowercase()));
+    // "the JEM ELM-PS": a capitalised word the lexicon lacks right after a name may be part of
+    // a name the world lacks.
+    let mut in_name = vec![false; tokens.len()];
+    for i in 1..tokens.len() {
+        let capital = typed(i).chars().next().is_some_and(char::is_uppercase);
+        in_name[i] = capital && !vocab.is_known(&tokens[i].text) && (named[i - 1] || in_name[i - 1]);
+    }
     let droppable: Vec<usize> = (0..tokens.len())
-        .filter(|&i| !kept(&read[i].to_lowercase()) && !unknown_before_kept(i))
+        .filter(|&i| !kept(i, &read[i].to_lowercase()) && !unknown_before_kept(i) && !in_name[i])
         .collect();
+    let found = |reading: String, unused: Vec<String>| {
+        understand_line(grammar, &vocab, world, &reading)
+            .ok()
+            .map(|symbols| Guess {
+                symbols,
+                unused,
+                reading,
+            })
+    };
+    // "move to node 1, sorry, node 3", "go to destiny. no wait, i meant harmony": the name
+    // before the correction replaced by the one after it.
+    if let Some((name, marker, after)) = correction(&vocab, &tokens, &named) {
+        let reading: Vec<&str> = (0..name.start)
+            .map(|i| read[i].as_str())
+            .chain(after.map(typed))
+            .chain((name.end..marker.start).map(|i| read[i].as_str()))
+            .collect();
+        let unused = vec![
+            join_words(&name.clone().map(typed).collect::<Vec<_>>()),
+            join_words(&marker.map(typed).collect::<Vec<_>>()),
+        ];
+        if let Some(g) = found(join_words(&reading), unused) {
+            return Some(g);
+        }
+    }
     let mut tries = 0;
     let first = if corrected { 0 } else { 1 };
-    'words: for k in first..=GUESS_DROPS.min(droppable.len()) {
+    let most = if tokens.len() <= GUESS_MAX_WORDS {
+        GUESS_DROPS
+    } else {
+        0
+    };
+    'words: for k in first..=most.min(droppable.len()) {
         for drop in combinations(droppable.len(), k) {
             let left_out: Vec<usize> = drop.iter().map(|&d| droppable[d]).collect();
             if left_out.len() == tokens.len() {
@@ -177,7 +223,7 @@ pub fn guess(grammar: &Grammar, world: &World, input: &str) -> Option<Guess> {
                 .filter(|i| !left_out.contains(i))
                 .map(|i| read[i].as_str())
                 .collect();
-            let reading = reading.join(" ");
+            let reading = join_words(&reading);
             if let Ok(symbols) = understand_line(grammar, &vocab, world, &reading) {
                 let unused = left_out.iter().map(|&i| typed(i).to_string()).collect();
                 return Some(Guess {
@@ -188,13 +234,26 @@ pub fn guess(grammar: &Grammar, world: &World, input: &str) -> Option<Guess> {
             }
         }
     }
-    // Whole parts between commas (or other marks) left out: an explanation after the order
-    // ("don't ever go in columbus, people are sleeping in there"), a closing word.
-    let clauses = clauses(input, &tokens);
+    // "node2 then lab then node1": goals without a verb.
+    if named[0] {
+        let line: Vec<&str> = read.iter().map(String::as_str).collect();
+        if let Some(g) = found(format!("go to {}", join_words(&line)), Vec::new()) {
+            return Some(g);
+        }
+    }
+    // Whole parts between commas (or other marks, or before "because", "so", …) left out: an
+    // explanation after the order ("don't ever go in columbus, people are sleeping in there"),
+    // a closing word.
+    let clauses = clauses(input, &tokens, &vocab);
     if !(2..=GUESS_MAX_CLAUSES).contains(&clauses.len()) {
         return None;
     }
-    let may_leave = |c: &std::ops::Range<usize>| c.clone().all(|i| droppable.contains(&i));
+    // A whole part may take a verb with it ("…, you can go back in there whenever"), not a
+    // name or a word that turns an order around.
+    let may_leave = |c: &std::ops::Range<usize>| {
+        c.clone()
+            .all(|i| !named[i] && !polar(&read[i].to_lowercase()) && !unknown_before_kept(i) && !in_name[i])
+    };
     let mut subsets: Vec<Vec<usize>> = (1..(1usize << clauses.len()) - 1)
         .map(|bits| (0..clauses.len()).filter(|c| bits & (1 << c) != 0).collect::<Vec<_>>())
         .filter(|out| out.iter().all(|&c| may_leave(&clauses[c])))
@@ -206,11 +265,11 @@ pub fn guess(grammar: &Grammar, world: &World, input: &str) -> Option<Guess> {
             .filter(|i| !left(i))
             .map(|i| read[i].as_str())
             .collect();
-        let reading = reading.join(" ");
+        let reading = join_words(&reading);
         if let Ok(symbols) = understand_line(grammar, &vocab, world, &reading) {
             let unused = out
                 .iter()
-                .map(|&c| clauses[c].clone().map(typed).collect::<Vec<_>>().join(" "))
+                .map(|&c| join_words(&clauses[c].clone().map(typed).collect::<Vec<_>>()))
                 .collect();
             return Some(Guess {
                 symbols,
@@ -222,15 +281,70 @@ pub fn guess(grammar: &Grammar, world: &World, input: &str) -> Option<Guess> {
     None
 }
 
+/// "sorry", "no wait, i meant" between a name and the one meant: the token ranges of the name
+/// before it, of the marker, and of the name after it (without "to", "in" or "the").
+fn correction(
+    vocab: &parse::Vocabulary,
+    tokens: &[Token],
+    named: &[bool],
+) -> Option<(std::ops::Range<usize>, std::ops::Range<usize>, std::ops::Range<usize>)> {
+    let words: Vec<&str> = tokens.iter().map(|t| t.text.as_str()).collect();
+    let name = |i: usize| named[i];
+    let m = (1..words.len()).find(|&i| vocab.longest_phrase("correction", &words[i..]) > 0)?;
+    let marker = m..m + vocab.longest_phrase("correction", &words[m..]);
+    let mut a = marker.end;
+    while a < words.len() && ["to", "in", "det"].iter().any(|c| vocab.in_class(c, words[a])) {
+        a += 1;
+    }
+    if a == words.len() || !(a..words.len()).all(name) {
+        return None;
+    }
+    let end = (0..m).rev().find(|&i| name(i))? + 1;
+    let start = (0..end).rev().take_while(|&i| name(i)).last()?;
+    Some((start..end, marker, a..words.len()))
+}
+
+/// Words as a line again: a split-off "'s" or "n't" back on its word ("laptop's", "don't"),
+/// so that the line tokenizes as the words did.
+fn join_words(words: &[&str]) -> String {
+    let mut out = String::new();
+    for w in words {
+        if !out.is_empty() && !w.starts_with('\'') && *w != "n't" {
+            out.push(' ');
+        }
+        out.push_str(w);
+    }
+    out
+}
+
+/// Which tokens are words of a region's or object's name where it stands in the line.
+fn names_in(vocab: &parse::Vocabulary, tokens: &[Token]) -> Vec<bool> {
+    let words: Vec<&str> = tokens.iter().map(|t| t.text.as_str()).collect();
+    let mut named = vec![false; words.len()];
+    for i in 0..words.len() {
+        let n = vocab
+            .longest_phrase("region", &words[i..])
+            .max(vocab.longest_phrase("object", &words[i..]));
+        named[i..i + n].iter_mut().for_each(|b| *b = true);
+    }
+    named
+}
+
 /// Most parts between commas a guess looks at (it tries each way of leaving some out).
 const GUESS_MAX_CLAUSES: usize = 6;
 
 /// The line's parts between marks (`,` `;` `:` `.` `!` `?`, a dash between spaces), as ranges
 /// of token indices.
-fn clauses(input: &str, tokens: &[Token]) -> Vec<std::ops::Range<usize>> {
+fn clauses(input: &str, tokens: &[Token], vocab: &parse::Vocabulary) -> Vec<std::ops::Range<usize>> {
     let mut out = Vec::new();
     let mut start = 0;
+    let words: Vec<&str> = tokens.iter().map(|t| t.text.as_str()).collect();
     for i in 1..=tokens.len() {
+        if i < tokens.len() && vocab.longest_phrase("subord", &words[i..]) > 0 {
+            out.push(start..i);
+            start = i;
+            continue;
+        }
         let between = match tokens.get(i) {
             Some(t) => input.get(tokens[i - 1].span.end..t.span.start).unwrap_or_default(),
             None => "",
@@ -257,7 +371,7 @@ pub struct Answered {
 }
 
 /// Classes whose phrases start a command or a statement: an answer word that is one of them
-/// ("ok", "right", "skip") is not taken as the answer when more follows.
+/// ("ok", "right", "skip", "connected") is not taken as the answer when more follows.
 const STARTERS: &[&str] = &[
     "preface",
     "please",
@@ -274,6 +388,7 @@ const STARTERS: &[&str] = &[
     "unavoid",
     "forget",
     "stop",
+    "connected",
 ];
 
 /// Most words an answer said first may have ("that's affirmative", "i'm not entirely sure").
@@ -296,23 +411,27 @@ pub fn answer_first(grammar: &Grammar, world: &World, input: &str) -> Option<Ans
         .get(end..)
         .unwrap_or_default()
         .trim_start_matches(|c: char| c.is_whitespace() || c.is_ascii_punctuation());
-    // A second answer ("i'm not sure, so i'd rather not guess") would answer the next
-    // question.
-    let not_answers = |more: Vec<Symbol>| {
-        more.into_iter()
-            .filter(|s| !matches!(s, Symbol::Answer(_) | Symbol::Unsure))
-    };
     match understand_line(grammar, &vocab, world, rest) {
-        Ok(more) => symbols.extend(not_answers(more)),
+        Ok(more) => symbols.extend(more),
         Err(_) => {
             for part in sentences(rest) {
                 match understand_line(grammar, &vocab, world, &part) {
-                    Ok(more) => symbols.extend(not_answers(more)),
+                    Ok(more) => symbols.extend(more),
                     Err(_) => unused.push(part.trim_end_matches(|c: char| c.is_ascii_punctuation()).to_string()),
                 }
             }
         }
     }
+    // Answers that disagree ("no. well, yes, sorry, it is") are no answer; the same answer
+    // again ("i'm not sure, so i'd rather not guess") is one (a second would answer the next
+    // question).
+    let is_answer = |s: &Symbol| matches!(s, Symbol::Answer(_) | Symbol::Unsure);
+    let answer = symbols.first().cloned()?;
+    if symbols.iter().any(|s| is_answer(s) && *s != answer) {
+        return None;
+    }
+    let mut seen = false;
+    symbols.retain(|s| !is_answer(s) || !std::mem::replace(&mut seen, true));
     Some(Answered { symbols, unused })
 }
 

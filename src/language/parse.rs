@@ -284,9 +284,13 @@ impl<'g> Vocabulary<'g> {
             .any(|c| self.classes.get(*c).is_some_and(|ps| ps.iter().any(|p| p == phrase)))
     }
 
-    /// Whether `word` is a word of a region's or object's name.
-    pub(crate) fn is_name_word(&self, word: &str) -> bool {
-        self.names_known.contains(word)
+    /// The length of the longest phrase of `class` that `words` start with (0: none).
+    pub(crate) fn longest_phrase(&self, class: &str, words: &[&str]) -> usize {
+        self.phrases(class)
+            .filter(|(p, _)| !p.is_empty() && words.len() >= p.len() && p.iter().zip(words).all(|(a, b)| a == b))
+            .map(|(p, _)| p.len())
+            .max()
+            .unwrap_or(0)
     }
 
     pub(crate) fn is_known(&self, word: &str) -> bool {
@@ -307,6 +311,22 @@ impl<'g> Vocabulary<'g> {
             .collect();
         known.sort_unstable();
         known.dedup();
+        super::error::nearest(word, known).map(str::to_string)
+    }
+
+    /// [`Self::nearest`] among the grammar's words only: a guess reads "conected" as
+    /// "connected", but never a word as a name ("earth" is not "berth").
+    pub(crate) fn nearest_class_word(&self, word: &str) -> Option<String> {
+        if word.chars().count() <= 3 {
+            return None;
+        }
+        let mut known: Vec<&str> = self
+            .class_known
+            .iter()
+            .filter(|w| !self.names_known.contains(*w))
+            .map(String::as_str)
+            .collect();
+        known.sort_unstable();
         super::error::nearest(word, known).map(str::to_string)
     }
 
