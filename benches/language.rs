@@ -5,9 +5,11 @@
 //! (default 5) per line:
 //! - `understand_all` (parse and ground, as the dialogue reads a line): mean, p99 and slowest;
 //! - `guess` on the lines `understand_all` refuses (the reading without a few words that the
-//!   robot proposes): mean and slowest.
+//!   robot proposes): mean and slowest;
+//! - `answer_first` on the same lines (a reply that starts with its answer, read while the
+//!   robot waits for a yes or no).
 
-use specrepair::language::{Grammar, guess, understand_all};
+use specrepair::language::{Grammar, answer_first, guess, understand_all};
 use specrepair::world::World;
 use std::time::{Duration, Instant};
 
@@ -22,17 +24,17 @@ fn best_of(runs: usize, mut f: impl FnMut()) -> Duration {
         .unwrap_or_default()
 }
 
-fn summary(name: &str, mut times: Vec<Duration>) {
+fn summary(name: &str, mut times: Vec<(Duration, &str)>) {
     if times.is_empty() {
         println!("{name}: no lines");
         return;
     }
     times.sort();
-    let mean = times.iter().sum::<Duration>() / times.len() as u32;
-    let p99 = times[(times.len() * 99 / 100).min(times.len() - 1)];
-    let max = times[times.len() - 1];
+    let mean = times.iter().map(|t| t.0).sum::<Duration>() / times.len() as u32;
+    let p99 = times[(times.len() * 99 / 100).min(times.len() - 1)].0;
+    let (max, slowest) = times[times.len() - 1];
     println!(
-        "{name}: {} lines, mean {mean:?}, p99 {p99:?}, slowest {max:?}",
+        "{name}: {} lines, mean {mean:?}, p99 {p99:?}, slowest {max:?} ({slowest:?})",
         times.len()
     );
 }
@@ -52,16 +54,30 @@ fn main() {
         .collect();
     let mut understood = Vec::new();
     let mut guessed = Vec::new();
+    let mut answered = Vec::new();
     for line in &lines {
-        understood.push(best_of(runs, || {
-            let _ = understand_all(&grammar, &world, line);
-        }));
+        understood.push((
+            best_of(runs, || {
+                let _ = understand_all(&grammar, &world, line);
+            }),
+            *line,
+        ));
         if understand_all(&grammar, &world, line).is_err() {
-            guessed.push(best_of(runs, || {
-                let _ = guess(&grammar, &world, line);
-            }));
+            guessed.push((
+                best_of(runs, || {
+                    let _ = guess(&grammar, &world, line);
+                }),
+                *line,
+            ));
+            answered.push((
+                best_of(runs, || {
+                    let _ = answer_first(&grammar, &world, line);
+                }),
+                *line,
+            ));
         }
     }
     summary("understand_all", understood);
     summary("guess (refused lines)", guessed);
+    summary("answer_first (refused lines)", answered);
 }
