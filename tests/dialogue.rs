@@ -466,6 +466,24 @@ fn iss_dialogues() {
                 "Astrobee, disregard last command, over.",
             ],
         ),
+        // Operators' habits: a correction ("node 1, sorry, the lab") is proposed corrected, an
+        // explanation after "because" is left out of the proposal, a procedure's label is
+        // read past, an order the robot cannot carry out at all is refused as such.
+        (
+            "iss_operator_habits",
+            "kibo",
+            &[
+                "the kibo capsule is connected to the harmony capsule",
+                "the harmony capsule is connected to the destiny capsule",
+                "Please move to Node 1, sorry, the lab.",
+                "yes",
+                "go to node 2 because the crew is busy",
+                "yes",
+                "CAUTION: Do not enter Node 3 until further notice.",
+                "take a picture of the earth for me!",
+                "Astrobee hold position, all stop",
+            ],
+        ),
     ];
     for (name, start, lines) in cases {
         let (t, _) = talk("iss", start, lines);

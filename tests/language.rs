@@ -778,7 +778,12 @@ fn operator_corpus() {
     // Replies to a question understood by their answer first ("answer-first FORM").
     let mut answered_n = 0;
     let mut blessed = String::new();
-    let suggests = |e: &str| e.contains("did you mean") || e.contains("(it knows ") || e.contains(": expected ");
+    let suggests = |e: &str| {
+        e.contains("did you mean")
+            || e.contains("(it knows ")
+            || e.contains(": expected ")
+            || e.contains("(say \"help\")")
+    };
     let (mut slowest, mut spent) = (std::time::Duration::ZERO, std::time::Duration::ZERO);
     for line in text.lines() {
         if line.starts_with('#') || line.trim().is_empty() {

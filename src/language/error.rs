@@ -114,6 +114,17 @@ pub enum LanguageError {
         /// The world's regions and objects, listed where no name is close.
         known: String,
     },
+    /// An order the robot cannot carry out at all ("take a picture", "open the hatch"): it
+    /// moves between modules and answers questions.
+    #[error(
+        "\"{phrase}\" at column {column} is not something i can do: i can go to, visit, patrol or avoid modules, stay in one, and answer questions (say \"help\")"
+    )]
+    CannotDo {
+        /// The phrase as written.
+        phrase: String,
+        /// Its column.
+        column: usize,
+    },
     /// A region where an object is needed, a list where one region is needed, and the like.
     #[error("\"{phrase}\" at column {column}: expected {expected}")]
     WrongKind {

@@ -42,7 +42,29 @@ pub fn understand(grammar: &Grammar, world: &World, input: &str) -> Result<Symbo
 /// its error if it is not understood either (its columns are the line's).
 pub fn understand_all(grammar: &Grammar, world: &World, input: &str) -> Result<Vec<Symbol>, LanguageError> {
     let vocab = parse::Vocabulary::new(grammar, world);
-    understand_line(grammar, &vocab, world, input)
+    understand_line(grammar, &vocab, world, input).map_err(|e| cannot_do(&vocab, input, e))
+}
+
+/// A line not understood that asks for what the robot cannot do at all (a phrase of class
+/// `unable`: "take a picture", "open the hatch") says so, where the error is about its
+/// words (a name the world lacks keeps its own error: "grab an image in the pmm").
+fn cannot_do(vocab: &parse::Vocabulary, input: &str, e: LanguageError) -> LanguageError {
+    if matches!(e, LanguageError::NotInWorld { .. }) {
+        return e;
+    }
+    let Ok(tokens) = tokenize(input) else { return e };
+    let words: Vec<&str> = tokens.iter().map(|t| t.text.as_str()).collect();
+    for i in 0..words.len() {
+        let n = vocab.longest_phrase("unable", &words[i..]);
+        if n > 0 {
+            let span = tokens[i].span.start..tokens[i + n - 1].span.end;
+            return LanguageError::CannotDo {
+                phrase: input.get(span).unwrap_or_default().to_string(),
+                column: tokens[i].span.column,
+            };
+        }
+    }
+    e
 }
 
 /// [`understand_all`] with a vocabulary already built.
@@ -282,7 +304,7 @@ pub fn guess(grammar: &Grammar, world: &World, input: &str) -> Option<Guess> {
 }
 
 /// "sorry", "no wait, i meant" between a name and the one meant: the token ranges of the name
-/// before it, of the marker, and of the name after it (without "to", "in" or "the").
+/// before it, of the marker, and of the name after it (without "to" or "in", with its "the").
 fn correction(
     vocab: &parse::Vocabulary,
     tokens: &[Token],
@@ -293,10 +315,11 @@ fn correction(
     let m = (1..words.len()).find(|&i| vocab.longest_phrase("correction", &words[i..]) > 0)?;
     let marker = m..m + vocab.longest_phrase("correction", &words[m..]);
     let mut a = marker.end;
-    while a < words.len() && ["to", "in", "det"].iter().any(|c| vocab.in_class(c, words[a])) {
+    while a < words.len() && ["to", "in"].iter().any(|c| vocab.in_class(c, words[a])) {
         a += 1;
     }
-    if a == words.len() || !(a..words.len()).all(name) {
+    let det = usize::from(a < words.len() && vocab.in_class("det", words[a]));
+    if a + det == words.len() || !(a + det..words.len()).all(name) {
         return None;
     }
     let end = (0..m).rev().find(|&i| name(i))? + 1;
