@@ -144,15 +144,22 @@ const ORDER_WORDS: &[&str] = &[
     "always", "never", "neg", "avoid", "avoiding", "unavoid", "permit", "forget",
 ];
 
-/// For a line [`understand_all`] refuses: the reading with the fewest words left out (at most
-/// three, never a name, a negation or an order's polarity: see `KEPT_CLASSES`) that is
-/// understood, if any. A word the lexicon lacks but that is one or two letters from one of its
-/// words ("conected") is read as that word first. A word the lexicon lacks right before a
-/// polarity word ("unset always avoid columbus") is never left out: it may turn the order
-/// around. Readings are tried fewest words first, then leftmost; at most `GUESS_TRIES` of
-/// them, so a guess costs at most a few tens of milliseconds. None for a line that is
-/// understood, or that names what the world lacks ("go to zvezda", "go to tranquilty": that
-/// error names the world's regions, or the one meant).
+/// For a line [`understand_all`] refuses: the first of these readings that is understood, if
+/// any:
+/// 1. a name replaced by the one after a correction ("move to node 1, sorry, node 3");
+/// 2. the line with the fewest words left out (at most three, lines of at most
+///    `GUESS_MAX_WORDS` words; fewest first, then leftmost, at most `GUESS_TRIES` readings).
+///    Never a name where it stands, a negation, an order's polarity (`KEPT_CLASSES`), a
+///    command's verb, a capitalised unknown word after a name ("the JEM ELM-PS"), or an
+///    unknown word right before an order word ("unset always avoid columbus");
+/// 3. "go to" before a line that starts with a name ("node2 then lab then node1");
+/// 4. the line without whole parts between commas, or from "because", "so", … on (at most
+///    `GUESS_MAX_CLAUSES` parts; none with a name or a polarity word).
+///
+/// A word the lexicon lacks but that is one or two letters from one of the grammar's words
+/// ("conected") is read as that word throughout. None for a line that is understood, or that
+/// names what the world lacks ("go to zvezda", "go to tranquilty": that error names the
+/// world's regions, or the one meant).
 pub fn guess(grammar: &Grammar, world: &World, input: &str) -> Option<Guess> {
     let vocab = parse::Vocabulary::new(grammar, world);
     match understand_line(grammar, &vocab, world, input) {
@@ -245,14 +252,9 @@ pub fn guess(grammar: &Grammar, world: &World, input: &str) -> Option<Guess> {
                 .filter(|i| !left_out.contains(i))
                 .map(|i| read[i].as_str())
                 .collect();
-            let reading = join_words(&reading);
-            if let Ok(symbols) = understand_line(grammar, &vocab, world, &reading) {
-                let unused = left_out.iter().map(|&i| typed(i).to_string()).collect();
-                return Some(Guess {
-                    symbols,
-                    unused,
-                    reading,
-                });
+            let unused = left_out.iter().map(|&i| typed(i).to_string()).collect();
+            if let Some(g) = found(join_words(&reading), unused) {
+                return Some(g);
             }
         }
     }
@@ -287,17 +289,12 @@ pub fn guess(grammar: &Grammar, world: &World, input: &str) -> Option<Guess> {
             .filter(|i| !left(i))
             .map(|i| read[i].as_str())
             .collect();
-        let reading = join_words(&reading);
-        if let Ok(symbols) = understand_line(grammar, &vocab, world, &reading) {
-            let unused = out
-                .iter()
-                .map(|&c| join_words(&clauses[c].clone().map(typed).collect::<Vec<_>>()))
-                .collect();
-            return Some(Guess {
-                symbols,
-                unused,
-                reading,
-            });
+        let unused = out
+            .iter()
+            .map(|&c| join_words(&clauses[c].clone().map(typed).collect::<Vec<_>>()))
+            .collect();
+        if let Some(g) = found(join_words(&reading), unused) {
+            return Some(g);
         }
     }
     None
