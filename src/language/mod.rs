@@ -112,7 +112,7 @@ pub struct Guess {
 
 /// Most words a guess leaves out, and most readings it tries.
 const GUESS_DROPS: usize = 3;
-const GUESS_TRIES: usize = 600;
+const GUESS_TRIES: usize = 200;
 /// Lines longer than this get no guess.
 const GUESS_MAX_WORDS: usize = 16;
 
@@ -193,6 +193,11 @@ pub fn guess(grammar: &Grammar, world: &World, input: &str) -> Option<Guess> {
         })
         .collect();
     let corrected = (0..tokens.len()).any(|i| read[i] != typed(i));
+    // A reading with a word the lexicon and the world lack is never understood (such a word
+    // only ever makes "the bridge" a name the world lacks): those readings are not parsed.
+    let known: Vec<bool> = (0..tokens.len())
+        .map(|i| vocab.is_known(&tokens[i].text) || read[i] != typed(i))
+        .collect();
     let order = |w: &str| ORDER_WORDS.iter().any(|c| vocab.in_class(c, w));
     let unknown_before_kept =
         |i: usize| !vocab.is_known(&tokens[i].text) && read.get(i + 1).is_some_and(|n| order(&n.to_lowercase()));
@@ -217,7 +222,11 @@ pub fn guess(grammar: &Grammar, world: &World, input: &str) -> Option<Guess> {
     };
     // "move to node 1, sorry, node 3", "go to destiny. no wait, i meant harmony": the name
     // before the correction replaced by the one after it.
-    if let Some((name, marker, after)) = correction(&vocab, &tokens, &named) {
+    if let Some((name, marker, after)) = correction(&vocab, &tokens, &named)
+        && (0..marker.start)
+            .chain(after.clone())
+            .all(|i| name.contains(&i) || known[i])
+    {
         let reading: Vec<&str> = (0..name.start)
             .map(|i| read[i].as_str())
             .chain(after.map(typed))
@@ -241,7 +250,7 @@ pub fn guess(grammar: &Grammar, world: &World, input: &str) -> Option<Guess> {
     'words: for k in first..=most.min(droppable.len()) {
         for drop in combinations(droppable.len(), k) {
             let left_out: Vec<usize> = drop.iter().map(|&d| droppable[d]).collect();
-            if left_out.len() == tokens.len() {
+            if left_out.len() == tokens.len() || (0..tokens.len()).any(|i| !known[i] && !left_out.contains(&i)) {
                 continue;
             }
             tries += 1;
@@ -259,7 +268,7 @@ pub fn guess(grammar: &Grammar, world: &World, input: &str) -> Option<Guess> {
         }
     }
     // "node2 then lab then node1": goals without a verb.
-    if named[0] {
+    if named[0] && known.iter().all(|&k| k) {
         let line: Vec<&str> = read.iter().map(String::as_str).collect();
         if let Some(g) = found(format!("go to {}", join_words(&line)), Vec::new()) {
             return Some(g);
@@ -285,6 +294,9 @@ pub fn guess(grammar: &Grammar, world: &World, input: &str) -> Option<Guess> {
     subsets.sort_by_key(|out| out.iter().map(|&c| clauses[c].len()).sum::<usize>());
     for out in subsets {
         let left = |i: &usize| out.iter().any(|&c| clauses[c].contains(i));
+        if (0..tokens.len()).any(|i| !left(&i) && !known[i]) {
+            continue;
+        }
         let reading: Vec<&str> = (0..tokens.len())
             .filter(|i| !left(i))
             .map(|i| read[i].as_str())
