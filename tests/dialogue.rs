@@ -16,16 +16,22 @@ fn talk(world_name: &str, start: &str, lines: &[&str]) -> (String, Vec<Reply>) {
     let mut out = String::new();
     let mut all = Vec::new();
     for l in lines {
-        out.push_str(&format!("human: {l}\n"));
-        let mut turn = Vec::new();
-        d.handle(l, &mut |r| {
-            out.push_str(&render(&r, Format::Text, 0, 0.0));
-            turn.push(r);
-        });
-        assert_one_end(l, &turn);
-        all.extend(turn);
+        all.extend(turn(&mut d, l, &mut out));
     }
     (out, all)
+}
+
+/// One human line through `d`: the line and the replies appended to the transcript `out`
+/// (one `end` reply checked); returns the replies.
+fn turn(d: &mut Dialogue, l: &str, out: &mut String) -> Vec<Reply> {
+    out.push_str(&format!("human: {l}\n"));
+    let mut replies = Vec::new();
+    d.handle(l, &mut |r| {
+        out.push_str(&render(&r, Format::Text, 0, 0.0));
+        replies.push(r);
+    });
+    assert_one_end(l, &replies);
+    replies
 }
 
 /// Every turn has at least one reply, and its last reply, and only that one, ends the turn.
@@ -529,16 +535,6 @@ fn an_answer_that_contradicts_an_observation() {
             .unwrap()
             .with_shared(Box::new(robot.session()));
         let mut out = String::new();
-        let turn = |d: &mut Dialogue, l: &str, out: &mut String| {
-            out.push_str(&format!("human: {l}\n"));
-            let mut replies = Vec::new();
-            d.handle(l, &mut |r| {
-                out.push_str(&render(&r, Format::Text, 0, 0.0));
-                replies.push(r);
-            });
-            assert_one_end(l, &replies);
-            replies
-        };
         for l in before {
             turn(&mut d, l, &mut out);
         }

@@ -10,7 +10,7 @@ pub use operator::{Conversation, Turn, converse};
 
 use crate::executor::{self, AbstractPlant, ExecError, Plant, PlantFactory};
 use crate::gr1::{self, Strategy};
-use crate::language::{self, Command, Grammar, QueryKind, Sentence, Symbol, Target};
+use crate::language::{self, Command, Grammar, QueryKind, Reading, Sentence, Symbol, Target};
 use crate::repair::{self, Diagnosis, Reason, Task};
 use crate::spec::robot::Response;
 use crate::spec::{self, Spec};
@@ -523,8 +523,11 @@ impl Dialogue {
             return self.answer_stop(emit);
         }
         let confirming = self.confirming.take();
-        match language::understand_all(&self.grammar, &self.world, line) {
-            Ok(syms) => match (confirming, syms.as_slice()) {
+        // A reply to the robot's own question may start with its answer (not to a "did you
+        // mean", which a bare yes or no answers).
+        let answering = self.pending.is_some() && confirming.is_none();
+        match language::read(&self.grammar, &self.world, line, answering) {
+            Reading::Understood(syms) => match (confirming, syms.as_slice()) {
                 (Some(meant), [Symbol::Answer(true)]) => self.symbols(meant, emit),
                 (Some(_), [Symbol::Answer(false) | Symbol::Unsure]) => {
                     emit(Reply::new(Kind::Info, self.say(&Sentence::SayAgain)));
@@ -544,7 +547,7 @@ impl Dialogue {
             },
             // An answer first, with more after it: the answer, and what is understood of the
             // rest; the person hears what was not used.
-            Err(_) if let Some(a) = self.answer_first(line, confirming.is_some()) => {
+            Reading::Answered(a) => {
                 if !a.unused.is_empty() {
                     let answer = match a.symbols.first() {
                         Some(Symbol::Answer(yes)) => Some(*yes),
@@ -559,17 +562,15 @@ impl Dialogue {
                 self.symbols(a.symbols, emit)
             }
             // Understood without a few of its words: ask whether that was meant.
-            Err(e) => match language::guess(&self.grammar, &self.world, line) {
-                Some(g) => {
-                    let q = self.say(&Sentence::DidYouMean {
-                        unused: &g.unused,
-                        reading: &g.reading,
-                    });
-                    self.confirming = Some(g.symbols);
-                    emit(Reply::new(Kind::Question, q));
-                }
-                None => emit(Reply::new(Kind::Error, e.to_string())),
-            },
+            Reading::Guessed(g) => {
+                let q = self.say(&Sentence::DidYouMean {
+                    unused: &g.unused,
+                    reading: &g.reading,
+                });
+                self.confirming = Some(g.symbols);
+                emit(Reply::new(Kind::Question, q));
+            }
+            Reading::Refused(e) => emit(Reply::new(Kind::Error, e.to_string())),
         }
     }
 
@@ -589,15 +590,6 @@ impl Dialogue {
             return None;
         }
         language::leading_answer(&self.grammar, &self.world, line)
-    }
-
-    /// [`language::answer_first`] while the robot waits for an answer to its own question
-    /// (not to a "did you mean", which a bare yes or no answers).
-    fn answer_first(&self, line: &str, confirming: bool) -> Option<language::Answered> {
-        if self.pending.is_none() || confirming {
-            return None;
-        }
-        language::answer_first(&self.grammar, &self.world, line)
     }
 
     /// Several sentences: one turn, each sentence's replies in order. Where a command waits for

@@ -352,21 +352,14 @@ impl<S: Simulator> PhysicalPlant<S> {
                 m.id
             )));
         }
-        let id = m.id.clone();
-        self.goals.retain(|(g, _)| *g != id);
-        self.goals.push((id, goal_iss));
+        set_for(&mut self.goals, m.id.clone(), goal_iss);
         Ok(self)
     }
 
     /// The goal point of a module: the one given by [`Self::with_goal`], else its centroid.
     pub fn goal_of(&self, region: &str) -> Option<Vector3<f64>> {
         let m = self.station.module(region)?;
-        Some(
-            self.goals
-                .iter()
-                .find(|(g, _)| *g == m.id)
-                .map_or(m.centroid_iss, |(_, p)| *p),
-        )
+        Some(get_for(&self.goals, &m.id).unwrap_or(m.centroid_iss))
     }
 
     /// With `attitude_iss_from_body` (body to ISS) as the goal attitude of module `region` (id
@@ -383,8 +376,7 @@ impl<S: Simulator> PhysicalPlant<S> {
             .ok_or_else(|| sim_err(format!("goal attitude for unknown module {region:?}")))?
             .id
             .clone();
-        self.goal_attitudes.retain(|(g, _)| *g != id);
-        self.goal_attitudes.push((id, attitude_iss_from_body));
+        set_for(&mut self.goal_attitudes, id, attitude_iss_from_body);
         Ok(self)
     }
 
@@ -395,12 +387,7 @@ impl<S: Simulator> PhysicalPlant<S> {
     /// enough; moves that fly on (toward another module) turn back to the ISS frame's axes.
     pub fn goal_attitude_of(&self, region: &str) -> Option<UnitQuaternion<f64>> {
         let m = self.station.module(region)?;
-        Some(
-            self.goal_attitudes
-                .iter()
-                .find(|(g, _)| *g == m.id)
-                .map_or_else(UnitQuaternion::identity, |(_, q)| *q),
-        )
+        Some(get_for(&self.goal_attitudes, &m.id).unwrap_or_else(UnitQuaternion::identity))
     }
 
     /// Turns the setpoint to `attitude` so that the turn ends when the last leg does (or at
@@ -746,4 +733,15 @@ fn distance_to_segment(q: &Vector3<f64>, a: &Vector3<f64>, b: &Vector3<f64>) -> 
         0.0
     };
     (q - (a + ab * t)).norm()
+}
+
+/// Sets module `id`'s entry of a per-module list (goal points, goal attitudes).
+fn set_for<T>(list: &mut Vec<(String, T)>, id: String, value: T) {
+    list.retain(|(g, _)| *g != id);
+    list.push((id, value));
+}
+
+/// Module `id`'s entry of a per-module list, if it has one.
+fn get_for<T: Copy>(list: &[(String, T)], id: &str) -> Option<T> {
+    list.iter().find(|(g, _)| g == id).map(|(_, v)| *v)
 }

@@ -235,6 +235,8 @@ pub struct Grammar {
     pub(crate) class_words: HashMap<String, Vec<Vec<String>>>,
     /// Every word of [`Grammar::class_words`]: what parsing knows before a world's names.
     pub(crate) class_known: std::collections::HashSet<String>,
+    /// `class_known` in sorted order (for typo suggestions whose ties go to the first).
+    pub(crate) class_sorted: Vec<String>,
     pub(crate) region_words: Vec<(String, Vec<Vec<String>>)>,
     pub(crate) object_words: Vec<(String, Vec<Vec<String>>)>,
     pub(crate) templates: Templates,
@@ -496,6 +498,9 @@ impl Grammar {
             .filter(|(class, _)| !matches!(class.as_str(), "region" | "object"))
             .flat_map(|(_, phrases)| phrases.iter().flatten().cloned())
             .collect();
+        let class_known: std::collections::HashSet<String> = class_known;
+        let mut class_sorted: Vec<String> = class_known.iter().cloned().collect();
+        class_sorted.sort_unstable();
         let region_words = lex.region.iter().map(|(k, v)| (k.clone(), split(&v.words))).collect();
         let object_words = lex.object.iter().map(|(k, v)| (k.clone(), split(&v.words))).collect();
         let stop_phrases = stop_phrases(&lex);
@@ -506,6 +511,7 @@ impl Grammar {
             lexicon: lex,
             class_words,
             class_known,
+            class_sorted,
             region_words,
             object_words,
             templates,

@@ -45,6 +45,38 @@ pub fn understand_all(grammar: &Grammar, world: &World, input: &str) -> Result<V
     understand_line(grammar, &vocab, world, input).map_err(|e| cannot_do(&vocab, input, e))
 }
 
+/// What a line says, read as the dialogue reads it: understood ([`understand_all`]); else,
+/// while the robot waits for a yes or no (`answering`), by the answer it starts with
+/// ([`answer_first`]); else proposed without some of its words ([`guess`]); else refused. The
+/// line is parsed whole once.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Reading {
+    /// Understood as typed.
+    Understood(Vec<Symbol>),
+    /// A reply that starts with its answer.
+    Answered(Answered),
+    /// Understood only as the guess, for the person to confirm.
+    Guessed(Guess),
+    /// Not understood: why, with a suggestion.
+    Refused(LanguageError),
+}
+
+/// See [`Reading`].
+pub fn read(grammar: &Grammar, world: &World, input: &str, answering: bool) -> Reading {
+    let vocab = parse::Vocabulary::new(grammar, world);
+    let e = match understand_line(grammar, &vocab, world, input) {
+        Ok(syms) => return Reading::Understood(syms),
+        Err(e) => cannot_do(&vocab, input, e),
+    };
+    if answering && let Some(a) = answer_refused(grammar, &vocab, world, input) {
+        return Reading::Answered(a);
+    }
+    match guess_refused(grammar, &vocab, world, input, &e) {
+        Some(g) => Reading::Guessed(g),
+        None => Reading::Refused(e),
+    }
+}
+
 /// A line not understood that asks for what the robot cannot do at all (a phrase of class
 /// `unable`: "take a picture", "open the hatch") says so, where the error is about its
 /// words (a name the world lacks keeps its own error: "grab an image in the pmm").
@@ -162,22 +194,27 @@ const ORDER_WORDS: &[&str] = &[
 /// world's regions, or the one meant).
 pub fn guess(grammar: &Grammar, world: &World, input: &str) -> Option<Guess> {
     let vocab = parse::Vocabulary::new(grammar, world);
-    match understand_line(grammar, &vocab, world, input) {
-        Ok(_) | Err(LanguageError::NotInWorld { .. }) => return None,
-        Err(_) => {}
+    let e = understand_line(grammar, &vocab, world, input).err()?;
+    guess_refused(grammar, &vocab, world, input, &e)
+}
+
+/// [`guess`] for a line already refused with `error`.
+fn guess_refused(
+    grammar: &Grammar,
+    vocab: &parse::Vocabulary,
+    world: &World,
+    input: &str,
+    error: &LanguageError,
+) -> Option<Guess> {
+    if matches!(error, LanguageError::NotInWorld { .. }) {
+        return None;
     }
     let tokens = tokenize(input).ok()?;
     if tokens.len() < 2 {
         return None;
     }
-    // A word of one of those classes on its own ("always", "avoid", "not"; "you" of "you must
-    // never" is not one).
-    let polar = |w: &str| KEPT_CLASSES.iter().chain(KEPT_WORDS).any(|c| vocab.in_class(c, w));
-    // A command's verb: without it, "return to your dock in the jem" would read as a fact.
-    let verb = |w: &str| VERB_CLASSES.iter().any(|c| vocab.in_class(c, w));
     // The words of names in the line ("experiment" of "japanese experiment module", not alone).
-    let named = names_in(&vocab, &tokens);
-    let kept = |i: usize, w: &str| named[i] || polar(w) || verb(w);
+    let named = names_in(vocab, &tokens);
     // A word as typed (tokens are lowercased), or the lexicon's word it is a typo of.
     let typed = |i: usize| {
         input
@@ -198,9 +235,20 @@ pub fn guess(grammar: &Grammar, world: &World, input: &str) -> Option<Guess> {
     let known: Vec<bool> = (0..tokens.len())
         .map(|i| vocab.is_known(&tokens[i].text) || read[i] != typed(i))
         .collect();
-    let order = |w: &str| ORDER_WORDS.iter().any(|c| vocab.in_class(c, w));
-    let unknown_before_kept =
-        |i: usize| !vocab.is_known(&tokens[i].text) && read.get(i + 1).is_some_and(|n| order(&n.to_lowercase()));
+    // Each word (as read) in one of `classes` on its own: a polarity word ("always",
+    // "avoid", "not"; "you" of "you must never" is not one), a command's verb (without it,
+    // "return to your dock in the jem" would read as a fact), an order word.
+    let lower: Vec<String> = read.iter().map(|w| w.to_lowercase()).collect();
+    let of = |classes: &[&[&str]]| -> Vec<bool> {
+        lower
+            .iter()
+            .map(|w| classes.iter().copied().flatten().any(|c| vocab.in_class(c, w)))
+            .collect()
+    };
+    let polar = of(&[KEPT_CLASSES, KEPT_WORDS]);
+    let verb = of(&[VERB_CLASSES]);
+    let order = of(&[ORDER_WORDS]);
+    let unknown_before_kept = |i: usize| !vocab.is_known(&tokens[i].text) && order.get(i + 1).copied().unwrap_or(false);
     // "the JEM ELM-PS": a capitalised word the lexicon lacks right after a name may be part of
     // a name the world lacks.
     let mut in_name = vec![false; tokens.len()];
@@ -208,11 +256,13 @@ pub fn guess(grammar: &Grammar, world: &World, input: &str) -> Option<Guess> {
         let capital = typed(i).chars().next().is_some_and(char::is_uppercase);
         in_name[i] = capital && !vocab.is_known(&tokens[i].text) && (named[i - 1] || in_name[i - 1]);
     }
-    let droppable: Vec<usize> = (0..tokens.len())
-        .filter(|&i| !kept(i, &read[i].to_lowercase()) && !unknown_before_kept(i) && !in_name[i])
+    // What no reading leaves out, alone or in a whole part (a word alone keeps a verb too).
+    let fixed: Vec<bool> = (0..tokens.len())
+        .map(|i| named[i] || polar[i] || unknown_before_kept(i) || in_name[i])
         .collect();
+    let droppable: Vec<usize> = (0..tokens.len()).filter(|&i| !fixed[i] && !verb[i]).collect();
     let found = |reading: String, unused: Vec<String>| {
-        understand_line(grammar, &vocab, world, &reading)
+        understand_line(grammar, vocab, world, &reading)
             .ok()
             .map(|symbols| Guess {
                 symbols,
@@ -222,7 +272,7 @@ pub fn guess(grammar: &Grammar, world: &World, input: &str) -> Option<Guess> {
     };
     // "move to node 1, sorry, node 3", "go to destiny. no wait, i meant harmony": the name
     // before the correction replaced by the one after it.
-    if let Some((name, marker, after)) = correction(&vocab, &tokens, &named)
+    if let Some((name, marker, after)) = correction(vocab, &tokens, &named)
         && (0..marker.start)
             .chain(after.clone())
             .all(|i| name.contains(&i) || known[i])
@@ -277,16 +327,13 @@ pub fn guess(grammar: &Grammar, world: &World, input: &str) -> Option<Guess> {
     // Whole parts between commas (or other marks, or before "because", "so", …) left out: an
     // explanation after the order ("don't ever go in columbus, people are sleeping in there"),
     // a closing word.
-    let clauses = clauses(input, &tokens, &vocab);
+    let clauses = clauses(input, &tokens, vocab);
     if !(2..=GUESS_MAX_CLAUSES).contains(&clauses.len()) {
         return None;
     }
     // A whole part may take a verb with it ("…, you can go back in there whenever"), not a
     // name or a word that turns an order around.
-    let may_leave = |c: &std::ops::Range<usize>| {
-        c.clone()
-            .all(|i| !named[i] && !polar(&read[i].to_lowercase()) && !unknown_before_kept(i) && !in_name[i])
-    };
+    let may_leave = |c: &std::ops::Range<usize>| c.clone().all(|i| !fixed[i]);
     let mut subsets: Vec<Vec<usize>> = (1..(1usize << clauses.len()) - 1)
         .map(|bits| (0..clauses.len()).filter(|c| bits & (1 << c) != 0).collect::<Vec<_>>())
         .filter(|out| out.iter().all(|&c| may_leave(&clauses[c])))
@@ -434,20 +481,23 @@ const ANSWER_MAX_WORDS: usize = 8;
 /// is open: without one, "yes …" answers nothing.
 pub fn answer_first(grammar: &Grammar, world: &World, input: &str) -> Option<Answered> {
     let vocab = parse::Vocabulary::new(grammar, world);
-    if understand_line(grammar, &vocab, world, input).is_ok() {
-        return None;
-    }
-    let (mut symbols, end) = leading(grammar, &vocab, world, input)?;
+    understand_line(grammar, &vocab, world, input).err()?;
+    answer_refused(grammar, &vocab, world, input)
+}
+
+/// [`answer_first`] for a line already refused.
+fn answer_refused(grammar: &Grammar, vocab: &parse::Vocabulary, world: &World, input: &str) -> Option<Answered> {
+    let (mut symbols, end) = leading(grammar, vocab, world, input)?;
     let mut unused = Vec::new();
     let rest = input
         .get(end..)
         .unwrap_or_default()
         .trim_start_matches(|c: char| c.is_whitespace() || c.is_ascii_punctuation());
-    match understand_line(grammar, &vocab, world, rest) {
+    match understand_line(grammar, vocab, world, rest) {
         Ok(more) => symbols.extend(more),
         Err(_) => {
             for part in sentences(rest) {
-                match understand_line(grammar, &vocab, world, &part) {
+                match understand_line(grammar, vocab, world, &part) {
                     Ok(more) => symbols.extend(more),
                     Err(_) => unused.push(part.trim_end_matches(|c: char| c.is_ascii_punctuation()).to_string()),
                 }

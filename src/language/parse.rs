@@ -124,8 +124,9 @@ type Entry = (Vec<String>, Option<String>);
 pub(crate) struct Vocabulary<'g> {
     /// class → phrases (classes other than region and object)
     classes: &'g HashMap<String, Vec<Vec<String>>>,
-    /// Every word of `classes`.
+    /// Every word of `classes`, as a set and sorted.
     class_known: &'g HashSet<String>,
+    class_sorted: &'g [String],
     /// (phrase words, id) of the world's regions, then of its objects.
     regions: Vec<Entry>,
     objects: Vec<Entry>,
@@ -217,6 +218,7 @@ impl<'g> Vocabulary<'g> {
         Vocabulary {
             classes: &grammar.class_words,
             class_known: &grammar.class_known,
+            class_sorted: &grammar.class_sorted,
             regions,
             objects,
             names_known,
@@ -300,33 +302,32 @@ impl<'g> Vocabulary<'g> {
     /// The known word nearest to `word`, if it looks like a typo of it (words of three
     /// letters or fewer get none: too many short words are one edit apart).
     pub(crate) fn nearest(&self, word: &str) -> Option<String> {
-        if word.chars().count() <= 3 {
-            return None;
-        }
-        let mut known: Vec<&str> = self
-            .class_known
-            .iter()
-            .chain(&self.names_known)
-            .map(String::as_str)
-            .collect();
-        known.sort_unstable();
-        known.dedup();
-        super::error::nearest(word, known).map(str::to_string)
+        self.nearest_known(word, true)
     }
 
     /// [`Self::nearest`] among the grammar's words only: a guess reads "conected" as
     /// "connected", but never a word as a name ("earth" is not "berth").
     pub(crate) fn nearest_class_word(&self, word: &str) -> Option<String> {
+        self.nearest_known(word, false)
+    }
+
+    /// The grammar's word (and, `with_names`, the world's name word) nearest to `word`, in
+    /// sorted order for ties; none for words of three letters or fewer.
+    fn nearest_known(&self, word: &str, with_names: bool) -> Option<String> {
         if word.chars().count() <= 3 {
             return None;
         }
-        let mut known: Vec<&str> = self
-            .class_known
+        let class = self
+            .class_sorted
             .iter()
-            .filter(|w| !self.names_known.contains(*w))
             .map(String::as_str)
-            .collect();
+            .filter(|w| with_names || !self.names_known.contains(*w));
+        if !with_names {
+            return super::error::nearest(word, class).map(str::to_string);
+        }
+        let mut known: Vec<&str> = class.chain(self.names_known.iter().map(String::as_str)).collect();
         known.sort_unstable();
+        known.dedup();
         super::error::nearest(word, known).map(str::to_string)
     }
 
