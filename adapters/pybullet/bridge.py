@@ -24,8 +24,9 @@ original stdout file descriptor is kept for the protocol and fd 1 is pointed at 
   {"cmd": "step", "thrusts_n": [12 numbers], "dt_s": 0.016}
       -> {"ok": true, "state": STATE, "substeps": k, "contacts": n}
       Splits dt_s into k = ceil(dt_s / max_substep_s) equal PyBullet steps (setTimeStep).
-      Before every one of them each nozzle force thrust_i * force_dir_i (body frame) is
-      rotated into the world frame and applied at the nozzle's world position with
+      Before every one of them the nozzle forces thrust_i * force_dir_i (body frame), as
+      the equivalent wrench (net force and net torque about the CoM, as two forces; see
+      equivalent_forces), are rotated into the world frame and applied with
       applyExternalForce(..., flags=WORLD_FRAME) (PyBullet clears external forces after
       each step). "contacts" counts contact points with the walls after the last substep.
   {"cmd": "state"}                         -> {"ok": true, "state": STATE}
@@ -41,11 +42,14 @@ If PyBullet cannot be imported the bridge writes one line
 {"ok": false, "error": "import", "message": ...} without waiting for a request and exits 3.
 """
 
+import gc
 import json
 import math
 import os
 import platform
+import select
 import sys
+import time
 import traceback
 
 PROTOCOL_VERSION = 1
@@ -235,6 +239,8 @@ class Bridge:
         self.mass = info[0]
         self.com_local = list(info[3])  # inertial frame position in the base link frame
         self.inertial_orn = list(info[4])  # inertial frame orientation in the base frame
+        self.inertial_conj = quat_conj(self.inertial_orn)
+        self.nozzle_arm = [sub(r, self.com_local) for r in self.nozzle_pos]  # from the CoM
 
         boxes = []
         for w in msg.get("walls") or []:
@@ -295,14 +301,14 @@ class Bridge:
         if self.time_step != h:
             p.setTimeStep(h)
             self.time_step = h
-        body_forces = [(r, scale(d, t)) for r, d, t in zip(self.nozzle_pos, self.nozzle_dir, thrusts)
-                       if t != 0.0]
+        body_forces = self.equivalent_forces(thrusts)
+        body, apply, world = self.body, p.applyExternalForce, p.WORLD_FRAME
         for _ in range(substeps):
             if body_forces:
-                origin, q = self.body_pose()
-                for r, f in body_forces:
-                    p.applyExternalForce(self.body, -1, quat_rotate(q, f),
-                                         add(origin, quat_rotate(q, r)), p.WORLD_FRAME)
+                com, q_inertial = p.getBasePositionAndOrientation(body)
+                q = quat_mul(q_inertial, self.inertial_conj)
+                for arm, f in body_forces:
+                    apply(body, -1, quat_rotate(q, f), add(com, quat_rotate(q, arm)), world)
             p.stepSimulation()
         self.time_s += dt
         contacts = len(p.getContactPoints(bodyA=self.body)) if self.walls else 0
@@ -314,6 +320,42 @@ class Bridge:
 
     # -- helpers
 
+    def equivalent_forces(self, thrusts):
+        """At most two (arm, force) pairs, body frame, arms from the centre of mass, with the
+        nozzles' net force and net torque about the CoM: the same wrench on the rigid body
+        (Bullet sums external forces and their moments about the CoM), in 2 calls per
+        substep, not 12.
+
+        The net force F is split in halves at arms +a/2 and -a/2, with the couple f = tau x a
+        added to one half and taken from the other, where a is a unit vector perpendicular
+        to the net torque tau: (a/2) x (F/2 + f) + (-a/2) x (F/2 - f) = a x (tau x a) = tau.
+        """
+        fx = fy = fz = tx = ty = tz = 0.0
+        for (ax, ay, az), (dx, dy, dz), t in zip(self.nozzle_arm, self.nozzle_dir, thrusts):
+            if t == 0.0:
+                continue
+            gx, gy, gz = dx * t, dy * t, dz * t
+            fx += gx
+            fy += gy
+            fz += gz
+            tx += ay * gz - az * gy
+            ty += az * gx - ax * gz
+            tz += ax * gy - ay * gx
+        force, torque = [fx, fy, fz], [tx, ty, tz]
+        tau = math.sqrt(tx * tx + ty * ty + tz * tz)
+        if tau == 0.0:
+            return [([0.0, 0.0, 0.0], force)] if any(force) else []
+        # a: the unit vector along the axis cross the torque's smallest component.
+        axis = min(range(3), key=lambda i: abs(torque[i]))
+        e = [0.0, 0.0, 0.0]
+        e[axis] = 1.0
+        a = cross(torque, e)
+        n = math.sqrt(sum(x * x for x in a))
+        a = scale(a, 1.0 / n)
+        couple = cross(torque, a)
+        half = scale(force, 0.5)
+        return [(scale(a, 0.5), add(half, couple)), (scale(a, -0.5), sub(half, couple))]
+
     def need_body(self):
         if self.body is None:
             raise RequestError("not_configured", "send configure before reset/step/state")
@@ -321,7 +363,7 @@ class Bridge:
     def body_pose(self):
         """Body-origin position and body->world quaternion from PyBullet's CoM frame."""
         com, q_inertial = self.p.getBasePositionAndOrientation(self.body)
-        q = quat_mul(list(q_inertial), quat_conj(self.inertial_orn))
+        q = quat_mul(q_inertial, self.inertial_conj)
         return sub(list(com), quat_rotate(q, self.com_local)), q
 
     def state_dict(self):
@@ -332,6 +374,39 @@ class Bridge:
         return {"time_s": self.time_s, "position_iss_m": origin, "attitude_xyzw": q,
                 "velocity_iss_m_s": vel,
                 "omega_body_rad_s": quat_rotate(quat_conj(q), list(omega_world))}
+
+
+SPIN_S = 0.002  # how long request_lines polls for the next request before it sleeps
+
+
+def request_lines(fd):
+    """The request lines on fd, as str, until end of file.
+
+    For up to SPIN_S after a reply the wait for the next request polls without sleeping;
+    only then does it sleep in select(). The next step request comes some 60 microseconds
+    after a reply, and on a small VM waking a sleeping process from the other core costs
+    more than that (the Rust side polls the same way; see read_reply in
+    src/adapters/pybullet.rs).
+    """
+    os.set_blocking(fd, False)
+    pending = b""
+    while True:
+        while b"\n" in pending:
+            line, pending = pending.split(b"\n", 1)
+            yield line.decode("utf-8", "replace")
+        spin_until = time.perf_counter() + SPIN_S
+        while True:
+            try:
+                data = os.read(fd, 65536)
+                break
+            except BlockingIOError:
+                if time.perf_counter() > spin_until:
+                    select.select([fd], [], [])
+        if not data:
+            if pending:
+                yield pending.decode("utf-8", "replace")
+            return
+        pending += data
 
 
 def main():
@@ -352,10 +427,13 @@ def main():
               "message": f"cannot import pybullet with {sys.executable}: {exc!r}"})
         return 3
 
+    # The bridge makes no reference cycles; the collector's passes over PyBullet's and the
+    # JSON module's objects were a few per cent of every step.
+    gc.disable()
     bridge = Bridge(pybullet)
     handlers = {"hello": bridge.hello, "configure": bridge.configure, "reset": bridge.reset,
                 "step": bridge.step, "state": bridge.state}
-    for line in sys.stdin:
+    for line in request_lines(sys.stdin.fileno()):
         if not line.strip():
             continue
         try:

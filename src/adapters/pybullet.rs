@@ -3,9 +3,11 @@
 //! [`PyBulletSim`] spawns `adapters/pybullet/bridge.py` (embedded in the binary as
 //! [`BRIDGE_SOURCE`], or a given file) under a Python interpreter and speaks the bridge's
 //! JSON-lines protocol over its stdin/stdout (the protocol is documented in the bridge's
-//! docstring). The bridge only does physics: it loads the robot URDF, applies the 12 nozzle
-//! forces Rust asks for at the nozzle positions, and reports the body-origin state. Nozzle
-//! geometry travels in the `configure` request, so allocation and control stay in Rust.
+//! docstring). The bridge only does physics: it loads the robot URDF, applies the wrench of
+//! the 12 nozzle forces Rust asks for, and reports the body-origin state. Nozzle geometry
+//! travels in the `configure` request, so allocation and control stay in Rust. Both ends
+//! poll for a little while before they sleep on the pipe (see `read_reply`): a flight is
+//! one request and one reply per control tick.
 //!
 //! Errors: a missing interpreter, an interpreter without `pybullet`, a bridge that dies
 //! during start-up or speaks another protocol version give [`SimError::Unavailable`]; a
@@ -13,10 +15,10 @@
 //! the exit status and the tail of its stderr.
 
 use std::collections::VecDeque;
-use std::io::{BufRead, BufReader, ErrorKind, Read, Write};
+use std::io::{ErrorKind, Read, Write};
+use std::os::fd::AsRawFd;
 use std::path::PathBuf;
-use std::process::{Child, ChildStdin, Command, ExitStatus, Stdio};
-use std::sync::mpsc::{Receiver, RecvTimeoutError, channel};
+use std::process::{Child, ChildStdin, ChildStdout, Command, ExitStatus, Stdio};
 use std::sync::{Arc, Mutex};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
@@ -33,6 +35,10 @@ use crate::sim::{SimError, Simulator, check_step};
 
 /// Protocol version this adapter speaks; the bridge reports its own in `hello`.
 pub const PROTOCOL_VERSION: u64 = 1;
+
+/// Thread-count variables of the BLAS libraries NumPy may load, set to 1 for the bridge
+/// unless the caller's environment sets them.
+const BLAS_THREAD_VARS: [&str; 3] = ["OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"];
 
 /// Source of the bridge, embedded so an installed binary needs no repository checkout.
 pub const BRIDGE_SOURCE: &str = include_str!("../../adapters/pybullet/bridge.py");
@@ -163,7 +169,9 @@ pub struct BridgeInfo {
 pub struct PyBulletSim {
     child: Child,
     stdin: Option<ChildStdin>,
-    replies: Receiver<String>,
+    stdout: ChildStdout,
+    /// Bytes read from the bridge's stdout after the last complete reply line.
+    pending: Vec<u8>,
     stderr_tail: Arc<Mutex<VecDeque<u8>>>,
     stderr_thread: Option<JoinHandle<()>>,
     timeout: Duration,
@@ -184,6 +192,14 @@ impl PyBulletSim {
             None => cmd.arg("-c").arg(BRIDGE_SOURCE),
         };
         cmd.stdin(Stdio::piped()).stdout(Stdio::piped()).stderr(Stdio::piped());
+        // NumPy (which pybullet imports) starts an OpenBLAS thread pool whose idle threads
+        // spin: a tenth of a flight's CPU time on two cores, taken from the controller that
+        // waits on every reply. The bridge does no linear algebra in NumPy; one thread.
+        for var in BLAS_THREAD_VARS {
+            if std::env::var_os(var).is_none() {
+                cmd.env(var, "1");
+            }
+        }
         let python = config.python.display().to_string();
         let mut child = cmd.spawn().map_err(|e| {
             SimError::Unavailable(if e.kind() == ErrorKind::NotFound {
@@ -199,15 +215,6 @@ impl PyBulletSim {
         let stdout = child.stdout.take().expect("piped stdout");
         let stderr = child.stderr.take().expect("piped stderr");
 
-        let (tx, replies) = channel();
-        std::thread::spawn(move || {
-            for line in BufReader::new(stdout).lines() {
-                let Ok(line) = line else { break };
-                if tx.send(line).is_err() {
-                    break;
-                }
-            }
-        });
         let stderr_tail = Arc::new(Mutex::new(VecDeque::new()));
         let tail = Arc::clone(&stderr_tail);
         let stderr_thread = std::thread::spawn(move || {
@@ -224,7 +231,8 @@ impl PyBulletSim {
         let mut sim = PyBulletSim {
             child,
             stdin,
-            replies,
+            stdout,
+            pending: Vec::new(),
             stderr_tail,
             stderr_thread: Some(stderr_thread),
             timeout: config.reply_timeout,
@@ -317,24 +325,25 @@ impl PyBulletSim {
             .stdin
             .as_mut()
             .is_some_and(|w| w.write_all(line.as_bytes()).and_then(|()| w.flush()).is_ok());
-        let reply = match self.replies.recv_timeout(self.timeout) {
-            Ok(reply) => reply,
-            Err(RecvTimeoutError::Timeout) => {
+        let reply = match self.read_reply(Instant::now() + self.timeout) {
+            Reply::Line(reply) => reply,
+            Reply::Timeout => {
                 return Err(self.kill_and_die(format!(
                     "PyBullet bridge gave no reply to `{cmd}` within {:?}",
                     self.timeout
                 )));
             }
-            Err(RecvTimeoutError::Disconnected) => {
+            Reply::Closed => {
                 let how = if write_ok { "" } else { " (its stdin is closed)" };
                 return Err(self.die(format!("PyBullet bridge died during `{cmd}`{how}")));
             }
         };
-        let value: Value = serde_json::from_str(&reply).map_err(|e| {
+        let reply = reply.trim_end_matches(['\n', '\r']);
+        let value: Value = serde_json::from_str(reply).map_err(|e| {
             self.kill_and_die(format!(
                 "PyBullet bridge protocol violation: reply to `{cmd}` is not JSON ({}): {}",
                 crate::spec::shortened(&e.to_string(), crate::spec::MAX_QUOTED_CHARS),
-                crate::spec::shortened(&reply, crate::spec::MAX_QUOTED_CHARS)
+                crate::spec::shortened(reply, crate::spec::MAX_QUOTED_CHARS)
             ))
         })?;
         match value.get("ok").and_then(Value::as_bool) {
@@ -357,8 +366,55 @@ impl PyBulletSim {
             }
             None => Err(self.kill_and_die(format!(
                 "PyBullet bridge protocol violation: reply to `{cmd}` has no `ok`: {}",
-                crate::spec::shortened(&reply, crate::spec::MAX_QUOTED_CHARS)
+                crate::spec::shortened(reply, crate::spec::MAX_QUOTED_CHARS)
             ))),
+        }
+    }
+
+    /// Reads the next reply line, waiting until `deadline`.
+    ///
+    /// The reply is read on the calling thread, and for up to [`SPIN`] the wait polls the pipe
+    /// without sleeping; only then does it sleep in `poll(2)`. A step's reply comes some
+    /// 60 µs after the request, and on the 2-core VM we measure on, waking a sleeping
+    /// thread from the other core costs more than that: a ping-pong over pipes took 140–170
+    /// µs per round trip with both ends sleeping, 26–29 µs with the waiting end polling.
+    /// (Until now a reader thread forwarded each line over a channel: a second wake-up.)
+    fn read_reply(&mut self, deadline: Instant) -> Reply {
+        let spin_until = Instant::now() + SPIN;
+        let mut chunk = [0u8; 8192];
+        loop {
+            if let Some(end) = self.pending.iter().position(|&b| b == b'\n') {
+                let line: Vec<u8> = self.pending.drain(..=end).collect();
+                return Reply::Line(String::from_utf8_lossy(&line).into_owned());
+            }
+            let now = Instant::now();
+            if now >= deadline {
+                return Reply::Timeout;
+            }
+            let wait_ms = if now < spin_until {
+                0
+            } else {
+                i32::try_from((deadline - now).as_millis() + 1).unwrap_or(i32::MAX)
+            };
+            let mut fd = libc::pollfd {
+                fd: self.stdout.as_raw_fd(),
+                events: libc::POLLIN,
+                revents: 0,
+            };
+            // SAFETY: one valid pollfd, and the fd is the child's stdout, open while self lives.
+            let ready = unsafe { libc::poll(&mut fd, 1, wait_ms) };
+            if ready < 0 && std::io::Error::last_os_error().kind() != ErrorKind::Interrupted {
+                return Reply::Closed;
+            }
+            if ready <= 0 {
+                continue;
+            }
+            match self.stdout.read(&mut chunk) {
+                Ok(0) => return Reply::Closed,
+                Ok(n) => self.pending.extend_from_slice(&chunk[..n]),
+                Err(e) if e.kind() == ErrorKind::Interrupted => {}
+                Err(_) => return Reply::Closed,
+            }
         }
     }
 
@@ -372,8 +428,7 @@ impl PyBulletSim {
     /// Marks the bridge dead and builds the error: what happened, exit status, stderr tail.
     fn die(&mut self, what: String) -> SimError {
         self.stdin = None;
-        let status = wait_with_timeout(&mut self.child, Duration::from_secs(2));
-        let status = match status {
+        let status = match wait_with_timeout(&mut self.child, Duration::from_secs(2)) {
             Some(s) => describe_status(s),
             None => {
                 let _ = self.child.kill();
@@ -484,6 +539,16 @@ impl Drop for PyBulletSim {
             let _ = self.child.wait();
         }
     }
+}
+
+/// How long [`PyBulletSim::read_reply`] polls for a reply before it sleeps.
+const SPIN: Duration = Duration::from_millis(2);
+
+/// What [`PyBulletSim::read_reply`] got.
+enum Reply {
+    Line(String),
+    Timeout,
+    Closed,
 }
 
 fn v3(v: &Vector3<f64>) -> [f64; 3] {
