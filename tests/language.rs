@@ -942,6 +942,26 @@ fn guesses_keep_names_and_polarity() {
     // "not" is never left out, so a negative line cannot turn positive.
     let got = guess("kibo is not blah connected to harmony").expect("a guess");
     assert!(got.reading.contains("not"), "{got:?}");
+    // Without its question word a question is never proposed as an order or a statement, and
+    // a part between commas that is one name of a list is never left out.
+    for line in [
+        "how quick come to the cupola",
+        "where blah go to the cupola",
+        "visit: lab, node1, node3",
+        "patrol jem <-> node2",
+        "in(kibo) -> goto(harmony)",
+    ] {
+        let got = guess(line);
+        assert!(got.is_none(), "{line:?}: {got:?}");
+    }
+    // A question word may go where what is left is still a question.
+    let got = guess("whats ur status").expect("a guess");
+    assert!(got.symbols.iter().all(|s| matches!(s, Symbol::Query(_))), "{got:?}");
+    // A part with a name may go where it is an explanation, not another order.
+    let got = guess("Please head over to Columbus, that's where I left the laptop.").expect("a guess");
+    assert_eq!(got.reading, "Please head over to Columbus");
+    let got = guess("go to the cupola, but then head over to the lab blah");
+    assert!(got.as_ref().is_none_or(|g| g.reading.contains("lab")), "{got:?}");
 }
 
 /// A reply taken by the answer it starts with: never where the first word starts something

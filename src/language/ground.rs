@@ -218,6 +218,14 @@ impl Grounder<'_> {
                 };
                 Ok(vec![Symbol::Social(kind)])
             }
+            // "i left my laptop in the lab": where the object is.
+            [_, "NP", "VP"] if kids[0].word().is_some_and(|w| w.class == "iput") => {
+                Ok(vec![self.declare(&kids[1], &kids[2])?])
+            }
+            // "the laptop isn't in columbus anymore, it's in harmony": both about the subject.
+            ["NP", "VP", "NP", "VP"] => Ok(vec![
+                self.facts(&[(&kids[0], &kids[1]), (self.antecedent(&kids[2], &kids[0]), &kids[3])])?,
+            ]),
             ["EX", "NP"] => {
                 let holds = find_word(s, &["hatch"]).is_some();
                 match self.targets(&kids[1])?.as_slice() {
@@ -357,13 +365,7 @@ impl Grounder<'_> {
             ["INTJ", "NP", "VP"] if !has_class(&kids[0], "unsure") => self.declare(&kids[1], &kids[2]),
             // "A is connected to B and B is connected to C".
             ["NP", "VP", "CC", "NP", "VP"] => {
-                let mut facts = Vec::new();
-                for (subject, pred) in [(&kids[0], &kids[1]), (&kids[3], &kids[4])] {
-                    for (atom, holds) in self.relations(subject, pred)? {
-                        facts.push(Fact { atom, holds });
-                    }
-                }
-                Ok(Symbol::DeclareAll(facts))
+                self.facts(&[(&kids[0], &kids[1]), (self.antecedent(&kids[3], &kids[0]), &kids[4])])
             }
             ["SQ"] => {
                 let sq = &kids[0];
@@ -501,6 +503,25 @@ impl Grounder<'_> {
     }
 
     /// A statement: one fact, or several for coordinated noun phrases.
+    /// `np`, or the earlier subject where `np` is only a pronoun ("…, it's in harmony").
+    fn antecedent<'t>(&self, np: &'t ParseTree, subject: &'t ParseTree) -> &'t ParseTree {
+        match np.children() {
+            [w] if w.word().is_some_and(|w| w.class == "pron") => subject,
+            _ => np,
+        }
+    }
+
+    /// The facts of several (subject, predicate) pairs, as one symbol.
+    fn facts(&self, pairs: &[(&ParseTree, &ParseTree)]) -> Result<Symbol, LanguageError> {
+        let mut facts = Vec::new();
+        for (subject, pred) in pairs {
+            for (atom, holds) in self.relations(subject, pred)? {
+                facts.push(Fact { atom, holds });
+            }
+        }
+        Ok(Symbol::DeclareAll(facts))
+    }
+
     fn declare(&self, subject: &ParseTree, pred: &ParseTree) -> Result<Symbol, LanguageError> {
         let mut facts: Vec<Fact> = self
             .relations(subject, pred)?
@@ -635,8 +656,13 @@ impl Grounder<'_> {
         // "fetch the laptop": the robot carries nothing; it can go there.
         if verb.class == "carry" {
             let np = find_child(vp, "NP").ok_or_else(|| self.ungroundable(vp, "a noun phrase"))?;
-            let there = self.text(np);
             self.targets(np)?;
+            // "retrieve the laptop from columbus": it can go to columbus.
+            let from = find_child(vp, "PP").and_then(|pp| find_child(pp, "NP"));
+            if let Some(from) = from {
+                self.targets(from)?;
+            }
+            let there = self.text(from.unwrap_or(np));
             return Err(self.ungroundable(
                 vp,
                 &format!("an order to go somewhere: i cannot carry things (did you mean \"go to {there}\"?)"),

@@ -170,6 +170,9 @@ const KEPT_WORDS: &[&str] = &["neg", "never", "nohatch"];
 /// Classes of a command's verb: a guess never leaves one out.
 const VERB_CLASSES: &[&str] = &["goto", "enter", "visit", "patrol", "stay", "comeback", "carry"];
 
+/// Question words: a guess that leaves one out must still be a question.
+const QUESTION_WORDS: &[&str] = &["how", "where", "what", "which", "why", "who", "whats", "wheres"];
+
 /// Classes of the words that give an order its sense ("always", "avoid", "not"): a word the
 /// lexicon lacks right before one may turn it around ("unset always avoid columbus").
 const ORDER_WORDS: &[&str] = &[
@@ -186,7 +189,10 @@ const ORDER_WORDS: &[&str] = &[
 ///    unknown word right before an order word ("unset always avoid columbus");
 /// 3. "go to" before a line that starts with a name ("node2 then lab then node1");
 /// 4. the line without whole parts between commas, or from "because", "so", … on (at most
-///    `GUESS_MAX_CLAUSES` parts; none with a name or a polarity word).
+///    `GUESS_MAX_CLAUSES` parts; none with a polarity word, and a name left in).
+///
+/// A reading that leaves out a question word ("how", "where", …), or a part that starts with
+/// one, must still be a question.
 ///
 /// A word the lexicon lacks but that is one or two letters from one of the grammar's words
 /// ("conected") is read as that word throughout. None for a line that is understood, or that
@@ -256,14 +262,19 @@ fn guess_refused(
         let capital = typed(i).chars().next().is_some_and(char::is_uppercase);
         in_name[i] = capital && !vocab.is_known(&tokens[i].text) && (named[i - 1] || in_name[i - 1]);
     }
+    // A question word: a reading without one must still be a question ("how i come to the
+    // cupola?" is not "come to the cupola"; "whats ur status" may be "status").
+    let asks: Vec<bool> = lower.iter().map(|w| QUESTION_WORDS.contains(&w.as_str())).collect();
     // What no reading leaves out, alone or in a whole part (a word alone keeps a verb too).
     let fixed: Vec<bool> = (0..tokens.len())
         .map(|i| named[i] || polar[i] || unknown_before_kept(i) || in_name[i])
         .collect();
     let droppable: Vec<usize> = (0..tokens.len()).filter(|&i| !fixed[i] && !verb[i]).collect();
-    let found = |reading: String, unused: Vec<String>| {
+    // `unasked`: the reading leaves out a question word.
+    let found = |reading: String, unused: Vec<String>, unasked: bool| {
         understand_line(grammar, vocab, world, &reading)
             .ok()
+            .filter(|symbols| !unasked || symbols.iter().all(|s| matches!(s, Symbol::Query(_) | Symbol::Ask(_))))
             .map(|symbols| Guess {
                 symbols,
                 unused,
@@ -286,7 +297,7 @@ fn guess_refused(
             join_words(&name.clone().map(typed).collect::<Vec<_>>()),
             join_words(&marker.map(typed).collect::<Vec<_>>()),
         ];
-        if let Some(g) = found(join_words(&reading), unused) {
+        if let Some(g) = found(join_words(&reading), unused, false) {
             return Some(g);
         }
     }
@@ -312,7 +323,7 @@ fn guess_refused(
                 .map(|i| read[i].as_str())
                 .collect();
             let unused = left_out.iter().map(|&i| typed(i).to_string()).collect();
-            if let Some(g) = found(join_words(&reading), unused) {
+            if let Some(g) = found(join_words(&reading), unused, left_out.iter().any(|&i| asks[i])) {
                 return Some(g);
             }
         }
@@ -320,7 +331,7 @@ fn guess_refused(
     // "node2 then lab then node1": goals without a verb.
     if named[0] && known.iter().all(|&k| k) {
         let line: Vec<&str> = read.iter().map(String::as_str).collect();
-        if let Some(g) = found(format!("go to {}", join_words(&line)), Vec::new()) {
+        if let Some(g) = found(format!("go to {}", join_words(&line)), Vec::new(), false) {
             return Some(g);
         }
     }
@@ -331,9 +342,16 @@ fn guess_refused(
     if !(2..=GUESS_MAX_CLAUSES).contains(&clauses.len()) {
         return None;
     }
-    // A whole part may take a verb with it ("…, you can go back in there whenever"), not a
-    // name or a word that turns an order around.
-    let may_leave = |c: &std::ops::Range<usize>| c.clone().all(|i| !fixed[i]);
+    // A whole part may take a verb or a name with it ("…, you can go back in there
+    // whenever", "…, that's where i left the laptop"; the proposal says what it left out), not
+    // both (another order: "…, but please head over to the lab"), nor a name in fewer than
+    // four words (an item of a list: "visit: lab, node1, node3"), nor a word that turns an
+    // order around; and a name must stay.
+    let may_leave = |c: &std::ops::Range<usize>| {
+        let name = c.clone().any(|i| named[i]);
+        c.clone().all(|i| !(polar[i] || unknown_before_kept(i)))
+            && !(name && (c.len() < 4 || c.clone().any(|i| verb[i])))
+    };
     let mut subsets: Vec<Vec<usize>> = (1..(1usize << clauses.len()) - 1)
         .map(|bits| (0..clauses.len()).filter(|c| bits & (1 << c) != 0).collect::<Vec<_>>())
         .filter(|out| out.iter().all(|&c| may_leave(&clauses[c])))
@@ -341,7 +359,7 @@ fn guess_refused(
     subsets.sort_by_key(|out| out.iter().map(|&c| clauses[c].len()).sum::<usize>());
     for out in subsets {
         let left = |i: &usize| out.iter().any(|&c| clauses[c].contains(i));
-        if (0..tokens.len()).any(|i| !left(&i) && !known[i]) {
+        if (0..tokens.len()).any(|i| !left(&i) && !known[i]) || !(0..tokens.len()).any(|i| !left(&i) && named[i]) {
             continue;
         }
         let reading: Vec<&str> = (0..tokens.len())
@@ -352,7 +370,11 @@ fn guess_refused(
             .iter()
             .map(|&c| join_words(&clauses[c].clone().map(typed).collect::<Vec<_>>()))
             .collect();
-        if let Some(g) = found(join_words(&reading), unused) {
+        if let Some(g) = found(
+            join_words(&reading),
+            unused,
+            out.iter().any(|&c| asks[clauses[c].start]),
+        ) {
             return Some(g);
         }
     }
