@@ -300,7 +300,7 @@ fn errors_say_which_word_and_what_was_expected() {
     );
     check(
         "go to the Bridge of the ship",
-        "error: unexpected word \"of\" at column 18: expected a word, a noun (capsule, module), \"and\", a noun phrase, \"please\", \"via\", a command verb (go, visit, patrol, avoid, stay), \"avoiding\", \"to get to\", \"if\", or the end of the sentence",
+        "error: unexpected word \"of\" at column 18: expected a word, a noun (capsule, module), \"in\", \"and\", a noun phrase, \"please\", \"via\", a command verb (go, visit, patrol, avoid, stay), \"avoiding\", \"to get to\", \"if\", or the end of the sentence",
     );
     // Coordinated facts: one statement, several facts (or a clear error).
     for (said, meaning) in [
@@ -379,7 +379,7 @@ fn errors_say_which_word_and_what_was_expected() {
     );
     check(
         "the kibo capsule is blah",
-        "error: unknown word \"blah\" at column 21: expected \"allowed\", \"not\", \"connected\", or \"in\"",
+        "error: unknown word \"blah\" at column 21: expected \"allowed\", \"off limits\", \"not\", \"also\", \"connected\", or \"in\"",
     );
     check("go to kibo $ once", "error: invalid character '$' at column 12");
     check(

@@ -117,7 +117,7 @@ proptest! {
 
     /// Sentences joined by ". " or "; then " mean each sentence in turn (answers aside: "no.
     /// A is not connected to B" is one answer that restates its fact), the same sentence twice
-    /// in a row once.
+    /// in a row once; a one-shot avoid after ". " is for the motion command before it.
     #[test]
     fn joined_sentences_mean_each_in_turn(
         syms in prop::collection::vec(symbol().prop_filter("not an answer", |s| !matches!(s, Symbol::Answer(_) | Symbol::Unsure)), 1..4),
@@ -129,6 +129,21 @@ proptest! {
         let line = said.join(if semi { "; then " } else { ". " });
         let mut once = syms.clone();
         once.dedup();
+        // After ". " (not "; then "), a one-shot avoid is for the command right before it:
+        // it moves before that motion command.
+        if !semi {
+            let moves = |s: &Symbol| matches!(
+                s,
+                Symbol::Command(Command::GoTo(_) | Command::Visit(_) | Command::Patrol(_) | Command::Stay(_))
+            );
+            for i in 0..once.len() {
+                let mut j = i;
+                while matches!(once[j], Symbol::Command(Command::Avoid(_))) && j > 0 && moves(&once[j - 1]) {
+                    once.swap(j - 1, j);
+                    j -= 1;
+                }
+            }
+        }
         prop_assert_eq!(understand_all(&g, &w, &line), Ok(once), "{}", line);
     }
 

@@ -185,6 +185,7 @@ pub struct RegionNameError {
     pub name: String,
     /// Why the grammar did not take it for one region.
     pub reason: LanguageError,
-    /// Every region id of the world with its names, e.g. `kibo (kibo, jem, …); harmony (…)`.
+    /// Every region id of the world with its first few names, e.g. `kibo (kibo, jem, …);
+    /// harmony (…)`.
     pub known: String,
 }

@@ -172,7 +172,19 @@ const VERBS: &[&str] = &[
     "unavoid",
     "forget",
     "allowedadj",
+    "offlimits",
 ];
+
+/// Node labels of statements one after the other: `NP VP` pairs, two or more, each but the
+/// first maybe after a `CC` ("and").
+fn is_statements(labels: &[&str]) -> bool {
+    let parts: Vec<&str> = labels.iter().copied().filter(|l| *l != "CC").collect();
+    parts.len() >= 4
+        && parts.len().is_multiple_of(2)
+        && parts.chunks(2).all(|p| p == ["NP", "VP"])
+        && labels.first() == Some(&"NP")
+        && labels.windows(2).all(|w| w != ["CC", "CC"])
+}
 
 impl Grounder<'_> {
     fn text(&self, t: &ParseTree) -> String {
@@ -222,12 +234,20 @@ impl Grounder<'_> {
             [_, "NP", "VP"] if kids[0].word().is_some_and(|w| w.class == "iput") => {
                 Ok(vec![self.declare(&kids[1], &kids[2])?])
             }
-            // "the laptop isn't in columbus anymore, it's in harmony": both about the subject.
-            ["NP", "VP", "NP", "VP"] => Ok(vec![
-                self.facts(&[(&kids[0], &kids[1]), (self.antecedent(&kids[2], &kids[0]), &kids[3])])?,
-            ]),
-            ["EX", "NP"] => {
-                let holds = find_word(s, &["hatch"]).is_some();
+            // Statements one after the other ("A is connected to B, B is connected to C and B
+            // is connected to D"; "the laptop isn't in columbus anymore, it's in harmony": a
+            // pronoun is the first subject again).
+            labels if is_statements(labels) => {
+                let parts: Vec<&ParseTree> = kids.iter().filter(|k| k.label() != "CC").collect();
+                let pairs: Vec<(&ParseTree, &ParseTree)> = parts
+                    .chunks(2)
+                    .map(|p| (self.antecedent(p[0], parts[0]), p[1]))
+                    .collect();
+                Ok(vec![self.facts(&pairs)?])
+            }
+            // "there is a hatch between A and B", "the hatch between A and B is closed".
+            ["EX", "NP", ..] => {
+                let holds = find_word(s, &["hatch", "hatchopen"]).is_some();
                 match self.targets(&kids[1])?.as_slice() {
                     [Target::Region(a), Target::Region(b)] if a != b => Ok(vec![Symbol::Declare(Fact {
                         atom: Atom::Connected(a.clone(), b.clone()),
@@ -363,10 +383,6 @@ impl Grounder<'_> {
             // "yes, kibo is connected to harmony": the statement says it all; an answer word
             // that contradicts its own statement ("no, kibo is connected …") still states it.
             ["INTJ", "NP", "VP"] if !has_class(&kids[0], "unsure") => self.declare(&kids[1], &kids[2]),
-            // "A is connected to B and B is connected to C".
-            ["NP", "VP", "CC", "NP", "VP"] => {
-                self.facts(&[(&kids[0], &kids[1]), (self.antecedent(&kids[3], &kids[0]), &kids[4])])
-            }
             ["SQ"] => {
                 let sq = &kids[0];
                 // "… or not?": words after the question change nothing.
@@ -658,7 +674,9 @@ impl Grounder<'_> {
             let np = find_child(vp, "NP").ok_or_else(|| self.ungroundable(vp, "a noun phrase"))?;
             self.targets(np)?;
             // "retrieve the laptop from columbus": it can go to columbus.
-            let from = find_child(vp, "PP").and_then(|pp| find_child(pp, "NP"));
+            let from = find_child(vp, "PP")
+                .filter(|pp| find_word(pp, &["from"]).is_some())
+                .and_then(|pp| find_child(pp, "NP"));
             if let Some(from) = from {
                 self.targets(from)?;
             }
@@ -723,7 +741,11 @@ impl Grounder<'_> {
         if find_word(vp, &["permit"]).is_some() || matches!(verb.class.as_str(), "unavoid" | "allowedadj") {
             return each(Command::Allow);
         }
-        if find_word(vp, &["always"]).is_some() && verb.class == "avoid" || find_word(vp, &["never"]).is_some() {
+        // "the cupola is off limits" is a standing order too.
+        if find_word(vp, &["always"]).is_some() && verb.class == "avoid"
+            || find_word(vp, &["never"]).is_some()
+            || verb.class == "offlimits"
+        {
             return each(Command::AvoidAlways);
         }
         Ok(vec![match verb.class.as_str() {

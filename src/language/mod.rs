@@ -110,23 +110,56 @@ fn understand_line(
     // line whose parts are not (a name with inner periods, "u.s. lab") is one sentence.
     let parts = sentences(input);
     if parts.len() > 1 {
+        let sequenced: Vec<bool> = sentence_parts(input).iter().map(|(_, then)| *then).collect();
         let mut all: Vec<Symbol> = Vec::new();
-        for p in &parts {
+        // Whether each symbol's sentence starts with "then" (an order for after the last one).
+        let mut after: Vec<bool> = Vec::new();
+        for (k, p) in parts.iter().enumerate() {
             match understand_all_with(grammar, vocab, world, p) {
                 // "help?? what cmds u take": the same twice in a row is said once.
                 Ok(syms) => {
+                    let then = sequenced.get(k).copied().unwrap_or(false);
                     for s in syms {
                         if all.last() != Some(&s) {
                             all.push(s);
+                            after.push(then);
                         }
                     }
+                }
+                // "fly to the airlock!! i wanna see the spacesuits": a name the world lacks is
+                // the line's error, where the whole line is no better.
+                Err(e @ LanguageError::NotInWorld { .. }) => {
+                    return understand_all_with(grammar, vocab, world, input).map_err(|_| e);
                 }
                 Err(_) => return understand_all_with(grammar, vocab, world, input),
             }
         }
+        avoids_before_their_command(&mut all, &after);
         return Ok(all);
     }
     understand_all_with(grammar, vocab, world, input)
+}
+
+/// "Proceed to destiny. Do not enter harmony.": a one-shot avoid said in a later sentence of
+/// the line than its command is for that command (as "go to destiny avoiding harmony" is), not
+/// for the next one: each moves before the motion commands right before it. Not where its
+/// sentence starts with "then" (`after`): "go to kibo; then avoid harmony" is for the next.
+fn avoids_before_their_command(symbols: &mut [Symbol], after: &[bool]) {
+    let moves = |s: &Symbol| {
+        matches!(
+            s,
+            Symbol::Command(Command::GoTo(_) | Command::Visit(_) | Command::Patrol(_) | Command::Stay(_))
+        )
+    };
+    for i in 0..symbols.len() {
+        if matches!(symbols[i], Symbol::Command(Command::Avoid(_))) && !after.get(i).copied().unwrap_or(false) {
+            let mut j = i;
+            while j > 0 && moves(&symbols[j - 1]) {
+                symbols.swap(j - 1, j);
+                j -= 1;
+            }
+        }
+    }
 }
 
 /// A reading of a line that is not understood as typed: the line without a few words that
@@ -145,6 +178,8 @@ pub struct Guess {
 /// Most words a guess leaves out, and most readings it tries.
 const GUESS_DROPS: usize = 3;
 const GUESS_TRIES: usize = 200;
+/// Names of each region a [`RegionNameError`] lists.
+const KNOWN_NAMES_SHOWN: usize = 4;
 /// Lines longer than this get no guess.
 const GUESS_MAX_WORDS: usize = 16;
 
@@ -613,6 +648,12 @@ fn understand_all_with(
 
 /// The sentences of a line (see [`understand_all`]).
 fn sentences(input: &str) -> Vec<String> {
+    sentence_parts(input).into_iter().map(|(p, _)| p).collect()
+}
+
+/// [`sentences`], each with whether it started with "then" or "and then" (what it says comes
+/// after what came before).
+fn sentence_parts(input: &str) -> Vec<(String, bool)> {
     let mut parts = Vec::new();
     let mut cur = String::new();
     let mut chars = input.chars().peekable();
@@ -628,13 +669,19 @@ fn sentences(input: &str) -> Vec<String> {
         .map(|p| {
             let p = p.trim();
             let lower = p.to_lowercase();
-            let rest = ["and then ", "then ", "and "]
+            let (rest, then) = ["and then ", "then ", "and "]
                 .iter()
-                .find_map(|w| if lower.starts_with(w) { p.get(w.len()..) } else { None })
-                .unwrap_or(p);
-            rest.trim().to_string()
+                .find_map(|w| {
+                    if lower.starts_with(w) {
+                        p.get(w.len()..).map(|r| (r, *w != "and "))
+                    } else {
+                        None
+                    }
+                })
+                .unwrap_or((p, false));
+            (rest.trim().to_string(), then)
         })
-        .filter(|p| !p.trim_matches(|c: char| c.is_ascii_punctuation()).is_empty())
+        .filter(|(p, _)| !p.trim_matches(|c: char| c.is_ascii_punctuation()).is_empty())
         .collect()
 }
 
@@ -705,7 +752,10 @@ pub fn region_id(grammar: &Grammar, world: &World, name: &str) -> Result<String,
                     names.push(p);
                 }
             }
-            format!("{} ({})", r.id, names.join(", "))
+            // A few names each: the lexicon has dozens for some regions.
+            let more = if names.len() > KNOWN_NAMES_SHOWN { ", …" } else { "" };
+            names.truncate(KNOWN_NAMES_SHOWN);
+            format!("{} ({}{more})", r.id, names.join(", "))
         })
         .collect::<Vec<_>>()
         .join("; ");
