@@ -385,9 +385,20 @@ fn moves_know_the_next_region_and_the_run_ends_settled() {
 
 /// A world file's `goal_attitude` (`[x, y, z, w]`, body to ISS) is how a flight that ends in
 /// that region faces when `done` comes: E2 into Columbus with a 90° yaw ends within the flight
-/// mode's `tolerance_att` of it (the trajectory CSV's last `qx,qy,qz,qw`), at the goal point.
+/// mode's `tolerance_att` of it (the trajectory CSV's last `qx,qy,qz,qw`), at the goal point,
+/// in both engines; `:world` says the goal.
 #[test]
 fn world_goal_attitudes_are_how_flights_end() {
+    let builtin = turned_flight(SimKind::Builtin, "builtin");
+    let python = specrepair::adapters::python_from_env();
+    let pybullet = turned_flight(SimKind::PyBullet { python }, "pybullet");
+    let gap = norm([0, 1, 2].map(|k| pybullet[k] - builtin[k]));
+    assert!(gap < 0.01, "end states {gap:.4} m apart: {pybullet:?} vs {builtin:?}");
+}
+
+/// E2 with Columbus's goal attitude a 90° yaw, flown in `kind`: the end position, after the
+/// attitude and the goal point are checked.
+fn turned_flight(kind: SimKind, name: &str) -> [f64; 3] {
     let text = std::fs::read_to_string(concat!(
         env!("CARGO_MANIFEST_DIR"),
         "/specs/worlds/kibo-harmony-columbus.toml"
@@ -399,20 +410,24 @@ fn world_goal_attitudes_are_how_flights_end() {
         &format!("id = \"columbus\"\ngoal_attitude = [0.0, 0.0, {h}, {h}]\n"),
     ))
     .unwrap();
-    let csv_path = std::env::temp_dir().join(format!("specrepair-attitude-{}.csv", std::process::id()));
+    let csv_path = std::env::temp_dir().join(format!("specrepair-attitude-{name}-{}.csv", std::process::id()));
     let mut d = Dialogue::new(Grammar::builtin(), world, Some("kibo"))
         .unwrap()
-        .with_plants(Box::new(SimPlantFactory::new(
-            SimKind::Builtin,
-            0.0,
-            Some(csv_path.clone()),
-        )));
+        .with_plants(Box::new(SimPlantFactory::new(kind, 0.0, Some(csv_path.clone()))));
     let mut r = Vec::new();
     for l in E2 {
         d.handle(l, &mut |x| r.push(x));
     }
-    assert_eq!(r.last().map(|x| x.kind), Some(Kind::Done), "{r:?}");
-    assert_eq!(events(&r), events(&talk(None, "kibo", E2, None)));
+    assert_eq!(r.last().map(|x| x.kind), Some(Kind::Done), "{name}: {r:?}");
+    assert_eq!(events(&r), events(&talk(None, "kibo", E2, None)), "{name}");
+    let mut world = Vec::new();
+    d.handle(":world", &mut |x| world.push(x.text));
+    assert!(
+        world
+            .iter()
+            .any(|t| t.contains("in the columbus capsule: facing [0, 0, 0.7071, 0.7071]")),
+        "{name}: {world:?}"
+    );
     let csv = std::fs::read_to_string(&csv_path).unwrap();
     let _ = std::fs::remove_file(&csv_path);
     let last: Vec<f64> = csv
@@ -431,11 +446,15 @@ fn world_goal_attitudes_are_how_flights_end() {
     let mode = gnc.flight_mode("nominal").unwrap();
     assert!(
         error_rad <= mode.tolerance_att_rad,
-        "ended {error_rad:.4} rad off: {last:?}"
+        "{name}: ended {error_rad:.4} rad off: {last:?}"
     );
     let (p, _) = end_state(&csv);
     let c = Station::default_iss().unwrap().centroid("columbus").unwrap();
-    assert!(norm([p[0] - c.x, p[1] - c.y, p[2] - c.z]) <= mode.tolerance_pos_m);
+    assert!(
+        norm([p[0] - c.x, p[1] - c.y, p[2] - c.z]) <= mode.tolerance_pos_m,
+        "{name}"
+    );
+    p
 }
 
 /// A world file's `goal_iss` is where a flight that ends in that region comes to rest; a goal

@@ -710,6 +710,12 @@ impl Dialogue {
             }
         }
         lines.extend(seen);
+        // Where flights that end in a region come to rest, where the world file says.
+        for r in self.world.regions() {
+            if let Some(goal) = goal_line(r) {
+                lines.push(format!("goal in the {}: {goal}", r.name));
+            }
+        }
         if !self.standing.is_empty() {
             lines.push(format!("always avoiding: {}", self.standing.join(", ")));
         }
@@ -1283,4 +1289,39 @@ impl Dialogue {
         self.set_location(location, true);
         emit(Reply::new(Kind::Done, self.say(&Sentence::Done(&self.location))));
     }
+}
+
+/// A region's goal as `:world` says it: where a flight that ends there comes to rest and how it
+/// faces, where the world file gives them (`at (x, y, z) m`, `facing [x, y, z, w]` body to
+/// ISS, with the turn from the ISS axes); `None` where it gives neither.
+fn goal_line(r: &crate::world::Region) -> Option<String> {
+    let num = |x: f64| {
+        let s = format!("{x:.4}");
+        let s = s.trim_end_matches('0').trim_end_matches('.');
+        if s == "-0" { "0".to_string() } else { s.to_string() }
+    };
+    let mut parts = Vec::new();
+    if let Some([x, y, z]) = r.goal_iss {
+        parts.push(format!("at ({}, {}, {}) m", num(x), num(y), num(z)));
+    }
+    if let Some([x, y, z, w]) = r.goal_attitude {
+        // The turn from the ISS axes: 2 acos |w| about (x, y, z) / |(x, y, z)|, the sign of w
+        // folded into the axis.
+        let s = if w < 0.0 { -1.0 } else { 1.0 };
+        let v = (x * x + y * y + z * z).sqrt();
+        let angle = 2.0 * v.atan2(w * s);
+        let turn = if v > 1e-12 {
+            format!(
+                " (turned {}° about [{}, {}, {}])",
+                num(angle.to_degrees()),
+                num(s * x / v),
+                num(s * y / v),
+                num(s * z / v)
+            )
+        } else {
+            String::new()
+        };
+        parts.push(format!("facing [{}, {}, {}, {}]{turn}", num(x), num(y), num(z), num(w)));
+    }
+    (!parts.is_empty()).then(|| parts.join(", "))
 }
