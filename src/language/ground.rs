@@ -767,7 +767,13 @@ impl Grounder<'_> {
             match children_labels(cur).as_slice() {
                 // "A and B", "A, B", "A and then (go) to B", "A and then visit B".
                 ["NP", .., "NP"] if kids.len() > 1 && kids[1..kids.len() - 1].iter().all(|k| k.word().is_some()) => {
-                    out.push(self.base(&kids[0])?);
+                    let first = self.base(&kids[0])?;
+                    // "the laptop computer", "the quest airlock": two names of one thing side
+                    // by side are one name, not a list (that reading is another parse).
+                    if kids.len() == 2 && self.targets(&kids[1])?.first() == Some(&first) {
+                        return Err(self.ungroundable(cur, "different names in a list"));
+                    }
+                    out.push(first);
                     cur = &kids[kids.len() - 1];
                 }
                 ["NP"] => cur = &kids[0],

@@ -205,6 +205,11 @@ const KEPT_WORDS: &[&str] = &["neg", "never", "nohatch"];
 /// Classes of a command's verb: a guess never leaves one out.
 const VERB_CLASSES: &[&str] = &["goto", "enter", "visit", "patrol", "stay", "comeback", "carry"];
 
+/// Words that turn what comes before them around: an answer they follow is not plain.
+const NEGATIONS: &[&str] = &[
+    "no", "not", "n't", "never", "none", "nothing", "nowhere", "neither", "nor",
+];
+
 /// Question words: a guess that leaves one out must still be a question.
 const QUESTION_WORDS: &[&str] = &["how", "where", "what", "which", "why", "who", "whats", "wheres"];
 
@@ -363,8 +368,10 @@ fn guess_refused(
             }
         }
     }
-    // "node2 then lab then node1": goals without a verb.
-    if named[0] && known.iter().all(|&k| k) {
+    // "node2 then lab then node1": goals without a verb, one after the other ("node1 -- lab"
+    // is not a trip).
+    let sequenced = tokens.iter().any(|t| vocab.in_class("cc", &t.text));
+    if named[0] && sequenced && known.iter().all(|&k| k) {
         let line: Vec<&str> = read.iter().map(String::as_str).collect();
         if let Some(g) = found(format!("go to {}", join_words(&line)), Vec::new(), false) {
             return Some(g);
@@ -596,6 +603,11 @@ fn leading(grammar: &Grammar, vocab: &parse::Vocabulary, world: &World, input: &
             continue;
         };
         if !matches!(symbols.first(), Some(Symbol::Answer(_) | Symbol::Unsure)) {
+            continue;
+        }
+        // "there is no direct hatch between …": an answer alone that a negation goes on with
+        // is not the answer ("there is" is a yes only where it ends there).
+        if symbols.len() == 1 && tokens.get(k).is_some_and(|t| NEGATIONS.contains(&t.text.as_str())) {
             continue;
         }
         // "ok go home", "skip node 1": a word that is an answer and something else starts
