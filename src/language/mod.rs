@@ -177,7 +177,7 @@ pub struct Guess {
 
 /// Most words a guess leaves out, and most readings it tries.
 const GUESS_DROPS: usize = 3;
-const GUESS_TRIES: usize = 200;
+const GUESS_TRIES: usize = 120;
 /// Names of each region a [`RegionNameError`] lists.
 const KNOWN_NAMES_SHOWN: usize = 4;
 /// Lines longer than this get no guess.
