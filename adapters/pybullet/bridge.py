@@ -305,8 +305,7 @@ class Bridge:
         body, apply, world = self.body, p.applyExternalForce, p.WORLD_FRAME
         for _ in range(substeps):
             if body_forces:
-                com, q_inertial = p.getBasePositionAndOrientation(body)
-                q = quat_mul(q_inertial, self.inertial_conj)
+                com, q = self.com_pose()
                 for arm, f in body_forces:
                     apply(body, -1, quat_rotate(q, f), add(com, quat_rotate(q, arm)), world)
             p.stepSimulation()
@@ -360,10 +359,14 @@ class Bridge:
         if self.body is None:
             raise RequestError("not_configured", "send configure before reset/step/state")
 
-    def body_pose(self):
-        """Body-origin position and body->world quaternion from PyBullet's CoM frame."""
+    def com_pose(self):
+        """CoM position and body->world quaternion (PyBullet reports the CoM frame)."""
         com, q_inertial = self.p.getBasePositionAndOrientation(self.body)
-        q = quat_mul(q_inertial, self.inertial_conj)
+        return com, quat_mul(q_inertial, self.inertial_conj)
+
+    def body_pose(self):
+        """Body-origin position and body->world quaternion."""
+        com, q = self.com_pose()
         return sub(list(com), quat_rotate(q, self.com_local)), q
 
     def state_dict(self):

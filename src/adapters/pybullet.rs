@@ -338,12 +338,11 @@ impl PyBulletSim {
                 return Err(self.die(format!("PyBullet bridge died during `{cmd}`{how}")));
             }
         };
-        let reply = reply.trim_end_matches(['\n', '\r']);
-        let value: Value = serde_json::from_str(reply).map_err(|e| {
+        let value: Value = serde_json::from_str(&reply).map_err(|e| {
             self.kill_and_die(format!(
                 "PyBullet bridge protocol violation: reply to `{cmd}` is not JSON ({}): {}",
                 crate::spec::shortened(&e.to_string(), crate::spec::MAX_QUOTED_CHARS),
-                crate::spec::shortened(reply, crate::spec::MAX_QUOTED_CHARS)
+                crate::spec::shortened(&reply, crate::spec::MAX_QUOTED_CHARS)
             ))
         })?;
         match value.get("ok").and_then(Value::as_bool) {
@@ -366,12 +365,12 @@ impl PyBulletSim {
             }
             None => Err(self.kill_and_die(format!(
                 "PyBullet bridge protocol violation: reply to `{cmd}` has no `ok`: {}",
-                crate::spec::shortened(reply, crate::spec::MAX_QUOTED_CHARS)
+                crate::spec::shortened(&reply, crate::spec::MAX_QUOTED_CHARS)
             ))),
         }
     }
 
-    /// Reads the next reply line, waiting until `deadline`.
+    /// Reads the next reply line (without its line end), waiting until `deadline`.
     ///
     /// The reply is read on the calling thread, and for up to [`SPIN`] the wait polls the pipe
     /// without sleeping; only then does it sleep in `poll(2)`. A step's reply comes some
@@ -385,7 +384,8 @@ impl PyBulletSim {
         loop {
             if let Some(end) = self.pending.iter().position(|&b| b == b'\n') {
                 let line: Vec<u8> = self.pending.drain(..=end).collect();
-                return Reply::Line(String::from_utf8_lossy(&line).into_owned());
+                let text = String::from_utf8_lossy(&line[..end]);
+                return Reply::Line(text.trim_end_matches('\r').to_owned());
             }
             let now = Instant::now();
             if now >= deadline {

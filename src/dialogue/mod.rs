@@ -1305,22 +1305,17 @@ fn goal_line(r: &crate::world::Region) -> Option<String> {
         parts.push(format!("at ({}, {}, {}) m", num(x), num(y), num(z)));
     }
     if let Some([x, y, z, w]) = r.goal_attitude {
-        // The turn from the ISS axes: 2 acos |w| about (x, y, z) / |(x, y, z)|, the sign of w
-        // folded into the axis.
-        let s = if w < 0.0 { -1.0 } else { 1.0 };
-        let v = (x * x + y * y + z * z).sqrt();
-        let angle = 2.0 * v.atan2(w * s);
-        let turn = if v > 1e-12 {
+        // The turn from the ISS axes (none for the identity).
+        let q = nalgebra::UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(w, x, y, z));
+        let turn = q.axis_angle().map_or(String::new(), |(axis, angle)| {
             format!(
                 " (turned {}° about [{}, {}, {}])",
                 num(angle.to_degrees()),
-                num(s * x / v),
-                num(s * y / v),
-                num(s * z / v)
+                num(axis.x),
+                num(axis.y),
+                num(axis.z)
             )
-        } else {
-            String::new()
-        };
+        });
         parts.push(format!("facing [{}, {}, {}, {}]{turn}", num(x), num(y), num(z), num(w)));
     }
     (!parts.is_empty()).then(|| parts.join(", "))

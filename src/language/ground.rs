@@ -180,7 +180,6 @@ const VERBS: &[&str] = &[
 fn is_statements(labels: &[&str]) -> bool {
     let parts: Vec<&str> = labels.iter().copied().filter(|l| *l != "CC").collect();
     parts.len() >= 4
-        && parts.len().is_multiple_of(2)
         && parts.chunks(2).all(|p| p == ["NP", "VP"])
         && labels.first() == Some(&"NP")
         && labels.windows(2).all(|w| w != ["CC", "CC"])
@@ -518,7 +517,6 @@ impl Grounder<'_> {
         Ok(Symbol::Answer(yes))
     }
 
-    /// A statement: one fact, or several for coordinated noun phrases.
     /// `np`, or the earlier subject where `np` is only a pronoun ("…, it's in harmony").
     fn antecedent<'t>(&self, np: &'t ParseTree, subject: &'t ParseTree) -> &'t ParseTree {
         match np.children() {
@@ -538,16 +536,11 @@ impl Grounder<'_> {
         Ok(Symbol::DeclareAll(facts))
     }
 
+    /// A statement: one fact, or several for coordinated noun phrases.
     fn declare(&self, subject: &ParseTree, pred: &ParseTree) -> Result<Symbol, LanguageError> {
-        let mut facts: Vec<Fact> = self
-            .relations(subject, pred)?
-            .into_iter()
-            .map(|(atom, holds)| Fact { atom, holds })
-            .collect();
-        Ok(if facts.len() == 1 {
-            Symbol::Declare(facts.remove(0))
-        } else {
-            Symbol::DeclareAll(facts)
+        Ok(match self.facts(&[(subject, pred)])? {
+            Symbol::DeclareAll(mut facts) if facts.len() == 1 => Symbol::Declare(facts.remove(0)),
+            all => all,
         })
     }
 
@@ -761,33 +754,39 @@ impl Grounder<'_> {
     /// A coordinated noun phrase: each base noun phrase in order.
     fn targets(&self, np: &ParseTree) -> Result<Vec<Target>, LanguageError> {
         let mut out = Vec::new();
+        // Where two names stand side by side, nothing between them: the index in `out` of the
+        // first, and the list's node.
+        let mut side_by_side: Vec<(usize, &ParseTree)> = Vec::new();
         let mut cur = np;
         loop {
             let kids = cur.children();
             match children_labels(cur).as_slice() {
                 // "A and B", "A, B", "A and then (go) to B", "A and then visit B".
                 ["NP", .., "NP"] if kids.len() > 1 && kids[1..kids.len() - 1].iter().all(|k| k.word().is_some()) => {
-                    let first = self.base(&kids[0])?;
-                    // "the laptop computer", "the quest airlock": two names of one thing side
-                    // by side are one name, not a list (that reading is another parse).
-                    if kids.len() == 2 && self.targets(&kids[1])?.first() == Some(&first) {
-                        return Err(self.ungroundable(cur, "different names in a list"));
+                    if kids.len() == 2 {
+                        side_by_side.push((out.len(), cur));
                     }
-                    out.push(first);
+                    out.push(self.base(&kids[0])?);
                     cur = &kids[kids.len() - 1];
                 }
                 ["NP"] => cur = &kids[0],
                 // "every module": each region of the world, in its order.
                 _ if find_word(cur, &["every"]).is_some() => {
                     out.extend(self.world.regions().iter().map(|r| Target::Region(r.id.clone())));
-                    return Ok(out);
+                    break;
                 }
                 _ => {
                     out.push(self.base(cur)?);
-                    return Ok(out);
+                    break;
                 }
             }
         }
+        // "the laptop computer", "the quest airlock": two names of one thing side by side are
+        // one name, not a list (that reading is another parse).
+        if let Some((_, list)) = side_by_side.iter().find(|(i, _)| out.get(i + 1) == Some(&out[*i])) {
+            return Err(self.ungroundable(list, "different names in a list"));
+        }
+        Ok(out)
     }
 
     fn single(&self, np: &ParseTree) -> Result<Target, LanguageError> {

@@ -108,30 +108,31 @@ fn understand_line(
 ) -> Result<Vec<Symbol>, LanguageError> {
     // Sentences the person marked are kept apart where each is understood on its own; a
     // line whose parts are not (a name with inner periods, "u.s. lab") is one sentence.
-    let parts = sentences(input);
+    let parts = sentence_parts(input);
     if parts.len() > 1 {
-        let sequenced: Vec<bool> = sentence_parts(input).iter().map(|(_, then)| *then).collect();
         let mut all: Vec<Symbol> = Vec::new();
         // Whether each symbol's sentence starts with "then" (an order for after the last one).
         let mut after: Vec<bool> = Vec::new();
-        for (k, p) in parts.iter().enumerate() {
+        for (p, then) in &parts {
             match understand_all_with(grammar, vocab, world, p) {
                 // "help?? what cmds u take": the same twice in a row is said once.
                 Ok(syms) => {
-                    let then = sequenced.get(k).copied().unwrap_or(false);
                     for s in syms {
                         if all.last() != Some(&s) {
                             all.push(s);
-                            after.push(then);
+                            after.push(*then);
                         }
                     }
                 }
-                // "fly to the airlock!! i wanna see the spacesuits": a name the world lacks is
-                // the line's error, where the whole line is no better.
-                Err(e @ LanguageError::NotInWorld { .. }) => {
-                    return understand_all_with(grammar, vocab, world, input).map_err(|_| e);
+                // The line as one sentence; if that fails too, a name the world lacks in a
+                // part is the line's error ("fly to the airlock!! i wanna see the
+                // spacesuits"), else the whole line's.
+                Err(e) => {
+                    return understand_all_with(grammar, vocab, world, input).map_err(|whole| match e {
+                        LanguageError::NotInWorld { .. } => e,
+                        _ => whole,
+                    });
                 }
-                Err(_) => return understand_all_with(grammar, vocab, world, input),
             }
         }
         avoids_before_their_command(&mut all, &after);
