@@ -1,9 +1,10 @@
-//! What the shipped grammar makes of each line of stdin, in the default world: the symbols,
-//! else the guess the robot would propose, else (as if it had asked a yes/no question) the
-//! answer said first, else the error. For scoring operator sets by hand:
+//! What the shipped grammar makes of each line of stdin, in the default world, read as the
+//! dialogue reads it (`language::read`): the symbols, else (for a line that starts with a tab:
+//! a reply to a yes/no question the robot asked) the answer said first, else the guess the
+//! robot would propose, else the error. For scoring operator sets by hand:
 //! `cargo run --release --example understand < lines.txt`.
 
-use specrepair::language::{Grammar, answer_first, guess, understand_all};
+use specrepair::language::{Grammar, Reading, read};
 use specrepair::world::World;
 use std::io::BufRead;
 
@@ -12,16 +13,24 @@ fn main() {
     let world = World::iss();
     for line in std::io::stdin().lock().lines() {
         let Ok(line) = line else { break };
+        let (answering, line) = match line.strip_prefix('\t') {
+            Some(rest) => (true, rest.to_string()),
+            None => (false, line),
+        };
         let said = if grammar.is_stop(&line) {
             "stop".to_string()
         } else {
-            match understand_all(&grammar, &world, &line) {
-                Ok(syms) => format!("{syms:?}"),
-                Err(e) => match (guess(&grammar, &world, &line), answer_first(&grammar, &world, &line)) {
-                    (_, Some(a)) => format!("answer-first {:?} unused {:?}", a.symbols, a.unused),
-                    (Some(g), None) => format!("guess {:?} ({:?}) unused {:?}", g.reading, g.symbols, g.unused),
-                    (None, None) => format!("error {e}"),
-                },
+            match read(&grammar, &world, &line, answering) {
+                Reading::Understood(syms) => format!("{syms:?}"),
+                Reading::Answered(a) => format!("answer-first {:?} unused {:?}", a.symbols, a.unused),
+                Reading::Guessed(g) => format!(
+                    "{} {:?} ({:?}) unused {:?}",
+                    if g.aside { "aside" } else { "guess" },
+                    g.reading,
+                    g.symbols,
+                    g.unused
+                ),
+                Reading::Refused(e) => format!("error {e}"),
             }
         };
         println!("{line}\t{said}");

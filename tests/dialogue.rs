@@ -484,6 +484,7 @@ fn iss_dialogues() {
                 "Please move to Node 1, sorry, the lab.",
                 "yes",
                 "go to node 2 because the crew is busy",
+                "go to harmony quickly",
                 "yes",
                 "CAUTION: Do not enter Node 3 until further notice.",
                 "take a picture of the earth for me!",

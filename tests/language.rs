@@ -777,6 +777,8 @@ fn operator_corpus() {
     let mut guessed_n = 0;
     // Replies to a question understood by their answer first ("answer-first FORM").
     let mut answered_n = 0;
+    // Lines understood without asides ("aside READING"), counted as understood.
+    let mut aside_n = 0;
     let mut blessed = String::new();
     let suggests = |e: &str| {
         e.contains("did you mean")
@@ -835,10 +837,16 @@ fn operator_corpus() {
         {
             wrong.push(format!("{utterance:?}: the error proposes nothing: {e:?}"));
         }
-        if let Some(reading) = expected.strip_prefix("guess ") {
-            guessed_n += 1;
-            if guess.as_ref().map(|g| g.reading.as_str()) != Some(reading) {
-                wrong.push(format!("{utterance:?}: expected the guess {reading:?}, got {guess:?}"));
+        // "guess READING" is proposed for a yes; "aside READING" is acted on (the words left
+        // out are asides, `Guess::aside`), and counts as understood.
+        let proposed = |aside: bool| expected.strip_prefix(if aside { "aside " } else { "guess " });
+        if let Some((aside, reading)) = [false, true].into_iter().find_map(|a| proposed(a).map(|r| (a, r))) {
+            match aside {
+                true => (understood_n, aside_n) = (understood_n + 1, aside_n + 1),
+                false => guessed_n += 1,
+            }
+            if guess.as_ref().map(|g| (g.aside, g.reading.as_str())) != Some((aside, reading)) {
+                wrong.push(format!("{utterance:?}: expected {expected:?}, got {guess:?}"));
             }
             blessed.push_str(&format!("{utterance}\t{expected}\n"));
             continue;
@@ -855,7 +863,9 @@ fn operator_corpus() {
                 got == expected
             }
         };
-        let bless_guess = guess.as_ref().map(|g| format!("guess {}", g.reading));
+        let bless_guess = guess
+            .as_ref()
+            .map(|g| format!("{} {}", if g.aside { "aside" } else { "guess" }, g.reading));
         blessed.push_str(&format!(
             "{utterance}\t{}\n",
             match (error, &bless_guess) {
@@ -876,7 +886,7 @@ fn operator_corpus() {
     let gaps = total - understood_n - rejected_n - guessed_n - answered_n;
     let mean = spent / total as u32;
     eprintln!(
-        "operator corpus: {total} lines, {understood_n} understood, {rejected_n} rejected as they should be \
+        "operator corpus: {total} lines, {understood_n} understood ({aside_n} without asides), {rejected_n} rejected as they should be \
          (with a suggestion), {answered_n} replies understood by the answer they start with, \
          {guessed_n} understood without a few words (the robot asks), {gaps} not understood yet; \
          {} as meant ({:.1}%); understanding took {mean:?} a line on average, {slowest:?} at \
@@ -962,6 +972,46 @@ fn guesses_keep_names_and_polarity() {
     assert_eq!(got.reading, "Please head over to Columbus");
     let got = guess("go to the cupola, but then head over to the lab blah");
     assert!(got.as_ref().is_none_or(|g| g.reading.contains("lab")), "{got:?}");
+}
+
+/// A guess whose words left out are asides is acted on (`Guess::aside`); one that leaves out a
+/// part that names, orders, asks, negates or says when is only proposed.
+#[test]
+fn only_asides_are_left_out_without_asking() {
+    let g = Grammar::builtin();
+    let w = World::iss();
+    for (line, reading, aside) in [
+        ("proceed to the laptop, best speed", "proceed to the laptop", true),
+        ("stay in kibo, the crew is sleeping", "stay in kibo", true),
+        ("go to node 2 because the crew is busy", "go to node 2", true),
+        (
+            "what is connected to harmony? say me all.",
+            "what is connected to harmony",
+            true,
+        ),
+        // Not whole parts: words out of the middle of one.
+        ("go to kibo quickly", "go to kibo", false),
+        // A part with a name, a verb, "not", a time, a number, a question word, "or".
+        (
+            "go to the cupola, that's where i left the laptop",
+            "go to the cupola",
+            false,
+        ),
+        ("go to kibo, but only after lunch", "go to kibo", false),
+        ("go to kibo, not right away", "go to kibo", false),
+        ("go to kibo, crew needs you there at 1400", "go to kibo", false),
+        ("go to kibo, how long will that take", "go to kibo", false),
+        ("go to kibo, or somewhere quiet", "go to kibo", false),
+        ("go to kibo, then wait", "go to kibo", false),
+    ] {
+        let got = specrepair::language::guess(&g, &w, line);
+        let got = got.as_ref().map(|x| (x.reading.to_lowercase(), x.aside));
+        match aside {
+            true => assert_eq!(got, Some((reading.to_string(), true)), "{line:?}"),
+            // Proposed, or not read at all.
+            false => assert!(got.as_ref().is_none_or(|(_, a)| !a), "{line:?}: {got:?}"),
+        }
+    }
 }
 
 /// A reply taken by the answer it starts with: never where the first word starts something

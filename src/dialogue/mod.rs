@@ -561,6 +561,12 @@ impl Dialogue {
                 }
                 self.symbols(a.symbols, emit)
             }
+            // Understood without asides: act on it, and say what was left out.
+            Reading::Guessed(g) if g.aside => {
+                let left = self.say(&Sentence::LeftOut { unused: &g.unused });
+                emit(Reply::new(Kind::Info, left).then_more());
+                self.symbols(g.symbols, emit)
+            }
             // Understood without a few of its words: ask whether that was meant.
             Reading::Guessed(g) => {
                 let q = self.say(&Sentence::DidYouMean {

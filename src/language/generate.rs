@@ -451,6 +451,12 @@ pub enum Sentence<'a> {
         /// The line without them.
         reading: &'a str,
     },
+    /// A line understood without asides (see [`super::Guess::aside`]): the robot acts on it
+    /// and says what it left out.
+    LeftOut {
+        /// The asides, as typed.
+        unused: &'a [String],
+    },
     /// The person said no to [`Sentence::DidYouMean`].
     SayAgain,
     /// An answer said first, with words after it that were not understood (see
@@ -687,6 +693,7 @@ pub fn say(grammar: &Grammar, world: &World, sentence: &Sentence) -> String {
                 .replace("{answer}", words.first().map(String::as_str).unwrap_or_default())
                 .replace("{unused}", &list(&quoted(unused), r))
         }
+        Sentence::LeftOut { unused } => r.left_out.replace("{unused}", &list(&quoted(unused), r)),
         Sentence::SayAgain => r.say_again.clone(),
         Sentence::KeptObservation(f) => r.kept_observation.replace(
             "{statement}",

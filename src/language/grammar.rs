@@ -208,6 +208,8 @@ pub(crate) struct Replies {
     pub did_you_mean_plain: String,
     pub say_again: String,
     pub took_answer: String,
+    /// See [`Sentence::LeftOut`](super::Sentence::LeftOut).
+    pub left_out: String,
 }
 
 #[derive(Debug, Clone, Deserialize)]

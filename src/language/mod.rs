@@ -174,6 +174,13 @@ pub struct Guess {
     pub unused: Vec<String>,
     /// The line without them.
     pub reading: String,
+    /// Whether every word left out is in an aside: a whole part of the line (between commas,
+    /// or from "because", "so", … on) that names nothing, orders and asks nothing, says no
+    /// "not" and no when ("after", "until", a number; class `timing`), and asks for nothing the
+    /// robot cannot do ("proceed to the laptop, best speed"; "stay in kibo, the crew is
+    /// sleeping"). The dialogue acts on such a reading and says what it left out; it proposes
+    /// any other.
+    pub aside: bool,
 }
 
 /// Most words a guess leaves out, and most readings it tries.
@@ -311,15 +318,55 @@ fn guess_refused(
         .map(|i| named[i] || polar[i] || unknown_before_kept(i) || in_name[i])
         .collect();
     let droppable: Vec<usize> = (0..tokens.len()).filter(|&i| !fixed[i] && !verb[i]).collect();
-    // `unasked`: the reading leaves out a question word.
-    let found = |reading: String, unused: Vec<String>, unasked: bool| {
+    let clauses = clauses(input, &tokens, vocab);
+    // Words no aside has: a name, a polarity or order word, a verb, a question word, a word
+    // of time, a number, a word of what the robot cannot do.
+    let words: Vec<&str> = tokens.iter().map(|t| t.text.as_str()).collect();
+    let mut weighty: Vec<bool> = (0..tokens.len())
+        .map(|i| {
+            named[i]
+                || polar[i]
+                || verb[i]
+                || order[i]
+                || asks[i]
+                || vocab.in_class("timing", &lower[i])
+                || tokens[i].text.chars().any(|c| c.is_ascii_digit())
+        })
+        .collect();
+    for i in 0..tokens.len() {
+        let n = vocab.longest_phrase("unable", &words[i..]);
+        weighty[i..i + n].iter_mut().for_each(|w| *w = true);
+    }
+    // Whether the words left out (token indices) are whole parts, each an aside.
+    let asides = |left: &[usize]| {
+        !left.is_empty()
+            && clauses.iter().all(|c| {
+                let out = c.clone().filter(|i| left.contains(i)).count();
+                out == 0 || (out == c.len() && c.clone().all(|i| !weighty[i]))
+            })
+    };
+    // `unasked`: the reading leaves out a question word; `left`: the tokens left out.
+    let found = |reading: String, unused: Vec<String>, unasked: bool, left: &[usize]| {
         understand_line(grammar, vocab, world, &reading)
             .ok()
             .filter(|symbols| !unasked || symbols.iter().all(|s| matches!(s, Symbol::Query(_) | Symbol::Ask(_))))
-            .map(|symbols| Guess {
-                symbols,
-                unused,
-                reading,
+            .map(|symbols| {
+                let aside = asides(left) && symbols.iter().all(|s| !matches!(s, Symbol::Answer(_) | Symbol::Unsure));
+                // An aside is said as the part it is ("best speed", not "best", "speed").
+                let unused = match aside {
+                    true => clauses
+                        .iter()
+                        .filter(|c| left.contains(&c.start))
+                        .map(|c| join_words(&c.clone().map(typed).collect::<Vec<_>>()))
+                        .collect(),
+                    false => unused,
+                };
+                Guess {
+                    aside,
+                    symbols,
+                    unused,
+                    reading,
+                }
             })
     };
     // "move to node 1, sorry, node 3", "go to destiny. no wait, i meant harmony": the name
@@ -338,7 +385,7 @@ fn guess_refused(
             join_words(&name.clone().map(typed).collect::<Vec<_>>()),
             join_words(&marker.map(typed).collect::<Vec<_>>()),
         ];
-        if let Some(g) = found(join_words(&reading), unused, false) {
+        if let Some(g) = found(join_words(&reading), unused, false, &[]) {
             return Some(g);
         }
     }
@@ -364,7 +411,12 @@ fn guess_refused(
                 .map(|i| read[i].as_str())
                 .collect();
             let unused = left_out.iter().map(|&i| typed(i).to_string()).collect();
-            if let Some(g) = found(join_words(&reading), unused, left_out.iter().any(|&i| asks[i])) {
+            if let Some(g) = found(
+                join_words(&reading),
+                unused,
+                left_out.iter().any(|&i| asks[i]),
+                &left_out,
+            ) {
                 return Some(g);
             }
         }
@@ -374,14 +426,13 @@ fn guess_refused(
     let sequenced = tokens.iter().any(|t| vocab.in_class("cc", &t.text));
     if named[0] && sequenced && known.iter().all(|&k| k) {
         let line: Vec<&str> = read.iter().map(String::as_str).collect();
-        if let Some(g) = found(format!("go to {}", join_words(&line)), Vec::new(), false) {
+        if let Some(g) = found(format!("go to {}", join_words(&line)), Vec::new(), false, &[]) {
             return Some(g);
         }
     }
     // Whole parts between commas (or other marks, or before "because", "so", …) left out: an
     // explanation after the order ("don't ever go in columbus, people are sleeping in there"),
     // a closing word.
-    let clauses = clauses(input, &tokens, vocab);
     if !(2..=GUESS_MAX_CLAUSES).contains(&clauses.len()) {
         return None;
     }
@@ -413,10 +464,12 @@ fn guess_refused(
             .iter()
             .map(|&c| join_words(&clauses[c].clone().map(typed).collect::<Vec<_>>()))
             .collect();
+        let left: Vec<usize> = (0..tokens.len()).filter(|i| left(i)).collect();
         if let Some(g) = found(
             join_words(&reading),
             unused,
             out.iter().any(|&c| asks[clauses[c].start]),
+            &left,
         ) {
             return Some(g);
         }
