@@ -954,8 +954,13 @@ fn guesses_keep_names_and_polarity() {
     assert!(got.reading.contains("not"), "{got:?}");
     // Without its question word a question is never proposed as an order or a statement, and
     // a part between commas that is one name of a list is never left out.
+    let got = guess("how quick come to the cupola");
+    assert!(
+        got.as_ref()
+            .is_none_or(|g| g.symbols.iter().all(|s| matches!(s, Symbol::Query(_)))),
+        "{got:?}"
+    );
     for line in [
-        "how quick come to the cupola",
         "where blah go to the cupola",
         "visit: lab, node1, node3",
         "patrol jem <-> node2",
@@ -972,6 +977,92 @@ fn guesses_keep_names_and_polarity() {
     assert_eq!(got.reading, "Please head over to Columbus");
     let got = guess("go to the cupola, but then head over to the lab blah");
     assert!(got.as_ref().is_none_or(|g| g.reading.contains("lab")), "{got:?}");
+}
+
+/// The last guess, a line's skeleton (`language::guess`): its names and the words that give
+/// it its sense, said again in the grammar's plain form; none where a name would be lost, for
+/// notation, for a condition it cannot place, or for carrying.
+#[test]
+fn skeletons_say_the_line_again_plainly() {
+    let g = Grammar::builtin();
+    let w = World::iss();
+    for (line, reading) in [
+        (
+            "Astrobee, Flight: egress Kibo, proceed to Harmony, expedite.",
+            Some("go to Harmony"),
+        ),
+        (
+            "We have a contingency in the Lab. Get over to Node 1 and hold there until I call you.",
+            Some("stay in Node 1"),
+        ),
+        (
+            "Please go to Japanese module, I wait you there.",
+            Some("go to Japanese module"),
+        ),
+        (
+            "Is connected Unity with Destiny?",
+            Some("is Unity connected to Destiny"),
+        ),
+        ("any idea where my laptop ended up", Some("where is the laptop")),
+        (
+            "Provide the complete route, listed module by module, that you would take from your present location to Node 3.",
+            Some("how do i get to Node 3"),
+        ),
+        (
+            "Commence a patrol of the Destiny, Unity and Tranquility modules in sequence, repeating the circuit until told.",
+            Some("patrol Destiny and Unity and Tranquility"),
+        ),
+        (
+            "Be advised: the JEM is connected to Node 2, and Node 2 is in turn connected to Node 1; record both.",
+            Some("JEM is connected to Node 2. Node 2 is connected to Node 1"),
+        ),
+        (
+            "If you happen to be in Harmony right now, go on to Destiny, would you?",
+            Some("if you are in Harmony then go to Destiny"),
+        ),
+        (
+            "Don't go through Unity this time, somebody's got that hatch stuffed with cargo bags, just find another way to Tranquility.",
+            Some("go to Tranquility avoiding Unity"),
+        ),
+        (
+            "Until such time as this is rescinded, you are to avoid Columbus in all route planning.",
+            Some("always avoid Columbus"),
+        ),
+        (
+            "Columbus is clear, lifting the restriction. You are go for COL.",
+            Some("you may go to Columbus again"),
+        ),
+        (
+            "Upon completion, return to the docking station in the JPM for recharge; do not deviate.",
+            Some("go to the docking station"),
+        ),
+        // A name no verb takes, a later sentence with a name it cannot read, notation, a
+        // condition with no place, carrying: none.
+        ("Fly first to Harmony, after to Columbus, after return in Kibo.", None),
+        (
+            "Step 1: proceed to Harmony. Step 2: conclude at Node 1 and await instructions.",
+            None,
+        ),
+        ("in(kibo) -> goto(harmony)", None),
+        (
+            "Would you kindly stop by the US Lab first and then, once you have finished there, carry on to Node 1?",
+            None,
+        ),
+        ("grab the med kit from unity, bring it over to kibo", None),
+    ] {
+        let got = specrepair::language::guess(&g, &w, line);
+        match reading {
+            Some(r) => {
+                let got = got.unwrap_or_else(|| panic!("no guess for {line:?}"));
+                assert_eq!(
+                    (got.reading.as_str(), got.aside, got.unused.len()),
+                    (r, false, 0),
+                    "{line:?}"
+                );
+            }
+            None => assert!(got.is_none(), "{line:?}: {got:?}"),
+        }
+    }
 }
 
 /// A guess whose words left out are asides is acted on (`Guess::aside`); one that leaves out a

@@ -106,8 +106,79 @@ fn symbol() -> impl Strategy<Value = Symbol> {
     ]
 }
 
+/// Words that give a line its sense without the grammar's shapes, for the guesses' words.
+const CUES: &[&str] = &[
+    "proceed", "transit", "hold", "don't", "through", "via", "never", "always", "if", "then", "route", "lifted",
+    "mated", "closed", "tell", "me", "we", "i", "crew", "harmony", "node", "3", "columbus", "destiny", "us", ",",
+    "because", "standing",
+];
+
+/// Parts that say nothing of the order they follow.
+const ASIDES: &[&str] = &[
+    "the crew is busy",
+    "best speed",
+    "we're testing the fans",
+    "the crew likes it that way",
+];
+
+/// The region ids a line names: those of its runs of up to four words that name a region.
+fn named_regions(g: &Grammar, w: &World, line: &str) -> Vec<String> {
+    let words: Vec<&str> = line
+        .split(|c: char| !c.is_alphanumeric() && c != '\'')
+        .filter(|s| !s.is_empty())
+        .collect();
+    let mut ids = Vec::new();
+    for i in 0..words.len() {
+        for j in i + 1..=(i + 4).min(words.len()) {
+            if let Ok(id) = region_id(g, w, &words[i..j].join(" ")) {
+                ids.push(id);
+            }
+        }
+    }
+    ids
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(512))]
+
+    /// A guess (a proposal, an aside, a skeleton) never speaks of a region the line does not
+    /// name (the robot's own, which "hold your position" means, aside).
+    #[test]
+    fn guesses_never_invent_a_place(words in prop::collection::vec(prop::sample::select([WORDS, CUES].concat()), 1..14)) {
+        let line = words.join(" ");
+        let g = Grammar::builtin();
+        let w = world();
+        if let Some(guess) = guess(&g, &w, &line) {
+            let said = format!("{:?}", guess.symbols);
+            let named = named_regions(&g, &w, &line);
+            for r in w.regions() {
+                if Some(r.id.as_str()) != w.robot_region() && said.contains(&format!("\"{}\"", r.id)) {
+                    prop_assert!(named.contains(&r.id), "{} -> {:?}", line, guess);
+                }
+            }
+        }
+    }
+
+    /// What the robot says, with an aside after it, is acted on as said: understood, or read
+    /// without the aside (which it then names).
+    #[test]
+    fn asides_change_nothing(
+        sym in symbol().prop_filter("not an answer", |s| !matches!(s, Symbol::Answer(_) | Symbol::Unsure)),
+        aside in prop::sample::select(ASIDES),
+    ) {
+        let g = Grammar::builtin();
+        let w = world();
+        let said = generate(&g, &w, &sym).expect("generates");
+        let line = format!("{said}, {aside}");
+        match read(&g, &w, &line, false) {
+            Reading::Understood(syms) => prop_assert_eq!(syms, vec![sym], "{}", line),
+            Reading::Guessed(guess) => {
+                prop_assert!(guess.aside, "{}: {:?}", line, guess);
+                prop_assert_eq!(guess.symbols, vec![sym], "{}", line);
+            }
+            other => prop_assert!(false, "{}: {:?}", line, other),
+        }
+    }
 
     #[test]
     fn arbitrary_strings_never_panic(s in any::<String>()) {

@@ -12,6 +12,7 @@ mod generate;
 mod grammar;
 mod ground;
 mod parse;
+mod skeleton;
 mod tokens;
 
 pub use error::{Expected, GenerationError, GrammarError, LanguageError, RegionNameError};
@@ -333,9 +334,14 @@ fn guess_refused(
                 || tokens[i].text.chars().any(|c| c.is_ascii_digit())
         })
         .collect();
+    // Words of a way ("via", "by way of"): a part with a name and one is a route, not an
+    // explanation ("proceed to columbus, routing by way of node 2").
+    let mut routed = vec![false; tokens.len()];
     for i in 0..tokens.len() {
         let n = vocab.longest_phrase("unable", &words[i..]);
         weighty[i..i + n].iter_mut().for_each(|w| *w = true);
+        let n = vocab.longest_phrase("via", &words[i..]);
+        routed[i..i + n].iter_mut().for_each(|w| *w = true);
     }
     // Whether the words left out (token indices) are whole parts, each an aside.
     let asides = |left: &[usize]| {
@@ -346,9 +352,28 @@ fn guess_refused(
             })
     };
     // `unasked`: the reading leaves out a question word; `left`: the tokens left out.
+    // A reading names only what the line names, where it names it ("proceed the node through
+    // 2" is not "node 2"): each of its names is words that stand together in the line.
+    let lowered: Vec<&str> = tokens.iter().map(|t| t.text.as_str()).collect();
+    let names_kept = |reading: &str| {
+        let Ok(rt) = tokenize(reading) else { return false };
+        let rw: Vec<&str> = rt.iter().map(|t| t.text.as_str()).collect();
+        let mut i = 0;
+        while i < rw.len() {
+            let n = vocab
+                .longest_phrase("region", &rw[i..])
+                .max(vocab.longest_phrase("object", &rw[i..]));
+            if n > 0 && !lowered.windows(n).any(|w| w == &rw[i..i + n]) {
+                return false;
+            }
+            i += n.max(1);
+        }
+        true
+    };
     let found = |reading: String, unused: Vec<String>, unasked: bool, left: &[usize]| {
-        understand_line(grammar, vocab, world, &reading)
-            .ok()
+        Some(&reading)
+            .filter(|r| names_kept(r))
+            .and_then(|r| understand_line(grammar, vocab, world, r).ok())
             .filter(|symbols| !unasked || symbols.iter().all(|s| matches!(s, Symbol::Query(_) | Symbol::Ask(_))))
             .map(|symbols| {
                 let aside = asides(left) && symbols.iter().all(|s| !matches!(s, Symbol::Answer(_) | Symbol::Unsure));
@@ -388,6 +413,61 @@ fn guess_refused(
         if let Some(g) = found(join_words(&reading), unused, false, &[]) {
             return Some(g);
         }
+    }
+    // Whole parts between commas (or other marks, or before "because", "so", …) left out,
+    // asides only (`asides_only`: tried before single words go) or any that may go.
+    let by_parts = |asides_only: bool| -> Option<Guess> {
+        if !(2..=GUESS_MAX_CLAUSES).contains(&clauses.len()) {
+            return None;
+        }
+        // A whole part may take a verb or a name with it ("…, you can go back in there
+        // whenever", "…, that's where i left the laptop"; the proposal says what it left out), not
+        // both (another order: "…, but please head over to the lab"), nor a name in fewer than
+        // four words (an item of a list: "visit: lab, node1, node3"), nor a word that turns an
+        // order around; and a name must stay.
+        let may_leave = |c: &std::ops::Range<usize>| {
+            let name = c.clone().any(|i| named[i]);
+            c.clone().all(|i| !(polar[i] || unknown_before_kept(i)))
+                && !(name && (c.len() < 4 || c.clone().any(|i| verb[i] || routed[i])))
+        };
+        let mut subsets: Vec<Vec<usize>> = (1..(1usize << clauses.len()) - 1)
+            .map(|bits| (0..clauses.len()).filter(|c| bits & (1 << c) != 0).collect::<Vec<_>>())
+            .filter(|out| out.iter().all(|&c| may_leave(&clauses[c])))
+            .filter(|out| !asides_only || out.iter().all(|&c| clauses[c].clone().all(|i| !weighty[i])))
+            .collect();
+        subsets.sort_by_key(|out| out.iter().map(|&c| clauses[c].len()).sum::<usize>());
+        for out in subsets {
+            let left = |i: &usize| out.iter().any(|&c| clauses[c].contains(i));
+            // A name stays, unless what goes is only asides ("what modules do you know, the
+            // crew is busy").
+            let all_asides = out.iter().all(|&c| clauses[c].clone().all(|i| !weighty[i]));
+            if (0..tokens.len()).any(|i| !left(&i) && !known[i])
+                || !(all_asides || (0..tokens.len()).any(|i| !left(&i) && named[i]))
+            {
+                continue;
+            }
+            let reading: Vec<&str> = (0..tokens.len())
+                .filter(|i| !left(i))
+                .map(|i| read[i].as_str())
+                .collect();
+            let unused = out
+                .iter()
+                .map(|&c| join_words(&clauses[c].clone().map(typed).collect::<Vec<_>>()))
+                .collect();
+            let left: Vec<usize> = (0..tokens.len()).filter(|i| left(i)).collect();
+            if let Some(g) = found(
+                join_words(&reading),
+                unused,
+                out.iter().any(|&c| asks[clauses[c].start]),
+                &left,
+            ) {
+                return Some(g);
+            }
+        }
+        None
+    };
+    if let Some(g) = by_parts(true) {
+        return Some(g);
     }
     let mut tries = 0;
     let first = if corrected { 0 } else { 1 };
@@ -430,51 +510,30 @@ fn guess_refused(
             return Some(g);
         }
     }
-    // Whole parts between commas (or other marks, or before "because", "so", …) left out: an
-    // explanation after the order ("don't ever go in columbus, people are sleeping in there"),
-    // a closing word.
-    if !(2..=GUESS_MAX_CLAUSES).contains(&clauses.len()) {
-        return None;
+    if let Some(g) = by_parts(false) {
+        return Some(g);
     }
-    // A whole part may take a verb or a name with it ("…, you can go back in there
-    // whenever", "…, that's where i left the laptop"; the proposal says what it left out), not
-    // both (another order: "…, but please head over to the lab"), nor a name in fewer than
-    // four words (an item of a list: "visit: lab, node1, node3"), nor a word that turns an
-    // order around; and a name must stay.
-    let may_leave = |c: &std::ops::Range<usize>| {
-        let name = c.clone().any(|i| named[i]);
-        c.clone().all(|i| !(polar[i] || unknown_before_kept(i)))
-            && !(name && (c.len() < 4 || c.clone().any(|i| verb[i])))
-    };
-    let mut subsets: Vec<Vec<usize>> = (1..(1usize << clauses.len()) - 1)
-        .map(|bits| (0..clauses.len()).filter(|c| bits & (1 << c) != 0).collect::<Vec<_>>())
-        .filter(|out| out.iter().all(|&c| may_leave(&clauses[c])))
-        .collect();
-    subsets.sort_by_key(|out| out.iter().map(|&c| clauses[c].len()).sum::<usize>());
-    for out in subsets {
-        let left = |i: &usize| out.iter().any(|&c| clauses[c].contains(i));
-        if (0..tokens.len()).any(|i| !left(&i) && !known[i]) || !(0..tokens.len()).any(|i| !left(&i) && named[i]) {
-            continue;
+    // Last, the line's skeleton: its names and the words that give it its sense, said again
+    // in the grammar's plain form.
+    // A sentence that says again what the one before said ("…, lifting the restriction. You
+    // are go for COL.") is said once.
+    let (mut symbols, mut readings) = (Vec::new(), Vec::new());
+    for form in skeleton::skeleton(vocab, &sentences(input))? {
+        if !names_kept(&form) {
+            return None;
         }
-        let reading: Vec<&str> = (0..tokens.len())
-            .filter(|i| !left(i))
-            .map(|i| read[i].as_str())
-            .collect();
-        let unused = out
-            .iter()
-            .map(|&c| join_words(&clauses[c].clone().map(typed).collect::<Vec<_>>()))
-            .collect();
-        let left: Vec<usize> = (0..tokens.len()).filter(|i| left(i)).collect();
-        if let Some(g) = found(
-            join_words(&reading),
-            unused,
-            out.iter().any(|&c| asks[clauses[c].start]),
-            &left,
-        ) {
-            return Some(g);
+        let syms = understand_line(grammar, vocab, world, &form).ok()?;
+        if !syms.iter().all(|s| symbols.contains(s)) {
+            symbols.extend(syms);
+            readings.push(form);
         }
     }
-    None
+    Some(Guess {
+        symbols,
+        unused: Vec::new(),
+        reading: readings.join(". "),
+        aside: false,
+    })
 }
 
 /// "sorry", "no wait, i meant" between a name and the one meant: the token ranges of the name

@@ -1,0 +1,373 @@
+//! The last reading of a line the grammar refuses: its skeleton. Each sentence's names and the
+//! words that carry an order, a fact or a question (by the lexicon's classes) are read in
+//! order, every other word is left out, and the sentence is said again in the grammar's own
+//! plain form ("Astrobee, Flight: egress Kibo, proceed to Harmony, expedite." → "go to Harmony").
+//! The robot only ever proposes a skeleton; the person confirms it.
+//!
+//! Roles (lexicon classes): a motion verb (`goto`, `enter`, `visit`, `comeback`; `home`), `stay`,
+//! `avoid`, `patrol`, lifting an avoid (`unavoid`, `sklift`), a standing order (`always`,
+//! `never`, `skstanding`), a negation (`neg`, `never`, `nohatch`, "no"), `via`, a connection
+//! (`connected`, `hatch`, `nohatch`), a condition (`cond`), a question (a question word, "?",
+//! `skask`; `skroute`, `skwhere`), and what the robot cannot do (`unable`, `carry`: no skeleton).
+
+use super::parse::Vocabulary;
+use super::tokens::tokenize;
+
+/// What a word (or phrase) of a sentence does in its skeleton.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Role {
+    Go,
+    Home,
+    Stay,
+    Avoid,
+    Patrol,
+    Lift,
+    Standing,
+    Neg,
+    Via,
+    Connect,
+    /// A hatch said to be shut ("closed", "sealed"): not connected.
+    Shut,
+    Cond,
+    Ask,
+    Route,
+    Where,
+    You,
+    Unable,
+    /// Carrying ("bring", "take"): no order has a skeleton with it, a question may.
+    Carry,
+    /// A region's name (the words as typed).
+    Region,
+    /// An object's name.
+    Object,
+}
+
+/// Classes of each role, longest phrase first where they overlap.
+const ROLES: &[(&str, Role)] = &[
+    ("unable", Role::Unable),
+    ("carry", Role::Carry),
+    ("nohatch", Role::Connect),
+    ("hatch", Role::Connect),
+    ("unavoid", Role::Lift),
+    ("permit", Role::Lift),
+    ("sklift", Role::Lift),
+    ("never", Role::Standing),
+    ("always", Role::Standing),
+    ("skstanding", Role::Standing),
+    ("avoid", Role::Avoid),
+    ("avoiding", Role::Avoid),
+    ("patrol", Role::Patrol),
+    ("stay", Role::Stay),
+    ("home", Role::Home),
+    ("comeback", Role::Go),
+    ("visit", Role::Go),
+    ("goto", Role::Go),
+    ("enter", Role::Go),
+    ("via", Role::Via),
+    ("connected", Role::Connect),
+    ("skshut", Role::Shut),
+    ("cond", Role::Cond),
+    ("skroute", Role::Route),
+    ("skwhere", Role::Where),
+    ("skask", Role::Ask),
+    ("what", Role::Ask),
+    ("neg", Role::Neg),
+    ("you", Role::You),
+];
+
+/// First words that make a sentence a question.
+const ASKING: &[&str] = &[
+    "how", "where", "what", "which", "whats", "wheres", "is", "are", "does", "do",
+];
+
+/// A part of a sentence: its role, where it starts (token index), and its words as typed.
+#[derive(Debug, Clone)]
+struct Part {
+    role: Role,
+    at: usize,
+    text: String,
+    /// The part right before it is a negation ("don't go through unity").
+    negated: bool,
+    /// Whether a comma, "because" and the like separate it from the part before.
+    new_clause: bool,
+    /// The word before it (a determiner aside) is "in", "at", "inside" (class `in`).
+    after_in: bool,
+}
+
+/// The line said again in the grammar's plain form, one form per sentence that has one, or
+/// None where a sentence with a name has none, or no sentence has one.
+pub(super) fn skeleton(vocab: &Vocabulary, sentences: &[String]) -> Option<Vec<String>> {
+    let mut out = Vec::new();
+    for s in sentences {
+        let parts = parts(vocab, s)?;
+        let first = s.split_whitespace().next().unwrap_or_default().to_lowercase();
+        let first = first.trim_matches(|c: char| !c.is_alphanumeric());
+        let named = parts.iter().any(|p| matches!(p.role, Role::Region | Role::Object));
+        match frame(&parts, s.contains('?') || ASKING.contains(&first)) {
+            Some(f) => out.push(f),
+            // A sentence that names nothing is left out (a story, a sign-off); so is one that
+            // names a place and says nothing of it, before an order ("we have a contingency
+            // in the lab. get over to node 1"), not after one ("… step 3: conclude at node 1").
+            None if !named => {}
+            None if out.is_empty()
+                && parts
+                    .iter()
+                    .all(|p| matches!(p.role, Role::Region | Role::Object | Role::You)) => {}
+            None => return None,
+        }
+    }
+    (!out.is_empty()).then_some(out)
+}
+
+/// The sentence's parts in order (None: it tokenizes badly, or asks for what cannot be done).
+fn parts(vocab: &Vocabulary, sentence: &str) -> Option<Vec<Part>> {
+    // Notation ("in(kibo) -> goto(harmony)") is not read as English.
+    if sentence.contains(['<', '>', '=', '(', ')', '{', '}', '[', ']', '|', '&']) {
+        return None;
+    }
+    let tokens = tokenize(sentence).ok()?;
+    let words: Vec<&str> = tokens.iter().map(|t| t.text.as_str()).collect();
+    let typed = |a: usize, b: usize| {
+        sentence
+            .get(tokens[a].span.start..tokens[b - 1].span.end)
+            .unwrap_or_default()
+            .to_string()
+    };
+    let mut parts: Vec<Part> = Vec::new();
+    let mut i = 0;
+    let mut boundary = false;
+    while i < words.len() {
+        if i > 0 {
+            let between = sentence
+                .get(tokens[i - 1].span.end..tokens[i].span.start)
+                .unwrap_or_default();
+            boundary |= between.contains([',', ':', '-']) || vocab.longest_phrase("subord", &words[i..]) > 0;
+        }
+        let name = vocab.longest_phrase("region", &words[i..]);
+        let object = vocab.longest_phrase("object", &words[i..]);
+        let (role, n) = if name.max(object) > 0 {
+            (
+                if object > name { Role::Object } else { Role::Region },
+                name.max(object),
+            )
+        } else {
+            ROLES
+                .iter()
+                .map(|&(c, r)| (r, vocab.longest_phrase(c, &words[i..])))
+                .filter(|&(_, n)| n > 0)
+                .max_by_key(|&(_, n)| n)
+                .unwrap_or((Role::You, 0))
+        };
+        let negation = ["no", "not", "n't", "dont", "never"].contains(&words[i]);
+        if n == 0 {
+            if negation {
+                parts.push(Part {
+                    role: Role::Neg,
+                    at: i,
+                    text: words[i].to_string(),
+                    negated: false,
+                    new_clause: std::mem::take(&mut boundary),
+                    after_in: false,
+                });
+            }
+            i += 1;
+            continue;
+        }
+        if role == Role::Unable {
+            return None;
+        }
+        // "i wait you there", "we stay here": what the person does, not an order.
+        let persons = i > 0 && ["i", "we", "i'll", "we'll", "i'm", "we're"].contains(&words[i - 1]);
+        if persons && matches!(role, Role::Go | Role::Stay | Role::Patrol | Role::Avoid | Role::Home) {
+            i += n;
+            continue;
+        }
+        let negated = parts
+            .last()
+            .is_some_and(|p| matches!(p.role, Role::Neg | Role::Standing) && p.at + 3 >= i);
+        let before = match i.checked_sub(1) {
+            Some(b) if vocab.in_class("det", words[b]) => b.checked_sub(1),
+            b => b,
+        };
+        parts.push(Part {
+            role,
+            at: i,
+            text: typed(i, i + n),
+            negated,
+            new_clause: std::mem::take(&mut boundary),
+            after_in: before.is_some_and(|b| vocab.in_class("in", words[b])),
+        });
+        i += n;
+    }
+    // "don't" is read as one phrase of `avoid` ("don't go to") where the lexicon has it.
+    Some(parts)
+}
+
+/// The parts in clauses (split where a part starts a new one).
+fn clauses_of(parts: &[Part]) -> Vec<Vec<&Part>> {
+    let mut out: Vec<Vec<&Part>> = Vec::new();
+    for p in parts {
+        match out.last_mut() {
+            Some(c) if !p.new_clause => c.push(p),
+            _ => out.push(vec![p]),
+        }
+    }
+    out
+}
+
+/// The plain form of one sentence's parts.
+fn frame(parts: &[Part], question: bool) -> Option<String> {
+    let has = |r: Role| parts.iter().any(|p| p.role == r);
+    let names: Vec<&Part> = parts.iter().filter(|p| p.role == Role::Region).collect();
+    let object = parts.iter().find(|p| p.role == Role::Object);
+    let negative = has(Role::Neg) || has(Role::Shut) || parts.iter().any(|p| p.text.to_lowercase().contains("no "));
+    let asks = question || has(Role::Ask);
+    let region = |p: &Part| p.text.clone();
+    let connect = has(Role::Connect) || has(Role::Shut);
+    // Questions; a request put as one ("could you fly to the cupola?") is an order below.
+    if asks {
+        let asked = match (object, names.as_slice()) {
+            (Some(o), []) if has(Role::Where) || has(Role::Ask) => Some(format!("where is the {}", o.text)),
+            (None, [a, b]) if connect => Some(format!("is {} connected to {}", region(a), region(b))),
+            (None, [a]) if connect => Some(format!("what is connected to {}", region(a))),
+            (None, [a]) if has(Role::Route) => Some(format!("how do i get to {}", region(a))),
+            (None, []) if has(Role::Where) && has(Role::You) => Some("where are you".to_string()),
+            _ => None,
+        };
+        if asked.is_some() {
+            return asked;
+        }
+    }
+    if has(Role::Carry) {
+        return None;
+    }
+    let motion = has(Role::Go) || has(Role::Stay) || has(Role::Patrol) || has(Role::Home);
+    // Facts: two modules joined or not, or where an object is.
+    if connect && !motion && !has(Role::Avoid) {
+        if let [a, b] = names.as_slice() {
+            let not = if negative { "not " } else { "" };
+            return Some(format!("{} is {not}connected to {}", region(a), region(b)));
+        }
+        // "A is connected to B, and B is in turn connected to C": a fact a clause, each with
+        // two names and a word of connection.
+        let clauses = clauses_of(parts);
+        let facts: Option<Vec<String>> = clauses
+            .iter()
+            .map(|c| {
+                let n: Vec<&Part> = c.iter().copied().filter(|p| p.role == Role::Region).collect();
+                let joined = c.iter().any(|p| p.role == Role::Connect);
+                let not = c.iter().any(|p| matches!(p.role, Role::Neg | Role::Shut));
+                match (n.as_slice(), joined, not) {
+                    ([a, b], true, false) => Some(format!("{} is connected to {}", region(a), region(b))),
+                    _ => None,
+                }
+            })
+            .collect();
+        return facts.filter(|f| f.len() > 1).map(|f| f.join(". "));
+    }
+    // "if you are in A then go to B" (only to a region): A right after "in", a motion verb
+    // between A and B. Any other line with "if", "once" or "when" has no skeleton.
+    if has(Role::Cond) {
+        let go_between = |a: &Part, b: &Part| parts.iter().any(|p| p.role == Role::Go && a.at < p.at && p.at < b.at);
+        return match names.as_slice() {
+            [a, b] if a.after_in && go_between(a, b) && object.is_none() => {
+                Some(format!("if you are in {} then go to {}", region(a), region(b)))
+            }
+            _ => None,
+        };
+    }
+    if let (Some(o), [a], false) = (object, names.as_slice(), motion || has(Role::Avoid)) {
+        return (!negative).then(|| format!("the {} is in {}", o.text, region(a)));
+    }
+    // Lifting a standing avoid.
+    if has(Role::Lift) && !has(Role::Avoid) {
+        return match names.as_slice() {
+            [a] => Some(format!("you may go to {} again", region(a))),
+            _ => None,
+        };
+    }
+    // What to keep out of: names after "avoid", or after a negated motion verb, in its clause.
+    // Names before the first verb may go ("egress Kibo, proceed to Harmony"); a name after
+    // one that no verb takes means there is no skeleton.
+    let mut avoided: Vec<&Part> = Vec::new();
+    let mut goals: Vec<&Part> = Vec::new();
+    let mut vias: Vec<&Part> = Vec::new();
+    let mut goal_object: Option<&Part> = None;
+    let mut state: Option<Role> = None;
+    let mut verbs = false;
+    // A name left out before the first verb, not yet set apart from it by a comma.
+    let mut loose = false;
+    let mut last: Option<Role> = None;
+    for p in parts {
+        // "patrol destiny, unity and tranquility": a name after a name is in the same list.
+        let listed = p.role == Role::Region && last == Some(Role::Region);
+        if p.new_clause && state != Some(Role::Via) && !listed {
+            state = None;
+        }
+        last = Some(p.role);
+        loose &= !p.new_clause;
+        if loose && matches!(p.role, Role::Go | Role::Stay | Role::Patrol | Role::Avoid | Role::Home) {
+            return None;
+        }
+        match p.role {
+            Role::Avoid => state = Some(Role::Avoid),
+            Role::Go | Role::Stay | Role::Patrol | Role::Via if p.negated => state = Some(Role::Avoid),
+            Role::Go | Role::Stay | Role::Patrol | Role::Home => state = Some(Role::Go),
+            Role::Via if state != Some(Role::Avoid) => state = Some(Role::Via),
+            // "the dock in the jem": the object is the goal, the region where it is.
+            Role::Object if state == Some(Role::Go) && goals.is_empty() => goal_object = Some(p),
+            Role::Region if goal_object.is_some() && state == Some(Role::Go) => {}
+            Role::Region => match state {
+                Some(Role::Avoid) => avoided.push(p),
+                Some(Role::Via) => vias.push(p),
+                Some(_) => goals.push(p),
+                None if verbs => return None,
+                None => loose = true,
+            },
+            _ => {}
+        }
+        verbs |= state.is_some();
+    }
+    if goal_object.is_some() && !(goals.is_empty() && vias.is_empty() && avoided.is_empty()) {
+        return None;
+    }
+    let standing = has(Role::Standing);
+    let avoid = |a: &[&Part]| {
+        let list: Vec<String> = a.iter().map(|p| region(p)).collect();
+        format!("{}avoid {}", if standing { "always " } else { "" }, list.join(" and "))
+    };
+    let home = has(Role::Home) && goals.is_empty() && goal_object.is_none();
+    let go = match (goals.as_slice(), vias.as_slice()) {
+        _ if has(Role::Patrol) => {
+            let all: Vec<String> = goals.iter().chain(&vias).map(|p| region(p)).collect();
+            (all.len() >= 2).then(|| format!("patrol {}", all.join(" and ")))
+        }
+        ([], []) if home => Some("go home".to_string()),
+        ([], []) if avoided.is_empty() => goal_object.map(|o| format!("go to the {}", o.text)),
+        ([], []) => None,
+        // "head over by node 3": the one way is the goal.
+        ([], [v]) if has(Role::Go) => Some(format!("go to {}", region(v))),
+        _ if !motion => None,
+        ([g], []) if has(Role::Stay) => Some(format!("stay in {}", region(g))),
+        ([g], []) => Some(format!("go to {}", region(g))),
+        ([g], v) => {
+            let v: Vec<String> = v.iter().map(|p| region(p)).collect();
+            Some(format!("go to {} via {}", region(g), v.join(" and ")))
+        }
+        (g, []) if !has(Role::Stay) => {
+            let g: Vec<String> = g.iter().map(|p| region(p)).collect();
+            Some(format!("visit {}", g.join(" then ")))
+        }
+        _ => None,
+    };
+    match (avoided.is_empty(), go) {
+        (true, go) => go,
+        (false, None) => Some(avoid(&avoided)),
+        // A one-shot avoid is for the order it goes with; a standing one is said first.
+        (false, Some(go)) if standing => Some(format!("{}. {go}", avoid(&avoided))),
+        (false, Some(go)) => {
+            let list: Vec<String> = avoided.iter().map(|p| region(p)).collect();
+            Some(format!("{go} avoiding {}", list.join(" and ")))
+        }
+    }
+}
