@@ -87,9 +87,11 @@ fn cannot_do(vocab: &parse::Vocabulary, input: &str, e: LanguageError) -> Langua
     }
     let Ok(tokens) = tokenize(input) else { return e };
     let words: Vec<&str> = tokens.iter().map(|t| t.text.as_str()).collect();
+    // "so i can film it": what the person does, not an order.
+    let persons = |i: usize| words[i.saturating_sub(2)..i].iter().any(|w| PERSONS.contains(w));
     for i in 0..words.len() {
         let n = vocab.longest_phrase("unable", &words[i..]);
-        if n > 0 {
+        if n > 0 && !persons(i) {
             let span = tokens[i].span.start..tokens[i + n - 1].span.end;
             return LanguageError::CannotDo {
                 phrase: input.get(span).unwrap_or_default().to_string(),
@@ -218,6 +220,9 @@ const VERB_CLASSES: &[&str] = &["goto", "enter", "visit", "patrol", "stay", "com
 const NEGATIONS: &[&str] = &[
     "no", "not", "n't", "never", "none", "nothing", "nowhere", "neither", "nor",
 ];
+
+/// Who a verb after these is for: the person ("so i can film it", "we'll open the hatch").
+const PERSONS: &[&str] = &["i", "we", "i'll", "we'll", "i'm", "we're", "i'd", "we'd"];
 
 /// Question words: a guess that leaves one out must still be a question.
 const QUESTION_WORDS: &[&str] = &["how", "where", "what", "which", "why", "who", "whats", "wheres"];

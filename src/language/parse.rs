@@ -633,7 +633,15 @@ pub(crate) fn parse_rule_with(
                     .iter()
                     .take_while(|t| !vocab.is_known(&t.text) || vocab.in_class("head", &t.text))
                     .collect();
-                if name_words.iter().any(|t| !vocab.is_known(&t.text)) {
+                // Unknown words right before a name of this world are not a name ("egress
+                // kibo"): a verb or a word the lexicon lacks.
+                let words: Vec<&str> = tokens[pos + name_words.len()..]
+                    .iter()
+                    .map(|t| t.text.as_str())
+                    .collect();
+                let named_next =
+                    vocab.longest_phrase("region", &words) > 0 || vocab.longest_phrase("object", &words) > 0;
+                if name_words.iter().any(|t| !vocab.is_known(&t.text)) && !named_next {
                     let last = name_words[name_words.len() - 1];
                     let phrase = input.get(t.span.start..last.span.end).unwrap_or(&word).to_string();
                     let said: Vec<&str> = name_words.iter().map(|t| t.text.as_str()).collect();

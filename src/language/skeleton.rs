@@ -173,14 +173,23 @@ fn parts(vocab: &Vocabulary, sentence: &str) -> Option<Vec<Part>> {
             i += 1;
             continue;
         }
-        if role == Role::Unable {
-            return None;
-        }
-        // "i wait you there", "we stay here": what the person does, not an order.
-        let persons = i > 0 && ["i", "we", "i'll", "we'll", "i'm", "we're"].contains(&words[i - 1]);
-        if persons && matches!(role, Role::Go | Role::Stay | Role::Patrol | Role::Avoid | Role::Home) {
+        // "i wait you there", "so i can film it": what the person does, not an order.
+        let persons = |back: usize| {
+            words[i.saturating_sub(back)..i]
+                .iter()
+                .any(|w| super::PERSONS.contains(w))
+        };
+        let theirs = match role {
+            Role::Go | Role::Stay | Role::Patrol | Role::Avoid | Role::Home => persons(1),
+            Role::Unable | Role::Carry => persons(2),
+            _ => false,
+        };
+        if theirs {
             i += n;
             continue;
+        }
+        if role == Role::Unable {
+            return None;
         }
         let negated = parts
             .last()
