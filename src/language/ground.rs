@@ -530,6 +530,11 @@ impl Grounder<'_> {
         let mut facts = Vec::new();
         for (subject, pred) in pairs {
             for (atom, holds) in self.relations(subject, pred)? {
+                // "kibo connects to harmony and harmony columbus": a fact said twice in one
+                // statement is not what it says.
+                if facts.iter().any(|f: &Fact| f.atom == atom) {
+                    return Err(self.ungroundable(pred, "different facts"));
+                }
                 facts.push(Fact { atom, holds });
             }
         }

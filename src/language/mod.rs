@@ -211,7 +211,7 @@ const KEPT_CLASSES: &[&str] = &[
     "allowedadj",
 ];
 /// More classes whose one-word phrases a guess never leaves out ("not", "n't", "never").
-const KEPT_WORDS: &[&str] = &["neg", "never", "nohatch"];
+const KEPT_WORDS: &[&str] = &["neg", "never", "nohatch", "skneg"];
 
 /// Classes of a command's verb: a guess never leaves one out.
 const VERB_CLASSES: &[&str] = &["goto", "enter", "visit", "patrol", "stay", "comeback", "carry"];
@@ -220,6 +220,20 @@ const VERB_CLASSES: &[&str] = &["goto", "enter", "visit", "patrol", "stay", "com
 const NEGATIONS: &[&str] = &[
     "no", "not", "n't", "never", "none", "nothing", "nowhere", "neither", "nor",
 ];
+
+/// Whether a word the lexicon lacks is a typo of a question word: one letter short of one
+/// ("hw", "wat"), or, if longer, one the lexicon reads as one ("wher").
+fn question_typo(vocab: &parse::Vocabulary, w: &str) -> bool {
+    match w.chars().count() {
+        0 | 1 => false,
+        2 | 3 => QUESTION_WORDS
+            .iter()
+            .any(|q| q.len() == w.len() + 1 && strsim::levenshtein(q, w) == 1),
+        _ => vocab
+            .nearest_class_word(w)
+            .is_some_and(|n| QUESTION_WORDS.contains(&n.as_str()) && strsim::levenshtein(&n, w) == 1),
+    }
+}
 
 /// Who a verb after these is for: the person ("so i can film it", "we'll open the hatch").
 const PERSONS: &[&str] = &["i", "we", "i'll", "we'll", "i'm", "we're", "i'd", "we'd"];
@@ -318,7 +332,13 @@ fn guess_refused(
     }
     // A question word: a reading without one must still be a question ("how i come to the
     // cupola?" is not "come to the cupola"; "whats ur status" may be "status").
-    let asks: Vec<bool> = lower.iter().map(|w| QUESTION_WORDS.contains(&w.as_str())).collect();
+    // A word the lexicon lacks one letter from a question word ("hw", "wher") is one too.
+    let asks: Vec<bool> = (0..tokens.len())
+        .map(|i| {
+            let w = lower[i].as_str();
+            QUESTION_WORDS.contains(&w) || (!vocab.is_known(w) && question_typo(vocab, w))
+        })
+        .collect();
     // What no reading leaves out, alone or in a whole part (a word alone keeps a verb too).
     let fixed: Vec<bool> = (0..tokens.len())
         .map(|i| named[i] || polar[i] || unknown_before_kept(i) || in_name[i])
@@ -326,7 +346,7 @@ fn guess_refused(
     let droppable: Vec<usize> = (0..tokens.len()).filter(|&i| !fixed[i] && !verb[i]).collect();
     let clauses = clauses(input, &tokens, vocab);
     // Words no aside has: a name, a polarity or order word, a verb, a question word, a word
-    // of time, a number, a word of what the robot cannot do.
+    // of time, a number, a word of what the robot cannot do or of a standing order.
     let words: Vec<&str> = tokens.iter().map(|t| t.text.as_str()).collect();
     let mut weighty: Vec<bool> = (0..tokens.len())
         .map(|i| {
@@ -340,14 +360,37 @@ fn guess_refused(
         })
         .collect();
     // Words of a way ("via", "by way of"): a part with a name and one is a route, not an
-    // explanation ("proceed to columbus, routing by way of node 2").
+    // explanation ("proceed to columbus, routing by way of node 2"); and of connection.
     let mut routed = vec![false; tokens.len()];
+    let mut standing = vec![false; tokens.len()];
+    let joins: Vec<bool> = lower.iter().map(|w| vocab.in_class("connected", w)).collect();
+    // How many names (not words of names) a range of tokens has.
+    let name_count = |r: std::ops::Range<usize>| {
+        r.clone()
+            .filter(|&i| named[i] && (i == r.start || !named[i - 1]))
+            .count()
+    };
     for i in 0..tokens.len() {
+        // What the robot cannot do, and what makes an order standing or lifts one ("standing
+        // restriction: do not enter harmony" is not "do not enter harmony").
         let n = vocab.longest_phrase("unable", &words[i..]);
         weighty[i..i + n].iter_mut().for_each(|w| *w = true);
+        for class in [
+            "always",
+            "never",
+            "skstanding",
+            "restriction",
+            "sklift",
+            "unavoid",
+            "permit",
+        ] {
+            let n = vocab.longest_phrase(class, &words[i..]);
+            standing[i..i + n].iter_mut().for_each(|w| *w = true);
+        }
         let n = vocab.longest_phrase("via", &words[i..]);
         routed[i..i + n].iter_mut().for_each(|w| *w = true);
     }
+    (0..tokens.len()).for_each(|i| weighty[i] |= standing[i]);
     // Whether the words left out (token indices) are whole parts, each an aside.
     let asides = |left: &[usize]| {
         !left.is_empty()
@@ -430,10 +473,14 @@ fn guess_refused(
         // both (another order: "…, but please head over to the lab"), nor a name in fewer than
         // four words (an item of a list: "visit: lab, node1, node3"), nor a word that turns an
         // order around; and a name must stay.
+        // A part with two names, or with a name and a word of connection, is a fact ("…, and
+        // the cupola hangs off node 3"), not an explanation.
         let may_leave = |c: &std::ops::Range<usize>| {
-            let name = c.clone().any(|i| named[i]);
-            c.clone().all(|i| !(polar[i] || unknown_before_kept(i)))
-                && !(name && (c.len() < 4 || c.clone().any(|i| verb[i] || routed[i])))
+            let names = name_count(c.clone());
+            let name = names > 0;
+            c.clone().all(|i| !(polar[i] || standing[i] || unknown_before_kept(i)))
+                && names < 2
+                && !(name && (c.len() < 4 || c.clone().any(|i| verb[i] || routed[i] || joins[i])))
         };
         let mut subsets: Vec<Vec<usize>> = (1..(1usize << clauses.len()) - 1)
             .map(|bits| (0..clauses.len()).filter(|c| bits & (1 << c) != 0).collect::<Vec<_>>())

@@ -22,6 +22,10 @@ enum Role {
     Avoid,
     Patrol,
     Lift,
+    /// "you may", "you can": lifting an avoid only with "again" ("you can enter columbus
+    /// again"); else a request ("please you can go to columbus?").
+    Permit,
+    Again,
     Standing,
     Neg,
     Via,
@@ -49,7 +53,8 @@ const ROLES: &[(&str, Role)] = &[
     ("nohatch", Role::Connect),
     ("hatch", Role::Connect),
     ("unavoid", Role::Lift),
-    ("permit", Role::Lift),
+    ("permit", Role::Permit),
+    ("again", Role::Again),
     ("sklift", Role::Lift),
     ("never", Role::Standing),
     ("always", Role::Standing),
@@ -72,6 +77,8 @@ const ROLES: &[(&str, Role)] = &[
     ("skask", Role::Ask),
     ("what", Role::Ask),
     ("neg", Role::Neg),
+    ("skneg", Role::Neg),
+    ("skgo", Role::Go),
     ("you", Role::You),
 ];
 
@@ -103,7 +110,14 @@ pub(super) fn skeleton(vocab: &Vocabulary, sentences: &[String]) -> Option<Vec<S
         let first = s.split_whitespace().next().unwrap_or_default().to_lowercase();
         let first = first.trim_matches(|c: char| !c.is_alphanumeric());
         let named = parts.iter().any(|p| matches!(p.role, Role::Region | Role::Object));
-        match frame(&parts, s.contains('?') || ASKING.contains(&first)) {
+        // A question word, or one a letter from it ("hw", "wher").
+        let wh = s
+            .split(|c: char| !c.is_alphanumeric() && c != '\'')
+            .map(str::to_lowercase)
+            .any(|w| {
+                super::QUESTION_WORDS.contains(&w.as_str()) || (!vocab.is_known(&w) && super::question_typo(vocab, &w))
+            });
+        match frame(&parts, s.contains('?') || ASKING.contains(&first) || wh, wh) {
             Some(f) => out.push(f),
             // A sentence that names nothing is left out (a story, a sign-off); so is one that
             // names a place and says nothing of it, before an order ("we have a contingency
@@ -126,7 +140,18 @@ fn parts(vocab: &Vocabulary, sentence: &str) -> Option<Vec<Part>> {
         return None;
     }
     let tokens = tokenize(sentence).ok()?;
-    let words: Vec<&str> = tokens.iter().map(|t| t.text.as_str()).collect();
+    // A word the lexicon lacks is read as the grammar's word it is a typo of ("conects").
+    let corrected: Vec<String> = tokens
+        .iter()
+        .map(|t| match vocab.is_known(&t.text) || t.text.chars().count() < 5 {
+            true => t.text.clone(),
+            false => vocab
+                .nearest_class_word(&t.text)
+                .filter(|w| strsim::levenshtein(w, &t.text) == 1)
+                .unwrap_or_else(|| t.text.clone()),
+        })
+        .collect();
+    let words: Vec<&str> = corrected.iter().map(String::as_str).collect();
     let typed = |a: usize, b: usize| {
         sentence
             .get(tokens[a].span.start..tokens[b - 1].span.end)
@@ -212,20 +237,8 @@ fn parts(vocab: &Vocabulary, sentence: &str) -> Option<Vec<Part>> {
     Some(parts)
 }
 
-/// The parts in clauses (split where a part starts a new one).
-fn clauses_of(parts: &[Part]) -> Vec<Vec<&Part>> {
-    let mut out: Vec<Vec<&Part>> = Vec::new();
-    for p in parts {
-        match out.last_mut() {
-            Some(c) if !p.new_clause => c.push(p),
-            _ => out.push(vec![p]),
-        }
-    }
-    out
-}
-
 /// The plain form of one sentence's parts.
-fn frame(parts: &[Part], question: bool) -> Option<String> {
+fn frame(parts: &[Part], question: bool, wh: bool) -> Option<String> {
     let has = |r: Role| parts.iter().any(|p| p.role == r);
     let names: Vec<&Part> = parts.iter().filter(|p| p.role == Role::Region).collect();
     let object = parts.iter().find(|p| p.role == Role::Object);
@@ -233,7 +246,8 @@ fn frame(parts: &[Part], question: bool) -> Option<String> {
     let asks = question || has(Role::Ask);
     let region = |p: &Part| p.text.clone();
     let connect = has(Role::Connect) || has(Role::Shut);
-    // Questions; a request put as one ("could you fly to the cupola?") is an order below.
+    // Questions; a request put as one ("could you fly to the cupola?") is an order below, not
+    // one with a question word ("why did you go to kibo?").
     if asks {
         let asked = match (object, names.as_slice()) {
             (Some(o), []) if has(Role::Where) || has(Role::Ask) => Some(format!("where is the {}", o.text)),
@@ -243,7 +257,7 @@ fn frame(parts: &[Part], question: bool) -> Option<String> {
             (None, []) if has(Role::Where) && has(Role::You) => Some("where are you".to_string()),
             _ => None,
         };
-        if asked.is_some() {
+        if asked.is_some() || wh {
             return asked;
         }
     }
@@ -252,27 +266,21 @@ fn frame(parts: &[Part], question: bool) -> Option<String> {
     }
     let motion = has(Role::Go) || has(Role::Stay) || has(Role::Patrol) || has(Role::Home);
     // Facts: two modules joined or not, or where an object is.
-    if connect && !motion && !has(Role::Avoid) {
+    if connect && !motion && !has(Role::Avoid) && names.len() >= 2 {
         if let [a, b] = names.as_slice() {
             let not = if negative { "not " } else { "" };
             return Some(format!("{} is {not}connected to {}", region(a), region(b)));
         }
-        // "A is connected to B, and B is in turn connected to C": a fact a clause, each with
-        // two names and a word of connection.
-        let clauses = clauses_of(parts);
-        let facts: Option<Vec<String>> = clauses
-            .iter()
-            .map(|c| {
-                let n: Vec<&Part> = c.iter().copied().filter(|p| p.role == Role::Region).collect();
-                let joined = c.iter().any(|p| p.role == Role::Connect);
-                let not = c.iter().any(|p| matches!(p.role, Role::Neg | Role::Shut));
-                match (n.as_slice(), joined, not) {
-                    ([a, b], true, false) => Some(format!("{} is connected to {}", region(a), region(b))),
-                    _ => None,
-                }
-            })
+        // "A is connected to B, and B is in turn connected to C", "A connects to B and B to
+        // C": the names two by two, each pair a fact (all of them so, none negated).
+        if names.len() % 2 == 1 || negative {
+            return None;
+        }
+        let facts: Vec<String> = names
+            .chunks(2)
+            .map(|p| format!("{} is connected to {}", region(p[0]), region(p[1])))
             .collect();
-        return facts.filter(|f| f.len() > 1).map(|f| f.join(". "));
+        return Some(facts.join(". "));
     }
     // "if you are in A then go to B" (only to a region): A right after "in", a motion verb
     // between A and B. Any other line with "if", "once" or "when" has no skeleton.
@@ -289,7 +297,11 @@ fn frame(parts: &[Part], question: bool) -> Option<String> {
         return (!negative).then(|| format!("the {} is in {}", o.text, region(a)));
     }
     // Lifting a standing avoid.
-    if has(Role::Lift) && !has(Role::Avoid) {
+    let again = has(Role::Again)
+        || parts
+            .iter()
+            .any(|p| p.role == Role::Permit && p.text.to_lowercase().contains("again"));
+    if (has(Role::Lift) || (has(Role::Permit) && again)) && !has(Role::Avoid) {
         return match names.as_slice() {
             [a] => Some(format!("you may go to {} again", region(a))),
             _ => None,
