@@ -235,6 +235,18 @@ fn question_typo(vocab: &parse::Vocabulary, w: &str) -> bool {
     }
 }
 
+/// Classes of the phrases that make an order standing or lift one: a guess never leaves one
+/// out, and no aside has one.
+const STANDING: &[&str] = &[
+    "always",
+    "never",
+    "skstanding",
+    "restriction",
+    "sklift",
+    "unavoid",
+    "permit",
+];
+
 /// Who a verb after these is for: the person ("so i can film it", "we'll open the hatch").
 const PERSONS: &[&str] = &["i", "we", "i'll", "we'll", "i'm", "we're", "i'd", "we'd"];
 
@@ -339,15 +351,24 @@ fn guess_refused(
             QUESTION_WORDS.contains(&w) || (!vocab.is_known(w) && question_typo(vocab, w))
         })
         .collect();
+    // What makes an order standing or lifts one ("standing restriction: do not enter
+    // harmony" is not "do not enter harmony").
+    let mut standing = vec![false; tokens.len()];
+    let words: Vec<&str> = tokens.iter().map(|t| t.text.as_str()).collect();
+    for i in 0..tokens.len() {
+        for class in STANDING {
+            let n = vocab.longest_phrase(class, &words[i..]);
+            standing[i..i + n].iter_mut().for_each(|w| *w = true);
+        }
+    }
     // What no reading leaves out, alone or in a whole part (a word alone keeps a verb too).
     let fixed: Vec<bool> = (0..tokens.len())
-        .map(|i| named[i] || polar[i] || unknown_before_kept(i) || in_name[i])
+        .map(|i| named[i] || polar[i] || standing[i] || unknown_before_kept(i) || in_name[i])
         .collect();
     let droppable: Vec<usize> = (0..tokens.len()).filter(|&i| !fixed[i] && !verb[i]).collect();
     let clauses = clauses(input, &tokens, vocab);
     // Words no aside has: a name, a polarity or order word, a verb, a question word, a word
     // of time, a number, a word of what the robot cannot do or of a standing order.
-    let words: Vec<&str> = tokens.iter().map(|t| t.text.as_str()).collect();
     let mut weighty: Vec<bool> = (0..tokens.len())
         .map(|i| {
             named[i]
@@ -362,7 +383,6 @@ fn guess_refused(
     // Words of a way ("via", "by way of"): a part with a name and one is a route, not an
     // explanation ("proceed to columbus, routing by way of node 2"); and of connection.
     let mut routed = vec![false; tokens.len()];
-    let mut standing = vec![false; tokens.len()];
     let joins: Vec<bool> = lower.iter().map(|w| vocab.in_class("connected", w)).collect();
     // How many names (not words of names) a range of tokens has.
     let name_count = |r: std::ops::Range<usize>| {
@@ -371,22 +391,9 @@ fn guess_refused(
             .count()
     };
     for i in 0..tokens.len() {
-        // What the robot cannot do, and what makes an order standing or lifts one ("standing
-        // restriction: do not enter harmony" is not "do not enter harmony").
+        // What the robot cannot do.
         let n = vocab.longest_phrase("unable", &words[i..]);
         weighty[i..i + n].iter_mut().for_each(|w| *w = true);
-        for class in [
-            "always",
-            "never",
-            "skstanding",
-            "restriction",
-            "sklift",
-            "unavoid",
-            "permit",
-        ] {
-            let n = vocab.longest_phrase(class, &words[i..]);
-            standing[i..i + n].iter_mut().for_each(|w| *w = true);
-        }
         let n = vocab.longest_phrase("via", &words[i..]);
         routed[i..i + n].iter_mut().for_each(|w| *w = true);
     }

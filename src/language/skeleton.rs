@@ -20,6 +20,8 @@ enum Role {
     Home,
     Stay,
     Avoid,
+    /// "X is off limits": an avoid said after its names.
+    OffLimits,
     Patrol,
     Lift,
     /// "you may", "you can": lifting an avoid only with "again" ("you can enter columbus
@@ -61,6 +63,7 @@ const ROLES: &[(&str, Role)] = &[
     ("skstanding", Role::Standing),
     ("avoid", Role::Avoid),
     ("avoiding", Role::Avoid),
+    ("offlimits", Role::OffLimits),
     ("patrol", Role::Patrol),
     ("stay", Role::Stay),
     ("home", Role::Home),
@@ -117,7 +120,7 @@ pub(super) fn skeleton(vocab: &Vocabulary, sentences: &[String]) -> Option<Vec<S
             .any(|w| {
                 super::QUESTION_WORDS.contains(&w.as_str()) || (!vocab.is_known(&w) && super::question_typo(vocab, &w))
             });
-        match frame(&parts, s.contains('?') || ASKING.contains(&first) || wh, wh) {
+        match frame(&parts, s.contains('?') || ASKING.contains(&first), wh) {
             Some(f) => out.push(f),
             // A sentence that names nothing is left out (a story, a sign-off); so is one that
             // names a place and says nothing of it, before an order ("we have a contingency
@@ -147,7 +150,8 @@ fn parts(vocab: &Vocabulary, sentence: &str) -> Option<Vec<Part>> {
             true => t.text.clone(),
             false => vocab
                 .nearest_class_word(&t.text)
-                .filter(|w| strsim::levenshtein(w, &t.text) == 1)
+                // One letter off, never the first ("lying" is not "flying").
+                .filter(|w| strsim::levenshtein(w, &t.text) == 1 && w.chars().next() == t.text.chars().next())
                 .unwrap_or_else(|| t.text.clone()),
         })
         .collect();
@@ -167,6 +171,11 @@ fn parts(vocab: &Vocabulary, sentence: &str) -> Option<Vec<Part>> {
                 .get(tokens[i - 1].span.end..tokens[i].span.start)
                 .unwrap_or_default();
             boundary |= between.contains([',', ':', '-']) || vocab.longest_phrase("subord", &words[i..]) > 0;
+        }
+        // "is off limits" is not "is off" (of "the cupola is off node 3").
+        if vocab.in_class("cop", words[i]) && vocab.longest_phrase("offlimits", &words[i + 1..]) > 0 {
+            i += 1;
+            continue;
         }
         let name = vocab.longest_phrase("region", &words[i..]);
         let object = vocab.longest_phrase("object", &words[i..]);
@@ -243,18 +252,21 @@ fn frame(parts: &[Part], question: bool, wh: bool) -> Option<String> {
     let names: Vec<&Part> = parts.iter().filter(|p| p.role == Role::Region).collect();
     let object = parts.iter().find(|p| p.role == Role::Object);
     let negative = has(Role::Neg) || has(Role::Shut) || parts.iter().any(|p| p.text.to_lowercase().contains("no "));
-    let asks = question || has(Role::Ask);
+    let asks = question || wh || has(Role::Ask);
+    // Where a thing is, or the robot, only where the sentence asks it ("i heard you have to
+    // be told where it is" asks nothing).
+    let asked_where = (question || has(Role::Ask)) && has(Role::Where);
     let region = |p: &Part| p.text.clone();
     let connect = has(Role::Connect) || has(Role::Shut);
     // Questions; a request put as one ("could you fly to the cupola?") is an order below, not
     // one with a question word ("why did you go to kibo?").
     if asks {
         let asked = match (object, names.as_slice()) {
-            (Some(o), []) if has(Role::Where) || has(Role::Ask) => Some(format!("where is the {}", o.text)),
+            (Some(o), []) if asked_where => Some(format!("where is the {}", o.text)),
             (None, [a, b]) if connect => Some(format!("is {} connected to {}", region(a), region(b))),
             (None, [a]) if connect => Some(format!("what is connected to {}", region(a))),
             (None, [a]) if has(Role::Route) => Some(format!("how do i get to {}", region(a))),
-            (None, []) if has(Role::Where) && has(Role::You) => Some("where are you".to_string()),
+            (None, []) if asked_where && has(Role::You) => Some("where are you".to_string()),
             _ => None,
         };
         if asked.is_some() || wh {
@@ -318,6 +330,8 @@ fn frame(parts: &[Part], question: bool, wh: bool) -> Option<String> {
     let mut verbs = false;
     // A name left out before the first verb, not yet set apart from it by a comma.
     let mut loose = false;
+    // Names since the last comma that no verb took ("columbus is off limits").
+    let mut pending: Vec<&Part> = Vec::new();
     let mut last: Option<Role> = None;
     for p in parts {
         // "patrol destiny, unity and tranquility": a name after a name is in the same list.
@@ -327,6 +341,14 @@ fn frame(parts: &[Part], question: bool, wh: bool) -> Option<String> {
         }
         last = Some(p.role);
         loose &= !p.new_clause;
+        if p.new_clause {
+            pending.clear();
+        }
+        if p.role == Role::OffLimits {
+            avoided.append(&mut pending);
+            loose = false;
+            continue;
+        }
         if loose && matches!(p.role, Role::Go | Role::Stay | Role::Patrol | Role::Avoid | Role::Home) {
             return None;
         }
@@ -343,7 +365,10 @@ fn frame(parts: &[Part], question: bool, wh: bool) -> Option<String> {
                 Some(Role::Via) => vias.push(p),
                 Some(_) => goals.push(p),
                 None if verbs => return None,
-                None => loose = true,
+                None => {
+                    loose = true;
+                    pending.push(p);
+                }
             },
             _ => {}
         }
