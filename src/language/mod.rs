@@ -342,15 +342,30 @@ fn guess_refused(
         let capital = typed(i).chars().next().is_some_and(char::is_uppercase);
         in_name[i] = capital && !vocab.is_known(&tokens[i].text) && (named[i - 1] || in_name[i - 1]);
     }
+    // "non passare per destiny": a word the lexicon lacks right before a name may say what
+    // the line does with it; it stays (a reading without it is not this line).
+    let before_name: Vec<bool> = (0..tokens.len())
+        .map(|i| i + 1 < tokens.len() && named[i + 1] && !named[i] && !known[i])
+        .collect();
     // A question word: a reading without one must still be a question ("how i come to the
     // cupola?" is not "come to the cupola"; "whats ur status" may be "status").
     // A word the lexicon lacks one letter from a question word ("hw", "wher") is one too.
+    // So is a word that asks ("tell", "report", class `skask`): "could you tell us the route to
+    // the cupola" is not "could you route to the cupola".
     let asks: Vec<bool> = (0..tokens.len())
         .map(|i| {
             let w = lower[i].as_str();
             QUESTION_WORDS.contains(&w) || (!vocab.is_known(w) && question_typo(vocab, w))
         })
         .collect();
+    let mut asking = asks.clone();
+    {
+        let words: Vec<&str> = tokens.iter().map(|t| t.text.as_str()).collect();
+        for i in 0..tokens.len() {
+            let n = vocab.longest_phrase("skask", &words[i..]);
+            asking[i..i + n].iter_mut().for_each(|a| *a = true);
+        }
+    }
     // What makes an order standing or lifts one ("standing restriction: do not enter
     // harmony" is not "do not enter harmony").
     let mut standing = vec![false; tokens.len()];
@@ -363,7 +378,7 @@ fn guess_refused(
     }
     // What no reading leaves out, alone or in a whole part (a word alone keeps a verb too).
     let fixed: Vec<bool> = (0..tokens.len())
-        .map(|i| named[i] || polar[i] || standing[i] || unknown_before_kept(i) || in_name[i])
+        .map(|i| named[i] || polar[i] || standing[i] || unknown_before_kept(i) || in_name[i] || before_name[i])
         .collect();
     let droppable: Vec<usize> = (0..tokens.len()).filter(|&i| !fixed[i] && !verb[i]).collect();
     let clauses = clauses(input, &tokens, vocab);
@@ -485,7 +500,8 @@ fn guess_refused(
         let may_leave = |c: &std::ops::Range<usize>| {
             let names = name_count(c.clone());
             let name = names > 0;
-            c.clone().all(|i| !(polar[i] || standing[i] || unknown_before_kept(i)))
+            c.clone()
+                .all(|i| !(polar[i] || standing[i] || unknown_before_kept(i) || before_name[i]))
                 && names < 2
                 && !(name && (c.len() < 4 || c.clone().any(|i| verb[i] || routed[i] || joins[i])))
         };

@@ -36,6 +36,8 @@ enum Role {
     Shut,
     Cond,
     Ask,
+    /// "could you", "please": a question that is a request.
+    Modal,
     Route,
     Where,
     You,
@@ -79,6 +81,8 @@ const ROLES: &[(&str, Role)] = &[
     ("skwhere", Role::Where),
     ("skask", Role::Ask),
     ("what", Role::Ask),
+    ("modal", Role::Modal),
+    ("please", Role::Modal),
     ("neg", Role::Neg),
     ("skneg", Role::Neg),
     ("skgo", Role::Go),
@@ -102,6 +106,9 @@ struct Part {
     new_clause: bool,
     /// The word before it (a determiner aside) is "in", "at", "inside" (class `in`).
     after_in: bool,
+    /// The word before it (a determiner aside) is one the lexicon lacks ("non passare per
+    /// destiny"): what it says of the name is not known.
+    after_unknown: bool,
 }
 
 /// The line said again in the grammar's plain form, one form per sentence that has one, or
@@ -127,9 +134,9 @@ pub(super) fn skeleton(vocab: &Vocabulary, sentences: &[String]) -> Option<Vec<S
             // in the lab. get over to node 1"), not after one ("… step 3: conclude at node 1").
             None if !named => {}
             None if out.is_empty()
-                && parts
-                    .iter()
-                    .all(|p| matches!(p.role, Role::Region | Role::Object | Role::You)) => {}
+                && parts.iter().all(|p| {
+                    matches!(p.role, Role::Region | Role::Object | Role::You | Role::Modal) && !p.after_unknown
+                }) => {}
             None => return None,
         }
     }
@@ -193,6 +200,17 @@ fn parts(vocab: &Vocabulary, sentence: &str) -> Option<Vec<Part>> {
                 .unwrap_or((Role::You, 0))
         };
         let negation = ["no", "not", "n't", "dont", "never"].contains(&words[i]);
+        // "passing through Tranquillity": a word the lexicon lacks where a way is named may be
+        // a name it lacks.
+        let after_via = parts.last().is_some_and(|p| p.role == Role::Via && p.at + 3 >= i);
+        let capital = sentence
+            .get(tokens[i].span.start..)
+            .and_then(|s| s.chars().next())
+            .is_some_and(char::is_uppercase);
+        let name_like = capital || vocab.nearest_name_in_world(words[i]).is_some();
+        if n == 0 && after_via && !vocab.is_known(words[i]) && name_like {
+            return None;
+        }
         if n == 0 {
             if negation {
                 parts.push(Part {
@@ -202,6 +220,7 @@ fn parts(vocab: &Vocabulary, sentence: &str) -> Option<Vec<Part>> {
                     negated: false,
                     new_clause: std::mem::take(&mut boundary),
                     after_in: false,
+                    after_unknown: false,
                 });
             }
             i += 1;
@@ -215,7 +234,7 @@ fn parts(vocab: &Vocabulary, sentence: &str) -> Option<Vec<Part>> {
         };
         let theirs = match role {
             Role::Go | Role::Stay | Role::Patrol | Role::Avoid | Role::Home => persons(1),
-            Role::Unable | Role::Carry => persons(2),
+            Role::Unable | Role::Carry | Role::Ask => persons(2),
             _ => false,
         };
         if theirs {
@@ -239,6 +258,7 @@ fn parts(vocab: &Vocabulary, sentence: &str) -> Option<Vec<Part>> {
             negated,
             new_clause: std::mem::take(&mut boundary),
             after_in: before.is_some_and(|b| vocab.in_class("in", words[b])),
+            after_unknown: before.is_some_and(|b| !vocab.is_known(words[b])),
         });
         i += n;
     }
@@ -256,7 +276,10 @@ fn frame(parts: &[Part], question: bool, wh: bool) -> Option<String> {
     // Where a thing is, or the robot, only where the sentence asks it ("i heard you have to
     // be told where it is" asks nothing).
     let asked_where = (question || has(Role::Ask)) && has(Role::Where);
-    let region = |p: &Part| p.text.clone();
+    let region = |p: &Part| match p.role {
+        Role::Object => format!("the {}", p.text),
+        _ => p.text.clone(),
+    };
     let connect = has(Role::Connect) || has(Role::Shut);
     // Questions; a request put as one ("could you fly to the cupola?") is an order below, not
     // one with a question word ("why did you go to kibo?").
@@ -269,7 +292,8 @@ fn frame(parts: &[Part], question: bool, wh: bool) -> Option<String> {
             (None, []) if asked_where && has(Role::You) => Some("where are you".to_string()),
             _ => None,
         };
-        if asked.is_some() || wh {
+        // Only a request ("could you fly to the cupola?") goes on to be an order.
+        if asked.is_some() || wh || !has(Role::Modal) {
             return asked;
         }
     }
@@ -295,8 +319,12 @@ fn frame(parts: &[Part], question: bool, wh: bool) -> Option<String> {
         return Some(facts.join(". "));
     }
     // "if you are in A then go to B" (only to a region): A right after "in", a motion verb
-    // between A and B. Any other line with "if", "once" or "when" has no skeleton.
-    if has(Role::Cond) {
+    // between A and B. Any other line with "if", "once" or "when" has no skeleton (an "if"
+    // inside a polite phrase counts: "i'd appreciate it if you would").
+    let polite_if = parts
+        .iter()
+        .any(|p| p.role == Role::Modal && p.text.to_lowercase().split_whitespace().any(|w| w == "if"));
+    if has(Role::Cond) || polite_if {
         let go_between = |a: &Part, b: &Part| parts.iter().any(|p| p.role == Role::Go && a.at < p.at && p.at < b.at);
         return match names.as_slice() {
             [a, b] if a.after_in && go_between(a, b) && object.is_none() => {
@@ -359,6 +387,8 @@ fn frame(parts: &[Part], question: bool, wh: bool) -> Option<String> {
             Role::Via if state != Some(Role::Avoid) => state = Some(Role::Via),
             // "the dock in the jem": the object is the goal, the region where it is.
             Role::Object if state == Some(Role::Go) && goals.is_empty() => goal_object = Some(p),
+            // "destiny, then unity, then back to the dock": one more goal.
+            Role::Object if state == Some(Role::Go) => goals.push(p),
             Role::Region if goal_object.is_some() && state == Some(Role::Go) => {}
             Role::Region => match state {
                 Some(Role::Avoid) => avoided.push(p),
@@ -383,6 +413,10 @@ fn frame(parts: &[Part], question: bool, wh: bool) -> Option<String> {
         format!("{}avoid {}", if standing { "always " } else { "" }, list.join(" and "))
     };
     let home = has(Role::Home) && goals.is_empty() && goal_object.is_none();
+    // "visit a, b, and back home": home is a goal the form cannot say after others.
+    if has(Role::Home) && !goals.is_empty() && !goals.iter().any(|p| p.role == Role::Object) {
+        return None;
+    }
     let go = match (goals.as_slice(), vias.as_slice()) {
         _ if has(Role::Patrol) => {
             let all: Vec<String> = goals.iter().chain(&vias).map(|p| region(p)).collect();
