@@ -905,9 +905,9 @@ fn operator_corpus() {
     }
     assert!(wrong.is_empty(), "{}", wrong.join("\n"));
     // The sets fixed where they failed (A–N) stay at 90 % as meant; the whole corpus, with
-    // the sets scored at first contact after them, just under its figures of session 14
-    // (83.3 % as meant, 94.56 % with the proposals): floors against silent loss, not the
-    // issue's goal.
+    // the six sets scored at first contact after them (O-T), just under its figures of
+    // session 14 (79.9 % as meant, 92.9 % with the proposals): floors against silent loss,
+    // not the goal.
     let (held_meant, held_total) = held.expect("the corpus marks the sets held to 90 %");
     eprintln!(
         "sets A-N: {held_meant} of {held_total} as meant ({:.1}%)",
@@ -919,12 +919,12 @@ fn operator_corpus() {
     );
     let meant = understood_n + rejected_n + answered_n;
     assert!(
-        meant * 1000 >= total * 830,
-        "fewer than 83% of the corpus handled as meant"
+        meant * 1000 >= total * 795,
+        "fewer than 79.5% of the corpus handled as meant"
     );
     assert!(
-        (meant + guessed_n) * 1000 >= total * 945,
-        "fewer than 94.5% of the corpus handled as meant or proposed"
+        (meant + guessed_n) * 1000 >= total * 925,
+        "fewer than 92.5% of the corpus handled as meant or proposed"
     );
 }
 

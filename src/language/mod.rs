@@ -569,7 +569,7 @@ fn guess_refused(
             if let Some(g) = found(
                 join_words(&reading),
                 unused,
-                left_out.iter().any(|&i| asks[i]),
+                left_out.iter().any(|&i| asking[i]),
                 &left_out,
             ) {
                 return Some(g);

@@ -40,6 +40,8 @@ enum Role {
     Modal,
     Route,
     Where,
+    /// "your current position": where the robot is.
+    YourLoc,
     You,
     Unable,
     /// Carrying ("bring", "take"): no order has a skeleton with it, a question may.
@@ -79,6 +81,7 @@ const ROLES: &[(&str, Role)] = &[
     ("cond", Role::Cond),
     ("skroute", Role::Route),
     ("skwhere", Role::Where),
+    ("yourloc", Role::YourLoc),
     ("skask", Role::Ask),
     ("what", Role::Ask),
     ("modal", Role::Modal),
@@ -289,7 +292,9 @@ fn frame(parts: &[Part], question: bool, wh: bool) -> Option<String> {
             (None, [a, b]) if connect => Some(format!("is {} connected to {}", region(a), region(b))),
             (None, [a]) if connect => Some(format!("what is connected to {}", region(a))),
             (None, [a]) if has(Role::Route) => Some(format!("how do i get to {}", region(a))),
-            (None, []) if asked_where && has(Role::You) => Some("where are you".to_string()),
+            (None, []) if (asked_where && has(Role::You)) || ((question || has(Role::Ask)) && has(Role::YourLoc)) => {
+                Some("where are you".to_string())
+            }
             _ => None,
         };
         // Only a request ("could you fly to the cupola?") goes on to be an order.
