@@ -486,6 +486,8 @@ fn iss_dialogues() {
                 "go to node 2 because the crew is busy",
                 "go to harmony quickly",
                 "yes",
+                "Astrobee, Flight: egress Node 2, proceed to the Lab, expedite.",
+                "yes",
                 "CAUTION: Do not enter Node 3 until further notice.",
                 "take a picture of the earth for me!",
                 "Astrobee hold position, all stop",

@@ -634,13 +634,11 @@ pub(crate) fn parse_rule_with(
                     .take_while(|t| !vocab.is_known(&t.text) || vocab.in_class("head", &t.text))
                     .collect();
                 // Unknown words right before a name of this world are not a name ("egress
-                // kibo"): a verb or a word the lexicon lacks.
-                let words: Vec<&str> = tokens[pos + name_words.len()..]
-                    .iter()
-                    .map(|t| t.text.as_str())
-                    .collect();
-                let named_next =
-                    vocab.longest_phrase("region", &words) > 0 || vocab.longest_phrase("object", &words) > 0;
+                // kibo", "egress node 2"): a verb or a word the lexicon lacks.
+                let named_next = (1..=name_words.len()).any(|k| {
+                    let words: Vec<&str> = tokens[pos + k..].iter().map(|t| t.text.as_str()).collect();
+                    vocab.longest_phrase("region", &words) > 0 || vocab.longest_phrase("object", &words) > 0
+                });
                 if name_words.iter().any(|t| !vocab.is_known(&t.text)) && !named_next {
                     let last = name_words[name_words.len() - 1];
                     let phrase = input.get(t.span.start..last.span.end).unwrap_or(&word).to_string();
