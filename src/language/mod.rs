@@ -345,7 +345,12 @@ fn guess_refused(
     // "non passare per destiny": a word the lexicon lacks right before a name may say what
     // the line does with it; it stays (a reading without it is not this line).
     let before_name: Vec<bool> = (0..tokens.len())
-        .map(|i| i + 1 < tokens.len() && named[i + 1] && !named[i] && !known[i])
+        .map(|i| {
+            i + 1 < tokens.len()
+                && named[i + 1]
+                && !named[i]
+                && (!known[i] || !(vocab.is_word(&tokens[i].text) || read[i] != typed(i)))
+        })
         .collect();
     // A question word: a reading without one must still be a question ("how i come to the
     // cupola?" is not "come to the cupola"; "whats ur status" may be "status").
@@ -440,11 +445,19 @@ fn guess_refused(
         }
         true
     };
+    // A guess lifts an avoid only where the line says so ("again", "lifted", "restriction"):
+    // "please you can go to the columbus module?" asks to go there.
+    let lifts = (0..tokens.len()).any(|i| {
+        ["again", "sklift", "unavoid", "restriction", "offlimits"]
+            .iter()
+            .any(|c| vocab.longest_phrase(c, &words[i..]) > 0)
+    });
     let found = |reading: String, unused: Vec<String>, unasked: bool, left: &[usize]| {
         Some(&reading)
             .filter(|r| names_kept(r))
             .and_then(|r| understand_line(grammar, vocab, world, r).ok())
             .filter(|symbols| !unasked || symbols.iter().all(|s| matches!(s, Symbol::Query(_) | Symbol::Ask(_))))
+            .filter(|symbols| lifts || !symbols.iter().any(|s| matches!(s, Symbol::Command(Command::Allow(_)))))
             .map(|symbols| {
                 let aside = asides(left) && symbols.iter().all(|s| !matches!(s, Symbol::Answer(_) | Symbol::Unsure));
                 // An aside is said as the part it is ("best speed", not "best", "speed").

@@ -295,6 +295,12 @@ impl<'g> Vocabulary<'g> {
             .unwrap_or(0)
     }
 
+    /// Whether `word` is a word of a class on its own (a one-word phrase), not only a word of a
+    /// longer phrase ("per" of "per favore").
+    pub(crate) fn is_word(&self, word: &str) -> bool {
+        self.classes.values().flatten().any(|p| p.len() == 1 && p[0] == word)
+    }
+
     pub(crate) fn is_known(&self, word: &str) -> bool {
         self.class_known.contains(word) || self.names_known.contains(word)
     }

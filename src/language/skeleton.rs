@@ -261,7 +261,7 @@ fn parts(vocab: &Vocabulary, sentence: &str) -> Option<Vec<Part>> {
             negated,
             new_clause: std::mem::take(&mut boundary),
             after_in: before.is_some_and(|b| vocab.in_class("in", words[b])),
-            after_unknown: before.is_some_and(|b| !vocab.is_known(words[b])),
+            after_unknown: before.is_some_and(|b| !vocab.is_word(words[b])),
         });
         i += n;
     }
