@@ -239,6 +239,9 @@ pub struct Grammar {
     pub(crate) class_known: std::collections::HashSet<String>,
     /// `class_known` in sorted order (for typo suggestions whose ties go to the first).
     pub(crate) class_sorted: Vec<String>,
+    /// The one-word phrases of [`Grammar::class_words`]: words a class has on their own, not
+    /// only inside a longer phrase ("per" of "per favore").
+    pub(crate) class_single: std::collections::HashSet<String>,
     pub(crate) region_words: Vec<(String, Vec<Vec<String>>)>,
     pub(crate) object_words: Vec<(String, Vec<Vec<String>>)>,
     pub(crate) templates: Templates,
@@ -503,6 +506,14 @@ impl Grammar {
         let class_known: std::collections::HashSet<String> = class_known;
         let mut class_sorted: Vec<String> = class_known.iter().cloned().collect();
         class_sorted.sort_unstable();
+        let class_single = class_words
+            .values()
+            .flatten()
+            .filter_map(|p| match p.as_slice() {
+                [w] => Some(w.clone()),
+                _ => None,
+            })
+            .collect();
         let region_words = lex.region.iter().map(|(k, v)| (k.clone(), split(&v.words))).collect();
         let object_words = lex.object.iter().map(|(k, v)| (k.clone(), split(&v.words))).collect();
         let stop_phrases = stop_phrases(&lex);
@@ -514,6 +525,7 @@ impl Grammar {
             class_words,
             class_known,
             class_sorted,
+            class_single,
             region_words,
             object_words,
             templates,

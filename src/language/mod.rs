@@ -87,11 +87,10 @@ fn cannot_do(vocab: &parse::Vocabulary, input: &str, e: LanguageError) -> Langua
     }
     let Ok(tokens) = tokenize(input) else { return e };
     let words: Vec<&str> = tokens.iter().map(|t| t.text.as_str()).collect();
-    // "so i can film it": what the person does, not an order.
-    let persons = |i: usize| words[i.saturating_sub(2)..i].iter().any(|w| PERSONS.contains(w));
     for i in 0..words.len() {
         let n = vocab.longest_phrase("unable", &words[i..]);
-        if n > 0 && !persons(i) {
+        // "so i can film it": what the person does, not an order.
+        if n > 0 && !by_person(&words, i, 2) {
             let span = tokens[i].span.start..tokens[i + n - 1].span.end;
             return LanguageError::CannotDo {
                 phrase: input.get(span).unwrap_or_default().to_string(),
@@ -299,8 +298,9 @@ fn guess_refused(
     if tokens.len() < 2 {
         return None;
     }
+    let words: Vec<&str> = tokens.iter().map(|t| t.text.as_str()).collect();
     // The words of names in the line ("experiment" of "japanese experiment module", not alone).
-    let named = names_in(vocab, &tokens);
+    let named = phrase_mask(vocab, &words, &["region", "object"]);
     // A word as typed (tokens are lowercased), or the lexicon's word it is a typo of.
     let typed = |i: usize| {
         input
@@ -345,42 +345,22 @@ fn guess_refused(
     // "non passare per destiny": a word the lexicon lacks right before a name may say what
     // the line does with it; it stays (a reading without it is not this line).
     let before_name: Vec<bool> = (0..tokens.len())
-        .map(|i| {
-            i + 1 < tokens.len()
-                && named[i + 1]
-                && !named[i]
-                && (!known[i] || !(vocab.is_word(&tokens[i].text) || read[i] != typed(i)))
-        })
+        .map(|i| i + 1 < tokens.len() && named[i + 1] && !named[i] && !vocab.is_word(words[i]) && read[i] == typed(i))
         .collect();
     // A question word: a reading without one must still be a question ("how i come to the
     // cupola?" is not "come to the cupola"; "whats ur status" may be "status").
     // A word the lexicon lacks one letter from a question word ("hw", "wher") is one too.
     // So is a word that asks ("tell", "report", class `skask`): "could you tell us the route to
     // the cupola" is not "could you route to the cupola".
-    let asks: Vec<bool> = (0..tokens.len())
-        .map(|i| {
-            let w = lower[i].as_str();
-            QUESTION_WORDS.contains(&w) || (!vocab.is_known(w) && question_typo(vocab, w))
-        })
+    let asks: Vec<bool> = lower.iter().map(|w| asks_word(vocab, w)).collect();
+    let asking: Vec<bool> = phrase_mask(vocab, &words, &["skask"])
+        .into_iter()
+        .zip(&asks)
+        .map(|(a, b)| a || *b)
         .collect();
-    let mut asking = asks.clone();
-    {
-        let words: Vec<&str> = tokens.iter().map(|t| t.text.as_str()).collect();
-        for i in 0..tokens.len() {
-            let n = vocab.longest_phrase("skask", &words[i..]);
-            asking[i..i + n].iter_mut().for_each(|a| *a = true);
-        }
-    }
     // What makes an order standing or lifts one ("standing restriction: do not enter
     // harmony" is not "do not enter harmony").
-    let mut standing = vec![false; tokens.len()];
-    let words: Vec<&str> = tokens.iter().map(|t| t.text.as_str()).collect();
-    for i in 0..tokens.len() {
-        for class in STANDING {
-            let n = vocab.longest_phrase(class, &words[i..]);
-            standing[i..i + n].iter_mut().for_each(|w| *w = true);
-        }
-    }
+    let standing = phrase_mask(vocab, &words, STANDING);
     // What no reading leaves out, alone or in a whole part (a word alone keeps a verb too).
     let fixed: Vec<bool> = (0..tokens.len())
         .map(|i| named[i] || polar[i] || standing[i] || unknown_before_kept(i) || in_name[i] || before_name[i])
@@ -389,20 +369,25 @@ fn guess_refused(
     let clauses = clauses(input, &tokens, vocab);
     // Words no aside has: a name, a polarity or order word, a verb, a question word, a word
     // of time, a number, a word of what the robot cannot do or of a standing order.
-    let mut weighty: Vec<bool> = (0..tokens.len())
+    let unable = phrase_mask(vocab, &words, &["unable"]);
+    let weighty: Vec<bool> = (0..tokens.len())
         .map(|i| {
             named[i]
                 || polar[i]
                 || verb[i]
                 || order[i]
                 || asks[i]
+                || unable[i]
+                || standing[i]
                 || vocab.in_class("timing", &lower[i])
                 || tokens[i].text.chars().any(|c| c.is_ascii_digit())
         })
         .collect();
+    // A whole part that is an aside.
+    let aside_part = |c: &std::ops::Range<usize>| c.clone().all(|i| !weighty[i]);
     // Words of a way ("via", "by way of"): a part with a name and one is a route, not an
     // explanation ("proceed to columbus, routing by way of node 2"); and of connection.
-    let mut routed = vec![false; tokens.len()];
+    let routed = phrase_mask(vocab, &words, &["via"]);
     let joins: Vec<bool> = lower.iter().map(|w| vocab.in_class("connected", w)).collect();
     // How many names (not words of names) a range of tokens has.
     let name_count = |r: std::ops::Range<usize>| {
@@ -410,35 +395,24 @@ fn guess_refused(
             .filter(|&i| named[i] && (i == r.start || !named[i - 1]))
             .count()
     };
-    for i in 0..tokens.len() {
-        // What the robot cannot do.
-        let n = vocab.longest_phrase("unable", &words[i..]);
-        weighty[i..i + n].iter_mut().for_each(|w| *w = true);
-        let n = vocab.longest_phrase("via", &words[i..]);
-        routed[i..i + n].iter_mut().for_each(|w| *w = true);
-    }
-    (0..tokens.len()).for_each(|i| weighty[i] |= standing[i]);
     // Whether the words left out (token indices) are whole parts, each an aside.
     let asides = |left: &[usize]| {
         !left.is_empty()
             && clauses.iter().all(|c| {
                 let out = c.clone().filter(|i| left.contains(i)).count();
-                out == 0 || (out == c.len() && c.clone().all(|i| !weighty[i]))
+                out == 0 || (out == c.len() && aside_part(c))
             })
     };
     // `unasked`: the reading leaves out a question word; `left`: the tokens left out.
     // A reading names only what the line names, where it names it ("proceed the node through
     // 2" is not "node 2"): each of its names is words that stand together in the line.
-    let lowered: Vec<&str> = tokens.iter().map(|t| t.text.as_str()).collect();
     let names_kept = |reading: &str| {
         let Ok(rt) = tokenize(reading) else { return false };
         let rw: Vec<&str> = rt.iter().map(|t| t.text.as_str()).collect();
         let mut i = 0;
         while i < rw.len() {
-            let n = vocab
-                .longest_phrase("region", &rw[i..])
-                .max(vocab.longest_phrase("object", &rw[i..]));
-            if n > 0 && !lowered.windows(n).any(|w| w == &rw[i..i + n]) {
+            let n = vocab.name_len(&rw[i..]);
+            if n > 0 && !words.windows(n).any(|w| w == &rw[i..i + n]) {
                 return false;
             }
             i += n.max(1);
@@ -447,11 +421,12 @@ fn guess_refused(
     };
     // A guess lifts an avoid only where the line says so ("again", "lifted", "restriction"):
     // "please you can go to the columbus module?" asks to go there.
-    let lifts = (0..tokens.len()).any(|i| {
-        ["again", "sklift", "unavoid", "restriction", "offlimits"]
-            .iter()
-            .any(|c| vocab.longest_phrase(c, &words[i..]) > 0)
-    });
+    let lifts = phrase_mask(
+        vocab,
+        &words,
+        &["again", "sklift", "unavoid", "restriction", "offlimits"],
+    )
+    .contains(&true);
     let found = |reading: String, unused: Vec<String>, unasked: bool, left: &[usize]| {
         Some(&reading)
             .filter(|r| names_kept(r))
@@ -521,14 +496,14 @@ fn guess_refused(
         let mut subsets: Vec<Vec<usize>> = (1..(1usize << clauses.len()) - 1)
             .map(|bits| (0..clauses.len()).filter(|c| bits & (1 << c) != 0).collect::<Vec<_>>())
             .filter(|out| out.iter().all(|&c| may_leave(&clauses[c])))
-            .filter(|out| !asides_only || out.iter().all(|&c| clauses[c].clone().all(|i| !weighty[i])))
+            .filter(|out| !asides_only || out.iter().all(|&c| aside_part(&clauses[c])))
             .collect();
         subsets.sort_by_key(|out| out.iter().map(|&c| clauses[c].len()).sum::<usize>());
         for out in subsets {
             let left = |i: &usize| out.iter().any(|&c| clauses[c].contains(i));
             // A name stays, unless what goes is only asides ("what modules do you know, the
             // crew is busy").
-            let all_asides = out.iter().all(|&c| clauses[c].clone().all(|i| !weighty[i]));
+            let all_asides = out.iter().all(|&c| aside_part(&clauses[c]));
             if (0..tokens.len()).any(|i| !left(&i) && !known[i])
                 || !(all_asides || (0..tokens.len()).any(|i| !left(&i) && named[i]))
             {
@@ -661,17 +636,27 @@ fn join_words(words: &[&str]) -> String {
     out
 }
 
-/// Which tokens are words of a region's or object's name where it stands in the line.
-fn names_in(vocab: &parse::Vocabulary, tokens: &[Token]) -> Vec<bool> {
-    let words: Vec<&str> = tokens.iter().map(|t| t.text.as_str()).collect();
-    let mut named = vec![false; words.len()];
+/// Which of `words` lie in a phrase of one of `classes` (the longest at each word).
+fn phrase_mask(vocab: &parse::Vocabulary, words: &[&str], classes: &[&str]) -> Vec<bool> {
+    let mut mask = vec![false; words.len()];
     for i in 0..words.len() {
-        let n = vocab
-            .longest_phrase("region", &words[i..])
-            .max(vocab.longest_phrase("object", &words[i..]));
-        named[i..i + n].iter_mut().for_each(|b| *b = true);
+        for class in classes {
+            let n = vocab.longest_phrase(class, &words[i..]);
+            mask[i..i + n].fill(true);
+        }
     }
-    named
+    mask
+}
+
+/// Whether one of the `back` words before word `i` is the person, whose act what follows is,
+/// not an order ("so i can film it", "i wait you there").
+fn by_person(words: &[&str], i: usize, back: usize) -> bool {
+    words[i.saturating_sub(back)..i].iter().any(|w| PERSONS.contains(w))
+}
+
+/// Whether a word asks: a question word, or a word the lexicon lacks that is a typo of one.
+fn asks_word(vocab: &parse::Vocabulary, w: &str) -> bool {
+    QUESTION_WORDS.contains(&w) || (!vocab.is_known(w) && question_typo(vocab, w))
 }
 
 /// Most parts between commas a guess looks at (it tries each way of leaving some out).

@@ -127,6 +127,7 @@ pub(crate) struct Vocabulary<'g> {
     /// Every word of `classes`, as a set and sorted.
     class_known: &'g HashSet<String>,
     class_sorted: &'g [String],
+    class_single: &'g HashSet<String>,
     /// (phrase words, id) of the world's regions, then of its objects.
     regions: Vec<Entry>,
     objects: Vec<Entry>,
@@ -219,6 +220,7 @@ impl<'g> Vocabulary<'g> {
             classes: &grammar.class_words,
             class_known: &grammar.class_known,
             class_sorted: &grammar.class_sorted,
+            class_single: &grammar.class_single,
             regions,
             objects,
             names_known,
@@ -298,7 +300,14 @@ impl<'g> Vocabulary<'g> {
     /// Whether `word` is a word of a class on its own (a one-word phrase), not only a word of a
     /// longer phrase ("per" of "per favore").
     pub(crate) fn is_word(&self, word: &str) -> bool {
-        self.classes.values().flatten().any(|p| p.len() == 1 && p[0] == word)
+        self.class_single.contains(word)
+    }
+
+    /// The length of the longest name of a region or object of the world that `words` start
+    /// with (0: none).
+    pub(crate) fn name_len(&self, words: &[&str]) -> usize {
+        self.longest_phrase("region", words)
+            .max(self.longest_phrase("object", words))
     }
 
     pub(crate) fn is_known(&self, word: &str) -> bool {
@@ -641,10 +650,8 @@ pub(crate) fn parse_rule_with(
                     .collect();
                 // Unknown words right before a name of this world are not a name ("egress
                 // kibo", "egress node 2"): a verb or a word the lexicon lacks.
-                let named_next = (1..=name_words.len()).any(|k| {
-                    let words: Vec<&str> = tokens[pos + k..].iter().map(|t| t.text.as_str()).collect();
-                    vocab.longest_phrase("region", &words) > 0 || vocab.longest_phrase("object", &words) > 0
-                });
+                let words: Vec<&str> = tokens[pos..].iter().map(|t| t.text.as_str()).collect();
+                let named_next = (1..=name_words.len()).any(|k| vocab.name_len(&words[k..]) > 0);
                 if name_words.iter().any(|t| !vocab.is_known(&t.text)) && !named_next {
                     let last = name_words[name_words.len() - 1];
                     let phrase = input.get(t.span.start..last.span.end).unwrap_or(&word).to_string();

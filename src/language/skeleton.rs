@@ -127,9 +127,7 @@ pub(super) fn skeleton(vocab: &Vocabulary, sentences: &[String]) -> Option<Vec<S
         let wh = s
             .split(|c: char| !c.is_alphanumeric() && c != '\'')
             .map(str::to_lowercase)
-            .any(|w| {
-                super::QUESTION_WORDS.contains(&w.as_str()) || (!vocab.is_known(&w) && super::question_typo(vocab, &w))
-            });
+            .any(|w| super::asks_word(vocab, &w));
         match frame(&parts, s.contains('?') || ASKING.contains(&first), wh) {
             Some(f) => out.push(f),
             // A sentence that names nothing is left out (a story, a sign-off); so is one that
@@ -230,14 +228,9 @@ fn parts(vocab: &Vocabulary, sentence: &str) -> Option<Vec<Part>> {
             continue;
         }
         // "i wait you there", "so i can film it": what the person does, not an order.
-        let persons = |back: usize| {
-            words[i.saturating_sub(back)..i]
-                .iter()
-                .any(|w| super::PERSONS.contains(w))
-        };
         let theirs = match role {
-            Role::Go | Role::Stay | Role::Patrol | Role::Avoid | Role::Home => persons(1),
-            Role::Unable | Role::Carry | Role::Ask => persons(2),
+            Role::Go | Role::Stay | Role::Patrol | Role::Avoid | Role::Home => super::by_person(&words, i, 1),
+            Role::Unable | Role::Carry | Role::Ask => super::by_person(&words, i, 2),
             _ => false,
         };
         if theirs {
@@ -283,12 +276,14 @@ fn frame(parts: &[Part], question: bool, wh: bool) -> Option<String> {
         Role::Object => format!("the {}", p.text),
         _ => p.text.clone(),
     };
+    // Names said one after another ("A and B", "A then B").
+    let list = |ps: &[&Part], sep: &str| ps.iter().map(|p| region(p)).collect::<Vec<_>>().join(sep);
     let connect = has(Role::Connect) || has(Role::Shut);
     // Questions; a request put as one ("could you fly to the cupola?") is an order below, not
     // one with a question word ("why did you go to kibo?").
     if asks {
         let asked = match (object, names.as_slice()) {
-            (Some(o), []) if asked_where => Some(format!("where is the {}", o.text)),
+            (Some(o), []) if asked_where => Some(format!("where is {}", region(o))),
             (None, [a, b]) if connect => Some(format!("is {} connected to {}", region(a), region(b))),
             (None, [a]) if connect => Some(format!("what is connected to {}", region(a))),
             (None, [a]) if has(Role::Route) => Some(format!("how do i get to {}", region(a))),
@@ -339,7 +334,7 @@ fn frame(parts: &[Part], question: bool, wh: bool) -> Option<String> {
         };
     }
     if let (Some(o), [a], false) = (object, names.as_slice(), motion || has(Role::Avoid)) {
-        return (!negative).then(|| format!("the {} is in {}", o.text, region(a)));
+        return (!negative).then(|| format!("{} is in {}", region(o), region(a)));
     }
     // Lifting a standing avoid.
     let again = has(Role::Again)
@@ -413,10 +408,7 @@ fn frame(parts: &[Part], question: bool, wh: bool) -> Option<String> {
         return None;
     }
     let standing = has(Role::Standing);
-    let avoid = |a: &[&Part]| {
-        let list: Vec<String> = a.iter().map(|p| region(p)).collect();
-        format!("{}avoid {}", if standing { "always " } else { "" }, list.join(" and "))
-    };
+    let avoid = |a: &[&Part]| format!("{}avoid {}", if standing { "always " } else { "" }, list(a, " and "));
     let home = has(Role::Home) && goals.is_empty() && goal_object.is_none();
     // "visit a, b, and back home": home is a goal the form cannot say after others.
     if has(Role::Home) && !goals.is_empty() && !goals.iter().any(|p| p.role == Role::Object) {
@@ -424,25 +416,19 @@ fn frame(parts: &[Part], question: bool, wh: bool) -> Option<String> {
     }
     let go = match (goals.as_slice(), vias.as_slice()) {
         _ if has(Role::Patrol) => {
-            let all: Vec<String> = goals.iter().chain(&vias).map(|p| region(p)).collect();
-            (all.len() >= 2).then(|| format!("patrol {}", all.join(" and ")))
+            let all: Vec<&Part> = goals.iter().chain(&vias).copied().collect();
+            (all.len() >= 2).then(|| format!("patrol {}", list(&all, " and ")))
         }
         ([], []) if home => Some("go home".to_string()),
-        ([], []) if avoided.is_empty() => goal_object.map(|o| format!("go to the {}", o.text)),
+        ([], []) if avoided.is_empty() => goal_object.map(|o| format!("go to {}", region(o))),
         ([], []) => None,
         // "head over by node 3": the one way is the goal.
         ([], [v]) if has(Role::Go) => Some(format!("go to {}", region(v))),
         _ if !motion => None,
         ([g], []) if has(Role::Stay) => Some(format!("stay in {}", region(g))),
         ([g], []) => Some(format!("go to {}", region(g))),
-        ([g], v) => {
-            let v: Vec<String> = v.iter().map(|p| region(p)).collect();
-            Some(format!("go to {} via {}", region(g), v.join(" and ")))
-        }
-        (g, []) if !has(Role::Stay) => {
-            let g: Vec<String> = g.iter().map(|p| region(p)).collect();
-            Some(format!("visit {}", g.join(" then ")))
-        }
+        ([g], v) => Some(format!("go to {} via {}", region(g), list(v, " and "))),
+        (g, []) if !has(Role::Stay) => Some(format!("visit {}", list(g, " then "))),
         _ => None,
     };
     match (avoided.is_empty(), go) {
@@ -450,9 +436,6 @@ fn frame(parts: &[Part], question: bool, wh: bool) -> Option<String> {
         (false, None) => Some(avoid(&avoided)),
         // A one-shot avoid is for the order it goes with; a standing one is said first.
         (false, Some(go)) if standing => Some(format!("{}. {go}", avoid(&avoided))),
-        (false, Some(go)) => {
-            let list: Vec<String> = avoided.iter().map(|p| region(p)).collect();
-            Some(format!("{go} avoiding {}", list.join(" and ")))
-        }
+        (false, Some(go)) => Some(format!("{go} avoiding {}", list(&avoided, " and "))),
     }
 }
