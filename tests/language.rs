@@ -375,7 +375,7 @@ fn errors_say_which_word_and_what_was_expected() {
     );
     check(
         "go to the kibo capsule quickly",
-        "error: unknown word \"quickly\" at column 24: expected \"and\", a noun phrase, a command verb (go, visit, patrol, avoid, stay), \"please\", \"via\", \"avoiding\", \"to get to\", \"if\", or the end of the sentence",
+        "error: unknown word \"quickly\" at column 24: expected \"and\", a noun phrase, a region, a command verb (go, visit, patrol, avoid, stay), \"please\", \"via\", \"avoiding\", \"to get to\", \"if\", or the end of the sentence",
     );
     check(
         "the kibo capsule is blah",
@@ -400,9 +400,12 @@ fn errors_say_which_word_and_what_was_expected() {
     );
     check(
         "yes it isn't",
-        "error: \"yes it isn't\" contradicts itself: answer yes or no",
+        "error: \"yes it isn't\" contradicts itself: answer yes or no (did you mean \"yes\", \"no\" or \"i don't know\"?)",
     );
-    check("no it is", "error: \"no it is\" contradicts itself: answer yes or no");
+    check(
+        "no it is",
+        "error: \"no it is\" contradicts itself: answer yes or no (did you mean \"yes\", \"no\" or \"i don't know\"?)",
+    );
     check_paper(
         "go to the cupola",
         "error: \"the cupola\" at column 7 is not a region or object this world knows (it knows kibo, harmony, columbus)",
@@ -905,9 +908,9 @@ fn operator_corpus() {
     }
     assert!(wrong.is_empty(), "{}", wrong.join("\n"));
     // The sets fixed where they failed (A–N) stay at 90 % as meant; the whole corpus, with
-    // the six sets scored at first contact after them (O-T), just under its figures of
-    // session 14 (79.9 % as meant, 92.9 % with the proposals): floors against silent loss,
-    // not the goal.
+    // the ten sets scored at first contact after them (O-T in session 14, U-X in session
+    // 15), just under its figures of session 15 (77.4 % as meant, 91.5 % with the
+    // proposals): floors against silent loss, not the goal.
     let (held_meant, held_total) = held.expect("the corpus marks the sets held to 90 %");
     eprintln!(
         "sets A-N: {held_meant} of {held_total} as meant ({:.1}%)",
@@ -919,12 +922,12 @@ fn operator_corpus() {
     );
     let meant = understood_n + rejected_n + answered_n;
     assert!(
-        meant * 1000 >= total * 795,
-        "fewer than 79.5% of the corpus handled as meant"
+        meant * 1000 >= total * 770,
+        "fewer than 77.0% of the corpus handled as meant"
     );
     assert!(
-        (meant + guessed_n) * 1000 >= total * 925,
-        "fewer than 92.5% of the corpus handled as meant or proposed"
+        (meant + guessed_n) * 1000 >= total * 910,
+        "fewer than 91.0% of the corpus handled as meant or proposed"
     );
 }
 
@@ -1076,6 +1079,27 @@ fn skeletons_say_the_line_again_plainly() {
             None,
         ),
         ("grab the med kit from unity, bring it over to kibo", None),
+        // A sentence that starts with a correction says the one meant; one inside a sentence,
+        // two negations, and a question word with two names are not framed.
+        ("Stay in harmony. Actually no, stay in Unity.", Some("stay in Unity")),
+        ("go to kibo, scratch that, go to columbus", Some("go to columbus")),
+        ("Go to destiny via unity, or rather via harmony, not unity.", None),
+        ("Don't not go to the cupola.", None),
+        ("What's connected to Node 2, not counting Kibo?", None),
+        // A name said alone among clipped orders is where to go; an order that names nothing
+        // is not left out; a sentence that only urges is.
+        (
+            "Tranquility. Don't go through Destiny this time.",
+            Some("go to Tranquility. avoid Destiny"),
+        ),
+        ("Laptop. Go to the laptop. Go.", Some("go to the Laptop")),
+        ("Ciao Astrobee! Buongiorno from Columbus.", None),
+        (
+            "My info sheet says the laptop is in Columbus today. Go check it out!",
+            None,
+        ),
+        // "bring me the laptop" carries ("bring me to the cupola" goes).
+        ("Could you bring me the laptop, pretty please, so I can work?", None),
     ] {
         let got = specrepair::language::guess(&g, &w, line);
         match reading {
@@ -1129,6 +1153,133 @@ fn only_asides_are_left_out_without_asking() {
             // Proposed, or not read at all.
             false => assert!(got.as_ref().is_none_or(|(_, a)| !a), "{line:?}: {got:?}"),
         }
+    }
+}
+
+/// How the dialogue reads a line (`language::read`), for the families of session 15's fresh
+/// sets: a timeline's stamp left out, what the robot cannot do refused (never proposed
+/// without it), answers that differ refused, not knowing taken from any part of a reply, a
+/// correction kept, and no typo read by dropping a word's first letters.
+#[test]
+fn lines_are_read_as_the_dialogue_reads_them() {
+    let g = Grammar::builtin();
+    let w = World::iss();
+    let shown = |syms: &[Symbol]| syms.iter().map(show).collect::<Vec<_>>().join(" | ");
+    for (line, answering, expected) in [
+        // Stamps: acted on without them, and said as left out.
+        (
+            "T+00:05 Step 1: ASTROBEE TRANSLATE TO HARMONY",
+            false,
+            "aside go harmony; left out \"T+00:05 Step 1\"",
+        ),
+        (
+            "Step 2 (T+00:12): Proceed to Destiny via Harmony.",
+            false,
+            "aside visit harmony, destiny; left out \"Step 2 (T+00:12)\"",
+        ),
+        (
+            "Config update 10:02Z: Node 1 <-> Node 3 connected",
+            false,
+            "aside declare connected(unity, tranquility); left out \"Config update 10:02Z\"",
+        ),
+        ("T+00:03 confirm: YES", true, "answer answer true"),
+        // Not a stamp: no time in it ("Step 3:" is the grammar's label), or nothing after it.
+        ("Step 3: go to kibo", false, "go kibo"),
+        ("14:30", false, "error"),
+        // The stamp is not what is wrong: the error is the rest's.
+        (
+            "Step 13, T+02:10: Astrobee capture imagery of Cupola windows",
+            false,
+            "error \"capture imagery\" at column 28 is not something i can do",
+        ),
+        // What the robot cannot do, where an order's verb or the thing made stands.
+        (
+            "Please open the Lukendeckel to Node 1, ja?",
+            false,
+            "error \"open\" at column 8 is not something i can do",
+        ),
+        (
+            "can you grab me a picture of earth from the cupola",
+            false,
+            "error \"grab me a picture\" at column 9 is not something i can do",
+        ),
+        (
+            "Could you snap me a picture out of the Cupola?",
+            false,
+            "error \"snap me a picture\" at column 11 is not something i can do",
+        ),
+        (
+            "Can you bring me the laptop to Kibo?",
+            false,
+            "error \"bring me the laptop\" at column 9 is not something i can do",
+        ),
+        (
+            "Please bring laptop to me in Node 3.",
+            false,
+            "error \"bring laptop\" at column 8 is not something i can do",
+        ),
+        // Not an order to the robot, not a thing to carry.
+        (
+            "go to the cupola so we can take pictures",
+            false,
+            "guess go cupola; left out \"so we can take pictures\"",
+        ),
+        ("take me to the cupola", false, "go cupola"),
+        ("take it back to your dock", false, "go object dock"),
+        // Answers that differ, in one line, answer nothing.
+        (
+            "no... actually wait, yes, it is.",
+            true,
+            "error \"no... actually wait, yes, it is.\" contradicts itself",
+        ),
+        ("no. well, yes, sorry, it is", true, "error"),
+        // Not knowing, in any part of a reply.
+        (
+            "Stand by... Houston has no data on that one, unknown.",
+            true,
+            "answer unsure",
+        ),
+        (
+            "I wouldn't say yes, I wouldn't say no, I honestly don't know.",
+            true,
+            "answer unsure",
+        ),
+        ("yes, no, i don't know", true, "error"),
+        // A correction marker is never left out by a guess.
+        (
+            "Avoid destiny — scratch that, avoid columbus, just for this next move.",
+            false,
+            "error",
+        ),
+        // "unconnected" is not a typo of "connected".
+        (
+            "Harmony is not unconnected to Columbus.",
+            false,
+            "error unknown word \"unconnected\" at column 16: expected \"also\", \"connected\", or \"in\"",
+        ),
+        // Sentences that only urge add nothing.
+        (
+            "Node 2 is NOT connected to the Cupola. Get it right.",
+            false,
+            "declare !connected(harmony, cupola)",
+        ),
+        ("Go to Columbus. Now.", false, "go columbus"),
+    ] {
+        let got = match read(&g, &w, line, answering) {
+            Reading::Understood(syms) => shown(&syms),
+            Reading::Answered(a) => format!("answer {}", shown(&a.symbols)),
+            Reading::Guessed(x) => format!(
+                "{} {}; left out {}",
+                if x.aside { "aside" } else { "guess" },
+                shown(&x.symbols),
+                x.unused.iter().map(|u| format!("{u:?}")).collect::<Vec<_>>().join(", ")
+            ),
+            Reading::Refused(e) => format!("error {e}"),
+        };
+        assert!(
+            got.starts_with(expected),
+            "{line:?}: got {got:?}, expected {expected:?}"
+        );
     }
 }
 

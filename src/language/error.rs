@@ -27,7 +27,8 @@ fn did_you_mean(s: &Option<String>) -> String {
 
 /// The candidate closest to `word` by edit distance, if it is close enough to be a typo (one
 /// edit in words of up to four letters, two in longer ones, none past forty); ties go to the
-/// first in `candidates`' order.
+/// first in `candidates`' order. Never the word without its first letters: "unconnected" is
+/// not a typo of "connected", nor "nonstop" of "stop".
 pub(crate) fn nearest<'a>(word: &str, candidates: impl IntoIterator<Item = &'a str>) -> Option<&'a str> {
     let n = word.chars().count();
     if n > 40 {
@@ -37,7 +38,7 @@ pub(crate) fn nearest<'a>(word: &str, candidates: impl IntoIterator<Item = &'a s
     let mut best: Option<(usize, &str)> = None;
     for c in candidates {
         let d = strsim::levenshtein(word, c);
-        if d > 0 && d <= limit && best.is_none_or(|(bd, _)| d < bd) {
+        if d > 0 && d <= limit && !word.ends_with(c) && best.is_none_or(|(bd, _)| d < bd) {
             best = Some((d, c));
         }
     }
@@ -147,7 +148,7 @@ pub enum LanguageError {
         suggestion: Option<String>,
     },
     /// "yes it isn't", "no it is".
-    #[error("\"{phrase}\" contradicts itself: answer yes or no")]
+    #[error("\"{phrase}\" contradicts itself: answer yes or no (did you mean \"yes\", \"no\" or \"i don't know\"?)")]
     Contradiction {
         /// The answer as written.
         phrase: String,

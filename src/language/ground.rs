@@ -382,6 +382,13 @@ impl Grounder<'_> {
             // "yes, kibo is connected to harmony": the statement says it all; an answer word
             // that contradicts its own statement ("no, kibo is connected …") still states it.
             ["INTJ", "NP", "VP"] if !has_class(&kids[0], "unsure") => self.declare(&kids[1], &kids[2]),
+            // "si, yes, harmony and columbus are connected": two answer words that agree.
+            ["INTJ", "INTJ", "NP", "VP"] if !has_class(&kids[0], "unsure") => {
+                match (self.answer(&kids[0], None, s)?, self.answer(&kids[1], None, s)?) {
+                    (a, b) if a == b => self.declare(&kids[2], &kids[3]),
+                    _ => Err(LanguageError::Contradiction { phrase: self.text(s) }),
+                }
+            }
             ["SQ"] => {
                 let sq = &kids[0];
                 // "… or not?": words after the question change nothing.

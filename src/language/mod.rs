@@ -78,6 +78,53 @@ pub fn read(grammar: &Grammar, world: &World, input: &str, answering: bool) -> R
     }
 }
 
+/// A timeline's stamp before a line ("T+00:05 Step 1:", "14:30 GMT -", "Step 2 (T+01:10):",
+/// "Config update 10:02Z:"): labels (class `label`), step numbers and times, with at least one
+/// time (`hh:mm`, or `T+` or `T-` and a number), and a line after them. The stamp as typed
+/// (without its last marks) and the line with the stamp blanked out, so that the rest keeps
+/// the line's columns. The stamp says when the line was written for, not a condition: the
+/// dialogue acts on the rest and says that it left the stamp out.
+fn stamped(vocab: &parse::Vocabulary, input: &str) -> Option<(String, String)> {
+    let tokens = tokenize(input).ok()?;
+    let words: Vec<&str> = tokens.iter().map(|t| t.text.as_str()).collect();
+    let between = |i: usize| {
+        input
+            .get(tokens[i].span.end..tokens[i + 1].span.start)
+            .unwrap_or_default()
+    };
+    let digits = |w: &str| {
+        let w = w.strip_suffix('z').unwrap_or(w);
+        !w.is_empty() && w.chars().all(|c| c.is_ascii_digit())
+    };
+    let (mut i, mut timed) = (0, false);
+    while i + 1 < tokens.len() {
+        let w = words[i];
+        let clock = digits(w) && digits(words[i + 1]) && between(i).trim() == ":";
+        let mission = w == "t" && digits(words[i + 1]) && matches!(between(i).trim(), "+" | "-");
+        if clock || mission {
+            timed = true;
+            i += 2;
+        } else if digits(w) || ["gmt", "utc", "z", "met", "hrs"].contains(&w) {
+            i += 1;
+        } else {
+            let n = vocab.longest_phrase("label", &words[i..]);
+            if n == 0 || i + n >= tokens.len() {
+                break;
+            }
+            i += n;
+        }
+    }
+    if !timed || i == 0 || i >= tokens.len() {
+        return None;
+    }
+    let start = tokens[i].span.start;
+    let stamp =
+        input[..start].trim_end_matches(|c: char| c.is_whitespace() || matches!(c, ':' | '-' | '/' | ',' | '.' | '|'));
+    let stamp = stamp.trim_start();
+    let blank: String = input[..start].chars().map(|_| ' ').collect();
+    Some((stamp.to_string(), format!("{blank}{}", &input[start..])))
+}
+
 /// A line not understood that asks for what the robot cannot do at all (a phrase of class
 /// `unable`: "take a picture", "open the hatch") says so, where the error is about its
 /// words (a name the world lacks keeps its own error: "grab an image in the pmm").
@@ -87,11 +134,66 @@ fn cannot_do(vocab: &parse::Vocabulary, input: &str, e: LanguageError) -> Langua
     }
     let Ok(tokens) = tokenize(input) else { return e };
     let words: Vec<&str> = tokens.iter().map(|t| t.text.as_str()).collect();
+    // "open the Lukendeckel", "please shut it": a verb of what the robot cannot do, where an
+    // order's verb stands (first, or after "please", "and", "you", …).
+    let ordered = |i: usize| i == 0 || ORDER_BEFORE.contains(&words[i - 1]);
+    // "grab me a picture", "capture imagery of the cupola": a thing the robot cannot make,
+    // after a verb that would make it.
+    let maker = |i: usize| {
+        (i.saturating_sub(3)..i).find(|&j| vocab.in_class("unabletake", words[j]) && !by_person(&words, j, 2))
+    };
     for i in 0..words.len() {
-        let n = vocab.longest_phrase("unable", &words[i..]);
+        // Where the phrase starts, and where it ends.
+        let (from, n) = match vocab.longest_phrase("unable", &words[i..]) {
+            0 => match (ordered(i), vocab.longest_phrase("unableverb", &words[i..])) {
+                // "snap me a picture": the verb with what it would make.
+                (true, n) if n > 0 => (i + n..words.len().min(i + n + 3))
+                    .find_map(|j| match vocab.longest_phrase("unablething", &words[j..]) {
+                        0 => None,
+                        t => Some((i, j + t - i)),
+                    })
+                    .unwrap_or((i, n)),
+                _ => match (maker(i), vocab.longest_phrase("unablething", &words[i..])) {
+                    (Some(j), n) if n > 0 => (j, i + n - j),
+                    _ => (i, 0),
+                },
+            },
+            n => (i, n),
+        };
+        // "can you bring me the laptop to kibo?": an order to carry a thing ("bring me to the
+        // cupola" goes there).
+        let (from, n) = match (n, vocab.longest_phrase("carry", &words[i..])) {
+            // (A sentence the grammar reads says so itself: "fetch the laptop" … "did you mean
+            // go to the laptop?")
+            (0, c)
+                if c > 0
+                    && ordered(i)
+                    && !matches!(e, LanguageError::WrongKind { .. })
+                    && !words.get(i + c).is_some_and(|w| vocab.in_class("to", w)) =>
+            {
+                let near = i + c..words.len().min(i + c + 3);
+                let thing = near
+                    .clone()
+                    .find(|&j| vocab.longest_phrase("object", &words[j..]) > 0)
+                    // "bring it", "take that to kibo"; not "take that same little tour", nor
+                    // "take it back to your dock" (go there).
+                    .or_else(|| {
+                        near.clone().find(|&j| {
+                            (words[j] == "it" && words[i] != "take")
+                                || (["that", "this"].contains(&words[j])
+                                    && words.get(j + 1).is_none_or(|w| CARRIED_TO.contains(w)))
+                        })
+                    });
+                match thing {
+                    Some(j) => (i, j + vocab.longest_phrase("object", &words[j..]).max(1) - i),
+                    None => (from, 0),
+                }
+            }
+            _ => (from, n),
+        };
         // "so i can film it": what the person does, not an order.
-        if n > 0 && !by_person(&words, i, 2) {
-            let span = tokens[i].span.start..tokens[i + n - 1].span.end;
+        if n > 0 && !by_person(&words, from, 2) {
+            let (i, span) = (from, tokens[from].span.start..tokens[from + n - 1].span.end);
             return LanguageError::CannotDo {
                 phrase: input.get(span).unwrap_or_default().to_string(),
                 column: tokens[i].span.column,
@@ -101,8 +203,34 @@ fn cannot_do(vocab: &parse::Vocabulary, input: &str, e: LanguageError) -> Langua
     e
 }
 
-/// [`understand_all`] with a vocabulary already built.
+/// Words after "that" or "this" that make it the thing carried ("bring that over to me").
+const CARRIED_TO: &[&str] = &["to", "here", "there", "over", "back", "from", "for", "me", "us"];
+
+/// Words after which a verb stands where an order's verb does ("please open", "and close").
+const ORDER_BEFORE: &[&str] = &[
+    "please", "pls", "plz", "kindly", "and", "then", "to", "you", "u", "also", "now", "just", "astrobee", "robot",
+    "bitte",
+];
+
+/// [`understand_all`] with a vocabulary already built. A line after a timeline's stamp
+/// ([`stamped`]) that is not understood has the error of the line without the stamp (where
+/// there is one): the stamp is not what is wrong.
 fn understand_line(
+    grammar: &Grammar,
+    vocab: &parse::Vocabulary,
+    world: &World,
+    input: &str,
+) -> Result<Vec<Symbol>, LanguageError> {
+    understand_unstamped(grammar, vocab, world, input).map_err(|e| {
+        match stamped(vocab, input).map(|(_, rest)| understand_unstamped(grammar, vocab, world, &rest)) {
+            Some(Err(rest)) => rest,
+            _ => e,
+        }
+    })
+}
+
+/// [`understand_line`] of the line as it is.
+fn understand_unstamped(
     grammar: &Grammar,
     vocab: &parse::Vocabulary,
     world: &World,
@@ -110,7 +238,23 @@ fn understand_line(
 ) -> Result<Vec<Symbol>, LanguageError> {
     // Sentences the person marked are kept apart where each is understood on its own; a
     // line whose parts are not (a name with inner periods, "u.s. lab") is one sentence.
-    let parts = sentence_parts(input);
+    let mut parts = sentence_parts(input);
+    // "Go to Columbus. Now.", "Destiny is open. Log it.": a sentence that only urges or asks
+    // for a read-back (class `urge`) adds nothing to the others.
+    let urges = |p: &str| {
+        let words: Vec<String> = tokenize(p)
+            .map(|ts| ts.into_iter().map(|t| t.text).collect())
+            .unwrap_or_default();
+        let words: Vec<&str> = words.iter().map(String::as_str).collect();
+        !words.is_empty() && vocab.longest_phrase("urge", &words) == words.len()
+    };
+    let before = parts.len();
+    if parts.iter().any(|(p, _)| !urges(p)) {
+        parts.retain(|(p, _)| !urges(p));
+    }
+    if parts.len() == 1 && before > 1 {
+        return understand_all_with(grammar, vocab, world, &parts[0].0);
+    }
     if parts.len() > 1 {
         let mut all: Vec<Symbol> = Vec::new();
         // Whether each symbol's sentence starts with "then" (an order for after the last one).
@@ -136,6 +280,15 @@ fn understand_line(
                     });
                 }
             }
+        }
+        // "no... actually wait, yes, it is": answers that differ say neither.
+        let mut answers = all.iter().filter(|s| matches!(s, Symbol::Answer(_) | Symbol::Unsure));
+        if let Some(first) = answers.next()
+            && answers.any(|a| a != first)
+        {
+            return Err(LanguageError::Contradiction {
+                phrase: input.trim().to_string(),
+            });
         }
         avoids_before_their_command(&mut all, &after);
         return Ok(all);
@@ -276,10 +429,14 @@ const ORDER_WORDS: &[&str] = &[
 /// A word the lexicon lacks but that is one or two letters from one of the grammar's words
 /// ("conected") is read as that word throughout. None for a line that is understood, or that
 /// names what the world lacks ("go to zvezda", "go to tranquilty": that error names the
-/// world's regions, or the one meant).
+/// world's regions, or the one meant), or that asks for what the robot cannot do ("open the
+/// hatch to node 1": that error says what it can do).
+///
+/// A line after a timeline's stamp ("T+00:05 Step 1: …", "14:30 GMT - …") is read without
+/// the stamp; understood so, the reading is an aside (the stamp is left out).
 pub fn guess(grammar: &Grammar, world: &World, input: &str) -> Option<Guess> {
     let vocab = parse::Vocabulary::new(grammar, world);
-    let e = understand_line(grammar, &vocab, world, input).err()?;
+    let e = cannot_do(&vocab, input, understand_line(grammar, &vocab, world, input).err()?);
     guess_refused(grammar, &vocab, world, input, &e)
 }
 
@@ -291,7 +448,27 @@ fn guess_refused(
     input: &str,
     error: &LanguageError,
 ) -> Option<Guess> {
-    if matches!(error, LanguageError::NotInWorld { .. }) {
+    // "T+00:05 Step 1: ASTROBEE TRANSLATE TO HARMONY": the line after a timeline's stamp,
+    // acted on where it is understood (the stamp says when it was written for).
+    if let Some((stamp, rest)) = stamped(vocab, input) {
+        let mut g = match understand_line(grammar, vocab, world, &rest) {
+            Ok(symbols) => Guess {
+                symbols,
+                unused: Vec::new(),
+                reading: rest.trim().to_string(),
+                aside: true,
+            },
+            Err(e) => match cannot_do(vocab, &rest, e) {
+                LanguageError::CannotDo { .. } => return None,
+                e => guess_refused(grammar, vocab, world, &rest, &e)?,
+            },
+        };
+        g.unused.insert(0, stamp);
+        return Some(g);
+    }
+    // "fly to the cupola and take a picture": what it cannot do is said, not a reading
+    // without it.
+    if matches!(error, LanguageError::NotInWorld { .. } | LanguageError::CannotDo { .. }) {
         return None;
     }
     let tokens = tokenize(input).ok()?;
@@ -361,9 +538,14 @@ fn guess_refused(
     // What makes an order standing or lifts one ("standing restriction: do not enter
     // harmony" is not "do not enter harmony").
     let standing = phrase_mask(vocab, &words, STANDING);
+    // A correction ("scratch that", "or rather"): a reading without it says what the person
+    // took back.
+    let corrects = phrase_mask(vocab, &words, &["correction"]);
     // What no reading leaves out, alone or in a whole part (a word alone keeps a verb too).
     let fixed: Vec<bool> = (0..tokens.len())
-        .map(|i| named[i] || polar[i] || standing[i] || unknown_before_kept(i) || in_name[i] || before_name[i])
+        .map(|i| {
+            named[i] || polar[i] || standing[i] || corrects[i] || unknown_before_kept(i) || in_name[i] || before_name[i]
+        })
         .collect();
     let droppable: Vec<usize> = (0..tokens.len()).filter(|&i| !fixed[i] && !verb[i]).collect();
     let clauses = clauses(input, &tokens, vocab);
@@ -489,7 +671,7 @@ fn guess_refused(
             let names = name_count(c.clone());
             let name = names > 0;
             c.clone()
-                .all(|i| !(polar[i] || standing[i] || unknown_before_kept(i) || before_name[i]))
+                .all(|i| !(polar[i] || standing[i] || corrects[i] || unknown_before_kept(i) || before_name[i]))
                 && names < 2
                 && !(name && (c.len() < 4 || c.clone().any(|i| verb[i] || routed[i] || joins[i])))
         };
@@ -591,6 +773,12 @@ fn guess_refused(
             readings.push(form);
         }
     }
+    // The forms read as one line, as the person would say them (a one-shot avoid said after
+    // its command is for that command).
+    let symbols = match readings.len() {
+        1 => symbols,
+        _ => understand_line(grammar, vocab, world, &readings.join(". ")).ok()?,
+    };
     Some(Guess {
         symbols,
         unused: Vec::new(),
@@ -609,7 +797,11 @@ fn correction(
     let words: Vec<&str> = tokens.iter().map(|t| t.text.as_str()).collect();
     let name = |i: usize| named[i];
     let m = (1..words.len()).find(|&i| vocab.longest_phrase("correction", &words[i..]) > 0)?;
-    let marker = m..m + vocab.longest_phrase("correction", &words[m..]);
+    let mut marker = m..m + vocab.longest_phrase("correction", &words[m..]);
+    // "no wait, i mean destiny": markers one after another are one.
+    while marker.end < words.len() && vocab.longest_phrase("correction", &words[marker.end..]) > 0 {
+        marker.end += vocab.longest_phrase("correction", &words[marker.end..]);
+    }
     let mut a = marker.end;
     while a < words.len() && ["to", "in"].iter().any(|c| vocab.in_class(c, words[a])) {
         a += 1;
@@ -651,7 +843,8 @@ fn phrase_mask(vocab: &parse::Vocabulary, words: &[&str], classes: &[&str]) -> V
 /// Whether one of the `back` words before word `i` is the person, whose act what follows is,
 /// not an order ("so i can film it", "i wait you there").
 fn by_person(words: &[&str], i: usize, back: usize) -> bool {
-    words[i.saturating_sub(back)..i].iter().any(|w| PERSONS.contains(w))
+    // "let me tell you": the person tells.
+    words[i.saturating_sub(back)..i].iter().any(|w| PERSONS.contains(w)) || (i >= 2 && words[i - 2..i] == ["let", "me"])
 }
 
 /// Whether a word asks: a question word, or a word the lexicon lacks that is a typo of one.
@@ -679,7 +872,10 @@ fn clauses(input: &str, tokens: &[Token], vocab: &parse::Vocabulary) -> Vec<std:
             None => "",
         };
         let dash = between.contains('-') && between.contains(char::is_whitespace);
-        if i == tokens.len() || dash || between.contains([',', ';', ':', '.', '!', '?']) {
+        if i == tokens.len()
+            || dash
+            || between.contains([',', ';', ':', '.', '!', '?', '\u{2013}', '\u{2014}', '\u{2026}'])
+        {
             out.push(start..i);
             start = i;
         }
@@ -735,8 +931,29 @@ pub fn answer_first(grammar: &Grammar, world: &World, input: &str) -> Option<Ans
     answer_refused(grammar, &vocab, world, input)
 }
 
-/// [`answer_first`] for a line already refused.
+/// [`answer_first`] for a line already refused: the answer it starts with, else a part that
+/// says the person does not know ([`unsure_part`]), else the same after a timeline's stamp
+/// ([`stamped`]: "T+00:03 confirm: YES, …").
 fn answer_refused(grammar: &Grammar, vocab: &parse::Vocabulary, world: &World, input: &str) -> Option<Answered> {
+    if let Some(a) = answer_leading(grammar, vocab, world, input).or_else(|| unsure_part(grammar, vocab, world, input))
+    {
+        return Some(a);
+    }
+    let (stamp, rest) = stamped(vocab, input)?;
+    let mut a = match understand_line(grammar, vocab, world, &rest) {
+        Ok(symbols) => Some(Answered {
+            symbols,
+            unused: Vec::new(),
+        })
+        .filter(|a| matches!(a.symbols.first(), Some(Symbol::Answer(_) | Symbol::Unsure)))?,
+        Err(_) => answer_refused(grammar, vocab, world, &rest)?,
+    };
+    a.unused.insert(0, stamp);
+    Some(a)
+}
+
+/// The answer a refused line starts with, and what the rest says (see [`answer_first`]).
+fn answer_leading(grammar: &Grammar, vocab: &parse::Vocabulary, world: &World, input: &str) -> Option<Answered> {
     let (mut symbols, end) = leading(grammar, vocab, world, input)?;
     let mut unused = Vec::new();
     let rest = input
@@ -759,12 +976,49 @@ fn answer_refused(grammar: &Grammar, vocab: &parse::Vocabulary, world: &World, i
     // question).
     let is_answer = |s: &Symbol| matches!(s, Symbol::Answer(_) | Symbol::Unsure);
     let answer = symbols.first().cloned()?;
+    // So are a plain yes and a plain no in what is not used ("no. well, yes, sorry, it is").
+    let plain = |yes: bool| {
+        let words: &[&str] = match yes {
+            true => &["yes", "yeah", "yep", "yup", "affirmative", "affirm"],
+            false => &["no", "nope", "nah", "negative"],
+        };
+        unused
+            .iter()
+            .any(|u| tokenize(u).is_ok_and(|ts| ts.iter().any(|t| words.contains(&t.text.as_str()))))
+    };
+    if let Symbol::Answer(yes) = answer
+        && plain(!yes)
+    {
+        return None;
+    }
     if symbols.iter().any(|s| is_answer(s) && *s != answer) {
         return None;
     }
     let mut seen = false;
     symbols.retain(|s| !is_answer(s) || !std::mem::replace(&mut seen, true));
     Some(Answered { symbols, unused })
+}
+
+/// A reply with a part that says the person does not know, and no part that answers
+/// otherwise ("Gosh, you've got me there, I honestly couldn't tell you", "Stand by... Houston
+/// has no data on that one, unknown"): not knowing, and the rest not used. Not knowing is
+/// the answer that leaves the fact as it was, so it may stand anywhere in the line.
+fn unsure_part(grammar: &Grammar, vocab: &parse::Vocabulary, world: &World, input: &str) -> Option<Answered> {
+    let tokens = tokenize(input).ok()?;
+    let mut unsure = false;
+    let mut unused = Vec::new();
+    for c in clauses(input, &tokens, vocab) {
+        let text = input.get(tokens[c.start].span.start..tokens[c.end - 1].span.end)?;
+        match understand_line(grammar, vocab, world, text) {
+            Ok(syms) if syms == [Symbol::Unsure] => unsure = true,
+            Ok(syms) if syms.iter().any(|s| matches!(s, Symbol::Answer(_))) => return None,
+            _ => unused.push(text.to_string()),
+        }
+    }
+    unsure.then_some(Answered {
+        symbols: vec![Symbol::Unsure],
+        unused,
+    })
 }
 
 /// The answer a line starts with ("nope kibo only hooks up to node 2": no), as

@@ -267,7 +267,8 @@ impl<'g> Vocabulary<'g> {
                 let Some(first) = p.first() else { continue };
                 let d = strsim::osa_distance(word, first);
                 let key = (d, first.chars().count() == n);
-                if d > 0 && d <= limit && best.is_none_or(|(bk, _)| key < bk) {
+                // ("unconnected" is not a typo of "connected".)
+                if d > 0 && d <= limit && !word.ends_with(first.as_str()) && best.is_none_or(|(bk, _)| key < bk) {
                     best = Some((key, first));
                 }
             }

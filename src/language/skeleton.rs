@@ -119,6 +119,43 @@ struct Part {
 pub(super) fn skeleton(vocab: &Vocabulary, sentences: &[String]) -> Option<Vec<String>> {
     let mut out = Vec::new();
     for s in sentences {
+        // "stay in harmony. actually no, stay in unity": a sentence that starts with a
+        // correction says the one meant instead of those before it; a correction inside a
+        // sentence ("via unity, or rather via harmony, not unity") is not framed.
+        let tokens = tokenize(s).ok()?;
+        let words: Vec<&str> = tokens.iter().map(|t| t.text.as_str()).collect();
+        // One after a mark ("go to kibo, scratch that, go to columbus") says the rest instead
+        // of what came before it.
+        // "Laptop. Go to the laptop. Go.": a sentence that only urges adds nothing.
+        if !words.is_empty() && vocab.longest_phrase("urge", &words) == words.len() {
+            continue;
+        }
+        let corrects = |i: usize| vocab.longest_phrase("correction", &words[i..]);
+        let marked = |i: usize| {
+            i == 0
+                || s.get(tokens[i - 1].span.end..tokens[i].span.start)
+                    .is_some_and(|b| b.contains([',', ';', ':', '-', '\u{2013}', '\u{2014}', '\u{2026}']))
+        };
+        let mut from = None;
+        let mut i = 0;
+        while i < words.len() {
+            match corrects(i) {
+                0 => i += 1,
+                _ if !marked(i) => return None,
+                n => {
+                    from = Some(i + n);
+                    i += n;
+                }
+            }
+        }
+        let s = match from {
+            None => s.as_str(),
+            Some(n) if n < words.len() => {
+                out.clear();
+                &s[tokens[n].span.start..]
+            }
+            Some(_) => continue,
+        };
         let parts = parts(vocab, s)?;
         let first = s.split_whitespace().next().unwrap_or_default().to_lowercase();
         let first = first.trim_matches(|c: char| !c.is_alphanumeric());
@@ -128,12 +165,40 @@ pub(super) fn skeleton(vocab: &Vocabulary, sentences: &[String]) -> Option<Vec<S
             .split(|c: char| !c.is_alphanumeric() && c != '\'')
             .map(str::to_lowercase)
             .any(|w| super::asks_word(vocab, &w));
-        match frame(&parts, s.contains('?') || ASKING.contains(&first), wh) {
+        // "Tranquility. Don't go through Destiny this time.": a name said alone, in a line of
+        // clipped orders, is where to go.
+        let alone = match parts.as_slice() {
+            [p] if matches!(p.role, Role::Region | Role::Object)
+                && !s.contains('?')
+                && words.iter().all(|w| {
+                    p.text.to_lowercase().split_whitespace().any(|n| n == *w)
+                        || ["det", "head", "please", "end"].iter().any(|c| vocab.in_class(c, w))
+                }) =>
+            {
+                Some(format!(
+                    "go to {}",
+                    if p.role == Role::Object {
+                        format!("the {}", p.text)
+                    } else {
+                        p.text.clone()
+                    }
+                ))
+            }
+            _ => None,
+        };
+        match alone.or_else(|| frame(&parts, s.contains('?') || ASKING.contains(&first), wh)) {
             Some(f) => out.push(f),
             // A sentence that names nothing is left out (a story, a sign-off); so is one that
             // names a place and says nothing of it, before an order ("we have a contingency
             // in the lab. get over to node 1"), not after one ("… step 3: conclude at node 1").
-            None if !named => {}
+            // But an order that names nothing ("go check it out!") is not left out (one that
+            // goes on with the last: "continue until directed to terminate").
+            None if !named
+                && !parts.first().is_some_and(|p| {
+                    p.at == 0
+                        && matches!(p.role, Role::Go | Role::Stay | Role::Avoid)
+                        && !["continue", "carry on", "keep", "keep going"].contains(&p.text.to_lowercase().as_str())
+                }) => {}
             None if out.is_empty()
                 && parts.iter().all(|p| {
                     matches!(p.role, Role::Region | Role::Object | Role::You | Role::Modal) && !p.after_unknown
@@ -200,6 +265,16 @@ fn parts(vocab: &Vocabulary, sentence: &str) -> Option<Vec<Part>> {
                 .max_by_key(|&(_, n)| n)
                 .unwrap_or((Role::You, 0))
         };
+        // "bring me the laptop" carries; "bring me to the cupola" goes.
+        let role = match role {
+            Role::Go
+                if vocab.longest_phrase("carry", &words[i..]) == n
+                    && !words.get(i + n).is_some_and(|w| vocab.in_class("to", w)) =>
+            {
+                Role::Carry
+            }
+            r => r,
+        };
         let negation = ["no", "not", "n't", "dont", "never"].contains(&words[i]);
         // "passing through Tranquillity": a word the lexicon lacks where a way is named may be
         // a name it lacks.
@@ -213,6 +288,9 @@ fn parts(vocab: &Vocabulary, sentence: &str) -> Option<Vec<Part>> {
             return None;
         }
         if n == 0 {
+            if negation && double_negation(&parts, i) {
+                return None;
+            }
             if negation {
                 parts.push(Part {
                     role: Role::Neg,
@@ -237,7 +315,7 @@ fn parts(vocab: &Vocabulary, sentence: &str) -> Option<Vec<Part>> {
             i += n;
             continue;
         }
-        if role == Role::Unable {
+        if role == Role::Unable || (role == Role::Neg && double_negation(&parts, i)) {
             return None;
         }
         let negated = parts
@@ -262,6 +340,16 @@ fn parts(vocab: &Vocabulary, sentence: &str) -> Option<Vec<Part>> {
     Some(parts)
 }
 
+/// Whether a negation at token `i` follows one right before it ("don't not go to the
+/// cupola"): two negations are not framed.
+fn double_negation(parts: &[Part], i: usize) -> bool {
+    parts.last().is_some_and(|p| {
+        let t = p.text.to_lowercase();
+        let negates = p.role == Role::Neg || ["n't", "not", "never", "dont"].iter().any(|w| t.contains(w));
+        negates && p.at + 3 >= i
+    })
+}
+
 /// The plain form of one sentence's parts.
 fn frame(parts: &[Part], question: bool, wh: bool) -> Option<String> {
     let has = |r: Role| parts.iter().any(|p| p.role == r);
@@ -284,7 +372,8 @@ fn frame(parts: &[Part], question: bool, wh: bool) -> Option<String> {
     if asks {
         let asked = match (object, names.as_slice()) {
             (Some(o), []) if asked_where => Some(format!("where is {}", region(o))),
-            (None, [a, b]) if connect => Some(format!("is {} connected to {}", region(a), region(b))),
+            // ("what's connected to node 2, not counting kibo?" does not ask whether two are.)
+            (None, [a, b]) if connect && !wh => Some(format!("is {} connected to {}", region(a), region(b))),
             (None, [a]) if connect => Some(format!("what is connected to {}", region(a))),
             (None, [a]) if has(Role::Route) => Some(format!("how do i get to {}", region(a))),
             (None, []) if (asked_where && has(Role::You)) || ((question || has(Role::Ask)) && has(Role::YourLoc)) => {
