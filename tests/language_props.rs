@@ -180,6 +180,40 @@ proptest! {
         }
     }
 
+    /// What the robot says, after a timeline's stamp ("T+00:05 Step 1:", "14:30 GMT -"), is
+    /// acted on as said, and the stamp is said as left out; a reply after one answers the same.
+    #[test]
+    fn stamps_change_nothing(
+        sym in symbol(),
+        (hh, mm) in (0u8..24, 0u8..60),
+        step in 1u8..30,
+        form in 0usize..4,
+    ) {
+        let g = Grammar::builtin();
+        let w = world();
+        let said = generate(&g, &w, &sym).expect("generates");
+        let stamp = match form {
+            0 => format!("T+{hh:02}:{mm:02} Step {step}"),
+            1 => format!("{hh:02}:{mm:02} GMT"),
+            2 => format!("Step {step} (T+{hh:02}:{mm:02})"),
+            _ => format!("Timeline note {hh:02}:{mm:02}Z"),
+        };
+        let line = format!("{stamp}: {said}");
+        let answer = matches!(sym, Symbol::Answer(_) | Symbol::Unsure);
+        match read(&g, &w, &line, answer) {
+            Reading::Guessed(guess) if !answer => {
+                prop_assert!(guess.aside, "{}: {:?}", line, guess);
+                prop_assert_eq!(guess.symbols, vec![sym], "{}", line);
+                prop_assert_eq!(guess.unused, vec![stamp], "{}", line);
+            }
+            Reading::Answered(a) if answer => {
+                prop_assert_eq!(a.symbols, vec![sym], "{}", line);
+                prop_assert_eq!(a.unused, vec![stamp], "{}", line);
+            }
+            other => prop_assert!(false, "{}: {:?}", line, other),
+        }
+    }
+
     #[test]
     fn arbitrary_strings_never_panic(s in any::<String>()) {
         let _ = understand(&Grammar::builtin(), &world(), &s);
