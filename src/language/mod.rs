@@ -43,7 +43,7 @@ pub fn understand(grammar: &Grammar, world: &World, input: &str) -> Result<Symbo
 /// its error if it is not understood either (its columns are the line's).
 pub fn understand_all(grammar: &Grammar, world: &World, input: &str) -> Result<Vec<Symbol>, LanguageError> {
     let vocab = parse::Vocabulary::new(grammar, world);
-    understand_line(grammar, &vocab, world, input).map_err(|e| cannot_do(&vocab, input, e))
+    understand_shown(grammar, &vocab, world, input).map_err(|e| cannot_do(&vocab, input, e))
 }
 
 /// What a line says, read as the dialogue reads it: understood ([`understand_all`]); else,
@@ -65,7 +65,7 @@ pub enum Reading {
 /// See [`Reading`].
 pub fn read(grammar: &Grammar, world: &World, input: &str, answering: bool) -> Reading {
     let vocab = parse::Vocabulary::new(grammar, world);
-    let e = match understand_line(grammar, &vocab, world, input) {
+    let e = match understand_shown(grammar, &vocab, world, input) {
         Ok(syms) => return Reading::Understood(syms),
         Err(e) => cannot_do(&vocab, input, e),
     };
@@ -212,25 +212,26 @@ const ORDER_BEFORE: &[&str] = &[
     "bitte",
 ];
 
-/// [`understand_all`] with a vocabulary already built. A line after a timeline's stamp
-/// ([`stamped`]) that is not understood has the error of the line without the stamp (where
-/// there is one): the stamp is not what is wrong.
-fn understand_line(
+/// [`understand_line`] for a line whose error is shown or judged (the entry points, not a
+/// guess's readings): a line after a timeline's stamp ([`stamped`]) that is not understood has
+/// the error of the line without the stamp, where there is one: the stamp is not what is
+/// wrong.
+fn understand_shown(
     grammar: &Grammar,
     vocab: &parse::Vocabulary,
     world: &World,
     input: &str,
 ) -> Result<Vec<Symbol>, LanguageError> {
-    understand_unstamped(grammar, vocab, world, input).map_err(|e| {
-        match stamped(vocab, input).map(|(_, rest)| understand_unstamped(grammar, vocab, world, &rest)) {
+    understand_line(grammar, vocab, world, input).map_err(|e| {
+        match stamped(vocab, input).map(|(_, rest)| understand_line(grammar, vocab, world, &rest)) {
             Some(Err(rest)) => rest,
             _ => e,
         }
     })
 }
 
-/// [`understand_line`] of the line as it is.
-fn understand_unstamped(
+/// [`understand_all`] with a vocabulary already built.
+fn understand_line(
     grammar: &Grammar,
     vocab: &parse::Vocabulary,
     world: &World,
@@ -246,7 +247,7 @@ fn understand_unstamped(
             .map(|ts| ts.into_iter().map(|t| t.text).collect())
             .unwrap_or_default();
         let words: Vec<&str> = words.iter().map(String::as_str).collect();
-        !words.is_empty() && vocab.longest_phrase("urge", &words) == words.len()
+        vocab.is_phrase("urge", &words)
     };
     let before = parts.len();
     if parts.iter().any(|(p, _)| !urges(p)) {
@@ -436,7 +437,7 @@ const ORDER_WORDS: &[&str] = &[
 /// the stamp; understood so, the reading is an aside (the stamp is left out).
 pub fn guess(grammar: &Grammar, world: &World, input: &str) -> Option<Guess> {
     let vocab = parse::Vocabulary::new(grammar, world);
-    let e = cannot_do(&vocab, input, understand_line(grammar, &vocab, world, input).err()?);
+    let e = cannot_do(&vocab, input, understand_shown(grammar, &vocab, world, input).err()?);
     guess_refused(grammar, &vocab, world, input, &e)
 }
 

@@ -276,6 +276,11 @@ impl<'g> Vocabulary<'g> {
         best.map(|(_, w)| w.to_string())
     }
 
+    /// Whether `words` (at least one) are one phrase of the class, all of them.
+    pub(crate) fn is_phrase(&self, class: &str, words: &[&str]) -> bool {
+        !words.is_empty() && self.longest_phrase(class, words) == words.len()
+    }
+
     /// Whether `word` is a word of the class (a one-word phrase of it).
     pub(crate) fn in_class(&self, class: &str, word: &str) -> bool {
         self.phrases(class).any(|(p, _)| p.len() == 1 && p[0] == word)

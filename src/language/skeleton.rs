@@ -127,7 +127,7 @@ pub(super) fn skeleton(vocab: &Vocabulary, sentences: &[String]) -> Option<Vec<S
         // One after a mark ("go to kibo, scratch that, go to columbus") says the rest instead
         // of what came before it.
         // "Laptop. Go to the laptop. Go.": a sentence that only urges adds nothing.
-        if !words.is_empty() && vocab.longest_phrase("urge", &words) == words.len() {
+        if vocab.is_phrase("urge", &words) {
             continue;
         }
         let corrects = |i: usize| vocab.longest_phrase("correction", &words[i..]);
@@ -175,14 +175,7 @@ pub(super) fn skeleton(vocab: &Vocabulary, sentences: &[String]) -> Option<Vec<S
                         || ["det", "head", "please", "end"].iter().any(|c| vocab.in_class(c, w))
                 }) =>
             {
-                Some(format!(
-                    "go to {}",
-                    if p.role == Role::Object {
-                        format!("the {}", p.text)
-                    } else {
-                        p.text.clone()
-                    }
-                ))
+                Some(format!("go to {}", said(p)))
             }
             _ => None,
         };
@@ -340,6 +333,14 @@ fn parts(vocab: &Vocabulary, sentence: &str) -> Option<Vec<Part>> {
     Some(parts)
 }
 
+/// A name part as a plain form says it: an object with "the".
+fn said(p: &Part) -> String {
+    match p.role {
+        Role::Object => format!("the {}", p.text),
+        _ => p.text.clone(),
+    }
+}
+
 /// Whether a negation at token `i` follows one right before it ("don't not go to the
 /// cupola"): two negations are not framed.
 fn double_negation(parts: &[Part], i: usize) -> bool {
@@ -360,10 +361,7 @@ fn frame(parts: &[Part], question: bool, wh: bool) -> Option<String> {
     // Where a thing is, or the robot, only where the sentence asks it ("i heard you have to
     // be told where it is" asks nothing).
     let asked_where = (question || has(Role::Ask)) && has(Role::Where);
-    let region = |p: &Part| match p.role {
-        Role::Object => format!("the {}", p.text),
-        _ => p.text.clone(),
-    };
+    let region = said;
     // Names said one after another ("A and B", "A then B").
     let list = |ps: &[&Part], sep: &str| ps.iter().map(|p| region(p)).collect::<Vec<_>>().join(sep);
     let connect = has(Role::Connect) || has(Role::Shut);
