@@ -8,6 +8,8 @@
 //!   robot proposes): mean and slowest;
 //! - `answer_first` on the same lines (a reply that starts with its answer, read while the
 //!   robot waits for a yes or no).
+//!
+//! `LANG_TOP=N` also prints the `N` slowest lines of each.
 
 use specrepair::language::{Grammar, answer_first, guess, understand_all};
 use specrepair::world::World;
@@ -24,12 +26,15 @@ fn best_of(runs: usize, mut f: impl FnMut()) -> Duration {
         .unwrap_or_default()
 }
 
-fn summary(name: &str, mut times: Vec<(Duration, &str)>) {
+fn summary(name: &str, mut times: Vec<(Duration, &str)>, top: usize) {
     if times.is_empty() {
         println!("{name}: no lines");
         return;
     }
     times.sort();
+    for (t, line) in times.iter().rev().take(top) {
+        println!("  {name} {t:?} {line:?}");
+    }
     let mean = times.iter().map(|t| t.0).sum::<Duration>() / times.len() as u32;
     let p99 = times[(times.len() * 99 / 100).min(times.len() - 1)].0;
     let (max, slowest) = times[times.len() - 1];
@@ -44,6 +49,7 @@ fn main() {
         .ok()
         .and_then(|s| s.parse().ok())
         .unwrap_or(5);
+    let top: usize = std::env::var("LANG_TOP").ok().and_then(|s| s.parse().ok()).unwrap_or(0);
     let corpus = include_str!("../tests/data/utterances/operator.tsv");
     let grammar = Grammar::builtin();
     let world = World::iss();
@@ -77,7 +83,7 @@ fn main() {
             ));
         }
     }
-    summary("understand_all", understood);
-    summary("guess (refused lines)", guessed);
-    summary("answer_first (refused lines)", answered);
+    summary("understand_all", understood, top);
+    summary("guess (refused lines)", guessed, top);
+    summary("answer_first (refused lines)", answered, top);
 }

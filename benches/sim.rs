@@ -101,6 +101,25 @@ fn benches(c: &mut Criterion) {
         &["kibo", "harmony", "columbus"][..],
         &["columbus", "harmony", "kibo"],
         &["kibo", "harmony", "destiny", "unity", "tranquility", "cupola"],
+        // The sixteen-module tour of tests/sim_routes.rs.
+        &[
+            "cupola",
+            "tranquility",
+            "unity",
+            "destiny",
+            "harmony",
+            "kibo",
+            "harmony",
+            "columbus",
+            "harmony",
+            "destiny",
+            "unity",
+            "tranquility",
+            "cupola",
+            "tranquility",
+            "unity",
+            "destiny",
+        ],
     ] {
         let (sim_s, path_m, wall) = fly(route);
         println!(

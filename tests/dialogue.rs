@@ -181,7 +181,7 @@ fn iss_dialogues() {
             "kibo",
             &[
                 "",
-                "teleport me",
+                "levitate me",
                 "yes",
                 "go to the bridge",
                 ":nonsense",
@@ -620,7 +620,7 @@ fn final_reply_kinds() {
             "i do not know",
         ),
         ("iss", "kibo", &["# a comment: nothing to say"], Kind::End, ""),
-        ("iss", "kibo", &["teleport me"], Kind::Error, "unknown word"),
+        ("iss", "kibo", &["levitate me"], Kind::Error, "unknown word"),
     ];
     for (world_name, start, lines, kind, text) in cases {
         let (_, r) = talk(world_name, start, lines);

@@ -147,6 +147,45 @@ fn kibo_to_cupola() {
     assert_eq!(report.sensed_changes, route);
 }
 
+/// A tour of sixteen modules (every hatch of the station model, each both ways but one, three
+/// turn-backs): Cupola to the far end of the station and back. Each move enters the module it
+/// names, every hatch on the way is passed within the position tolerance of its centre, and
+/// the tour ends at rest at the goal.
+#[test]
+fn tour_of_sixteen_modules() {
+    let route = [
+        "cupola",
+        "tranquility",
+        "unity",
+        "destiny",
+        "harmony",
+        "kibo",
+        "harmony",
+        "columbus",
+        "harmony",
+        "destiny",
+        "unity",
+        "tranquility",
+        "cupola",
+        "tranquility",
+        "unity",
+        "destiny",
+    ];
+    let (plant, report) = fly(&route);
+    assert_eq!(plant.stats().failed_ticks, 0);
+    assert_eq!(report.sensed_changes, route);
+    let st = plant.station();
+    for pair in route.windows(2) {
+        let h = st.hatch_between(pair[0], pair[1]).unwrap();
+        let missed = plant
+            .trajectory()
+            .iter()
+            .map(|r| (r.state.position_iss - h.centre_iss).norm())
+            .fold(f64::INFINITY, f64::min);
+        assert!(missed < 0.2, "{pair:?} hatch missed by {missed} m");
+    }
+}
+
 /// Hatch to hatch: crossing Harmony from Kibo to Columbus the robot never turns toward
 /// Harmony's centroid; it passes each hatch centre within the position tolerance.
 #[test]

@@ -242,6 +242,9 @@ pub struct Grammar {
     /// The one-word phrases of [`Grammar::class_words`]: words a class has on their own, not
     /// only inside a longer phrase ("per" of "per favore").
     pub(crate) class_single: std::collections::HashSet<String>,
+    /// Per class, its phrases by their first word (indices into [`Grammar::class_words`], in
+    /// lexicon order): what a parse compares at a word.
+    pub(crate) class_first: HashMap<String, HashMap<String, Vec<usize>>>,
     pub(crate) region_words: Vec<(String, Vec<Vec<String>>)>,
     pub(crate) object_words: Vec<(String, Vec<Vec<String>>)>,
     pub(crate) templates: Templates,
@@ -514,6 +517,16 @@ impl Grammar {
                 _ => None,
             })
             .collect();
+        let class_first = class_words
+            .iter()
+            .map(|(class, phrases)| {
+                let mut by_first: HashMap<String, Vec<usize>> = HashMap::new();
+                for (i, p) in phrases.iter().enumerate() {
+                    by_first.entry(p[0].clone()).or_default().push(i);
+                }
+                (class.clone(), by_first)
+            })
+            .collect();
         let region_words = lex.region.iter().map(|(k, v)| (k.clone(), split(&v.words))).collect();
         let object_words = lex.object.iter().map(|(k, v)| (k.clone(), split(&v.words))).collect();
         let stop_phrases = stop_phrases(&lex);
@@ -526,6 +539,7 @@ impl Grammar {
             class_known,
             class_sorted,
             class_single,
+            class_first,
             region_words,
             object_words,
             templates,

@@ -585,13 +585,23 @@ impl Grounder<'_> {
                 if subjects.len() > 1 && others.len() > 1 {
                     return Err(self.ungroundable(np, "one region (or one subject)"));
                 }
+                // "every module connected to harmony" (no verb) names modules: a question
+                // (the SBARQ parse), not a fact about each.
+                if find_word(subject, &["every"]).is_some() && !has_class(pred, "cop") {
+                    return Err(self.ungroundable(subject, "a region"));
+                }
                 let mut out = Vec::new();
                 for s in &subjects {
                     for o in &others {
-                        out.push((
-                            Atom::Connected(region(subject, s.clone())?, region(np, o.clone())?),
-                            holds,
-                        ));
+                        let (a, b) = (region(subject, s.clone())?, region(np, o.clone())?);
+                        // "every module is connected to harmony": each other module.
+                        if a == b {
+                            if subjects.len() > 1 || others.len() > 1 {
+                                continue;
+                            }
+                            return Err(self.ungroundable(np, "another region"));
+                        }
+                        out.push((Atom::Connected(a, b), holds));
                     }
                 }
                 Ok(out)

@@ -263,6 +263,13 @@ fn understand_line(
         for (p, then) in &parts {
             match understand_all_with(grammar, vocab, world, p) {
                 // "help?? what cmds u take": the same twice in a row is said once.
+                // "Columbus and Harmony are connected. Confirmed.": a yes after a statement
+                // confirms it; it answers nothing.
+                Ok(syms)
+                    if syms == [Symbol::Answer(true)]
+                        && all
+                            .last()
+                            .is_some_and(|s| matches!(s, Symbol::Declare(_) | Symbol::DeclareAll(_))) => {}
                 Ok(syms) => {
                     for s in syms {
                         if all.last() != Some(&s) {
@@ -472,6 +479,30 @@ fn guess_refused(
     if matches!(error, LanguageError::NotInWorld { .. } | LanguageError::CannotDo { .. }) {
         return None;
     }
+    // "Harmony is free now, you can go in there again": where no reading of the line is
+    // found, "there" (or "it") is the one thing the line named before. Only proposed, said
+    // with the name in it.
+    guess_words(grammar, vocab, world, input).or_else(|| {
+        let line = referred_back(grammar, vocab, world, input)?;
+        let mut g = match understand_line(grammar, vocab, world, &line) {
+            Ok(symbols) => Guess {
+                symbols,
+                unused: Vec::new(),
+                reading: line.clone(),
+                aside: false,
+            },
+            Err(e) => {
+                guess_words(grammar, vocab, world, &line).filter(|_| !matches!(e, LanguageError::CannotDo { .. }))?
+            }
+        };
+        g.aside = false;
+        Some(g)
+    })
+}
+
+/// [`guess_refused`] past the stamp and what the robot cannot do: readings without some of
+/// the line's words, else its skeleton.
+fn guess_words(grammar: &Grammar, vocab: &parse::Vocabulary, world: &World, input: &str) -> Option<Guess> {
     let tokens = tokenize(input).ok()?;
     if tokens.len() < 2 {
         return None;
@@ -510,7 +541,12 @@ fn guess_refused(
             .collect()
     };
     let polar = of(&[KEPT_CLASSES, KEPT_WORDS]);
-    let verb = of(&[VERB_CLASSES]);
+    // A verb of several words ("conclude at") is a verb too.
+    let verb: Vec<bool> = of(&[VERB_CLASSES])
+        .into_iter()
+        .zip(phrase_mask(vocab, &words, VERB_CLASSES))
+        .map(|(a, b)| a || b)
+        .collect();
     let order = of(&[ORDER_WORDS]);
     let unknown_before_kept = |i: usize| !vocab.is_known(&tokens[i].text) && order.get(i + 1).copied().unwrap_or(false);
     // "the JEM ELM-PS": a capitalised word the lexicon lacks right after a name may be part of
@@ -602,6 +638,8 @@ fn guess_refused(
         }
         true
     };
+    // "for the next command only", "just this once": no reading is a standing order.
+    let once = phrase_mask(vocab, &words, &["oneshot"]).contains(&true);
     // A guess lifts an avoid only where the line says so ("again", "lifted", "restriction"):
     // "please you can go to the columbus module?" asks to go there.
     let lifts = phrase_mask(
@@ -610,12 +648,31 @@ fn guess_refused(
         &["again", "sklift", "unavoid", "restriction", "offlimits"],
     )
     .contains(&true);
-    let found = |reading: String, unused: Vec<String>, unasked: bool, left: &[usize]| {
+    let found = |mut reading: String, unused: Vec<String>, unasked: bool, left: &[usize]| {
         Some(&reading)
             .filter(|r| names_kept(r))
             .and_then(|r| understand_line(grammar, vocab, world, r).ok())
+            // "so kibo connects to harmony, right?": the reading of a question asks.
+            .map(|symbols| {
+                let facts = symbols
+                    .iter()
+                    .any(|s| matches!(s, Symbol::Declare(_) | Symbol::DeclareAll(_)));
+                if !(asked(vocab, input) && facts) {
+                    return symbols;
+                }
+                reading.push('?');
+                symbols.into_iter().flat_map(asked_instead).collect()
+            })
             .filter(|symbols| !unasked || symbols.iter().all(|s| matches!(s, Symbol::Query(_) | Symbol::Ask(_))))
             .filter(|symbols| lifts || !symbols.iter().any(|s| matches!(s, Symbol::Command(Command::Allow(_)))))
+            // No reading goes where it avoids ("visit cupola then node 2 avoiding harmony").
+            .filter(|symbols| !goes_where_it_avoids(symbols))
+            .filter(|symbols| {
+                !once
+                    || !symbols
+                        .iter()
+                        .any(|s| matches!(s, Symbol::Command(Command::AvoidAlways(_))))
+            })
             .map(|symbols| {
                 let aside = asides(left) && symbols.iter().all(|s| !matches!(s, Symbol::Answer(_) | Symbol::Unsure));
                 // An aside is said as the part it is ("best speed", not "best", "speed").
@@ -671,6 +728,11 @@ fn guess_refused(
         let may_leave = |c: &std::ops::Range<usize>| {
             let names = name_count(c.clone());
             let name = names > 0;
+            // "…, then Unity, and finish up in the Cupola": a part that goes on with "and" or
+            // "then" and names a place is more of the same order.
+            if name && lower.get(c.start).is_some_and(|w| vocab.in_class("cc", w)) {
+                return false;
+            }
             c.clone()
                 .all(|i| !(polar[i] || standing[i] || corrects[i] || unknown_before_kept(i) || before_name[i]))
                 && names < 2
@@ -750,8 +812,17 @@ fn guess_refused(
     // "node2 then lab then node1": goals without a verb, one after the other ("node1 -- lab"
     // is not a trip).
     let sequenced = tokens.iter().any(|t| vocab.in_class("cc", &t.text));
-    if named[0] && sequenced && known.iter().all(|&k| k) {
-        let line: Vec<&str> = read.iter().map(String::as_str).collect();
+    // After a label ("Triage order: Destiny first, then Unity").
+    let mut lead = 0;
+    while lead < tokens.len() && !named[lead] {
+        let lw: Vec<&str> = lower[lead..].iter().map(String::as_str).collect();
+        match ["label", "preface"].iter().map(|c| vocab.longest_phrase(c, &lw)).max() {
+            Some(n) if n > 0 => lead += n,
+            _ => break,
+        }
+    }
+    if named.get(lead).copied().unwrap_or(false) && sequenced && known.iter().all(|&k| k) {
+        let line: Vec<&str> = read[lead..].iter().map(String::as_str).collect();
         if let Some(g) = found(format!("go to {}", join_words(&line)), Vec::new(), false, &[]) {
             return Some(g);
         }
@@ -769,6 +840,9 @@ fn guess_refused(
             return None;
         }
         let syms = understand_line(grammar, vocab, world, &form).ok()?;
+        if goes_where_it_avoids(&syms) {
+            return None;
+        }
         if !syms.iter().all(|s| symbols.contains(s)) {
             symbols.extend(syms);
             readings.push(form);
@@ -780,6 +854,9 @@ fn guess_refused(
         1 => symbols,
         _ => understand_line(grammar, vocab, world, &readings.join(". ")).ok()?,
     };
+    if goes_where_it_avoids(&symbols) {
+        return None;
+    }
     Some(Guess {
         symbols,
         unused: Vec::new(),
@@ -851,6 +928,89 @@ fn by_person(words: &[&str], i: usize, back: usize) -> bool {
 /// Whether a word asks: a question word, or a word the lexicon lacks that is a typo of one.
 fn asks_word(vocab: &parse::Vocabulary, w: &str) -> bool {
     QUESTION_WORDS.contains(&w) || (!vocab.is_known(w) && question_typo(vocab, w))
+}
+
+/// Whether symbols avoid a region that they also go to, visit, patrol or stay in.
+fn goes_where_it_avoids(symbols: &[Symbol]) -> bool {
+    let avoided: Vec<&String> = symbols
+        .iter()
+        .filter_map(|s| match s {
+            Symbol::Command(Command::Avoid(r) | Command::AvoidAlways(r)) => Some(r),
+            _ => None,
+        })
+        .collect();
+    fn region(t: &Target) -> Option<&String> {
+        match t {
+            Target::Region(r) => Some(r),
+            Target::Object(_) => None,
+        }
+    }
+    symbols.iter().any(|s| match s {
+        Symbol::Command(Command::GoTo(t)) => region(t).is_some_and(|r| avoided.contains(&r)),
+        Symbol::Command(Command::Visit(ts) | Command::Patrol(ts)) => {
+            ts.iter().filter_map(region).any(|r| avoided.contains(&r))
+        }
+        Symbol::Command(Command::Stay(r)) => avoided.contains(&r),
+        _ => false,
+    })
+}
+
+/// The line with "there" or "it" (a word of class `referback`) replaced by the one region or
+/// object the line named before it ("Destiny is clear, you can go back in there" → "…, you
+/// can go back in Destiny"): only where the words before name exactly one thing (however
+/// often, by whatever name), the rest of its sentence names nothing, and the line has one
+/// such word.
+fn referred_back(grammar: &Grammar, vocab: &parse::Vocabulary, world: &World, input: &str) -> Option<String> {
+    let tokens = tokenize(input).ok()?;
+    let words: Vec<&str> = tokens.iter().map(|t| t.text.as_str()).collect();
+    let refers = phrase_mask(vocab, &words, &["referback"]);
+    let mut at = (0..words.len()).filter(|&i| refers[i] && (i == 0 || !refers[i - 1]));
+    let (i, None) = (at.next()?, at.next()) else {
+        return None;
+    };
+    let n = vocab.longest_phrase("referback", &words[i..]);
+    let mut named: Vec<(std::ops::Range<usize>, String)> = Vec::new();
+    let mut k = 0;
+    while k < words.len() {
+        let len = vocab.name_len(&words[k..]);
+        if len == 0 {
+            k += 1;
+            continue;
+        }
+        let phrase = input.get(tokens[k].span.start..tokens[k + len - 1].span.end)?;
+        let id = region_id(grammar, world, phrase)
+            .ok()
+            .or_else(|| {
+                world
+                    .objects()
+                    .iter()
+                    .find(|o| words[k..k + len].contains(&o.id.as_str()))
+                    .map(|o| o.id.clone())
+            })
+            .unwrap_or_else(|| words[k..k + len].join(" "));
+        named.push((k..k + len, id));
+        k += len;
+    }
+    // Where the sentence with the word ends (a later sentence may name more).
+    let end = (i + n..words.len())
+        .find(|&j| {
+            input
+                .get(tokens[j - 1].span.end..tokens[j].span.start)
+                .is_some_and(|between| between.contains(['.', '!', '?', ';']))
+        })
+        .unwrap_or(words.len());
+    let before: Vec<&(std::ops::Range<usize>, String)> = named.iter().filter(|(r, _)| r.end <= i).collect();
+    let (first, _) = before.first()?;
+    if named.iter().any(|(r, _)| r.start >= i + n && r.start < end) || before.iter().any(|(_, id)| *id != before[0].1) {
+        return None;
+    }
+    let name = input.get(tokens[first.start].span.start..tokens[first.end - 1].span.end)?;
+    Some(format!(
+        "{}{}{}",
+        &input[..tokens[i].span.start],
+        name,
+        &input[tokens[i + n - 1].span.end..]
+    ))
 }
 
 /// Most parts between commas a guess looks at (it tries each way of leaving some out).
@@ -1094,9 +1254,41 @@ fn understand_all_with(
     input: &str,
 ) -> Result<Vec<Symbol>, LanguageError> {
     let trees = parse::parse_with(grammar, vocab, input)?;
-    first_grounded(&trees, |t| ground::ground_all(world, vocab, input, t)).unwrap_or(Err(LanguageError::Empty {
-        expected: Expected::default(),
-    }))
+    let symbols = first_grounded(&trees, |t| ground::ground_all(world, vocab, input, t)).unwrap_or(Err(
+        LanguageError::Empty {
+            expected: Expected::default(),
+        },
+    ))?;
+    Ok(match asked(vocab, input) {
+        true => symbols.into_iter().flat_map(asked_instead).collect(),
+        false => symbols,
+    })
+}
+
+/// Whether a sentence ends with a question mark ("kibo connected to harmony?", "UNITY HARMONY
+/// CONNECTED??"): said as a fact, it asks whether the fact holds. A question mark after a
+/// part that names nothing asks for a read-back, not about the fact ("the laptop is in
+/// destiny, copy?", "…, right?").
+fn asked(vocab: &parse::Vocabulary, sentence: &str) -> bool {
+    let s = sentence.trim_end_matches(|c: char| c.is_whitespace() || matches!(c, '"' | '\'' | ')' | '\u{201d}'));
+    if !s.ends_with('?') {
+        return false;
+    }
+    let last = s.rsplit([',', ';', ':', '\u{2013}', '\u{2014}']).next().unwrap_or(s);
+    let words: Vec<String> = tokenize(last)
+        .map(|ts| ts.into_iter().map(|t| t.text).collect())
+        .unwrap_or_default();
+    let words: Vec<&str> = words.iter().map(String::as_str).collect();
+    (0..words.len()).any(|i| vocab.name_len(&words[i..]) > 0)
+}
+
+/// A fact said with a question mark is a yes/no question about it (one per fact).
+fn asked_instead(symbol: Symbol) -> Vec<Symbol> {
+    match symbol {
+        Symbol::Declare(f) => vec![Symbol::Ask(f.atom)],
+        Symbol::DeclareAll(fs) => fs.into_iter().map(|f| Symbol::Ask(f.atom)).collect(),
+        s => vec![s],
+    }
 }
 
 /// The sentences of a line (see [`understand_all`]).

@@ -128,6 +128,7 @@ pub(crate) struct Vocabulary<'g> {
     class_known: &'g HashSet<String>,
     class_sorted: &'g [String],
     class_single: &'g HashSet<String>,
+    class_first: &'g HashMap<String, HashMap<String, Vec<usize>>>,
     /// (phrase words, id) of the world's regions, then of its objects.
     regions: Vec<Entry>,
     objects: Vec<Entry>,
@@ -221,6 +222,7 @@ impl<'g> Vocabulary<'g> {
             class_known: &grammar.class_known,
             class_sorted: &grammar.class_sorted,
             class_single: &grammar.class_single,
+            class_first: &grammar.class_first,
             regions,
             objects,
             names_known,
@@ -241,6 +243,31 @@ impl<'g> Vocabulary<'g> {
             .iter()
             .map(|(p, s)| (p.as_slice(), s.as_deref()))
             .chain(words.iter().map(|p| (p.as_slice(), None)))
+    }
+
+    /// The phrases of a class that start with `first` (words, and the id a region or object
+    /// phrase refers to), in lexicon order: [`Self::phrases`] through the first-word index.
+    fn phrases_from<'s>(
+        &'s self,
+        class: &str,
+        first: &'s str,
+    ) -> Box<dyn Iterator<Item = (&'s [String], Option<&'s str>)> + 's> {
+        match class {
+            "region" | "object" => Box::new(
+                self.phrases(class)
+                    .filter(move |(p, _)| p.first().is_some_and(|w| w == first)),
+            ),
+            _ => {
+                let phrases = self.classes.get(class).map(Vec::as_slice).unwrap_or_default();
+                let at = self
+                    .class_first
+                    .get(class)
+                    .and_then(|m| m.get(first))
+                    .map(Vec::as_slice)
+                    .unwrap_or_default();
+                Box::new(at.iter().map(move |&i| (phrases[i].as_slice(), None)))
+            }
+        }
     }
 
     /// The world's regions and objects, as a list for an error: "kibo, harmony, …, the
@@ -283,7 +310,7 @@ impl<'g> Vocabulary<'g> {
 
     /// Whether `word` is a word of the class (a one-word phrase of it).
     pub(crate) fn in_class(&self, class: &str, word: &str) -> bool {
-        self.phrases(class).any(|(p, _)| p.len() == 1 && p[0] == word)
+        self.phrases_from(class, word).any(|(p, _)| p.len() == 1)
     }
 
     /// Whether `phrase` (lowercased words) is a phrase of one of `classes` ("ok" is a yes, a
@@ -296,8 +323,9 @@ impl<'g> Vocabulary<'g> {
 
     /// The length of the longest phrase of `class` that `words` start with (0: none).
     pub(crate) fn longest_phrase(&self, class: &str, words: &[&str]) -> usize {
-        self.phrases(class)
-            .filter(|(p, _)| !p.is_empty() && words.len() >= p.len() && p.iter().zip(words).all(|(a, b)| a == b))
+        let Some(first) = words.first() else { return 0 };
+        self.phrases_from(class, first)
+            .filter(|(p, _)| words.len() >= p.len() && p.iter().zip(words).all(|(a, b)| a == b))
             .map(|(p, _)| p.len())
             .max()
             .unwrap_or(0)
@@ -408,27 +436,38 @@ struct Parser<'a> {
     memo: HashMap<(usize, usize), (Parses, Failure)>,
     failure: Failure,
     /// The word classes that did not match, by position (for suggestions).
-    tried: HashMap<usize, Vec<String>>,
+    tried: HashMap<usize, Vec<&'a str>>,
 }
 
-impl Parser<'_> {
-    fn describe_class(&self, class: &str) -> String {
-        self.grammar
-            .lexicon
-            .class
-            .get(class)
-            .and_then(|c| c.describe.clone())
-            .unwrap_or_else(|| format!("@{class}"))
-    }
-
-    fn match_class(&mut self, class: &str, pos: usize) -> Vec<(ParseTree, usize)> {
-        let tag = self
+impl<'a> Parser<'a> {
+    fn describe_class(&self, class: &str) -> std::borrow::Cow<'a, str> {
+        match self
             .grammar
             .lexicon
             .class
             .get(class)
-            .map(|c| c.tag.clone())
-            .unwrap_or_default();
+            .and_then(|c| c.describe.as_deref())
+        {
+            Some(d) => std::borrow::Cow::Borrowed(d),
+            None => std::borrow::Cow::Owned(format!("@{class}")),
+        }
+    }
+
+    /// Records that `class` did not match at `pos`.
+    fn failed_class(&mut self, class: &'a str, pos: usize) {
+        // Only the furthest failure is said.
+        if self.failure.expected.is_empty() || pos >= self.failure.pos {
+            let what = self.describe_class(class);
+            self.failure.record(pos, &what);
+        }
+        let tried = self.tried.entry(pos).or_default();
+        if !tried.contains(&class) {
+            tried.push(class);
+        }
+    }
+
+    fn match_class(&mut self, class: &'a str, pos: usize) -> Vec<(ParseTree, usize)> {
+        let tag = self.grammar.lexicon.class.get(class).map_or("", |c| c.tag.as_str());
         let mut out: Vec<(ParseTree, usize)> = Vec::new();
         let leaf = |end: usize, sense: Option<String>, tokens: &[Token]| {
             let ws = &tokens[pos..end];
@@ -438,7 +477,7 @@ impl Parser<'_> {
                 column: ws[0].span.column,
             };
             ParseTree::Word(Word {
-                tag: tag.clone(),
+                tag: tag.to_string(),
                 class: class.to_string(),
                 text: ws.iter().map(|t| t.text.as_str()).collect::<Vec<_>>().join(" "),
                 sense,
@@ -452,9 +491,10 @@ impl Parser<'_> {
                 out.push((leaf(pos + 1, None, self.tokens), pos + 1));
             }
         } else {
+            let first = self.tokens.get(pos).map_or("", |t| t.text.as_str());
             let mut matches: Vec<(usize, Option<String>)> = self
                 .vocab
-                .phrases(class)
+                .phrases_from(class, first)
                 .filter(|(p, _)| {
                     pos + p.len() <= self.tokens.len() && p.iter().zip(&self.tokens[pos..]).all(|(w, t)| *w == t.text)
                 })
@@ -468,12 +508,7 @@ impl Parser<'_> {
             }
         }
         if out.is_empty() {
-            let what = self.describe_class(class);
-            self.failure.record(pos, &what);
-            let tried = self.tried.entry(pos).or_default();
-            if !tried.iter().any(|c| c == class) {
-                tried.push(class.to_string());
-            }
+            self.failed_class(class, pos);
         }
         out
     }
@@ -485,18 +520,18 @@ impl Parser<'_> {
             return parses;
         }
         let outer = std::mem::take(&mut self.failure);
-        let r = &self.grammar.rules[rule];
-        let label = r.label.clone();
-        let describe = r.describe.clone();
-        let alternatives = r.alternatives.clone();
+        let grammar: &'a Grammar = self.grammar;
+        let r = &grammar.rules[rule];
+        let label = &r.label;
+        let describe = r.describe.as_deref();
         let mut out = Vec::new();
-        for alt in &alternatives {
+        for alt in &r.alternatives {
             for (children, end) in self.parse_seq(alt, 0, pos) {
                 if out.len() < MAX_PARSES && !children.is_empty() {
                     // A phrase whose only constituent is a phrase of the same label is that
                     // phrase: no (NP (NP ...)) chains.
                     let tree = match <[ParseTree; 1]>::try_from(children) {
-                        Ok([only]) if only.label() == label && only.word().is_none() => only,
+                        Ok([only]) if only.label() == label.as_str() && only.word().is_none() => only,
                         Ok([only]) => ParseTree::Phrase {
                             label: label.clone(),
                             children: vec![only],
@@ -516,7 +551,7 @@ impl Parser<'_> {
         {
             inner = Failure::default();
             if out.is_empty() {
-                inner.record(pos, &d);
+                inner.record(pos, d);
             }
         }
         self.failure.merge(&inner);
@@ -525,7 +560,7 @@ impl Parser<'_> {
         parses
     }
 
-    fn parse_one(&mut self, kind: &ItemKind, pos: usize) -> Vec<(ParseTree, usize)> {
+    fn parse_one(&mut self, kind: &'a ItemKind, pos: usize) -> Vec<(ParseTree, usize)> {
         match kind {
             ItemKind::Rule(r) => (*self.parse_rule(*r, pos)).clone(),
             ItemKind::Class(c) => self.match_class(c, pos),
@@ -533,7 +568,7 @@ impl Parser<'_> {
     }
 
     /// Parses of `items[i..]` from `pos`: constituents and end position.
-    fn parse_seq(&mut self, items: &[super::grammar::Item], i: usize, pos: usize) -> Vec<(Vec<ParseTree>, usize)> {
+    fn parse_seq(&mut self, items: &'a [super::grammar::Item], i: usize, pos: usize) -> Vec<(Vec<ParseTree>, usize)> {
         let Some(item) = items.get(i) else {
             return vec![(Vec::new(), pos)];
         };
@@ -638,8 +673,8 @@ pub(crate) fn parse_rule_with(
             let word = input.get(t.span.start..t.span.end).unwrap_or(&t.text).to_string();
             let closed: Vec<String> = tried
                 .iter()
-                .filter(|c| !matches!(c.as_str(), "region" | "object" | "unknown"))
-                .cloned()
+                .filter(|c| !matches!(**c, "region" | "object" | "unknown"))
+                .map(|c| c.to_string())
                 .collect();
             let near_word = match vocab.is_known(&t.text) {
                 true => None,
@@ -649,7 +684,7 @@ pub(crate) fn parse_rule_with(
             // no word the grammar allows there is close: words the lexicon does not know (and
             // head nouns, numbers among them: "node 22") are a name this world lacks.
             let may_end = expected.0.iter().any(|e| e == END);
-            if near_word.is_none() && pos > 0 && !may_end && tried.iter().any(|c| c == "region") {
+            if near_word.is_none() && pos > 0 && !may_end && tried.contains(&"region") {
                 let name_words: Vec<&Token> = tokens[pos..]
                     .iter()
                     .take_while(|t| !vocab.is_known(&t.text) || vocab.in_class("head", &t.text))

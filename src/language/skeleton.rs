@@ -29,6 +29,8 @@ enum Role {
     Permit,
     Again,
     Standing,
+    /// "for the next command only", "just this once": not a standing order.
+    OneShot,
     Neg,
     Via,
     Connect,
@@ -54,6 +56,7 @@ enum Role {
 
 /// Classes of each role, longest phrase first where they overlap.
 const ROLES: &[(&str, Role)] = &[
+    ("oneshot", Role::OneShot),
     ("unable", Role::Unable),
     ("carry", Role::Carry),
     ("nohatch", Role::Connect),
@@ -354,6 +357,14 @@ fn double_negation(parts: &[Part], i: usize) -> bool {
 /// The plain form of one sentence's parts.
 fn frame(parts: &[Part], question: bool, wh: bool) -> Option<String> {
     let has = |r: Role| parts.iter().any(|p| p.role == r);
+    // "you don't need to avoid harmony anymore": a negated avoid lifts it, or means something
+    // the skeleton cannot say; it is never an avoid.
+    if parts
+        .windows(2)
+        .any(|w| w[0].role == Role::Neg && w[1].role == Role::Avoid)
+    {
+        return None;
+    }
     let names: Vec<&Part> = parts.iter().filter(|p| p.role == Role::Region).collect();
     let object = parts.iter().find(|p| p.role == Role::Object);
     let negative = has(Role::Neg) || has(Role::Shut) || parts.iter().any(|p| p.text.to_lowercase().contains("no "));
@@ -494,7 +505,8 @@ fn frame(parts: &[Part], question: bool, wh: bool) -> Option<String> {
     if goal_object.is_some() && !(goals.is_empty() && vias.is_empty() && avoided.is_empty()) {
         return None;
     }
-    let standing = has(Role::Standing);
+    // "for the duration of the next command only": one-shot, whatever else it says.
+    let standing = has(Role::Standing) && !has(Role::OneShot);
     let avoid = |a: &[&Part]| format!("{}avoid {}", if standing { "always " } else { "" }, list(a, " and "));
     let home = has(Role::Home) && goals.is_empty() && goal_object.is_none();
     // "visit a, b, and back home": home is a goal the form cannot say after others.
