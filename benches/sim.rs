@@ -13,6 +13,9 @@ use specrepair::sim::Propulsion;
 use specrepair::sim::RobotModel;
 use specrepair::sim::{PlenumAllocator, QpAllocator, QpConfig, nasa_fam, pseudo_inverse};
 
+#[path = "../tests/routes/mod.rs"]
+mod routes;
+
 fn wrenches() -> Vec<Vector6<f64>> {
     // Deterministic spread of feasible and saturated requests.
     (0..64)
@@ -101,25 +104,7 @@ fn benches(c: &mut Criterion) {
         &["kibo", "harmony", "columbus"][..],
         &["columbus", "harmony", "kibo"],
         &["kibo", "harmony", "destiny", "unity", "tranquility", "cupola"],
-        // The sixteen-module tour of tests/sim_routes.rs.
-        &[
-            "cupola",
-            "tranquility",
-            "unity",
-            "destiny",
-            "harmony",
-            "kibo",
-            "harmony",
-            "columbus",
-            "harmony",
-            "destiny",
-            "unity",
-            "tranquility",
-            "cupola",
-            "tranquility",
-            "unity",
-            "destiny",
-        ],
+        &routes::SIXTEEN_MODULE_TOUR,
     ] {
         let (sim_s, path_m, wall) = fly(route);
         println!(

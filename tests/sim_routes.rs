@@ -4,6 +4,8 @@
 use specrepair::executor::{ExecError, Plant};
 use specrepair::executor::{PhysicalConfig, PhysicalPlant};
 
+mod routes;
+
 /// What a route run reports, for snapshots.
 #[derive(Debug, serde::Serialize)]
 struct RouteReport {
@@ -87,6 +89,15 @@ fn fly_plant(
     )
 }
 
+/// How close the flight came to `p` \[m\].
+fn closest_approach(plant: &PhysicalPlant<specrepair::sim::BuiltinSim>, p: nalgebra::Vector3<f64>) -> f64 {
+    plant
+        .trajectory()
+        .iter()
+        .map(|r| (r.state.position_iss - p).norm())
+        .fold(f64::INFINITY, f64::min)
+}
+
 /// Largest radius (to 1 cm) for which the keep-in check still passes at `p`.
 fn keepin_margin(st: &specrepair::sim::Station, p: &nalgebra::Vector3<f64>) -> f64 {
     let mut r = 0.25;
@@ -147,41 +158,19 @@ fn kibo_to_cupola() {
     assert_eq!(report.sensed_changes, route);
 }
 
-/// A tour of sixteen modules (every hatch of the station model, each both ways but one, three
+/// A tour of sixteen modules (every hatch of the station model, each both ways, three
 /// turn-backs): Cupola to the far end of the station and back. Each move enters the module it
 /// names, every hatch on the way is passed within the position tolerance of its centre, and
 /// the tour ends at rest at the goal.
 #[test]
 fn tour_of_sixteen_modules() {
-    let route = [
-        "cupola",
-        "tranquility",
-        "unity",
-        "destiny",
-        "harmony",
-        "kibo",
-        "harmony",
-        "columbus",
-        "harmony",
-        "destiny",
-        "unity",
-        "tranquility",
-        "cupola",
-        "tranquility",
-        "unity",
-        "destiny",
-    ];
+    let route = routes::SIXTEEN_MODULE_TOUR;
     let (plant, report) = fly(&route);
     assert_eq!(plant.stats().failed_ticks, 0);
     assert_eq!(report.sensed_changes, route);
     let st = plant.station();
     for pair in route.windows(2) {
-        let h = st.hatch_between(pair[0], pair[1]).unwrap();
-        let missed = plant
-            .trajectory()
-            .iter()
-            .map(|r| (r.state.position_iss - h.centre_iss).norm())
-            .fold(f64::INFINITY, f64::min);
+        let missed = closest_approach(&plant, st.hatch_between(pair[0], pair[1]).unwrap().centre_iss);
         assert!(missed < 0.2, "{pair:?} hatch missed by {missed} m");
     }
 }
@@ -193,13 +182,7 @@ fn intermediate_moves_fly_through_the_hatches() {
     let (plant, _) = fly(&["kibo", "harmony", "columbus"]);
     let st = plant.station();
     let harmony = st.centroid("harmony").unwrap();
-    let nearest = |p: nalgebra::Vector3<f64>| {
-        plant
-            .trajectory()
-            .iter()
-            .map(|r| (r.state.position_iss - p).norm())
-            .fold(f64::INFINITY, f64::min)
-    };
+    let nearest = |p| closest_approach(&plant, p);
     for (a, b) in [("kibo", "harmony"), ("harmony", "columbus")] {
         let h = st.hatch_between(a, b).unwrap();
         assert!(

@@ -575,10 +575,7 @@ impl Grammar {
 fn stops(phrases: &StopPhrases, line: &str) -> bool {
     // A timeline's stamp before it ("Step 4, T+00:45: STOP patrol."): its numbers and times
     // fill.
-    let stamp = |w: &String| {
-        let digits = w.strip_suffix('z').unwrap_or(w);
-        (!digits.is_empty() && digits.chars().all(|c| c.is_ascii_digit())) || ["t", "gmt", "utc"].contains(&w.as_str())
-    };
+    let stamp = |w: &String| super::tokens::is_time_number(w) || ["t", "gmt", "utc"].contains(&w.as_str());
     let words: Vec<String> = stop_words(line).into_iter().filter(|w| !stamp(w)).collect();
     // reach[i]: whether the first i words are phrases; said[i]: and one of them a stop.
     let n = words.len();

@@ -92,10 +92,7 @@ fn stamped(vocab: &parse::Vocabulary, input: &str) -> Option<(String, String)> {
             .get(tokens[i].span.end..tokens[i + 1].span.start)
             .unwrap_or_default()
     };
-    let digits = |w: &str| {
-        let w = w.strip_suffix('z').unwrap_or(w);
-        !w.is_empty() && w.chars().all(|c| c.is_ascii_digit())
-    };
+    let digits = tokens::is_time_number;
     let (mut i, mut timed) = (0, false);
     while i + 1 < tokens.len() {
         let w = words[i];
@@ -243,18 +240,15 @@ fn understand_line(
     // "Go to Columbus. Now.", "Destiny is open. Log it.": a sentence that only urges or asks
     // for a read-back (class `urge`) adds nothing to the others.
     let urges = |p: &str| {
-        let words: Vec<String> = tokenize(p)
-            .map(|ts| ts.into_iter().map(|t| t.text).collect())
-            .unwrap_or_default();
+        let words = words_of(p);
         let words: Vec<&str> = words.iter().map(String::as_str).collect();
         vocab.is_phrase("urge", &words)
     };
-    let before = parts.len();
-    if parts.iter().any(|(p, _)| !urges(p)) {
+    if parts.len() > 1 && parts.iter().any(|(p, _)| !urges(p)) {
         parts.retain(|(p, _)| !urges(p));
-    }
-    if parts.len() == 1 && before > 1 {
-        return understand_all_with(grammar, vocab, world, &parts[0].0);
+        if let [(only, _)] = parts.as_slice() {
+            return understand_all_with(grammar, vocab, world, only);
+        }
     }
     if parts.len() > 1 {
         let mut all: Vec<Symbol> = Vec::new();
@@ -459,18 +453,7 @@ fn guess_refused(
     // "T+00:05 Step 1: ASTROBEE TRANSLATE TO HARMONY": the line after a timeline's stamp,
     // acted on where it is understood (the stamp says when it was written for).
     if let Some((stamp, rest)) = stamped(vocab, input) {
-        let mut g = match understand_line(grammar, vocab, world, &rest) {
-            Ok(symbols) => Guess {
-                symbols,
-                unused: Vec::new(),
-                reading: rest.trim().to_string(),
-                aside: true,
-            },
-            Err(e) => match cannot_do(vocab, &rest, e) {
-                LanguageError::CannotDo { .. } => return None,
-                e => guess_refused(grammar, vocab, world, &rest, &e)?,
-            },
-        };
+        let mut g = read_or_guess(grammar, vocab, world, &rest, true)?;
         g.unused.insert(0, stamp);
         return Some(g);
     }
@@ -483,21 +466,35 @@ fn guess_refused(
     // found, "there" (or "it") is the one thing the line named before. Only proposed, said
     // with the name in it.
     guess_words(grammar, vocab, world, input).or_else(|| {
-        let line = referred_back(grammar, vocab, world, input)?;
-        let mut g = match understand_line(grammar, vocab, world, &line) {
-            Ok(symbols) => Guess {
-                symbols,
-                unused: Vec::new(),
-                reading: line.clone(),
-                aside: false,
-            },
-            Err(e) => {
-                guess_words(grammar, vocab, world, &line).filter(|_| !matches!(e, LanguageError::CannotDo { .. }))?
-            }
-        };
+        let line = referred_back(vocab, input)?;
+        let mut g = read_or_guess(grammar, vocab, world, &line, false)?;
         g.aside = false;
         Some(g)
     })
+}
+
+/// A line made from the one typed (the rest after a stamp, a back-reference said by name) as a
+/// guess: understood whole (an aside where `aside`), else what it cannot do is said (none),
+/// else its own guess.
+fn read_or_guess(
+    grammar: &Grammar,
+    vocab: &parse::Vocabulary,
+    world: &World,
+    line: &str,
+    aside: bool,
+) -> Option<Guess> {
+    match understand_line(grammar, vocab, world, line) {
+        Ok(symbols) => Some(Guess {
+            symbols,
+            unused: Vec::new(),
+            reading: line.trim().to_string(),
+            aside,
+        }),
+        Err(e) => match cannot_do(vocab, line, e) {
+            LanguageError::CannotDo { .. } => None,
+            e => guess_refused(grammar, vocab, world, line, &e),
+        },
+    }
 }
 
 /// [`guess_refused`] past the stamp and what the robot cannot do: readings without some of
@@ -648,20 +645,21 @@ fn guess_words(grammar: &Grammar, vocab: &parse::Vocabulary, world: &World, inpu
         &["again", "sklift", "unavoid", "restriction", "offlimits"],
     )
     .contains(&true);
+    // "so kibo connects to harmony, right?": the reading of a question asks.
+    let question = asked(vocab, input);
     let found = |mut reading: String, unused: Vec<String>, unasked: bool, left: &[usize]| {
         Some(&reading)
             .filter(|r| names_kept(r))
             .and_then(|r| understand_line(grammar, vocab, world, r).ok())
-            // "so kibo connects to harmony, right?": the reading of a question asks.
             .map(|symbols| {
                 let facts = symbols
                     .iter()
                     .any(|s| matches!(s, Symbol::Declare(_) | Symbol::DeclareAll(_)));
-                if !(asked(vocab, input) && facts) {
+                if !(question && facts) {
                     return symbols;
                 }
                 reading.push('?');
-                symbols.into_iter().flat_map(asked_instead).collect()
+                as_questions(symbols)
             })
             .filter(|symbols| !unasked || symbols.iter().all(|s| matches!(s, Symbol::Query(_) | Symbol::Ask(_))))
             .filter(|symbols| lifts || !symbols.iter().any(|s| matches!(s, Symbol::Command(Command::Allow(_)))))
@@ -840,9 +838,6 @@ fn guess_words(grammar: &Grammar, vocab: &parse::Vocabulary, world: &World, inpu
             return None;
         }
         let syms = understand_line(grammar, vocab, world, &form).ok()?;
-        if goes_where_it_avoids(&syms) {
-            return None;
-        }
         if !syms.iter().all(|s| symbols.contains(s)) {
             symbols.extend(syms);
             readings.push(form);
@@ -960,7 +955,7 @@ fn goes_where_it_avoids(symbols: &[Symbol]) -> bool {
 /// can go back in Destiny"): only where the words before name exactly one thing (however
 /// often, by whatever name), the rest of its sentence names nothing, and the line has one
 /// such word.
-fn referred_back(grammar: &Grammar, vocab: &parse::Vocabulary, world: &World, input: &str) -> Option<String> {
+fn referred_back(vocab: &parse::Vocabulary, input: &str) -> Option<String> {
     let tokens = tokenize(input).ok()?;
     let words: Vec<&str> = tokens.iter().map(|t| t.text.as_str()).collect();
     let refers = phrase_mask(vocab, &words, &["referback"]);
@@ -969,27 +964,16 @@ fn referred_back(grammar: &Grammar, vocab: &parse::Vocabulary, world: &World, in
         return None;
     };
     let n = vocab.longest_phrase("referback", &words[i..]);
-    let mut named: Vec<(std::ops::Range<usize>, String)> = Vec::new();
+    let mut named: Vec<(std::ops::Range<usize>, &str)> = Vec::new();
     let mut k = 0;
     while k < words.len() {
-        let len = vocab.name_len(&words[k..]);
-        if len == 0 {
-            k += 1;
-            continue;
+        match vocab.name_at(&words[k..]) {
+            Some((len, id)) => {
+                named.push((k..k + len, id));
+                k += len;
+            }
+            None => k += 1,
         }
-        let phrase = input.get(tokens[k].span.start..tokens[k + len - 1].span.end)?;
-        let id = region_id(grammar, world, phrase)
-            .ok()
-            .or_else(|| {
-                world
-                    .objects()
-                    .iter()
-                    .find(|o| words[k..k + len].contains(&o.id.as_str()))
-                    .map(|o| o.id.clone())
-            })
-            .unwrap_or_else(|| words[k..k + len].join(" "));
-        named.push((k..k + len, id));
-        k += len;
     }
     // Where the sentence with the word ends (a later sentence may name more).
     let end = (i + n..words.len())
@@ -999,7 +983,7 @@ fn referred_back(grammar: &Grammar, vocab: &parse::Vocabulary, world: &World, in
                 .is_some_and(|between| between.contains(['.', '!', '?', ';']))
         })
         .unwrap_or(words.len());
-    let before: Vec<&(std::ops::Range<usize>, String)> = named.iter().filter(|(r, _)| r.end <= i).collect();
+    let before: Vec<&(std::ops::Range<usize>, &str)> = named.iter().filter(|(r, _)| r.end <= i).collect();
     let (first, _) = before.first()?;
     if named.iter().any(|(r, _)| r.start >= i + n && r.start < end) || before.iter().any(|(_, id)| *id != before[0].1) {
         return None;
@@ -1260,7 +1244,7 @@ fn understand_all_with(
         },
     ))?;
     Ok(match asked(vocab, input) {
-        true => symbols.into_iter().flat_map(asked_instead).collect(),
+        true => as_questions(symbols),
         false => symbols,
     })
 }
@@ -1275,20 +1259,28 @@ fn asked(vocab: &parse::Vocabulary, sentence: &str) -> bool {
         return false;
     }
     let last = s.rsplit([',', ';', ':', '\u{2013}', '\u{2014}']).next().unwrap_or(s);
-    let words: Vec<String> = tokenize(last)
-        .map(|ts| ts.into_iter().map(|t| t.text).collect())
-        .unwrap_or_default();
+    let words = words_of(last);
     let words: Vec<&str> = words.iter().map(String::as_str).collect();
     (0..words.len()).any(|i| vocab.name_len(&words[i..]) > 0)
 }
 
-/// A fact said with a question mark is a yes/no question about it (one per fact).
-fn asked_instead(symbol: Symbol) -> Vec<Symbol> {
-    match symbol {
-        Symbol::Declare(f) => vec![Symbol::Ask(f.atom)],
-        Symbol::DeclareAll(fs) => fs.into_iter().map(|f| Symbol::Ask(f.atom)).collect(),
-        s => vec![s],
-    }
+/// Facts said with a question mark are yes/no questions about them (one per fact).
+fn as_questions(symbols: Vec<Symbol>) -> Vec<Symbol> {
+    symbols
+        .into_iter()
+        .flat_map(|symbol| match symbol {
+            Symbol::Declare(f) => vec![Symbol::Ask(f.atom)],
+            Symbol::DeclareAll(fs) => fs.into_iter().map(|f| Symbol::Ask(f.atom)).collect(),
+            s => vec![s],
+        })
+        .collect()
+}
+
+/// The lowercased words of `text` ([`tokenize`]'s), none where it does not tokenize.
+fn words_of(text: &str) -> Vec<String> {
+    tokenize(text)
+        .map(|ts| ts.into_iter().map(|t| t.text).collect())
+        .unwrap_or_default()
 }
 
 /// The sentences of a line (see [`understand_all`]).

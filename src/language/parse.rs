@@ -340,8 +340,20 @@ impl<'g> Vocabulary<'g> {
     /// The length of the longest name of a region or object of the world that `words` start
     /// with (0: none).
     pub(crate) fn name_len(&self, words: &[&str]) -> usize {
-        self.longest_phrase("region", words)
-            .max(self.longest_phrase("object", words))
+        self.name_at(words).map_or(0, |(n, _)| n)
+    }
+
+    /// The longest name of a region or object of the world that `words` start with: its
+    /// length and the id it refers to (a region's where both name one).
+    pub(crate) fn name_at<'s>(&'s self, words: &[&str]) -> Option<(usize, &'s str)> {
+        self.phrases("region")
+            .chain(self.phrases("object"))
+            .filter(|(p, _)| !p.is_empty() && words.len() >= p.len() && p.iter().zip(words).all(|(a, b)| a == b))
+            .filter_map(|(p, id)| Some((p.len(), id?)))
+            .fold(None, |best: Option<(usize, &'s str)>, (n, id)| match best {
+                Some((m, _)) if m >= n => best,
+                _ => Some((n, id)),
+            })
     }
 
     pub(crate) fn is_known(&self, word: &str) -> bool {

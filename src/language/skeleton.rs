@@ -127,12 +127,12 @@ pub(super) fn skeleton(vocab: &Vocabulary, sentences: &[String]) -> Option<Vec<S
         // sentence ("via unity, or rather via harmony, not unity") is not framed.
         let tokens = tokenize(s).ok()?;
         let words: Vec<&str> = tokens.iter().map(|t| t.text.as_str()).collect();
-        // One after a mark ("go to kibo, scratch that, go to columbus") says the rest instead
-        // of what came before it.
         // "Laptop. Go to the laptop. Go.": a sentence that only urges adds nothing.
         if vocab.is_phrase("urge", &words) {
             continue;
         }
+        // One after a mark ("go to kibo, scratch that, go to columbus") says the rest instead
+        // of what came before it.
         let corrects = |i: usize| vocab.longest_phrase("correction", &words[i..]);
         let marked = |i: usize| {
             i == 0
@@ -271,7 +271,7 @@ fn parts(vocab: &Vocabulary, sentence: &str) -> Option<Vec<Part>> {
             }
             r => r,
         };
-        let negation = ["no", "not", "n't", "dont", "never"].contains(&words[i]);
+        let negation = words[i] == "no" || NEGATING.contains(&words[i]);
         // "passing through Tranquillity": a word the lexicon lacks where a way is named may be
         // a name it lacks.
         let after_via = parts.last().is_some_and(|p| p.role == Role::Via && p.at + 3 >= i);
@@ -336,6 +336,9 @@ fn parts(vocab: &Vocabulary, sentence: &str) -> Option<Vec<Part>> {
     Some(parts)
 }
 
+/// Words that negate what follows them (alone, or inside a part's phrase: "don't go").
+const NEGATING: &[&str] = &["n't", "not", "never", "dont"];
+
 /// A name part as a plain form says it: an object with "the".
 fn said(p: &Part) -> String {
     match p.role {
@@ -349,7 +352,7 @@ fn said(p: &Part) -> String {
 fn double_negation(parts: &[Part], i: usize) -> bool {
     parts.last().is_some_and(|p| {
         let t = p.text.to_lowercase();
-        let negates = p.role == Role::Neg || ["n't", "not", "never", "dont"].iter().any(|w| t.contains(w));
+        let negates = p.role == Role::Neg || NEGATING.iter().any(|w| t.contains(w));
         negates && p.at + 3 >= i
     })
 }
@@ -372,19 +375,18 @@ fn frame(parts: &[Part], question: bool, wh: bool) -> Option<String> {
     // Where a thing is, or the robot, only where the sentence asks it ("i heard you have to
     // be told where it is" asks nothing).
     let asked_where = (question || has(Role::Ask)) && has(Role::Where);
-    let region = said;
     // Names said one after another ("A and B", "A then B").
-    let list = |ps: &[&Part], sep: &str| ps.iter().map(|p| region(p)).collect::<Vec<_>>().join(sep);
+    let list = |ps: &[&Part], sep: &str| ps.iter().map(|p| said(p)).collect::<Vec<_>>().join(sep);
     let connect = has(Role::Connect) || has(Role::Shut);
     // Questions; a request put as one ("could you fly to the cupola?") is an order below, not
     // one with a question word ("why did you go to kibo?").
     if asks {
         let asked = match (object, names.as_slice()) {
-            (Some(o), []) if asked_where => Some(format!("where is {}", region(o))),
+            (Some(o), []) if asked_where => Some(format!("where is {}", said(o))),
             // ("what's connected to node 2, not counting kibo?" does not ask whether two are.)
-            (None, [a, b]) if connect && !wh => Some(format!("is {} connected to {}", region(a), region(b))),
-            (None, [a]) if connect => Some(format!("what is connected to {}", region(a))),
-            (None, [a]) if has(Role::Route) => Some(format!("how do i get to {}", region(a))),
+            (None, [a, b]) if connect && !wh => Some(format!("is {} connected to {}", said(a), said(b))),
+            (None, [a]) if connect => Some(format!("what is connected to {}", said(a))),
+            (None, [a]) if has(Role::Route) => Some(format!("how do i get to {}", said(a))),
             (None, []) if (asked_where && has(Role::You)) || ((question || has(Role::Ask)) && has(Role::YourLoc)) => {
                 Some("where are you".to_string())
             }
@@ -403,7 +405,7 @@ fn frame(parts: &[Part], question: bool, wh: bool) -> Option<String> {
     if connect && !motion && !has(Role::Avoid) && names.len() >= 2 {
         if let [a, b] = names.as_slice() {
             let not = if negative { "not " } else { "" };
-            return Some(format!("{} is {not}connected to {}", region(a), region(b)));
+            return Some(format!("{} is {not}connected to {}", said(a), said(b)));
         }
         // "A is connected to B, and B is in turn connected to C", "A connects to B and B to
         // C": the names two by two, each pair a fact (all of them so, none negated).
@@ -412,7 +414,7 @@ fn frame(parts: &[Part], question: bool, wh: bool) -> Option<String> {
         }
         let facts: Vec<String> = names
             .chunks(2)
-            .map(|p| format!("{} is connected to {}", region(p[0]), region(p[1])))
+            .map(|p| format!("{} is connected to {}", said(p[0]), said(p[1])))
             .collect();
         return Some(facts.join(". "));
     }
@@ -426,13 +428,13 @@ fn frame(parts: &[Part], question: bool, wh: bool) -> Option<String> {
         let go_between = |a: &Part, b: &Part| parts.iter().any(|p| p.role == Role::Go && a.at < p.at && p.at < b.at);
         return match names.as_slice() {
             [a, b] if a.after_in && go_between(a, b) && object.is_none() => {
-                Some(format!("if you are in {} then go to {}", region(a), region(b)))
+                Some(format!("if you are in {} then go to {}", said(a), said(b)))
             }
             _ => None,
         };
     }
     if let (Some(o), [a], false) = (object, names.as_slice(), motion || has(Role::Avoid)) {
-        return (!negative).then(|| format!("{} is in {}", region(o), region(a)));
+        return (!negative).then(|| format!("{} is in {}", said(o), said(a)));
     }
     // Lifting a standing avoid.
     let again = has(Role::Again)
@@ -441,7 +443,7 @@ fn frame(parts: &[Part], question: bool, wh: bool) -> Option<String> {
             .any(|p| p.role == Role::Permit && p.text.to_lowercase().contains("again"));
     if (has(Role::Lift) || (has(Role::Permit) && again)) && !has(Role::Avoid) {
         return match names.as_slice() {
-            [a] => Some(format!("you may go to {} again", region(a))),
+            [a] => Some(format!("you may go to {} again", said(a))),
             _ => None,
         };
     }
@@ -519,14 +521,14 @@ fn frame(parts: &[Part], question: bool, wh: bool) -> Option<String> {
             (all.len() >= 2).then(|| format!("patrol {}", list(&all, " and ")))
         }
         ([], []) if home => Some("go home".to_string()),
-        ([], []) if avoided.is_empty() => goal_object.map(|o| format!("go to {}", region(o))),
+        ([], []) if avoided.is_empty() => goal_object.map(|o| format!("go to {}", said(o))),
         ([], []) => None,
         // "head over by node 3": the one way is the goal.
-        ([], [v]) if has(Role::Go) => Some(format!("go to {}", region(v))),
+        ([], [v]) if has(Role::Go) => Some(format!("go to {}", said(v))),
         _ if !motion => None,
-        ([g], []) if has(Role::Stay) => Some(format!("stay in {}", region(g))),
-        ([g], []) => Some(format!("go to {}", region(g))),
-        ([g], v) => Some(format!("go to {} via {}", region(g), list(v, " and "))),
+        ([g], []) if has(Role::Stay) => Some(format!("stay in {}", said(g))),
+        ([g], []) => Some(format!("go to {}", said(g))),
+        ([g], v) => Some(format!("go to {} via {}", said(g), list(v, " and "))),
         (g, []) if !has(Role::Stay) => Some(format!("visit {}", list(g, " then "))),
         _ => None,
     };

@@ -83,6 +83,13 @@ fn word(i: &str) -> IResult<&str, &str> {
     Ok((rest, &i[..first.len() + more.len()]))
 }
 
+/// Whether a word is the number of a clock or of a timeline's step, an optional `z` (Zulu
+/// time) after it ("14", "30", "02z").
+pub(crate) fn is_time_number(word: &str) -> bool {
+    let digits = word.strip_suffix('z').unwrap_or(word);
+    !digits.is_empty() && digits.chars().all(|c| c.is_ascii_digit())
+}
+
 /// Split `input` into words. Splits a trailing "n't" off ("isn't" → "is", "n't"), and a
 /// trailing "'s" ("it's" → "it", "'s"). Errors on a
 /// character that is neither part of a word nor punctuation, and on more than [`MAX_WORDS`]
