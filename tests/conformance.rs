@@ -72,6 +72,10 @@ fn every_decided_row_agrees_with_slugs() {
     let mut failures = Vec::new();
     let mut report = Vec::new();
     let full = std::env::var_os("SPECREPAIR_FULL_CONFORMANCE").is_some();
+    // Specs already solved, with their semantics and verdict: a benchmark's slugsin and
+    // structured slugs files are one spec, and the solver is deterministic, so a spec is
+    // solved once (it saved about half of this test's two to four minutes).
+    let mut solved: Vec<(spec::Spec, Semantics, Option<bool>, String)> = Vec::new();
     for row in rows() {
         let quick = row.slugs_seconds.is_some_and(|s| s <= TEST_BUDGET_S);
         let listed = BEYOND_TEST_BUDGET.iter().any(|f| row.file.contains(f));
@@ -84,6 +88,22 @@ fn every_decided_row_agrees_with_slugs() {
             continue;
         }
         let s = load(&row.file);
+        if let Some((_, _, got, first)) = solved.iter().find(|(t, sem, _, _)| *sem == row.semantics && *t == s) {
+            let got = *got;
+            report.push(format!(
+                "{:?}\t{got:?}\tthe spec of {first}\t{}",
+                row.semantics, row.file
+            ));
+            if let (Some(e), Some(g)) = (row.expected, got)
+                && e != g
+            {
+                failures.push(format!("{} {:?}: slugs says {e}, we say {g}", row.file, row.semantics));
+            }
+            if row.expected.is_some() && got.is_none() {
+                failures.push(format!("{} {:?}: budget exceeded", row.file, row.semantics));
+            }
+            continue;
+        }
         // As `specrepair synth` solves it.
         let opts = gr1::Options {
             semantics: row.semantics,
@@ -95,6 +115,7 @@ fn every_decided_row_agrees_with_slugs() {
         let got = gr1::realizable(&s, &opts).ok();
         let secs = t.elapsed().as_secs_f64();
         report.push(format!("{:?}\t{:?}\t{:.3}s\t{}", row.semantics, got, secs, row.file));
+        solved.push((s, row.semantics, got, row.file.clone()));
         match (row.expected, got) {
             (Some(e), Some(g)) if e != g => {
                 failures.push(format!("{} {:?}: slugs says {e}, we say {g}", row.file, row.semantics))

@@ -399,6 +399,25 @@ fn iss_dialogues() {
                 "go to zvezda",
             ],
         ),
+        // Session 17: the way between two regions (with a misspelt name, proposed), a line
+        // of several sentences that stops, "never" after the verb, a patrol said as visits
+        // "till i say stop", emoji.
+        (
+            "iss_operator_session17",
+            "kibo",
+            &[
+                "kibo is connected to harmony",
+                "harmony & destiny are connected",
+                "how do i get from destiny to kibo?",
+                "how do u get from kibo to destny",
+                "yes",
+                "visit kibo and harmony til i say stop 🚀",
+                "stop. STOP. u r in my face",
+                "From now on you fly never more into the Tranquility.",
+                "yes",
+                ":world",
+            ],
+        ),
         // Fresh operator lines (session 11): a word before the sentence, two orders in one
         // sentence, "what are you doing?" with and without a question pending, "can you get
         // to …?", "what do you know about …?", coming back, a name the world lacks.

@@ -22,6 +22,7 @@ fn show(s: &Symbol) -> String {
         Symbol::Query(QueryKind::WhereAreYou) => "query where".to_string(),
         Symbol::Query(QueryKind::AreYouIn(r)) => format!("query in {r}"),
         Symbol::Query(QueryKind::RouteTo(r)) => format!("query route {r}"),
+        Symbol::Query(QueryKind::RouteFrom(a, b)) => format!("query route {a} to {b}"),
         Symbol::Query(QueryKind::ObjectsIn(r)) => format!("query objects {r}"),
         Symbol::Query(QueryKind::WhereIs(o)) => format!("query where {o}"),
         Symbol::Query(QueryKind::ConnectedTo(r)) => format!("query connected {r}"),
@@ -381,7 +382,13 @@ fn errors_say_which_word_and_what_was_expected() {
         "the kibo capsule is blah",
         "error: unknown word \"blah\" at column 21: expected \"allowed\", \"off limits\", \"not\", \"also\", \"connected\", or \"in\"",
     );
-    check("go to kibo $ once", "error: invalid character '$' at column 12");
+    check(
+        "go to kibo \u{7} once",
+        "error: invalid character '\\u{7}' at column 12",
+    );
+    // Symbols and emoji are punctuation; "&" is "and".
+    check("go to kibo $ once 🚀", "go kibo");
+    check("kibo & harmony are connected", "declare connected(kibo, harmony)");
     check(
         "the kibo capsule is in the harmony capsule",
         "error: \"the kibo capsule\" at column 1: expected an object",
@@ -672,6 +679,11 @@ fn stop_words_come_from_the_lexicon() {
         "nvm cancel that",
         "Astrobee, disregard last command, over.",
         "Astrobee hold position, all stop",
+        "STOP STOP omg",
+        // Several sentences: one stops, no other names a place or gives an order.
+        "stop. STOP. u r in my face",
+        "stop! what are you doing?",
+        "Thank you, that is quite enough now, Astrobee; please stop right where you are.",
     ] {
         assert!(g.is_stop(s) && specrepair::dialogue::is_stop(s), "{s}");
     }
@@ -684,6 +696,9 @@ fn stop_words_come_from_the_lexicon() {
         "please",
         "",
         "stopping",
+        "Stop. Go home.",
+        "stop. go to kibo",
+        "stop; the lab is off limits",
     ] {
         assert!(!g.is_stop(s) && !specrepair::dialogue::is_stop(s), "{s}");
     }
@@ -908,9 +923,9 @@ fn operator_corpus() {
     }
     assert!(wrong.is_empty(), "{}", wrong.join("\n"));
     // The sets fixed where they failed (A–N) stay at 90 % as meant; the whole corpus, with
-    // the ten sets scored at first contact after them (O-T in session 14, U-X in session
-    // 15), just under its figures of session 15 (77.4 % as meant, 91.5 % with the
-    // proposals): floors against silent loss, not the goal.
+    // the sets scored at first contact after them (O-T in session 14, U-X in session 15,
+    // Y-AB in session 16, AC-AD in session 17), just under its figures of session 17:
+    // floors against silent loss, not the goal.
     let (held_meant, held_total) = held.expect("the corpus marks the sets held to 90 %");
     eprintln!(
         "sets A-N: {held_meant} of {held_total} as meant ({:.1}%)",
@@ -922,12 +937,12 @@ fn operator_corpus() {
     );
     let meant = understood_n + rejected_n + answered_n;
     assert!(
-        meant * 1000 >= total * 750,
-        "fewer than 75.0% of the corpus handled as meant"
+        meant * 1000 >= total * 730,
+        "fewer than 73.0% of the corpus handled as meant"
     );
     assert!(
-        (meant + guessed_n) * 1000 >= total * 910,
-        "fewer than 91.0% of the corpus handled as meant or proposed"
+        (meant + guessed_n) * 1000 >= total * 905,
+        "fewer than 90.5% of the corpus handled as meant or proposed"
     );
 }
 
@@ -1303,6 +1318,46 @@ fn lines_are_read_as_the_dialogue_reads_them() {
             "for the duration of the EVA, avoid unity",
             false,
             "guess always avoid unity;",
+        ),
+        // A name a letter or two off is read as the world's name, and the line proposed.
+        ("go to destny via harmny", false, "guess visit harmony, destiny;"),
+        ("go to node 22", false, "error \"node 22\" at column 7 is not a region"),
+        // The way between two regions; with a misspelt name, proposed.
+        (
+            "how do i get from columbus to the cupola?",
+            false,
+            "query route columbus to cupola",
+        ),
+        (
+            "how do i get to the cupola from columbus",
+            false,
+            "query route columbus to cupola",
+        ),
+        (
+            "how do u even get from columbus to tranquilty",
+            false,
+            "guess query route columbus to tranquility;",
+        ),
+        ("how do i get from kibo to kibo", false, "error"),
+        // A negation after the verb keeps the place out ("never" said German-style).
+        (
+            "From now on you fly never more into the Tranquility.",
+            false,
+            "guess always avoid tranquility;",
+        ),
+        // Again and again until told to stop: a patrol, not one visit.
+        ("visit kibo and harmony til i say stop", false, "patrol kibo, harmony"),
+        (
+            "keep going kibo harmony kibo harmony til i say stop",
+            false,
+            "guess patrol kibo, harmony;",
+        ),
+        // Emoji and symbols are punctuation; "&&" is "and".
+        ("ya 👍", true, "answer true"),
+        (
+            "destiny && harmony connected?",
+            false,
+            "ask connected(destiny, harmony)",
         ),
         // Two edits in a short word keep its first letter: "drill" is not "chill" (stay).
         (

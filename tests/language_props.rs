@@ -85,6 +85,9 @@ fn symbol() -> impl Strategy<Value = Symbol> {
         region().prop_map(|r| Symbol::Query(QueryKind::ConnectedTo(r))),
         region().prop_map(|r| Symbol::Query(QueryKind::AreYouIn(r))),
         region().prop_map(|r| Symbol::Query(QueryKind::RouteTo(r))),
+        (region(), region())
+            .prop_filter("two regions", |(a, b)| a != b)
+            .prop_map(|(a, b)| Symbol::Query(QueryKind::RouteFrom(a, b))),
         region().prop_map(|r| Symbol::Query(QueryKind::ObjectsIn(r))),
         Just(Symbol::Query(QueryKind::Regions)),
         Just(Symbol::Query(QueryKind::World)),

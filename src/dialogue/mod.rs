@@ -736,9 +736,9 @@ impl Dialogue {
         lines.join("\n")
     }
 
-    /// The shortest way from where the robot is to `target` over connections known to exist
-    /// (regions in order, both ends included), if there is one.
-    fn known_way(&self, target: &str) -> Option<Vec<String>> {
+    /// The shortest way from `start` (where the robot is, or a region asked about) to `target`
+    /// over connections known to exist (regions in order, both ends included), if there is one.
+    fn known_way(&self, start: &str, target: &str) -> Option<Vec<String>> {
         let links: Vec<(String, String)> = self
             .world
             .known_facts()
@@ -750,8 +750,8 @@ impl Dialogue {
             })
             .collect();
         let mut came_from: std::collections::HashMap<String, String> = std::collections::HashMap::new();
-        let mut queue = std::collections::VecDeque::from([self.location.clone()]);
-        came_from.insert(self.location.clone(), String::new());
+        let mut queue = std::collections::VecDeque::from([start.to_string()]);
+        came_from.insert(start.to_string(), String::new());
         while let Some(r) = queue.pop_front() {
             if r == target {
                 let mut way = vec![r];
@@ -892,9 +892,17 @@ impl Dialogue {
                     }
                     QueryKind::WhereAreYou => language::describe_location(&self.grammar, &self.world),
                     QueryKind::RouteTo(r) => {
-                        let route = self.known_way(r);
+                        let route = self.known_way(&self.location, r);
                         self.say(&Sentence::Route {
                             from: &self.location,
+                            target: r,
+                            route: route.as_deref(),
+                        })
+                    }
+                    QueryKind::RouteFrom(from, r) => {
+                        let route = self.known_way(from, r);
+                        self.say(&Sentence::Route {
+                            from,
                             target: r,
                             route: route.as_deref(),
                         })

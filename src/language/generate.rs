@@ -108,6 +108,13 @@ fn candidates(grammar: &Grammar, world: &World, symbol: &Symbol) -> Vec<String> 
         Symbol::Query(QueryKind::Doing) => t.question.doing.clone(),
         Symbol::Query(QueryKind::About(x)) => fill(&t.question.about, &[("target", referring(grammar, world, x))]),
         Symbol::Query(QueryKind::RouteTo(r)) => fill(&t.question.route_to, &[("region", region(grammar, world, r))]),
+        Symbol::Query(QueryKind::RouteFrom(a, b)) => fill(
+            &t.question.route_from,
+            &[
+                ("from", region(grammar, world, a)),
+                ("region", region(grammar, world, b)),
+            ],
+        ),
         Symbol::Query(QueryKind::ObjectsIn(r)) => {
             fill(&t.question.objects_in, &[("region", region(grammar, world, r))])
         }

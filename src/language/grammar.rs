@@ -2,7 +2,7 @@
 //! the generation templates (`generation.toml`). Words and phrase structure live in those files;
 //! the code only knows the labels and word classes that grounding reads.
 
-use std::collections::{BTreeMap, HashMap};
+use std::collections::{BTreeMap, HashMap, HashSet};
 use std::path::{Path, PathBuf};
 
 use nom::{
@@ -91,6 +91,7 @@ pub(crate) struct Questions {
     pub where_are_you: Vec<String>,
     pub are_you_in: Vec<String>,
     pub route_to: Vec<String>,
+    pub route_from: Vec<String>,
     pub objects_in: Vec<String>,
     pub where_is: Vec<String>,
     pub connected_to: Vec<String>,
@@ -260,6 +261,9 @@ pub(crate) struct StopPhrases {
     stop: Vec<Vec<String>>,
     /// Class `stopfill`: a call sign or closing word around them ("astrobee", "over").
     fill: Vec<Vec<String>>,
+    /// Words of an order (the first word of each phrase of the command verbs' classes) and of
+    /// the lexicon's names: a sentence with one is not said around a stop.
+    ordering: HashSet<String>,
 }
 
 /// Classes grounding reads; a lexicon must declare them.
@@ -572,7 +576,27 @@ impl Grammar {
 
 /// Whether the line's words are stop phrases (at least one) and filling words, one after
 /// another, and nothing else.
+///
+/// A line of several sentences (split at `.`, `!`, `?` and `;`) is a stop too where one of
+/// them is, and none of the others names a place or has an order's verb ("stop. STOP. u r in
+/// my face"; not "stop. go home.").
 fn stops(phrases: &StopPhrases, line: &str) -> bool {
+    if stops_whole(phrases, line) {
+        return true;
+    }
+    let sentences: Vec<&str> = line
+        .split(['.', '!', '?', ';'])
+        .filter(|s| s.chars().any(char::is_alphanumeric))
+        .collect();
+    sentences.len() > 1
+        && sentences.iter().any(|s| stops_whole(phrases, s))
+        && sentences
+            .iter()
+            .all(|s| stops_whole(phrases, s) || stop_words(s).iter().all(|w| !phrases.ordering.contains(w)))
+}
+
+/// [`stops`] for one sentence, or a line read whole.
+fn stops_whole(phrases: &StopPhrases, line: &str) -> bool {
     // A timeline's stamp before it ("Step 4, T+00:45: STOP patrol."): its numbers and times
     // fill.
     let stamp = |w: &String| super::tokens::is_time_number(w) || ["t", "gmt", "utc"].contains(&w.as_str());
@@ -636,8 +660,19 @@ fn stop_phrases(lexicon: &Lexicon) -> StopPhrases {
             })
             .unwrap_or_default()
     };
+    let firsts = ["goto", "visit", "enter", "patrol", "avoid", "stay", "home", "carry"]
+        .iter()
+        .flat_map(|c| class(c))
+        .filter_map(|p| p.into_iter().next());
+    let names = lexicon
+        .region
+        .values()
+        .chain(lexicon.object.values())
+        .flat_map(|e| e.words.iter().flat_map(|w| stop_words(w)));
     StopPhrases {
         stop: class("stop"),
         fill: class("stopfill"),
+        // (Of names, the words of three letters or more: "u" of "u s lab" is also "you".)
+        ordering: firsts.chain(names.filter(|w| w.chars().count() >= 3)).collect(),
     }
 }

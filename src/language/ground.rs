@@ -70,6 +70,9 @@ pub enum QueryKind {
     AreYouIn(String),
     /// "how do i get to the lab?": the region (id) the way leads to.
     RouteTo(String),
+    /// "how do i get from columbus to the cupola?": the regions (ids) the way leads from and
+    /// to (two different ones).
+    RouteFrom(String, String),
     /// "what is in kibo?": the region (id).
     ObjectsIn(String),
     /// "where is the laptop?": the object (id).
@@ -428,6 +431,24 @@ impl Grounder<'_> {
             Target::Region(r) => Ok(r),
             Target::Object(_) => Err(self.ungroundable(np, "a region")),
         };
+        // "how do i get from columbus to the cupola?", "how do i get to the cupola from
+        // columbus?": the way between two regions.
+        let from_first = find_word(q, &["howfrom"]).is_some();
+        if from_first || (find_word(q, &["how"]).is_some() && find_word(q, &["from"]).is_some()) {
+            let nps: Vec<&ParseTree> = q.children().iter().filter(|c| c.label() == "NP").collect();
+            let [a, b] = nps.as_slice() else {
+                return Err(self.ungroundable(q, "two regions (from one to the other)"));
+            };
+            let (from, to) = if from_first {
+                (region(a)?, region(b)?)
+            } else {
+                (region(b)?, region(a)?)
+            };
+            if from == to {
+                return Err(self.ungroundable(q, "two different regions"));
+            }
+            return Ok(QueryKind::RouteFrom(from, to));
+        }
         if find_word(q, &["how", "canreach"]).is_some() {
             let np = find_child(q, "NP").ok_or_else(|| self.ungroundable(q, "a region"))?;
             return region(np).map(QueryKind::RouteTo);

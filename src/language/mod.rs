@@ -364,6 +364,9 @@ const KEPT_CLASSES: &[&str] = &[
     "cond",
     "allowedadj",
 ];
+/// Words of a way a guess never leaves out: "go to harmony but go thru unity first" without
+/// "thru" would make unity a goal ("over", "by" of class `via` may be asides: "over.").
+const KEPT_VIA: &[&str] = &["via", "thru", "through"];
 /// More classes whose one-word phrases a guess never leaves out ("not", "n't", "never").
 const KEPT_WORDS: &[&str] = &["neg", "never", "nohatch", "skneg"];
 
@@ -457,6 +460,29 @@ fn guess_refused(
         g.unused.insert(0, stamp);
         return Some(g);
     }
+    // "go to destny via harmny": a name one or two letters off the world's is read as that
+    // name, and the line so read is proposed ("did you mean \"go to destiny via harmony\"?").
+    if let LanguageError::NotInWorld {
+        phrase,
+        column,
+        suggestion: Some(name),
+        ..
+    } = error
+        && let Some(line) = renamed(input, phrase, *column, name)
+    {
+        let mut g = read_or_guess(grammar, vocab, world, &line, false)?;
+        g.aside = false;
+        return Some(g);
+    }
+    // "go to destinee but dont go in the unitee one": every name a letter or two off said as
+    // the world's, and the line so read proposed.
+    if !matches!(error, LanguageError::CannotDo { .. })
+        && let Some(line) = names_corrected(vocab, input)
+    {
+        let mut g = read_or_guess(grammar, vocab, world, &line, false)?;
+        g.aside = false;
+        return Some(g);
+    }
     // "fly to the cupola and take a picture": what it cannot do is said, not a reading
     // without it.
     if matches!(error, LanguageError::NotInWorld { .. } | LanguageError::CannotDo { .. }) {
@@ -471,6 +497,48 @@ fn guess_refused(
         g.aside = false;
         Some(g)
     })
+}
+
+/// The world's name a word the lexicon lacks is a typo of: a letter off, or two with the
+/// name's first three letters ("tranquilty", "kibow", "destinee", "unitee"; not "testing"), in
+/// a word of five letters or more, and not the name with a plural's "s" ("windows" is not a
+/// typo of "window").
+pub(crate) fn misnamed(vocab: &parse::Vocabulary, word: &str) -> Option<String> {
+    if vocab.is_known(word) || word.chars().count() < 5 {
+        return None;
+    }
+    let head = |s: &str| s.chars().take(3).collect::<String>();
+    vocab.nearest_name_in_world(word).filter(|n| {
+        let close = strsim::levenshtein(word, n) == 1 || head(word) == head(n);
+        close && word.strip_prefix(n.as_str()).is_none_or(|s| !["s", "es"].contains(&s))
+    })
+}
+
+/// The line with each word that is a typo of a name ([`misnamed`]) said as that name, where
+/// there is one.
+fn names_corrected(vocab: &parse::Vocabulary, input: &str) -> Option<String> {
+    let tokens = tokenize(input).ok()?;
+    let mut out = String::new();
+    let mut at = 0;
+    for t in &tokens {
+        if let Some(name) = misnamed(vocab, &t.text) {
+            out.push_str(&input[at..t.span.start]);
+            out.push_str(&name);
+            at = t.span.end;
+        }
+    }
+    (at > 0).then(|| format!("{out}{}", &input[at..]))
+}
+
+/// The line with `phrase` (at character `column`) said as the world's `name`, where the phrase
+/// is a typo of it: letters, no number ("node 22" is not a typo of "node 2").
+fn renamed(input: &str, phrase: &str, column: usize, name: &str) -> Option<String> {
+    if phrase.chars().any(|c| c.is_ascii_digit()) {
+        return None;
+    }
+    let start = input.char_indices().nth(column.checked_sub(1)?)?.0;
+    let rest = input[start..].strip_prefix(phrase)?;
+    Some(format!("{}{name}{rest}", &input[..start]))
 }
 
 /// A line made from the one typed (the rest after a stamp, a back-reference said by name) as a
@@ -537,7 +605,16 @@ fn guess_words(grammar: &Grammar, vocab: &parse::Vocabulary, world: &World, inpu
             .map(|w| classes.iter().copied().flatten().any(|c| vocab.in_class(c, w)))
             .collect()
     };
-    let polar = of(&[KEPT_CLASSES, KEPT_WORDS]);
+    // (A way's word only before a name: "thru the windows" may go.)
+    let names_next = |i: usize| {
+        let j = i + 1 + usize::from(words.get(i + 1).is_some_and(|w| vocab.in_class("det", w)));
+        named.get(j).copied().unwrap_or(false)
+    };
+    let polar: Vec<bool> = of(&[KEPT_CLASSES, KEPT_WORDS])
+        .into_iter()
+        .enumerate()
+        .map(|(i, p)| p || (KEPT_VIA.contains(&lower[i].as_str()) && names_next(i)))
+        .collect();
     // A verb of several words ("conclude at") is a verb too.
     let verb: Vec<bool> = of(&[VERB_CLASSES])
         .into_iter()
@@ -575,10 +652,20 @@ fn guess_words(grammar: &Grammar, vocab: &parse::Vocabulary, world: &World, inpu
     // A correction ("scratch that", "or rather"): a reading without it says what the person
     // took back.
     let corrects = phrase_mask(vocab, &words, &["correction"]);
+    // A word the lexicon lacks a letter or two from a name ("tranquilty"): a reading without
+    // it drops a place the line names.
+    let misnamed = |i: usize| misnamed(vocab, &tokens[i].text).is_some();
     // What no reading leaves out, alone or in a whole part (a word alone keeps a verb too).
     let fixed: Vec<bool> = (0..tokens.len())
         .map(|i| {
-            named[i] || polar[i] || standing[i] || corrects[i] || unknown_before_kept(i) || in_name[i] || before_name[i]
+            named[i]
+                || polar[i]
+                || standing[i]
+                || corrects[i]
+                || unknown_before_kept(i)
+                || in_name[i]
+                || before_name[i]
+                || misnamed(i)
         })
         .collect();
     let droppable: Vec<usize> = (0..tokens.len()).filter(|&i| !fixed[i] && !verb[i]).collect();

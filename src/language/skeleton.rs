@@ -72,6 +72,8 @@ const ROLES: &[(&str, Role)] = &[
     ("avoiding", Role::Avoid),
     ("offlimits", Role::OffLimits),
     ("patrol", Role::Patrol),
+    // "kibo harmony kibo harmony til i say stop" ("keep" alone is no patrol: "keep going to").
+    ("repeatedly", Role::Patrol),
     ("stay", Role::Stay),
     ("home", Role::Home),
     ("comeback", Role::Go),
@@ -115,6 +117,9 @@ struct Part {
     /// The word before it (a determiner aside) is one the lexicon lacks ("non passare per
     /// destiny"): what it says of the name is not known.
     after_unknown: bool,
+    /// Only words the lexicon lacks come before it, one or two ("tráeme la laptop"): an
+    /// order in words it does not know.
+    led_by_unknown: bool,
 }
 
 /// The line said again in the grammar's plain form, one form per sentence that has one, or
@@ -283,6 +288,11 @@ fn parts(vocab: &Vocabulary, sentence: &str) -> Option<Vec<Part>> {
         if n == 0 && after_via && !vocab.is_known(words[i]) && name_like {
             return None;
         }
+        // "from columbus to tranquilty": a name a letter or two off is a place the skeleton
+        // would leave out.
+        if n == 0 && super::misnamed(vocab, words[i]).is_some() {
+            return None;
+        }
         if n == 0 {
             if negation && double_negation(&parts, i) {
                 return None;
@@ -296,8 +306,13 @@ fn parts(vocab: &Vocabulary, sentence: &str) -> Option<Vec<Part>> {
                     new_clause: std::mem::take(&mut boundary),
                     after_in: false,
                     after_unknown: false,
+                    led_by_unknown: false,
                 });
             }
+            i += 1;
+            continue;
+        }
+        if role == Role::Patrol && words[i] == "keep" && n == 1 {
             i += 1;
             continue;
         }
@@ -329,6 +344,7 @@ fn parts(vocab: &Vocabulary, sentence: &str) -> Option<Vec<Part>> {
             new_clause: std::mem::take(&mut boundary),
             after_in: before.is_some_and(|b| vocab.in_class("in", words[b])),
             after_unknown: before.is_some_and(|b| !vocab.is_word(words[b])),
+            led_by_unknown: (1..=2).contains(&i) && words[..i].iter().all(|w| !vocab.is_word(w)),
         });
         i += n;
     }
@@ -338,6 +354,15 @@ fn parts(vocab: &Vocabulary, sentence: &str) -> Option<Vec<Part>> {
 
 /// Words that negate what follows them (alone, or inside a part's phrase: "don't go").
 const NEGATING: &[&str] = &["n't", "not", "never", "dont"];
+
+/// Whether a part says "not" ("never", "don't go").
+fn negates(p: &Part) -> bool {
+    p.role == Role::Neg
+        || p.text
+            .to_lowercase()
+            .split(|c: char| !c.is_alphanumeric() && c != '\'')
+            .any(|w| NEGATING.contains(&w) || w == "no" || w.ends_with("n't"))
+}
 
 /// A name part as a plain form says it: an object with "the".
 fn said(p: &Part) -> String {
@@ -434,7 +459,9 @@ fn frame(parts: &[Part], question: bool, wh: bool) -> Option<String> {
         };
     }
     if let (Some(o), [a], false) = (object, names.as_slice(), motion || has(Role::Avoid)) {
-        return (!negative).then(|| format!("{} is in {}", said(o), said(a)));
+        // ("tráeme la laptop porfa, la necesito aquí en el node 2": what the words before the
+        // object say of it is not known.)
+        return (!negative && !o.led_by_unknown).then(|| format!("{} is in {}", said(o), said(a)));
     }
     // Lifting a standing avoid.
     let again = has(Role::Again)
@@ -485,6 +512,9 @@ fn frame(parts: &[Part], question: bool, wh: bool) -> Option<String> {
             Role::Go | Role::Stay | Role::Patrol | Role::Via if p.negated => state = Some(Role::Avoid),
             Role::Go | Role::Stay | Role::Patrol | Role::Home => state = Some(Role::Go),
             Role::Via if state != Some(Role::Avoid) => state = Some(Role::Via),
+            // "you fly never more into the Tranquility": a negation after the verb keeps the
+            // names after it out, as one before it does.
+            Role::Neg | Role::Standing if state == Some(Role::Go) && negates(p) => state = Some(Role::Avoid),
             // "the dock in the jem": the object is the goal, the region where it is.
             Role::Object if state == Some(Role::Go) && goals.is_empty() => goal_object = Some(p),
             // "destiny, then unity, then back to the dock": one more goal.
@@ -517,7 +547,13 @@ fn frame(parts: &[Part], question: bool, wh: bool) -> Option<String> {
     }
     let go = match (goals.as_slice(), vias.as_slice()) {
         _ if has(Role::Patrol) => {
-            let all: Vec<&Part> = goals.iter().chain(&vias).copied().collect();
+            // ("kibo harmony kibo harmony": each once.)
+            let mut all: Vec<&Part> = Vec::new();
+            for p in goals.iter().chain(&vias) {
+                if !all.iter().any(|q| q.text.eq_ignore_ascii_case(&p.text)) {
+                    all.push(p);
+                }
+            }
             (all.len() >= 2).then(|| format!("patrol {}", list(&all, " and ")))
         }
         ([], []) if home => Some("go home".to_string()),

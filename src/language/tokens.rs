@@ -34,42 +34,10 @@ fn is_word_char(c: char) -> bool {
     c.is_alphanumeric() || c == '\'' || c == '\u{2019}'
 }
 
+/// Punctuation, symbols, emoji and their joiners separate words; only control characters
+/// (and the replacement character) are refused. `&` is a word of its own ("and").
 fn is_separator(c: char) -> bool {
-    c.is_whitespace()
-        || matches!(
-            c,
-            '.' | ','
-                | ';'
-                | ':'
-                | '!'
-                | '?'
-                | '"'
-                | '('
-                | ')'
-                | '['
-                | ']'
-                | '-'
-                | '_'
-                | '/'
-                | '\''
-                | '\u{2019}'
-                | '\u{201c}'
-                | '\u{201d}'
-                | '<'
-                | '>'
-                | '='
-                | '@'
-                | '+'
-                | '*'
-                | '|'
-                | '~'
-                | '^'
-                | '{'
-                | '}'
-                | '\u{2013}'
-                | '\u{2014}'
-                | '\u{2026}'
-        )
+    c.is_whitespace() || !(c.is_alphanumeric() || c.is_control() || c == '&' || c == '\u{fffd}')
 }
 
 fn separators(i: &str) -> IResult<&str, &str> {
@@ -108,6 +76,28 @@ pub fn tokenize(input: &str) -> Result<Vec<Token>, LanguageError> {
             return Ok(tokens);
         }
         let start = input.len() - rest.len();
+        // "kibo & harmony", "destiny && harmony connected?": "&" (or "&&") is "and".
+        if let Some(r) = rest.strip_prefix('&') {
+            let r = r.strip_prefix('&').unwrap_or(r);
+            if tokens.len() >= MAX_WORDS {
+                return Err(LanguageError::TooLong {
+                    words: tokens.len() + input[start..].split_whitespace().count(),
+                    limit: MAX_WORDS,
+                });
+            }
+            let len = rest.len() - r.len();
+            tokens.push(Token {
+                text: "and".to_string(),
+                span: Span {
+                    start,
+                    end: start + len,
+                    column,
+                },
+            });
+            column += len;
+            rest = r;
+            continue;
+        }
         match word(rest) {
             Ok((r, w)) => {
                 if tokens.len() >= MAX_WORDS {
@@ -232,8 +222,19 @@ mod tests {
     #[test]
     fn bad_characters_and_long_input() {
         assert_eq!(
-            tokenize("go $"),
-            Err(LanguageError::InvalidCharacter { ch: '$', column: 4 })
+            tokenize("go \u{7}"),
+            Err(LanguageError::InvalidCharacter { ch: '\u{7}', column: 4 })
+        );
+        // Symbols and emoji separate words; "&" is "and".
+        assert_eq!(words("ya 👍 $5"), [("ya".into(), 1), ("5".into(), 7)]);
+        assert_eq!(
+            words("kibo && node 2"),
+            [
+                ("kibo".into(), 1),
+                ("and".into(), 6),
+                ("node".into(), 9),
+                ("2".into(), 14)
+            ]
         );
         assert!(matches!(
             tokenize(&"a ".repeat(MAX_WORDS + 1)),
