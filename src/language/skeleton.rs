@@ -72,7 +72,8 @@ const ROLES: &[(&str, Role)] = &[
     ("avoiding", Role::Avoid),
     ("offlimits", Role::OffLimits),
     ("patrol", Role::Patrol),
-    // "kibo harmony kibo harmony til i say stop" ("keep" alone is no patrol: "keep going to").
+    // "kibo harmony kibo harmony til i say stop" ("keep" alone is no patrol: "keep going to";
+    // see `parts`).
     ("repeatedly", Role::Patrol),
     ("stay", Role::Stay),
     ("home", Role::Home),
@@ -312,7 +313,9 @@ fn parts(vocab: &Vocabulary, sentence: &str) -> Option<Vec<Part>> {
             i += 1;
             continue;
         }
-        if role == Role::Patrol && words[i] == "keep" && n == 1 {
+        // ("keep" alone is no patrol; "the cargo's cleared out of tranquility" is no order.)
+        let cleared_out = words[i] == "cleared" && words.get(i + 1) == Some(&"out");
+        if (role == Role::Patrol && words[i] == "keep" && n == 1) || (role == Role::Go && cleared_out) {
             i += 1;
             continue;
         }
