@@ -88,34 +88,25 @@ fn every_decided_row_agrees_with_slugs() {
             continue;
         }
         let s = load(&row.file);
-        if let Some((_, _, got, first)) = solved.iter().find(|(t, sem, _, _)| *sem == row.semantics && *t == s) {
-            let got = *got;
-            report.push(format!(
-                "{:?}\t{got:?}\tthe spec of {first}\t{}",
-                row.semantics, row.file
-            ));
-            if let (Some(e), Some(g)) = (row.expected, got)
-                && e != g
-            {
-                failures.push(format!("{} {:?}: slugs says {e}, we say {g}", row.file, row.semantics));
+        let same = solved.iter().find(|(t, sem, _, _)| *sem == row.semantics && *t == s);
+        let (got, how) = match same {
+            Some((_, _, got, first)) => (*got, format!("the spec of {first}")),
+            None => {
+                // As `specrepair synth` solves it.
+                let opts = gr1::Options {
+                    semantics: row.semantics,
+                    time_limit: Some(Duration::from_secs(120)),
+                    grow_after: gr1::GROW_AFTER_CLI,
+                    ..Default::default()
+                };
+                let t = Instant::now();
+                let got = gr1::realizable(&s, &opts).ok();
+                let secs = t.elapsed().as_secs_f64();
+                solved.push((s, row.semantics, got, row.file.clone()));
+                (got, format!("{secs:.3}s"))
             }
-            if row.expected.is_some() && got.is_none() {
-                failures.push(format!("{} {:?}: budget exceeded", row.file, row.semantics));
-            }
-            continue;
-        }
-        // As `specrepair synth` solves it.
-        let opts = gr1::Options {
-            semantics: row.semantics,
-            time_limit: Some(Duration::from_secs(120)),
-            grow_after: gr1::GROW_AFTER_CLI,
-            ..Default::default()
         };
-        let t = Instant::now();
-        let got = gr1::realizable(&s, &opts).ok();
-        let secs = t.elapsed().as_secs_f64();
-        report.push(format!("{:?}\t{:?}\t{:.3}s\t{}", row.semantics, got, secs, row.file));
-        solved.push((s, row.semantics, got, row.file.clone()));
+        report.push(format!("{:?}\t{:?}\t{how}\t{}", row.semantics, got, row.file));
         match (row.expected, got) {
             (Some(e), Some(g)) if e != g => {
                 failures.push(format!("{} {:?}: slugs says {e}, we say {g}", row.file, row.semantics))

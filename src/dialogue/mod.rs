@@ -736,6 +736,16 @@ impl Dialogue {
         lines.join("\n")
     }
 
+    /// The way known from `from` to `target`, said.
+    fn say_route(&self, from: &str, target: &str) -> String {
+        let route = self.known_way(from, target);
+        self.say(&Sentence::Route {
+            from,
+            target,
+            route: route.as_deref(),
+        })
+    }
+
     /// The shortest way from `start` (where the robot is, or a region asked about) to `target`
     /// over connections known to exist (regions in order, both ends included), if there is one.
     fn known_way(&self, start: &str, target: &str) -> Option<Vec<String>> {
@@ -891,22 +901,8 @@ impl Dialogue {
                         self.say(&Sentence::Regions(&ids))
                     }
                     QueryKind::WhereAreYou => language::describe_location(&self.grammar, &self.world),
-                    QueryKind::RouteTo(r) => {
-                        let route = self.known_way(&self.location, r);
-                        self.say(&Sentence::Route {
-                            from: &self.location,
-                            target: r,
-                            route: route.as_deref(),
-                        })
-                    }
-                    QueryKind::RouteFrom(from, r) => {
-                        let route = self.known_way(from, r);
-                        self.say(&Sentence::Route {
-                            from,
-                            target: r,
-                            route: route.as_deref(),
-                        })
-                    }
+                    QueryKind::RouteTo(r) => self.say_route(&self.location, r),
+                    QueryKind::RouteFrom(from, r) => self.say_route(from, r),
                     QueryKind::ObjectsIn(r) => {
                         let objects: Vec<String> = facts()
                             .filter_map(|a| match a {

@@ -588,11 +588,18 @@ fn stops(phrases: &StopPhrases, line: &str) -> bool {
         .split(['.', '!', '?', ';'])
         .filter(|s| s.chars().any(char::is_alphanumeric))
         .collect();
-    sentences.len() > 1
-        && sentences.iter().any(|s| stops_whole(phrases, s))
-        && sentences
-            .iter()
-            .all(|s| stops_whole(phrases, s) || stop_words(s).iter().all(|w| !phrases.ordering.contains(w)))
+    if sentences.len() < 2 {
+        return false;
+    }
+    let mut stopped = false;
+    for s in sentences {
+        if stops_whole(phrases, s) {
+            stopped = true;
+        } else if stop_words(s).iter().any(|w| phrases.ordering.contains(w)) {
+            return false;
+        }
+    }
+    stopped
 }
 
 /// [`stops`] for one sentence, or a line read whole.

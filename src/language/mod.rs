@@ -364,9 +364,6 @@ const KEPT_CLASSES: &[&str] = &[
     "cond",
     "allowedadj",
 ];
-/// Words of a way a guess never leaves out: "go to harmony but go thru unity first" without
-/// "thru" would make unity a goal ("over", "by" of class `via` may be asides: "over.").
-const KEPT_VIA: &[&str] = &["via", "thru", "through"];
 /// More classes whose one-word phrases a guess never leaves out ("not", "n't", "never").
 const KEPT_WORDS: &[&str] = &["neg", "never", "nohatch", "skneg"];
 
@@ -460,28 +457,26 @@ fn guess_refused(
         g.unused.insert(0, stamp);
         return Some(g);
     }
-    // "go to destny via harmny": a name one or two letters off the world's is read as that
-    // name, and the line so read is proposed ("did you mean \"go to destiny via harmony\"?").
-    if let LanguageError::NotInWorld {
-        phrase,
-        column,
-        suggestion: Some(name),
-        ..
-    } = error
-        && let Some(line) = renamed(input, phrase, *column, name)
-    {
-        let mut g = read_or_guess(grammar, vocab, world, &line, false)?;
-        g.aside = false;
-        return Some(g);
-    }
-    // "go to destinee but dont go in the unitee one": every name a letter or two off said as
-    // the world's, and the line so read proposed.
-    if !matches!(error, LanguageError::CannotDo { .. })
-        && let Some(line) = names_corrected(vocab, input)
-    {
-        let mut g = read_or_guess(grammar, vocab, world, &line, false)?;
-        g.aside = false;
-        return Some(g);
+    // "go to destny via harmny": the name the error says is one or two letters off the
+    // world's, else every word that is ("go to destinee but dont go in the unitee one"), is
+    // read as that name, and the line so read is proposed ("did you mean \"go to destiny via
+    // harmony\"?").
+    let renamed = match error {
+        LanguageError::NotInWorld {
+            phrase,
+            column,
+            suggestion: Some(name),
+            ..
+        } => renamed(input, phrase, *column, name),
+        _ => None,
+    };
+    let corrected = renamed.or_else(|| {
+        (!matches!(error, LanguageError::CannotDo { .. }))
+            .then(|| names_corrected(vocab, input))
+            .flatten()
+    });
+    if let Some(line) = corrected {
+        return proposed(grammar, vocab, world, &line);
     }
     // "fly to the cupola and take a picture": what it cannot do is said, not a reading
     // without it.
@@ -493,17 +488,23 @@ fn guess_refused(
     // with the name in it.
     guess_words(grammar, vocab, world, input).or_else(|| {
         let line = referred_back(vocab, input)?;
-        let mut g = read_or_guess(grammar, vocab, world, &line, false)?;
-        g.aside = false;
-        Some(g)
+        proposed(grammar, vocab, world, &line)
     })
+}
+
+/// A line made from the one typed (names corrected, a back-reference said by name) as
+/// [`read_or_guess`] reads it, always proposed: the person did not type it.
+fn proposed(grammar: &Grammar, vocab: &parse::Vocabulary, world: &World, line: &str) -> Option<Guess> {
+    let mut g = read_or_guess(grammar, vocab, world, line, false)?;
+    g.aside = false;
+    Some(g)
 }
 
 /// The world's name a word the lexicon lacks is a typo of: a letter off, or two with the
 /// name's first three letters ("tranquilty", "kibow", "destinee", "unitee"; not "testing"), in
 /// a word of five letters or more, and not the name with a plural's "s" ("windows" is not a
 /// typo of "window").
-pub(crate) fn misnamed(vocab: &parse::Vocabulary, word: &str) -> Option<String> {
+fn misnamed(vocab: &parse::Vocabulary, word: &str) -> Option<String> {
     if vocab.is_known(word) || word.chars().count() < 5 {
         return None;
     }
@@ -605,7 +606,9 @@ fn guess_words(grammar: &Grammar, vocab: &parse::Vocabulary, world: &World, inpu
             .map(|w| classes.iter().copied().flatten().any(|c| vocab.in_class(c, w)))
             .collect()
     };
-    // (A way's word only before a name: "thru the windows" may go.)
+    // A word of a way before a name (class `keptway`): "go to harmony but go thru unity
+    // first" without "thru" would make unity a goal ("thru the windows" may go; "over", "by"
+    // of class `via` may be asides: "over.").
     let names_next = |i: usize| {
         let j = i + 1 + usize::from(words.get(i + 1).is_some_and(|w| vocab.in_class("det", w)));
         named.get(j).copied().unwrap_or(false)
@@ -613,7 +616,7 @@ fn guess_words(grammar: &Grammar, vocab: &parse::Vocabulary, world: &World, inpu
     let polar: Vec<bool> = of(&[KEPT_CLASSES, KEPT_WORDS])
         .into_iter()
         .enumerate()
-        .map(|(i, p)| p || (KEPT_VIA.contains(&lower[i].as_str()) && names_next(i)))
+        .map(|(i, p)| p || (vocab.in_class("keptway", &lower[i]) && names_next(i)))
         .collect();
     // A verb of several words ("conclude at") is a verb too.
     let verb: Vec<bool> = of(&[VERB_CLASSES])
@@ -652,20 +655,10 @@ fn guess_words(grammar: &Grammar, vocab: &parse::Vocabulary, world: &World, inpu
     // A correction ("scratch that", "or rather"): a reading without it says what the person
     // took back.
     let corrects = phrase_mask(vocab, &words, &["correction"]);
-    // A word the lexicon lacks a letter or two from a name ("tranquilty"): a reading without
-    // it drops a place the line names.
-    let misnamed = |i: usize| misnamed(vocab, &tokens[i].text).is_some();
     // What no reading leaves out, alone or in a whole part (a word alone keeps a verb too).
     let fixed: Vec<bool> = (0..tokens.len())
         .map(|i| {
-            named[i]
-                || polar[i]
-                || standing[i]
-                || corrects[i]
-                || unknown_before_kept(i)
-                || in_name[i]
-                || before_name[i]
-                || misnamed(i)
+            named[i] || polar[i] || standing[i] || corrects[i] || unknown_before_kept(i) || in_name[i] || before_name[i]
         })
         .collect();
     let droppable: Vec<usize> = (0..tokens.len()).filter(|&i| !fixed[i] && !verb[i]).collect();

@@ -73,7 +73,7 @@ const ROLES: &[(&str, Role)] = &[
     ("offlimits", Role::OffLimits),
     ("patrol", Role::Patrol),
     // "kibo harmony kibo harmony til i say stop" ("keep" alone is no patrol: "keep going to";
-    // see `parts`).
+    // class `sknot`).
     ("repeatedly", Role::Patrol),
     ("stay", Role::Stay),
     ("home", Role::Home),
@@ -289,11 +289,6 @@ fn parts(vocab: &Vocabulary, sentence: &str) -> Option<Vec<Part>> {
         if n == 0 && after_via && !vocab.is_known(words[i]) && name_like {
             return None;
         }
-        // "from columbus to tranquilty": a name a letter or two off is a place the skeleton
-        // would leave out.
-        if n == 0 && super::misnamed(vocab, words[i]).is_some() {
-            return None;
-        }
         if n == 0 {
             if negation && double_negation(&parts, i) {
                 return None;
@@ -313,10 +308,10 @@ fn parts(vocab: &Vocabulary, sentence: &str) -> Option<Vec<Part>> {
             i += 1;
             continue;
         }
-        // ("keep" alone is no patrol; "the cargo's cleared out of tranquility" is no order.)
-        let cleared_out = words[i] == "cleared" && words.get(i + 1) == Some(&"out");
-        if (role == Role::Patrol && words[i] == "keep" && n == 1) || (role == Role::Go && cleared_out) {
-            i += 1;
+        // A role's words where a phrase of class `sknot` at least as long starts: no role
+        // ("keep" alone is no patrol; "the cargo's cleared out of tranquility" is no order).
+        if vocab.longest_phrase("sknot", &words[i..]) >= n {
+            i += n;
             continue;
         }
         // "i wait you there", "so i can film it": what the person does, not an order.

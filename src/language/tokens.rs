@@ -76,15 +76,17 @@ pub fn tokenize(input: &str) -> Result<Vec<Token>, LanguageError> {
             return Ok(tokens);
         }
         let start = input.len() - rest.len();
+        // A word (or "&") past the last one understood.
+        if tokens.len() >= MAX_WORDS && rest.starts_with(|c: char| c == '&' || c.is_alphanumeric()) {
+            let words = tokens.len() + input[start..].split_whitespace().count();
+            return Err(LanguageError::TooLong {
+                words,
+                limit: MAX_WORDS,
+            });
+        }
         // "kibo & harmony", "destiny && harmony connected?": "&" (or "&&") is "and".
         if let Some(r) = rest.strip_prefix('&') {
             let r = r.strip_prefix('&').unwrap_or(r);
-            if tokens.len() >= MAX_WORDS {
-                return Err(LanguageError::TooLong {
-                    words: tokens.len() + input[start..].split_whitespace().count(),
-                    limit: MAX_WORDS,
-                });
-            }
             let len = rest.len() - r.len();
             tokens.push(Token {
                 text: "and".to_string(),
@@ -100,13 +102,6 @@ pub fn tokenize(input: &str) -> Result<Vec<Token>, LanguageError> {
         }
         match word(rest) {
             Ok((r, w)) => {
-                if tokens.len() >= MAX_WORDS {
-                    let words = tokens.len() + input[start..].split_whitespace().count();
-                    return Err(LanguageError::TooLong {
-                        words,
-                        limit: MAX_WORDS,
-                    });
-                }
                 let text = w.to_lowercase().replace('\u{2019}', "'");
                 let text = text.trim_end_matches('\'').to_string();
                 let chars = w.chars().count();
