@@ -1058,7 +1058,7 @@ fn skeletons_say_the_line_again_plainly() {
             Some("patrol Destiny and Unity and Tranquility"),
         ),
         (
-            "Be advised: the JEM is connected to Node 2, and Node 2 is in turn connected to Node 1; record both.",
+            "Be advised: the JEM is connected to Node 2, and Node 2 is in turn connected to Node 1.",
             Some("JEM is connected to Node 2. Node 2 is connected to Node 1"),
         ),
         (
@@ -1260,11 +1260,52 @@ fn lines_are_read_as_the_dialogue_reads_them() {
             "answer unsure",
         ),
         ("yes, no, i don't know", true, "error"),
-        // A correction marker is never left out by a guess.
+        // A correction marker is never left out by a guess: what it says instead is proposed.
         (
             "Avoid destiny — scratch that, avoid columbus, just for this next move.",
             false,
-            "error",
+            "guess avoid columbus; left out ",
+        ),
+        // Sentences that say nothing to act on are left out as asides; a stop, a correction
+        // or a bare "not" after an order is not one.
+        (
+            "Be advised: the JEM is connected to Node 2, and Node 2 is in turn connected to Node 1; record both.",
+            false,
+            "guess declare connected(kibo, harmony) | declare connected(harmony, unity); left out \"record both\"",
+        ),
+        (
+            "Could you go to Tranquility? I keep mixing them up. Sorry to be a pain.",
+            false,
+            "aside go tranquility; left out \"I keep mixing them up\", \"Sorry to be a pain\"",
+        ),
+        (
+            "Sorry, I changed my mind, I think it's fine for you to go in the Cupola again now. Sorry for the confusion!",
+            false,
+            "guess allow cupola; left out \"Sorry for the confusion\"",
+        ),
+        ("Go to kibo. Never mind.", false, "error"),
+        ("Go to kibo. I changed my mind.", false, "error"),
+        ("go to kibo. scratch that.", false, "error"),
+        ("go to kibo. not now.", false, "error"),
+        ("go to kibo. Don't.", false, "error"),
+        (
+            "Hold position in the Cupola. No ambulation.",
+            false,
+            "guess stay cupola; left out ",
+        ),
+        // Sounds that fill a pause are not words of the line.
+        ("could you, um, just stay in destiny?", false, "stay destiny"),
+        // Standing words that do not negate ("by EOD") make no avoid of a way.
+        (
+            "Need you in the Cupola by EOD, route through Node 3 please, thx",
+            false,
+            "guess visit tranquility, cupola; left out ",
+        ),
+        // A condition of several words stays in a guess.
+        (
+            "In the case where you are in the Unity, you go to the Destiny.",
+            false,
+            "whenever unity go destiny",
         ),
         // "unconnected" is not a typo of "connected".
         (

@@ -266,6 +266,22 @@ fn understand_line(
                             .is_some_and(|s| matches!(s, Symbol::Declare(_) | Symbol::DeclareAll(_))) => {}
                 Ok(syms) => {
                     for s in syms {
+                        // "X is out of scope permanently. Don't enter it.": an avoid of a
+                        // region kept out for good is said once, for good.
+                        let standing = |r: &str| {
+                            all.iter()
+                                .any(|a| matches!(a, Symbol::Command(Command::AvoidAlways(x)) if x == r))
+                        };
+                        match &s {
+                            Symbol::Command(Command::Avoid(r)) if standing(r) => continue,
+                            Symbol::Command(Command::AvoidAlways(r))
+                                if all.last() == Some(&Symbol::Command(Command::Avoid(r.clone()))) =>
+                            {
+                                all.pop();
+                                after.pop();
+                            }
+                            _ => {}
+                        }
                         if all.last() != Some(&s) {
                             all.push(s);
                             after.push(*then);
@@ -483,6 +499,11 @@ fn guess_refused(
     if matches!(error, LanguageError::NotInWorld { .. } | LanguageError::CannotDo { .. }) {
         return None;
     }
+    // "Could you go to Tranquility? I hope that makes sense.": the line without its
+    // sentences that say nothing to act on.
+    if let Some(g) = without_aside_sentences(grammar, vocab, world, input) {
+        return Some(g);
+    }
     // "Harmony is free now, you can go in there again": where no reading of the line is
     // found, "there" (or "it") is the one thing the line named before. Only proposed, said
     // with the name in it.
@@ -490,6 +511,114 @@ fn guess_refused(
         let line = referred_back(vocab, input)?;
         proposed(grammar, vocab, world, &line)
     })
+}
+
+/// Classes of words that a sentence left out as an aside never has: what makes an order, its
+/// polarity, its time, a condition, a correction, or what the robot cannot do.
+const ASIDE_SENTENCE_NOT: &[&str] = &[
+    "timing",
+    "correction",
+    "unable",
+    "unableverb",
+    "carry",
+    "cond",
+    "oneshot",
+    "sklift",
+    "skstanding",
+    "offlimits",
+    "restriction",
+    "hatch",
+    "nohatch",
+    "connected",
+    "repeatedly",
+    "urge",
+];
+
+/// Whether a sentence of a line says nothing to act on ("I hope that makes sense.", "Sorry
+/// to be a pain.", "If that's okay."): it is a phrase of politeness or of an aside as a
+/// whole, or it names nothing, has no question word, no question mark, no number, no word
+/// of an order, a polarity or a standing order, and no word the lexicon lacks that is a
+/// typo of a name.
+fn aside_sentence(vocab: &parse::Vocabulary, sentence: &str) -> bool {
+    let words = words_of(sentence);
+    let words: Vec<&str> = words.iter().map(String::as_str).collect();
+    if words.is_empty() {
+        return true;
+    }
+    // ("Go to kibo. Wait.", "…. Never mind.": a stop, not an aside.)
+    if vocab.is_phrase("stop", &words) {
+        return false;
+    }
+    if ["end", "please", "preface", "thanks", "praise"]
+        .iter()
+        .any(|c| vocab.is_phrase(c, &words))
+    {
+        return true;
+    }
+    let classes: Vec<&str> = [
+        VERB_CLASSES,
+        KEPT_CLASSES,
+        KEPT_WORDS,
+        STANDING,
+        ORDER_WORDS,
+        ASIDE_SENTENCE_NOT,
+    ]
+    .concat();
+    let weighty = phrase_mask(vocab, &words, &classes);
+    !sentence.contains('?')
+        && (0..words.len()).all(|i| {
+            !weighty[i]
+                && vocab.name_len(&words[i..]) == 0
+                && !asks_word(vocab, words[i])
+                && !NEGATIONS.contains(&words[i])
+                && !words[i].ends_with("n't")
+                && !words[i].chars().any(|c| c.is_ascii_digit())
+                && misnamed(vocab, words[i]).is_none()
+        })
+}
+
+/// A line of several sentences, some of which say nothing to act on ([`aside_sentence`]):
+/// the others, understood (an aside: the robot acts and says what it left out) or guessed.
+fn without_aside_sentences(grammar: &Grammar, vocab: &parse::Vocabulary, world: &World, input: &str) -> Option<Guess> {
+    let sentences = raw_sentences(input);
+    if sentences.len() < 2 {
+        return None;
+    }
+    // (A sentence understood on its own is no aside: "Good morning, Astrobee! How are you
+    // doing today?" greets.)
+    let aside: Vec<bool> = sentences
+        .iter()
+        .map(|s| aside_sentence(vocab, s) && understand_all_with(grammar, vocab, world, s).is_err())
+        .collect();
+    let first = aside.iter().position(|a| !a)?;
+    if aside.iter().all(|a| !a) {
+        return None;
+    }
+    let rest = (0..sentences.len())
+        .filter(|&i| !aside[i])
+        .map(|i| sentences[i].trim())
+        .collect::<Vec<_>>()
+        .join(" ");
+    // The sentences left out, as typed, before and after the first one kept.
+    let said = |i: usize| sentences[i].trim().trim_end_matches(['.', ';', '!']).to_string();
+    let before: Vec<String> = (0..first).map(said).filter(|s| !s.is_empty()).collect();
+    let after: Vec<String> = (first..sentences.len())
+        .filter(|&i| aside[i])
+        .map(said)
+        .filter(|s| !s.is_empty())
+        .collect();
+    let mut g = match understand_line(grammar, vocab, world, &rest) {
+        Ok(symbols) => Guess {
+            symbols,
+            unused: Vec::new(),
+            reading: rest.trim_end_matches(['.', ';', '!', '?']).to_string(),
+            aside: true,
+        },
+        Err(e) => guess_refused(grammar, vocab, world, &rest, &cannot_do(vocab, &rest, e))?,
+    };
+    g.unused.splice(0..0, before);
+    g.unused.extend(after);
+    Some(g)
 }
 
 /// A line made from the one typed (names corrected, a back-reference said by name) as
@@ -613,10 +742,13 @@ fn guess_words(grammar: &Grammar, vocab: &parse::Vocabulary, world: &World, inpu
         let j = i + 1 + usize::from(words.get(i + 1).is_some_and(|w| vocab.in_class("det", w)));
         named.get(j).copied().unwrap_or(false)
     };
+    // A condition of several words ("in the case where you are in unity, go to destiny")
+    // stays as "if" does.
+    let conditions = phrase_mask(vocab, &words, &["cond"]);
     let polar: Vec<bool> = of(&[KEPT_CLASSES, KEPT_WORDS])
         .into_iter()
         .enumerate()
-        .map(|(i, p)| p || (vocab.in_class("keptway", &lower[i]) && names_next(i)))
+        .map(|(i, p)| p || conditions[i] || (vocab.in_class("keptway", &lower[i]) && names_next(i)))
         .collect();
     // A verb of several words ("conclude at") is a verb too.
     let verb: Vec<bool> = of(&[VERB_CLASSES])
@@ -1318,11 +1450,13 @@ fn understand_all_with(
     input: &str,
 ) -> Result<Vec<Symbol>, LanguageError> {
     let trees = parse::parse_with(grammar, vocab, input)?;
-    let symbols = first_grounded(&trees, |t| ground::ground_all(world, vocab, input, t)).unwrap_or(Err(
+    let mut symbols = first_grounded(&trees, |t| ground::ground_all(world, vocab, input, t)).unwrap_or(Err(
         LanguageError::Empty {
             expected: Expected::default(),
         },
     ))?;
+    // "hold position in the jem, i say again, hold position in the jem": said once.
+    symbols.dedup();
     Ok(match asked(vocab, input) {
         true => as_questions(symbols),
         false => symbols,
@@ -1371,17 +1505,7 @@ fn sentences(input: &str) -> Vec<String> {
 /// [`sentences`], each with whether it started with "then" or "and then" (what it says comes
 /// after what came before).
 fn sentence_parts(input: &str) -> Vec<(String, bool)> {
-    let mut parts = Vec::new();
-    let mut cur = String::new();
-    let mut chars = input.chars().peekable();
-    while let Some(c) = chars.next() {
-        cur.push(c);
-        if matches!(c, '.' | ';' | '!' | '?') && chars.peek().is_some_and(|n| n.is_whitespace()) {
-            parts.push(std::mem::take(&mut cur));
-        }
-    }
-    parts.push(cur);
-    parts
+    raw_sentences(input)
         .into_iter()
         .map(|p| {
             let p = p.trim();
@@ -1400,6 +1524,22 @@ fn sentence_parts(input: &str) -> Vec<(String, bool)> {
         })
         .filter(|(p, _)| !p.trim_matches(|c: char| c.is_ascii_punctuation()).is_empty())
         .collect()
+}
+
+/// The line's sentences as typed, each with the mark that ends it ('.', ';', '!', '?' before
+/// a space).
+fn raw_sentences(input: &str) -> Vec<String> {
+    let mut parts = Vec::new();
+    let mut cur = String::new();
+    let mut chars = input.chars().peekable();
+    while let Some(c) = chars.next() {
+        cur.push(c);
+        if matches!(c, '.' | ';' | '!' | '?') && chars.peek().is_some_and(|n| n.is_whitespace()) {
+            parts.push(std::mem::take(&mut cur));
+        }
+    }
+    parts.push(cur);
+    parts
 }
 
 pub(crate) fn understand_with(

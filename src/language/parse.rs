@@ -14,6 +14,24 @@ use crate::world::World;
 /// At most this many parses are kept per rule and position (bounds work on odd input).
 const MAX_PARSES: usize = 32;
 
+/// The class of closing words ("please", "now", "itself", "over"): several in a row are one.
+const END_CLASS: &str = "end";
+/// Most closing phrases read as one.
+const MAX_CHAINED: usize = 4;
+/// Classes whose phrases a closing of several phrases never has: each says what kind of order
+/// it is (standing, one-shot, repeated, lifted), which one closing phrase alone may say only
+/// where a rule reads it.
+const NOT_CHAINED: &[&str] = &[
+    "always",
+    "never",
+    "skstanding",
+    "oneshot",
+    "repeatedly",
+    "sklift",
+    "restriction",
+    "timing",
+];
+
 /// One word (or multi-word phrase) of the sentence: a leaf of the parse tree.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Word {
@@ -512,6 +530,36 @@ impl<'a> Parser<'a> {
                 })
                 .map(|(p, s)| (pos + p.len(), s.map(str::to_string)))
                 .collect();
+            // "remain in jem itself, no need to move anywhere": closing words of class `end`
+            // said one after another are one closing (none of them a phrase that makes an
+            // order standing, one-shot or repeated: "now until further notice" is not one).
+            if class == END_CLASS {
+                let plain = |from: usize, to: usize| {
+                    let words: Vec<&str> = self.tokens[from..to].iter().map(|t| t.text.as_str()).collect();
+                    !NOT_CHAINED.iter().any(|c| self.vocab.is_phrase(c, &words))
+                };
+                let mut frontier: Vec<usize> = matches.iter().map(|m| m.0).filter(|&e| plain(pos, e)).collect();
+                for _ in 1..MAX_CHAINED {
+                    let mut next = Vec::new();
+                    for from in frontier {
+                        let Some(first) = self.tokens.get(from).map(|t| t.text.as_str()) else {
+                            continue;
+                        };
+                        for (p, _) in self.vocab.phrases_from(class, first) {
+                            let to = from + p.len();
+                            if to <= self.tokens.len()
+                                && p.iter().zip(&self.tokens[from..]).all(|(w, t)| *w == t.text)
+                                && plain(from, to)
+                                && !matches.iter().any(|m| m.0 == to)
+                            {
+                                matches.push((to, None));
+                                next.push(to);
+                            }
+                        }
+                    }
+                    frontier = next;
+                }
+            }
             // Longest phrase first; ties keep lexicon order.
             matches.sort_by_key(|(end, _)| std::cmp::Reverse(*end));
             matches.dedup();
@@ -648,7 +696,11 @@ pub(crate) fn parse_rule_with(
     input: &str,
     rule: usize,
 ) -> Result<Vec<ParseTree>, LanguageError> {
-    let tokens = tokenize(input)?;
+    // ("could you, um, just stay in destiny?": read without the sounds that fill a pause.)
+    let tokens: Vec<_> = tokenize(input)?
+        .into_iter()
+        .filter(|t| !vocab.in_class("filler", &t.text))
+        .collect();
     let mut p = Parser {
         grammar,
         vocab,

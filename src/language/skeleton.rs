@@ -126,7 +126,7 @@ struct Part {
 /// The line said again in the grammar's plain form, one form per sentence that has one, or
 /// None where a sentence with a name has none, or no sentence has one.
 pub(super) fn skeleton(vocab: &Vocabulary, sentences: &[String]) -> Option<Vec<String>> {
-    let mut out = Vec::new();
+    let mut out: Vec<String> = Vec::new();
     for s in sentences {
         // "stay in harmony. actually no, stay in unity": a sentence that starts with a
         // correction says the one meant instead of those before it; a correction inside a
@@ -136,6 +136,10 @@ pub(super) fn skeleton(vocab: &Vocabulary, sentences: &[String]) -> Option<Vec<S
         // "Laptop. Go to the laptop. Go.": a sentence that only urges adds nothing.
         if vocab.is_phrase("urge", &words) {
             continue;
+        }
+        // "Go to kibo. Never mind.": a stop takes back what came before it.
+        if vocab.is_phrase("stop", &words) {
+            return None;
         }
         // One after a mark ("go to kibo, scratch that, go to columbus") says the rest instead
         // of what came before it.
@@ -163,6 +167,9 @@ pub(super) fn skeleton(vocab: &Vocabulary, sentences: &[String]) -> Option<Vec<S
                 out.clear();
                 &s[tokens[n].span.start..]
             }
+            // "go to kibo. scratch that.": a sentence that is only a correction takes back
+            // what came before it ("if you're not, never mind" takes back its own words).
+            Some(_) if vocab.is_phrase("correction", &words) => return None,
             Some(_) => continue,
         };
         let parts = parts(vocab, s)?;
@@ -188,14 +195,35 @@ pub(super) fn skeleton(vocab: &Vocabulary, sentences: &[String]) -> Option<Vec<S
             }
             _ => None,
         };
+        let only_not = parts.iter().any(negates)
+            && words.iter().all(|w| {
+                NEGATING.contains(w)
+                    || ["no", "do", "n't"].contains(w)
+                    || ["end", "please", "timing"].iter().any(|c| vocab.in_class(c, w))
+            });
         match alone.or_else(|| frame(&parts, s.contains('?') || ASKING.contains(&first), wh)) {
+            // "X is out of scope permanently. Don't enter it.": an avoid said for good and
+            // again is said once, for good.
+            Some(f) if out.iter().any(|o| o.strip_prefix("always ") == Some(f.as_str())) => {}
+            Some(f)
+                if f.starts_with("always avoid ")
+                    && out
+                        .last()
+                        .is_some_and(|o| Some(o.as_str()) == f.strip_prefix("always ")) =>
+            {
+                out.pop();
+                out.push(f);
+            }
             Some(f) => out.push(f),
             // A sentence that names nothing is left out (a story, a sign-off); so is one that
             // names a place and says nothing of it, before an order ("we have a contingency
             // in the lab. get over to node 1"), not after one ("… step 3: conclude at node 1").
             // But an order that names nothing ("go check it out!") is not left out (one that
             // goes on with the last: "continue until directed to terminate").
+            // ("go to kibo. not now.", "… Don't.": a sentence that only says "not" takes
+            // back what came before it; "No ambulation." does not.)
             None if !named
+                && !only_not
                 && !parts.first().is_some_and(|p| {
                     p.at == 0
                         && matches!(p.role, Role::Go | Role::Stay | Role::Avoid)
@@ -327,9 +355,11 @@ fn parts(vocab: &Vocabulary, sentence: &str) -> Option<Vec<Part>> {
         if role == Role::Unable || (role == Role::Neg && double_negation(&parts, i)) {
             return None;
         }
+        // ("never go there"; "by eod, route through node 3": a standing word that does not
+        // negate negates nothing.)
         let negated = parts
             .last()
-            .is_some_and(|p| matches!(p.role, Role::Neg | Role::Standing) && p.at + 3 >= i);
+            .is_some_and(|p| (p.role == Role::Neg || (p.role == Role::Standing && negates(p))) && p.at + 3 >= i);
         let before = match i.checked_sub(1) {
             Some(b) if vocab.in_class("det", words[b]) => b.checked_sub(1),
             b => b,
