@@ -225,7 +225,8 @@ proptest! {
 
     /// Sentences joined by ". " or "; then " mean each sentence in turn (answers aside: "no.
     /// A is not connected to B" is one answer that restates its fact), the same sentence twice
-    /// in a row once; a one-shot avoid after ". " is for the motion command before it.
+    /// in a row once, an avoid of a region avoided for good once (for good); a one-shot avoid
+    /// after ". " is for the motion command before it.
     #[test]
     fn joined_sentences_mean_each_in_turn(
         syms in prop::collection::vec(symbol().prop_filter("not an answer", |s| !matches!(s, Symbol::Answer(_) | Symbol::Unsure)), 1..4),
@@ -235,8 +236,22 @@ proptest! {
         let w = world();
         let said: Vec<String> = syms.iter().map(|s| generate(&g, &w, s).expect("generates")).collect();
         let line = said.join(if semi { "; then " } else { ". " });
-        let mut once = syms.clone();
-        once.dedup();
+        // The same sentence twice in a row is said once; so is an avoid of a region kept out
+        // for good (a standing avoid right after a one-shot one of the same region replaces it).
+        let mut once: Vec<Symbol> = Vec::new();
+        for s in syms.clone() {
+            let standing = |r: &str| once.iter().any(|a| matches!(a, Symbol::Command(Command::AvoidAlways(x)) if x == r));
+            match &s {
+                Symbol::Command(Command::Avoid(r)) if standing(r) => continue,
+                Symbol::Command(Command::AvoidAlways(r)) if once.last() == Some(&Symbol::Command(Command::Avoid(r.clone()))) => {
+                    once.pop();
+                }
+                _ => {}
+            }
+            if once.last() != Some(&s) {
+                once.push(s);
+            }
+        }
         // After ". " (not "; then "), a one-shot avoid is for the command right before it:
         // it moves before that motion command.
         if !semi {

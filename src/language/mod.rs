@@ -417,6 +417,12 @@ const STANDING: &[&str] = &[
     "permit",
 ];
 
+/// Who else a sentence may tell of ("they walked the same loop for years").
+const TELLERS: &[&str] = &["they", "he", "she", "they've", "they'd", "he'd", "she'd"];
+
+/// Words that address the robot: a sentence with one tells it something.
+const ADDRESSED: &[&str] = &["you", "your", "u", "ur", "ya", "ye", "yourself", "robot", "astrobee"];
+
 /// Who a verb after these is for: the person ("so i can film it", "we'll open the hatch").
 const PERSONS: &[&str] = &["i", "we", "i'll", "we'll", "i'm", "we're", "i'd", "we'd"];
 
@@ -555,8 +561,20 @@ fn aside_sentence(vocab: &parse::Vocabulary, sentence: &str) -> bool {
     {
         return true;
     }
+    // "We had a guard who walked the same loop for thirty years.": what the person, or
+    // someone else, did (a sentence that starts with "i", "we", "they", … and says nothing to
+    // the robot) may have a verb.
+    let mut start = 0;
+    while let n @ 1.. = vocab.longest_phrase("preface", &words[start..]) {
+        start += n;
+    }
+    let told = words
+        .get(start)
+        .is_some_and(|w| PERSONS.contains(w) || TELLERS.contains(w))
+        && !words[start..].iter().any(|w| ADDRESSED.contains(w));
+    let verbs: &[&str] = if told { &[] } else { VERB_CLASSES };
     let classes: Vec<&str> = [
-        VERB_CLASSES,
+        verbs,
         KEPT_CLASSES,
         KEPT_WORDS,
         STANDING,
@@ -1231,7 +1249,9 @@ fn clauses(input: &str, tokens: &[Token], vocab: &parse::Vocabulary) -> Vec<std:
         let dash = between.contains('-') && between.contains(char::is_whitespace);
         if i == tokens.len()
             || dash
-            || between.contains([',', ';', ':', '.', '!', '?', '\u{2013}', '\u{2014}', '\u{2026}'])
+            || between.contains([
+                ',', ';', ':', '.', '!', '?', '(', ')', '\u{2013}', '\u{2014}', '\u{2026}',
+            ])
         {
             out.push(start..i);
             start = i;

@@ -201,7 +201,27 @@ pub(super) fn skeleton(vocab: &Vocabulary, sentences: &[String]) -> Option<Vec<S
                     || ["no", "do", "n't"].contains(w)
                     || ["end", "please", "timing"].iter().any(|c| vocab.in_class(c, w))
             });
-        match alone.or_else(|| frame(&parts, s.contains('?') || ASKING.contains(&first), wh)) {
+        // "how do i get from no two to tranquility": a way from a place the skeleton does not
+        // read is not the way from here.
+        // ("… from here", "… from your present location": the way from where the robot is.)
+        let from_unread = (0..words.len()).filter(|&f| vocab.in_class("from", words[f])).any(|f| {
+            let to = (f + 1..words.len())
+                .find(|&j| vocab.in_class("to", words[j]))
+                .unwrap_or(words.len());
+            !(f + 1..to).any(|j| {
+                ["here", "herenp", "yourloc"]
+                    .iter()
+                    .any(|c| vocab.longest_phrase(c, &words[j..]) > 0)
+            })
+        });
+        let framed = alone.or_else(|| frame(&parts, s.contains('?') || ASKING.contains(&first), wh));
+        let framed = framed.filter(|f| !(from_unread && f.starts_with("how do i get to ")));
+        // "I remember when they berthed Node 3 in 2010, what a week that was.": a question
+        // about a connection asks before it says the connection.
+        let asked_at = tokenize(s).ok()?.iter().position(|t| super::asks_word(vocab, &t.text));
+        let told_first = asked_at.is_some_and(|w| parts.iter().any(|p| p.role == Role::Connect && p.at < w));
+        let framed = framed.filter(|f| !(told_first && !s.contains('?') && f.starts_with("what is connected to ")));
+        match framed {
             // "X is out of scope permanently. Don't enter it.": an avoid said for good and
             // again is said once, for good.
             Some(f) if out.iter().any(|o| o.strip_prefix("always ") == Some(f.as_str())) => {}
@@ -314,7 +334,14 @@ fn parts(vocab: &Vocabulary, sentence: &str) -> Option<Vec<Part>> {
             .and_then(|s| s.chars().next())
             .is_some_and(char::is_uppercase);
         let name_like = capital || vocab.nearest_name_in_world(words[i]).is_some();
-        if n == 0 && after_via && !vocab.is_known(words[i]) && name_like {
+        // "go to the us lab than unit he than kibo": so may one right after a name, or a word
+        // after it, in a list of them (a capitalised one, or one close to a name).
+        let after_name = !boundary
+            && parts.last().is_some_and(|p| {
+                let end = p.at + p.text.split_whitespace().count();
+                p.role == Role::Region && i <= end + 1
+            });
+        if n == 0 && (after_via || after_name) && !vocab.is_known(words[i]) && name_like {
             return None;
         }
         if n == 0 {
