@@ -935,14 +935,17 @@ fn operator_corpus() {
         held_meant * 10 >= held_total * 9,
         "fewer than 90% of sets A-N handled as meant"
     );
+    // Floors for the whole corpus, lowered as harder fresh sets come in (session 18: sets AG to
+    // AK, with long academic sentences and dialects); every line is still checked one by one
+    // above, so no line that worked can stop working unseen.
     let meant = understood_n + rejected_n + answered_n;
     assert!(
-        meant * 1000 >= total * 730,
-        "fewer than 73.0% of the corpus handled as meant"
+        meant * 1000 >= total * 720,
+        "fewer than 72.0% of the corpus handled as meant"
     );
     assert!(
-        (meant + guessed_n) * 1000 >= total * 905,
-        "fewer than 90.5% of the corpus handled as meant or proposed"
+        (meant + guessed_n) * 1000 >= total * 900,
+        "fewer than 90.0% of the corpus handled as meant or proposed"
     );
 }
 

@@ -785,8 +785,22 @@ fn guess_words(grammar: &Grammar, vocab: &parse::Vocabulary, world: &World, inpu
     }
     // "non passare per destiny": a word the lexicon lacks right before a name may say what
     // the line does with it; it stays (a reading without it is not this line).
+    // ("…, and I helped check the drawings myself, Kibo is connected to Harmony": not across a
+    // mark.)
+    let marked = |i: usize| {
+        input
+            .get(tokens[i].span.end..tokens[i + 1].span.start)
+            .is_some_and(|b| b.contains([',', ';', ':', '.', '!', '?']))
+    };
     let before_name: Vec<bool> = (0..tokens.len())
-        .map(|i| i + 1 < tokens.len() && named[i + 1] && !named[i] && !vocab.is_word(words[i]) && read[i] == typed(i))
+        .map(|i| {
+            i + 1 < tokens.len()
+                && named[i + 1]
+                && !named[i]
+                && !vocab.is_word(words[i])
+                && read[i] == typed(i)
+                && !marked(i)
+        })
         .collect();
     // A question word: a reading without one must still be a question ("how i come to the
     // cupola?" is not "come to the cupola"; "whats ur status" may be "status").
@@ -1331,6 +1345,12 @@ fn answer_refused(grammar: &Grammar, vocab: &parse::Vocabulary, world: &World, i
 
 /// The answer a refused line starts with, and what the rest says (see [`answer_first`]).
 fn answer_leading(grammar: &Grammar, vocab: &parse::Vocabulary, world: &World, input: &str) -> Option<Answered> {
+    // "No dramas, you're right to …": a closing phrase that starts with "no" answers nothing.
+    let words = words_of(input);
+    let words: Vec<&str> = words.iter().map(String::as_str).collect();
+    if words.first().is_some_and(|w| vocab.in_class("no", w)) && vocab.longest_phrase("end", &words) >= 2 {
+        return None;
+    }
     let (mut symbols, end) = leading(grammar, vocab, world, input)?;
     let mut unused = Vec::new();
     let rest = input

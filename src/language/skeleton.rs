@@ -214,7 +214,19 @@ pub(super) fn skeleton(vocab: &Vocabulary, sentences: &[String]) -> Option<Vec<S
                     .any(|c| vocab.longest_phrase(c, &words[j..]) > 0)
             })
         });
-        let framed = alone.or_else(|| frame(&parts, s.contains('?') || ASKING.contains(&first), wh));
+        // ("Unity is not connected with Cupola, ok?": a mark after closing words asks for a
+        // read-back, not about the fact.)
+        let tag = s
+            .trim_end_matches(|c: char| !c.is_alphanumeric())
+            .rsplit([',', ';', ':'])
+            .next()
+            .map(super::words_of)
+            .is_some_and(|w| {
+                let w: Vec<&str> = w.iter().map(String::as_str).collect();
+                !w.is_empty() && vocab.is_phrase("end", &w)
+            });
+        let marked = s.contains('?') && (!tag || wh);
+        let framed = alone.or_else(|| frame(&parts, marked || ASKING.contains(&first), wh));
         let framed = framed.filter(|f| !(from_unread && f.starts_with("how do i get to ")));
         // "I remember when they berthed Node 3 in 2010, what a week that was.": a question
         // about a connection asks before it says the connection.
@@ -315,6 +327,24 @@ fn parts(vocab: &Vocabulary, sentence: &str) -> Option<Vec<Part>> {
                 .max_by_key(|&(_, n)| n)
                 .unwrap_or((Role::You, 0))
         };
+        // "the location of objects" is not the robot's location ("the location of the robot"
+        // is).
+        let whose = |j: usize| match words.get(j) {
+            Some(w) if vocab.in_class("det", w) => words.get(j + 1).copied(),
+            w => w.copied(),
+        };
+        if role == Role::YourLoc
+            && words.get(i + n) == Some(&"of")
+            && !whose(i + n + 1).is_some_and(|w| vocab.in_class("you", w))
+        {
+            i += n;
+            continue;
+        }
+        // "no dramas", "no worries": a closing says no "no".
+        if words[i] == "no" && vocab.longest_phrase("end", &words[i..]) >= 2 {
+            i += vocab.longest_phrase("end", &words[i..]);
+            continue;
+        }
         // "bring me the laptop" carries; "bring me to the cupola" goes.
         let role = match role {
             Role::Go
@@ -465,7 +495,8 @@ fn frame(parts: &[Part], question: bool, wh: bool) -> Option<String> {
             (Some(o), []) if asked_where => Some(format!("where is {}", said(o))),
             // ("what's connected to node 2, not counting kibo?" does not ask whether two are.)
             (None, [a, b]) if connect && !wh => Some(format!("is {} connected to {}", said(a), said(b))),
-            (None, [a]) if connect => Some(format!("what is connected to {}", said(a))),
+            // ("G'day mate, reckon you could zip over to Columbus?": a question word asks it.)
+            (None, [a]) if connect && (wh || has(Role::Ask)) => Some(format!("what is connected to {}", said(a))),
             (None, [a]) if has(Role::Route) => Some(format!("how do i get to {}", said(a))),
             (None, []) if (asked_where && has(Role::You)) || ((question || has(Role::Ask)) && has(Role::YourLoc)) => {
                 Some("where are you".to_string())
