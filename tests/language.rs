@@ -1287,6 +1287,12 @@ fn lines_are_read_as_the_dialogue_reads_them() {
             "guess allow cupola; left out \"Sorry for the confusion\"",
         ),
         ("Go to kibo. Never mind.", false, "error"),
+        // A closing that makes the order standing is no aside.
+        (
+            "Avoid kibo, crew's busy. Until further notice.",
+            false,
+            "aside always avoid kibo; left out \"crew's busy\"",
+        ),
         ("Go to kibo. I changed my mind.", false, "error"),
         ("go to kibo. scratch that.", false, "error"),
         ("go to kibo. not now.", false, "error"),

@@ -555,9 +555,17 @@ fn aside_sentence(vocab: &parse::Vocabulary, sentence: &str) -> bool {
     if vocab.is_phrase("stop", &words) {
         return false;
     }
+    // ("If that's okay.", "Thanks."; not "Until further notice.", which makes the order
+    // before it standing.)
     if ["end", "please", "preface", "thanks", "praise"]
         .iter()
         .any(|c| vocab.is_phrase(c, &words))
+        && !phrase_mask(
+            vocab,
+            &words,
+            &[STANDING, &["oneshot", "repeatedly", "timing", "skstanding"]].concat(),
+        )
+        .contains(&true)
     {
         return true;
     }
