@@ -417,6 +417,20 @@ const STANDING: &[&str] = &[
     "permit",
 ];
 
+/// Classes of the phrases that say what kind of order a line gives (standing, one-shot,
+/// repeated, lifted) or when: a closing of several phrases never has one
+/// (`parse::Parser::match_class`), nor a sentence of closing words left out as an aside.
+const ORDER_KINDS: &[&str] = &[
+    "always",
+    "never",
+    "skstanding",
+    "oneshot",
+    "repeatedly",
+    "sklift",
+    "restriction",
+    "timing",
+];
+
 /// Who else a sentence may tell of ("they walked the same loop for years").
 const TELLERS: &[&str] = &["they", "he", "she", "they've", "they'd", "he'd", "she'd"];
 
@@ -560,12 +574,7 @@ fn aside_sentence(vocab: &parse::Vocabulary, sentence: &str) -> bool {
     if ["end", "please", "preface", "thanks", "praise"]
         .iter()
         .any(|c| vocab.is_phrase(c, &words))
-        && !phrase_mask(
-            vocab,
-            &words,
-            &[STANDING, &["oneshot", "repeatedly", "timing", "skstanding"]].concat(),
-        )
-        .contains(&true)
+        && !phrase_mask(vocab, &words, &[STANDING, ORDER_KINDS].concat()).contains(&true)
     {
         return true;
     }
@@ -617,7 +626,7 @@ fn without_aside_sentences(grammar: &Grammar, vocab: &parse::Vocabulary, world: 
         .map(|s| aside_sentence(vocab, s) && understand_all_with(grammar, vocab, world, s).is_err())
         .collect();
     let first = aside.iter().position(|a| !a)?;
-    if aside.iter().all(|a| !a) {
+    if !aside.contains(&true) {
         return None;
     }
     let rest = (0..sentences.len())
@@ -793,13 +802,10 @@ fn guess_words(grammar: &Grammar, vocab: &parse::Vocabulary, world: &World, inpu
     }
     // "non passare per destiny": a word the lexicon lacks right before a name may say what
     // the line does with it; it stays (a reading without it is not this line).
-    // ("…, and I helped check the drawings myself, Kibo is connected to Harmony": not across a
-    // mark.)
-    let marked = |i: usize| {
-        input
-            .get(tokens[i].span.end..tokens[i + 1].span.start)
-            .is_some_and(|b| b.contains([',', ';', ':', '.', '!', '?']))
-    };
+    // ("…, and I helped check the drawings myself, Kibo is connected to Harmony": not in
+    // another part.)
+    let clauses = clauses(input, &tokens, vocab);
+    let apart = |i: usize| clauses.iter().any(|c| c.start == i + 1);
     let before_name: Vec<bool> = (0..tokens.len())
         .map(|i| {
             i + 1 < tokens.len()
@@ -807,7 +813,7 @@ fn guess_words(grammar: &Grammar, vocab: &parse::Vocabulary, world: &World, inpu
                 && !named[i]
                 && !vocab.is_word(words[i])
                 && read[i] == typed(i)
-                && !marked(i)
+                && !apart(i)
         })
         .collect();
     // A question word: a reading without one must still be a question ("how i come to the
@@ -834,7 +840,6 @@ fn guess_words(grammar: &Grammar, vocab: &parse::Vocabulary, world: &World, inpu
         })
         .collect();
     let droppable: Vec<usize> = (0..tokens.len()).filter(|&i| !fixed[i] && !verb[i]).collect();
-    let clauses = clauses(input, &tokens, vocab);
     // Words no aside has: a name, a polarity or order word, a verb, a question word, a word
     // of time, a number, a word of what the robot cannot do or of a standing order.
     let unable = phrase_mask(vocab, &words, &["unable"]);

@@ -18,19 +18,6 @@ const MAX_PARSES: usize = 32;
 const END_CLASS: &str = "end";
 /// Most closing phrases read as one.
 const MAX_CHAINED: usize = 4;
-/// Classes whose phrases a closing of several phrases never has: each says what kind of order
-/// it is (standing, one-shot, repeated, lifted), which one closing phrase alone may say only
-/// where a rule reads it.
-const NOT_CHAINED: &[&str] = &[
-    "always",
-    "never",
-    "skstanding",
-    "oneshot",
-    "repeatedly",
-    "sklift",
-    "restriction",
-    "timing",
-];
 
 /// One word (or multi-word phrase) of the sentence: a leaf of the parse tree.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -536,7 +523,7 @@ impl<'a> Parser<'a> {
             if class == END_CLASS {
                 let plain = |from: usize, to: usize| {
                     let words: Vec<&str> = self.tokens[from..to].iter().map(|t| t.text.as_str()).collect();
-                    !NOT_CHAINED.iter().any(|c| self.vocab.is_phrase(c, &words))
+                    !super::ORDER_KINDS.iter().any(|c| self.vocab.is_phrase(c, &words))
                 };
                 let mut frontier: Vec<usize> = matches.iter().map(|m| m.0).filter(|&e| plain(pos, e)).collect();
                 for _ in 1..MAX_CHAINED {

@@ -176,11 +176,9 @@ pub(super) fn skeleton(vocab: &Vocabulary, sentences: &[String]) -> Option<Vec<S
         let first = s.split_whitespace().next().unwrap_or_default().to_lowercase();
         let first = first.trim_matches(|c: char| !c.is_alphanumeric());
         let named = parts.iter().any(|p| matches!(p.role, Role::Region | Role::Object));
-        // A question word, or one a letter from it ("hw", "wher").
-        let wh = s
-            .split(|c: char| !c.is_alphanumeric() && c != '\'')
-            .map(str::to_lowercase)
-            .any(|w| super::asks_word(vocab, &w));
+        // The first question word, or one a letter from it ("hw", "wher").
+        let asked_at = tokenize(s).ok()?.iter().position(|t| super::asks_word(vocab, &t.text));
+        let wh = asked_at.is_some();
         // "Tranquility. Don't go through Destiny this time.": a name said alone, in a line of
         // clipped orders, is where to go.
         let alone = match parts.as_slice() {
@@ -230,7 +228,6 @@ pub(super) fn skeleton(vocab: &Vocabulary, sentences: &[String]) -> Option<Vec<S
         let framed = framed.filter(|f| !(from_unread && f.starts_with("how do i get to ")));
         // "I remember when they berthed Node 3 in 2010, what a week that was.": a question
         // about a connection asks before it says the connection.
-        let asked_at = tokenize(s).ok()?.iter().position(|t| super::asks_word(vocab, &t.text));
         let told_first = asked_at.is_some_and(|w| parts.iter().any(|p| p.role == Role::Connect && p.at < w));
         let framed = framed.filter(|f| !(told_first && !s.contains('?') && f.starts_with("what is connected to ")));
         match framed {
