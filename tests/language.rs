@@ -1229,7 +1229,7 @@ fn lines_are_read_as_the_dialogue_reads_them() {
         (
             "Can you bring me the laptop to Kibo?",
             false,
-            "error \"bring me the laptop\" at column 9 is not something i can do",
+            "error \"Can you bring me the laptop to Kibo\" at column 1: expected an order to go somewhere: i cannot carry things",
         ),
         (
             "Please bring laptop to me in Node 3.",

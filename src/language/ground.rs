@@ -708,13 +708,23 @@ impl Grounder<'_> {
         // "fetch the laptop": the robot carries nothing; it can go there.
         if verb.class == "carry" {
             let np = find_child(vp, "NP").ok_or_else(|| self.ungroundable(vp, "a noun phrase"))?;
-            self.targets(np)?;
+            let thing = self.targets(np);
             // "retrieve the laptop from columbus": it can go to columbus.
             let from = find_child(vp, "PP")
                 .filter(|pp| find_word(pp, &["from"]).is_some())
                 .and_then(|pp| find_child(pp, "NP"));
             if let Some(from) = from {
                 self.targets(from)?;
+            }
+            match thing {
+                // "bring me the wrench": a thing the world lacks is carried no more than one
+                // it knows; what the robot can do is the answer (from where, if said).
+                Err(LanguageError::NotInWorld { .. }) if from.is_none() => {
+                    return Err(self.ungroundable(vp, "an order to go somewhere: i cannot carry things (say \"help\")"));
+                }
+                Err(LanguageError::NotInWorld { .. }) => {}
+                Err(e) => return Err(e),
+                Ok(_) => {}
             }
             let there = self.text(from.unwrap_or(np));
             return Err(self.ungroundable(

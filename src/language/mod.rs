@@ -254,8 +254,21 @@ fn understand_line(
         let mut all: Vec<Symbol> = Vec::new();
         // Whether each symbol's sentence starts with "then" (an order for after the last one).
         let mut after: Vec<bool> = Vec::new();
-        for (p, then) in &parts {
-            match understand_all_with(grammar, vocab, world, p) {
+        let mut k = 0;
+        while k < parts.len() {
+            let (p, then) = &parts[k];
+            k += 1;
+            let mut read = understand_all_with(grammar, vocab, world, p);
+            // "r u in destiny? if so go cupola": the question and the order after it are one
+            // conditional order ("if you are in destiny then go cupola").
+            if let (Ok([Symbol::Query(QueryKind::AreYouIn(x))]), Some((next, _))) = (read.as_deref(), parts.get(k))
+                && let Some((rest, taken)) = after_if_so(vocab, next, parts.get(k + 1).map(|(p, _)| p.as_str()))
+                && let Ok(syms) = understand_all_with(grammar, vocab, world, &format!("if you are in {x} then {rest}"))
+            {
+                read = Ok(syms);
+                k += taken;
+            }
+            match read {
                 // "help?? what cmds u take": the same twice in a row is said once.
                 // "Columbus and Harmony are connected. Confirmed.": a yes after a statement
                 // confirms it; it answers nothing.
@@ -312,6 +325,21 @@ fn understand_line(
         return Ok(all);
     }
     understand_all_with(grammar, vocab, world, input)
+}
+
+/// The words of `sentence` after a leading phrase of class `ifso` ("if so", "if yes"), if it
+/// starts with one, or of the sentence after it (`then`) where it is one alone ("if so. go
+/// to harmony"); with how many sentences that takes.
+fn after_if_so(vocab: &parse::Vocabulary, sentence: &str, then: Option<&str>) -> Option<(String, usize)> {
+    let words = words_of(sentence);
+    let words: Vec<&str> = words.iter().map(String::as_str).collect();
+    let n = vocab.longest_phrase("ifso", &words);
+    match (n, then) {
+        (0, _) => None,
+        (n, _) if n < words.len() => Some((words[n..].join(" "), 1)),
+        (_, Some(then)) => Some((then.to_string(), 2)),
+        _ => None,
+    }
 }
 
 /// "Proceed to destiny. Do not enter harmony.": a one-shot avoid said in a later sentence of
@@ -391,17 +419,23 @@ const NEGATIONS: &[&str] = &[
     "no", "not", "n't", "never", "none", "nothing", "nowhere", "neither", "nor",
 ];
 
-/// Whether a word the lexicon lacks is a typo of a question word: one letter short of one
-/// ("hw", "wat"), or, if longer, one the lexicon reads as one ("wher").
+/// Whether a word the lexicon lacks is a typo of a question word (see [`question_word_typo`]).
 fn question_typo(vocab: &parse::Vocabulary, w: &str) -> bool {
+    question_word_typo(vocab, w).is_some()
+}
+
+/// The question word a word the lexicon lacks is a typo of: one letter short of one, with
+/// its first letter ("hw", "wat"), or, if longer, one the lexicon reads as one ("wher").
+fn question_word_typo(vocab: &parse::Vocabulary, w: &str) -> Option<String> {
     match w.chars().count() {
-        0 | 1 => false,
+        0 | 1 => None,
         2 | 3 => QUESTION_WORDS
             .iter()
-            .any(|q| q.len() == w.len() + 1 && strsim::levenshtein(q, w) == 1),
+            .find(|q| q.len() == w.len() + 1 && q.chars().next() == w.chars().next() && strsim::levenshtein(q, w) == 1)
+            .map(|q| q.to_string()),
         _ => vocab
             .nearest_class_word(w)
-            .is_some_and(|n| QUESTION_WORDS.contains(&n.as_str()) && strsim::levenshtein(&n, w) == 1),
+            .filter(|n| QUESTION_WORDS.contains(&n.as_str()) && strsim::levenshtein(n, w) == 1),
     }
 }
 
@@ -552,6 +586,7 @@ const ASIDE_SENTENCE_NOT: &[&str] = &[
     "connected",
     "repeatedly",
     "urge",
+    "ifso",
 ];
 
 /// Whether a sentence of a line says nothing to act on ("I hope that makes sense.", "Sorry
@@ -570,11 +605,11 @@ fn aside_sentence(vocab: &parse::Vocabulary, sentence: &str) -> bool {
         return false;
     }
     // ("If that's okay.", "Thanks."; not "Until further notice.", which makes the order
-    // before it standing.)
+    // before it standing, nor "If so.", which makes the one after it conditional.)
     if ["end", "please", "preface", "thanks", "praise"]
         .iter()
         .any(|c| vocab.is_phrase(c, &words))
-        && !phrase_mask(vocab, &words, &[STANDING, ORDER_KINDS].concat()).contains(&true)
+        && !phrase_mask(vocab, &words, &[STANDING, ORDER_KINDS, &["ifso"]].concat()).contains(&true)
     {
         return true;
     }
@@ -749,8 +784,10 @@ fn guess_words(grammar: &Grammar, vocab: &parse::Vocabulary, world: &World, inpu
     let read: Vec<String> = (0..tokens.len())
         .map(|i| match vocab.is_known(&tokens[i].text) {
             true => typed(i).to_string(),
+            // ("hw do i get to the us lab": "how".)
             false => vocab
                 .nearest_class_word(&tokens[i].text)
+                .or_else(|| question_word_typo(vocab, &tokens[i].text))
                 .unwrap_or_else(|| typed(i).to_string()),
         })
         .collect();

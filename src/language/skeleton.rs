@@ -551,7 +551,14 @@ fn frame(parts: &[Part], question: bool, wh: bool) -> Option<String> {
         || parts
             .iter()
             .any(|p| p.role == Role::Permit && p.text.to_lowercase().contains("again"));
-    if (has(Role::Lift) || (has(Role::Permit) && again)) && !has(Role::Avoid) {
+    // "you can now go to Cupola, I have cleared it": the grammar reads "you can go to A" so
+    // too (a permission right before the verb; "you can't" is no permission).
+    let permits = parts
+        .windows(2)
+        .any(|w| w[0].role == Role::Permit && !w[0].negated && matches!(w[1].role, Role::Go));
+    if (has(Role::Lift) || (has(Role::Permit) && again) || (permits && !negative && object.is_none()))
+        && !has(Role::Avoid)
+    {
         return match names.as_slice() {
             [a] => Some(format!("you may go to {} again", said(a))),
             _ => None,
