@@ -936,12 +936,13 @@ fn operator_corpus() {
         "fewer than 90% of sets A-N handled as meant"
     );
     // Floors for the whole corpus, lowered as harder fresh sets come in (session 18: sets AG to
-    // AK, with long academic sentences and dialects); every line is still checked one by one
+    // AK, with long academic sentences and dialects; session 19: AL and AM, with formal
+    // courtesy and legalese); every line is still checked one by one
     // above, so no line that worked can stop working unseen.
     let meant = understood_n + rejected_n + answered_n;
     assert!(
-        meant * 1000 >= total * 720,
-        "fewer than 72.0% of the corpus handled as meant"
+        meant * 1000 >= total * 710,
+        "fewer than 71.0% of the corpus handled as meant"
     );
     assert!(
         (meant + guessed_n) * 1000 >= total * 900,

@@ -215,6 +215,18 @@ impl Grounder<'_> {
             {
                 self.sentence(&kids[kids.len() - 1])
             }
+            // "for this trip only, avoid harmony on the way to kibo": the one-shot order that
+            // an avoid is anyway (a standing one it cannot be).
+            ["ADVP", "S"] | ["ADVP", _, "S"] if find_word(&kids[0], &["oneshot"]).is_some() => {
+                let symbols = self.sentence(&kids[kids.len() - 1])?;
+                if symbols
+                    .iter()
+                    .any(|s| matches!(s, Symbol::Command(Command::AvoidAlways(_) | Command::Allow(_))))
+                {
+                    return Err(self.ungroundable(s, "a one-shot order (not a standing one)"));
+                }
+                Ok(symbols)
+            }
             ["VP"] => Ok(self.command(&kids[0])?.into_iter().map(Symbol::Command).collect()),
             ["CMDS"] => self.joined(&kids[0]),
             // "no, but harmony is connected to columbus": the answer and the fact.
@@ -713,19 +725,17 @@ impl Grounder<'_> {
             let from = find_child(vp, "PP")
                 .filter(|pp| find_word(pp, &["from"]).is_some())
                 .and_then(|pp| find_child(pp, "NP"));
-            if let Some(from) = from {
-                self.targets(from)?;
-            }
-            match thing {
-                // "bring me the wrench": a thing the world lacks is carried no more than one
-                // it knows; what the robot can do is the answer (from where, if said).
-                Err(LanguageError::NotInWorld { .. }) if from.is_none() => {
+            let from = match (from.map(|f| (f, self.targets(f))), thing) {
+                (Some((f, Ok(_))), _) => Some(f),
+                // "bring me the wrench", "fetch the bosun's bag from stowage": a thing the
+                // world lacks is carried no more than one it knows; what the robot can do is
+                // the answer (from where, if the world knows it).
+                (_, Err(LanguageError::NotInWorld { .. })) => {
                     return Err(self.ungroundable(vp, "an order to go somewhere: i cannot carry things (say \"help\")"));
                 }
-                Err(LanguageError::NotInWorld { .. }) => {}
-                Err(e) => return Err(e),
-                Ok(_) => {}
-            }
+                (_, Err(e)) | (Some((_, Err(e))), Ok(_)) => return Err(e),
+                (None, Ok(_)) => None,
+            };
             let there = self.text(from.unwrap_or(np));
             return Err(self.ungroundable(
                 vp,

@@ -121,6 +121,9 @@ struct Part {
     /// Only words the lexicon lacks come before it, one or two ("tráeme la laptop"): an
     /// order in words it does not know.
     led_by_unknown: bool,
+    /// Only words that join a list ("and", "the", "module") come between it and the part
+    /// before ("the cupola this passage and make for unity": not so).
+    glued: bool,
 }
 
 /// The line said again in the grammar's plain form, one form per sentence that has one, or
@@ -385,6 +388,7 @@ fn parts(vocab: &Vocabulary, sentence: &str) -> Option<Vec<Part>> {
                     after_in: false,
                     after_unknown: false,
                     led_by_unknown: false,
+                    glued: false,
                 });
             }
             i += 1;
@@ -427,6 +431,13 @@ fn parts(vocab: &Vocabulary, sentence: &str) -> Option<Vec<Part>> {
             after_in: before.is_some_and(|b| vocab.in_class("in", words[b])),
             after_unknown: before.is_some_and(|b| !vocab.is_word(words[b])),
             led_by_unknown: (1..=2).contains(&i) && words[..i].iter().all(|w| !vocab.is_word(w)),
+            glued: parts.last().is_none_or(|p| {
+                let end = p.at + p.text.split_whitespace().count();
+                words.get(end..i).is_some_and(|gap| {
+                    gap.iter()
+                        .all(|w| ["cc", "det", "head"].iter().any(|c| vocab.in_class(c, w)))
+                })
+            }),
         });
         i += n;
     }
@@ -581,6 +592,7 @@ fn frame(parts: &[Part], question: bool, wh: bool) -> Option<String> {
     for p in parts {
         // "patrol destiny, unity and tranquility": a name after a name is in the same list.
         let listed = p.role == Role::Region && last == Some(Role::Region);
+        let after_avoid = last == Some(Role::Avoid);
         if p.new_clause && state != Some(Role::Via) && !listed {
             state = None;
         }
@@ -611,6 +623,10 @@ fn frame(parts: &[Part], question: bool, wh: bool) -> Option<String> {
             Role::Object if state == Some(Role::Go) => goals.push(p),
             Role::Region if goal_object.is_some() && state == Some(Role::Go) => {}
             Role::Region => match state {
+                // ("steer clear of the cupola this passage and make for unity", "refrain
+                // from entering harmony en route to kibo": a second name is avoided only in a
+                // list, or after a verb of its own.)
+                Some(Role::Avoid) if !(avoided.is_empty() || after_avoid || (listed && p.glued)) => return None,
                 Some(Role::Avoid) => avoided.push(p),
                 Some(Role::Via) => vias.push(p),
                 Some(_) => goals.push(p),
