@@ -2,6 +2,8 @@
 //! memoising (packrat) interpreter of `grammar.txt` that returns every parse in rule order and,
 //! on failure, the furthest word reached and what the grammar expected there.
 
+use rustc_hash::FxHashMap;
+use std::borrow::Cow;
 use std::collections::{HashMap, HashSet};
 use std::fmt;
 use std::rc::Rc;
@@ -143,6 +145,20 @@ pub(crate) struct Vocabulary<'g> {
     listing: Vec<String>,
     /// Every phrase that names a region or object of the world.
     in_world: Vec<String>,
+    /// First word → indices of the phrases of `regions` and of `objects` that start with it.
+    region_first: HashMap<String, Vec<usize>>,
+    object_first: HashMap<String, Vec<usize>>,
+}
+
+/// First word → indices of the phrases that start with it, in order.
+fn first_words(entries: &[Entry]) -> HashMap<String, Vec<usize>> {
+    let mut by_first: HashMap<String, Vec<usize>> = HashMap::new();
+    for (i, (p, _)) in entries.iter().enumerate() {
+        if let Some(first) = p.first() {
+            by_first.entry(first.clone()).or_default().push(i);
+        }
+    }
+    by_first
 }
 
 impl<'g> Vocabulary<'g> {
@@ -222,7 +238,10 @@ impl<'g> Vocabulary<'g> {
             )
             .map(|(p, _)| p.join(" "))
             .collect();
+        let (region_first, object_first) = (first_words(&regions), first_words(&objects));
         Vocabulary {
+            region_first,
+            object_first,
             classes: &grammar.class_words,
             class_known: &grammar.class_known,
             class_sorted: &grammar.class_sorted,
@@ -258,10 +277,14 @@ impl<'g> Vocabulary<'g> {
         first: &'s str,
     ) -> Box<dyn Iterator<Item = (&'s [String], Option<&'s str>)> + 's> {
         match class {
-            "region" | "object" => Box::new(
-                self.phrases(class)
-                    .filter(move |(p, _)| p.first().is_some_and(|w| w == first)),
-            ),
+            "region" | "object" => {
+                let (names, by_first) = match class {
+                    "region" => (&self.regions, &self.region_first),
+                    _ => (&self.objects, &self.object_first),
+                };
+                let at = by_first.get(first).map(Vec::as_slice).unwrap_or_default();
+                Box::new(at.iter().map(move |&i| (names[i].0.as_slice(), names[i].1.as_deref())))
+            }
             _ => {
                 let phrases = self.classes.get(class).map(Vec::as_slice).unwrap_or_default();
                 let at = self
@@ -419,24 +442,26 @@ impl<'g> Vocabulary<'g> {
 
 /// The furthest position where the grammar failed, and what it expected there.
 #[derive(Debug, Clone, Default)]
-struct Failure {
+struct Failure<'a> {
     pos: usize,
-    expected: Vec<String>,
+    /// (The grammar's own descriptions, borrowed: a failure is recorded and copied often.)
+    expected: Vec<Cow<'a, str>>,
 }
 
-impl Failure {
-    fn record(&mut self, pos: usize, what: &str) {
+impl<'a> Failure<'a> {
+    fn record(&mut self, pos: usize, what: Cow<'a, str>) {
         if self.expected.is_empty() || pos > self.pos {
             self.pos = pos;
-            self.expected = vec![what.to_string()];
-        } else if pos == self.pos && !self.expected.iter().any(|e| e == what) {
-            self.expected.push(what.to_string());
+            self.expected.clear();
+            self.expected.push(what);
+        } else if pos == self.pos && !self.expected.contains(&what) {
+            self.expected.push(what);
         }
     }
 
-    fn merge(&mut self, other: &Failure) {
+    fn merge(&mut self, other: &Failure<'a>) {
         for e in &other.expected {
-            self.record(other.pos, e);
+            self.record(other.pos, e.clone());
         }
     }
 }
@@ -450,14 +475,17 @@ struct Parser<'a> {
     grammar: &'a Grammar,
     vocab: &'a Vocabulary<'a>,
     tokens: &'a [Token],
-    memo: HashMap<(usize, usize), (Parses, Failure)>,
-    failure: Failure,
+    memo: FxHashMap<(usize, usize), (Parses, Failure<'a>)>,
+    failure: Failure<'a>,
     /// The word classes that did not match, by position (for suggestions).
-    tried: HashMap<usize, Vec<&'a str>>,
+    tried: FxHashMap<usize, Vec<&'a str>>,
+    /// What each class matched at each position (a class is tried at one position by many
+    /// rules).
+    matched: FxHashMap<(&'a str, usize), Parses>,
 }
 
 impl<'a> Parser<'a> {
-    fn describe_class(&self, class: &str) -> std::borrow::Cow<'a, str> {
+    fn describe_class(&self, class: &str) -> Cow<'a, str> {
         match self
             .grammar
             .lexicon
@@ -465,8 +493,8 @@ impl<'a> Parser<'a> {
             .get(class)
             .and_then(|c| c.describe.as_deref())
         {
-            Some(d) => std::borrow::Cow::Borrowed(d),
-            None => std::borrow::Cow::Owned(format!("@{class}")),
+            Some(d) => Cow::Borrowed(d),
+            None => Cow::Owned(format!("@{class}")),
         }
     }
 
@@ -475,7 +503,7 @@ impl<'a> Parser<'a> {
         // Only the furthest failure is said.
         if self.failure.expected.is_empty() || pos >= self.failure.pos {
             let what = self.describe_class(class);
-            self.failure.record(pos, &what);
+            self.failure.record(pos, what);
         }
         let tried = self.tried.entry(pos).or_default();
         if !tried.contains(&class) {
@@ -483,7 +511,20 @@ impl<'a> Parser<'a> {
         }
     }
 
-    fn match_class(&mut self, class: &'a str, pos: usize) -> Vec<(ParseTree, usize)> {
+    fn match_class(&mut self, class: &'a str, pos: usize) -> Parses {
+        if let Some(out) = self.matched.get(&(class, pos)) {
+            let out = out.clone();
+            if out.is_empty() {
+                self.failed_class(class, pos);
+            }
+            return out;
+        }
+        let out = Rc::new(self.match_class_once(class, pos));
+        self.matched.insert((class, pos), out.clone());
+        out
+    }
+
+    fn match_class_once(&mut self, class: &'a str, pos: usize) -> Vec<(ParseTree, usize)> {
         let tag = self.grammar.lexicon.class.get(class).map_or("", |c| c.tag.as_str());
         let mut out: Vec<(ParseTree, usize)> = Vec::new();
         let leaf = |end: usize, sense: Option<String>, tokens: &[Token]| {
@@ -598,7 +639,7 @@ impl<'a> Parser<'a> {
         {
             inner = Failure::default();
             if out.is_empty() {
-                inner.record(pos, d);
+                inner.record(pos, Cow::Borrowed(d));
             }
         }
         self.failure.merge(&inner);
@@ -607,9 +648,9 @@ impl<'a> Parser<'a> {
         parses
     }
 
-    fn parse_one(&mut self, kind: &'a ItemKind, pos: usize) -> Vec<(ParseTree, usize)> {
+    fn parse_one(&mut self, kind: &'a ItemKind, pos: usize) -> Parses {
         match kind {
-            ItemKind::Rule(r) => (*self.parse_rule(*r, pos)).clone(),
+            ItemKind::Rule(r) => self.parse_rule(*r, pos),
             ItemKind::Class(c) => self.match_class(c, pos),
         }
     }
@@ -623,25 +664,25 @@ impl<'a> Parser<'a> {
         let mut heads: Vec<(Vec<ParseTree>, usize)> = Vec::new();
         match item.repeat {
             Repeat::One => {
-                for (t, e) in self.parse_one(&item.kind, pos) {
-                    heads.push((vec![t], e));
+                for (t, e) in self.parse_one(&item.kind, pos).iter() {
+                    heads.push((vec![t.clone()], *e));
                 }
             }
             Repeat::Optional => {
-                for (t, e) in self.parse_one(&item.kind, pos) {
-                    heads.push((vec![t], e));
+                for (t, e) in self.parse_one(&item.kind, pos).iter() {
+                    heads.push((vec![t.clone()], *e));
                 }
                 heads.push((Vec::new(), pos));
             }
             Repeat::OneOrMore => {
                 let mut frontier: Vec<(Vec<ParseTree>, usize)> = vec![(Vec::new(), pos)];
                 while let Some((ts, p)) = frontier.pop() {
-                    for (t, e) in self.parse_one(&item.kind, p) {
-                        if e > p && heads.len() < MAX_PARSES {
+                    for (t, e) in self.parse_one(&item.kind, p).iter() {
+                        if *e > p && heads.len() < MAX_PARSES {
                             let mut more = ts.clone();
-                            more.push(t);
-                            heads.push((more.clone(), e));
-                            frontier.push((more, e));
+                            more.push(t.clone());
+                            heads.push((more.clone(), *e));
+                            frontier.push((more, *e));
                         }
                     }
                 }
@@ -692,9 +733,10 @@ pub(crate) fn parse_rule_with(
         grammar,
         vocab,
         tokens: &tokens,
-        memo: HashMap::new(),
+        memo: FxHashMap::default(),
         failure: Failure::default(),
-        tried: HashMap::new(),
+        tried: FxHashMap::default(),
+        matched: FxHashMap::default(),
     };
     let parses = p.parse_rule(rule, 0);
     let n = tokens.len();
@@ -703,13 +745,13 @@ pub(crate) fn parse_rule_with(
         if *end == n {
             complete.push(t.clone());
         } else {
-            p.failure.record(*end, END);
+            p.failure.record(*end, Cow::Borrowed(END));
         }
     }
     if !complete.is_empty() {
         return Ok(complete);
     }
-    let expected = Expected(p.failure.expected.clone());
+    let expected = Expected(p.failure.expected.iter().map(|e| e.to_string()).collect());
     if n == 0 {
         return Err(LanguageError::Empty { expected });
     }
