@@ -2,6 +2,7 @@
 //! the generation templates (`generation.toml`). Words and phrase structure live in those files;
 //! the code only knows the labels and word classes that grounding reads.
 
+use rustc_hash::{FxHashMap, FxHashSet};
 use std::collections::{BTreeMap, HashMap, HashSet};
 use std::path::{Path, PathBuf};
 
@@ -235,17 +236,17 @@ pub struct Grammar {
     pub(crate) start: usize,
     pub(crate) lexicon: Lexicon,
     /// Lexicon phrases split into words, per class (regions/objects: per id, in file order).
-    pub(crate) class_words: HashMap<String, Vec<Vec<String>>>,
+    pub(crate) class_words: FxHashMap<String, Vec<Vec<String>>>,
     /// Every word of [`Grammar::class_words`]: what parsing knows before a world's names.
-    pub(crate) class_known: std::collections::HashSet<String>,
+    pub(crate) class_known: FxHashSet<String>,
     /// `class_known` in sorted order (for typo suggestions whose ties go to the first).
     pub(crate) class_sorted: Vec<String>,
     /// The one-word phrases of [`Grammar::class_words`]: words a class has on their own, not
     /// only inside a longer phrase ("per" of "per favore").
-    pub(crate) class_single: std::collections::HashSet<String>,
+    pub(crate) class_single: FxHashSet<String>,
     /// Per class, its phrases by their first word (indices into [`Grammar::class_words`], in
     /// lexicon order): what a parse compares at a word.
-    pub(crate) class_first: HashMap<String, HashMap<String, Vec<usize>>>,
+    pub(crate) class_first: FxHashMap<String, FxHashMap<String, Vec<usize>>>,
     pub(crate) region_words: Vec<(String, Vec<Vec<String>>)>,
     pub(crate) object_words: Vec<(String, Vec<Vec<String>>)>,
     pub(crate) templates: Templates,
@@ -503,14 +504,14 @@ impl Grammar {
         let split = |ws: &[String]| -> Vec<Vec<String>> {
             ws.iter().map(|w| phrase_words(w)).filter(|w| !w.is_empty()).collect()
         };
-        let class_words: HashMap<String, Vec<Vec<String>>> =
+        let class_words: FxHashMap<String, Vec<Vec<String>>> =
             lex.class.iter().map(|(k, v)| (k.clone(), split(&v.words))).collect();
         let class_known = class_words
             .iter()
             .filter(|(class, _)| !matches!(class.as_str(), "region" | "object"))
             .flat_map(|(_, phrases)| phrases.iter().flatten().cloned())
             .collect();
-        let class_known: std::collections::HashSet<String> = class_known;
+        let class_known: FxHashSet<String> = class_known;
         let mut class_sorted: Vec<String> = class_known.iter().cloned().collect();
         class_sorted.sort_unstable();
         let class_single = class_words
@@ -524,7 +525,7 @@ impl Grammar {
         let class_first = class_words
             .iter()
             .map(|(class, phrases)| {
-                let mut by_first: HashMap<String, Vec<usize>> = HashMap::new();
+                let mut by_first: FxHashMap<String, Vec<usize>> = FxHashMap::default();
                 for (i, p) in phrases.iter().enumerate() {
                     by_first.entry(p[0].clone()).or_default().push(i);
                 }

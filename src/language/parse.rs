@@ -2,9 +2,9 @@
 //! memoising (packrat) interpreter of `grammar.txt` that returns every parse in rule order and,
 //! on failure, the furthest word reached and what the grammar expected there.
 
-use rustc_hash::FxHashMap;
+use rustc_hash::{FxHashMap, FxHashSet};
 use std::borrow::Cow;
-use std::collections::{HashMap, HashSet};
+use std::collections::HashMap;
 use std::fmt;
 use std::rc::Rc;
 
@@ -130,17 +130,17 @@ type Entry = (Vec<String>, Option<String>);
 /// that a vocabulary costs only the world's names), plus world names for regions and objects.
 pub(crate) struct Vocabulary<'g> {
     /// class → phrases (classes other than region and object)
-    classes: &'g HashMap<String, Vec<Vec<String>>>,
+    classes: &'g FxHashMap<String, Vec<Vec<String>>>,
     /// Every word of `classes`, as a set and sorted.
-    class_known: &'g HashSet<String>,
+    class_known: &'g FxHashSet<String>,
     class_sorted: &'g [String],
-    class_single: &'g HashSet<String>,
-    class_first: &'g HashMap<String, HashMap<String, Vec<usize>>>,
+    class_single: &'g FxHashSet<String>,
+    class_first: &'g FxHashMap<String, FxHashMap<String, Vec<usize>>>,
     /// (phrase words, id) of the world's regions, then of its objects.
     regions: Vec<Entry>,
     objects: Vec<Entry>,
     /// Every word of `regions` and `objects`.
-    names_known: HashSet<String>,
+    names_known: FxHashSet<String>,
     /// The world's regions and objects by their world names, as an error lists them.
     listing: Vec<String>,
     /// Every phrase that names a region or object of the world.
@@ -468,6 +468,10 @@ impl<'a> Failure<'a> {
 
 type Parses = Rc<Vec<(ParseTree, usize)>>;
 
+/// What a word class matched at a position, and how a failure there is described (where it
+/// matched nothing).
+type Matched<'a> = (Parses, Option<Cow<'a, str>>);
+
 /// What the parser expects where a sentence could end.
 const END: &str = "the end of the sentence";
 
@@ -481,7 +485,7 @@ struct Parser<'a> {
     tried: FxHashMap<usize, Vec<&'a str>>,
     /// What each class matched at each position (a class is tried at one position by many
     /// rules).
-    matched: FxHashMap<(&'a str, usize), Parses>,
+    matched: FxHashMap<(&'a str, usize), Matched<'a>>,
 }
 
 impl<'a> Parser<'a> {
@@ -512,15 +516,20 @@ impl<'a> Parser<'a> {
     }
 
     fn match_class(&mut self, class: &'a str, pos: usize) -> Parses {
-        if let Some(out) = self.matched.get(&(class, pos)) {
+        if let Some((out, describe)) = self.matched.get(&(class, pos)) {
             let out = out.clone();
-            if out.is_empty() {
-                self.failed_class(class, pos);
+            // (Tried here before: only the failure is said again, where it is the furthest.)
+            if let Some(what) = describe
+                && (self.failure.expected.is_empty() || pos >= self.failure.pos)
+            {
+                let what = what.clone();
+                self.failure.record(pos, what);
             }
             return out;
         }
         let out = Rc::new(self.match_class_once(class, pos));
-        self.matched.insert((class, pos), out.clone());
+        let describe = out.is_empty().then(|| self.describe_class(class));
+        self.matched.insert((class, pos), (out.clone(), describe));
         out
     }
 
