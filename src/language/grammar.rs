@@ -33,8 +33,9 @@ pub(crate) enum Repeat {
 pub(crate) enum ItemKind {
     /// Index into `Grammar::rules`.
     Rule(usize),
-    /// A word class of the lexicon.
-    Class(String),
+    /// A word class of the lexicon, and its number (the same for every item of the class: the
+    /// parser's memo of class matches is keyed by it).
+    Class(String, usize),
 }
 
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -399,6 +400,7 @@ fn parse_rules(text: &str, path: &Path, lexicon: &Lexicon) -> Result<(Vec<Rule>,
             }
         }
     }
+    let mut class_ids: HashMap<&str, usize> = HashMap::new();
     for (n, p) in parsed {
         match p {
             Line::Describe { name, text } => match index.get(name) {
@@ -412,7 +414,8 @@ fn parse_rules(text: &str, path: &Path, lexicon: &Lexicon) -> Result<(Vec<Rule>,
                         if !lexicon.class.contains_key(item_name) {
                             return Err(err(Some(n), format!("@{item_name} is not a class of {LEXICON_FILE}")));
                         }
-                        ItemKind::Class(item_name.to_string())
+                        let next = class_ids.len();
+                        ItemKind::Class(item_name.to_string(), *class_ids.entry(item_name).or_insert(next))
                     } else {
                         match index.get(item_name) {
                             Some(&i) => ItemKind::Rule(i),

@@ -485,7 +485,7 @@ struct Parser<'a> {
     tried: FxHashMap<usize, Vec<&'a str>>,
     /// What each class matched at each position (a class is tried at one position by many
     /// rules).
-    matched: FxHashMap<(&'a str, usize), Matched<'a>>,
+    matched: FxHashMap<(usize, usize), Matched<'a>>,
 }
 
 impl<'a> Parser<'a> {
@@ -515,8 +515,8 @@ impl<'a> Parser<'a> {
         }
     }
 
-    fn match_class(&mut self, class: &'a str, pos: usize) -> Parses {
-        if let Some((out, describe)) = self.matched.get(&(class, pos)) {
+    fn match_class(&mut self, class: &'a str, id: usize, pos: usize) -> Parses {
+        if let Some((out, describe)) = self.matched.get(&(id, pos)) {
             let out = out.clone();
             // (Tried here before: only the failure is said again, where it is the furthest.)
             if let Some(what) = describe
@@ -529,7 +529,7 @@ impl<'a> Parser<'a> {
         }
         let out = Rc::new(self.match_class_once(class, pos));
         let describe = out.is_empty().then(|| self.describe_class(class));
-        self.matched.insert((class, pos), (out.clone(), describe));
+        self.matched.insert((id, pos), (out.clone(), describe));
         out
     }
 
@@ -660,7 +660,7 @@ impl<'a> Parser<'a> {
     fn parse_one(&mut self, kind: &'a ItemKind, pos: usize) -> Parses {
         match kind {
             ItemKind::Rule(r) => self.parse_rule(*r, pos),
-            ItemKind::Class(c) => self.match_class(c, pos),
+            ItemKind::Class(c, id) => self.match_class(c, *id, pos),
         }
     }
 
