@@ -936,8 +936,8 @@ fn operator_corpus() {
         "fewer than 90% of sets A-N handled as meant"
     );
     // Floors for the whole corpus, lowered as harder fresh sets come in (session 18: sets AG to
-    // AK, with long academic sentences and dialects; session 19: AL and AM, with formal
-    // courtesy and legalese); every line is still checked one by one
+    // AK, with long academic sentences and dialects; session 19: AL to AN, with formal
+    // courtesy, legalese and the verb last); every line is still checked one by one
     // above, so no line that worked can stop working unseen.
     let meant = understood_n + rejected_n + answered_n;
     assert!(

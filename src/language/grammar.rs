@@ -527,13 +527,7 @@ impl Grammar {
             .collect();
         let class_first = class_words
             .iter()
-            .map(|(class, phrases)| {
-                let mut by_first: FxHashMap<String, Vec<usize>> = FxHashMap::default();
-                for (i, p) in phrases.iter().enumerate() {
-                    by_first.entry(p[0].clone()).or_default().push(i);
-                }
-                (class.clone(), by_first)
-            })
+            .map(|(class, phrases)| (class.clone(), by_first_word(phrases.iter().map(Vec::as_slice))))
             .collect();
         let region_words = lex.region.iter().map(|(k, v)| (k.clone(), split(&v.words))).collect();
         let object_words = lex.object.iter().map(|(k, v)| (k.clone(), split(&v.words))).collect();
@@ -686,4 +680,16 @@ fn stop_phrases(lexicon: &Lexicon) -> StopPhrases {
         // (Of names, the words of three letters or more: "u" of "u s lab" is also "you".)
         ordering: firsts.chain(names.filter(|w| w.chars().count() >= 3)).collect(),
     }
+}
+
+/// First word → indices of the phrases that start with it, in order (how the parser finds the
+/// phrases of a class, or a world's names, that may start at a word).
+pub(crate) fn by_first_word<'p>(phrases: impl IntoIterator<Item = &'p [String]>) -> FxHashMap<String, Vec<usize>> {
+    let mut by_first: FxHashMap<String, Vec<usize>> = FxHashMap::default();
+    for (i, p) in phrases.into_iter().enumerate() {
+        if let Some(first) = p.first() {
+            by_first.entry(first.clone()).or_default().push(i);
+        }
+    }
+    by_first
 }

@@ -419,11 +419,6 @@ const NEGATIONS: &[&str] = &[
     "no", "not", "n't", "never", "none", "nothing", "nowhere", "neither", "nor",
 ];
 
-/// Whether a word the lexicon lacks is a typo of a question word (see [`question_word_typo`]).
-fn question_typo(vocab: &parse::Vocabulary, w: &str) -> bool {
-    question_word_typo(vocab, w).is_some()
-}
-
 /// The question word a word the lexicon lacks is a typo of: one letter short of one, with
 /// its first letter ("hw", "wat"), or, if longer, one the lexicon reads as one ("wher").
 fn question_word_typo(vocab: &parse::Vocabulary, w: &str) -> Option<String> {
@@ -1216,7 +1211,7 @@ fn by_person(words: &[&str], i: usize, back: usize) -> bool {
 
 /// Whether a word asks: a question word, or a word the lexicon lacks that is a typo of one.
 fn asks_word(vocab: &parse::Vocabulary, w: &str) -> bool {
-    QUESTION_WORDS.contains(&w) || (!vocab.is_known(w) && question_typo(vocab, w))
+    QUESTION_WORDS.contains(&w) || (!vocab.is_known(w) && question_word_typo(vocab, w).is_some())
 }
 
 /// Whether symbols avoid a region that they also go to, visit, patrol or stay in.
@@ -1393,12 +1388,21 @@ fn answer_refused(grammar: &Grammar, vocab: &parse::Vocabulary, world: &World, i
     Some(a)
 }
 
+/// The length of the closing phrase of several words that `words` start with, where it starts
+/// with a word of "no" ("no dramas", "no worries": it says no "no"), else 0.
+fn no_closing(vocab: &parse::Vocabulary, words: &[&str]) -> usize {
+    match vocab.longest_phrase("end", words) {
+        n @ 2.. if vocab.in_class("no", words[0]) => n,
+        _ => 0,
+    }
+}
+
 /// The answer a refused line starts with, and what the rest says (see [`answer_first`]).
 fn answer_leading(grammar: &Grammar, vocab: &parse::Vocabulary, world: &World, input: &str) -> Option<Answered> {
     // "No dramas, you're right to …": a closing phrase that starts with "no" answers nothing.
     let words = words_of(input);
     let words: Vec<&str> = words.iter().map(String::as_str).collect();
-    if words.first().is_some_and(|w| vocab.in_class("no", w)) && vocab.longest_phrase("end", &words) >= 2 {
+    if no_closing(vocab, &words) > 0 {
         return None;
     }
     let (mut symbols, end) = leading(grammar, vocab, world, input)?;

@@ -4,7 +4,6 @@
 
 use rustc_hash::{FxHashMap, FxHashSet};
 use std::borrow::Cow;
-use std::collections::HashMap;
 use std::fmt;
 use std::rc::Rc;
 
@@ -146,19 +145,8 @@ pub(crate) struct Vocabulary<'g> {
     /// Every phrase that names a region or object of the world.
     in_world: Vec<String>,
     /// First word → indices of the phrases of `regions` and of `objects` that start with it.
-    region_first: HashMap<String, Vec<usize>>,
-    object_first: HashMap<String, Vec<usize>>,
-}
-
-/// First word → indices of the phrases that start with it, in order.
-fn first_words(entries: &[Entry]) -> HashMap<String, Vec<usize>> {
-    let mut by_first: HashMap<String, Vec<usize>> = HashMap::new();
-    for (i, (p, _)) in entries.iter().enumerate() {
-        if let Some(first) = p.first() {
-            by_first.entry(first.clone()).or_default().push(i);
-        }
-    }
-    by_first
+    region_first: FxHashMap<String, Vec<usize>>,
+    object_first: FxHashMap<String, Vec<usize>>,
 }
 
 impl<'g> Vocabulary<'g> {
@@ -238,7 +226,8 @@ impl<'g> Vocabulary<'g> {
             )
             .map(|(p, _)| p.join(" "))
             .collect();
-        let (region_first, object_first) = (first_words(&regions), first_words(&objects));
+        let names = |entries: &[Entry]| super::grammar::by_first_word(entries.iter().map(|(p, _)| p.as_slice()));
+        let (region_first, object_first) = (names(&regions), names(&objects));
         Vocabulary {
             region_first,
             object_first,
@@ -502,33 +491,33 @@ impl<'a> Parser<'a> {
         }
     }
 
-    /// Records that `class` did not match at `pos`.
-    fn failed_class(&mut self, class: &'a str, pos: usize) {
-        // Only the furthest failure is said.
+    /// Says that the grammar expected `what` at `pos`, where that is the furthest failure.
+    fn expected_at(&mut self, pos: usize, what: Cow<'a, str>) {
         if self.failure.expected.is_empty() || pos >= self.failure.pos {
-            let what = self.describe_class(class);
             self.failure.record(pos, what);
-        }
-        let tried = self.tried.entry(pos).or_default();
-        if !tried.contains(&class) {
-            tried.push(class);
         }
     }
 
     fn match_class(&mut self, class: &'a str, id: usize, pos: usize) -> Parses {
         if let Some((out, describe)) = self.matched.get(&(id, pos)) {
-            let out = out.clone();
-            // (Tried here before: only the failure is said again, where it is the furthest.)
-            if let Some(what) = describe
-                && (self.failure.expected.is_empty() || pos >= self.failure.pos)
-            {
-                let what = what.clone();
-                self.failure.record(pos, what);
+            let (out, describe) = (out.clone(), describe.clone());
+            // (Tried here before: only the failure is said again.)
+            if let Some(what) = describe {
+                self.expected_at(pos, what);
             }
             return out;
         }
         let out = Rc::new(self.match_class_once(class, pos));
+        // A class that matched nothing: what it is, for the error, and that it was tried here,
+        // for suggestions.
         let describe = out.is_empty().then(|| self.describe_class(class));
+        if let Some(what) = &describe {
+            self.expected_at(pos, what.clone());
+            let tried = self.tried.entry(pos).or_default();
+            if !tried.contains(&class) {
+                tried.push(class);
+            }
+        }
         self.matched.insert((id, pos), (out.clone(), describe));
         out
     }
@@ -603,9 +592,6 @@ impl<'a> Parser<'a> {
             for (end, sense) in matches {
                 out.push((leaf(end, sense, self.tokens), end));
             }
-        }
-        if out.is_empty() {
-            self.failed_class(class, pos);
         }
         out
     }

@@ -126,6 +126,14 @@ struct Part {
     glued: bool,
 }
 
+impl Part {
+    /// Where the words after it start (its words as typed are one token each, as far as the
+    /// skeleton counts).
+    fn end(&self) -> usize {
+        self.at + self.text.split_whitespace().count()
+    }
+}
+
 /// The line said again in the grammar's plain form, one form per sentence that has one, or
 /// None where a sentence with a name has none, or no sentence has one.
 pub(super) fn skeleton(vocab: &Vocabulary, sentences: &[String]) -> Option<Vec<String>> {
@@ -341,8 +349,8 @@ fn parts(vocab: &Vocabulary, sentence: &str) -> Option<Vec<Part>> {
             continue;
         }
         // "no dramas", "no worries": a closing says no "no".
-        if words[i] == "no" && vocab.longest_phrase("end", &words[i..]) >= 2 {
-            i += vocab.longest_phrase("end", &words[i..]);
+        if let n @ 1.. = super::no_closing(vocab, &words[i..]) {
+            i += n;
             continue;
         }
         // "bring me the laptop" carries; "bring me to the cupola" goes.
@@ -366,11 +374,7 @@ fn parts(vocab: &Vocabulary, sentence: &str) -> Option<Vec<Part>> {
         let name_like = capital || vocab.nearest_name_in_world(words[i]).is_some();
         // "go to the us lab than unit he than kibo": so may one right after a name, or a word
         // after it, in a list of them (a capitalised one, or one close to a name).
-        let after_name = !boundary
-            && parts.last().is_some_and(|p| {
-                let end = p.at + p.text.split_whitespace().count();
-                p.role == Role::Region && i <= end + 1
-            });
+        let after_name = !boundary && parts.last().is_some_and(|p| p.role == Role::Region && i <= p.end() + 1);
         if n == 0 && (after_via || after_name) && !vocab.is_known(words[i]) && name_like {
             return None;
         }
@@ -432,8 +436,7 @@ fn parts(vocab: &Vocabulary, sentence: &str) -> Option<Vec<Part>> {
             after_unknown: before.is_some_and(|b| !vocab.is_word(words[b])),
             led_by_unknown: (1..=2).contains(&i) && words[..i].iter().all(|w| !vocab.is_word(w)),
             glued: parts.last().is_none_or(|p| {
-                let end = p.at + p.text.split_whitespace().count();
-                words.get(end..i).is_some_and(|gap| {
+                words.get(p.end()..i).is_some_and(|gap| {
                     gap.iter()
                         .all(|w| ["cc", "det", "head"].iter().any(|c| vocab.in_class(c, w)))
                 })
