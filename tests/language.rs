@@ -380,7 +380,7 @@ fn errors_say_which_word_and_what_was_expected() {
     );
     check(
         "the kibo capsule is blah",
-        "error: unknown word \"blah\" at column 21: expected \"allowed\", \"off limits\", \"not\", \"also\", \"connected\", or \"in\"",
+        "error: unknown word \"blah\" at column 21: expected \"allowed\", \"off limits\", \"not\", \"also\", \"connected\", \"in\", or \"where\"",
     );
     check(
         "go to kibo \u{7} once",

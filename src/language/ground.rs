@@ -327,9 +327,9 @@ impl Grounder<'_> {
         let kids = sbar.children();
         let clause = kids.iter().find(|c| c.label() == "S");
         let order = kids.iter().find(|c| c.label() == "VP");
-        // "you are in A", "you get to A", "you reach A" (not "the laptop is in A").
+        // "you are in A", "you get to A", "you reach A", "in A" (not "the laptop is in A").
         let place = clause
-            .filter(|c| find_word(c, &["you", "youare"]).is_some())
+            .filter(|c| find_word(c, &["you", "youare"]).is_some() || children_labels(c) == ["PP"])
             .and_then(|c| {
                 find_child(c, "PP")
                     .and_then(|pp| find_child(pp, "NP"))
@@ -483,7 +483,8 @@ impl Grounder<'_> {
         if find_word(q, &["howmany"]).is_some() {
             return Ok(QueryKind::Regions);
         }
-        if find_word(q, &["doing", "status"]).is_some() {
+        // (Not "status of your knowledge base": what it knows.)
+        if find_word(q, &["doing", "status"]).is_some() && find_word(q, &["world"]).is_none() {
             return Ok(QueryKind::Doing);
         }
         // "what do you know about A?", "tell me about A".
@@ -550,7 +551,7 @@ impl Grounder<'_> {
         }
         let yes = has_class(intj, "yes");
         if let Some(tag) = tag
-            && (has_class(tag, "neg") || has_class(tag, "nohatch")) == yes
+            && (has_class(tag, "neg") || has_class(tag, "nohatch") || has_class(tag, "disjoint")) == yes
         {
             return Err(LanguageError::Contradiction { phrase: self.text(s) });
         }
@@ -603,6 +604,8 @@ impl Grounder<'_> {
         } else {
             pred
         };
+        // "not connected", "share no hatch".
+        let holds = holds && find_word(rel, &["disjoint"]).is_none();
         let subjects = self.targets(subject)?;
         let region = |np: &ParseTree, t: Target| self.region_of(np, t);
         match (rel.label(), find_child(rel, "PP")) {
@@ -671,6 +674,26 @@ impl Grounder<'_> {
 
     /// The command of a verb phrase; several where one order names several regions ("avoid A
     /// and B") and the sentence may stand for several symbols.
+    /// "go to A via B and C", "go through B to A": the stops on the way, then A (a visit), if
+    /// the order names a way.
+    fn via_route(&self, vp: &ParseTree) -> Option<Result<Vec<Command>, LanguageError>> {
+        let is_via = |c: &&ParseTree| c.label() == "PP" && find_word(c, &["via", "viapre", "postvia"]).is_some();
+        let via = vp.children().iter().find(is_via)?;
+        let route = || {
+            let np = match vp.children().iter().find(|c| c.label() == "PP" && !is_via(c)) {
+                Some(pp) => find_child(pp, "NP"),
+                None => find_child(vp, "NP"),
+            }
+            .ok_or_else(|| self.ungroundable(vp, "a noun phrase"))?;
+            let targets = self.targets(np)?;
+            let stops = find_child(via, "NP").ok_or_else(|| self.ungroundable(via, "a noun phrase"))?;
+            let mut route = self.targets(stops)?;
+            route.extend(targets);
+            Ok(vec![Command::Visit(route)])
+        };
+        Some(route())
+    }
+
     fn command(&self, vp: &ParseTree) -> Result<Vec<Command>, LanguageError> {
         // "go home", "rtb": the world's home ("A and then back home" is a sequence's goal).
         if vp
@@ -680,7 +703,12 @@ impl Grounder<'_> {
         {
             return Ok(vec![Command::GoTo(self.home(vp)?)]);
         }
-        let verb = find_word(vp, VERBS).ok_or_else(|| self.ungroundable(vp, "a command verb"))?;
+        let Some(verb) = find_word(vp, VERBS) else {
+            // "destiny via node 1": a goal and its way, the verb left out (a terse callout).
+            return self
+                .via_route(vp)
+                .unwrap_or_else(|| Err(self.ungroundable(vp, "a command verb")));
+        };
         // "forget the conditions", "forget the condition about A".
         // "cancel the standing order about A": A may be entered again.
         if verb.class == "forget" && find_word(vp, &["order"]).is_some() {
@@ -750,21 +778,15 @@ impl Grounder<'_> {
                 .ok_or_else(|| self.ungroundable(vp, "a region (i do not know where i am)"))?;
             return Ok(vec![Command::Stay(here.to_string())]);
         }
-        // "go to A via B and C", "go through B to A": the stops on the way, then A.
-        let is_via = |c: &&ParseTree| c.label() == "PP" && find_word(c, &["via"]).is_some();
-        let via = vp.children().iter().find(is_via);
-        let np = match vp.children().iter().find(|c| c.label() == "PP" && !is_via(c)) {
+        if let Some(route) = self.via_route(vp) {
+            return route;
+        }
+        let np = match vp.children().iter().find(|c| c.label() == "PP") {
             Some(pp) => find_child(pp, "NP"),
             None => find_child(vp, "NP"),
         }
         .ok_or_else(|| self.ungroundable(vp, "a noun phrase"))?;
-        let mut targets = self.targets(np)?;
-        if let Some(via) = via {
-            let stops = find_child(via, "NP").ok_or_else(|| self.ungroundable(via, "a noun phrase"))?;
-            let mut route = self.targets(stops)?;
-            route.append(&mut targets);
-            return Ok(vec![Command::Visit(route)]);
-        }
+        let targets = self.targets(np)?;
         let one_region = |what: &str| -> Result<String, LanguageError> {
             match targets.as_slice() {
                 [Target::Region(r)] => Ok(r.clone()),
@@ -794,7 +816,7 @@ impl Grounder<'_> {
             return Ok(vec![Command::Patrol(targets)]);
         }
         // Standing orders: "always avoid A", "never go to A"; "you may go to A again".
-        if find_word(vp, &["permit"]).is_some() || matches!(verb.class.as_str(), "unavoid" | "allowedadj") {
+        if find_word(vp, &["permit", "canagain"]).is_some() || matches!(verb.class.as_str(), "unavoid" | "allowedadj") {
             return each(Command::Allow);
         }
         // "the cupola is off limits" is a standing order too.

@@ -408,8 +408,9 @@ const KEPT_CLASSES: &[&str] = &[
     "cond",
     "allowedadj",
 ];
-/// More classes whose one-word phrases a guess never leaves out ("not", "n't", "never").
-const KEPT_WORDS: &[&str] = &["neg", "never", "nohatch", "skneg"];
+/// More classes whose one-word phrases a guess never leaves out ("not", "n't", "never",
+/// "sundered").
+const KEPT_WORDS: &[&str] = &["neg", "never", "nohatch", "skneg", "disjoint"];
 
 /// Classes of a command's verb: a guess never leaves one out.
 const VERB_CLASSES: &[&str] = &["goto", "enter", "visit", "patrol", "stay", "comeback", "carry"];

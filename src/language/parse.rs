@@ -464,6 +464,9 @@ type Matched<'a> = (Parses, Option<Cow<'a, str>>);
 /// What the parser expects where a sentence could end.
 const END: &str = "the end of the sentence";
 
+/// Classes of an order's verb: unknown words before one are not a name this world lacks.
+const ORDER_VERBS: &[&str] = &["goto", "enter", "visit", "patrol", "avoid", "stay"];
+
 struct Parser<'a> {
     grammar: &'a Grammar,
     vocab: &'a Vocabulary<'a>,
@@ -781,7 +784,11 @@ pub(crate) fn parse_rule_with(
                 // kibo", "egress node 2"): a verb or a word the lexicon lacks.
                 let words: Vec<&str> = tokens[pos..].iter().map(|t| t.text.as_str()).collect();
                 let named_next = (1..=name_words.len()).any(|k| vocab.name_len(&words[k..]) > 0);
-                if name_words.iter().any(|t| !vocab.is_known(&t.text)) && !named_next {
+                // Nor before an order's verb ("from now on sempre avoid kibo").
+                let verb_next = ORDER_VERBS
+                    .iter()
+                    .any(|c| vocab.longest_phrase(c, &words[name_words.len()..]) > 0);
+                if name_words.iter().any(|t| !vocab.is_known(&t.text)) && !named_next && !verb_next {
                     let last = name_words[name_words.len() - 1];
                     let phrase = input.get(t.span.start..last.span.end).unwrap_or(&word).to_string();
                     let said: Vec<&str> = name_words.iter().map(|t| t.text.as_str()).collect();
