@@ -301,7 +301,7 @@ fn errors_say_which_word_and_what_was_expected() {
     );
     check(
         "go to the Bridge of the ship",
-        "error: unexpected word \"of\" at column 18: expected a word, a noun (capsule, module), \"in\", \"and\", a noun phrase, \"please\", \"via\", a command verb (go, visit, patrol, avoid, stay), \"avoiding\", \"to get to\", \"if\", or the end of the sentence",
+        "error: unexpected word \"of\" at column 18: expected a word, a noun (capsule, module), \"in\", \"and\", a noun phrase, \"please\", \"via\", \"again\", a command verb (go, visit, patrol, avoid, stay), \"avoiding\", \"to get to\", \"if\", or the end of the sentence",
     );
     // Coordinated facts: one statement, several facts (or a clear error).
     for (said, meaning) in [
@@ -376,7 +376,7 @@ fn errors_say_which_word_and_what_was_expected() {
     );
     check(
         "go to the kibo capsule quickly",
-        "error: unknown word \"quickly\" at column 24: expected \"and\", a noun phrase, a region, a command verb (go, visit, patrol, avoid, stay), \"please\", \"via\", \"avoiding\", \"to get to\", \"if\", or the end of the sentence",
+        "error: unknown word \"quickly\" at column 24: expected \"and\", a noun phrase, a region, a command verb (go, visit, patrol, avoid, stay), \"please\", \"via\", \"again\", \"avoiding\", \"to get to\", \"if\", or the end of the sentence",
     );
     check(
         "the kibo capsule is blah",
@@ -1066,8 +1066,8 @@ fn skeletons_say_the_line_again_plainly() {
             Some("JEM is connected to Node 2. Node 2 is connected to Node 1"),
         ),
         (
-            "If you happen to be in Harmony right now, go on to Destiny, would you?",
-            Some("if you are in Harmony then go to Destiny"),
+            "If you are in Harmony, please go after to the Cupola.",
+            Some("if you are in Harmony then go to Cupola"),
         ),
         (
             "Don't go through Unity this time, somebody's got that hatch stuffed with cargo bags, just find another way to Tranquility.",

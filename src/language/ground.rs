@@ -465,8 +465,8 @@ impl Grounder<'_> {
             let np = find_child(q, "NP").ok_or_else(|| self.ungroundable(q, "a region"))?;
             return region(np).map(QueryKind::RouteTo);
         }
-        // "laptop location?"
-        if find_word(q, &["locword"]).is_some()
+        // "laptop location?", "have you seen the laptop?"
+        if find_word(q, &["locword", "seen"]).is_some()
             && let Some(np) = find_child(q, "NP")
         {
             return match self.single(np)? {
@@ -816,7 +816,9 @@ impl Grounder<'_> {
             return Ok(vec![Command::Patrol(targets)]);
         }
         // Standing orders: "always avoid A", "never go to A"; "you may go to A again".
-        if find_word(vp, &["permit", "canagain"]).is_some() || matches!(verb.class.as_str(), "unavoid" | "allowedadj") {
+        if find_word(vp, &["permit", "canagain", "atwill"]).is_some()
+            || matches!(verb.class.as_str(), "unavoid" | "allowedadj")
+        {
             return each(Command::Allow);
         }
         // "the cupola is off limits" is a standing order too.

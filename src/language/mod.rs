@@ -1429,19 +1429,13 @@ fn answer_leading(grammar: &Grammar, vocab: &parse::Vocabulary, world: &World, i
     let is_answer = |s: &Symbol| matches!(s, Symbol::Answer(_) | Symbol::Unsure);
     let answer = symbols.first().cloned()?;
     // So are a plain yes and a plain no in what is not used ("no. well, yes, sorry, it is").
-    let plain = |yes: bool| {
-        let words: &[&str] = match yes {
-            true => &["yes", "yeah", "yep", "yup", "affirmative", "affirm"],
-            false => &["no", "nope", "nah", "negative"],
-        };
-        unused
-            .iter()
-            .any(|u| tokenize(u).is_ok_and(|ts| ts.iter().any(|t| words.contains(&t.text.as_str()))))
-    };
-    if let Symbol::Answer(yes) = answer
-        && plain(!yes)
-    {
-        return None;
+    let plain = |yes: bool| says_plainly(&unused, yes);
+    // Not knowing, then a plain answer ("im not sure what a capsule is but i think the answer
+    // is yes"): the answer is not the first part.
+    match answer {
+        Symbol::Answer(yes) if plain(!yes) => return None,
+        Symbol::Unsure if ends_plainly(&unused) => return None,
+        _ => {}
     }
     if symbols.iter().any(|s| is_answer(s) && *s != answer) {
         return None;
@@ -1455,6 +1449,29 @@ fn answer_leading(grammar: &Grammar, vocab: &parse::Vocabulary, world: &World, i
 /// otherwise ("Gosh, you've got me there, I honestly couldn't tell you", "Stand by... Houston
 /// has no data on that one, unknown"): not knowing, and the rest not used. Not knowing is
 /// the answer that leaves the fact as it was, so it may stand anywhere in the line.
+/// Plain yes words and plain no words.
+const PLAIN_YES: &[&str] = &["yes", "yeah", "yep", "yup", "affirmative", "affirm"];
+const PLAIN_NO: &[&str] = &["no", "nope", "nah", "negative"];
+
+/// Whether one of `parts` has a plain yes (or no: `yes` false) among its words.
+fn says_plainly(parts: &[String], yes: bool) -> bool {
+    let words = if yes { PLAIN_YES } else { PLAIN_NO };
+    parts
+        .iter()
+        .any(|u| tokenize(u).is_ok_and(|ts| ts.iter().any(|t| words.contains(&t.text.as_str()))))
+}
+
+/// Whether the parts that end with a plain answer end with one kind of it ("but yes", "… i
+/// think the answer is yes"; not "i wouldn't say yes, i wouldn't say no", nor "houston has no
+/// data").
+fn ends_plainly(parts: &[String]) -> bool {
+    let last = |u: &String| tokenize(u).ok().and_then(|ts| ts.last().map(|t| t.text.clone()));
+    let ends: Vec<String> = parts.iter().filter_map(last).collect();
+    let yes = ends.iter().any(|w| PLAIN_YES.contains(&w.as_str()));
+    let no = ends.iter().any(|w| PLAIN_NO.contains(&w.as_str()));
+    yes != no
+}
+
 fn unsure_part(grammar: &Grammar, vocab: &parse::Vocabulary, world: &World, input: &str) -> Option<Answered> {
     let tokens = tokenize(input).ok()?;
     let mut unsure = false;
@@ -1466,6 +1483,10 @@ fn unsure_part(grammar: &Grammar, vocab: &parse::Vocabulary, world: &World, inpu
             Ok(syms) if syms.iter().any(|s| matches!(s, Symbol::Answer(_))) => return None,
             _ => unused.push(text.to_string()),
         }
+    }
+    // "not sure, but yes": a plain answer in another part answers otherwise.
+    if ends_plainly(&unused) {
+        return None;
     }
     unsure.then_some(Answered {
         symbols: vec![Symbol::Unsure],

@@ -726,6 +726,17 @@ pub(crate) fn parse_rule_with(
     let tokens: Vec<_> = tokenize(input)?
         .into_iter()
         .filter(|t| !vocab.in_class("filler", &t.text))
+        .map(|mut t| {
+            // "keep circlin", "if you're moseyin round": a final "g" dropped, where the
+            // lexicon knows the word with it.
+            if t.text.len() >= 5 && t.text.ends_with("in") && !vocab.is_known(&t.text) {
+                let full = format!("{}g", t.text);
+                if vocab.is_known(&full) {
+                    t.text = full;
+                }
+            }
+            t
+        })
         .collect();
     let mut p = Parser {
         grammar,
