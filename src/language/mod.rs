@@ -205,8 +205,8 @@ const CARRIED_TO: &[&str] = &["to", "here", "there", "over", "back", "from", "fo
 
 /// Words after which a verb stands where an order's verb does ("please open", "and close").
 const ORDER_BEFORE: &[&str] = &[
-    "please", "pls", "plz", "kindly", "and", "then", "to", "you", "u", "also", "now", "just", "astrobee", "robot",
-    "bitte",
+    "please", "pls", "plz", "kindly", "and", "then", "to", "you", "u", "yuh", "also", "now", "just", "astrobee",
+    "robot", "bitte",
 ];
 
 /// [`understand_line`] for a line whose error is shown or judged (the entry points, not a
