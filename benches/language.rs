@@ -9,7 +9,8 @@
 //! - `answer_first` on the same lines (a reply that starts with its answer, read while the
 //!   robot waits for a yes or no).
 //!
-//! `LANG_TOP=N` also prints the `N` slowest lines of each.
+//! `LANG_TOP=N` also prints the `N` slowest lines of each; `LANG_ONLY=understand` measures
+//! `understand_all` alone (for a profiler); `LANG_GREP=TEXT` only the lines that contain TEXT.
 
 use specrepair::language::{Grammar, answer_first, guess, understand_all};
 use specrepair::world::World;
@@ -53,10 +54,13 @@ fn main() {
     let corpus = include_str!("../tests/data/utterances/operator.tsv");
     let grammar = Grammar::builtin();
     let world = World::iss();
+    let only_understand = std::env::var("LANG_ONLY").is_ok_and(|v| v == "understand");
+    let grep = std::env::var("LANG_GREP").unwrap_or_default();
     let lines: Vec<&str> = corpus
         .lines()
         .filter(|l| !l.starts_with('#') && !l.trim().is_empty())
         .map(|l| l.split_once('\t').map_or(l, |(u, _)| u))
+        .filter(|l| l.contains(grep.as_str()))
         .collect();
     let mut understood = Vec::new();
     let mut guessed = Vec::new();
@@ -68,7 +72,7 @@ fn main() {
             }),
             *line,
         ));
-        if understand_all(&grammar, &world, line).is_err() {
+        if !only_understand && understand_all(&grammar, &world, line).is_err() {
             guessed.push((
                 best_of(runs, || {
                     let _ = guess(&grammar, &world, line);

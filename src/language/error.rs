@@ -39,6 +39,10 @@ pub(crate) fn nearest<'a>(word: &str, candidates: impl IntoIterator<Item = &'a s
     let first = |c: &str| word.chars().next() == c.chars().next();
     let mut best: Option<(usize, &str)> = None;
     for c in candidates {
+        // (No fewer edits than the lengths differ: most words are skipped unmeasured.)
+        if c.chars().count().abs_diff(n) > limit {
+            continue;
+        }
         let d = strsim::levenshtein(word, c);
         let plausible = d < 2 || n >= 7 || first(c);
         if d > 0 && d <= limit && plausible && !word.ends_with(c) && best.is_none_or(|(bd, _)| d < bd) {

@@ -47,7 +47,8 @@ pub(crate) struct Item {
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub(crate) struct Rule {
     pub name: String,
-    pub label: String,
+    /// (Shared with the parse trees labelled by it.)
+    pub label: std::sync::Arc<str>,
     pub alternatives: Vec<Vec<Item>>,
     pub describe: Option<String>,
 }
@@ -240,8 +241,12 @@ pub struct Grammar {
     pub(crate) class_words: FxHashMap<String, Vec<Vec<String>>>,
     /// Every word of [`Grammar::class_words`]: what parsing knows before a world's names.
     pub(crate) class_known: FxHashSet<String>,
-    /// `class_known` in sorted order (for typo suggestions whose ties go to the first).
-    pub(crate) class_sorted: Vec<String>,
+    /// `class_known` in sorted order (for typo suggestions whose ties go to the first), each
+    /// word with its length in characters.
+    pub(crate) class_sorted: Vec<(String, usize)>,
+    /// Per class, the first words of its phrases, each once (where it first starts one), with
+    /// its length in characters: what a typo of a word the class expects is compared with.
+    pub(crate) class_firsts: FxHashMap<String, Vec<(String, usize)>>,
     /// The one-word phrases of [`Grammar::class_words`]: words a class has on their own, not
     /// only inside a longer phrase ("per" of "per favore").
     pub(crate) class_single: FxHashSet<String>,
@@ -379,7 +384,7 @@ fn parse_rules(text: &str, path: &Path, lexicon: &Lexicon) -> Result<(Vec<Rule>,
     let mut index: HashMap<String, usize> = HashMap::new();
     for (n, p) in &parsed {
         if let Line::Rule { name, label, .. } = p {
-            let label = label.unwrap_or(name).to_string();
+            let label: std::sync::Arc<str> = label.unwrap_or(name).into();
             match index.get(*name) {
                 Some(&i) if rules[i].label != label => {
                     return Err(err(
@@ -515,8 +520,21 @@ impl Grammar {
             .flat_map(|(_, phrases)| phrases.iter().flatten().cloned())
             .collect();
         let class_known: FxHashSet<String> = class_known;
-        let mut class_sorted: Vec<String> = class_known.iter().cloned().collect();
+        let mut class_sorted: Vec<(String, usize)> =
+            class_known.iter().map(|w| (w.clone(), w.chars().count())).collect();
         class_sorted.sort_unstable();
+        let class_firsts = class_words
+            .iter()
+            .map(|(class, phrases)| {
+                let mut firsts: Vec<(String, usize)> = Vec::new();
+                for first in phrases.iter().filter_map(|p| p.first()) {
+                    if !firsts.iter().any(|(f, _)| f == first) {
+                        firsts.push((first.clone(), first.chars().count()));
+                    }
+                }
+                (class.clone(), firsts)
+            })
+            .collect();
         let class_single = class_words
             .values()
             .flatten()
@@ -540,6 +558,7 @@ impl Grammar {
             class_words,
             class_known,
             class_sorted,
+            class_firsts,
             class_single,
             class_first,
             region_words,

@@ -6,6 +6,7 @@ use rustc_hash::{FxHashMap, FxHashSet};
 use std::borrow::Cow;
 use std::fmt;
 use std::rc::Rc;
+use std::sync::Arc;
 
 use super::error::{Expected, LanguageError};
 use super::grammar::{Grammar, ItemKind, Repeat};
@@ -36,17 +37,19 @@ pub struct Word {
 }
 
 /// A constituency parse tree: phrases labelled by the grammar (S, NP, VP, PP, …) over words.
+/// Subtrees are shared: a parser combines the same constituents in many ways, and a clone
+/// copies no words.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub enum ParseTree {
     /// An inner node.
     Phrase {
         /// The label, e.g. `"NP"`.
-        label: String,
+        label: Arc<str>,
         /// Constituents, in sentence order (never empty).
-        children: Vec<ParseTree>,
+        children: Arc<[ParseTree]>,
     },
     /// A leaf.
-    Word(Word),
+    Word(Arc<Word>),
 }
 
 impl ParseTree {
@@ -113,7 +116,7 @@ impl fmt::Display for ParseTree {
             ParseTree::Word(w) => write!(f, "({} {})", w.tag, w.text),
             ParseTree::Phrase { label, children } => {
                 write!(f, "({label}")?;
-                for c in children {
+                for c in children.iter() {
                     write!(f, " {c}")?;
                 }
                 write!(f, ")")
@@ -132,7 +135,8 @@ pub(crate) struct Vocabulary<'g> {
     classes: &'g FxHashMap<String, Vec<Vec<String>>>,
     /// Every word of `classes`, as a set and sorted.
     class_known: &'g FxHashSet<String>,
-    class_sorted: &'g [String],
+    class_sorted: &'g [(String, usize)],
+    class_firsts: &'g FxHashMap<String, Vec<(String, usize)>>,
     class_single: &'g FxHashSet<String>,
     class_first: &'g FxHashMap<String, FxHashMap<String, Vec<usize>>>,
     /// (phrase words, id) of the world's regions, then of its objects.
@@ -234,6 +238,7 @@ impl<'g> Vocabulary<'g> {
             classes: &grammar.class_words,
             class_known: &grammar.class_known,
             class_sorted: &grammar.class_sorted,
+            class_firsts: &grammar.class_firsts,
             class_single: &grammar.class_single,
             class_first: &grammar.class_first,
             regions,
@@ -307,15 +312,21 @@ impl<'g> Vocabulary<'g> {
         // letters ("noo", "vist") are commoner typos than a wrong letter.
         let mut best: Option<((usize, bool), &str)> = None;
         for class in classes {
-            for (p, _) in self.phrases(class) {
-                let Some(first) = p.first() else { continue };
-                let d = strsim::osa_distance(word, first);
-                let key = (d, first.chars().count() == n);
-                // ("unconnected" is not a typo of "connected".)
-                if d > 0 && d <= limit && !word.ends_with(first.as_str()) && best.is_none_or(|(bk, _)| key < bk) {
-                    best = Some((key, first));
+            // (The first word of each phrase, each once: a word said again ties.)
+            let names: Vec<(&str, usize)>;
+            let firsts: &[(String, usize)] = match self.class_firsts.get(class.as_str()) {
+                Some(f) if !matches!(class.as_str(), "region" | "object") => f,
+                _ => {
+                    names = self
+                        .phrases(class)
+                        .filter_map(|(p, _)| p.first())
+                        .map(|w| (w.as_str(), w.chars().count()))
+                        .collect();
+                    best = nearest_of(word, n, limit, names.iter().copied(), best);
+                    continue;
                 }
-            }
+            };
+            best = nearest_of(word, n, limit, firsts.iter().map(|(w, len)| (w.as_str(), *len)), best);
         }
         best.map(|(_, w)| w.to_string())
     }
@@ -395,15 +406,20 @@ impl<'g> Vocabulary<'g> {
         if word.chars().count() <= 3 {
             return None;
         }
+        // (Words whose lengths differ by more than two are never near: they are left out
+        // before the rest is compared.)
+        let n = word.chars().count();
         let class = self
             .class_sorted
             .iter()
-            .map(String::as_str)
+            .filter(|(_, len)| len.abs_diff(n) <= 2)
+            .map(|(w, _)| w.as_str())
             .filter(|w| with_names || !self.names_known.contains(*w));
         if !with_names {
             return super::error::nearest(word, class).map(str::to_string);
         }
-        let mut known: Vec<&str> = class.chain(self.names_known.iter().map(String::as_str)).collect();
+        let names = self.names_known.iter().filter(|w| w.chars().count().abs_diff(n) <= 2);
+        let mut known: Vec<&str> = class.chain(names.map(String::as_str)).collect();
         known.sort_unstable();
         known.dedup();
         super::error::nearest(word, known).map(str::to_string)
@@ -427,6 +443,31 @@ impl<'g> Vocabulary<'g> {
             .map(|(p, _)| p.join(" "))
             .collect()
     }
+}
+
+/// [`Vocabulary::nearest_in_classes`] over one class's first words (with their lengths in
+/// characters), from the best found so far: the nearer word, and of equally near ones, one a
+/// letter longer or shorter.
+fn nearest_of<'w>(
+    word: &str,
+    n: usize,
+    limit: usize,
+    firsts: impl Iterator<Item = (&'w str, usize)>,
+    mut best: Option<((usize, bool), &'w str)>,
+) -> Option<((usize, bool), &'w str)> {
+    for (first, len) in firsts {
+        // (No fewer edits than the lengths differ: most words are skipped unmeasured.)
+        if len.abs_diff(n) > limit {
+            continue;
+        }
+        let d = strsim::osa_distance(word, first);
+        let key = (d, len == n);
+        // ("unconnected" is not a typo of "connected".)
+        if d > 0 && d <= limit && !word.ends_with(first) && best.is_none_or(|(bk, _)| key < bk) {
+            best = Some((key, first));
+        }
+    }
+    best
 }
 
 /// The furthest position where the grammar failed, and what it expected there.
@@ -535,13 +576,13 @@ impl<'a> Parser<'a> {
                 end: ws[ws.len() - 1].span.end,
                 column: ws[0].span.column,
             };
-            ParseTree::Word(Word {
+            ParseTree::Word(Arc::new(Word {
                 tag: tag.to_string(),
                 class: class.to_string(),
                 text: ws.iter().map(|t| t.text.as_str()).collect::<Vec<_>>().join(" "),
                 sense,
                 span,
-            })
+            }))
         };
         if class == "unknown" {
             if let Some(t) = self.tokens.get(pos)
@@ -617,14 +658,14 @@ impl<'a> Parser<'a> {
                     // A phrase whose only constituent is a phrase of the same label is that
                     // phrase: no (NP (NP ...)) chains.
                     let tree = match <[ParseTree; 1]>::try_from(children) {
-                        Ok([only]) if only.label() == label.as_str() && only.word().is_none() => only,
+                        Ok([only]) if only.label() == &**label && only.word().is_none() => only,
                         Ok([only]) => ParseTree::Phrase {
                             label: label.clone(),
-                            children: vec![only],
+                            children: Arc::new([only]),
                         },
                         Err(children) => ParseTree::Phrase {
                             label: label.clone(),
-                            children,
+                            children: children.into(),
                         },
                     };
                     out.push((tree, end));
