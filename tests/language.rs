@@ -375,8 +375,8 @@ fn errors_say_which_word_and_what_was_expected() {
         "error: empty sentence: expected a command verb (go, visit, patrol, avoid, stay), a noun phrase, yes/no, or a question",
     );
     check(
-        "go to the kibo capsule quickly",
-        "error: unknown word \"quickly\" at column 24: expected \"and\", a noun phrase, a region, a command verb (go, visit, patrol, avoid, stay), \"please\", \"via\", \"again\", \"avoiding\", \"to get to\", \"if\", or the end of the sentence",
+        "go to the kibo capsule speedily",
+        "error: unknown word \"speedily\" at column 24: expected \"and\", a noun phrase, a region, a command verb (go, visit, patrol, avoid, stay), \"please\", \"via\", \"again\", \"avoiding\", \"to get to\", \"if\", or the end of the sentence",
     );
     check(
         "the kibo capsule is blah",

@@ -1332,6 +1332,10 @@ pub struct Answered {
     pub unused: Vec<String>,
 }
 
+/// Verbs of an order: words that end an answer's phrase and go on with more ("just skip
+/// tranquility") start an order, not the answer.
+const ANSWER_VERBS: &[&str] = &["avoid", "goto", "enter", "visit", "patrol", "stay"];
+
 /// Classes whose phrases start a command or a statement: an answer word that is one of them
 /// ("ok", "right", "skip", "connected") is not taken as the answer when more follows.
 const STARTERS: &[&str] = &[
@@ -1527,6 +1531,11 @@ fn leading(grammar: &Grammar, vocab: &parse::Vocabulary, world: &World, input: &
         // something else.
         let words: Vec<String> = tokens[..k].iter().map(|t| t.text.clone()).collect();
         if vocab.in_one_of(&words, STARTERS) {
+            continue;
+        }
+        // "ag man, just skip tranquility": nor is one that ends the words before the rest, if
+        // it is an order's verb.
+        if (1..words.len()).any(|i| vocab.in_one_of(&words[i..], ANSWER_VERBS)) {
             continue;
         }
         return Some((symbols, end));
