@@ -327,9 +327,17 @@ impl Grounder<'_> {
         let kids = sbar.children();
         let clause = kids.iter().find(|c| c.label() == "S");
         let order = kids.iter().find(|c| c.label() == "VP");
-        // "you are in A", "you get to A", "you reach A", "in A" (not "the laptop is in A").
+        // "you are in A", "you get to A", "you reach A", "in A", "loc = A" (not "the laptop
+        // is in A").
         let place = clause
-            .filter(|c| find_word(c, &["you", "youare"]).is_some() || children_labels(c) == ["PP"])
+            .filter(|c| {
+                find_word(c, &["you", "youare"]).is_some()
+                    || children_labels(c) == ["PP"]
+                    || c.children()
+                        .first()
+                        .and_then(ParseTree::word)
+                        .is_some_and(|w| w.class == "locword")
+            })
             .and_then(|c| {
                 find_child(c, "PP")
                     .and_then(|pp| find_child(pp, "NP"))
