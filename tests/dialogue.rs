@@ -503,7 +503,7 @@ fn iss_dialogues() {
                 "Please move to Node 1, sorry, the lab.",
                 "yes",
                 "go to node 2 because the crew is busy",
-                "go to harmony quickly",
+                "go to harmony speedily",
                 "yes",
                 "Astrobee, Flight: egress Node 2, proceed to the Lab, expedite.",
                 "yes",

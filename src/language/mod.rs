@@ -468,7 +468,7 @@ const TELLERS: &[&str] = &["they", "he", "she", "they've", "they'd", "he'd", "sh
 const ADDRESSED: &[&str] = &["you", "your", "u", "ur", "ya", "ye", "yourself", "robot", "astrobee"];
 
 /// Who a verb after these is for: the person ("so i can film it", "we'll open the hatch").
-const PERSONS: &[&str] = &["i", "we", "i'll", "we'll", "i'm", "we're", "i'd", "we'd"];
+const PERSONS: &[&str] = &["i", "we", "i'll", "we'll", "i'm", "we're", "i'd", "we'd", "lemme"];
 
 /// Question words: a guess that leaves one out must still be a question.
 const QUESTION_WORDS: &[&str] = &["how", "where", "what", "which", "why", "who", "whats", "wheres"];

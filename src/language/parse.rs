@@ -768,11 +768,12 @@ pub(crate) fn parse_rule_with(
         .into_iter()
         .filter(|t| !vocab.in_class("filler", &t.text))
         .map(|mut t| {
-            // "keep circlin", "if you're moseyin round": a final "g" dropped, where the
-            // lexicon knows the word with it.
-            if t.text.len() >= 5 && t.text.ends_with("in") && !vocab.is_known(&t.text) {
-                let full = format!("{}g", t.text);
-                if vocab.is_known(&full) {
+            // "keep circlin", "if you're moseyin round": a final "g" dropped; "'armony",
+            // "'old it": a first "h" (Cockney); where the lexicon knows the word with it.
+            if !vocab.is_known(&t.text) {
+                let g = (t.text.len() >= 5 && t.text.ends_with("in")).then(|| format!("{}g", t.text));
+                let h = (t.text.len() >= 2).then(|| format!("h{}", t.text));
+                if let Some(full) = [g, h].into_iter().flatten().find(|w| vocab.is_known(w)) {
                     t.text = full;
                 }
             }
