@@ -1449,12 +1449,9 @@ fn answer_leading(grammar: &Grammar, vocab: &parse::Vocabulary, world: &World, i
     Some(Answered { symbols, unused })
 }
 
-/// A reply with a part that says the person does not know, and no part that answers
-/// otherwise ("Gosh, you've got me there, I honestly couldn't tell you", "Stand by... Houston
-/// has no data on that one, unknown"): not knowing, and the rest not used. Not knowing is
-/// the answer that leaves the fact as it was, so it may stand anywhere in the line.
-/// Plain yes words and plain no words.
+/// Plain yes words.
 const PLAIN_YES: &[&str] = &["yes", "yeah", "yep", "yup", "affirmative", "affirm"];
+/// Plain no words.
 const PLAIN_NO: &[&str] = &["no", "nope", "nah", "negative"];
 
 /// Whether one of `parts` has a plain yes (or no: `yes` false) among its words.
@@ -1476,6 +1473,10 @@ fn ends_plainly(parts: &[String]) -> bool {
     yes != no
 }
 
+/// A reply with a part that says the person does not know, and no part that answers
+/// otherwise ("Gosh, you've got me there, I honestly couldn't tell you", "Stand by... Houston
+/// has no data on that one, unknown"): not knowing, and the rest not used. Not knowing is
+/// the answer that leaves the fact as it was, so it may stand anywhere in the line.
 fn unsure_part(grammar: &Grammar, vocab: &parse::Vocabulary, world: &World, input: &str) -> Option<Answered> {
     let tokens = tokenize(input).ok()?;
     let mut unsure = false;

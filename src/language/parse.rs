@@ -313,20 +313,15 @@ impl<'g> Vocabulary<'g> {
         let mut best: Option<((usize, bool), &str)> = None;
         for class in classes {
             // (The first word of each phrase, each once: a word said again ties.)
-            let names: Vec<(&str, usize)>;
-            let firsts: &[(String, usize)] = match self.class_firsts.get(class.as_str()) {
-                Some(f) if !matches!(class.as_str(), "region" | "object") => f,
+            best = match self.class_firsts.get(class.as_str()) {
+                Some(firsts) if !matches!(class.as_str(), "region" | "object") => {
+                    nearest_of(word, n, limit, firsts.iter().map(|(w, len)| (w.as_str(), *len)), best)
+                }
                 _ => {
-                    names = self
-                        .phrases(class)
-                        .filter_map(|(p, _)| p.first())
-                        .map(|w| (w.as_str(), w.chars().count()))
-                        .collect();
-                    best = nearest_of(word, n, limit, names.iter().copied(), best);
-                    continue;
+                    let firsts = self.phrases(class).filter_map(|(p, _)| p.first());
+                    nearest_of(word, n, limit, firsts.map(|w| (w.as_str(), w.chars().count())), best)
                 }
             };
-            best = nearest_of(word, n, limit, firsts.iter().map(|(w, len)| (w.as_str(), *len)), best);
         }
         best.map(|(_, w)| w.to_string())
     }
