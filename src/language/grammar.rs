@@ -526,12 +526,13 @@ impl Grammar {
         let class_firsts = class_words
             .iter()
             .map(|(class, phrases)| {
-                let mut firsts: Vec<(String, usize)> = Vec::new();
-                for first in phrases.iter().filter_map(|p| p.first()) {
-                    if !firsts.iter().any(|(f, _)| f == first) {
-                        firsts.push((first.clone(), first.chars().count()));
-                    }
-                }
+                let mut seen: FxHashSet<&str> = FxHashSet::default();
+                let firsts = phrases
+                    .iter()
+                    .filter_map(|p| p.first())
+                    .filter(|first| seen.insert(first.as_str()))
+                    .map(|first| (first.clone(), first.chars().count()))
+                    .collect();
                 (class.clone(), firsts)
             })
             .collect();

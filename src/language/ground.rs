@@ -680,8 +680,6 @@ impl Grounder<'_> {
         }
     }
 
-    /// The command of a verb phrase; several where one order names several regions ("avoid A
-    /// and B") and the sentence may stand for several symbols.
     /// "go to A via B and C", "go through B to A": the stops on the way, then A (a visit), if
     /// the order names a way.
     fn via_route(&self, vp: &ParseTree) -> Option<Result<Vec<Command>, LanguageError>> {
@@ -702,6 +700,8 @@ impl Grounder<'_> {
         Some(route())
     }
 
+    /// The command of a verb phrase; several where one order names several regions ("avoid A
+    /// and B") and the sentence may stand for several symbols.
     fn command(&self, vp: &ParseTree) -> Result<Vec<Command>, LanguageError> {
         // "go home", "rtb": the world's home ("A and then back home" is a sequence's goal).
         if vp

@@ -1332,9 +1332,10 @@ pub struct Answered {
     pub unused: Vec<String>,
 }
 
-/// Verbs of an order: words that end an answer's phrase and go on with more ("just skip
-/// tranquility") start an order, not the answer.
-const ANSWER_VERBS: &[&str] = &["avoid", "goto", "enter", "visit", "patrol", "stay"];
+/// Classes of an order's verb: words of one that end an answer's phrase and go on with more
+/// ("just skip tranquility") start an order, not the answer; unknown words before one are not
+/// a name this world lacks ("from now on sempre avoid kibo", `parse`).
+pub(crate) const ORDER_VERBS: &[&str] = &["goto", "enter", "visit", "patrol", "avoid", "stay"];
 
 /// Classes whose phrases start a command or a statement: an answer word that is one of them
 /// ("ok", "right", "skip", "connected") is not taken as the answer when more follows.
@@ -1536,7 +1537,7 @@ fn leading(grammar: &Grammar, vocab: &parse::Vocabulary, world: &World, input: &
         }
         // "ag man, just skip tranquility": nor is one that ends the words before the rest, if
         // it is an order's verb.
-        if (1..words.len()).any(|i| vocab.in_one_of(&words[i..], ANSWER_VERBS)) {
+        if (1..words.len()).any(|i| vocab.in_one_of(&words[i..], ORDER_VERBS)) {
             continue;
         }
         return Some((symbols, end));

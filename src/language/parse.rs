@@ -500,9 +500,6 @@ type Matched<'a> = (Parses, Option<Cow<'a, str>>);
 /// What the parser expects where a sentence could end.
 const END: &str = "the end of the sentence";
 
-/// Classes of an order's verb: unknown words before one are not a name this world lacks.
-const ORDER_VERBS: &[&str] = &["goto", "enter", "visit", "patrol", "avoid", "stay"];
-
 struct Parser<'a> {
     grammar: &'a Grammar,
     vocab: &'a Vocabulary<'a>,
@@ -833,7 +830,7 @@ pub(crate) fn parse_rule_with(
                 let words: Vec<&str> = tokens[pos..].iter().map(|t| t.text.as_str()).collect();
                 let named_next = (1..=name_words.len()).any(|k| vocab.name_len(&words[k..]) > 0);
                 // Nor before an order's verb ("from now on sempre avoid kibo").
-                let verb_next = ORDER_VERBS
+                let verb_next = super::ORDER_VERBS
                     .iter()
                     .any(|c| vocab.longest_phrase(c, &words[name_words.len()..]) > 0);
                 if name_words.iter().any(|t| !vocab.is_known(&t.text)) && !named_next && !verb_next {
