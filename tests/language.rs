@@ -1436,6 +1436,90 @@ fn lines_are_read_as_the_dialogue_reads_them() {
     }
 }
 
+/// Where no other reading is found, the kind of order or question a line's cue words say is
+/// proposed over the regions it names, said plainly; a line whose words say more than the cue
+/// (a "not", an avoid, an object, a condition, a carried thing, a question asked of a move)
+/// gets none.
+#[test]
+fn cue_words_propose_the_plain_line() {
+    let g = Grammar::builtin();
+    let w = World::iss();
+    let guess = |s: &str| specrepair::language::guess(&g, &w, s);
+    for (line, reading) in [
+        (
+            "Lay in a patrol pattern: Destiny, Harmony, Kibo. Maintain it until I say otherwise, Ensign.",
+            "patrol destiny and harmony and kibo",
+        ),
+        (
+            "Work the line — Kibo, Harmony, Columbus, keep circlin til I say 86 it.",
+            "patrol kibo and harmony and columbus",
+        ),
+        (
+            "Order up: Destiny, then Unity, then Harmony, in that order, fire!",
+            "visit destiny then unity then harmony",
+        ),
+        (
+            "Please make a Rundflug: Kibo, Harmony, Columbus and then back to Kibo.",
+            "visit kibo then harmony then columbus then kibo",
+        ),
+        (
+            "From Destiny go to Kibo, how to go?",
+            "how do i get from destiny to kibo",
+        ),
+        (
+            "From Columbus to Cupola the road how is it, explain me.",
+            "how do i get from columbus to cupola",
+        ),
+        (
+            "Paano ka pupunta sa Destiny from where you are? Anong route?",
+            "how do i get to destiny",
+        ),
+        ("Oi, 'op over to Columbus for us, there's a good lad", "go to columbus"),
+    ] {
+        let got = guess(line).unwrap_or_else(|| panic!("no guess for {line:?}"));
+        assert_eq!((got.reading.as_str(), got.aside), (reading, false), "{line:?}");
+    }
+    for line in [
+        "wats conected to harmony",
+        "blah blah kibo then harmony blah, but not harmony",
+        "blah kibo then harmony if blah",
+        "blah blah to kibo?",
+        "blah to kibo again",
+        "blah blah kibo harmony",
+    ] {
+        let got = guess(line);
+        assert!(got.is_none(), "{line:?}: {got:?}");
+    }
+}
+
+/// A line that asks the robot to keep what it says states its facts, its question marks
+/// and all ("…, that Kibo is connected to Harmony? Please remember that.").
+#[test]
+fn a_line_to_be_remembered_states_its_facts() {
+    let g = Grammar::builtin();
+    let w = World::iss();
+    for (line, expected) in [
+        (
+            "So I was told, and I think this is right, that Kibo is connected to Harmony? Please remember that.",
+            "declare connected(kibo, harmony)",
+        ),
+        (
+            "Kibo is connected to Harmony? note it",
+            "declare connected(kibo, harmony)",
+        ),
+        ("Kibo is connected to Harmony?", "ask connected(kibo, harmony)"),
+        ("is kibo connected to harmony? log it", "ask connected(kibo, harmony)"),
+    ] {
+        let syms = match read(&g, &w, line, false) {
+            Reading::Understood(s) => s,
+            Reading::Guessed(x) => x.symbols,
+            other => panic!("{line:?}: {other:?}"),
+        };
+        let got = syms.iter().map(show).collect::<Vec<_>>().join(" | ");
+        assert_eq!(got, expected, "{line:?}");
+    }
+}
+
 /// A reply taken by the answer it starts with: never where the first word starts something
 /// else ("ok", "right", "skip"), never for a line that is understood, and never a second
 /// answer (it would answer the next question).
@@ -1452,9 +1536,35 @@ fn answers_first_only_where_the_answer_is_plain() {
         "yes",
         "no, kibo is not connected to harmony",
         "go to kibo",
-        "blah yes",
+        // Cue words that say no one answer (`answer_cued`), or say it about something else.
+        "yes, no, blah",
+        "i would say yes but i'm not sure blah",
+        "blah yes, if the hatch is open",
+        "what do you no so far",
+        "Our newsroom has no confirmation on that at this time.",
+        "Lard tunderin, I wouldn't know dat, my son.",
+        "blah yes, go to kibo",
     ] {
         assert_eq!(first(line), None, "{line:?}");
+    }
+    // The one answer that a reply's cue words say, the whole line unused.
+    for (line, answer) in [
+        ("blah yes", Symbol::Answer(true)),
+        ("it's a yes from me", Symbol::Answer(true)),
+        (
+            "I s'pose dey is, yeah, right next to one anudder.",
+            Symbol::Answer(true),
+        ),
+        ("I'm being told that's not the case. Negative.", Symbol::Answer(false)),
+        ("Hapana, those two are not connected.", Symbol::Answer(false)),
+        ("Sijui bwana, I am not sure of that one.", Symbol::Unsure),
+    ] {
+        let got = first(line).unwrap_or_else(|| panic!("{line:?}: no answer"));
+        assert_eq!(
+            (got.symbols, got.unused),
+            (vec![answer], vec![line.to_string()]),
+            "{line:?}"
+        );
     }
     for (line, answer, unused) in [
         (

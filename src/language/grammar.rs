@@ -514,9 +514,11 @@ impl Grammar {
         };
         let class_words: FxHashMap<String, Vec<Vec<String>>> =
             lex.class.iter().map(|(k, v)| (k.clone(), split(&v.words))).collect();
+        // (The cue classes are read by the cue reading only: their words are not the grammar's.)
+        let cue = |class: &str| class.starts_with("cue");
         let class_known = class_words
             .iter()
-            .filter(|(class, _)| !matches!(class.as_str(), "region" | "object"))
+            .filter(|(class, _)| !matches!(class.as_str(), "region" | "object") && !cue(class))
             .flat_map(|(_, phrases)| phrases.iter().flatten().cloned())
             .collect();
         let class_known: FxHashSet<String> = class_known;
@@ -537,8 +539,9 @@ impl Grammar {
             })
             .collect();
         let class_single = class_words
-            .values()
-            .flatten()
+            .iter()
+            .filter(|(class, _)| !cue(class))
+            .flat_map(|(_, phrases)| phrases)
             .filter_map(|p| match p.as_slice() {
                 [w] => Some(w.clone()),
                 _ => None,

@@ -43,7 +43,25 @@ pub fn understand(grammar: &Grammar, world: &World, input: &str) -> Result<Symbo
 /// its error if it is not understood either (its columns are the line's).
 pub fn understand_all(grammar: &Grammar, world: &World, input: &str) -> Result<Vec<Symbol>, LanguageError> {
     let vocab = parse::Vocabulary::new(grammar, world);
+    let input = &stated(&vocab, input);
     understand_shown(grammar, &vocab, world, input).map_err(|e| cannot_do(&vocab, input, e))
+}
+
+/// "So I was told that Kibo is connected to Harmony? Please remember that.": a line with a
+/// sentence that asks the robot to keep what it says (class `record`) states its facts, and its
+/// question marks are a rising voice, not questions: the line with them read as full stops
+/// (the columns stay).
+fn stated<'a>(vocab: &parse::Vocabulary, input: &'a str) -> std::borrow::Cow<'a, str> {
+    let parts = raw_sentences(input);
+    let keeps = |p: &String| {
+        let words = words_of(p);
+        let words: Vec<&str> = words.iter().map(String::as_str).collect();
+        vocab.is_phrase("record", &words)
+    };
+    match input.contains('?') && parts.len() > 1 && parts.iter().any(keeps) {
+        true => input.replace('?', ".").into(),
+        false => input.into(),
+    }
 }
 
 /// What a line says, read as the dialogue reads it: understood ([`understand_all`]); else,
@@ -65,6 +83,7 @@ pub enum Reading {
 /// See [`Reading`].
 pub fn read(grammar: &Grammar, world: &World, input: &str, answering: bool) -> Reading {
     let vocab = parse::Vocabulary::new(grammar, world);
+    let input = &stated(&vocab, input);
     let e = match understand_shown(grammar, &vocab, world, input) {
         Ok(syms) => return Reading::Understood(syms),
         Err(e) => cannot_do(&vocab, input, e),
@@ -557,9 +576,218 @@ fn guess_refused(
     // "Harmony is free now, you can go in there again": where no reading of the line is
     // found, "there" (or "it") is the one thing the line named before. Only proposed, said
     // with the name in it.
-    guess_words(grammar, vocab, world, input).or_else(|| {
-        let line = referred_back(vocab, input)?;
-        proposed(grammar, vocab, world, &line)
+    guess_words(grammar, vocab, world, input)
+        .or_else(|| {
+            let line = referred_back(vocab, input)?;
+            proposed(grammar, vocab, world, &line)
+        })
+        .or_else(|| cued(grammar, vocab, world, input))
+}
+
+/// Classes of words that a reply read by its answer's cues ([`answer_cued`]) never has: a
+/// condition, an order, what the robot cannot do.
+const ANSWER_CUE_NOT: &[&str] = &[
+    "cond",
+    "goto",
+    "enter",
+    "visit",
+    "patrol",
+    "avoid",
+    "stay",
+    "carry",
+    "unable",
+    "unableverb",
+    "cuebut",
+];
+
+/// A reply to the robot's yes/no question that no other reading takes, where its words cue one
+/// answer only: a word of yes (class `cueyes`: "it's a yes from me"), a word of no (`cueno`:
+/// "I'm being told that's not the case."; "no" only where a mark or the end follows it, not
+/// "no confirmation"), or a phrase of not knowing (class `unsure`: "sorry I actually have no
+/// idea"; its words are no yes or no), and not two of them. A reply that names a region or an
+/// object, asks (a question mark or word), has a word of [`ANSWER_CUE_NOT`] ("if", "but", an
+/// order) gets none; with a word of knowing outside a phrase of not knowing, "not" and the
+/// like say no answer. The person hears what was taken and what was not used.
+fn answer_cued(vocab: &parse::Vocabulary, input: &str) -> Option<Answered> {
+    let tokens = tokenize(input).ok()?;
+    let words: Vec<&str> = tokens.iter().map(|t| t.text.as_str()).collect();
+    let named = (0..words.len()).any(|i| vocab.name_len(&words[i..]) > 0);
+    let against = phrase_mask(vocab, &words, ANSWER_CUE_NOT)
+        .into_iter()
+        .zip(phrase_mask(vocab, &words, CUE_ASKS))
+        .any(|(a, b)| a || b);
+    if named || input.contains('?') || against {
+        return None;
+    }
+    let unsure = phrase_mask(vocab, &words, &["unsure"]);
+    // "I wouldn't know dat": with a word of knowing (class `cueknow`) outside a phrase of not
+    // knowing, a "not" may be about the knowing, not the fact: only a word that is no on its
+    // own ("no", "negative") is.
+    let knowing = phrase_mask(vocab, &words, &["cueknow"]);
+    let knowing = (0..words.len()).any(|i| knowing[i] && !unsure[i]);
+    let plain = |w: &str| !knowing || !NEGATIONS.contains(&w);
+    // Whether a mark (or the end) follows word `i`.
+    let ends = |i: usize| match tokens.get(i + 1) {
+        Some(next) => input
+            .get(tokens[i].span.end..next.span.start)
+            .is_some_and(|between| between.contains(|c: char| c.is_ascii_punctuation())),
+        None => true,
+    };
+    let cued = |class: &str| {
+        let mask = phrase_mask(vocab, &words, &[class]);
+        (0..words.len()).any(|i| mask[i] && !unsure[i] && plain(words[i]) && (words[i] != "no" || ends(i)))
+    };
+    let symbol = match (cued("cueyes"), cued("cueno"), unsure.contains(&true)) {
+        (true, false, false) => Symbol::Answer(true),
+        (false, true, false) => Symbol::Answer(false),
+        (false, false, true) => Symbol::Unsure,
+        _ => return None,
+    };
+    Some(Answered {
+        symbols: vec![symbol],
+        unused: vec![input.trim().to_string()],
+    })
+}
+
+/// Classes of words a line read by its cues ([`cued`]) never has: a polarity, a condition, a
+/// fact's or an answer's word, what the robot cannot do, a stop, a correction. Such a line
+/// says more than its cues, and a reading of them alone would say something else.
+const CUE_NOT: &[&str] = &[
+    "avoid",
+    "avoiding",
+    "neg",
+    "never",
+    "always",
+    "cond",
+    "unable",
+    "unableverb",
+    "connected",
+    "hatch",
+    "nohatch",
+    "disjoint",
+    "no",
+    "unsure",
+    "oneshot",
+    "skneg",
+    "sklift",
+    "permit",
+    "unavoid",
+    "offlimits",
+    "restriction",
+    "forget",
+    "correction",
+    "again",
+];
+
+/// Question classes: a line with one of them is never read by its cues as a move, nor as an
+/// answer.
+const CUE_ASKS: &[&str] = &["wh", "what", "how", "cueask"];
+
+/// Where no other reading of a line is found: the kind of order or question its cue words say
+/// (classes `cueroute`, `cuepatrol`, `cueseq`, `cuego`; read by this reading only, so they
+/// make no word known), over the regions it names in the order typed, said plainly and always
+/// proposed ("Lay in a patrol pattern: Destiny, Harmony, Kibo." … did you mean "patrol destiny
+/// and harmony and kibo"?):
+/// - a way asked ("how", "route", "course", … with a question mark, "how", or a region after
+///   "from"): from the region after "from" to the next other one (one after "to" first), or to
+///   the one region named;
+/// - two regions or more with a word of patrolling ("laps", "loop", "round and round"): a
+///   patrol of them;
+/// - two regions or more with a word of sequence between the first and the last ("first …,
+///   then …"): a visit in that order;
+/// - one region after "to", "into", "over to", … in a line that asks nothing: going there.
+///
+/// A line that names an object, or has a word of [`CUE_NOT`] or of carrying (class `carry`,
+/// where the word is not one of going too: "move"), gets none.
+fn cued(grammar: &Grammar, vocab: &parse::Vocabulary, world: &World, input: &str) -> Option<Guess> {
+    let tokens = tokenize(input).ok()?;
+    // Each word as typed, or the grammar's word it is a typo of ("wats conected to harmony"
+    // asks what is connected).
+    let read: Vec<String> = tokens
+        .iter()
+        .map(|t| match vocab.is_known(&t.text) {
+            true => t.text.clone(),
+            false => vocab.nearest_class_word(&t.text).unwrap_or_else(|| t.text.clone()),
+        })
+        .collect();
+    let words: Vec<&str> = read.iter().map(String::as_str).collect();
+    // ("again and again" patrols; "again" alone lifts an avoid.)
+    // ("how would one move from columbus to node 3": "move" carries, and goes.)
+    let patrolling = phrase_mask(vocab, &words, &["cuepatrol"]);
+    let going = phrase_mask(vocab, &words, &["goto"]);
+    let carrying = phrase_mask(vocab, &words, &["carry"]);
+    let against = phrase_mask(vocab, &words, CUE_NOT);
+    if (0..words.len()).any(|i| (against[i] && !patrolling[i]) || (carrying[i] && !going[i])) {
+        return None;
+    }
+    // The regions named, in order: each with the index of its first word.
+    let mut named: Vec<(usize, &str)> = Vec::new();
+    let mut i = 0;
+    while i < words.len() {
+        match vocab.name_at(&words[i..]) {
+            Some((_, id)) if world.region(id).is_none() => return None,
+            Some((n, id)) => {
+                named.push((i, id));
+                i += n;
+            }
+            None => i += 1,
+        }
+    }
+    // Each region once (a patrol's), and the regions in the order named, none twice in a row
+    // (a visit's: "Kibo, Harmony, Columbus and then back to Kibo").
+    let mut regions: Vec<&str> = Vec::new();
+    let mut visits: Vec<&str> = Vec::new();
+    for (_, id) in &named {
+        if !regions.contains(id) {
+            regions.push(id);
+        }
+        if visits.last() != Some(id) {
+            visits.push(id);
+        }
+    }
+    let cue = |class: &str| phrase_mask(vocab, &words, &[class]);
+    // Whether a phrase of `class` ends just before word `i` (a "the" between them aside).
+    let after = |class: &str, i: usize| {
+        let i = if i > 0 && words[i - 1] == "the" { i - 1 } else { i };
+        (0..i).any(|j| vocab.longest_phrase(class, &words[j..i]) == i - j)
+    };
+    let has = |class: &str| cue(class).contains(&true);
+    let asks = input.contains('?') || phrase_mask(vocab, &words, CUE_ASKS).contains(&true);
+    let from = named.iter().find(|(i, _)| after("cuefrom", *i)).map(|(_, id)| *id);
+    let line = if has("cueroute") && (asks || from.is_some()) {
+        let others: Vec<&(usize, &str)> = named.iter().filter(|(_, id)| Some(*id) != from).collect();
+        let to = others
+            .iter()
+            .find(|(i, _)| after("cuego", *i))
+            .or(others.first())
+            .map(|(_, id)| *id);
+        match (from, to, regions.len()) {
+            (Some(a), Some(b), _) => format!("how do i get from {a} to {b}"),
+            (None, Some(b), 1) => format!("how do i get to {b}"),
+            _ => return None,
+        }
+    } else if regions.len() >= 2 && patrolling.contains(&true) {
+        format!("patrol {}", regions.join(" and "))
+    } else if regions.len() >= 2 && {
+        let seq = cue("cueseq");
+        let (first, last) = (named[0].0, named[named.len() - 1].0);
+        (first..last).any(|i| seq[i])
+    } {
+        format!("visit {}", visits.join(" then "))
+    } else if let [(i, id)] = named.as_slice()
+        && !asks
+        && after("cuego", *i)
+    {
+        format!("go to {id}")
+    } else {
+        return None;
+    };
+    let symbols = understand_line(grammar, vocab, world, &line).ok()?;
+    Some(Guess {
+        symbols,
+        unused: Vec::new(),
+        reading: line,
+        aside: false,
     })
 }
 
@@ -1364,9 +1592,10 @@ const ANSWER_MAX_WORDS: usize = 8;
 /// For a line [`understand_all`] refuses, said while the robot waits for a yes or no: its
 /// longest first words (at most `ANSWER_MAX_WORDS`) that are understood as an answer, and of
 /// the rest, each sentence understood on its own (facts: "negative. JEM only mates to Node
-/// 2." keeps both if the second is understood) or, if not, kept as unused. None if the line is
-/// understood, or does not start with an answer. The dialogue calls it only while a question
-/// is open: without one, "yes …" answers nothing.
+/// 2." keeps both if the second is understood) or, if not, kept as unused. Else the one
+/// answer its cue words say (classes `cueyes`, `cueno`, `unsure`: "it's a yes from me"), with
+/// the whole line unused. None if the line is understood, or says no answer so. The dialogue
+/// calls it only while a question is open: without one, "yes …" answers nothing.
 pub fn answer_first(grammar: &Grammar, world: &World, input: &str) -> Option<Answered> {
     let vocab = parse::Vocabulary::new(grammar, world);
     understand_line(grammar, &vocab, world, input).err()?;
@@ -1381,7 +1610,9 @@ fn answer_refused(grammar: &Grammar, vocab: &parse::Vocabulary, world: &World, i
     {
         return Some(a);
     }
-    let (stamp, rest) = stamped(vocab, input)?;
+    let Some((stamp, rest)) = stamped(vocab, input) else {
+        return answer_cued(vocab, input);
+    };
     let mut a = match understand_line(grammar, vocab, world, &rest) {
         Ok(symbols) => Some(Answered {
             symbols,
