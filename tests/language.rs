@@ -938,16 +938,17 @@ fn operator_corpus() {
     // Floors for the whole corpus, lowered as harder fresh sets come in (session 18: sets AG to
     // AK, with long academic sentences and dialects; session 19: AL to AN, with formal
     // courtesy, legalese and the verb last; session 20: AO to AU, with Singlish, patois,
-    // Taglish and a stenographer's shorthand); every line is still checked one by one
-    // above, so no line that worked can stop working unseen.
+    // Taglish and a stenographer's shorthand; session 21: AV to AX, added with few fixes,
+    // two of them held out to measure the cue readings); every line is still checked one by
+    // one above, so no line that worked can stop working unseen.
     let meant = understood_n + rejected_n + answered_n;
     assert!(
-        meant * 1000 >= total * 705,
-        "fewer than 70.5% of the corpus handled as meant"
+        meant * 1000 >= total * 690,
+        "fewer than 69.0% of the corpus handled as meant"
     );
     assert!(
-        (meant + guessed_n) * 1000 >= total * 900,
-        "fewer than 90.0% of the corpus handled as meant or proposed"
+        (meant + guessed_n) * 1000 >= total * 895,
+        "fewer than 89.5% of the corpus handled as meant or proposed"
     );
 }
 

@@ -1815,10 +1815,30 @@ fn understand_all_with(
     ))?;
     // "hold position in the jem, i say again, hold position in the jem": said once.
     symbols.dedup();
+    patrols_as_one(&mut symbols);
     Ok(match asked(vocab, input) {
         true => as_questions(symbols),
         false => symbols,
     })
+}
+
+/// "Patrol Kibo and Harmony keep going round": patrols one after another are one patrol of
+/// all their regions (a patrol never ends, so one after it would never start).
+fn patrols_as_one(symbols: &mut Vec<Symbol>) {
+    let mut out: Vec<Symbol> = Vec::with_capacity(symbols.len());
+    for s in symbols.drain(..) {
+        match (out.last_mut(), s) {
+            (Some(Symbol::Command(Command::Patrol(all))), Symbol::Command(Command::Patrol(more))) => {
+                for t in more {
+                    if !all.contains(&t) {
+                        all.push(t);
+                    }
+                }
+            }
+            (_, s) => out.push(s),
+        }
+    }
+    *symbols = out;
 }
 
 /// Whether a sentence ends with a question mark ("kibo connected to harmony?", "UNITY HARMONY
