@@ -1476,6 +1476,19 @@ fn cue_words_propose_the_plain_line() {
             "how do i get to destiny",
         ),
         ("Oi, 'op over to Columbus for us, there's a good lad", "go to columbus"),
+        ("Zorp on to the Cupola, kid. Through Unity.", "go to cupola via unity"),
+        (
+            "Blah: Harmony first, then Destiny, then home to Kibo. In that order. No detours.",
+            "visit harmony then destiny then kibo",
+        ),
+        (
+            "Keep goin round Kibo an Harmony an Columbus til I tells ya to give it up.",
+            "patrol kibo and harmony and columbus",
+        ),
+        (
+            "Right b'y, I wants you to go to Columbus first, den Harmony, den back over to Kibo.",
+            "visit columbus then harmony then kibo",
+        ),
     ] {
         let got = guess(line).unwrap_or_else(|| panic!("no guess for {line:?}"));
         assert_eq!((got.reading.as_str(), got.aside), (reading, false), "{line:?}");
@@ -1559,6 +1572,7 @@ fn answers_first_only_where_the_answer_is_plain() {
         ("I'm being told that's not the case. Negative.", Symbol::Answer(false)),
         ("Hapana, those two are not connected.", Symbol::Answer(false)),
         ("Sijui bwana, I am not sure of that one.", Symbol::Unsure),
+        ("Jeez, I dunno, I'm not shuah kid.", Symbol::Unsure),
     ] {
         let got = first(line).unwrap_or_else(|| panic!("{line:?}: no answer"));
         assert_eq!(

@@ -176,6 +176,15 @@ fn cannot_do(vocab: &parse::Vocabulary, input: &str, e: LanguageError) -> Langua
             },
             n => (i, n),
         };
+        // "Columbus. Now. Move it!": a phrase that urges, said alone, carries nothing.
+        let urged = match vocab.longest_phrase("urge", &words[i..]) {
+            0 => false,
+            u => tokens.get(i + u).is_none_or(|next| {
+                input
+                    .get(tokens[i + u - 1].span.end..next.span.start)
+                    .is_some_and(|between| between.contains(|c: char| c.is_ascii_punctuation()))
+            }),
+        };
         // "can you bring me the laptop to kibo?": an order to carry a thing ("bring me to the
         // cupola" goes there).
         let (from, n) = match (n, vocab.longest_phrase("carry", &words[i..])) {
@@ -183,6 +192,7 @@ fn cannot_do(vocab: &parse::Vocabulary, input: &str, e: LanguageError) -> Langua
             // go to the laptop?")
             (0, c)
                 if c > 0
+                    && !urged
                     && ordered(i)
                     && !matches!(e, LanguageError::WrongKind { .. })
                     && !words.get(i + c).is_some_and(|w| vocab.in_class("to", w)) =>
@@ -606,8 +616,8 @@ const ANSWER_CUE_NOT: &[&str] = &[
 /// "no confirmation"), or a phrase of not knowing (class `unsure`: "sorry I actually have no
 /// idea"; its words are no yes or no), and not two of them. A reply that names a region or an
 /// object, asks (a question mark or word), has a word of [`ANSWER_CUE_NOT`] ("if", "but", an
-/// order) gets none; with a word of knowing outside a phrase of not knowing, "not" and the
-/// like say no answer. The person hears what was taken and what was not used.
+/// order) gets none; beside a word of knowing or a phrase of not knowing, "not", "n't" and
+/// "never" say no answer. The person hears what was taken and what was not used.
 fn answer_cued(vocab: &parse::Vocabulary, input: &str) -> Option<Answered> {
     let tokens = tokenize(input).ok()?;
     let words: Vec<&str> = tokens.iter().map(|t| t.text.as_str()).collect();
@@ -621,11 +631,11 @@ fn answer_cued(vocab: &parse::Vocabulary, input: &str) -> Option<Answered> {
     }
     let unsure = phrase_mask(vocab, &words, &["unsure"]);
     // "I wouldn't know dat": with a word of knowing (class `cueknow`) outside a phrase of not
-    // knowing, a "not" may be about the knowing, not the fact: only a word that is no on its
-    // own ("no", "negative") is.
+    // knowing, or beside one ("Jeez, I dunno, I'm not shuah kid."), a "not" may be about the
+    // knowing, not the fact: only a word that is no on its own ("no", "negative") is.
     let knowing = phrase_mask(vocab, &words, &["cueknow"]);
-    let knowing = (0..words.len()).any(|i| knowing[i] && !unsure[i]);
-    let plain = |w: &str| !knowing || !NEGATIONS.contains(&w);
+    let doubt = (0..words.len()).any(|i| knowing[i] && !unsure[i]) || unsure.contains(&true);
+    let plain = |w: &str| !doubt || !["not", "n't", "never"].contains(&w);
     // Whether a mark (or the end) follows word `i`.
     let ends = |i: usize| match tokens.get(i + 1) {
         Some(next) => input
@@ -695,11 +705,27 @@ const CUE_ASKS: &[&str] = &["wh", "what", "how", "cueask"];
 ///   patrol of them;
 /// - two regions or more with a word of sequence between the first and the last ("first …,
 ///   then …"): a visit in that order;
+/// - two regions, one after "through", "via", … (class `cuevia`) and one after "to", in a
+///   line that asks nothing: going to the one by way of the other;
 /// - one region after "to", "into", "over to", … in a line that asks nothing: going there.
+///
+/// Sentences that only urge ("In that order.", "No detours.") are read as not said.
 ///
 /// A line that names an object, or has a word of [`CUE_NOT`] or of carrying (class `carry`,
 /// where the word is not one of going too: "move"), gets none.
 fn cued(grammar: &Grammar, vocab: &parse::Vocabulary, world: &World, input: &str) -> Option<Guess> {
+    // ("Harmony first, then Destiny, then home to Kibo. In that order. No detours.": the
+    // sentences that only urge say nothing to read.)
+    let said: Vec<String> = raw_sentences(input)
+        .into_iter()
+        .filter(|s| {
+            let words = words_of(s);
+            let words: Vec<&str> = words.iter().map(String::as_str).collect();
+            !vocab.is_phrase("urge", &words)
+        })
+        .collect();
+    let said = said.join(" ");
+    let input = if said.trim().is_empty() { input } else { &said };
     let tokens = tokenize(input).ok()?;
     // Each word as typed, or the grammar's word it is a typo of ("wats conected to harmony"
     // asks what is connected).
@@ -707,7 +733,10 @@ fn cued(grammar: &Grammar, vocab: &parse::Vocabulary, world: &World, input: &str
         .iter()
         .map(|t| match vocab.is_known(&t.text) {
             true => t.text.clone(),
-            false => vocab.nearest_class_word(&t.text).unwrap_or_else(|| t.text.clone()),
+            false => vocab
+                .restored(&t.text)
+                .or_else(|| vocab.nearest_class_word(&t.text))
+                .unwrap_or_else(|| t.text.clone()),
         })
         .collect();
     let words: Vec<&str> = read.iter().map(String::as_str).collect();
@@ -754,8 +783,19 @@ fn cued(grammar: &Grammar, vocab: &parse::Vocabulary, world: &World, input: &str
     let has = |class: &str| cue(class).contains(&true);
     let asks = input.contains('?') || phrase_mask(vocab, &words, CUE_ASKS).contains(&true);
     let from = named.iter().find(|(i, _)| after("cuefrom", *i)).map(|(_, id)| *id);
+    // A region passed on the way ("through unity"), and the first region the line goes to
+    // that is not one.
+    let via = named.iter().find(|(i, _)| after("cuevia", *i)).map(|(_, id)| *id);
+    let goal = named
+        .iter()
+        .filter(|(_, id)| Some(*id) != via && Some(*id) != from)
+        .find(|(i, _)| after("cuego", *i))
+        .map(|(_, id)| *id);
     let line = if has("cueroute") && (asks || from.is_some()) {
-        let others: Vec<&(usize, &str)> = named.iter().filter(|(_, id)| Some(*id) != from).collect();
+        let others: Vec<&(usize, &str)> = named
+            .iter()
+            .filter(|(_, id)| Some(*id) != from && Some(*id) != via)
+            .collect();
         let to = others
             .iter()
             .find(|(i, _)| after("cuego", *i))
@@ -766,6 +806,8 @@ fn cued(grammar: &Grammar, vocab: &parse::Vocabulary, world: &World, input: &str
             (None, Some(b), 1) => format!("how do i get to {b}"),
             _ => return None,
         }
+    } else if let (Some(v), Some(g), 2, false) = (via, goal, regions.len(), asks) {
+        format!("go to {g} via {v}")
     } else if regions.len() >= 2 && patrolling.contains(&true) {
         format!("patrol {}", regions.join(" and "))
     } else if regions.len() >= 2 && {
@@ -774,10 +816,7 @@ fn cued(grammar: &Grammar, vocab: &parse::Vocabulary, world: &World, input: &str
         (first..last).any(|i| seq[i])
     } {
         format!("visit {}", visits.join(" then "))
-    } else if let [(i, id)] = named.as_slice()
-        && !asks
-        && after("cuego", *i)
-    {
+    } else if let ([id], Some(_), false) = (regions.as_slice(), goal, asks) {
         format!("go to {id}")
     } else {
         return None;

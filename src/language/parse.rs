@@ -383,6 +383,18 @@ impl<'g> Vocabulary<'g> {
         self.class_known.contains(word) || self.names_known.contains(word)
     }
 
+    /// A word the lexicon lacks said without its ending or beginning, as the known word it
+    /// stands for: a final "g" dropped ("keep circlin", "goin"), a first "h" dropped
+    /// ("'armony", "'old it": Cockney).
+    pub(crate) fn restored(&self, word: &str) -> Option<String> {
+        if self.is_known(word) {
+            return None;
+        }
+        let g = (word.len() >= 4 && word.ends_with("in")).then(|| format!("{word}g"));
+        let h = (word.len() >= 2).then(|| format!("h{word}"));
+        [g, h].into_iter().flatten().find(|w| self.is_known(w))
+    }
+
     /// The known word nearest to `word`, if it looks like a typo of it (words of three
     /// letters or fewer get none: too many short words are one edit apart).
     pub(crate) fn nearest(&self, word: &str) -> Option<String> {
@@ -760,14 +772,10 @@ pub(crate) fn parse_rule_with(
         .into_iter()
         .filter(|t| !vocab.in_class("filler", &t.text))
         .map(|mut t| {
-            // "keep circlin", "if you're moseyin round": a final "g" dropped; "'armony",
-            // "'old it": a first "h" (Cockney); where the lexicon knows the word with it.
-            if !vocab.is_known(&t.text) {
-                let g = (t.text.len() >= 5 && t.text.ends_with("in")).then(|| format!("{}g", t.text));
-                let h = (t.text.len() >= 2).then(|| format!("h{}", t.text));
-                if let Some(full) = [g, h].into_iter().flatten().find(|w| vocab.is_known(w)) {
-                    t.text = full;
-                }
+            // "keep circlin", "if you're moseyin round", "'armony": where the lexicon knows
+            // the word with its ending or beginning.
+            if let Some(full) = vocab.restored(&t.text) {
+                t.text = full;
             }
             t
         })
