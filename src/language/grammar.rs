@@ -271,6 +271,8 @@ pub(crate) struct StopPhrases {
     /// Words of an order (the first word of each phrase of the command verbs' classes) and of
     /// the lexicon's names: a sentence with one is not said around a stop.
     ordering: HashSet<String>,
+    /// Every word of the lexicon (its classes and names).
+    known: HashSet<String>,
 }
 
 /// Classes grounding reads; a lexicon must declare them.
@@ -600,7 +602,8 @@ impl Grammar {
 ///
 /// A line of several sentences (split at `.`, `!`, `?` and `;`) is a stop too where one of
 /// them is, and none of the others names a place or has an order's verb ("stop. STOP. u r in
-/// my face"; not "stop. go home.").
+/// my face"; not "stop. go home."). A sentence that starts with a stop and goes on with a few
+/// words of no order is one too ([`stops_first`]: "Whoa! Stop theer, stop!", "stop dude").
 fn stops(phrases: &StopPhrases, line: &str) -> bool {
     if stops_whole(phrases, line) {
         return true;
@@ -610,17 +613,34 @@ fn stops(phrases: &StopPhrases, line: &str) -> bool {
         .filter(|s| s.chars().any(char::is_alphanumeric))
         .collect();
     if sentences.len() < 2 {
-        return false;
+        return sentences.first().is_some_and(|s| stops_first(phrases, s));
     }
     let mut stopped = false;
     for s in sentences {
-        if stops_whole(phrases, s) {
+        if stops_whole(phrases, s) || stops_first(phrases, s) {
             stopped = true;
         } else if stop_words(s).iter().any(|w| phrases.ordering.contains(w)) {
             return false;
         }
     }
     stopped
+}
+
+/// Most words after a stop that a sentence may have and still be one ([`stops_first`]).
+const STOP_TRAILING: usize = 3;
+
+/// Whether a sentence starts with a stop (its phrases and filling words) and goes on with a
+/// few words that the lexicon lacks, or a stop's word again ("Stop theer, stop", "Stop
+/// immediately, pleese", "stop b'y"); not with a word it knows ("hold position", "wait here",
+/// "cancel all conditions" are orders).
+fn stops_first(phrases: &StopPhrases, sentence: &str) -> bool {
+    let words = stop_words(sentence);
+    let stop = |w: &String| phrases.stop.iter().any(|p| p == std::slice::from_ref(w));
+    let other = |w: &String| !stop(w) && phrases.known.contains(w);
+    (1..words.len()).rev().any(|k| {
+        let rest = &words[k..];
+        rest.len() <= STOP_TRAILING && stops_whole(phrases, &words[..k].join(" ")) && !rest.iter().any(other)
+    })
 }
 
 /// [`stops`] for one sentence, or a line read whole.
@@ -697,7 +717,21 @@ fn stop_phrases(lexicon: &Lexicon) -> StopPhrases {
         .values()
         .chain(lexicon.object.values())
         .flat_map(|e| e.words.iter().flat_map(|w| stop_words(w)));
+    let known = lexicon
+        .class
+        .values()
+        .flat_map(|c| c.words.iter())
+        .chain(
+            lexicon
+                .region
+                .values()
+                .chain(lexicon.object.values())
+                .flat_map(|e| e.words.iter()),
+        )
+        .flat_map(|w| stop_words(w))
+        .collect();
     StopPhrases {
+        known,
         stop: class("stop"),
         fill: class("stopfill"),
         // (Of names, the words of three letters or more: "u" of "u s lab" is also "you".)

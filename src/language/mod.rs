@@ -745,8 +745,17 @@ fn cued(grammar: &Grammar, vocab: &parse::Vocabulary, world: &World, input: &str
     let patrolling = phrase_mask(vocab, &words, &["cuepatrol"]);
     let going = phrase_mask(vocab, &words, &["goto"]);
     let carrying = phrase_mask(vocab, &words, &["carry"]);
+    // ("How does a body get from Kibo to Tranquility? Ah've no idea missen.": not knowing
+    // is no "no".)
+    let unsure = phrase_mask(vocab, &words, &["unsure"]);
     let against = phrase_mask(vocab, &words, CUE_NOT);
-    if (0..words.len()).any(|i| (against[i] && !patrolling[i]) || (carrying[i] && !going[i])) {
+    if (0..words.len()).any(|i| (against[i] && !patrolling[i] && !unsure[i]) || (carrying[i] && !going[i])) {
+        return None;
+    }
+    // ("… then 'ome to t'JEM": a word the lexicon lacks where a goal stands may be a name
+    // this reading cannot read; it reads none.)
+    let goes_to = |i: usize| (0..i).any(|j| vocab.longest_phrase("cuego", &words[j..i]) == i - j);
+    if (0..words.len()).any(|i| goes_to(i) && !vocab.is_known(words[i]) && vocab.name_len(&words[i..]) == 0) {
         return None;
     }
     // The regions named, in order: each with the index of its first word.
@@ -1794,9 +1803,12 @@ fn leading(grammar: &Grammar, vocab: &parse::Vocabulary, world: &World, input: &
         if !matches!(symbols.first(), Some(Symbol::Answer(_) | Symbol::Unsure)) {
             continue;
         }
-        // "there is no direct hatch between …": an answer alone that a negation goes on with
-        // is not the answer ("there is" is a yes only where it ends there).
-        if symbols.len() == 1 && tokens.get(k).is_some_and(|t| NEGATIONS.contains(&t.text.as_str())) {
+        // "there is no direct hatch between …": a yes or no alone that a negation goes on with
+        // is not the answer ("there is" is a yes only where it ends there); not knowing is
+        // ("no clue, not my station").
+        if matches!(symbols.as_slice(), [Symbol::Answer(_)])
+            && tokens.get(k).is_some_and(|t| NEGATIONS.contains(&t.text.as_str()))
+        {
             continue;
         }
         // "ok go home", "skip node 1": a word that is an answer and something else starts

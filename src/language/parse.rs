@@ -385,14 +385,16 @@ impl<'g> Vocabulary<'g> {
 
     /// A word the lexicon lacks said without its ending or beginning, as the known word it
     /// stands for: a final "g" dropped ("keep circlin", "goin"), a first "h" dropped
-    /// ("'armony", "'old it": Cockney).
+    /// ("'armony", "'old it": Cockney), the article said as "t'" before it ("t'cupola").
     pub(crate) fn restored(&self, word: &str) -> Option<String> {
         if self.is_known(word) {
             return None;
         }
         let g = (word.len() >= 4 && word.ends_with("in")).then(|| format!("{word}g"));
         let h = (word.len() >= 2).then(|| format!("h{word}"));
-        [g, h].into_iter().flatten().find(|w| self.is_known(w))
+        // "t'cupola", "t'us lab": the article said as "t'" (Yorkshire).
+        let t = word.strip_prefix("t'").map(str::to_string);
+        [g, h, t].into_iter().flatten().find(|w| self.is_known(w))
     }
 
     /// The known word nearest to `word`, if it looks like a typo of it (words of three

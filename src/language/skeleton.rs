@@ -262,13 +262,24 @@ pub(super) fn skeleton(vocab: &Vocabulary, sentences: &[String]) -> Option<Vec<S
             // goes on with the last: "continue until directed to terminate").
             // ("go to kibo. not now.", "… Don't.": a sentence that only says "not" takes
             // back what came before it; "No ambulation." does not.)
+            // ("Cupola is off limits. Always, this is permanent rule.": one that says only for
+            // good makes the avoid before it for good.)
             None if !named
                 && !only_not
                 && !parts.first().is_some_and(|p| {
                     p.at == 0
                         && matches!(p.role, Role::Go | Role::Stay | Role::Avoid)
                         && !["continue", "carry on", "keep", "keep going"].contains(&p.text.to_lowercase().as_str())
-                }) => {}
+                }) =>
+            {
+                let for_good = parts.iter().any(|p| p.role == Role::Standing)
+                    && !parts
+                        .iter()
+                        .any(|p| matches!(p.role, Role::OneShot | Role::Neg) || negates(p));
+                if let Some(last) = out.last_mut().filter(|o| for_good && o.starts_with("avoid ")) {
+                    *last = format!("always {last}");
+                }
+            }
             None if out.is_empty()
                 && parts.iter().all(|p| {
                     matches!(p.role, Role::Region | Role::Object | Role::You | Role::Modal) && !p.after_unknown
