@@ -1517,6 +1517,50 @@ fn cue_words_propose_the_plain_line() {
     }
 }
 
+/// Guesses that once said the opposite of the line, or another order: each line's guess
+/// means what the line means.
+#[test]
+fn guesses_mean_what_the_line_means() {
+    let g = Grammar::builtin();
+    let w = World::iss();
+    let shown = |syms: &[Symbol]| syms.iter().map(show).collect::<Vec<_>>().join(" | ");
+    for (line, expected) in [
+        // A negated "off limits" lifts the avoid (it was proposed as an avoid).
+        (
+            "Columbus is no longer off limits. You may enter it again.",
+            "allow columbus",
+        ),
+        // "for good" in a sentence of its own makes the avoid before it standing.
+        (
+            "Cupola is forbidden for you. Always, this is permanent rule.",
+            "always avoid cupola",
+        ),
+        ("Cupola is off limits blah. permanent", "always avoid cupola"),
+        ("avoid kibo blah. not permanently though", "avoid kibo"),
+        // "basha" is no typo of "base" (the dock).
+        ("where you are now ya basha?", "query where"),
+        // Keeping going between regions patrols them.
+        (
+            "Keep going between Node 2 and Node 3 and the Cupola, don't stop until I tell you khalas",
+            "patrol harmony, tranquility, cupola",
+        ),
+        // A way asked with a question word the lexicon spells otherwise.
+        ("How'd I get to the Cupola from here la?", "query route cupola"),
+        // A goal, then a way passed by.
+        (
+            "Ey podna, head to the Cupola but pass by Node 1 on the way, yeah.",
+            "visit unity, cupola",
+        ),
+    ] {
+        let got = match read(&g, &w, line, false) {
+            Reading::Understood(s) => shown(&s),
+            Reading::Guessed(x) => shown(&x.symbols),
+            other => format!("{other:?}"),
+        };
+        assert_eq!(got, expected, "{line:?}");
+    }
+}
+
 /// A line that asks the robot to keep what it says states its facts, its question marks
 /// and all ("…, that Kibo is connected to Harmony? Please remember that.").
 #[test]

@@ -972,16 +972,16 @@ fn proposed(grammar: &Grammar, vocab: &parse::Vocabulary, world: &World, line: &
 }
 
 /// The world's name a word the lexicon lacks is a typo of: a letter off, or two with the
-/// name's first three letters ("tranquilty", "kibow", "destinee", "unitee"; not "testing"), in
-/// a word of five letters or more, and not the name with a plural's "s" ("windows" is not a
-/// typo of "window").
+/// name's first three letters in a name of five letters or more ("tranquilty", "kibow",
+/// "destinee", "unitee"; not "testing", nor "basha" for "base"), in a word of five letters or
+/// more, and not the name with a plural's "s" ("windows" is not a typo of "window").
 fn misnamed(vocab: &parse::Vocabulary, word: &str) -> Option<String> {
     if vocab.is_known(word) || word.chars().count() < 5 {
         return None;
     }
     let head = |s: &str| s.chars().take(3).collect::<String>();
     vocab.nearest_name_in_world(word).filter(|n| {
-        let close = strsim::levenshtein(word, n) == 1 || head(word) == head(n);
+        let close = strsim::levenshtein(word, n) == 1 || (head(word) == head(n) && n.chars().count() >= 5);
         close && word.strip_prefix(n.as_str()).is_none_or(|s| !["s", "es"].contains(&s))
     })
 }

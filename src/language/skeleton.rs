@@ -492,11 +492,11 @@ fn double_negation(parts: &[Part], i: usize) -> bool {
 /// The plain form of one sentence's parts.
 fn frame(parts: &[Part], question: bool, wh: bool) -> Option<String> {
     let has = |r: Role| parts.iter().any(|p| p.role == r);
-    // "you don't need to avoid harmony anymore": a negated avoid lifts it, or means something
-    // the skeleton cannot say; it is never an avoid.
+    // "you don't need to avoid harmony anymore", "Columbus is no longer off limits": a negated
+    // avoid lifts it, or means something the skeleton cannot say; it is never an avoid.
     if parts
         .windows(2)
-        .any(|w| w[0].role == Role::Neg && w[1].role == Role::Avoid)
+        .any(|w| w[0].role == Role::Neg && matches!(w[1].role, Role::Avoid | Role::OffLimits))
     {
         return None;
     }
