@@ -949,17 +949,17 @@ fn operator_corpus() {
     // AK, with long academic sentences and dialects; session 19: AL to AN, with formal
     // courtesy, legalese and the verb last; session 20: AO to AU, with Singlish, patois,
     // Taglish and a stenographer's shorthand; session 21: AV to AX, added with few fixes,
-    // two of them held out to measure the cue readings, and AY to BA, held out for both
-    // steps); every line is still checked one by one above, so no line that worked can stop
-    // working unseen.
+    // two of them held out to measure the cue readings, AY to BA, held out for both steps,
+    // and BB to BD, held out for the whole session, with Hinglish); every line is still
+    // checked one by one above, so no line that worked can stop working unseen.
     let meant = understood_n + rejected_n + answered_n;
     assert!(
-        meant * 1000 >= total * 675,
-        "fewer than 67.5% of the corpus handled as meant"
+        meant * 1000 >= total * 660,
+        "fewer than 66.0% of the corpus handled as meant"
     );
     assert!(
-        (meant + guessed_n) * 1000 >= total * 890,
-        "fewer than 89.0% of the corpus handled as meant or proposed"
+        (meant + guessed_n) * 1000 >= total * 885,
+        "fewer than 88.5% of the corpus handled as meant or proposed"
     );
 }
 
