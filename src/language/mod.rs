@@ -752,10 +752,14 @@ fn cued(grammar: &Grammar, vocab: &parse::Vocabulary, world: &World, input: &str
     if (0..words.len()).any(|i| (against[i] && !patrolling[i] && !unsure[i]) || (carrying[i] && !going[i])) {
         return None;
     }
+    // Whether a phrase of `class` ends just before word `i` (a "the" between them aside).
+    let after = |class: &str, i: usize| {
+        let i = if i > 0 && words[i - 1] == "the" { i - 1 } else { i };
+        (0..i).any(|j| vocab.longest_phrase(class, &words[j..i]) == i - j)
+    };
     // ("… then 'ome to t'JEM": a word the lexicon lacks where a goal stands may be a name
     // this reading cannot read; it reads none.)
-    let goes_to = |i: usize| (0..i).any(|j| vocab.longest_phrase("cuego", &words[j..i]) == i - j);
-    if (0..words.len()).any(|i| goes_to(i) && !vocab.is_known(words[i]) && vocab.name_len(&words[i..]) == 0) {
+    if (0..words.len()).any(|i| after("cuego", i) && !vocab.is_known(words[i]) && vocab.name_len(&words[i..]) == 0) {
         return None;
     }
     // The regions named, in order: each with the index of its first word.
@@ -784,11 +788,6 @@ fn cued(grammar: &Grammar, vocab: &parse::Vocabulary, world: &World, input: &str
         }
     }
     let cue = |class: &str| phrase_mask(vocab, &words, &[class]);
-    // Whether a phrase of `class` ends just before word `i` (a "the" between them aside).
-    let after = |class: &str, i: usize| {
-        let i = if i > 0 && words[i - 1] == "the" { i - 1 } else { i };
-        (0..i).any(|j| vocab.longest_phrase(class, &words[j..i]) == i - j)
-    };
     let has = |class: &str| cue(class).contains(&true);
     let asks = input.contains('?') || phrase_mask(vocab, &words, CUE_ASKS).contains(&true);
     let from = named.iter().find(|(i, _)| after("cuefrom", *i)).map(|(_, id)| *id);
