@@ -1511,6 +1511,9 @@ fn cue_words_propose_the_plain_line() {
         "blah blah to kibo?",
         "blah to kibo again",
         "blah blah kibo harmony",
+        // A copula that asks sets no avoid (no guess reads one without the "is").
+        "is the cupola forbidden?",
+        "is the cupola off limits?",
     ] {
         let got = guess(line);
         assert!(got.is_none(), "{line:?}: {got:?}");

@@ -1212,6 +1212,9 @@ fn guess_words(grammar: &Grammar, vocab: &parse::Vocabulary, world: &World, inpu
     .contains(&true);
     // "so kibo connects to harmony, right?": the reading of a question asks.
     let question = asked(vocab, input);
+    // "is the cupola forbidden?": a line that asks with its first word, a copula, sets no avoid
+    // and lifts none ("is it possible you go to destiny …?" still goes).
+    let copula_asks = input.trim_end().ends_with('?') && words.first().is_some_and(|w| vocab.in_class("cop", w));
     let found = |mut reading: String, unused: Vec<String>, unasked: bool, left: &[usize]| {
         Some(&reading)
             .filter(|r| names_kept(r))
@@ -1228,6 +1231,15 @@ fn guess_words(grammar: &Grammar, vocab: &parse::Vocabulary, world: &World, inpu
             })
             .filter(|symbols| !unasked || symbols.iter().all(|s| matches!(s, Symbol::Query(_) | Symbol::Ask(_))))
             .filter(|symbols| lifts || !symbols.iter().any(|s| matches!(s, Symbol::Command(Command::Allow(_)))))
+            .filter(|symbols| {
+                !copula_asks
+                    || !symbols.iter().any(|s| {
+                        matches!(
+                            s,
+                            Symbol::Command(Command::Avoid(_) | Command::AvoidAlways(_) | Command::Allow(_))
+                        )
+                    })
+            })
             // No reading goes where it avoids ("visit cupola then node 2 avoiding harmony").
             .filter(|symbols| !goes_where_it_avoids(symbols))
             .filter(|symbols| {
