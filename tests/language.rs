@@ -1526,7 +1526,6 @@ fn cue_words_propose_the_plain_line() {
 fn guesses_mean_what_the_line_means() {
     let g = Grammar::builtin();
     let w = World::iss();
-    let shown = |syms: &[Symbol]| syms.iter().map(show).collect::<Vec<_>>().join(" | ");
     for (line, expected) in [
         // A negated "off limits" lifts the avoid (it was proposed as an avoid).
         (
@@ -1555,12 +1554,18 @@ fn guesses_mean_what_the_line_means() {
             "visit unity, cupola",
         ),
     ] {
-        let got = match read(&g, &w, line, false) {
-            Reading::Understood(s) => shown(&s),
-            Reading::Guessed(x) => shown(&x.symbols),
-            other => format!("{other:?}"),
-        };
-        assert_eq!(got, expected, "{line:?}");
+        assert_eq!(meant(&g, &w, line), expected, "{line:?}");
+    }
+}
+
+/// What a line said while no question is open means: its symbols, understood or guessed, or
+/// the other reading.
+fn meant(g: &Grammar, w: &World, line: &str) -> String {
+    let shown = |syms: &[Symbol]| syms.iter().map(show).collect::<Vec<_>>().join(" | ");
+    match read(g, w, line, false) {
+        Reading::Understood(s) => shown(&s),
+        Reading::Guessed(x) => shown(&x.symbols),
+        other => format!("{other:?}"),
     }
 }
 
@@ -1582,13 +1587,7 @@ fn a_line_to_be_remembered_states_its_facts() {
         ("Kibo is connected to Harmony?", "ask connected(kibo, harmony)"),
         ("is kibo connected to harmony? log it", "ask connected(kibo, harmony)"),
     ] {
-        let syms = match read(&g, &w, line, false) {
-            Reading::Understood(s) => s,
-            Reading::Guessed(x) => x.symbols,
-            other => panic!("{line:?}: {other:?}"),
-        };
-        let got = syms.iter().map(show).collect::<Vec<_>>().join(" | ");
-        assert_eq!(got, expected, "{line:?}");
+        assert_eq!(meant(&g, &w, line), expected, "{line:?}");
     }
 }
 

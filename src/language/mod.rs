@@ -53,12 +53,7 @@ pub fn understand_all(grammar: &Grammar, world: &World, input: &str) -> Result<V
 /// (the columns stay).
 fn stated<'a>(vocab: &parse::Vocabulary, input: &'a str) -> std::borrow::Cow<'a, str> {
     let parts = raw_sentences(input);
-    let keeps = |p: &String| {
-        let words = words_of(p);
-        let words: Vec<&str> = words.iter().map(String::as_str).collect();
-        vocab.is_phrase("record", &words)
-    };
-    match input.contains('?') && parts.len() > 1 && parts.iter().any(keeps) {
+    match input.contains('?') && parts.len() > 1 && parts.iter().any(|p| said_as(vocab, "record", p)) {
         true => input.replace('?', ".").into(),
         false => input.into(),
     }
@@ -179,11 +174,7 @@ fn cannot_do(vocab: &parse::Vocabulary, input: &str, e: LanguageError) -> Langua
         // "Columbus. Now. Move it!": a phrase that urges, said alone, carries nothing.
         let urged = match vocab.longest_phrase("urge", &words[i..]) {
             0 => false,
-            u => tokens.get(i + u).is_none_or(|next| {
-                input
-                    .get(tokens[i + u - 1].span.end..next.span.start)
-                    .is_some_and(|between| between.contains(|c: char| c.is_ascii_punctuation()))
-            }),
+            u => marked_after(input, &tokens, i + u - 1),
         };
         // "can you bring me the laptop to kibo?": an order to carry a thing ("bring me to the
         // cupola" goes there).
@@ -268,11 +259,7 @@ fn understand_line(
     let mut parts = sentence_parts(input);
     // "Go to Columbus. Now.", "Destiny is open. Log it.": a sentence that only urges or asks
     // for a read-back (class `urge`) adds nothing to the others.
-    let urges = |p: &str| {
-        let words = words_of(p);
-        let words: Vec<&str> = words.iter().map(String::as_str).collect();
-        vocab.is_phrase("urge", &words)
-    };
+    let urges = |p: &str| said_as(vocab, "urge", p);
     if parts.len() > 1 && parts.iter().any(|(p, _)| !urges(p)) {
         parts.retain(|(p, _)| !urges(p));
         if let [(only, _)] = parts.as_slice() {
@@ -636,16 +623,10 @@ fn answer_cued(vocab: &parse::Vocabulary, input: &str) -> Option<Answered> {
     let knowing = phrase_mask(vocab, &words, &["cueknow"]);
     let doubt = (0..words.len()).any(|i| knowing[i] && !unsure[i]) || unsure.contains(&true);
     let plain = |w: &str| !doubt || !["not", "n't", "never"].contains(&w);
-    // Whether a mark (or the end) follows word `i`.
-    let ends = |i: usize| match tokens.get(i + 1) {
-        Some(next) => input
-            .get(tokens[i].span.end..next.span.start)
-            .is_some_and(|between| between.contains(|c: char| c.is_ascii_punctuation())),
-        None => true,
-    };
     let cued = |class: &str| {
         let mask = phrase_mask(vocab, &words, &[class]);
-        (0..words.len()).any(|i| mask[i] && !unsure[i] && plain(words[i]) && (words[i] != "no" || ends(i)))
+        (0..words.len())
+            .any(|i| mask[i] && !unsure[i] && plain(words[i]) && (words[i] != "no" || marked_after(input, &tokens, i)))
     };
     let symbol = match (cued("cueyes"), cued("cueno"), unsure.contains(&true)) {
         (true, false, false) => Symbol::Answer(true),
@@ -718,11 +699,7 @@ fn cued(grammar: &Grammar, vocab: &parse::Vocabulary, world: &World, input: &str
     // sentences that only urge say nothing to read.)
     let said: Vec<String> = raw_sentences(input)
         .into_iter()
-        .filter(|s| {
-            let words = words_of(s);
-            let words: Vec<&str> = words.iter().map(String::as_str).collect();
-            !vocab.is_phrase("urge", &words)
-        })
+        .filter(|s| !said_as(vocab, "urge", s))
         .collect();
     let said = said.join(" ");
     let input = if said.trim().is_empty() { input } else { &said };
@@ -1928,6 +1905,23 @@ fn as_questions(symbols: Vec<Symbol>) -> Vec<Symbol> {
             s => vec![s],
         })
         .collect()
+}
+
+/// Whether the words of `sentence` are, whole, a phrase of `class` ("Now.", "Please remember
+/// that.").
+fn said_as(vocab: &parse::Vocabulary, class: &str, sentence: &str) -> bool {
+    let words = words_of(sentence);
+    let words: Vec<&str> = words.iter().map(String::as_str).collect();
+    vocab.is_phrase(class, &words)
+}
+
+/// Whether a mark, or the end of the line, follows token `i` of `input`.
+fn marked_after(input: &str, tokens: &[Token], i: usize) -> bool {
+    tokens.get(i + 1).is_none_or(|next| {
+        input
+            .get(tokens[i].span.end..next.span.start)
+            .is_some_and(|between| between.contains(|c: char| c.is_ascii_punctuation()))
+    })
 }
 
 /// The lowercased words of `text` ([`tokenize`]'s), none where it does not tokenize.
