@@ -1589,6 +1589,14 @@ fn a_line_to_be_remembered_states_its_facts() {
     ] {
         assert_eq!(meant(&g, &w, line), expected, "{line:?}");
     }
+    // The entry points read it alike: `guess` (the corpus's) proposes the fact too.
+    let line = "So I was told that Kibo is connected to Harmony? Please remember that. Blah blah.";
+    let got = specrepair::language::guess(&g, &w, line).expect("a guess");
+    assert_eq!(
+        got.symbols.iter().map(show).collect::<Vec<_>>(),
+        ["declare connected(kibo, harmony)"],
+        "{got:?}"
+    );
 }
 
 /// A reply taken by the answer it starts with: never where the first word starts something

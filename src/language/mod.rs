@@ -50,7 +50,8 @@ pub fn understand_all(grammar: &Grammar, world: &World, input: &str) -> Result<V
 /// "So I was told that Kibo is connected to Harmony? Please remember that.": a line with a
 /// sentence that asks the robot to keep what it says (class `record`) states its facts, and its
 /// question marks are a rising voice, not questions: the line with them read as full stops
-/// (the columns stay).
+/// (the columns stay). Every entry point ([`understand_all`], [`read`], [`guess`],
+/// [`answer_first`]) reads the line so.
 fn stated<'a>(vocab: &parse::Vocabulary, input: &'a str) -> std::borrow::Cow<'a, str> {
     let parts = raw_sentences(input);
     match input.contains('?') && parts.len() > 1 && parts.iter().any(|p| said_as(vocab, "record", p)) {
@@ -520,6 +521,7 @@ const ORDER_WORDS: &[&str] = &[
 /// the stamp; understood so, the reading is an aside (the stamp is left out).
 pub fn guess(grammar: &Grammar, world: &World, input: &str) -> Option<Guess> {
     let vocab = parse::Vocabulary::new(grammar, world);
+    let input = &stated(&vocab, input);
     let e = cannot_do(&vocab, input, understand_shown(grammar, &vocab, world, input).err()?);
     guess_refused(grammar, &vocab, world, input, &e)
 }
@@ -1634,6 +1636,7 @@ const ANSWER_MAX_WORDS: usize = 8;
 /// calls it only while a question is open: without one, "yes …" answers nothing.
 pub fn answer_first(grammar: &Grammar, world: &World, input: &str) -> Option<Answered> {
     let vocab = parse::Vocabulary::new(grammar, world);
+    let input = &stated(&vocab, input);
     understand_line(grammar, &vocab, world, input).err()?;
     answer_refused(grammar, &vocab, world, input)
 }
