@@ -708,10 +708,13 @@ fn stop_phrases(lexicon: &Lexicon) -> StopPhrases {
             })
             .unwrap_or_default()
     };
+    // (The first word after who is told: "i don't want you in" makes "don't" an order's
+    // word, not "i": "Could you kindly stop, dear? Oh I hope I didnt break anything." stops.)
+    let persons: HashSet<String> = class("you").into_iter().flatten().collect();
     let firsts = ["goto", "visit", "enter", "patrol", "avoid", "stay", "home", "carry"]
         .iter()
         .flat_map(|c| class(c))
-        .filter_map(|p| p.into_iter().next());
+        .filter_map(|p| p.into_iter().find(|w| !persons.contains(w)));
     let names = lexicon
         .region
         .values()

@@ -453,8 +453,16 @@ impl Grounder<'_> {
         };
         // "how do i get from columbus to the cupola?", "how do i get to the cupola from
         // columbus?": the way between two regions.
-        let from_first = find_word(q, &["howfrom"]).is_some();
-        if from_first || (find_word(q, &["how"]).is_some() && find_word(q, &["from"]).is_some()) {
+        // ("hows a fulla get from the cupola back to kibo": "from" before the first region.)
+        let from_at = q
+            .children()
+            .iter()
+            .position(|c| c.word().is_some_and(|w| w.class == "from"));
+        let np_at = q.children().iter().position(|c| c.label() == "NP");
+        let from_first = find_word(q, &["howfrom"]).is_some()
+            || (find_word(q, &["howask"]).is_some() && from_at.zip(np_at).is_some_and(|(f, n)| f < n));
+        let asks_how = find_word(q, &["how", "howask"]).is_some();
+        if from_first || (asks_how && find_word(q, &["from"]).is_some()) {
             let nps: Vec<&ParseTree> = q.children().iter().filter(|c| c.label() == "NP").collect();
             let [a, b] = nps.as_slice() else {
                 return Err(self.ungroundable(q, "two regions (from one to the other)"));
@@ -469,7 +477,7 @@ impl Grounder<'_> {
             }
             return Ok(QueryKind::RouteFrom(from, to));
         }
-        if find_word(q, &["how", "canreach"]).is_some() {
+        if find_word(q, &["how", "howask", "canreach"]).is_some() {
             let np = find_child(q, "NP").ok_or_else(|| self.ungroundable(q, "a region"))?;
             return region(np).map(QueryKind::RouteTo);
         }

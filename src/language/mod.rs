@@ -148,13 +148,22 @@ fn cannot_do(vocab: &parse::Vocabulary, input: &str, e: LanguageError) -> Langua
     let words: Vec<&str> = tokens.iter().map(|t| t.text.as_str()).collect();
     // "open the Lukendeckel", "please shut it": a verb of what the robot cannot do, where an
     // order's verb stands (first, or after "please", "and", "you", …).
-    let ordered = |i: usize| i == 0 || ORDER_BEFORE.contains(&words[i - 1]);
+    // ("chuck us the laptop would ya, bring it back to the dock": or first after a comma.)
+    let clause_start = |i: usize| {
+        input
+            .get(tokens[i - 1].span.end..tokens[i].span.start)
+            .is_some_and(|gap| gap.contains([',', ';', '.', '!', '?', ':']))
+    };
+    let ordered = |i: usize| i == 0 || ORDER_BEFORE.contains(&words[i - 1]) || clause_start(i);
     // "grab me a picture", "capture imagery of the cupola": a thing the robot cannot make,
     // after a verb that would make it.
     let maker = |i: usize| {
         (i.saturating_sub(3)..i).find(|&j| vocab.in_class("unabletake", words[j]) && !by_person(&words, j, 2))
     };
-    for i in 0..words.len() {
+    // ("Unity is not connected with the Cupola. Fix that in your map.": keeping a fact is no
+    // repair.)
+    let recorded = phrase_mask(vocab, &words, &["record"]);
+    for i in (0..words.len()).filter(|&i| !recorded[i]) {
         // Where the phrase starts, and where it ends.
         let (from, n) = match vocab.longest_phrase("unable", &words[i..]) {
             0 => match (ordered(i), vocab.longest_phrase("unableverb", &words[i..])) {
@@ -854,9 +863,9 @@ fn aside_sentence(vocab: &parse::Vocabulary, sentence: &str) -> bool {
     if vocab.is_phrase("stop", &words) {
         return false;
     }
-    // ("If that's okay.", "Thanks."; not "Until further notice.", which makes the order
+    // ("If that's okay.", "Thanks.", "Fix that in your map."; not "Until further notice.", which makes the order
     // before it standing, nor "If so.", which makes the one after it conditional.)
-    if ["end", "please", "preface", "thanks", "praise"]
+    if ["end", "please", "preface", "thanks", "praise", "record"]
         .iter()
         .any(|c| vocab.is_phrase(c, &words))
         && !phrase_mask(vocab, &words, &[STANDING, ORDER_KINDS, &["ifso"]].concat()).contains(&true)
@@ -875,6 +884,9 @@ fn aside_sentence(vocab: &parse::Vocabulary, sentence: &str) -> bool {
         .is_some_and(|w| PERSONS.contains(w) || TELLERS.contains(w))
         && !words[start..].iter().any(|w| ADDRESSED.contains(w));
     let verbs: &[&str] = if told { &[] } else { VERB_CLASSES };
+    // ("How would a body get from Kibo to the Cupola? I never can keep it straight.", "I
+    // can't find it for the life of me": so may its "not", "never" and "keep", which are
+    // the person's.)
     let classes: Vec<&str> = [
         verbs,
         KEPT_CLASSES,
@@ -883,15 +895,17 @@ fn aside_sentence(vocab: &parse::Vocabulary, sentence: &str) -> bool {
         ORDER_WORDS,
         ASIDE_SENTENCE_NOT,
     ]
-    .concat();
+    .concat()
+    .into_iter()
+    .filter(|c| !(told && ["neg", "never", "repeatedly"].contains(c)))
+    .collect();
     let weighty = phrase_mask(vocab, &words, &classes);
     !sentence.contains('?')
         && (0..words.len()).all(|i| {
             !weighty[i]
                 && vocab.name_len(&words[i..]) == 0
                 && !asks_word(vocab, words[i])
-                && !NEGATIONS.contains(&words[i])
-                && !words[i].ends_with("n't")
+                && (told || !(NEGATIONS.contains(&words[i]) || words[i].ends_with("n't")))
                 && !words[i].chars().any(|c| c.is_ascii_digit())
                 && misnamed(vocab, words[i]).is_none()
         })
@@ -1034,9 +1048,10 @@ fn guess_words(grammar: &Grammar, vocab: &parse::Vocabulary, world: &World, inpu
     let read: Vec<String> = (0..tokens.len())
         .map(|i| match vocab.is_known(&tokens[i].text) {
             true => typed(i).to_string(),
-            // ("hw do i get to the us lab": "how".)
+            // ("hw do i get to the us lab": "how"; "wheah ah ya": "where".)
             false => vocab
-                .nearest_class_word(&tokens[i].text)
+                .restored(&tokens[i].text)
+                .or_else(|| vocab.nearest_class_word(&tokens[i].text))
                 .or_else(|| question_word_typo(vocab, &tokens[i].text))
                 .unwrap_or_else(|| typed(i).to_string()),
         })
@@ -1194,6 +1209,9 @@ fn guess_words(grammar: &Grammar, vocab: &parse::Vocabulary, world: &World, inpu
     // "is the cupola forbidden?": a line that asks with its first word, a copula, sets no avoid
     // and lifts none ("is it possible you go to destiny …?" still goes).
     let copula_asks = input.trim_end().ends_with('?') && words.first().is_some_and(|w| vocab.in_class("cop", w));
+    // "can you go to kibo again?": a line that starts by asking the robot to do it lifts no
+    // avoid.
+    let asks_to = words.len() > 1 && vocab.in_class("canagain", words[0]) && vocab.in_class("you", words[1]);
     let found = |mut reading: String, unused: Vec<String>, unasked: bool, left: &[usize]| {
         Some(&reading)
             .filter(|r| names_kept(r))
@@ -1209,7 +1227,9 @@ fn guess_words(grammar: &Grammar, vocab: &parse::Vocabulary, world: &World, inpu
                 as_questions(symbols)
             })
             .filter(|symbols| !unasked || symbols.iter().all(|s| matches!(s, Symbol::Query(_) | Symbol::Ask(_))))
-            .filter(|symbols| lifts || !symbols.iter().any(|s| matches!(s, Symbol::Command(Command::Allow(_)))))
+            .filter(|symbols| {
+                (lifts && !asks_to) || !symbols.iter().any(|s| matches!(s, Symbol::Command(Command::Allow(_))))
+            })
             .filter(|symbols| {
                 !copula_asks
                     || !symbols.iter().any(|s| {
@@ -1604,9 +1624,11 @@ pub struct Answered {
 pub(crate) const ORDER_VERBS: &[&str] = &["goto", "enter", "visit", "patrol", "avoid", "stay"];
 
 /// Classes whose phrases start a command or a statement: an answer word that is one of them
-/// ("ok", "right", "skip", "connected") is not taken as the answer when more follows.
+/// ("ok", "right", "skip", "connected"; "pass" of "pass through unity …") is not taken as the
+/// answer when more follows.
 const STARTERS: &[&str] = &[
     "preface",
+    "via",
     "please",
     "modal",
     "avoid",

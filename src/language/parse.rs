@@ -385,7 +385,8 @@ impl<'g> Vocabulary<'g> {
 
     /// A word the lexicon lacks said without its ending or beginning, as the known word it
     /// stands for: a final "g" dropped ("keep circlin", "goin"), a first "h" dropped
-    /// ("'armony", "'old it": Cockney), the article said as "t'" before it ("t'cupola").
+    /// ("'armony", "'old it": Cockney), the article said as "t'" before it ("t'cupola"), a
+    /// final "-ere" said as "-eah" ("wheah": Boston).
     pub(crate) fn restored(&self, word: &str) -> Option<String> {
         if self.is_known(word) {
             return None;
@@ -394,7 +395,12 @@ impl<'g> Vocabulary<'g> {
         let h = (word.len() >= 2).then(|| format!("h{word}"));
         // "t'cupola", "t'us lab": the article said as "t'" (Yorkshire).
         let t = word.strip_prefix("t'").map(str::to_string);
-        [g, h, t].into_iter().flatten().find(|w| self.is_known(w))
+        // "wheah", "theah", "heah": the "r" not said (Boston), "where", "there", "here".
+        let r = word
+            .strip_suffix("eah")
+            .filter(|stem| !stem.is_empty())
+            .map(|stem| format!("{stem}ere"));
+        [g, h, t, r].into_iter().flatten().find(|w| self.is_known(w))
     }
 
     /// The known word nearest to `word`, if it looks like a typo of it (words of three

@@ -690,7 +690,10 @@ fn frame(parts: &[Part], question: bool, wh: bool) -> Option<String> {
     };
     match (avoided.is_empty(), go) {
         (true, go) => go,
-        (false, None) => Some(avoid(&avoided)),
+        // ("dont go straight to the lab, head thru Unity first then onto Destiny": a way
+        // with no goal the form can say is no line to leave out.)
+        (false, None) if goals.is_empty() && vias.is_empty() => Some(avoid(&avoided)),
+        (false, None) => None,
         // A one-shot avoid is for the order it goes with; a standing one is said first.
         (false, Some(go)) if standing => Some(format!("{}. {go}", avoid(&avoided))),
         (false, Some(go)) => Some(format!("{go} avoiding {}", list(&avoided, " and "))),
