@@ -1395,7 +1395,10 @@ fn guess_words(grammar: &Grammar, vocab: &parse::Vocabulary, world: &World, inpu
             _ => break,
         }
     }
-    if named.get(lead).copied().unwrap_or(false) && sequenced && known.iter().all(|&k| k) {
+    // ("Kibo and Harmony? Thick as thieves. Yeah.": names asked about, and answered, are no
+    // trip.)
+    let answers = input.contains('?') || phrase_mask(vocab, &words, &["yes", "no", "unsure"]).contains(&true);
+    if named.get(lead).copied().unwrap_or(false) && sequenced && !answers && known.iter().all(|&k| k) {
         let line: Vec<&str> = read[lead..].iter().map(String::as_str).collect();
         if let Some(g) = found(format!("go to {}", join_words(&line)), Vec::new(), false, &[]) {
             return Some(g);

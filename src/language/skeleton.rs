@@ -86,6 +86,9 @@ const ROLES: &[(&str, Role)] = &[
     ("skshut", Role::Shut),
     ("cond", Role::Cond),
     ("skroute", Role::Route),
+    // ("Plot a course from Columbus to Tranquility and put it on screen": a way asked, not
+    // "plot a course", a go.)
+    ("howfrom", Role::Route),
     ("skwhere", Role::Where),
     ("yourloc", Role::YourLoc),
     ("skask", Role::Ask),
