@@ -1102,9 +1102,13 @@ fn skeletons_say_the_line_again_plainly() {
             "Step 1: proceed to Harmony. Step 2: conclude at Node 1 and await instructions.",
             Some("go to Harmony. go to Node 1"),
         ),
-        // A name no verb takes, a later sentence with a name it cannot read, notation, a
-        // condition with no place, carrying: none.
-        ("Fly first to Harmony, after to Columbus, after return in Kibo.", None),
+        // After "first", "after" is "then" (the cue reading).
+        (
+            "Fly first to Harmony, after to Columbus, after return in Kibo.",
+            Some("visit harmony then columbus then kibo"),
+        ),
+        // A later sentence with a name it cannot read, notation, a condition with no place,
+        // carrying: none.
         ("in(kibo) -> goto(harmony)", None),
         (
             "Would you kindly stop by the US Lab first and then, once you have finished there, carry on to Node 1?",
@@ -1155,7 +1159,7 @@ fn only_asides_are_left_out_without_asking() {
     let g = Grammar::builtin();
     let w = World::iss();
     for (line, reading, aside) in [
-        ("proceed to the laptop, best speed", "proceed to the laptop", true),
+        ("proceed to the laptop, best regards", "proceed to the laptop", true),
         ("stay in kibo, the crew is sleeping", "stay in kibo", true),
         ("go to node 2 because the crew is busy", "go to node 2", true),
         (

@@ -35,7 +35,8 @@ pub(crate) fn nearest<'a>(word: &str, candidates: impl IntoIterator<Item = &'a s
         return None;
     }
     let limit = if n <= 4 { 1 } else { 2 };
-    // Two edits in a short word keep its first letter ("drill" is not a typo of "chill").
+    // Two edits in a short word keep its first letter ("drill" is not a typo of "chill"), and
+    // are never most of the word meant ("grand" is not a typo of "gan").
     let first = |c: &str| word.chars().next() == c.chars().next();
     let mut best: Option<(usize, &str)> = None;
     for c in candidates {
@@ -44,7 +45,7 @@ pub(crate) fn nearest<'a>(word: &str, candidates: impl IntoIterator<Item = &'a s
             continue;
         }
         let d = strsim::levenshtein(word, c);
-        let plausible = d < 2 || n >= 7 || first(c);
+        let plausible = d < 2 || (c.chars().count() > 3 && (n >= 7 || first(c)));
         if d > 0 && d <= limit && plausible && !word.ends_with(c) && best.is_none_or(|(bd, _)| d < bd) {
             best = Some((d, c));
         }

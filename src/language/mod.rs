@@ -737,7 +737,13 @@ fn cued(grammar: &Grammar, vocab: &parse::Vocabulary, world: &World, input: &str
     // is no "no".)
     let unsure = phrase_mask(vocab, &words, &["unsure"]);
     let against = phrase_mask(vocab, &words, CUE_NOT);
-    if (0..words.len()).any(|i| (against[i] && !patrolling[i] && !unsure[i]) || (carrying[i] && !going[i])) {
+    // ("First Harmony, after Tranquility": "after" after "first" is "then", no condition.)
+    let after_then = phrase_mask(vocab, &words, &["cueafter"]);
+    let first_at = phrase_mask(vocab, &words, &["cuefirst"]).iter().position(|&f| f);
+    let listed = |i: usize| after_then[i] && first_at.is_some_and(|f| f < i);
+    if (0..words.len())
+        .any(|i| (against[i] && !patrolling[i] && !unsure[i] && !listed(i)) || (carrying[i] && !going[i]))
+    {
         return None;
     }
     // Whether a phrase of `class` ends just before word `i` (a "the" between them aside).
@@ -809,7 +815,9 @@ fn cued(grammar: &Grammar, vocab: &parse::Vocabulary, world: &World, input: &str
     } else if regions.len() >= 2 && {
         let seq = cue("cueseq");
         let (first, last) = (named[0].0, named[named.len() - 1].0);
-        (first..last).any(|i| seq[i])
+        // ("First Harmony, after Tranquility, after Cupola": after "first", "after" is "then";
+        // not in "go to kibo after harmony".)
+        (first..last).any(|i| seq[i] || (listed(i) && first_at.is_some_and(|f| f < first)))
     } {
         format!("visit {}", visits.join(" then "))
     } else if let ([id], Some(_), false) = (regions.as_slice(), goal, asks) {
@@ -885,8 +893,8 @@ fn aside_sentence(vocab: &parse::Vocabulary, sentence: &str) -> bool {
         && !words[start..].iter().any(|w| ADDRESSED.contains(w));
     let verbs: &[&str] = if told { &[] } else { VERB_CLASSES };
     // ("How would a body get from Kibo to the Cupola? I never can keep it straight.", "I
-    // can't find it for the life of me": so may its "not", "never" and "keep", which are
-    // the person's.)
+    // can't find it for the life of me", "I always get so lost": so may its "not", "never",
+    // "always" and "keep", which are the person's.)
     let classes: Vec<&str> = [
         verbs,
         KEPT_CLASSES,
@@ -897,7 +905,7 @@ fn aside_sentence(vocab: &parse::Vocabulary, sentence: &str) -> bool {
     ]
     .concat()
     .into_iter()
-    .filter(|c| !(told && ["neg", "never", "repeatedly"].contains(c)))
+    .filter(|c| !(told && ["neg", "never", "always", "repeatedly"].contains(c)))
     .collect();
     let weighty = phrase_mask(vocab, &words, &classes);
     !sentence.contains('?')
@@ -1299,6 +1307,12 @@ fn guess_words(grammar: &Grammar, vocab: &parse::Vocabulary, world: &World, inpu
         // order around; and a name must stay.
         // A part with two names, or with a name and a word of connection, is a fact ("…, and
         // the cupola hangs off node 3"), not an explanation.
+        // (What a standing order says, its "always" and "never" aside.)
+        let lifting = phrase_mask(
+            vocab,
+            &words,
+            &["skstanding", "restriction", "sklift", "unavoid", "permit"],
+        );
         let may_leave = |c: &std::ops::Range<usize>| {
             let names = name_count(c.clone());
             let name = names > 0;
@@ -1306,6 +1320,15 @@ fn guess_words(grammar: &Grammar, vocab: &parse::Vocabulary, world: &World, inpu
             // "then" and names a place is more of the same order.
             if name && lower.get(c.start).is_some_and(|w| vocab.in_class("cc", w)) {
                 return false;
+            }
+            // ("I left that laptop over in Destiny, bless my heart, I'd forget my head if it
+            // wasn't attached": what the person says of themselves, naming nothing and not
+            // addressing the robot, may go with its "if" and "not"; not "I changed my mind",
+            // which takes back.)
+            let told = lower.get(c.start).is_some_and(|w| PERSONS.contains(&w.as_str()))
+                && !c.clone().any(|i| ADDRESSED.contains(&lower[i].as_str()));
+            if told && !name {
+                return c.clone().all(|i| !(lifting[i] || corrects[i]));
             }
             c.clone()
                 .all(|i| !(polar[i] || standing[i] || corrects[i] || unknown_before_kept(i) || before_name[i]))

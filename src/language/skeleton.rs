@@ -349,6 +349,14 @@ fn parts(vocab: &Vocabulary, sentence: &str) -> Option<Vec<Part>> {
                 .max_by_key(|&(_, n)| n)
                 .unwrap_or((Role::You, 0))
         };
+        // "ye can gan back in tranquility noo": "you can" said another way lets the robot go,
+        // as "you can" does (class `permit`), not a request.
+        let role = match role {
+            Role::Modal if n == 2 && vocab.in_class("you", words[i]) && vocab.in_class("canagain", words[i + 1]) => {
+                Role::Permit
+            }
+            r => r,
+        };
         // "the location of objects" is not the robot's location ("the location of the robot"
         // is).
         let whose = |j: usize| match words.get(j) {
