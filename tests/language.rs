@@ -353,10 +353,11 @@ fn errors_say_which_word_and_what_was_expected() {
             "go to node 22",
             "error: \"node 22\" at column 7 is not a region or object this world knows (did you mean \"node 2\"?)",
         ),
-        // A word the grammar allows there, close to the one written.
+        // A word the grammar allows there, close to the one written ("too" is "to" said long).
+        ("go too kibo", "go kibo"),
         (
-            "go too kibo",
-            "error: unknown word \"too\" at column 4: expected \"to\", a noun phrase, \"home\", or \"via\" (did you mean \"to\"?)",
+            "go tow kibo",
+            "error: unknown word \"tow\" at column 4: expected \"to\", a noun phrase, \"home\", or \"via\" (did you mean \"to\"?)",
         ),
     ] {
         check(typo, said);
@@ -950,16 +951,18 @@ fn operator_corpus() {
     // courtesy, legalese and the verb last; session 20: AO to AU, with Singlish, patois,
     // Taglish and a stenographer's shorthand; session 21: AV to AX, added with few fixes,
     // two of them held out to measure the cue readings, AY to BA, held out for both steps,
-    // and BB to BD, held out for the whole session, with Hinglish); every line is still
-    // checked one by one above, so no line that worked can stop working unseen.
+    // and BB to BD, held out for the whole session, with Hinglish; session 22: BE, BF, BI
+    // and BJ, with Trinidadian, Geordie and Rioplatense Spanish, fixed where they failed,
+    // and the sets' refusals that are right counted as such); every line is still checked
+    // one by one above, so no line that worked can stop working unseen.
     let meant = understood_n + rejected_n + answered_n;
     assert!(
-        meant * 1000 >= total * 660,
-        "fewer than 66.0% of the corpus handled as meant"
+        meant * 1000 >= total * 670,
+        "fewer than 67.0% of the corpus handled as meant"
     );
     assert!(
-        (meant + guessed_n) * 1000 >= total * 885,
-        "fewer than 88.5% of the corpus handled as meant or proposed"
+        (meant + guessed_n) * 1000 >= total * 900,
+        "fewer than 90.0% of the corpus handled as meant or proposed"
     );
 }
 

@@ -264,6 +264,51 @@ fn understand_line(
     world: &World,
     input: &str,
 ) -> Result<Vec<Symbol>, LanguageError> {
+    let symbols = understand_sentences(grammar, vocab, world, input)?;
+    Ok(first_comes_first(vocab, input, symbols))
+}
+
+/// The regions a line says come first ("… but go to unity first": a name right before
+/// "first").
+fn said_first<'v>(vocab: &'v parse::Vocabulary, input: &str) -> Vec<&'v str> {
+    let words = words_of(input);
+    let words: Vec<&str> = words.iter().map(String::as_str).collect();
+    (0..words.len())
+        .filter_map(|i| {
+            let (n, id) = vocab.name_at(&words[i..])?;
+            (words.get(i + n) == Some(&"first")).then_some(id)
+        })
+        .collect()
+}
+
+/// "go to the cupola but go to unity first", "go to the cupola, unity first": a visit goes
+/// first to the one region the line says comes first; the others keep their order.
+fn first_comes_first(vocab: &parse::Vocabulary, input: &str, symbols: Vec<Symbol>) -> Vec<Symbol> {
+    let [first] = said_first(vocab, input)[..] else {
+        return symbols;
+    };
+    symbols
+        .into_iter()
+        .map(|s| match s {
+            Symbol::Command(Command::Visit(mut goals)) => {
+                if let Some(k) = goals.iter().position(|g| matches!(g, Target::Region(r) if r == first)) {
+                    let g = goals.remove(k);
+                    goals.insert(0, g);
+                }
+                Symbol::Command(Command::Visit(goals))
+            }
+            s => s,
+        })
+        .collect()
+}
+
+/// [`understand_line`] before a region said to come first is put first.
+fn understand_sentences(
+    grammar: &Grammar,
+    vocab: &parse::Vocabulary,
+    world: &World,
+    input: &str,
+) -> Result<Vec<Symbol>, LanguageError> {
     // Sentences the person marked are kept apart where each is understood on its own; a
     // line whose parts are not (a name with inner periods, "u.s. lab") is one sentence.
     let mut parts = sentence_parts(input);
@@ -535,8 +580,31 @@ pub fn guess(grammar: &Grammar, world: &World, input: &str) -> Option<Guess> {
     guess_refused(grammar, &vocab, world, input, &e)
 }
 
-/// [`guess`] for a line already refused with `error`.
+/// [`guess`] for a line already refused with `error`: no guess visits another region first
+/// where the line says which comes first ("visit kibo and harmony, harmony first").
 fn guess_refused(
+    grammar: &Grammar,
+    vocab: &parse::Vocabulary,
+    world: &World,
+    input: &str,
+    error: &LanguageError,
+) -> Option<Guess> {
+    let first = said_first(vocab, input);
+    guess_any(grammar, vocab, world, input, error).filter(|g| !visits_another_first(&first, &g.symbols))
+}
+
+/// Whether a visit among `symbols` goes first to a region other than one of `first`.
+fn visits_another_first(first: &[&str], symbols: &[Symbol]) -> bool {
+    symbols.iter().any(|s| match s {
+        Symbol::Command(Command::Visit(goals)) => first
+            .iter()
+            .any(|f| goals.first().is_some_and(|g| !matches!(g, Target::Region(r) if r == f))),
+        _ => false,
+    })
+}
+
+/// [`guess_refused`] before the order of a visit is checked.
+fn guess_any(
     grammar: &Grammar,
     vocab: &parse::Vocabulary,
     world: &World,
@@ -1220,6 +1288,9 @@ fn guess_words(grammar: &Grammar, vocab: &parse::Vocabulary, world: &World, inpu
     // "can you go to kibo again?": a line that starts by asking the robot to do it lifts no
     // avoid.
     let asks_to = words.len() > 1 && vocab.in_class("canagain", words[0]) && vocab.in_class("you", words[1]);
+    // ("go to the cupola but pasá por Unity first": the region said to come first comes first
+    // in any visit read.)
+    let said_first = said_first(vocab, input);
     let found = |mut reading: String, unused: Vec<String>, unasked: bool, left: &[usize]| {
         Some(&reading)
             .filter(|r| names_kept(r))
@@ -1247,6 +1318,7 @@ fn guess_words(grammar: &Grammar, vocab: &parse::Vocabulary, world: &World, inpu
                         )
                     })
             })
+            .filter(|symbols| !visits_another_first(&said_first, symbols))
             // No reading goes where it avoids ("visit cupola then node 2 avoiding harmony").
             .filter(|symbols| !goes_where_it_avoids(symbols))
             .filter(|symbols| {

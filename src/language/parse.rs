@@ -386,7 +386,7 @@ impl<'g> Vocabulary<'g> {
     /// A word the lexicon lacks said without its ending or beginning, as the known word it
     /// stands for: a final "g" dropped ("keep circlin", "goin"), a first "h" dropped
     /// ("'armony", "'old it": Cockney), the article said as "t'" before it ("t'cupola"), a
-    /// final "-ere" said as "-eah" ("wheah": Boston).
+    /// final "-ere" said as "-eah" ("wheah": Boston), a letter said long ("nooo", "pleeease").
     pub(crate) fn restored(&self, word: &str) -> Option<String> {
         if self.is_known(word) {
             return None;
@@ -400,7 +400,29 @@ impl<'g> Vocabulary<'g> {
             .strip_suffix("eah")
             .filter(|stem| !stem.is_empty())
             .map(|stem| format!("{stem}ere"));
-        [g, h, t, r].into_iter().flatten().find(|w| self.is_known(w))
+        // "nooo", "yesss", "pleeease", "noo": a vowel (or "s", "h") said long, three times, or
+        // twice in a word of three letters (not "keen" for "ken", nor "pmm" for "pm"), as one
+        // or two.
+        let chars: Vec<char> = word.chars().collect();
+        let drawn = |c: char| "aeiouysh".contains(c);
+        let long = chars.windows(3).any(|w| w[0] == w[1] && w[1] == w[2] && drawn(w[0]))
+            || (chars.len() <= 3 && chars.windows(2).any(|w| w[0] == w[1] && "aeiou".contains(w[0])));
+        let squeezed = |most: usize| {
+            if !long {
+                return None;
+            }
+            let mut out = String::new();
+            for c in word.chars() {
+                if !out.ends_with(std::iter::repeat_n(c, most).collect::<String>().as_str()) {
+                    out.push(c);
+                }
+            }
+            (out != word).then_some(out)
+        };
+        [g, h, t, r, squeezed(2), squeezed(1)]
+            .into_iter()
+            .flatten()
+            .find(|w| self.is_known(w))
     }
 
     /// The known word nearest to `word`, if it looks like a typo of it (words of three
