@@ -162,7 +162,19 @@ fn cannot_do(vocab: &parse::Vocabulary, input: &str, e: LanguageError) -> Langua
     };
     // ("Unity is not connected with the Cupola. Fix that in your map.": keeping a fact is no
     // repair.)
-    let recorded = phrase_mask(vocab, &words, &["record"]);
+    let mut recorded = phrase_mask(vocab, &words, &["record"]);
+    // ("…, you can go in Harmony again, open for business!": a region said open, in words of
+    // several, is no hatch opened; "open the hatch" is.)
+    let mut i = 0;
+    while i < words.len() {
+        match vocab.longest_phrase("allowedadj", &words[i..]) {
+            n @ 2.. => {
+                recorded[i..i + n].iter_mut().for_each(|r| *r = true);
+                i += n;
+            }
+            _ => i += 1,
+        }
+    }
     for i in (0..words.len()).filter(|&i| !recorded[i]) {
         // Where the phrase starts, and where it ends.
         let (from, n) = match vocab.longest_phrase("unable", &words[i..]) {
