@@ -1531,9 +1531,7 @@ fn cue_words_propose_the_plain_line() {
 /// means what the line means.
 #[test]
 fn guesses_mean_what_the_line_means() {
-    let g = Grammar::builtin();
-    let w = World::iss();
-    for (line, expected) in [
+    means_each(&[
         // A negated "off limits" lifts the avoid (it was proposed as an avoid).
         (
             "Columbus is no longer off limits. You may enter it again.",
@@ -1560,8 +1558,15 @@ fn guesses_mean_what_the_line_means() {
             "Ey podna, head to the Cupola but pass by Node 1 on the way, yeah.",
             "visit unity, cupola",
         ),
-    ] {
-        assert_eq!(meant(&g, &w, line), expected, "{line:?}");
+    ]);
+}
+
+/// Each line (said while no question is open) [`meant`] as its case says.
+fn means_each(cases: &[(&str, &str)]) {
+    let g = Grammar::builtin();
+    let w = World::iss();
+    for (line, expected) in cases {
+        assert_eq!(meant(&g, &w, line), *expected, "{line:?}");
     }
 }
 
@@ -1580,9 +1585,7 @@ fn meant(g: &Grammar, w: &World, line: &str) -> String {
 /// and all ("…, that Kibo is connected to Harmony? Please remember that.").
 #[test]
 fn a_line_to_be_remembered_states_its_facts() {
-    let g = Grammar::builtin();
-    let w = World::iss();
-    for (line, expected) in [
+    means_each(&[
         (
             "So I was told, and I think this is right, that Kibo is connected to Harmony? Please remember that.",
             "declare connected(kibo, harmony)",
@@ -1593,9 +1596,9 @@ fn a_line_to_be_remembered_states_its_facts() {
         ),
         ("Kibo is connected to Harmony?", "ask connected(kibo, harmony)"),
         ("is kibo connected to harmony? log it", "ask connected(kibo, harmony)"),
-    ] {
-        assert_eq!(meant(&g, &w, line), expected, "{line:?}");
-    }
+    ]);
+    let g = Grammar::builtin();
+    let w = World::iss();
     // The entry points read it alike: `guess` (the corpus's) proposes the fact too.
     let line = "So I was told that Kibo is connected to Harmony? Please remember that. Blah blah.";
     let got = specrepair::language::guess(&g, &w, line).expect("a guess");

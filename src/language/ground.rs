@@ -454,13 +454,14 @@ impl Grounder<'_> {
         // "how do i get from columbus to the cupola?", "how do i get to the cupola from
         // columbus?": the way between two regions.
         // ("hows a fulla get from the cupola back to kibo": "from" before the first region.)
-        let from_at = q
-            .children()
-            .iter()
-            .position(|c| c.word().is_some_and(|w| w.class == "from"));
-        let np_at = q.children().iter().position(|c| c.label() == "NP");
-        let from_first = find_word(q, &["howfrom"]).is_some()
-            || (find_word(q, &["howask"]).is_some() && from_at.zip(np_at).is_some_and(|(f, n)| f < n));
+        let from_before_np = || {
+            let kids = q.children();
+            let from = kids.iter().position(|c| c.word().is_some_and(|w| w.class == "from"));
+            let np = kids.iter().position(|c| c.label() == "NP");
+            from.zip(np).is_some_and(|(f, n)| f < n)
+        };
+        let from_first =
+            find_word(q, &["howfrom"]).is_some() || (find_word(q, &["howask"]).is_some() && from_before_np());
         let asks_how = find_word(q, &["how", "howask"]).is_some();
         if from_first || (asks_how && find_word(q, &["from"]).is_some()) {
             let nps: Vec<&ParseTree> = q.children().iter().filter(|c| c.label() == "NP").collect();

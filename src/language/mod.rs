@@ -149,12 +149,7 @@ fn cannot_do(vocab: &parse::Vocabulary, input: &str, e: LanguageError) -> Langua
     // "open the Lukendeckel", "please shut it": a verb of what the robot cannot do, where an
     // order's verb stands (first, or after "please", "and", "you", …).
     // ("chuck us the laptop would ya, bring it back to the dock": or first after a comma.)
-    let clause_start = |i: usize| {
-        input
-            .get(tokens[i - 1].span.end..tokens[i].span.start)
-            .is_some_and(|gap| gap.contains([',', ';', '.', '!', '?', ':']))
-    };
-    let ordered = |i: usize| i == 0 || ORDER_BEFORE.contains(&words[i - 1]) || clause_start(i);
+    let ordered = |i: usize| i == 0 || ORDER_BEFORE.contains(&words[i - 1]) || marked_after(input, &tokens, i - 1);
     // "grab me a picture", "capture imagery of the cupola": a thing the robot cannot make,
     // after a verb that would make it.
     let maker = |i: usize| {
@@ -283,6 +278,10 @@ fn understand_line(
 /// The regions a line says come first ("… but go to unity first": a name right before
 /// "first").
 fn said_first<'v>(vocab: &'v parse::Vocabulary, input: &str) -> Vec<&'v str> {
+    // (Read for every line understood and every reading guessed: most say no "first".)
+    if !input.to_lowercase().contains("first") {
+        return Vec::new();
+    }
     let words = words_of(input);
     let words: Vec<&str> = words.iter().map(String::as_str).collect();
     (0..words.len())
@@ -602,7 +601,7 @@ fn guess_refused(
     error: &LanguageError,
 ) -> Option<Guess> {
     let first = said_first(vocab, input);
-    guess_any(grammar, vocab, world, input, error).filter(|g| !visits_another_first(&first, &g.symbols))
+    guess_any(grammar, vocab, world, input, error, &first).filter(|g| !visits_another_first(&first, &g.symbols))
 }
 
 /// Whether a visit among `symbols` goes first to a region other than one of `first`.
@@ -615,13 +614,15 @@ fn visits_another_first(first: &[&str], symbols: &[Symbol]) -> bool {
     })
 }
 
-/// [`guess_refused`] before the order of a visit is checked.
+/// [`guess_refused`] before the order of a visit is checked; `first`: the regions the line
+/// says come first ([`said_first`]).
 fn guess_any(
     grammar: &Grammar,
     vocab: &parse::Vocabulary,
     world: &World,
     input: &str,
     error: &LanguageError,
+    first: &[&str],
 ) -> Option<Guess> {
     // "T+00:05 Step 1: ASTROBEE TRANSLATE TO HARMONY": the line after a timeline's stamp,
     // acted on where it is understood (the stamp says when it was written for).
@@ -664,7 +665,7 @@ fn guess_any(
     // "Harmony is free now, you can go in there again": where no reading of the line is
     // found, "there" (or "it") is the one thing the line named before. Only proposed, said
     // with the name in it.
-    guess_words(grammar, vocab, world, input)
+    guess_words(grammar, vocab, world, input, first)
         .or_else(|| {
             let line = referred_back(vocab, input)?;
             proposed(grammar, vocab, world, &line)
@@ -1119,7 +1120,13 @@ fn read_or_guess(
 
 /// [`guess_refused`] past the stamp and what the robot cannot do: readings without some of
 /// the line's words, else its skeleton.
-fn guess_words(grammar: &Grammar, vocab: &parse::Vocabulary, world: &World, input: &str) -> Option<Guess> {
+fn guess_words(
+    grammar: &Grammar,
+    vocab: &parse::Vocabulary,
+    world: &World,
+    input: &str,
+    said_first: &[&str],
+) -> Option<Guess> {
     let tokens = tokenize(input).ok()?;
     if tokens.len() < 2 {
         return None;
@@ -1300,9 +1307,7 @@ fn guess_words(grammar: &Grammar, vocab: &parse::Vocabulary, world: &World, inpu
     // "can you go to kibo again?": a line that starts by asking the robot to do it lifts no
     // avoid.
     let asks_to = words.len() > 1 && vocab.in_class("canagain", words[0]) && vocab.in_class("you", words[1]);
-    // ("go to the cupola but pasá por Unity first": the region said to come first comes first
-    // in any visit read.)
-    let said_first = said_first(vocab, input);
+    let may_lift = lifts && !asks_to && !copula_asks;
     let found = |mut reading: String, unused: Vec<String>, unasked: bool, left: &[usize]| {
         Some(&reading)
             .filter(|r| names_kept(r))
@@ -1318,19 +1323,16 @@ fn guess_words(grammar: &Grammar, vocab: &parse::Vocabulary, world: &World, inpu
                 as_questions(symbols)
             })
             .filter(|symbols| !unasked || symbols.iter().all(|s| matches!(s, Symbol::Query(_) | Symbol::Ask(_))))
-            .filter(|symbols| {
-                (lifts && !asks_to) || !symbols.iter().any(|s| matches!(s, Symbol::Command(Command::Allow(_))))
-            })
+            .filter(|symbols| may_lift || !symbols.iter().any(|s| matches!(s, Symbol::Command(Command::Allow(_)))))
             .filter(|symbols| {
                 !copula_asks
-                    || !symbols.iter().any(|s| {
-                        matches!(
-                            s,
-                            Symbol::Command(Command::Avoid(_) | Command::AvoidAlways(_) | Command::Allow(_))
-                        )
-                    })
+                    || !symbols
+                        .iter()
+                        .any(|s| matches!(s, Symbol::Command(Command::Avoid(_) | Command::AvoidAlways(_))))
             })
-            .filter(|symbols| !visits_another_first(&said_first, symbols))
+            // ("go to the cupola but pasá por Unity first": the region said to come first comes
+            // first in any visit read; each reading is tried, not only the first one found.)
+            .filter(|symbols| !visits_another_first(said_first, symbols))
             // No reading goes where it avoids ("visit cupola then node 2 avoiding harmony").
             .filter(|symbols| !goes_where_it_avoids(symbols))
             .filter(|symbols| {
@@ -1392,11 +1394,12 @@ fn guess_words(grammar: &Grammar, vocab: &parse::Vocabulary, world: &World, inpu
         // A part with two names, or with a name and a word of connection, is a fact ("…, and
         // the cupola hangs off node 3"), not an explanation.
         // (What a standing order says, its "always" and "never" aside.)
-        let lifting = phrase_mask(
-            vocab,
-            &words,
-            &["skstanding", "restriction", "sklift", "unavoid", "permit"],
-        );
+        let lifting: Vec<&str> = STANDING
+            .iter()
+            .copied()
+            .filter(|c| !["always", "never"].contains(c))
+            .collect();
+        let lifting = phrase_mask(vocab, &words, &lifting);
         let may_leave = |c: &std::ops::Range<usize>| {
             let names = name_count(c.clone());
             let name = names > 0;

@@ -411,9 +411,12 @@ impl<'g> Vocabulary<'g> {
             if !long {
                 return None;
             }
+            // Each letter kept while its run is shorter than `most`.
             let mut out = String::new();
-            for c in word.chars() {
-                if !out.ends_with(std::iter::repeat_n(c, most).collect::<String>().as_str()) {
+            let mut run = 0;
+            for (k, &c) in chars.iter().enumerate() {
+                run = if k > 0 && chars[k - 1] == c { run + 1 } else { 1 };
+                if run <= most {
                     out.push(c);
                 }
             }
