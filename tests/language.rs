@@ -689,6 +689,13 @@ fn stop_words_come_from_the_lexicon() {
         "Whoa! Stop theer, stop!",
         "Stop! Stop immediately, pleese.",
         "stop dude",
+        // A stop's word said loudly among words of no other order.
+        "STOP!! Halt right where you are, in the name of all that is holy",
+        "Ei stop! stop there now!!",
+        "PARA PARA PARA stop!!",
+        "Attention, this is an immediate stop. Stop all movement NOW, thank you.",
+        "Don't stop. Wait, actually, yes, stop.",
+        "HOLD IT! Stop! Stop the bidding, freeze!",
     ] {
         assert!(g.is_stop(s) && specrepair::dialogue::is_stop(s), "{s}");
     }
@@ -710,6 +717,17 @@ fn stop_words_come_from_the_lexicon() {
         "hold in n3",
         "stop avoiding it",
         "stop zorp kibo",
+        // A stop's word that is no stop: denied, waited for, asked, a telegram's full stop.
+        "never stop patrolling",
+        "keep going, don't stop",
+        "Don't you dare stop",
+        "patrol kibo and harmony till i say stop",
+        "why did you stop",
+        "did you stop?",
+        "stop avoiding it",
+        "AFFIRMATIVE STOP",
+        "REQ YOUR PRESENT POSN STOP",
+        "if you see the crew, stop",
     ] {
         assert!(!g.is_stop(s) && !specrepair::dialogue::is_stop(s), "{s}");
     }

@@ -273,6 +273,15 @@ pub(crate) struct StopPhrases {
     ordering: HashSet<String>,
     /// Every word of the lexicon (its classes and names).
     known: HashSet<String>,
+    /// Class `cuestop`: a word that stops wherever it stands in a line of no other order
+    /// ([`stops_loud`]).
+    loud: HashSet<String>,
+    /// Class `cuenostop`: a word that makes a line with one no stop ("until i say stop", "if").
+    unloud: HashSet<String>,
+    /// Class `neg`: a denial ("don't stop").
+    denial: HashSet<String>,
+    /// Class `det`: "the", "a".
+    dets: HashSet<String>,
 }
 
 /// Classes grounding reads; a lexicon must declare them.
@@ -605,6 +614,12 @@ impl Grammar {
 /// my face"; not "stop. go home."). A sentence that starts with a stop and goes on with a few
 /// words of no order is one too ([`stops_first`]: "Whoa! Stop theer, stop!", "stop dude").
 fn stops(phrases: &StopPhrases, line: &str) -> bool {
+    stops_said(phrases, line) || stops_loud(phrases, line)
+}
+
+/// [`stops`] by the stop phrases: the line whole, or one of its sentences with the others
+/// naming no place and giving no order.
+fn stops_said(phrases: &StopPhrases, line: &str) -> bool {
     if stops_whole(phrases, line) {
         return true;
     }
@@ -624,6 +639,34 @@ fn stops(phrases: &StopPhrases, line: &str) -> bool {
         }
     }
     stopped
+}
+
+/// Whether a line says a stop's word (class `cuestop`: "stop", "halt", "freeze") and gives no
+/// other order: it names no place and has no order's verb, asks nothing (no `?`), has no word
+/// that makes it something else (class `cuenostop`: "until i say stop", "if …"), and no denial
+/// is said just before it ("don't stop"). Said loudly around other words, it is a stop: "STOP!! Halt right
+/// where you are, in the name of all that is holy", "Ei stop! stop there now!!", "Attention,
+/// this is an immediate stop. Stop all movement NOW, thank you.".
+fn stops_loud(phrases: &StopPhrases, line: &str) -> bool {
+    if line.contains('?') {
+        return false;
+    }
+    let words = stop_words(line);
+    // (A denial just before the word: "don't stop", "do not ever stop".)
+    let denied = |i: usize| words[i.saturating_sub(3)..i].iter().any(|w| phrases.denial.contains(w));
+    // (In a telegram, all capitals, a "STOP" after other words ends what they say: "AFFIRMATIVE
+    // STOP", "REQ YOUR PRESENT POSN STOP".)
+    let telegram = !line.chars().any(char::is_lowercase);
+    let ends = |i: usize| telegram && i > 0 && words[i] == "stop" && !phrases.loud.contains(&words[i - 1]);
+    (0..words.len()).any(|i| phrases.loud.contains(&words[i]) && !denied(i) && !ends(i))
+        && !words.iter().any(|w| {
+            // (The stop's own words, "stopping", the words of a stop's phrases and of what is
+            // said around them ("hold it", "and"), and a name's "the" are no other order.)
+            let own = phrases.loud.iter().any(|l| w.starts_with(l.as_str()))
+                || phrases.dets.contains(w)
+                || phrases.stop.iter().chain(&phrases.fill).any(|p| p.contains(w));
+            (phrases.ordering.contains(w) && !own) || phrases.unloud.contains(w)
+        })
 }
 
 /// Most words after a stop that a sentence may have and still be one ([`stops_first`]).
@@ -735,6 +778,10 @@ fn stop_phrases(lexicon: &Lexicon) -> StopPhrases {
         .collect();
     StopPhrases {
         known,
+        loud: class("cuestop").into_iter().flatten().collect(),
+        unloud: class("cuenostop").into_iter().flatten().collect(),
+        denial: class("neg").into_iter().flatten().collect(),
+        dets: class("det").into_iter().flatten().collect(),
         stop: class("stop"),
         fill: class("stopfill"),
         // (Of names, the words of three letters or more: "u" of "u s lab" is also "you".)
