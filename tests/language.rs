@@ -1651,6 +1651,9 @@ fn answers_first_only_where_the_answer_is_plain() {
         "Our newsroom has no confirmation on that at this time.",
         "Blah tunderin, I never knew dat, my son.",
         "blah yes, go to kibo",
+        // Knowing denied, but of the fact, not the knowing.
+        "know it's not",
+        "God knows, not me",
     ] {
         assert_eq!(first(line), None, "{line:?}");
     }
@@ -1666,6 +1669,9 @@ fn answers_first_only_where_the_answer_is_plain() {
         ("Hapana, those two are not connected.", Symbol::Answer(false)),
         ("Sijui bwana, I am not sure of that one.", Symbol::Unsure),
         ("Jeez, I dunno, I'm not shuah kid.", Symbol::Unsure),
+        // Knowing denied: before a word of knowing a fact, or ending the reply after one.
+        ("I'm sorry, I don't have that information at this time.", Symbol::Unsure),
+        ("Only the Good Lord knows that, for I surely do not", Symbol::Unsure),
     ] {
         let got = first(line).unwrap_or_else(|| panic!("{line:?}: no answer"));
         assert_eq!(

@@ -696,7 +696,8 @@ const ANSWER_CUE_NOT: &[&str] = &[
 /// idea"; its words are no yes or no), and not two of them. A reply that names a region or an
 /// object, asks (a question mark or word), has a word of [`ANSWER_CUE_NOT`] ("if", "but", an
 /// order) gets none; beside a word of knowing or a phrase of not knowing, "not", "n't" and
-/// "never" say no answer. The person hears what was taken and what was not used.
+/// "never" say no answer, and knowing denied is not knowing ("I don't have that
+/// information"). The person hears what was taken and what was not used.
 fn answer_cued(vocab: &parse::Vocabulary, input: &str) -> Option<Answered> {
     let tokens = tokenize(input).ok()?;
     let words: Vec<&str> = tokens.iter().map(|t| t.text.as_str()).collect();
@@ -715,12 +716,38 @@ fn answer_cued(vocab: &parse::Vocabulary, input: &str) -> Option<Answered> {
     let knowing = phrase_mask(vocab, &words, &["cueknow"]);
     let doubt = (0..words.len()).any(|i| knowing[i] && !unsure[i]) || unsure.contains(&true);
     let plain = |w: &str| !doubt || !["not", "n't", "never"].contains(&w);
+    // Knowing denied is not knowing: a denial before a word of knowing a fact (not one of
+    // opinion, class `cueopinion`: "I don't think so" is no), or ending the reply after one
+    // ("I'm sorry, I don't have that information at this time.", "Only the Good Lord knows
+    // that, for I surely do not"; not "I know they are not connected").
+    let opinion = phrase_mask(vocab, &words, &["cueopinion"]);
+    let of_fact: Vec<usize> = (0..words.len()).filter(|&i| knowing[i] && !opinion[i]).collect();
+    let lower: Vec<String> = words.iter().map(|w| w.to_lowercase()).collect();
+    // ("I never knew dat" is surprise, not a denial.)
+    let denial = |i: usize| ["not", "n't"].contains(&lower[i].as_str());
+    // (Ending it: "i", a word or two with a helping verb, the denial: "for I surely do not".)
+    let i_do_not = |i: usize| {
+        let said = lower[..i].iter().rposition(|w| w == "i");
+        said.is_some_and(|s| {
+            let between = &lower[s + 1..i];
+            (1..=2).contains(&between.len())
+                && between
+                    .iter()
+                    .any(|w| ["do", "does", "did", "can", "could"].contains(&w.as_str()))
+        })
+    };
+    let knowing_denied = (0..words.len()).any(|i| {
+        denial(i)
+            && (of_fact.iter().any(|&j| j > i)
+                || (i + 1 == words.len() && i_do_not(i) && of_fact.iter().any(|&j| j < i)))
+    });
+    let unsure_said = unsure.contains(&true) || knowing_denied;
     let cued = |class: &str| {
         let mask = phrase_mask(vocab, &words, &[class]);
         (0..words.len())
             .any(|i| mask[i] && !unsure[i] && plain(words[i]) && (words[i] != "no" || marked_after(input, &tokens, i)))
     };
-    let symbol = match (cued("cueyes"), cued("cueno"), unsure.contains(&true)) {
+    let symbol = match (cued("cueyes"), cued("cueno"), unsure_said) {
         (true, false, false) => Symbol::Answer(true),
         (false, true, false) => Symbol::Answer(false),
         (false, false, true) => Symbol::Unsure,
