@@ -1576,6 +1576,14 @@ fn guesses_mean_what_the_line_means() {
             "Ey podna, head to the Cupola but pass by Node 1 on the way, yeah.",
             "visit unity, cupola",
         ),
+        // "at all" says how much, not for how long: the avoid is one-shot, and "just this
+        // once" keeps it so (it was proposed as a standing one).
+        ("dont enter Unity at all", "avoid unity"),
+        (
+            "This your next journey, dont enter Unity at all. Just this once ok",
+            "avoid unity",
+        ),
+        ("dont enter Unity at all times", "always avoid unity"),
     ]);
 }
 
