@@ -1584,6 +1584,9 @@ fn guesses_mean_what_the_line_means() {
             "avoid unity",
         ),
         ("dont enter Unity at all times", "always avoid unity"),
+        // A question asked politely is the question.
+        ("Please where is the laptop", "query where laptop"),
+        ("kindly which modules are connected to Kibo?", "query connected kibo"),
     ]);
 }
 

@@ -2011,6 +2011,32 @@ fn understand_all_with(
     world: &World,
     input: &str,
 ) -> Result<Vec<Symbol>, LanguageError> {
+    let read = understand_parsed(grammar, vocab, world, input);
+    match (&read, asked_politely(vocab, input)) {
+        (Err(_), Some(rest)) => understand_parsed(grammar, vocab, world, rest).or(read),
+        _ => read,
+    }
+}
+
+/// A question asked politely ("please where is the laptop", "kindly which modules are
+/// connected to kibo?"): the question after the word of courtesy (class `courtesy`), where a
+/// question's word follows it. (An order's "please" is the grammar's: "please go to kibo".)
+fn asked_politely<'a>(vocab: &parse::Vocabulary, input: &'a str) -> Option<&'a str> {
+    let tokens = tokenize(input).ok()?;
+    let words: Vec<&str> = tokens.iter().map(|t| t.text.as_str()).collect();
+    let n = vocab.longest_phrase("courtesy", &words);
+    let next = words.get(n).filter(|_| n > 0)?;
+    let asks = QUESTION_WORDS.contains(next) || ["cop", "knowif", "whs"].iter().any(|c| vocab.in_class(c, next));
+    asks.then(|| &input[tokens[n].span.start..])
+}
+
+/// [`understand_all_with`] of the line as said.
+fn understand_parsed(
+    grammar: &Grammar,
+    vocab: &parse::Vocabulary,
+    world: &World,
+    input: &str,
+) -> Result<Vec<Symbol>, LanguageError> {
     let trees = parse::parse_with(grammar, vocab, input)?;
     let mut symbols = first_grounded(&trees, |t| ground::ground_all(world, vocab, input, t)).unwrap_or(Err(
         LanguageError::Empty {
