@@ -1188,6 +1188,12 @@ fn only_asides_are_left_out_without_asking() {
             "what is connected to harmony",
             true,
         ),
+        // A part that asks the robot to keep what the line says.
+        (
+            "Harmony is not connected to the Cupola, take note",
+            "harmony is not connected to the cupola",
+            true,
+        ),
         // Not whole parts: words out of the middle of one.
         ("go to kibo quickly", "go to kibo", false),
         // A part with a name, a verb, "not", a time, a number, a question word, "or".

@@ -1267,17 +1267,21 @@ fn guess_words(
     // Words no aside has: a name, a polarity or order word, a verb, a question word, a word
     // of time, a number, a word of what the robot cannot do or of a standing order.
     let unable = phrase_mask(vocab, &words, &["unable"]);
+    // (A part that asks the robot to keep what the line says is an aside: "Harmony is not
+    // connected to the Cupola, take note"; its verb gives no order.)
+    let recorded = phrase_mask(vocab, &words, &["record"]);
     let weighty: Vec<bool> = (0..tokens.len())
         .map(|i| {
-            named[i]
-                || polar[i]
-                || verb[i]
-                || order[i]
-                || asks[i]
-                || unable[i]
-                || standing[i]
-                || vocab.in_class("timing", &lower[i])
-                || tokens[i].text.chars().any(|c| c.is_ascii_digit())
+            !recorded[i]
+                && (named[i]
+                    || polar[i]
+                    || verb[i]
+                    || order[i]
+                    || asks[i]
+                    || unable[i]
+                    || standing[i]
+                    || vocab.in_class("timing", &lower[i])
+                    || tokens[i].text.chars().any(|c| c.is_ascii_digit()))
         })
         .collect();
     // A whole part that is an aside.
