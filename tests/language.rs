@@ -1194,6 +1194,20 @@ fn only_asides_are_left_out_without_asking() {
             "harmony is not connected to the cupola",
             true,
         ),
+        // A particle of speech, a word the lexicon lacks at the edge of a part.
+        (
+            "If you are in Columbus then go to Destiny paa",
+            "if you are in columbus then go to destiny",
+            true,
+        ),
+        (
+            "Massa what are the things you can do?",
+            "what are the things you can do",
+            true,
+        ),
+        // Not one that denies, nor one that sounds like a denial.
+        ("go to kibo nahin", "go to kibo", false),
+        ("go to kibo nevermore", "go to kibo", false),
         // Not whole parts: words out of the middle of one.
         ("go to kibo quickly", "go to kibo", false),
         // A part with a name, a verb, "not", a time, a number, a question word, "or".

@@ -1296,12 +1296,31 @@ fn guess_words(
             .filter(|&i| named[i] && (i == r.start || !named[i - 1]))
             .count()
     };
-    // Whether the words left out (token indices) are whole parts, each an aside.
+    // A word the lexicon lacks, no typo of a name nor of a word of weight, that starts or
+    // ends a part: a particle or a call of the person's speech ("Chale where are you now",
+    // "If you are in Columbus then go to Destiny paa", "Massa what are the things you can
+    // do?"), unless it is a denial in another tongue (class `cuedeny`: "nahin", "nicht") or
+    // sounds like one ("nevermore", "nowise").
+    let particle = |c: &std::ops::Range<usize>, i: usize| {
+        (i == c.start || i + 1 == c.end)
+            && !vocab.is_known(&tokens[i].text)
+            && !weighty[i]
+            && misnamed(vocab, &tokens[i].text).is_none()
+            && !in_name[i]
+            && !vocab.in_class("cuedeny", &lower[i])
+            && !["never", "not", "no", "n't"]
+                .iter()
+                .any(|d| lower[i].starts_with(d) || lower[i].ends_with(d))
+            && tokens[i].text.chars().all(char::is_alphabetic)
+    };
+    // Whether the words left out (token indices) are whole parts, each an aside, or particles.
     let asides = |left: &[usize]| {
         !left.is_empty()
             && clauses.iter().all(|c| {
                 let out = c.clone().filter(|i| left.contains(i)).count();
-                out == 0 || (out == c.len() && aside_part(c))
+                out == 0
+                    || (out == c.len() && aside_part(c))
+                    || c.clone().filter(|i| left.contains(i)).all(|i| particle(c, i))
             })
     };
     // `unasked`: the reading leaves out a question word; `left`: the tokens left out.
@@ -1375,11 +1394,17 @@ fn guess_words(
             .map(|symbols| {
                 let aside = asides(left) && symbols.iter().all(|s| !matches!(s, Symbol::Answer(_) | Symbol::Unsure));
                 // An aside is said as the part it is ("best speed", not "best", "speed").
+                // (A particle is said as the word it is: "paa".)
                 let unused = match aside {
                     true => clauses
                         .iter()
-                        .filter(|c| left.contains(&c.start))
-                        .map(|c| join_words(&c.clone().map(typed).collect::<Vec<_>>()))
+                        .flat_map(|c| {
+                            let out: Vec<usize> = c.clone().filter(|i| left.contains(i)).collect();
+                            match out.len() == c.len() && aside_part(c) {
+                                true => vec![join_words(&c.clone().map(typed).collect::<Vec<_>>())],
+                                false => out.into_iter().map(|i| typed(i).to_string()).collect(),
+                            }
+                        })
                         .collect(),
                     false => unused,
                 };
