@@ -492,8 +492,9 @@ fn iss_dialogues() {
             ],
         ),
         // Operators' habits: a correction ("node 1, sorry, the lab") is proposed corrected, an
-        // explanation after "because" is left out of the proposal, a procedure's label is
-        // read past, an order the robot cannot carry out at all is refused as such.
+        // explanation after "because" is left out of the proposal, a word the lexicon lacks at
+        // the end ("speedily") is left out and said, a procedure's label is read past, an
+        // order the robot cannot carry out at all is refused as such.
         (
             "iss_operator_habits",
             "kibo",
@@ -504,7 +505,6 @@ fn iss_dialogues() {
                 "yes",
                 "go to node 2 because the crew is busy",
                 "go to harmony speedily",
-                "yes",
                 "Astrobee, Flight: egress Node 2, proceed to the Lab, expedite.",
                 "yes",
                 "CAUTION: Do not enter Node 3 until further notice.",
