@@ -1604,6 +1604,12 @@ fn guesses_mean_what_the_line_means() {
             "avoid unity",
         ),
         ("dont enter Unity at all times", "always avoid unity"),
+        // The verb said last (Hungarian, Korean, Turkish order).
+        (
+            "If in Harmony you are, then to Destiny go.",
+            "whenever harmony go destiny",
+        ),
+        ("Into Cupola never you go", "always avoid cupola"),
         // A question asked politely is the question.
         ("Please where is the laptop", "query where laptop"),
         ("kindly which modules are connected to Kibo?", "query connected kibo"),
