@@ -1565,6 +1565,39 @@ fn cue_words_propose_the_plain_line() {
     }
 }
 
+/// Words that are no place this world knows are left out of a guess only where they stand
+/// where no place would, in a line that names one; a line that asks stays a question.
+#[test]
+fn words_of_no_place_are_left_out_only_where_no_place_stands() {
+    means_each(&[
+        (
+            "The laptop, my people, resteth in the Destiny lab. Write it upon your heart.",
+            "declare in(laptop, destiny)",
+        ),
+        (
+            "Which chambers of this great house are joined unto Destiny? Testify!",
+            "query connected destiny",
+        ),
+        (
+            "How do I get from Kibo ovah to Tranquility?",
+            "query route kibo to tranquility",
+        ),
+    ]);
+    let g = Grammar::builtin();
+    let w = World::iss();
+    for line in [
+        "go to zvezda",
+        "visit kibo and zvezda",
+        "keep out of leonardo",
+        "go to kibo then the galley",
+        "Please proceed to the Zvezda Service Module, then Kibo.",
+        "The laptop. Elusive as ever. Where might it be hiding?",
+    ] {
+        let got = specrepair::language::guess(&g, &w, line);
+        assert!(got.is_none(), "{line:?}: {got:?}");
+    }
+}
+
 /// Guesses that once said the opposite of the line, or another order: each line's guess
 /// means what the line means.
 #[test]

@@ -601,7 +601,12 @@ fn guess_refused(
     error: &LanguageError,
 ) -> Option<Guess> {
     let first = said_first(vocab, input);
-    guess_any(grammar, vocab, world, input, error, &first).filter(|g| !visits_another_first(&first, &g.symbols))
+    // (Past words that are no place, a line that asks is proposed as a question only: "The
+    // laptop. Elusive as ever. Where might it be hiding?" is no order to go there.)
+    let placeless = matches!(error, LanguageError::NotInWorld { suggestion: None, .. }) && input.contains('?');
+    guess_any(grammar, vocab, world, input, error, &first)
+        .filter(|g| !visits_another_first(&first, &g.symbols))
+        .filter(|g| !placeless || g.symbols.iter().all(|s| matches!(s, Symbol::Query(_) | Symbol::Ask(_))))
 }
 
 /// Whether a visit among `symbols` goes first to a region other than one of `first`.
@@ -613,6 +618,42 @@ fn visits_another_first(first: &[&str], symbols: &[Symbol]) -> bool {
         _ => false,
     })
 }
+
+/// Whether the words a refusal says are no region or object this world knows ("…, my
+/// people, resteth in the Destiny lab", "Which chambers of this great house are joined unto
+/// Destiny?") stand where no place is said, so that a reading without them may be proposed:
+/// the line names a place the world knows, and they do not stand where a place would (after a
+/// word of going, staying, keeping out, a preposition or "and": "go to zvezda", "visit kibo
+/// and zvezda", "keep out of leonardo"), nor start with a capital inside a sentence (a name:
+/// "… proceed to the Zvezda service module").
+fn no_place(vocab: &parse::Vocabulary, input: &str, phrase: &str, column: usize) -> bool {
+    let Ok(tokens) = tokenize(input) else { return false };
+    let words: Vec<&str> = tokens.iter().map(|t| t.text.as_str()).collect();
+    let Some(at) = tokens.iter().position(|t| t.span.column == column) else {
+        return false;
+    };
+    let names = (0..words.len()).any(|i| vocab.name_len(&words[i..]) > 0);
+    let typed = input.get(tokens[at].span.start..tokens[at].span.end).unwrap_or("");
+    let capital = typed.chars().next().is_some_and(char::is_uppercase);
+    let starts_sentence = at == 0
+        || input[..tokens[at].span.start]
+            .trim_end()
+            .ends_with(['.', '!', '?', ':', ';']);
+    let slot = at.checked_sub(1).is_some_and(|b| {
+        PLACE_SLOTS.iter().any(|c| vocab.in_class(c, words[b]))
+            || [
+                "of", "at", "into", "onto", "near", "toward", "towards", "unto", "the", "a", "an",
+            ]
+            .contains(&words[b])
+    });
+    names && !phrase.is_empty() && !slot && (!capital || starts_sentence)
+}
+
+/// Classes of the words after which a word stands where a place would ([`no_place`]).
+const PLACE_SLOTS: &[&str] = &[
+    "to", "in", "via", "from", "cc", "det", "goto", "visit", "enter", "avoid", "stay", "patrol", "carry", "unavoid",
+    "permit",
+];
 
 /// [`guess_refused`] before the order of a visit is checked; `first`: the regions the line
 /// says come first ([`said_first`]).
@@ -654,7 +695,12 @@ fn guess_any(
     }
     // "fly to the cupola and take a picture": what it cannot do is said, not a reading
     // without it.
-    if matches!(error, LanguageError::NotInWorld { .. } | LanguageError::CannotDo { .. }) {
+    if matches!(error, LanguageError::CannotDo { .. }) {
+        return None;
+    }
+    if let LanguageError::NotInWorld { phrase, column, .. } = error
+        && !no_place(vocab, input, phrase, *column)
+    {
         return None;
     }
     // "Could you go to Tranquility? I hope that makes sense.": the line without its
