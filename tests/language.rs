@@ -1643,6 +1643,9 @@ fn guesses_mean_what_the_line_means() {
             "whenever harmony go destiny",
         ),
         ("Into Cupola never you go", "always avoid cupola"),
+        // Archaic speech: "thou", "art", "shalt".
+        ("where art thou", "query where"),
+        ("thou shalt go to kibo", "go kibo"),
         // A question asked politely is the question.
         ("Please where is the laptop", "query where laptop"),
         ("kindly which modules are connected to Kibo?", "query connected kibo"),
