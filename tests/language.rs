@@ -1592,6 +1592,8 @@ fn words_of_no_place_are_left_out_only_where_no_place_stands() {
         "go to kibo then the galley",
         "Please proceed to the Zvezda Service Module, then Kibo.",
         "The laptop. Elusive as ever. Where might it be hiding?",
+        // A sentence asked with a question word is proposed as no order.
+        "And the laptop... where has that dear thing been laid down to age?",
     ] {
         let got = specrepair::language::guess(&g, &w, line);
         assert!(got.is_none(), "{line:?}: {got:?}");
@@ -1643,6 +1645,11 @@ fn guesses_mean_what_the_line_means() {
             "whenever harmony go destiny",
         ),
         ("Into Cupola never you go", "always avoid cupola"),
+        // A region twice in a row is there and back: a patrol, no visit.
+        (
+            "You keep going Columbus to Kibo and Kibo to Columbus, until I am telling stop",
+            "patrol columbus, kibo",
+        ),
         // Archaic speech: "thou", "art", "shalt".
         ("where art thou", "query where"),
         ("thou shalt go to kibo", "go kibo"),
@@ -1745,6 +1752,7 @@ fn answers_first_only_where_the_answer_is_plain() {
         // Knowing denied: before a word of knowing a fact, or ending the reply after one.
         ("I'm sorry, I don't have that information at this time.", Symbol::Unsure),
         ("Only the Good Lord knows that, for I surely do not", Symbol::Unsure),
+        ("haven't a baldy notion mate", Symbol::Unsure),
     ] {
         let got = first(line).unwrap_or_else(|| panic!("{line:?}: no answer"));
         assert_eq!(

@@ -601,12 +601,21 @@ fn guess_refused(
     error: &LanguageError,
 ) -> Option<Guess> {
     let first = said_first(vocab, input);
-    // (Past words that are no place, a line that asks is proposed as a question only: "The
-    // laptop. Elusive as ever. Where might it be hiding?" is no order to go there.)
-    let placeless = matches!(error, LanguageError::NotInWorld { suggestion: None, .. }) && input.contains('?');
+    // (Past words that are no place, or with a question word, a line that asks is proposed
+    // as a question only: "The laptop. Elusive as ever. Where might it be hiding?", "And the
+    // laptop... where has that dear thing been laid down to age?" are no order to go there.)
+    // (A sentence asked with a question word: it starts with one and ends with "?".)
+    let wh_asked = raw_sentences(input).iter().any(|s| {
+        s.trim_end().ends_with('?')
+            && words_of(s)
+                .first()
+                .is_some_and(|w| QUESTION_WORDS.contains(&w.as_str()))
+    });
+    let placeless =
+        wh_asked || (input.contains('?') && matches!(error, LanguageError::NotInWorld { suggestion: None, .. }));
     guess_any(grammar, vocab, world, input, error, &first)
         .filter(|g| !visits_another_first(&first, &g.symbols))
-        .filter(|g| !placeless || g.symbols.iter().all(|s| matches!(s, Symbol::Query(_) | Symbol::Ask(_))))
+        .filter(|g| !placeless || !g.symbols.iter().all(|s| matches!(s, Symbol::Command(_))))
 }
 
 /// Whether a visit among `symbols` goes first to a region other than one of `first`.

@@ -696,6 +696,9 @@ fn frame(parts: &[Part], question: bool, wh: bool) -> Option<String> {
         ([g], []) if has(Role::Stay) => Some(format!("stay in {}", said(g))),
         ([g], []) => Some(format!("go to {}", said(g))),
         ([g], v) => Some(format!("go to {} via {}", said(g), list(v, " and "))),
+        // ("keep going Columbus to Kibo and Kibo to Columbus": a region twice in a row is
+        // there and back, no visit the form can say.)
+        (g, []) if g.windows(2).any(|w| w[0].text.eq_ignore_ascii_case(&w[1].text)) => None,
         (g, []) if !has(Role::Stay) => Some(format!("visit {}", list(g, " then "))),
         _ => None,
     };
