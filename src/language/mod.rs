@@ -616,6 +616,15 @@ fn guess_refused(
     guess_any(grammar, vocab, world, input, error, &first)
         .filter(|g| !visits_another_first(&first, &g.symbols))
         .filter(|g| !placeless || !g.symbols.iter().all(|s| matches!(s, Symbol::Command(_))))
+        // (A line that ends asking is proposed as no answer: "oye y donde tu estas?" is not
+        // "yes".)
+        .filter(|g| {
+            !input.trim_end().ends_with('?')
+                || !g
+                    .symbols
+                    .iter()
+                    .all(|s| matches!(s, Symbol::Answer(_) | Symbol::Unsure))
+        })
 }
 
 /// Whether a visit among `symbols` goes first to a region other than one of `first`.
