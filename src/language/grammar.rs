@@ -643,10 +643,10 @@ fn stops_said(phrases: &StopPhrases, line: &str) -> bool {
 
 /// Whether a line says a stop's word (class `cuestop`: "stop", "halt", "freeze") and gives no
 /// other order: it names no place and has no order's verb, asks nothing (no `?`), has no word
-/// that makes it something else (class `cuenostop`: "until i say stop", "if …"), and no denial
-/// is said just before it ("don't stop"). Said loudly around other words, it is a stop: "STOP!! Halt right
-/// where you are, in the name of all that is holy", "Ei stop! stop there now!!", "Attention,
-/// this is an immediate stop. Stop all movement NOW, thank you.".
+/// that makes it something else (class `cuenostop`: "until i say stop", "if …"), and no
+/// denial is said just before it ("don't stop"). Said loudly around other words, it is a
+/// stop: "STOP!! Halt right where you are, in the name of all that is holy", "Ei stop! stop
+/// there now!!", "Attention, this is an immediate stop. Stop all movement NOW, thank you.".
 fn stops_loud(phrases: &StopPhrases, line: &str) -> bool {
     if line.contains('?') {
         return false;

@@ -601,10 +601,10 @@ fn guess_refused(
     error: &LanguageError,
 ) -> Option<Guess> {
     let first = said_first(vocab, input);
-    // (Past words that are no place, or with a question word, a line that asks is proposed
-    // as a question only: "The laptop. Elusive as ever. Where might it be hiding?", "And the
-    // laptop... where has that dear thing been laid down to age?" are no order to go there.)
-    // (A sentence asked with a question word: it starts with one and ends with "?".)
+    // A line that asks past words that are no place, or in a sentence that starts with a
+    // question word and ends with "?", is proposed as no order: "The laptop. Elusive as
+    // ever. Where might it be hiding?", "And the laptop... where has that dear thing been
+    // laid down to age?" say nothing of going there.
     let wh_asked = raw_sentences(input).iter().any(|s| {
         s.trim_end().ends_with('?')
             && words_of(s)
