@@ -1297,6 +1297,12 @@ fn lines_are_read_as_the_dialogue_reads_them() {
             false,
             "error \"bring laptop\" at column 8 is not something i can do",
         ),
+        // A verb of what the robot cannot do with nothing after it in its part opens nothing.
+        (
+            "A tasting flight, if you please: Kibo to open, then Harmony for the mid-palate, and finish long and elegant in Destiny.",
+            false,
+            "error unexpected word \"flight\"",
+        ),
         // Not an order to the robot, not a thing to carry.
         (
             "go to the cupola so we can take pictures",
@@ -1653,6 +1659,12 @@ fn guesses_mean_what_the_line_means() {
         (
             "You keep going Columbus to Kibo and Kibo to Columbus, until I am telling stop",
             "patrol columbus, kibo",
+        ),
+        // A connection had, a favour asked.
+        ("Which modules have a connection to Node 2?", "query connected harmony"),
+        (
+            "do us a favour an go to destiny, then harmony, then the cupola after",
+            "visit destiny, harmony, cupola",
         ),
         // Archaic speech: "thou", "art", "shalt".
         ("where art thou", "query where"),

@@ -137,6 +137,15 @@ fn stamped(vocab: &parse::Vocabulary, input: &str) -> Option<(String, String)> {
     Some((stamp.to_string(), format!("{blank}{}", &input[start..])))
 }
 
+/// Whether token `i` ends its part: the line ends after it, or a comma, a period, "!", "?"
+/// or ";" follows it.
+fn ends_part(input: &str, tokens: &[Token], i: usize) -> bool {
+    tokens.get(i + 1).is_none()
+        || input
+            .get(tokens[i].span.end..)
+            .is_some_and(|rest| rest.trim_start().starts_with([',', '.', '!', '?', ';']))
+}
+
 /// A line not understood that asks for what the robot cannot do at all (a phrase of class
 /// `unable`: "take a picture", "open the hatch") says so, where the error is about its
 /// words (a name the world lacks keeps its own error: "grab an image in the pmm").
@@ -174,8 +183,10 @@ fn cannot_do(vocab: &parse::Vocabulary, input: &str, e: LanguageError) -> Langua
         // Where the phrase starts, and where it ends.
         let (from, n) = match vocab.longest_phrase("unable", &words[i..]) {
             0 => match (ordered(i), vocab.longest_phrase("unableverb", &words[i..])) {
-                // "snap me a picture": the verb with what it would make.
-                (true, n) if n > 0 => (i + n..words.len().min(i + n + 3))
+                // "snap me a picture": the verb with what it would make. (A verb with nothing
+                // after it in its part opens nothing: "Kibo to open, then Harmony for the
+                // mid-palate" is a tasting's order.)
+                (true, n) if n > 0 && !ends_part(input, &tokens, i + n - 1) => (i + n..words.len().min(i + n + 3))
                     .find_map(|j| match vocab.longest_phrase("unablething", &words[j..]) {
                         0 => None,
                         t => Some((i, j + t - i)),
