@@ -1604,6 +1604,9 @@ fn words_of_no_place_are_left_out_only_where_no_place_stands() {
         "And the laptop... where has that dear thing been laid down to age?",
         // A line that ends asking is proposed as no answer.
         "oye y donde tu estas?",
+        // No typo of a name: "node zorp" is not "node2" (found by the property test).
+        "node node zorp",
+        "node node bridge isn't jem mated",
     ] {
         let got = specrepair::language::guess(&g, &w, line);
         assert!(got.is_none(), "{line:?}: {got:?}");

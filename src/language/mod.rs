@@ -711,7 +711,7 @@ fn guess_any(
             column,
             suggestion: Some(name),
             ..
-        } => renamed(input, phrase, *column, name),
+        } if typo_of(vocab, phrase, name) => renamed(input, phrase, *column, name),
         _ => None,
     };
     let corrected = renamed.or_else(|| {
@@ -1183,6 +1183,18 @@ fn names_corrected(vocab: &parse::Vocabulary, input: &str) -> Option<String> {
         }
     }
     (at > 0).then(|| format!("{out}{}", &input[at..]))
+}
+
+/// Whether `phrase`, without its determiners and head nouns, is a letter or two off `name`
+/// ("the cupolla capsule" of "cupola"; "node zorp" is no typo of "node2").
+fn typo_of(vocab: &parse::Vocabulary, phrase: &str, name: &str) -> bool {
+    let said: Vec<String> = words_of(phrase)
+        .into_iter()
+        .filter(|w| !vocab.in_class("det", w) && !vocab.in_class("head", w))
+        .collect();
+    let (spaced, joined) = (said.join(" "), said.concat());
+    let name = name.to_lowercase();
+    strsim::levenshtein(&spaced, &name) <= 2 || strsim::levenshtein(&joined, &name.replace(' ', "")) <= 2
 }
 
 /// The line with `phrase` (at character `column`) said as the world's `name`, where the phrase
