@@ -280,8 +280,9 @@ pub(crate) struct StopPhrases {
     unloud: HashSet<String>,
     /// Class `neg`: a denial ("don't stop").
     denial: HashSet<String>,
-    /// Class `det`: "the", "a".
-    dets: HashSet<String>,
+    /// Words that are no other order beside a stop's word ([`stops_loud`]): those of the
+    /// classes `stop` and `stopfill` ("hold it", "and") and of `det` (a name's "the").
+    calm: HashSet<String>,
 }
 
 /// Classes grounding reads; a lexicon must declare them.
@@ -660,11 +661,8 @@ fn stops_loud(phrases: &StopPhrases, line: &str) -> bool {
     let ends = |i: usize| telegram && i > 0 && words[i] == "stop" && !phrases.loud.contains(&words[i - 1]);
     (0..words.len()).any(|i| phrases.loud.contains(&words[i]) && !denied(i) && !ends(i))
         && !words.iter().any(|w| {
-            // (The stop's own words, "stopping", the words of a stop's phrases and of what is
-            // said around them ("hold it", "and"), and a name's "the" are no other order.)
-            let own = phrases.loud.iter().any(|l| w.starts_with(l.as_str()))
-                || phrases.dets.contains(w)
-                || phrases.stop.iter().chain(&phrases.fill).any(|p| p.contains(w));
+            // (The stop's own words, "stopping", are no other order either.)
+            let own = phrases.calm.contains(w) || phrases.loud.iter().any(|l| w.starts_with(l.as_str()));
             (phrases.ordering.contains(w) && !own) || phrases.unloud.contains(w)
         })
 }
@@ -781,7 +779,11 @@ fn stop_phrases(lexicon: &Lexicon) -> StopPhrases {
         loud: class("cuestop").into_iter().flatten().collect(),
         unloud: class("cuenostop").into_iter().flatten().collect(),
         denial: class("neg").into_iter().flatten().collect(),
-        dets: class("det").into_iter().flatten().collect(),
+        calm: ["stop", "stopfill", "det"]
+            .iter()
+            .flat_map(|c| class(c))
+            .flatten()
+            .collect(),
         stop: class("stop"),
         fill: class("stopfill"),
         // (Of names, the words of three letters or more: "u" of "u s lab" is also "you".)

@@ -140,10 +140,7 @@ fn stamped(vocab: &parse::Vocabulary, input: &str) -> Option<(String, String)> {
 /// Whether token `i` ends its part: the line ends after it, or a comma, a period, "!", "?"
 /// or ";" follows it.
 fn ends_part(input: &str, tokens: &[Token], i: usize) -> bool {
-    tokens.get(i + 1).is_none()
-        || input
-            .get(tokens[i].span.end..)
-            .is_some_and(|rest| rest.trim_start().starts_with([',', '.', '!', '?', ';']))
+    marked_after_by(input, tokens, i, |c| [',', '.', '!', '?', ';'].contains(&c))
 }
 
 /// A line not understood that asks for what the robot cannot do at all (a phrase of class
@@ -670,10 +667,7 @@ fn no_place(vocab: &parse::Vocabulary, input: &str, phrase: &str, column: usize)
             .ends_with(['.', '!', '?', ':', ';']);
     let slot = at.checked_sub(1).is_some_and(|b| {
         PLACE_SLOTS.iter().any(|c| vocab.in_class(c, words[b]))
-            || [
-                "of", "at", "into", "onto", "near", "toward", "towards", "unto", "the", "a", "an",
-            ]
-            .contains(&words[b])
+            || ["of", "at", "into", "onto", "near", "toward", "towards", "unto"].contains(&words[b])
     });
     names && !phrase.is_empty() && !slot && (!capital || starts_sentence)
 }
@@ -797,18 +791,17 @@ fn answer_cued(vocab: &parse::Vocabulary, input: &str) -> Option<Answered> {
     // that, for I surely do not"; not "I know they are not connected").
     let opinion = phrase_mask(vocab, &words, &["cueopinion"]);
     let of_fact: Vec<usize> = (0..words.len()).filter(|&i| knowing[i] && !opinion[i]).collect();
-    let lower: Vec<String> = words.iter().map(|w| w.to_lowercase()).collect();
-    // ("I never knew dat" is surprise, not a denial.)
-    let denial = |i: usize| ["not", "n't"].contains(&lower[i].as_str());
+    // (Tokens are lowercased. "I never knew dat" is surprise, not a denial.)
+    let denial = |i: usize| ["not", "n't"].contains(&words[i]);
     // (Ending it: "i", a word or two with a helping verb, the denial: "for I surely do not".)
     let i_do_not = |i: usize| {
-        let said = lower[..i].iter().rposition(|w| w == "i");
+        let said = words[..i].iter().rposition(|w| *w == "i");
         said.is_some_and(|s| {
-            let between = &lower[s + 1..i];
+            let between = &words[s + 1..i];
             (1..=2).contains(&between.len())
                 && between
                     .iter()
-                    .any(|w| ["do", "does", "did", "can", "could"].contains(&w.as_str()))
+                    .any(|w| ["do", "does", "did", "can", "could"].contains(w))
         })
     };
     let knowing_denied = (0..words.len()).any(|i| {
@@ -2224,10 +2217,15 @@ fn said_as(vocab: &parse::Vocabulary, class: &str, sentence: &str) -> bool {
 
 /// Whether a mark, or the end of the line, follows token `i` of `input`.
 fn marked_after(input: &str, tokens: &[Token], i: usize) -> bool {
+    marked_after_by(input, tokens, i, |c| c.is_ascii_punctuation())
+}
+
+/// Whether a character that `mark` takes, or the end of the line, follows token `i`.
+fn marked_after_by(input: &str, tokens: &[Token], i: usize, mark: impl Fn(char) -> bool) -> bool {
     tokens.get(i + 1).is_none_or(|next| {
         input
             .get(tokens[i].span.end..next.span.start)
-            .is_some_and(|between| between.contains(|c: char| c.is_ascii_punctuation()))
+            .is_some_and(|between| between.contains(&mark))
     })
 }
 
