@@ -36,7 +36,11 @@ fn main() {
                 Reading::Answered(a) => format!("answer-first {:?} unused {:?}", a.symbols, a.unused),
                 Reading::Guessed(g) => format!(
                     "{} {:?} ({:?}) unused {:?}",
-                    if g.aside { "aside" } else { "guess" },
+                    match (g.aside, g.question) {
+                        (true, _) => "aside",
+                        (false, true) => "took",
+                        (false, false) => "guess",
+                    },
                     g.reading,
                     g.symbols,
                     g.unused

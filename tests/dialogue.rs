@@ -399,7 +399,8 @@ fn iss_dialogues() {
                 "go to zvezda",
             ],
         ),
-        // Session 17: the way between two regions (with a misspelt name, proposed), a line
+        // Session 17: the way between two regions (with a misspelt name: a question, answered
+        // at once with the question it was taken as, see `Guess::question`), a line
         // of several sentences that stops, "never" after the verb, a patrol said as visits
         // "till i say stop", emoji.
         (
@@ -410,7 +411,6 @@ fn iss_dialogues() {
                 "harmony & destiny are connected",
                 "how do i get from destiny to kibo?",
                 "how do u get from kibo to destny",
-                "yes",
                 "visit kibo and harmony til i say stop 🚀",
                 "stop. STOP. u r in my face",
                 "From now on you fly never more into the Tranquility.",
@@ -455,7 +455,8 @@ fn iss_dialogues() {
         ),
         // A line understood only without a few words: the robot names them and asks whether
         // the rest was meant; "yes" does it, "no" asks for another way, anything else is taken
-        // as it is. A name the world lacks is said as it is.
+        // as it is. Where the rest only asks, the robot answers at once and says the question
+        // it took the line as. A name the world lacks is said as it is.
         (
             "iss_did_you_mean",
             "kibo",
@@ -464,6 +465,7 @@ fn iss_dialogues() {
                 "I want you go to node 2 and after that to the JEM.",
                 "yes",
                 "Astrobee, send your location, over.",
+                "keep going to harmony",
                 "no",
                 "whats ur status",
                 "where are you?",

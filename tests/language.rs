@@ -812,6 +812,16 @@ fn world_aliases_are_understood() {
 /// `UTTERANCES_BLESS=1` rewrites `error` lines that are now understood and `reject` lines'
 /// texts from what is understood today (review the diff: a wrong understanding must never be
 /// blessed).
+/// How the dialogue takes a guess: "aside" (acted on, the asides named), "took" (a question,
+/// answered at once), or "guess" (proposed for a yes).
+fn guess_kind(g: &specrepair::language::Guess) -> &'static str {
+    match (g.aside, g.question) {
+        (true, _) => "aside",
+        (false, true) => "took",
+        (false, false) => "guess",
+    }
+}
+
 #[test]
 fn operator_corpus() {
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/utterances/operator.tsv");
@@ -826,6 +836,9 @@ fn operator_corpus() {
     let mut answered_n = 0;
     // Lines understood without asides ("aside READING"), counted as understood.
     let mut aside_n = 0;
+    // Questions understood without a few words, answered at once ("took READING"), counted
+    // as understood.
+    let mut took_n = 0;
     let mut blessed = String::new();
     let suggests = |e: &str| {
         e.contains("did you mean")
@@ -890,14 +903,21 @@ fn operator_corpus() {
             wrong.push(format!("{utterance:?}: the error proposes nothing: {e:?}"));
         }
         // "guess READING" is proposed for a yes; "aside READING" is acted on (the words left
-        // out are asides, `Guess::aside`), and counts as understood.
-        let proposed = |aside: bool| expected.strip_prefix(if aside { "aside " } else { "guess " });
-        if let Some((aside, reading)) = [false, true].into_iter().find_map(|a| proposed(a).map(|r| (a, r))) {
-            match aside {
-                true => (understood_n, aside_n) = (understood_n + 1, aside_n + 1),
-                false => guessed_n += 1,
+        // out are asides, `Guess::aside`), and "took READING" is answered at once (a question,
+        // `Guess::question`): both count as understood.
+        let proposed = ["guess", "aside", "took"].into_iter().find_map(|k| {
+            expected
+                .strip_prefix(k)
+                .and_then(|r| r.strip_prefix(' '))
+                .map(|r| (k, r))
+        });
+        if let Some((kind, reading)) = proposed {
+            match kind {
+                "guess" => guessed_n += 1,
+                "aside" => (understood_n, aside_n) = (understood_n + 1, aside_n + 1),
+                _ => (understood_n, took_n) = (understood_n + 1, took_n + 1),
             }
-            if guess.as_ref().map(|g| (g.aside, g.reading.as_str())) != Some((aside, reading)) {
+            if guess.as_ref().map(|g| (guess_kind(g), g.reading.as_str())) != Some((kind, reading)) {
                 wrong.push(format!("{utterance:?}: expected {expected:?}, got {guess:?}"));
             }
             blessed.push_str(&format!("{utterance}\t{expected}\n"));
@@ -915,9 +935,7 @@ fn operator_corpus() {
                 got == expected
             }
         };
-        let bless_guess = guess
-            .as_ref()
-            .map(|g| format!("{} {}", if g.aside { "aside" } else { "guess" }, g.reading));
+        let bless_guess = guess.as_ref().map(|g| format!("{} {}", guess_kind(g), g.reading));
         blessed.push_str(&format!(
             "{utterance}\t{}\n",
             match (error, &bless_guess) {
@@ -938,7 +956,7 @@ fn operator_corpus() {
     let gaps = total - understood_n - rejected_n - guessed_n - answered_n;
     let mean = spent / total as u32;
     eprintln!(
-        "operator corpus: {total} lines, {understood_n} understood ({aside_n} without asides), {rejected_n} rejected as they should be \
+        "operator corpus: {total} lines, {understood_n} understood ({aside_n} without asides, {took_n} questions without a few words), {rejected_n} rejected as they should be \
          (with a suggestion), {answered_n} replies understood by the answer they start with, \
          {guessed_n} understood without a few words (the robot asks), {gaps} not understood yet; \
          {} as meant ({:.1}%); understanding took {mean:?} a line on average, {slowest:?} at \
@@ -973,12 +991,13 @@ fn operator_corpus() {
     // and BJ, with Trinidadian, Geordie and Rioplatense Spanish, fixed where they failed,
     // BG and BH held out, and the sets' refusals that are right counted as such; session 23:
     // BK and BL, with a sermon, cabin announcements and Miami Spanish, fixed where they
-    // failed, BM and BN held out); every line is still checked one by one above, so no line
-    // that worked can stop working unseen.
+    // failed, BM and BN held out; session 24: raised to 70.5 %, as questions read without a
+    // few words are answered at once); every line is still checked one by one above, so no
+    // line that worked can stop working unseen.
     let meant = understood_n + rejected_n + answered_n;
     assert!(
-        meant * 1000 >= total * 655,
-        "fewer than 65.5% of the corpus handled as meant"
+        meant * 1000 >= total * 705,
+        "fewer than 70.5% of the corpus handled as meant"
     );
     assert!(
         (meant + guessed_n) * 1000 >= total * 895,
@@ -1453,7 +1472,22 @@ fn lines_are_read_as_the_dialogue_reads_them() {
         (
             "how do u even get from columbus to tranquilty",
             false,
-            "guess query route columbus to tranquility;",
+            "took query route columbus to tranquility;",
+        ),
+        // A question read without a few words is answered at once ("took"); not where the
+        // words left out stop, set a condition, or order something about a place.
+        (
+            "any idea where thon laptop's got to?",
+            false,
+            "took query where laptop;",
+        ),
+        ("whats ur status", false, "took query doing; left out \"whats\", \"ur\""),
+        ("where r u at, hold up", false, "guess query where;"),
+        ("where is the laptop, i forget it", false, "guess query where laptop;"),
+        (
+            "If it is not too great an imposition, would you be good enough to tell me which modules adjoin Harmony?",
+            false,
+            "guess query connected harmony;",
         ),
         ("how do i get from kibo to kibo", false, "error"),
         // A negation after the verb keeps the place out ("never" said German-style).
@@ -1488,7 +1522,7 @@ fn lines_are_read_as_the_dialogue_reads_them() {
             Reading::Answered(a) => format!("answer {}", shown(&a.symbols)),
             Reading::Guessed(x) => format!(
                 "{} {}; left out {}",
-                if x.aside { "aside" } else { "guess" },
+                guess_kind(&x),
                 shown(&x.symbols),
                 x.unused.iter().map(|u| format!("{u:?}")).collect::<Vec<_>>().join(", ")
             ),

@@ -567,6 +567,18 @@ impl Dialogue {
                 emit(Reply::new(Kind::Info, left).then_more());
                 self.symbols(g.symbols, emit)
             }
+            // Questions understood without a few of its words: a question changes nothing, so
+            // the robot answers, saying first what it took the line as.
+            Reading::Guessed(g) if g.question => {
+                let questions: Vec<String> = g
+                    .symbols
+                    .iter()
+                    .map(|s| language::generate(&self.grammar, &self.world, s).unwrap_or_else(|_| g.reading.clone()))
+                    .collect();
+                let took = self.say(&Sentence::TookQuestion { questions: &questions });
+                emit(Reply::new(Kind::Info, took).then_more());
+                self.symbols(g.symbols, emit)
+            }
             // Understood without a few of its words: ask whether that was meant.
             Reading::Guessed(g) => {
                 let q = self.say(&Sentence::DidYouMean {

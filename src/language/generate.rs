@@ -464,6 +464,13 @@ pub enum Sentence<'a> {
         /// The asides, as typed.
         unused: &'a [String],
     },
+    /// A line understood only without some of its words as questions (see
+    /// [`super::Guess::question`]): the robot says which questions it took the line as, then
+    /// answers them.
+    TookQuestion {
+        /// The questions, each said as the robot would ask it ("where is the laptop?").
+        questions: &'a [String],
+    },
     /// The person said no to [`Sentence::DidYouMean`].
     SayAgain,
     /// An answer said first, with words after it that were not understood (see
@@ -701,6 +708,7 @@ pub fn say(grammar: &Grammar, world: &World, sentence: &Sentence) -> String {
                 .replace("{unused}", &list(&quoted(unused), r))
         }
         Sentence::LeftOut { unused } => r.left_out.replace("{unused}", &list(&quoted(unused), r)),
+        Sentence::TookQuestion { questions } => r.took_question.replace("{question}", &list(&quoted(questions), r)),
         Sentence::SayAgain => r.say_again.clone(),
         Sentence::KeptObservation(f) => r.kept_observation.replace(
             "{statement}",

@@ -214,6 +214,8 @@ pub(crate) struct Replies {
     pub took_answer: String,
     /// See [`Sentence::LeftOut`](super::Sentence::LeftOut).
     pub left_out: String,
+    /// See [`Sentence::TookQuestion`](super::Sentence::TookQuestion).
+    pub took_question: String,
 }
 
 #[derive(Debug, Clone, Deserialize)]

@@ -472,7 +472,24 @@ pub struct Guess {
     /// sleeping"). The dialogue acts on such a reading and says what it left out; it proposes
     /// any other.
     pub aside: bool,
+    /// Whether the reading only asks the robot ("where is the laptop", "what is connected to
+    /// harmony"), and the words left out neither stop, correct nor set a condition (word
+    /// classes `stop`, `correction`, `cond`) nor order something about a place (a word of going,
+    /// visiting, avoiding or staying with a name: "where are you? head on to kibo blah"): a
+    /// question changes nothing, so the dialogue answers it at once and says
+    /// which question it took the line as, instead of proposing it.
+    pub question: bool,
 }
+
+/// Classes of the words that a [`Guess::question`] never leaves out: a line that also stops,
+/// corrects or sets a condition is proposed, so that a yes or no decides what it meant.
+const QUESTION_LEFT_OUT_NOT: &[&str] = &["stop", "correction", "cond"];
+/// Classes of the words of an order that a [`Guess::question`] never leaves out with a name of
+/// a place ("where are you? get over to kibo quick"); without one they are of the question
+/// ("how do i get from unity to kibo, what's the route?").
+const QUESTION_LEFT_OUT_ORDER: &[&str] = &[
+    "goto", "enter", "visit", "patrol", "avoid", "stay", "home", "never", "always", "skgo", "carry",
+];
 
 /// Most words a guess leaves out, and most readings it tries.
 const GUESS_DROPS: usize = 3;
@@ -633,6 +650,37 @@ fn guess_refused(
                     .iter()
                     .all(|s| matches!(s, Symbol::Answer(_) | Symbol::Unsure))
         })
+        .map(|g| Guess {
+            question: only_asks(vocab, input, &g),
+            ..g
+        })
+}
+
+/// Whether a guess of `input` only asks the robot, leaving out (of its words left out, or of
+/// the line's words its reading lacks: a skeleton's reading is made anew) no word that stops,
+/// corrects or sets a condition, and no order with a name (see [`Guess::question`]).
+fn only_asks(vocab: &parse::Vocabulary, input: &str, guess: &Guess) -> bool {
+    if guess.symbols.is_empty() || !guess.symbols.iter().all(|s| matches!(s, Symbol::Query(_))) {
+        return false;
+    }
+    let (Ok(said), Ok(read)) = (tokenize(input), tokenize(&guess.reading)) else {
+        return false;
+    };
+    let mut kept: Vec<&str> = read.iter().map(|t| t.text.as_str()).collect();
+    let words: Vec<&str> = said
+        .iter()
+        .map(|t| t.text.as_str())
+        .filter(|w| match kept.iter().position(|k| k == w) {
+            Some(i) => {
+                kept.remove(i);
+                false
+            }
+            None => true,
+        })
+        .collect();
+    let any = |classes: &[&str]| phrase_mask(vocab, &words, classes).contains(&true);
+    let orders_a_place = any(QUESTION_LEFT_OUT_ORDER) && any(&["region", "object"]);
+    !(any(QUESTION_LEFT_OUT_NOT) || orders_a_place)
 }
 
 /// Whether a visit among `symbols` goes first to a region other than one of `first`.
@@ -1007,6 +1055,7 @@ fn cued(grammar: &Grammar, vocab: &parse::Vocabulary, world: &World, input: &str
         unused: Vec::new(),
         reading: line,
         aside: false,
+        question: false,
     })
 }
 
@@ -1131,6 +1180,7 @@ fn without_aside_sentences(grammar: &Grammar, vocab: &parse::Vocabulary, world: 
             unused: Vec::new(),
             reading: rest.trim_end_matches(['.', ';', '!', '?']).to_string(),
             aside: true,
+            question: false,
         },
         Err(e) => guess_refused(grammar, vocab, world, &rest, &cannot_do(vocab, &rest, e))?,
     };
@@ -1217,6 +1267,7 @@ fn read_or_guess(
             unused: Vec::new(),
             reading: line.trim().to_string(),
             aside,
+            question: false,
         }),
         Err(e) => match cannot_do(vocab, line, e) {
             LanguageError::CannotDo { .. } => None,
@@ -1493,6 +1544,7 @@ fn guess_words(
                     symbols,
                     unused,
                     reading,
+                    question: false,
                 }
             })
     };
@@ -1682,6 +1734,7 @@ fn guess_words(
         unused: Vec::new(),
         reading: readings.join(". "),
         aside: false,
+        question: false,
     })
 }
 
