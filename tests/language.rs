@@ -1026,8 +1026,8 @@ fn guesses_keep_names_and_polarity() {
         ),
         (
             "kibo and columbus are not connected at each other",
-            "kibo and columbus are not connected",
-            &["at", "each", "other"],
+            "kibo and columbus are not connected each other",
+            &["at"],
         ),
     ] {
         let got = guess(line).unwrap_or_else(|| panic!("no guess for {line:?}"));
@@ -1484,6 +1484,16 @@ fn lines_are_read_as_the_dialogue_reads_them() {
         ("whats ur status", false, "took query doing; left out \"whats\", \"ur\""),
         ("where r u at, hold up", false, "guess query where;"),
         ("where is the laptop, i forget it", false, "guess query where laptop;"),
+        // A word that may be an object's name ("laptops") leaves the skeleton no object to
+        // place: not "the dock is in tranquility".
+        ("laptops sittin in tranquility, on its dock i reckon", false, "error"),
+        ("which module is connecting with unity?", false, "query connected unity"),
+        (
+            "node 1 and node 3 is connected each other",
+            false,
+            "declare connected(unity, tranquility)",
+        ),
+        ("buggered if i know mate", true, "unsure"),
         (
             "If it is not too great an imposition, would you be good enough to tell me which modules adjoin Harmony?",
             false,

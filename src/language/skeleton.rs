@@ -400,6 +400,18 @@ fn parts(vocab: &Vocabulary, sentence: &str) -> Option<Vec<Part>> {
         if n == 0 && (after_via || after_name) && !vocab.is_known(words[i]) && name_like {
             return None;
         }
+        // "laptops sittin in tranquility, on its dock i reckon": a word the lexicon lacks that
+        // is a typo of an object's name may be that object; the skeleton cannot tell which
+        // object the line is about. (Not a short word: "deck" is no "dock".)
+        if n == 0
+            && words[i].chars().count() > 4
+            && !vocab.is_known(words[i])
+            && vocab
+                .nearest_name_in_world(words[i])
+                .is_some_and(|name| vocab.longest_phrase("object", &[name.as_str()]) > 0)
+        {
+            return None;
+        }
         if n == 0 {
             if negation && double_negation(&parts, i) {
                 return None;
