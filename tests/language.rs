@@ -1494,6 +1494,14 @@ fn lines_are_read_as_the_dialogue_reads_them() {
             "declare connected(unity, tranquility)",
         ),
         ("buggered if i know mate", true, "unsure"),
+        // How or when to go, between the verb and where to (class `manner`).
+        ("fly now to the kibo module", false, "go kibo"),
+        ("go quickly to kibo via harmony", false, "visit harmony, kibo"),
+        (
+            "Fly first to the Unity, then to the Destiny",
+            false,
+            "visit unity, destiny",
+        ),
         (
             "If it is not too great an imposition, would you be good enough to tell me which modules adjoin Harmony?",
             false,

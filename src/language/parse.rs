@@ -572,8 +572,13 @@ impl<'a> Parser<'a> {
         }
     }
 
-    /// Says that the grammar expected `what` at `pos`, where that is the furthest failure.
+    /// Says that the grammar expected `what` at `pos`, where that is the furthest failure (a
+    /// class described as "" is never said: class `manner`, "go now to kibo", would add
+    /// "now" to every error after a verb of going).
     fn expected_at(&mut self, pos: usize, what: Cow<'a, str>) {
+        if what.is_empty() {
+            return;
+        }
         if self.failure.expected.is_empty() || pos >= self.failure.pos {
             self.failure.record(pos, what);
         }
