@@ -141,6 +141,10 @@ fn children_labels(t: &ParseTree) -> Vec<&str> {
     t.children().iter().map(ParseTree::label).collect()
 }
 
+/// The word classes that make an ADVP one-shot: a phrase ("this trip only") or the trip said
+/// in parts ("for the next flight only").
+const ONE_SHOT: &[&str] = &["oneshot", "tripnoun"];
+
 fn find_word<'t>(t: &'t ParseTree, classes: &[&str]) -> Option<&'t Word> {
     t.children()
         .iter()
@@ -194,6 +198,27 @@ impl Grounder<'_> {
         self.input.get(s.start..s.end).unwrap_or_default().to_string()
     }
 
+    /// The symbols of a sentence said to be one-shot: an error where one is a standing order
+    /// (a standing avoid, or a permission that lifts one).
+    fn one_shot(&self, s: &ParseTree, symbols: Vec<Symbol>) -> Result<Vec<Symbol>, LanguageError> {
+        if symbols
+            .iter()
+            .any(|s| matches!(s, Symbol::Command(Command::AvoidAlways(_) | Command::Allow(_))))
+        {
+            return Err(self.ungroundable(s, "a one-shot order (not a standing one)"));
+        }
+        Ok(symbols)
+    }
+
+    /// Whether a command's closing words (class `end`) are one-shot ones too ("for this trip",
+    /// "next time"; class `oneshot`).
+    fn said_once(&self, vp: &ParseTree) -> bool {
+        vp.children().iter().filter_map(ParseTree::word).any(|w| {
+            let words: Vec<&str> = w.text.split(' ').collect();
+            w.class == "end" && self.vocab.longest_phrase("oneshot", &words) == words.len()
+        })
+    }
+
     fn ungroundable(&self, t: &ParseTree, expected: &str) -> LanguageError {
         LanguageError::WrongKind {
             phrase: self.text(t),
@@ -217,17 +242,27 @@ impl Grounder<'_> {
             }
             // "for this trip only, avoid harmony on the way to kibo": the one-shot order that
             // an avoid is anyway (a standing one it cannot be).
-            ["ADVP", "S"] | ["ADVP", _, "S"] if find_word(&kids[0], &["oneshot"]).is_some() => {
+            ["ADVP", "S"] | ["ADVP", _, "S"] if find_word(&kids[0], ONE_SHOT).is_some() => {
                 let symbols = self.sentence(&kids[kids.len() - 1])?;
-                if symbols
-                    .iter()
-                    .any(|s| matches!(s, Symbol::Command(Command::AvoidAlways(_) | Command::Allow(_))))
-                {
-                    return Err(self.ungroundable(s, "a one-shot order (not a standing one)"));
-                }
-                Ok(symbols)
+                self.one_shot(s, symbols)
             }
-            ["VP"] => Ok(self.command(&kids[0])?.into_iter().map(Symbol::Command).collect()),
+            // "avoid kibo for the next flight only": the same, said after the order.
+            ["VP", "ADVP"] | ["VP", "ADVP", _] if find_word(&kids[1], ONE_SHOT).is_some() => {
+                let symbols = self.command(&kids[0])?.into_iter().map(Symbol::Command).collect();
+                self.one_shot(s, symbols)
+            }
+            // ("always avoid kibo for this trip": a closing word that is one-shot says that the
+            // avoid is no standing one; "you may go to kibo again this time" lets it in.)
+            ["VP"] => {
+                let symbols: Vec<Symbol> = self.command(&kids[0])?.into_iter().map(Symbol::Command).collect();
+                let standing = symbols
+                    .iter()
+                    .any(|s| matches!(s, Symbol::Command(Command::AvoidAlways(_))));
+                match standing && self.said_once(&kids[0]) {
+                    true => Err(self.ungroundable(s, "a one-shot order (not a standing one)")),
+                    false => Ok(symbols),
+                }
+            }
             ["CMDS"] => self.joined(&kids[0]),
             // "no, but harmony is connected to columbus": the answer and the fact.
             ["INTJ", "CC", "NP", "VP"] => Ok(vec![self.answer(&kids[0], None, s)?, self.declare(&kids[2], &kids[3])?]),

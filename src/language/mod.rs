@@ -650,6 +650,14 @@ fn guess_refused(
                     .iter()
                     .all(|s| matches!(s, Symbol::Answer(_) | Symbol::Unsure))
         })
+        // ("always avoid kibo for the next trip only" is no standing order.)
+        .filter(|g| {
+            !g.symbols
+                .iter()
+                .any(|s| matches!(s, Symbol::Command(Command::AvoidAlways(_))))
+                || !tokenize(input)
+                    .is_ok_and(|t| said_once(vocab, &t.iter().map(|t| t.text.as_str()).collect::<Vec<_>>()))
+        })
         .map(|g| Guess {
             question: only_asks(vocab, input, &g),
             ..g
@@ -681,6 +689,16 @@ fn only_asks(vocab: &parse::Vocabulary, input: &str, guess: &Guess) -> bool {
     let any = |classes: &[&str]| phrase_mask(vocab, &words, classes).contains(&true);
     let orders_a_place = any(QUESTION_LEFT_OUT_ORDER) && any(&["region", "object"]);
     !(any(QUESTION_LEFT_OUT_NOT) || orders_a_place)
+}
+
+/// Whether `words` say an order is one-shot: a phrase of class `oneshot` ("just this once"), or
+/// said in parts ("for the next flight only": classes `tripnext` and `tripnoun`).
+fn said_once(vocab: &parse::Vocabulary, words: &[&str]) -> bool {
+    phrase_mask(vocab, words, &["oneshot"]).contains(&true)
+        || (0..words.len()).any(|i| {
+            let n = vocab.longest_phrase("tripnext", &words[i..]);
+            n > 0 && vocab.longest_phrase("tripnoun", &words[i + n..]) > 0
+        })
 }
 
 /// Whether a visit among `symbols` goes first to a region other than one of `first`.
@@ -1471,7 +1489,7 @@ fn guess_words(
         true
     };
     // "for the next command only", "just this once": no reading is a standing order.
-    let once = phrase_mask(vocab, &words, &["oneshot"]).contains(&true);
+    let once = said_once(vocab, &words);
     // A guess lifts an avoid only where the line says so ("again", "lifted", "restriction"):
     // "please you can go to the columbus module?" asks to go there.
     let lifts = phrase_mask(
