@@ -1497,6 +1497,27 @@ fn lines_are_read_as_the_dialogue_reads_them() {
         // How or when to go, between the verb and where to (class `manner`).
         ("fly now to the kibo module", false, "go kibo"),
         ("go quickly to kibo via harmony", false, "visit harmony, kibo"),
+        // When a condition holds, said inside it (class `presently`).
+        (
+            "If now you are in Columbus, then go to Kibo.",
+            false,
+            "whenever columbus go kibo",
+        ),
+        (
+            "if you are actually in unity, fly to tranquility",
+            false,
+            "whenever unity go tranquility",
+        ),
+        // A one-shot order said in parts, before or after it; never with a standing avoid.
+        (
+            "For the next flight only, please do not enter the Cupola.",
+            false,
+            "avoid cupola",
+        ),
+        ("avoid kibo during this leg", false, "avoid kibo"),
+        ("always avoid kibo for the next trip only", false, "error"),
+        ("always avoid kibo for this trip", false, "guess avoid kibo;"),
+        ("you may go to kibo again this time", false, "guess allow kibo;"),
         (
             "Fly first to the Unity, then to the Destiny",
             false,
