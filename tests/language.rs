@@ -1497,6 +1497,12 @@ fn lines_are_read_as_the_dialogue_reads_them() {
         // How or when to go, between the verb and where to (class `manner`).
         ("fly now to the kibo module", false, "go kibo"),
         ("go quickly to kibo via harmony", false, "visit harmony, kibo"),
+        // "Don't you ever" (one standing part) negates the verb after it.
+        (
+            "Don't you ever go wanderin into Columbus again, not till I say so.",
+            false,
+            "guess always avoid columbus;",
+        ),
         // When a condition holds, said inside it (class `presently`).
         (
             "If now you are in Columbus, then go to Kibo.",

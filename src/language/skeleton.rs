@@ -453,9 +453,18 @@ fn parts(vocab: &Vocabulary, sentence: &str) -> Option<Vec<Part>> {
         }
         // ("never go there"; "by eod, route through node 3": a standing word that does not
         // negate negates nothing.)
-        let negated = parts
-            .last()
-            .is_some_and(|p| (p.role == Role::Neg || (p.role == Role::Standing && negates(p))) && p.at + 3 >= i);
+        // ("Don't you ever go wanderin into Columbus": "don't" read as an avoid negates too,
+        // and a standing word that is negated passes it on.)
+        let negated = parts.last().is_some_and(|p| {
+            let negating = match p.role {
+                Role::Neg => true,
+                Role::Avoid => negates(p),
+                Role::Standing => negates(p) || p.negated,
+                _ => false,
+            };
+            // (Counted from the part's end: "Don't you ever" is one part.)
+            negating && p.end() + 2 >= i
+        });
         let before = match i.checked_sub(1) {
             Some(b) if vocab.in_class("det", words[b]) => b.checked_sub(1),
             b => b,
