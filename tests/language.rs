@@ -1497,6 +1497,12 @@ fn lines_are_read_as_the_dialogue_reads_them() {
         // How or when to go, between the verb and where to (class `manner`).
         ("fly now to the kibo module", false, "go kibo"),
         ("go quickly to kibo via harmony", false, "visit harmony, kibo"),
+        // An order after a condition that cannot be followed is said as such, not as missing.
+        (
+            "if you are in destiny, haul yer bones to harmony",
+            false,
+            "error \"haul yer bones to harmony\" at column 24: expected an order to go somewhere",
+        ),
         // "Don't you ever" (one standing part) negates the verb after it.
         (
             "Don't you ever go wanderin into Columbus again, not till I say so.",

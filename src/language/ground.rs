@@ -379,6 +379,9 @@ impl Grounder<'_> {
                     .or_else(|| find_child(c, "NP"))
             });
         let arriving = clause.is_some_and(|c| find_word(c, &["goto", "enter"]).is_some());
+        // What the order after a condition on a place says that cannot be followed ("if you are
+        // in destiny, haul yer bones to harmony"): that, rather than that the order is missing.
+        let mut order_error = None;
         if let (Some(np), Some(vp)) = (place, order) {
             let trigger = match self.single(np)? {
                 Target::Region(r) => r,
@@ -402,7 +405,7 @@ impl Grounder<'_> {
                     _ => {}
                 },
                 Err(e @ LanguageError::NotInWorld { .. }) => return Err(e),
-                Err(_) => {}
+                Err(e) => order_error = Some(e),
             }
         }
         let condition = kids
@@ -417,11 +420,14 @@ impl Grounder<'_> {
             Some(vp) if find_word(vp, &["there"]).is_some() => place.map(|np| format!("stay in {}", self.text(np))),
             _ => None,
         };
-        Err(LanguageError::Conditional {
-            condition,
-            column: sbar.span().column,
-            suggestion: alone,
-        })
+        match (alone, order_error) {
+            (None, Some(e)) => Err(e),
+            (alone, _) => Err(LanguageError::Conditional {
+                condition,
+                column: sbar.span().column,
+                suggestion: alone,
+            }),
+        }
     }
 
     fn sentence_one(&self, s: &ParseTree) -> Result<Symbol, LanguageError> {
