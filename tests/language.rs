@@ -1494,6 +1494,8 @@ fn lines_are_read_as_the_dialogue_reads_them() {
             "declare connected(unity, tranquility)",
         ),
         ("buggered if i know mate", true, "unsure"),
+        // A new order said unsure is no "i don't know" to the robot's question.
+        ("go to kibo, I guess", true, "aside go kibo;"),
         // How or when to go, between the verb and where to (class `manner`).
         ("fly now to the kibo module", false, "go kibo"),
         ("go quickly to kibo via harmony", false, "visit harmony, kibo"),

@@ -2099,6 +2099,8 @@ fn unsure_part(grammar: &Grammar, vocab: &parse::Vocabulary, world: &World, inpu
         match understand_line(grammar, vocab, world, text) {
             Ok(syms) if syms == [Symbol::Unsure] => unsure = true,
             Ok(syms) if syms.iter().any(|s| matches!(s, Symbol::Answer(_))) => return None,
+            // ("go to kibo, I guess": a new order is no reply, however unsure.)
+            Ok(syms) if syms.iter().any(|s| matches!(s, Symbol::Command(_))) => return None,
             _ => unused.push(text.to_string()),
         }
     }
