@@ -1496,6 +1496,18 @@ fn lines_are_read_as_the_dialogue_reads_them() {
         ("buggered if i know mate", true, "unsure"),
         // A new order said unsure is no "i don't know" to the robot's question.
         ("go to kibo, I guess", true, "aside go kibo;"),
+        // What the person believes, said rising, is told, not asked.
+        (
+            "i think columbus is connected to harmony?",
+            false,
+            "declare connected(columbus, harmony)",
+        ),
+        (
+            "i think columbus is connected to harmony? pretty sure, anyway",
+            false,
+            "guess declare connected(columbus, harmony);",
+        ),
+        ("kibo is connected to harmony?", false, "ask connected(kibo, harmony)"),
         // How or when to go, between the verb and where to (class `manner`).
         ("fly now to the kibo module", false, "go kibo"),
         ("go quickly to kibo via harmony", false, "visit harmony, kibo"),

@@ -2265,6 +2265,13 @@ fn asked(vocab: &parse::Vocabulary, sentence: &str) -> bool {
     let last = s.rsplit([',', ';', ':', '\u{2013}', '\u{2014}']).next().unwrap_or(s);
     let words = words_of(last);
     let words: Vec<&str> = words.iter().map(String::as_str).collect();
+    // ("i think columbus is connected to harmony?": what the person believes, said rising, is
+    // told, not asked.)
+    if let ["i", w, ..] = words.as_slice()
+        && vocab.in_class("cueopinion", w)
+    {
+        return false;
+    }
     (0..words.len()).any(|i| vocab.name_len(&words[i..]) > 0)
 }
 
