@@ -36,11 +36,7 @@ fn main() {
                 Reading::Answered(a) => format!("answer-first {:?} unused {:?}", a.symbols, a.unused),
                 Reading::Guessed(g) => format!(
                     "{} {:?} ({:?}) unused {:?}",
-                    match (g.aside, g.question) {
-                        (true, _) => "aside",
-                        (false, true) => "took",
-                        (false, false) => "guess",
-                    },
+                    g.kind().name(),
                     g.reading,
                     g.symbols,
                     g.unused

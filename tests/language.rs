@@ -812,16 +812,6 @@ fn world_aliases_are_understood() {
 /// `UTTERANCES_BLESS=1` rewrites `error` lines that are now understood and `reject` lines'
 /// texts from what is understood today (review the diff: a wrong understanding must never be
 /// blessed).
-/// How the dialogue takes a guess: "aside" (acted on, the asides named), "took" (a question,
-/// answered at once), or "guess" (proposed for a yes).
-fn guess_kind(g: &specrepair::language::Guess) -> &'static str {
-    match (g.aside, g.question) {
-        (true, _) => "aside",
-        (false, true) => "took",
-        (false, false) => "guess",
-    }
-}
-
 #[test]
 fn operator_corpus() {
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/utterances/operator.tsv");
@@ -917,7 +907,7 @@ fn operator_corpus() {
                 "aside" => (understood_n, aside_n) = (understood_n + 1, aside_n + 1),
                 _ => (understood_n, took_n) = (understood_n + 1, took_n + 1),
             }
-            if guess.as_ref().map(|g| (guess_kind(g), g.reading.as_str())) != Some((kind, reading)) {
+            if guess.as_ref().map(|g| (g.kind().name(), g.reading.as_str())) != Some((kind, reading)) {
                 wrong.push(format!("{utterance:?}: expected {expected:?}, got {guess:?}"));
             }
             blessed.push_str(&format!("{utterance}\t{expected}\n"));
@@ -935,7 +925,7 @@ fn operator_corpus() {
                 got == expected
             }
         };
-        let bless_guess = guess.as_ref().map(|g| format!("{} {}", guess_kind(g), g.reading));
+        let bless_guess = guess.as_ref().map(|g| format!("{} {}", g.kind().name(), g.reading));
         blessed.push_str(&format!(
             "{utterance}\t{}\n",
             match (error, &bless_guess) {
@@ -1484,6 +1474,11 @@ fn lines_are_read_as_the_dialogue_reads_them() {
         ("whats ur status", false, "took query doing; left out \"whats\", \"ur\""),
         ("where r u at, hold up", false, "guess query where;"),
         ("where is the laptop, i forget it", false, "guess query where laptop;"),
+        (
+            "If it is not too great an imposition, would you be good enough to tell me which modules adjoin Harmony?",
+            false,
+            "guess query connected harmony;",
+        ),
         // A word that may be an object's name ("laptops") leaves the skeleton no object to
         // place: not "the dock is in tranquility".
         ("laptops sittin in tranquility, on its dock i reckon", false, "error"),
@@ -1511,6 +1506,11 @@ fn lines_are_read_as_the_dialogue_reads_them() {
         // How or when to go, between the verb and where to (class `manner`).
         ("fly now to the kibo module", false, "go kibo"),
         ("go quickly to kibo via harmony", false, "visit harmony, kibo"),
+        (
+            "Fly first to the Unity, then to the Destiny",
+            false,
+            "visit unity, destiny",
+        ),
         // An order after a condition that cannot be followed is said as such, not as missing.
         (
             "if you are in destiny, haul yer bones to harmony",
@@ -1544,16 +1544,6 @@ fn lines_are_read_as_the_dialogue_reads_them() {
         ("always avoid kibo for the next trip only", false, "error"),
         ("always avoid kibo for this trip", false, "guess avoid kibo;"),
         ("you may go to kibo again this time", false, "guess allow kibo;"),
-        (
-            "Fly first to the Unity, then to the Destiny",
-            false,
-            "visit unity, destiny",
-        ),
-        (
-            "If it is not too great an imposition, would you be good enough to tell me which modules adjoin Harmony?",
-            false,
-            "guess query connected harmony;",
-        ),
         ("how do i get from kibo to kibo", false, "error"),
         // A negation after the verb keeps the place out ("never" said German-style).
         (
@@ -1587,7 +1577,7 @@ fn lines_are_read_as_the_dialogue_reads_them() {
             Reading::Answered(a) => format!("answer {}", shown(&a.symbols)),
             Reading::Guessed(x) => format!(
                 "{} {}; left out {}",
-                guess_kind(&x),
+                x.kind().name(),
                 shown(&x.symbols),
                 x.unused.iter().map(|u| format!("{u:?}")).collect::<Vec<_>>().join(", ")
             ),

@@ -10,7 +10,7 @@ pub use operator::{Conversation, Turn, converse};
 
 use crate::executor::{self, AbstractPlant, ExecError, Plant, PlantFactory};
 use crate::gr1::{self, Strategy};
-use crate::language::{self, Command, Grammar, QueryKind, Reading, Sentence, Symbol, Target};
+use crate::language::{self, Command, Grammar, GuessKind, QueryKind, Reading, Sentence, Symbol, Target};
 use crate::repair::{self, Diagnosis, Reason, Task};
 use crate::spec::robot::Response;
 use crate::spec::{self, Spec};
@@ -562,14 +562,14 @@ impl Dialogue {
                 self.symbols(a.symbols, emit)
             }
             // Understood without asides: act on it, and say what was left out.
-            Reading::Guessed(g) if g.aside => {
+            Reading::Guessed(g) if g.kind() == GuessKind::Aside => {
                 let left = self.say(&Sentence::LeftOut { unused: &g.unused });
                 emit(Reply::new(Kind::Info, left).then_more());
                 self.symbols(g.symbols, emit)
             }
             // Questions understood without a few of its words: a question changes nothing, so
             // the robot answers, saying first what it took the line as.
-            Reading::Guessed(g) if g.question => {
+            Reading::Guessed(g) if g.kind() == GuessKind::Question => {
                 let questions: Vec<String> = g
                     .symbols
                     .iter()

@@ -210,13 +210,13 @@ impl Grounder<'_> {
         Ok(symbols)
     }
 
-    /// Whether a command's closing words (class `end`) are one-shot ones too ("for this trip",
-    /// "next time"; class `oneshot`).
-    fn said_once(&self, vp: &ParseTree) -> bool {
-        vp.children().iter().filter_map(ParseTree::word).any(|w| {
-            let words: Vec<&str> = w.text.split(' ').collect();
-            w.class == "end" && self.vocab.longest_phrase("oneshot", &words) == words.len()
-        })
+    /// Whether a command's closing words (class `end`) say it is one-shot ("for this trip",
+    /// "next time"; [`super::said_once`]).
+    fn closes_once(&self, vp: &ParseTree) -> bool {
+        vp.children()
+            .iter()
+            .filter_map(ParseTree::word)
+            .any(|w| w.class == "end" && super::said_once(self.vocab, &w.text.split(' ').collect::<Vec<_>>()))
     }
 
     fn ungroundable(&self, t: &ParseTree, expected: &str) -> LanguageError {
@@ -255,10 +255,7 @@ impl Grounder<'_> {
             // avoid is no standing one; "you may go to kibo again this time" lets it in.)
             ["VP"] => {
                 let symbols: Vec<Symbol> = self.command(&kids[0])?.into_iter().map(Symbol::Command).collect();
-                let standing = symbols
-                    .iter()
-                    .any(|s| matches!(s, Symbol::Command(Command::AvoidAlways(_))));
-                match standing && self.said_once(&kids[0]) {
+                match super::avoids_for_good(&symbols) && self.closes_once(&kids[0]) {
                     true => Err(self.ungroundable(s, "a one-shot order (not a standing one)")),
                     false => Ok(symbols),
                 }

@@ -481,6 +481,40 @@ pub struct Guess {
     pub question: bool,
 }
 
+/// How the dialogue takes a [`Guess`] (see [`Guess::kind`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum GuessKind {
+    /// Acted on, the asides it left out named ([`Guess::aside`]).
+    Aside,
+    /// A question, answered at once with the question it was taken as ([`Guess::question`]).
+    Question,
+    /// Proposed, done only on "yes".
+    Proposal,
+}
+
+impl GuessKind {
+    /// The kind as the utterance corpus writes it: "aside", "took" or "guess".
+    pub fn name(self) -> &'static str {
+        match self {
+            GuessKind::Aside => "aside",
+            GuessKind::Question => "took",
+            GuessKind::Proposal => "guess",
+        }
+    }
+}
+
+impl Guess {
+    /// How the dialogue takes the guess: an aside guess is acted on whatever it says, a
+    /// question one answered, any other proposed.
+    pub fn kind(&self) -> GuessKind {
+        match (self.aside, self.question) {
+            (true, _) => GuessKind::Aside,
+            (false, true) => GuessKind::Question,
+            (false, false) => GuessKind::Proposal,
+        }
+    }
+}
+
 /// Classes of the words that a [`Guess::question`] never leaves out: a line that also stops,
 /// corrects or sets a condition is proposed, so that a yes or no decides what it meant.
 const QUESTION_LEFT_OUT_NOT: &[&str] = &["stop", "correction", "cond"];
@@ -651,13 +685,7 @@ fn guess_refused(
                     .all(|s| matches!(s, Symbol::Answer(_) | Symbol::Unsure))
         })
         // ("always avoid kibo for the next trip only" is no standing order.)
-        .filter(|g| {
-            !g.symbols
-                .iter()
-                .any(|s| matches!(s, Symbol::Command(Command::AvoidAlways(_))))
-                || !tokenize(input)
-                    .is_ok_and(|t| said_once(vocab, &t.iter().map(|t| t.text.as_str()).collect::<Vec<_>>()))
-        })
+        .filter(|g| !avoids_for_good(&g.symbols) || !said_once(vocab, &words_of(input)))
         .map(|g| Guess {
             question: only_asks(vocab, input, &g),
             ..g
@@ -691,9 +719,18 @@ fn only_asks(vocab: &parse::Vocabulary, input: &str, guess: &Guess) -> bool {
     !(any(QUESTION_LEFT_OUT_NOT) || orders_a_place)
 }
 
+/// Whether `symbols` keep a region out for good (a standing avoid).
+fn avoids_for_good(symbols: &[Symbol]) -> bool {
+    symbols
+        .iter()
+        .any(|s| matches!(s, Symbol::Command(Command::AvoidAlways(_))))
+}
+
 /// Whether `words` say an order is one-shot: a phrase of class `oneshot` ("just this once"), or
 /// said in parts ("for the next flight only": classes `tripnext` and `tripnoun`).
-fn said_once(vocab: &parse::Vocabulary, words: &[&str]) -> bool {
+fn said_once<W: AsRef<str>>(vocab: &parse::Vocabulary, words: &[W]) -> bool {
+    let words: Vec<&str> = words.iter().map(AsRef::as_ref).collect();
+    let words = words.as_slice();
     phrase_mask(vocab, words, &["oneshot"]).contains(&true)
         || (0..words.len()).any(|i| {
             let n = vocab.longest_phrase("tripnext", &words[i..]);
@@ -1534,12 +1571,7 @@ fn guess_words(
             .filter(|symbols| !visits_another_first(said_first, symbols))
             // No reading goes where it avoids ("visit cupola then node 2 avoiding harmony").
             .filter(|symbols| !goes_where_it_avoids(symbols))
-            .filter(|symbols| {
-                !once
-                    || !symbols
-                        .iter()
-                        .any(|s| matches!(s, Symbol::Command(Command::AvoidAlways(_))))
-            })
+            .filter(|symbols| !once || !avoids_for_good(symbols))
             .map(|symbols| {
                 let aside = asides(left) && symbols.iter().all(|s| !matches!(s, Symbol::Answer(_) | Symbol::Unsure));
                 // An aside is said as the part it is ("best speed", not "best", "speed").
@@ -2265,14 +2297,14 @@ fn asked(vocab: &parse::Vocabulary, sentence: &str) -> bool {
     let last = s.rsplit([',', ';', ':', '\u{2013}', '\u{2014}']).next().unwrap_or(s);
     let words = words_of(last);
     let words: Vec<&str> = words.iter().map(String::as_str).collect();
-    // ("i think columbus is connected to harmony?": what the person believes, said rising, is
-    // told, not asked.)
-    if let ["i", w, ..] = words.as_slice()
-        && vocab.in_class("cueopinion", w)
-    {
-        return false;
-    }
-    (0..words.len()).any(|i| vocab.name_len(&words[i..]) > 0)
+    !believed(vocab, &words) && (0..words.len()).any(|i| vocab.name_len(&words[i..]) > 0)
+}
+
+/// Whether `words` say what the person believes ("i think …", "i reckon …"; class
+/// `cueopinion`): said rising ("i think columbus is connected to harmony?"), it is told, not
+/// asked.
+fn believed(vocab: &parse::Vocabulary, words: &[&str]) -> bool {
+    matches!(words, ["i", w, ..] if vocab.in_class("cueopinion", w))
 }
 
 /// Facts said with a question mark are yes/no questions about them (one per fact).

@@ -237,10 +237,8 @@ pub(super) fn skeleton(vocab: &Vocabulary, sentences: &[String]) -> Option<Vec<S
                 let w: Vec<&str> = w.iter().map(String::as_str).collect();
                 !w.is_empty() && vocab.is_phrase("end", &w)
             });
-        // ("i think columbus is connected to harmony? pretty sure": what the person believes,
-        // said rising, is told, not asked.)
-        let believed = matches!(words.as_slice(), ["i", w, ..] if vocab.in_class("cueopinion", w));
-        let marked = s.contains('?') && (!tag || wh) && (wh || !believed);
+        // ("i think columbus is connected to harmony? pretty sure": told, not asked.)
+        let marked = s.contains('?') && (!tag || wh) && (wh || !super::believed(vocab, &words));
         let framed = alone.or_else(|| frame(&parts, marked || ASKING.contains(&first), wh));
         let framed = framed.filter(|f| !(from_unread && f.starts_with("how do i get to ")));
         // "I remember when they berthed Node 3 in 2010, what a week that was.": a question
@@ -411,7 +409,7 @@ fn parts(vocab: &Vocabulary, sentence: &str) -> Option<Vec<Part>> {
             && !vocab.is_known(words[i])
             && vocab
                 .nearest_name_in_world(words[i])
-                .is_some_and(|name| vocab.longest_phrase("object", &[name.as_str()]) > 0)
+                .is_some_and(|name| vocab.is_phrase("object", &name.split(' ').collect::<Vec<_>>()))
         {
             return None;
         }
