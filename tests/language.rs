@@ -1491,6 +1491,41 @@ fn lines_are_read_as_the_dialogue_reads_them() {
         ("buggered if i know mate", true, "unsure"),
         // A new order said unsure is no "i don't know" to the robot's question.
         ("go to kibo, I guess", true, "aside go kibo;"),
+        // Nor one only guessed (its reading is proposed, as without the question).
+        (
+            "sorry, um, could you maybe patrol between Harmony and Columbus? until I say stop, I guess",
+            true,
+            "guess patrol harmony, columbus;",
+        ),
+        // A yes said by no plain word ("sure"), then not knowing, is not knowing; a plain yes
+        // with a doubt is a yes.
+        ("Sure I havent a clue, God knows", true, "answer unsure"),
+        ("sure, i dunno", true, "answer unsure"),
+        ("yes, though i'm not sure", true, "answer answer true"),
+        // Sentences understood on their own, without those not understood at all.
+        (
+            "What's the dope, kid? What do you know so far?",
+            false,
+            "took query world; left out \"What's the dope, kid\"",
+        ),
+        (
+            "Columbus is no longer off limits. You may enter it again.",
+            false,
+            "guess allow columbus; left out \"You may enter it again\"",
+        ),
+        // Not where one left out names a place.
+        (
+            "What's the dope in harmony, kid? What do you know so far?",
+            false,
+            "error",
+        ),
+        // "move it" with no thing named hurries; with one, it carries.
+        ("MOVE IT TO THE CUPOLA, NOW!!!", false, "guess go cupola;"),
+        (
+            "grab the laptop and move it to kibo",
+            false,
+            "error \"grab the laptop and move it to kibo\" at column 1: expected an order to go somewhere",
+        ),
         // What the person believes, said rising, is told, not asked.
         (
             "i think columbus is connected to harmony?",

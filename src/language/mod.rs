@@ -214,6 +214,8 @@ fn cannot_do(vocab: &parse::Vocabulary, input: &str, e: LanguageError) -> Langua
                     && !words.get(i + c).is_some_and(|w| vocab.in_class("to", w)) =>
             {
                 let near = i + c..words.len().min(i + c + 3);
+                // ("MOVE IT TO THE CUPOLA, NOW!!!": "move it" with no thing named is hurry.)
+                let named_object = (0..words.len()).any(|j| vocab.longest_phrase("object", &words[j..]) > 0);
                 let thing = near
                     .clone()
                     .find(|&j| vocab.longest_phrase("object", &words[j..]) > 0)
@@ -221,7 +223,7 @@ fn cannot_do(vocab: &parse::Vocabulary, input: &str, e: LanguageError) -> Langua
                     // "take it back to your dock" (go there).
                     .or_else(|| {
                         near.clone().find(|&j| {
-                            (words[j] == "it" && words[i] != "take")
+                            (words[j] == "it" && words[i] != "take" && (words[i] != "move" || named_object))
                                 || (["that", "this"].contains(&words[j])
                                     && words.get(j + 1).is_none_or(|w| CARRIED_TO.contains(w)))
                         })
@@ -838,6 +840,9 @@ fn guess_any(
     // found, "there" (or "it") is the one thing the line named before. Only proposed, said
     // with the name in it.
     guess_words(grammar, vocab, world, input, first)
+        // "WHAT ARE YOU GOOD FOR, HUH? WHAT CAN YOU DO? ANSWER ME!": the sentences understood
+        // on their own, without the others.
+        .or_else(|| without_unread_sentences(grammar, vocab, world, input))
         .or_else(|| {
             let line = referred_back(vocab, input)?;
             proposed(grammar, vocab, world, &line)
@@ -1242,6 +1247,73 @@ fn without_aside_sentences(grammar: &Grammar, vocab: &parse::Vocabulary, world: 
     g.unused.splice(0..0, before);
     g.unused.extend(after);
     Some(g)
+}
+
+/// Classes of words a sentence that [`without_unread_sentences`] leaves out never has: it
+/// would say more than a sentence left out may (a stop, a correction, a condition, a
+/// polarity, a standing order).
+const UNREAD_SENTENCE_NOT: &[&str] = &[
+    "stop",
+    "correction",
+    "cond",
+    "neg",
+    "never",
+    "always",
+    "skneg",
+    "skstanding",
+];
+
+/// A line of several sentences, some understood on their own and the others not understood
+/// at all: the ones understood, proposed (or, for questions, answered at once where
+/// [`only_asks`] allows) with the others left out. Not where a sentence left out names a
+/// place or an object, says no, or has a word of [`UNREAD_SENTENCE_NOT`]: what it says would
+/// change the reading.
+fn without_unread_sentences(grammar: &Grammar, vocab: &parse::Vocabulary, world: &World, input: &str) -> Option<Guess> {
+    let sentences = raw_sentences(input);
+    if sentences.len() < 2 {
+        return None;
+    }
+    let read: Vec<Option<Vec<Symbol>>> = sentences
+        .iter()
+        .map(|s| understand_line(grammar, vocab, world, s).ok())
+        .collect();
+    if read.iter().all(Option::is_some) || read.iter().all(Option::is_none) {
+        return None;
+    }
+    let weightless = |s: &str| {
+        let words = words_of(s);
+        let words: Vec<&str> = words.iter().map(String::as_str).collect();
+        !phrase_mask(vocab, &words, UNREAD_SENTENCE_NOT).contains(&true)
+            && (0..words.len()).all(|i| {
+                vocab.name_len(&words[i..]) == 0
+                    && !NEGATIONS.contains(&words[i])
+                    && !words[i].ends_with("n't")
+                    && misnamed(vocab, words[i]).is_none()
+            })
+    };
+    let said = |s: &String| s.trim().trim_end_matches(['.', ';', '!', '?']).to_string();
+    let mut kept = Vec::new();
+    let mut unused = Vec::new();
+    for (s, r) in sentences.iter().zip(&read) {
+        match r {
+            Some(_) => kept.push(s.trim()),
+            None if weightless(s) => unused.push(said(s)),
+            None => return None,
+        }
+    }
+    let reading = kept.join(" ");
+    let symbols = understand_line(grammar, vocab, world, &reading).ok()?;
+    let g = Guess {
+        symbols,
+        unused,
+        reading: reading.trim_end_matches(['.', ';', '!', '?']).to_string(),
+        aside: false,
+        question: false,
+    };
+    Some(Guess {
+        question: only_asks(vocab, input, &g),
+        ..g
+    })
 }
 
 /// A line made from the one typed (names corrected, a back-reference said by name) as
@@ -2081,6 +2153,21 @@ fn answer_leading(grammar: &Grammar, vocab: &parse::Vocabulary, world: &World, i
     let plain = |yes: bool| says_plainly(&unused, yes);
     // Not knowing, then a plain answer ("im not sure what a capsule is but i think the answer
     // is yes"): the answer is not the first part.
+    // A yes or no said by no plain word, then not knowing ("Sure I havent a clue, God knows",
+    // "sure, i dunno": "sure" is a particle) is not knowing.
+    let head = input.get(..end).unwrap_or_default().to_string();
+    let weak = !says_plainly(std::slice::from_ref(&head), true) && !says_plainly(std::slice::from_ref(&head), false);
+    let unsure_after = || {
+        unused
+            .iter()
+            .any(|u| answer_cued(vocab, u).is_some_and(|a| a.symbols == [Symbol::Unsure]))
+    };
+    if matches!(answer, Symbol::Answer(_)) && weak && unsure_after() {
+        return Some(Answered {
+            symbols: vec![Symbol::Unsure],
+            unused: vec![input.trim().to_string()],
+        });
+    }
     match answer {
         Symbol::Answer(yes) if plain(!yes) => return None,
         Symbol::Unsure if ends_plainly(&unused) => return None,
@@ -2133,6 +2220,14 @@ fn unsure_part(grammar: &Grammar, vocab: &parse::Vocabulary, world: &World, inpu
             Ok(syms) if syms.iter().any(|s| matches!(s, Symbol::Answer(_))) => return None,
             // ("go to kibo, I guess": a new order is no reply, however unsure.)
             Ok(syms) if syms.iter().any(|s| matches!(s, Symbol::Command(_))) => return None,
+            // (Nor is one only guessed: "could you maybe patrol between Harmony and Columbus?
+            // until I say stop, I guess".)
+            Err(e)
+                if guess_refused(grammar, vocab, world, text, &e)
+                    .is_some_and(|g| g.symbols.iter().any(|s| matches!(s, Symbol::Command(_)))) =>
+            {
+                return None;
+            }
             _ => unused.push(text.to_string()),
         }
     }
