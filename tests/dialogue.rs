@@ -456,19 +456,22 @@ fn iss_dialogues() {
         // A line understood only without a few words: the robot names them and asks whether
         // the rest was meant; "yes" does it, "no" asks for another way, anything else is taken
         // as it is. Where the rest only asks, the robot answers at once and says the question
-        // it took the line as. A name the world lacks is said as it is.
+        // it took the line as; where it is an order to go with nothing that could turn it
+        // around, the robot goes at once, saying the order it took and that "stop" takes it
+        // back. A name the world lacks is said as it is.
         (
             "iss_did_you_mean",
             "kibo",
             &[
                 "kibo is connected to harmony",
-                "I want you go to node 2 and after that to the JEM.",
+                "I want you go to harmny, ok",
                 "yes",
                 "Astrobee, send your location, over.",
                 "keep going to harmony",
                 "no",
                 "whats ur status",
                 "where are you?",
+                "Would ya ever go over to Kibo there like, good lad",
                 "Astrobee, proceed to Zvezda, over.",
             ],
         ),

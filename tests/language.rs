@@ -829,6 +829,9 @@ fn operator_corpus() {
     // Questions understood without a few words, answered at once ("took READING"), counted
     // as understood.
     let mut took_n = 0;
+    // Orders to go somewhere understood without a few words, acted on at once ("went
+    // READING"), counted as understood.
+    let mut went_n = 0;
     let mut blessed = String::new();
     let suggests = |e: &str| {
         e.contains("did you mean")
@@ -895,7 +898,7 @@ fn operator_corpus() {
         // "guess READING" is proposed for a yes; "aside READING" is acted on (the words left
         // out are asides, `Guess::aside`), and "took READING" is answered at once (a question,
         // `Guess::question`): both count as understood.
-        let proposed = ["guess", "aside", "took"].into_iter().find_map(|k| {
+        let proposed = ["guess", "aside", "took", "went"].into_iter().find_map(|k| {
             expected
                 .strip_prefix(k)
                 .and_then(|r| r.strip_prefix(' '))
@@ -905,6 +908,7 @@ fn operator_corpus() {
             match kind {
                 "guess" => guessed_n += 1,
                 "aside" => (understood_n, aside_n) = (understood_n + 1, aside_n + 1),
+                "went" => (understood_n, went_n) = (understood_n + 1, went_n + 1),
                 _ => (understood_n, took_n) = (understood_n + 1, took_n + 1),
             }
             if guess.as_ref().map(|g| (g.kind().name(), g.reading.as_str())) != Some((kind, reading)) {
@@ -946,7 +950,7 @@ fn operator_corpus() {
     let gaps = total - understood_n - rejected_n - guessed_n - answered_n;
     let mean = spent / total as u32;
     eprintln!(
-        "operator corpus: {total} lines, {understood_n} understood ({aside_n} without asides, {took_n} questions without a few words), {rejected_n} rejected as they should be \
+        "operator corpus: {total} lines, {understood_n} understood ({aside_n} without asides, {took_n} questions and {went_n} orders without a few words), {rejected_n} rejected as they should be \
          (with a suggestion), {answered_n} replies understood by the answer they start with, \
          {guessed_n} understood without a few words (the robot asks), {gaps} not understood yet; \
          {} as meant ({:.1}%); understanding took {mean:?} a line on average, {slowest:?} at \
@@ -982,12 +986,14 @@ fn operator_corpus() {
     // BG and BH held out, and the sets' refusals that are right counted as such; session 23:
     // BK and BL, with a sermon, cabin announcements and Miami Spanish, fixed where they
     // failed, BM and BN held out; session 24: raised to 70.5 %, as questions read without a
-    // few words are answered at once); every line is still checked one by one above, so no
+    // few words are answered at once; session 25: raised to 74.5 %, as orders to go read
+    // without a few words, with nothing that could turn them around, are acted on at once);
+    // every line is still checked one by one above, so no
     // line that worked can stop working unseen.
     let meant = understood_n + rejected_n + answered_n;
     assert!(
-        meant * 1000 >= total * 705,
-        "fewer than 70.5% of the corpus handled as meant"
+        meant * 1000 >= total * 745,
+        "fewer than 74.5% of the corpus handled as meant"
     );
     assert!(
         (meant + guessed_n) * 1000 >= total * 895,
@@ -1519,6 +1525,63 @@ fn lines_are_read_as_the_dialogue_reads_them() {
             false,
             "error",
         ),
+        // An order to go, guessed with nothing that could turn it around, is acted on at once
+        // ("went"): to the places the line names, in the order it names them (or the goal
+        // first, with "via").
+        (
+            "Would ya ever go over to Kibo there like, good lad",
+            false,
+            "went go kibo;",
+        ),
+        // (A question tagged on at the end, or in a stay a verb of moving negated, says
+        // nothing against it.)
+        (
+            "Head off down to Columbus so, but go by way of Harmony won't ya",
+            false,
+            "went visit harmony, columbus;",
+        ),
+        (
+            "stay put there in Destiny now and dont stir",
+            false,
+            "went stay destiny;",
+        ),
+        (
+            "head to columbus but go thru harmony first yeah",
+            false,
+            "went visit harmony, columbus;",
+        ),
+        (
+            "keep goin back an forth between the Cupola and Node 3 til I tell ya to stop, like a sheepdog",
+            false,
+            "went patrol cupola, tranquility;",
+        ),
+        (
+            "Can you fly to the cupola so we can see Earth?",
+            false,
+            "went go cupola;",
+        ),
+        // Not with a word that could turn it around: a negation, a time, a permission, a
+        // one-shot, a question, a place the order leaves out, a typo of a name.
+        ("Don't you ever go wanderin into Columbus again", false, "guess"),
+        (
+            "go node 3 pls, crew needs you there at 1400",
+            false,
+            "guess go tranquility;",
+        ),
+        ("go to kibo and columbus at the same time", false, "guess"),
+        (
+            "Whey, ye can gan back in Tranquility noo, it's canny",
+            false,
+            "guess go tranquility;",
+        ),
+        ("keep going to kibo", false, "guess go kibo;"),
+        ("Please move to Node 1, sorry, Node 3.", false, "guess go tranquility;"),
+        ("go to tranquilty thx", false, "guess go tranquility;"),
+        (
+            "You keep going Columbus to Kibo and Kibo to Columbus, until I am telling stop",
+            false,
+            "guess",
+        ),
         // "move it" with no thing named hurries; with one, it carries.
         ("MOVE IT TO THE CUPOLA, NOW!!!", false, "guess go cupola;"),
         (
@@ -1591,7 +1654,7 @@ fn lines_are_read_as_the_dialogue_reads_them() {
         (
             "keep going kibo harmony kibo harmony til i say stop",
             false,
-            "guess patrol kibo, harmony;",
+            "went patrol kibo, harmony;",
         ),
         // Emoji and symbols are punctuation; "&&" is "and".
         ("ya 👍", true, "answer true"),

@@ -579,6 +579,19 @@ impl Dialogue {
                 emit(Reply::new(Kind::Info, took).then_more());
                 self.symbols(g.symbols, emit)
             }
+            // An order to go somewhere understood without a few of its words, with nothing in
+            // the line that could turn it around: the robot goes, saying first which order it
+            // took the line as, and that "stop" takes it back.
+            Reading::Guessed(g) if g.kind() == GuessKind::Order => {
+                let order = g
+                    .symbols
+                    .first()
+                    .and_then(|s| language::generate(&self.grammar, &self.world, s).ok())
+                    .unwrap_or_else(|| g.reading.clone());
+                let took = self.say(&Sentence::TookOrder { order: &order });
+                emit(Reply::new(Kind::Info, took).then_more());
+                self.symbols(g.symbols, emit)
+            }
             // Understood without a few of its words: ask whether that was meant.
             Reading::Guessed(g) => {
                 let q = self.say(&Sentence::DidYouMean {

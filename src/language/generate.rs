@@ -471,6 +471,12 @@ pub enum Sentence<'a> {
         /// The questions, each said as the robot would ask it ("where is the laptop?").
         questions: &'a [String],
     },
+    /// A line understood only without some of its words as an order to go somewhere (see
+    /// [`super::Guess::order`]): the robot says which order it took the line as, then goes.
+    TookOrder {
+        /// The order, said as the robot would say it ("go to the kibo capsule").
+        order: &'a str,
+    },
     /// The person said no to [`Sentence::DidYouMean`].
     SayAgain,
     /// An answer said first, with words after it that were not understood (see
@@ -709,6 +715,7 @@ pub fn say(grammar: &Grammar, world: &World, sentence: &Sentence) -> String {
         }
         Sentence::LeftOut { unused } => r.left_out.replace("{unused}", &list(&quoted(unused), r)),
         Sentence::TookQuestion { questions } => r.took_question.replace("{question}", &list(&quoted(questions), r)),
+        Sentence::TookOrder { order } => r.took_order.replace("{order}", &format!("\"{order}\"")),
         Sentence::SayAgain => r.say_again.clone(),
         Sentence::KeptObservation(f) => r.kept_observation.replace(
             "{statement}",

@@ -216,6 +216,8 @@ pub(crate) struct Replies {
     pub left_out: String,
     /// See [`Sentence::TookQuestion`](super::Sentence::TookQuestion).
     pub took_question: String,
+    /// See [`Sentence::TookOrder`](super::Sentence::TookOrder).
+    pub took_order: String,
 }
 
 #[derive(Debug, Clone, Deserialize)]

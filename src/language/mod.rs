@@ -481,6 +481,17 @@ pub struct Guess {
     /// question changes nothing, so the dialogue answers it at once and says
     /// which question it took the line as, instead of proposing it.
     pub question: bool,
+    /// Whether the reading is one order to go somewhere (to a region, a visit of regions, a
+    /// patrol or a stay), said with nothing that could turn it around: the line names the
+    /// regions the order goes to and no other place or object, in the order it goes (or the
+    /// goal first, with a word of "via"), and has no word that negates (but a question
+    /// tagged on at the end, "…, won't ya", and in a stay a verb of moving negated, "dont
+    /// stir"), stops (but a patrol's "until i say stop"), corrects, sets a condition or a time
+    /// (but "then", "first", "after that"), avoids, allows ("ye can gan back in …"), lifts,
+    /// keeps something for good or only once, carries ("move it"), asks, or a typo of a name.
+    /// The dialogue acts on it at once, saying which order it took the line as and that
+    /// "stop" takes it back, instead of proposing it.
+    pub order: bool,
 }
 
 /// How the dialogue takes a [`Guess`] (see [`Guess::kind`]).
@@ -490,16 +501,21 @@ pub enum GuessKind {
     Aside,
     /// A question, answered at once with the question it was taken as ([`Guess::question`]).
     Question,
+    /// An order to go somewhere, acted on at once with the order it was taken as
+    /// ([`Guess::order`]).
+    Order,
     /// Proposed, done only on "yes".
     Proposal,
 }
 
 impl GuessKind {
-    /// The kind as the utterance corpus writes it: "aside", "took" or "guess".
+    /// The kind as the utterance corpus writes it: "aside", "took" (a question answered at
+    /// once), "went" (an order acted on at once) or "guess".
     pub fn name(self) -> &'static str {
         match self {
             GuessKind::Aside => "aside",
             GuessKind::Question => "took",
+            GuessKind::Order => "went",
             GuessKind::Proposal => "guess",
         }
     }
@@ -507,12 +523,13 @@ impl GuessKind {
 
 impl Guess {
     /// How the dialogue takes the guess: an aside guess is acted on whatever it says, a
-    /// question one answered, any other proposed.
+    /// question one answered, an order one acted on, any other proposed.
     pub fn kind(&self) -> GuessKind {
-        match (self.aside, self.question) {
-            (true, _) => GuessKind::Aside,
-            (false, true) => GuessKind::Question,
-            (false, false) => GuessKind::Proposal,
+        match (self.aside, self.question, self.order) {
+            (true, _, _) => GuessKind::Aside,
+            (false, true, _) => GuessKind::Question,
+            (false, false, true) => GuessKind::Order,
+            (false, false, false) => GuessKind::Proposal,
         }
     }
 }
@@ -690,6 +707,7 @@ fn guess_refused(
         .filter(|g| !avoids_for_good(&g.symbols) || !said_once(vocab, &words_of(input)))
         .map(|g| Guess {
             question: only_asks(vocab, input, &g),
+            order: takes_order(vocab, input, &g),
             ..g
         })
 }
@@ -719,6 +737,226 @@ fn only_asks(vocab: &parse::Vocabulary, input: &str, guess: &Guess) -> bool {
     let any = |classes: &[&str]| phrase_mask(vocab, &words, classes).contains(&true);
     let orders_a_place = any(QUESTION_LEFT_OUT_ORDER) && any(&["region", "object"]);
     !(any(QUESTION_LEFT_OUT_NOT) || orders_a_place)
+}
+
+/// Classes of words a line never has for its guess to be taken as an order at once
+/// ([`Guess::order`]): each could turn the order around or make it another kind of order.
+const ORDER_TAKEN_NOT: &[&str] = &[
+    "neg",
+    "never",
+    "skneg",
+    "no",
+    "nohatch",
+    "disjoint",
+    "always",
+    "skstanding",
+    "stop",
+    "correction",
+    "cond",
+    "ifso",
+    "avoid",
+    "avoiding",
+    "unavoid",
+    "permit",
+    "allowedadj",
+    "forget",
+    "oneshot",
+    "offlimits",
+    "restriction",
+    "unable",
+    "unableverb",
+    "unsure",
+    "wh",
+    "what",
+    "how",
+    "cueask",
+];
+
+/// Verbs of moving that a stay taken at once may say are not to be done ("stay put there in
+/// Destiny now and dont stir", "HOLD YOUR POSITION IN HARMONY! YOU DO NOT MOVE!").
+const NOT_MOVING: &[&str] = &[
+    "move", "stir", "budge", "leave", "go", "wander", "drift", "fly", "float",
+];
+
+/// Words after a verb of carrying that make it carry ("move it to kibo"; "MOVE MOVE MOVE" goes).
+const CARRIED: &[&str] = &["it", "that", "this", "them", "those", "these"];
+
+/// Words of time a line never has for its guess to be taken as an order at once (of class
+/// `timing`, but not those of a sequence: "first", "then", "next", "last"): "go to kibo
+/// after harmony", "go to kibo or harmony", "go to kibo and columbus at the same time".
+const ORDER_TIME_NOT: &[&str] = &[
+    "after",
+    "afterwards",
+    "before",
+    "unless",
+    "except",
+    "only",
+    "instead",
+    "later",
+    "tomorrow",
+    "tonight",
+    "soon",
+    "once",
+    "twice",
+    "times",
+    "again",
+    "hour",
+    "hours",
+    "minute",
+    "minutes",
+    "min",
+    "mins",
+    "seconds",
+    "secs",
+    "o'clock",
+    "am",
+    "pm",
+    "noon",
+    "midnight",
+    "when",
+    "whenever",
+    "wait",
+    "yet",
+    "or",
+    "rather",
+    "otherwise",
+    "meanwhile",
+    "afternoon",
+    "evening",
+    "schedule",
+    "scheduled",
+    "hold",
+    "leave",
+    "same",
+    "simultaneously",
+    "while",
+    "during",
+];
+/// Words of a patrol, in an order taken at once only where it patrols ("keep going to kibo").
+const PATROL_WORDS: &[&str] = &["until", "till", "til", "keep", "repeatedly", "forever", "continuously"];
+
+/// Whether a guess of `input` is taken as an order at once (see [`Guess::order`]).
+fn takes_order(vocab: &parse::Vocabulary, input: &str, guess: &Guess) -> bool {
+    let regions = |targets: &[Target]| -> Option<Vec<String>> {
+        targets
+            .iter()
+            .map(|t| match t {
+                Target::Region(r) => Some(r.clone()),
+                _ => None,
+            })
+            .collect()
+    };
+    // One order to go somewhere, to regions only, none twice (but a patrol's).
+    let stay = matches!(guess.symbols.as_slice(), [Symbol::Command(Command::Stay(_))]);
+    let (goals, patrol) = match guess.symbols.as_slice() {
+        [Symbol::Command(Command::GoTo(Target::Region(r)))] | [Symbol::Command(Command::Stay(r))] => {
+            (vec![r.clone()], false)
+        }
+        [Symbol::Command(Command::Visit(ts))] => match regions(ts) {
+            Some(rs) => (rs, false),
+            None => return false,
+        },
+        [Symbol::Command(Command::Patrol(ts))] => match regions(ts) {
+            Some(rs) => (rs, true),
+            None => return false,
+        },
+        _ => return false,
+    };
+    let distinct = |rs: &[String]| rs.iter().enumerate().all(|(i, r)| !rs[..i].contains(r));
+    let Ok(tokens) = tokenize(input) else { return false };
+    let words: Vec<&str> = tokens.iter().map(|t| t.text.as_str()).collect();
+    // A question mark only on a request to go ("Could you fly over to the Cupola? …").
+    let goes = phrase_mask(vocab, &words, VERB_CLASSES).contains(&true)
+        || phrase_mask(vocab, &words, &["skgo"]).contains(&true);
+    if !distinct(&goals) || (input.contains('?') && !goes) || said_once(vocab, &words) {
+        return false;
+    }
+    // The places the line names, in the order typed, each once.
+    let mut named: Vec<String> = Vec::new();
+    let mut i = 0;
+    while i < words.len() {
+        match vocab.name_at(&words[i..]) {
+            Some((n, id)) => {
+                if vocab.longest_phrase("object", &words[i..]) > 0 {
+                    return false;
+                }
+                if !named.iter().any(|r| r == id) {
+                    named.push(id.to_string());
+                }
+                i += n;
+            }
+            None => i += 1,
+        }
+    }
+    // "go to columbus via harmony": the last goal said first, then the way.
+    let via_first = goals.len() == 2
+        && named.len() == 2
+        && named[0] == goals[1]
+        && named[1] == goals[0]
+        && phrase_mask(vocab, &words, &["via", "cuevia", "keptway"]).contains(&true);
+    if named != goals && !via_first {
+        return false;
+    }
+    let mask = phrase_mask(vocab, &words, ORDER_TAKEN_NOT);
+    // ("til i say stop" is a patrol's: "until", "keep" and the stop said are its own.)
+    let mut closing = vec![false; words.len()];
+    for u in (0..words.len()).filter(|&u| patrol && ["until", "till", "til"].contains(&words[u])) {
+        if let Some(s) = (u + 1..words.len().min(u + 7)).find(|&s| vocab.in_class("stop", words[s])) {
+            closing[u..=s].iter_mut().for_each(|c| *c = true);
+        }
+    }
+    let patrol_until = |i: usize| closing[i];
+    // ("after that" and "afterwards" say what comes next; "hold" is a stay's.)
+    let sequenced = |i: usize| match words[i] {
+        "after" => words.get(i + 1).is_some_and(|w| ["that", "this"].contains(w)),
+        "afterwards" => true,
+        "hold" => stay,
+        _ => false,
+    };
+    let timed = |i: usize| {
+        !sequenced(i) && (ORDER_TIME_NOT.contains(&words[i]) || (!patrol && PATROL_WORDS.contains(&words[i])))
+    };
+    let negation = |w: &str| NEGATIONS.contains(&w) || w.ends_with("n't") || ["dont", "nae", "nah", "nuh"].contains(&w);
+    // A negation that says nothing against the order: a question tagged on at the end ("…,
+    // won't ya"), or, in a stay, a verb of moving negated ("dont stir").
+    let idle_negation = |i: usize| {
+        let next = words.get(i + 1).copied().unwrap_or_default();
+        let tag = words[i] == "n't"
+            && (ADDRESSED.contains(&next) || next == "yuh")
+            && (i + 2 == words.len() || ends_part(input, &tokens, i + 1));
+        tag || (stay && NOT_MOVING.contains(&next))
+    };
+    let carries = |i: usize| vocab.in_class("carry", words[i]) && words.get(i + 1).is_some_and(|w| CARRIED.contains(w));
+    // Digits outside a name ("go node 3 pls, crew needs you there at 1400") say a time.
+    let mut in_name = vec![false; words.len()];
+    let mut k = 0;
+    while k < words.len() {
+        match vocab.name_len(&words[k..]) {
+            0 => k += 1,
+            n => {
+                in_name[k..k + n].iter_mut().for_each(|b| *b = true);
+                k += n;
+            }
+        }
+    }
+    // "Whey, ye can gan back in Tranquility noo": "you can", "tha may" (not "can you") say a
+    // place may be entered again, not that the robot go there.
+    let permits = |i: usize| {
+        ["can", "may", "might", "could"].contains(&words[i])
+            && i > 0
+            && (ADDRESSED.contains(&words[i - 1])
+                || ["tha", "thou", "yuh", "yous", "youse", "y'all"].contains(&words[i - 1]))
+    };
+    (0..words.len()).all(|i| {
+        let negated = negation(words[i]);
+        (!mask[i] || patrol_until(i) || (negated && idle_negation(i)) || sequenced(i))
+            && (!negated || idle_negation(i))
+            && !permits(i)
+            && !timed(i)
+            && !carries(i)
+            && (in_name[i] || !words[i].chars().any(|c| c.is_ascii_digit()))
+            && misnamed(vocab, words[i]).is_none()
+    })
 }
 
 /// Whether `symbols` keep a region out for good (a standing avoid).
@@ -1116,6 +1354,7 @@ fn cued(grammar: &Grammar, vocab: &parse::Vocabulary, world: &World, input: &str
         reading: line,
         aside: false,
         question: false,
+        order: false,
     })
 }
 
@@ -1241,6 +1480,7 @@ fn without_aside_sentences(grammar: &Grammar, vocab: &parse::Vocabulary, world: 
             reading: rest.trim_end_matches(['.', ';', '!', '?']).to_string(),
             aside: true,
             question: false,
+            order: false,
         },
         Err(e) => guess_refused(grammar, vocab, world, &rest, &cannot_do(vocab, &rest, e))?,
     };
@@ -1309,9 +1549,11 @@ fn without_unread_sentences(grammar: &Grammar, vocab: &parse::Vocabulary, world:
         reading: reading.trim_end_matches(['.', ';', '!', '?']).to_string(),
         aside: false,
         question: false,
+        order: false,
     };
     Some(Guess {
         question: only_asks(vocab, input, &g),
+        order: takes_order(vocab, input, &g),
         ..g
     })
 }
@@ -1395,6 +1637,7 @@ fn read_or_guess(
             reading: line.trim().to_string(),
             aside,
             question: false,
+            order: false,
         }),
         Err(e) => match cannot_do(vocab, line, e) {
             LanguageError::CannotDo { .. } => None,
@@ -1667,6 +1910,7 @@ fn guess_words(
                     unused,
                     reading,
                     question: false,
+                    order: false,
                 }
             })
     };
@@ -1857,6 +2101,7 @@ fn guess_words(
         reading: readings.join(". "),
         aside: false,
         question: false,
+        order: false,
     })
 }
 
