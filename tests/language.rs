@@ -1582,6 +1582,34 @@ fn lines_are_read_as_the_dialogue_reads_them() {
             false,
             "guess",
         ),
+        // Between two regions until the person says so: a patrol, whatever its verb.
+        (
+            "walk between destiny and unity until i say so",
+            false,
+            "guess patrol destiny, unity;",
+        ),
+        (
+            "ping-pong between kibo and harmony till i tell you",
+            false,
+            "went patrol kibo, harmony;",
+        ),
+        // One region said where it is, then not to move: a stay there (not "don't go into X").
+        (
+            "Sit tight right there in the US Lab and don't go nowhere",
+            false,
+            "guess stay destiny;",
+        ),
+        (
+            "please be in harmony module and don't go anywhere",
+            false,
+            "went stay harmony;",
+        ),
+        ("kibo, dont go", false, "error"),
+        (
+            "run the line between Unity and Destiny, up and down, till i blow the whistle",
+            false,
+            "went patrol unity, destiny;",
+        ),
         // "move it" with no thing named hurries; with one, it carries.
         ("MOVE IT TO THE CUPOLA, NOW!!!", false, "guess go cupola;"),
         (

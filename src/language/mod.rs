@@ -775,7 +775,7 @@ const ORDER_TAKEN_NOT: &[&str] = &[
 /// Verbs of moving that a stay taken at once may say are not to be done ("stay put there in
 /// Destiny now and dont stir", "HOLD YOUR POSITION IN HARMONY! YOU DO NOT MOVE!").
 const NOT_MOVING: &[&str] = &[
-    "move", "stir", "budge", "leave", "go", "wander", "drift", "fly", "float",
+    "move", "stir", "budge", "leave", "go", "wander", "drift", "fly", "float", "moving",
 ];
 
 /// Words after a verb of carrying that make it carry ("move it to kibo"; "MOVE MOVE MOVE" goes).
@@ -1086,6 +1086,90 @@ fn guess_any(
             proposed(grammar, vocab, world, &line)
         })
         .or_else(|| cued(grammar, vocab, world, input))
+        .or_else(|| stays_put(grammar, vocab, world, input))
+}
+
+/// Words after a verb of moving negated that say it goes nowhere ("don't go anywhere").
+const NOWHERE: &[&str] = &["anywhere", "nowhere", "anyplace", "anywhere else", "nowheah", "anyweh"];
+
+/// Where no other reading of a line is found: a line that names one region and, after it,
+/// says not to move ("Sit tight right there in the US Lab and don't go nowhere", "please be
+/// in harmony module and don't go anywhere", "jus stay inna Harmony, nuh move"): a verb of
+/// moving ([`NOT_MOVING`]) negated, with nothing after it in its part but "anywhere" or
+/// "nowhere" (not "don't go into kibo"), is a stay there, proposed. Not in a line that asks,
+/// names an object, or has a word of [`CUE_NOT`] other than the negation.
+fn stays_put(grammar: &Grammar, vocab: &parse::Vocabulary, world: &World, input: &str) -> Option<Guess> {
+    if input.contains('?') {
+        return None;
+    }
+    let tokens = tokenize(input).ok()?;
+    let words: Vec<&str> = tokens.iter().map(|t| t.text.as_str()).collect();
+    let mut named: Vec<(usize, &str)> = Vec::new();
+    let mut i = 0;
+    while i < words.len() {
+        match vocab.name_at(&words[i..]) {
+            Some((_, id)) if world.region(id).is_none() => return None,
+            Some((n, id)) => {
+                named.push((i, id));
+                i += n;
+            }
+            None => i += 1,
+        }
+    }
+    let [(at, region)] = named.as_slice() else { return None };
+    // Said where it is ("in Harmony", "inna Harmony", "in the US Lab"; not "kibo, dont go").
+    let before = |k: usize| at.checked_sub(k).map(|j| words[j]);
+    let placed = |w: Option<&str>| w.is_some_and(|w| vocab.in_class("in", w) || ["inna", "at"].contains(&w));
+    if !(placed(before(1)) || (before(1) == Some("the") && placed(before(2)))) {
+        return None;
+    }
+    let negation = |w: &str| ["not", "n't", "dont", "nuh", "never", "no"].contains(&w);
+    // The negated verb of moving, after the region, and the end of its part after it (or
+    // "anywhere").
+    let put = (at + 1..words.len().saturating_sub(1)).find(|&n| {
+        let v = n + 1;
+        negation(words[n])
+            && NOT_MOVING.contains(&words[v])
+            && (v + 1 == words.len()
+                || ends_part(input, &tokens, v)
+                || (NOWHERE.contains(&words[v + 1]) && (v + 2 == words.len() || ends_part(input, &tokens, v + 1))))
+    })?;
+    let against = phrase_mask(vocab, &words, CUE_NOT);
+    let asks = phrase_mask(vocab, &words, CUE_ASKS);
+    let about_it = |i: usize| i == put || words[i] == "do" || NOWHERE.contains(&words[i]);
+    if (0..words.len()).any(|i| (against[i] && !about_it(i)) || asks[i]) {
+        return None;
+    }
+    let line = format!("stay in {region}");
+    let symbols = understand_line(grammar, vocab, world, &line).ok()?;
+    Some(Guess {
+        symbols,
+        unused: Vec::new(),
+        reading: line,
+        aside: false,
+        question: false,
+        order: false,
+    })
+}
+
+/// Whether `words` go between the first two regions `named` ("between Destiny and Unity") and
+/// on until the person says so ("till i say stop", "until I tell you"): a patrol, whatever
+/// its verb ("walk between destiny and unity until i say so").
+fn between_until(words: &[&str], named: &[(usize, &str)]) -> bool {
+    let Some(&(first, _)) = named.first() else { return false };
+    let is_between = |w: &str| ["between", "betwixt", "twixt", "btwn", "tween"].contains(&w);
+    let between = (first >= 1 && is_between(words[first - 1]))
+        || (first >= 2 && is_between(words[first - 2]) && words[first - 1] == "the");
+    let last = named.last().map_or(first, |(i, _)| *i);
+    between
+        && (last + 1..words.len()).any(|u| {
+            // ("till i blow the whistle", "until further notice".)
+            ["until", "till", "til"].contains(&words[u])
+                && (words.get(u + 1).is_some_and(|w| ["i", "we", "further"].contains(w))
+                    || words[u + 1..words.len().min(u + 4)]
+                        .iter()
+                        .any(|w| ["say", "tell", "holler", "call", "says", "tells"].contains(w)))
+        })
 }
 
 /// Classes of words that a reply read by its answer's cues ([`answer_cued`]) never has: a
@@ -1332,7 +1416,7 @@ fn cued(grammar: &Grammar, vocab: &parse::Vocabulary, world: &World, input: &str
         }
     } else if let (Some(v), Some(g), 2, false) = (via, goal, regions.len(), asks) {
         format!("go to {g} via {v}")
-    } else if regions.len() >= 2 && patrolling.contains(&true) {
+    } else if regions.len() >= 2 && (patrolling.contains(&true) || between_until(&words, &named)) {
         format!("patrol {}", regions.join(" and "))
     } else if regions.len() >= 2 && {
         let seq = cue("cueseq");
