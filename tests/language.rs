@@ -1519,6 +1519,17 @@ fn lines_are_read_as_the_dialogue_reads_them() {
             false,
             "guess allow columbus; left out \"You may enter it again\"",
         ),
+        // A question after a comma is a sentence too.
+        (
+            "where are you, what are you doing",
+            false,
+            "took query where | query doing;",
+        ),
+        (
+            "Pray, what is your repertoire? What can you do, what do you know?",
+            false,
+            "took query help | query world; left out \"Pray\", \"what is your repertoire\"",
+        ),
         // Not where one left out names a place.
         (
             "What's the dope in harmony, kid? What do you know so far?",

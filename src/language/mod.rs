@@ -1077,10 +1077,20 @@ fn guess_any(
     // "Harmony is free now, you can go in there again": where no reading of the line is
     // found, "there" (or "it") is the one thing the line named before. Only proposed, said
     // with the name in it.
-    guess_words(grammar, vocab, world, input, first)
-        // "WHAT ARE YOU GOOD FOR, HUH? WHAT CAN YOU DO? ANSWER ME!": the sentences understood
-        // on their own, without the others.
-        .or_else(|| without_unread_sentences(grammar, vocab, world, input))
+    // "WHAT ARE YOU GOOD FOR, HUH? WHAT CAN YOU DO? ANSWER ME!": the sentences understood on
+    // their own, without the others, where no reading without a few words is an aside or says
+    // as much ("where are you, what are you doing": both questions, not the last alone).
+    let words = guess_words(grammar, vocab, world, input, first);
+    let unread = || without_unread_sentences(grammar, vocab, world, input);
+    let words = match words {
+        Some(g) if g.aside => Some(g),
+        Some(g) => match unread() {
+            Some(u) if u.question && u.symbols.len() > g.symbols.len() => Some(u),
+            _ => Some(g),
+        },
+        None => unread(),
+    };
+    words
         .or_else(|| {
             let line = referred_back(vocab, input)?;
             proposed(grammar, vocab, world, &line)
@@ -1593,15 +1603,17 @@ const UNREAD_SENTENCE_NOT: &[&str] = &[
 /// place or an object, says no, or has a word of [`UNREAD_SENTENCE_NOT`]: what it says would
 /// change the reading.
 fn without_unread_sentences(grammar: &Grammar, vocab: &parse::Vocabulary, world: &World, input: &str) -> Option<Guess> {
-    let sentences = raw_sentences(input);
+    let raw = raw_sentences(input);
+    // ("What can you do, what do you know?": a question after a comma is a sentence too.)
+    let sentences: Vec<String> = raw.iter().flat_map(|s| asked_parts(s)).collect();
     if sentences.len() < 2 {
         return None;
     }
     let read: Vec<Option<Vec<Symbol>>> = sentences
         .iter()
-        .map(|s| understand_line(grammar, vocab, world, s).ok())
+        .map(|s| understand_line(grammar, vocab, world, s.trim_end_matches([',', ' '])).ok())
         .collect();
-    if read.iter().all(Option::is_some) || read.iter().all(Option::is_none) {
+    if (read.iter().all(Option::is_some) && sentences.len() == raw.len()) || read.iter().all(Option::is_none) {
         return None;
     }
     let weightless = |s: &str| {
@@ -1620,8 +1632,12 @@ fn without_unread_sentences(grammar: &Grammar, vocab: &parse::Vocabulary, world:
     let mut unused = Vec::new();
     for (s, r) in sentences.iter().zip(&read) {
         match r {
-            Some(_) => kept.push(s.trim()),
-            None if weightless(s) => unused.push(said(s)),
+            // (A part that ended at a comma ends as a sentence.)
+            Some(_) => kept.push(match s.trim().strip_suffix(',') {
+                Some(part) => format!("{part}."),
+                None => s.trim().to_string(),
+            }),
+            None if weightless(s) => unused.push(said(s).trim_end_matches(',').to_string()),
             None => return None,
         }
     }
@@ -1640,6 +1656,23 @@ fn without_unread_sentences(grammar: &Grammar, vocab: &parse::Vocabulary, world:
         order: takes_order(vocab, input, &g),
         ..g
     })
+}
+
+/// `sentence` split before each comma that a question word follows ("What can you do, what do
+/// you know?": "What can you do," and "what do you know?").
+fn asked_parts(sentence: &str) -> Vec<String> {
+    let mut parts = Vec::new();
+    let mut start = 0;
+    for (i, _) in sentence.match_indices(',') {
+        let next = sentence[i + 1..].trim_start();
+        let word: String = next.chars().take_while(|c| c.is_alphanumeric() || *c == '\'').collect();
+        if QUESTION_WORDS.contains(&word.to_lowercase().as_str()) {
+            parts.push(sentence[start..=i].to_string());
+            start = i + 1;
+        }
+    }
+    parts.push(sentence[start..].to_string());
+    parts
 }
 
 /// A line made from the one typed (names corrected, a back-reference said by name) as
