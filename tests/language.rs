@@ -1621,6 +1621,9 @@ fn lines_are_read_as_the_dialogue_reads_them() {
             false,
             "went patrol unity, destiny;",
         ),
+        // A lift the person will do is no lift; "ya can", "tha can" permit.
+        ("destiny is banned fr, never go there again til i unban it", false, "guess always avoid destiny;"),
+        ("ya can go back in columbus", false, "allow columbus"),
         // "move it" with no thing named hurries; with one, it carries.
         ("MOVE IT TO THE CUPOLA, NOW!!!", false, "guess go cupola;"),
         (

@@ -703,6 +703,9 @@ fn guess_refused(
                     .iter()
                     .all(|s| matches!(s, Symbol::Answer(_) | Symbol::Unsure))
         })
+        // (An answer is said first in its part: "STOAP!! haud it right there!!" is no
+        // "right".)
+        .filter(|g| !g.symbols.iter().all(|s| matches!(s, Symbol::Answer(_))) || answer_starts_part(vocab, input, &g.reading))
         // ("always avoid kibo for the next trip only" is no standing order.)
         .filter(|g| !avoids_for_good(&g.symbols) || !said_once(vocab, &words_of(input)))
         .map(|g| Guess {
@@ -710,6 +713,23 @@ fn guess_refused(
             order: takes_order(vocab, input, &g),
             ..g
         })
+}
+
+/// Whether the first word of `reading` starts a part of `input` (the line's start, or after a
+/// comma or a sentence's mark), but for words the lexicon lacks and "is" before it ("Ben oui,
+/// obviously", "Da, is connected.").
+fn answer_starts_part(vocab: &parse::Vocabulary, input: &str, reading: &str) -> bool {
+    let (Ok(tokens), Ok(read)) = (tokenize(input), tokenize(reading)) else {
+        return false;
+    };
+    let Some(first) = read.first() else { return false };
+    let Some(k) = tokens.iter().position(|t| t.text == first.text) else {
+        return false;
+    };
+    let start = (0..k).rev().find(|&j| ends_part(input, &tokens, j)).map_or(0, |j| j + 1);
+    tokens[start..k]
+        .iter()
+        .all(|t| !vocab.is_known(&t.text) || t.text == "is")
 }
 
 /// Whether a guess of `input` only asks the robot, leaving out (of its words left out, or of

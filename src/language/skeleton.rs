@@ -440,8 +440,16 @@ fn parts(vocab: &Vocabulary, sentence: &str) -> Option<Vec<Part>> {
             continue;
         }
         // "i wait you there", "so i can film it": what the person does, not an order.
+        // ("never go there again til i unban it": a lift the person will do is no lift.)
+        let until_they = |i: usize| {
+            super::by_person(&words, i, 1)
+                && words[i.saturating_sub(3)..i]
+                    .iter()
+                    .any(|w| ["until", "till", "til", "unless"].contains(w))
+        };
         let theirs = match role {
             Role::Go | Role::Stay | Role::Patrol | Role::Avoid | Role::Home => super::by_person(&words, i, 1),
+            Role::Lift => until_they(i),
             Role::Unable | Role::Carry | Role::Ask => super::by_person(&words, i, 2),
             _ => false,
         };
