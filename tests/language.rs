@@ -1621,8 +1621,15 @@ fn lines_are_read_as_the_dialogue_reads_them() {
             false,
             "went patrol unity, destiny;",
         ),
+        // An answer is said first in its part (but after words the lexicon lacks).
+        ("STOAP!! haud it right there!!", false, "error"),
+        ("Ben oui, obviously, câline", false, "guess answer true;"),
         // A lift the person will do is no lift; "ya can", "tha can" permit.
-        ("destiny is banned fr, never go there again til i unban it", false, "guess always avoid destiny;"),
+        (
+            "destiny is banned fr, never go there again til i unban it",
+            false,
+            "guess always avoid destiny;",
+        ),
         ("ya can go back in columbus", false, "allow columbus"),
         // "move it" with no thing named hurries; with one, it carries.
         ("MOVE IT TO THE CUPOLA, NOW!!!", false, "guess go cupola;"),
@@ -1787,7 +1794,7 @@ fn cue_words_propose_the_plain_line() {
         assert_eq!((got.reading.as_str(), got.aside), (reading, false), "{line:?}");
     }
     for line in [
-        "wats conected to harmony",
+        "blorps conected to harmony",
         "blah blah kibo then harmony blah, but not harmony",
         "blah kibo then harmony if blah",
         "blah blah to kibo?",

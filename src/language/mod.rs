@@ -705,7 +705,9 @@ fn guess_refused(
         })
         // (An answer is said first in its part: "STOAP!! haud it right there!!" is no
         // "right".)
-        .filter(|g| !g.symbols.iter().all(|s| matches!(s, Symbol::Answer(_))) || answer_starts_part(vocab, input, &g.reading))
+        .filter(|g| {
+            !g.symbols.iter().all(|s| matches!(s, Symbol::Answer(_))) || answer_starts_part(vocab, input, &g.reading)
+        })
         // ("always avoid kibo for the next trip only" is no standing order.)
         .filter(|g| !avoids_for_good(&g.symbols) || !said_once(vocab, &words_of(input)))
         .map(|g| Guess {
@@ -726,7 +728,10 @@ fn answer_starts_part(vocab: &parse::Vocabulary, input: &str, reading: &str) -> 
     let Some(k) = tokens.iter().position(|t| t.text == first.text) else {
         return false;
     };
-    let start = (0..k).rev().find(|&j| ends_part(input, &tokens, j)).map_or(0, |j| j + 1);
+    let start = (0..k)
+        .rev()
+        .find(|&j| ends_part(input, &tokens, j))
+        .map_or(0, |j| j + 1);
     tokens[start..k]
         .iter()
         .all(|t| !vocab.is_known(&t.text) || t.text == "is")
