@@ -1624,6 +1624,17 @@ fn lines_are_read_as_the_dialogue_reads_them() {
         // An answer is said first in its part (but after words the lexicon lacks).
         ("STOAP!! haud it right there!!", false, "error"),
         ("Ben oui, obviously, câline", false, "guess answer true;"),
+        // A "not" right after a verb of staying negates it.
+        (
+            "Hie thee hence unto the Cupola, good sprite, and tarry not!",
+            false,
+            "guess go cupola;",
+        ),
+        (
+            "Abide thou within Columbus, and stir not thence.",
+            false,
+            "guess stay columbus;",
+        ),
         // A lift the person will do is no lift; "ya can", "tha can" permit.
         (
             "destiny is banned fr, never go there again til i unban it",

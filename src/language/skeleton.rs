@@ -457,6 +457,16 @@ fn parts(vocab: &Vocabulary, sentence: &str) -> Option<Vec<Part>> {
             i += n;
             continue;
         }
+        // ("and tarry not", "stir not thence": a "not" right after a verb of staying negates
+        // it.)
+        if role == Role::Neg
+            && words[i] == "not"
+            && let Some(last) = parts.last_mut().filter(|p| p.end() == i && p.role == Role::Stay)
+        {
+            last.negated = true;
+            i += n;
+            continue;
+        }
         if role == Role::Unable || (role == Role::Neg && double_negation(&parts, i)) {
             return None;
         }
@@ -706,6 +716,8 @@ fn frame(parts: &[Part], question: bool, wh: bool) -> Option<String> {
     if has(Role::Home) && !goals.is_empty() && !goals.iter().any(|p| p.role == Role::Object) {
         return None;
     }
+    // ("… unto the Cupola, and tarry not!": a stay negated is none.)
+    let stays = parts.iter().any(|p| p.role == Role::Stay && !p.negated);
     let go = match (goals.as_slice(), vias.as_slice()) {
         _ if has(Role::Patrol) => {
             // ("kibo harmony kibo harmony": each once.)
@@ -723,13 +735,13 @@ fn frame(parts: &[Part], question: bool, wh: bool) -> Option<String> {
         // "head over by node 3": the one way is the goal.
         ([], [v]) if has(Role::Go) => Some(format!("go to {}", said(v))),
         _ if !motion => None,
-        ([g], []) if has(Role::Stay) => Some(format!("stay in {}", said(g))),
+        ([g], []) if stays => Some(format!("stay in {}", said(g))),
         ([g], []) => Some(format!("go to {}", said(g))),
         ([g], v) => Some(format!("go to {} via {}", said(g), list(v, " and "))),
         // ("keep going Columbus to Kibo and Kibo to Columbus": a region twice in a row is
         // there and back, no visit the form can say.)
         (g, []) if g.windows(2).any(|w| w[0].text.eq_ignore_ascii_case(&w[1].text)) => None,
-        (g, []) if !has(Role::Stay) => Some(format!("visit {}", list(g, " then "))),
+        (g, []) if !stays => Some(format!("visit {}", list(g, " then "))),
         _ => None,
     };
     match (avoided.is_empty(), go) {
