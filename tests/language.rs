@@ -1586,6 +1586,7 @@ fn lines_are_read_as_the_dialogue_reads_them() {
             "guess go tranquility;",
         ),
         ("keep going to kibo", false, "guess go kibo;"),
+        ("yeh can go to columbus", false, "guess go columbus;"),
         ("Please move to Node 1, sorry, Node 3.", false, "guess go tranquility;"),
         ("go to tranquilty thx", false, "guess go tranquility;"),
         (

@@ -970,7 +970,7 @@ fn takes_order(vocab: &parse::Vocabulary, input: &str, guess: &Guess) -> bool {
         ["can", "may", "might", "could"].contains(&words[i])
             && i > 0
             && (ADDRESSED.contains(&words[i - 1])
-                || ["tha", "thou", "yuh", "yous", "youse", "y'all"].contains(&words[i - 1]))
+                || ["tha", "thou", "yuh", "yeh", "yer", "yous", "youse", "y'all"].contains(&words[i - 1]))
     };
     (0..words.len()).all(|i| {
         let negated = negation(words[i]);
