@@ -1124,6 +1124,28 @@ fn guess_any(
         .or_else(|| stays_put(grammar, vocab, world, input))
 }
 
+/// The places `words` name, in order: where each starts, its length in words and its id.
+/// None where one is no region of `world` (an object).
+fn regions_named<'v>(
+    vocab: &'v parse::Vocabulary,
+    world: &World,
+    words: &[&str],
+) -> Option<Vec<(usize, usize, &'v str)>> {
+    let mut named = Vec::new();
+    let mut i = 0;
+    while i < words.len() {
+        match vocab.name_at(&words[i..]) {
+            Some((_, id)) if world.region(id).is_none() => return None,
+            Some((n, id)) => {
+                named.push((i, n, id));
+                i += n;
+            }
+            None => i += 1,
+        }
+    }
+    Some(named)
+}
+
 /// Words after a verb of moving negated that say it goes nowhere ("don't go anywhere").
 const NOWHERE: &[&str] = &["anywhere", "nowhere", "anyplace", "anywhere else", "nowheah", "anyweh"];
 
@@ -1139,18 +1161,10 @@ fn stays_put(grammar: &Grammar, vocab: &parse::Vocabulary, world: &World, input:
     }
     let tokens = tokenize(input).ok()?;
     let words: Vec<&str> = tokens.iter().map(|t| t.text.as_str()).collect();
-    let mut named: Vec<(usize, &str)> = Vec::new();
-    let mut i = 0;
-    while i < words.len() {
-        match vocab.name_at(&words[i..]) {
-            Some((_, id)) if world.region(id).is_none() => return None,
-            Some((n, id)) => {
-                named.push((i, id));
-                i += n;
-            }
-            None => i += 1,
-        }
-    }
+    let named: Vec<(usize, &str)> = regions_named(vocab, world, &words)?
+        .into_iter()
+        .map(|(i, _, id)| (i, id))
+        .collect();
     let [(at, region)] = named.as_slice() else { return None };
     // Said where it is ("in Harmony", "inna Harmony", "in the US Lab"; not "kibo, dont go").
     let before = |k: usize| at.checked_sub(k).map(|j| words[j]);
@@ -1398,18 +1412,10 @@ fn cued(grammar: &Grammar, vocab: &parse::Vocabulary, world: &World, input: &str
         return None;
     }
     // The regions named, in order: each with the index of its first word.
-    let mut named: Vec<(usize, &str)> = Vec::new();
-    let mut i = 0;
-    while i < words.len() {
-        match vocab.name_at(&words[i..]) {
-            Some((_, id)) if world.region(id).is_none() => return None,
-            Some((n, id)) => {
-                named.push((i, id));
-                i += n;
-            }
-            None => i += 1,
-        }
-    }
+    let named: Vec<(usize, &str)> = regions_named(vocab, world, &words)?
+        .into_iter()
+        .map(|(i, _, id)| (i, id))
+        .collect();
     // Each region once (a patrol's), and the regions in the order named, none twice in a row
     // (a visit's: "Kibo, Harmony, Columbus and then back to Kibo").
     let mut regions: Vec<&str> = Vec::new();
