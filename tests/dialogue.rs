@@ -458,7 +458,8 @@ fn iss_dialogues() {
         // as it is. Where the rest only asks, the robot answers at once and says the question
         // it took the line as; where it is an order to go with nothing that could turn it
         // around, the robot goes at once, saying the order it took and that "stop" takes it
-        // back. A name the world lacks is said as it is.
+        // back; an order on a condition the same, saying that "forget the conditions" takes
+        // it back. A name the world lacks is said as it is.
         (
             "iss_did_you_mean",
             "kibo",
@@ -472,6 +473,8 @@ fn iss_dialogues() {
                 "whats ur status",
                 "where are you?",
                 "Would ya ever go over to Kibo there like, good lad",
+                "If you're standin in Harmony right now, git on over to the JEM",
+                "forget the conditions",
                 "Astrobee, proceed to Zvezda, over.",
             ],
         ),

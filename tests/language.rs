@@ -1571,6 +1571,28 @@ fn lines_are_read_as_the_dialogue_reads_them() {
             false,
             "went go cupola;",
         ),
+        // An order on a condition: its words before the place it is on; a stay's time that
+        // lasts until the person says otherwise, a verb of moving negated after it.
+        (
+            "If you're standin in Harmony right now, git on over to the JEM",
+            false,
+            "went whenever harmony go kibo;",
+        ),
+        (
+            "if ya in node 2 mate, scoot over to the jem",
+            false,
+            "went whenever harmony go kibo;",
+        ),
+        (
+            "Please remain in Harmony itself until further update.",
+            false,
+            "went stay harmony;",
+        ),
+        (
+            "HOLD YOUR POSITION IN HARMONY! YOU DO NOT MOVE!",
+            false,
+            "went stay harmony;",
+        ),
         // Not with a word that could turn it around: a negation, a time, a permission, a
         // one-shot, a question, a place the order leaves out, a typo of a name.
         ("Don't you ever go wanderin into Columbus again", false, "guess"),
@@ -1586,6 +1608,15 @@ fn lines_are_read_as_the_dialogue_reads_them() {
             "guess go tranquility;",
         ),
         ("keep going to kibo", false, "guess go kibo;"),
+        // (A condition after the place it is on, or a second one, is another condition; a
+        // time in a stay that is not how long it lasts.)
+        (
+            "if you're standin in harmony, git on over to the jem if it's open",
+            false,
+            "guess",
+        ),
+        ("git on over to the jem if you're standin in harmony", false, "guess"),
+        ("just hang about in destiny until 1400", false, "guess"),
         ("yeh can go to columbus", false, "guess go columbus;"),
         ("Please move to Node 1, sorry, Node 3.", false, "guess go tranquility;"),
         ("go to tranquilty thx", false, "guess go tranquility;"),
@@ -1634,7 +1665,7 @@ fn lines_are_read_as_the_dialogue_reads_them() {
         (
             "Abide thou within Columbus, and stir not thence.",
             false,
-            "guess stay columbus;",
+            "went stay columbus;",
         ),
         // A lift the person will do is no lift; "ya can", "tha can" permit.
         (

@@ -588,7 +588,12 @@ impl Dialogue {
                     .first()
                     .and_then(|s| language::generate(&self.grammar, &self.world, s).ok())
                     .unwrap_or_else(|| g.reading.clone());
-                let took = self.say(&Sentence::TookOrder { order: &order });
+                let took = match g.symbols.first() {
+                    Some(Symbol::Command(Command::Whenever { .. })) => {
+                        self.say(&Sentence::TookCondition { order: &order })
+                    }
+                    _ => self.say(&Sentence::TookOrder { order: &order }),
+                };
                 emit(Reply::new(Kind::Info, took).then_more());
                 self.symbols(g.symbols, emit)
             }

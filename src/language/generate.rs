@@ -477,6 +477,13 @@ pub enum Sentence<'a> {
         /// The order, said as the robot would say it ("go to the kibo capsule").
         order: &'a str,
     },
+    /// [`Sentence::TookOrder`] for an order on a condition, which holds until the person says
+    /// to forget the conditions ("stop" does not take it back).
+    TookCondition {
+        /// The order, said as the robot would say it ("if you are in the harmony capsule then
+        /// go to the kibo capsule").
+        order: &'a str,
+    },
     /// The person said no to [`Sentence::DidYouMean`].
     SayAgain,
     /// An answer said first, with words after it that were not understood (see
@@ -716,6 +723,7 @@ pub fn say(grammar: &Grammar, world: &World, sentence: &Sentence) -> String {
         Sentence::LeftOut { unused } => r.left_out.replace("{unused}", &list(&quoted(unused), r)),
         Sentence::TookQuestion { questions } => r.took_question.replace("{question}", &list(&quoted(questions), r)),
         Sentence::TookOrder { order } => r.took_order.replace("{order}", &format!("\"{order}\"")),
+        Sentence::TookCondition { order } => r.took_condition.replace("{order}", &format!("\"{order}\"")),
         Sentence::SayAgain => r.say_again.clone(),
         Sentence::KeptObservation(f) => r.kept_observation.replace(
             "{statement}",

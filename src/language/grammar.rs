@@ -218,6 +218,8 @@ pub(crate) struct Replies {
     pub took_question: String,
     /// See [`Sentence::TookOrder`](super::Sentence::TookOrder).
     pub took_order: String,
+    /// See [`Sentence::TookCondition`](super::Sentence::TookCondition).
+    pub took_condition: String,
 }
 
 #[derive(Debug, Clone, Deserialize)]

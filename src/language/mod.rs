@@ -369,6 +369,12 @@ fn understand_sentences(
                         && all
                             .last()
                             .is_some_and(|s| matches!(s, Symbol::Declare(_) | Symbol::DeclareAll(_))) => {}
+                // "For the next trip please don't enter Tranquility. Only this time ok?": a yes
+                // asked after an order asks the person back; it answers nothing.
+                Ok(syms)
+                    if syms == [Symbol::Answer(true)]
+                        && p.trim_end().ends_with('?')
+                        && all.last().is_some_and(|s| matches!(s, Symbol::Command(_))) => {}
                 Ok(syms) => {
                     for s in syms {
                         // "X is out of scope permanently. Don't enter it.": an avoid of a
@@ -482,15 +488,18 @@ pub struct Guess {
     /// which question it took the line as, instead of proposing it.
     pub question: bool,
     /// Whether the reading is one order to go somewhere (to a region, a visit of regions, a
-    /// patrol or a stay), said with nothing that could turn it around: the line names the
-    /// regions the order goes to and no other place or object, in the order it goes (or the
-    /// goal first, with a word of "via"), and has no word that negates (but a question
-    /// tagged on at the end, "…, won't ya", and in a stay a verb of moving negated, "dont
-    /// stir"), stops (but a patrol's "until i say stop"), corrects, sets a condition or a time
-    /// (but "then", "first", "after that"), avoids, allows ("ye can gan back in …"), lifts,
-    /// keeps something for good or only once, carries ("move it"), asks, or a typo of a name.
-    /// The dialogue acts on it at once, saying which order it took the line as and that
-    /// "stop" takes it back, instead of proposing it.
+    /// patrol, a stay, or from one region to another on a condition), said with nothing that
+    /// could turn it around: the line names the regions the order goes to and no other place
+    /// or object, in the order it goes (or the goal first, with a word of "via"; the place of
+    /// a condition first), and has no word that negates (but a question tagged on at the end,
+    /// "…, won't ya", and in a stay a verb of moving negated, "dont stir", "stir not"), stops
+    /// (but a patrol's or a stay's "until i say stop"), corrects, sets a condition (but the
+    /// words of an order's condition before its place: "if you're holed up in kibo, …") or a
+    /// time (but "then", "first", "after that", and in a stay "for a while", "until further
+    /// notice"), avoids, allows ("ye can gan back in …"), lifts, keeps something for good or
+    /// only once, carries ("move it"), asks, or a typo of a name. The dialogue acts on it at
+    /// once, saying which order it took the line as and how to take it back ("stop"; for an
+    /// order on a condition "forget the conditions"), instead of proposing it.
     pub order: bool,
 }
 
@@ -633,6 +642,12 @@ const PERSONS: &[&str] = &["i", "we", "i'll", "we'll", "i'm", "we're", "i'd", "w
 /// Question words: a guess that leaves one out must still be a question.
 const QUESTION_WORDS: &[&str] = &["how", "where", "what", "which", "why", "who", "whats", "wheres"];
 
+/// Verbs that, right after a question word, make a sentence a question whatever its mark
+/// ("Where is it.").
+const ASKING_VERBS: &[&str] = &[
+    "is", "are", "was", "were", "'s", "do", "does", "did", "can", "could", "would", "will", "should",
+];
+
 /// Classes of the words that give an order its sense ("always", "avoid", "not"): a word the
 /// lexicon lacks right before one may turn it around ("unset always avoid columbus").
 const ORDER_WORDS: &[&str] = &[
@@ -683,11 +698,13 @@ fn guess_refused(
     // question word and ends with "?", is proposed as no order: "The laptop. Elusive as
     // ever. Where might it be hiding?", "And the laptop... where has that dear thing been
     // laid down to age?" say nothing of going there.
+    // ("The laptop. Where is it. Don't play dumb with me.": a question word and a verb that
+    // asks start a question without its mark.)
     let wh_asked = raw_sentences(input).iter().any(|s| {
-        s.trim_end().ends_with('?')
-            && words_of(s)
-                .first()
-                .is_some_and(|w| QUESTION_WORDS.contains(&w.as_str()))
+        let words = words_of(s);
+        words.first().is_some_and(|w| QUESTION_WORDS.contains(&w.as_str()))
+            && (s.trim_end().ends_with('?')
+                || (words[0] != "why" && words.get(1).is_some_and(|w| ASKING_VERBS.contains(&w.as_str()))))
     });
     let placeless =
         wh_asked || (input.contains('?') && matches!(error, LanguageError::NotInWorld { suggestion: None, .. }));
@@ -873,10 +890,12 @@ fn takes_order(vocab: &parse::Vocabulary, input: &str, guess: &Guess) -> bool {
     };
     // One order to go somewhere, to regions only, none twice (but a patrol's).
     let stay = matches!(guess.symbols.as_slice(), [Symbol::Command(Command::Stay(_))]);
+    let conditional = matches!(guess.symbols.as_slice(), [Symbol::Command(Command::Whenever { .. })]);
     let (goals, patrol) = match guess.symbols.as_slice() {
         [Symbol::Command(Command::GoTo(Target::Region(r)))] | [Symbol::Command(Command::Stay(r))] => {
             (vec![r.clone()], false)
         }
+        [Symbol::Command(Command::Whenever { trigger, target })] => (vec![trigger.clone(), target.clone()], false),
         [Symbol::Command(Command::Visit(ts))] => match regions(ts) {
             Some(rs) => (rs, false),
             None => return false,
@@ -896,8 +915,9 @@ fn takes_order(vocab: &parse::Vocabulary, input: &str, guess: &Guess) -> bool {
     if !distinct(&goals) || (input.contains('?') && !goes) || said_once(vocab, &words) {
         return false;
     }
-    // The places the line names, in the order typed, each once.
+    // The places the line names, in the order typed, each once, and where the first starts.
     let mut named: Vec<String> = Vec::new();
+    let mut first_name = words.len();
     let mut i = 0;
     while i < words.len() {
         match vocab.name_at(&words[i..]) {
@@ -908,10 +928,18 @@ fn takes_order(vocab: &parse::Vocabulary, input: &str, guess: &Guess) -> bool {
                 if !named.iter().any(|r| r == id) {
                     named.push(id.to_string());
                 }
+                first_name = first_name.min(i);
                 i += n;
             }
             None => i += 1,
         }
+    }
+    // In an order on a condition, the words of the condition before the place it is on ("if
+    // you're holed up in kibo, get yourself over to destiny"); one after it is another.
+    let cond_mask = phrase_mask(vocab, &words, &["cond", "ifso"]);
+    let conditioning = |i: usize| conditional && i < first_name && cond_mask[i];
+    if conditional && !(0..words.len()).any(conditioning) {
+        return false;
     }
     // "go to columbus via harmony": the last goal said first, then the way.
     let via_first = goals.len() == 2
@@ -923,9 +951,10 @@ fn takes_order(vocab: &parse::Vocabulary, input: &str, guess: &Guess) -> bool {
         return false;
     }
     let mask = phrase_mask(vocab, &words, ORDER_TAKEN_NOT);
-    // ("til i say stop" is a patrol's: "until", "keep" and the stop said are its own.)
+    // ("til i say stop" is a patrol's or a stay's: "until", "keep" and the stop said are its
+    // own.)
     let mut closing = vec![false; words.len()];
-    for u in (0..words.len()).filter(|&u| patrol && ["until", "till", "til"].contains(&words[u])) {
+    for u in (0..words.len()).filter(|&u| (patrol || stay) && ["until", "till", "til"].contains(&words[u])) {
         if let Some(s) = (u + 1..words.len().min(u + 7)).find(|&s| vocab.in_class("stop", words[s])) {
             closing[u..=s].iter_mut().for_each(|c| *c = true);
         }
@@ -938,8 +967,14 @@ fn takes_order(vocab: &parse::Vocabulary, input: &str, guess: &Guess) -> bool {
         "hold" => stay,
         _ => false,
     };
+    // (A stay lasts until the person says otherwise: "for a while", "until further notice" say
+    // nothing more.)
+    let lasting = |i: usize| stay && (words[i] == "while" || PATROL_WORDS.contains(&words[i]));
     let timed = |i: usize| {
-        !sequenced(i) && (ORDER_TIME_NOT.contains(&words[i]) || (!patrol && PATROL_WORDS.contains(&words[i])))
+        !sequenced(i)
+            && !conditioning(i)
+            && !lasting(i)
+            && (ORDER_TIME_NOT.contains(&words[i]) || (!patrol && PATROL_WORDS.contains(&words[i])))
     };
     let negation = |w: &str| NEGATIONS.contains(&w) || w.ends_with("n't") || ["dont", "nae", "nah", "nuh"].contains(&w);
     // A negation that says nothing against the order: a question tagged on at the end ("…,
@@ -949,7 +984,9 @@ fn takes_order(vocab: &parse::Vocabulary, input: &str, guess: &Guess) -> bool {
         let tag = words[i] == "n't"
             && (ADDRESSED.contains(&next) || next == "yuh")
             && (i + 2 == words.len() || ends_part(input, &tokens, i + 1));
-        tag || (stay && NOT_MOVING.contains(&next))
+        // ("stir not thence": the verb before.)
+        let before = if i > 0 { words[i - 1] } else { "" };
+        tag || (stay && (NOT_MOVING.contains(&next) || (words[i] == "not" && NOT_MOVING.contains(&before))))
     };
     let carries = |i: usize| vocab.in_class("carry", words[i]) && words.get(i + 1).is_some_and(|w| CARRIED.contains(w));
     // Digits outside a name ("go node 3 pls, crew needs you there at 1400") say a time.
@@ -974,7 +1011,13 @@ fn takes_order(vocab: &parse::Vocabulary, input: &str, guess: &Guess) -> bool {
     };
     (0..words.len()).all(|i| {
         let negated = negation(words[i]);
-        (!mask[i] || patrol_until(i) || (negated && idle_negation(i)) || sequenced(i))
+        // ("YOU DO NOT MOVE!": the "do" of a negation that says nothing against the order, and
+        // in a stay the verb it negates.)
+        let idle_said = (["do", "does", "did"].contains(&words[i])
+            && words.get(i + 1).is_some_and(|w| negation(w))
+            && idle_negation(i + 1))
+            || (stay && i > 0 && NOT_MOVING.contains(&words[i]) && negation(words[i - 1]) && idle_negation(i - 1));
+        (!mask[i] || patrol_until(i) || (negated && idle_negation(i)) || idle_said || sequenced(i) || conditioning(i))
             && (!negated || idle_negation(i))
             && !permits(i)
             && !timed(i)
