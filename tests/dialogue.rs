@@ -401,8 +401,8 @@ fn iss_dialogues() {
         ),
         // Session 17: the way between two regions (with a misspelt name: a question, answered
         // at once with the question it was taken as, see `Guess::question`), a line
-        // of several sentences that stops, "never" after the verb, a patrol said as visits
-        // "till i say stop", emoji.
+        // of several sentences that stops, "never" after the verb (a standing avoid, taken at
+        // once), a patrol said as visits "till i say stop", emoji.
         (
             "iss_operator_session17",
             "kibo",
@@ -414,7 +414,6 @@ fn iss_dialogues() {
                 "visit kibo and harmony til i say stop 🚀",
                 "stop. STOP. u r in my face",
                 "From now on you fly never more into the Tranquility.",
-                "yes",
                 ":world",
             ],
         ),
@@ -459,7 +458,8 @@ fn iss_dialogues() {
         // it took the line as; where it is an order to go with nothing that could turn it
         // around, the robot goes at once, saying the order it took and that "stop" takes it
         // back; an order on a condition the same, saying that "forget the conditions" takes
-        // it back. A name the world lacks is said as it is.
+        // it back, and an avoid or a permission, saying what takes it back. A name the world
+        // lacks is said as it is.
         (
             "iss_did_you_mean",
             "kibo",
@@ -475,6 +475,8 @@ fn iss_dialogues() {
                 "Would ya ever go over to Kibo there like, good lad",
                 "If you're standin in Harmony right now, git on over to the JEM",
                 "forget the conditions",
+                "stay outta columbus for good, im not jokin ye",
+                "ok columbus unbanned, u can go in again",
                 "Astrobee, proceed to Zvezda, over.",
             ],
         ),

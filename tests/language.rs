@@ -987,13 +987,15 @@ fn operator_corpus() {
     // BK and BL, with a sermon, cabin announcements and Miami Spanish, fixed where they
     // failed, BM and BN held out; session 24: raised to 70.5 %, as questions read without a
     // few words are answered at once; session 25: raised to 74.5 %, as orders to go read
-    // without a few words, with nothing that could turn them around, are acted on at once);
+    // without a few words, with nothing that could turn them around, are acted on at once;
+    // session 26: raised to 78 %, as orders on a condition, stays, avoids and permissions read
+    // so are acted on at once too);
     // every line is still checked one by one above, so no
     // line that worked can stop working unseen.
     let meant = understood_n + rejected_n + answered_n;
     assert!(
-        meant * 1000 >= total * 745,
-        "fewer than 74.5% of the corpus handled as meant"
+        meant * 1000 >= total * 780,
+        "fewer than 78% of the corpus handled as meant"
     );
     assert!(
         (meant + guessed_n) * 1000 >= total * 895,
@@ -1595,7 +1597,12 @@ fn lines_are_read_as_the_dialogue_reads_them() {
         ),
         // Not with a word that could turn it around: a negation, a time, a permission, a
         // one-shot, a question, a place the order leaves out, a typo of a name.
-        ("Don't you ever go wanderin into Columbus again", false, "guess"),
+        // (Its negation makes it an avoid, taken as one.)
+        (
+            "Don't you ever go wanderin into Columbus again",
+            false,
+            "went always avoid columbus;",
+        ),
         (
             "go node 3 pls, crew needs you there at 1400",
             false,
@@ -1607,6 +1614,32 @@ fn lines_are_read_as_the_dialogue_reads_them() {
             false,
             "guess go tranquility;",
         ),
+        // An order that keeps a region out, for once or for good, or lets it in again: where
+        // the line says nothing against it.
+        (
+            "Upon this one journey only, shun thou the Cupola; hereafter 'tis no matter.",
+            false,
+            "went avoid cupola;",
+        ),
+        (
+            "stay outta columbus for good, im not jokin ye",
+            false,
+            "went always avoid columbus;",
+        ),
+        ("ok destiny unbanned, u can go in again", false, "went allow destiny;"),
+        // (Not where it says both once and for good, allows in an avoid, negates in a
+        // permission, or names another place.)
+        (
+            "This your next journey, dont enter Unity at all. Just this once ok",
+            false,
+            "guess avoid unity;",
+        ),
+        (
+            "For this trip only kindly avoid JEM, next time it is ok",
+            false,
+            "guess avoid kibo;",
+        ),
+        ("never go in kibo again, you can go to columbus", false, "guess"),
         ("keep going to kibo", false, "guess go kibo;"),
         // (A condition after the place it is on, or a second one, is another condition; a
         // time in a stay that is not how long it lasts.)
@@ -1671,7 +1704,7 @@ fn lines_are_read_as_the_dialogue_reads_them() {
         (
             "destiny is banned fr, never go there again til i unban it",
             false,
-            "guess always avoid destiny;",
+            "went always avoid destiny;",
         ),
         ("ya can go back in columbus", false, "allow columbus"),
         // "move it" with no thing named hurries; with one, it carries.
@@ -1711,7 +1744,7 @@ fn lines_are_read_as_the_dialogue_reads_them() {
         (
             "Don't you ever go wanderin into Columbus again, not till I say so.",
             false,
-            "guess always avoid columbus;",
+            "went always avoid columbus;",
         ),
         // When a condition holds, said inside it (class `presently`).
         (
@@ -1739,7 +1772,7 @@ fn lines_are_read_as_the_dialogue_reads_them() {
         (
             "From now on you fly never more into the Tranquility.",
             false,
-            "guess always avoid tranquility;",
+            "went always avoid tranquility;",
         ),
         // Again and again until told to stop: a patrol, not one visit.
         ("visit kibo and harmony til i say stop", false, "patrol kibo, harmony"),

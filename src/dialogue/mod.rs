@@ -588,8 +588,28 @@ impl Dialogue {
                     .first()
                     .and_then(|s| language::generate(&self.grammar, &self.world, s).ok())
                     .unwrap_or_else(|| g.reading.clone());
-                let took = match g.symbols.first() {
-                    Some(Symbol::Command(Command::Whenever { .. })) => {
+                // How to take it back: "stop" but for a condition and what keeps a region out
+                // or lets it in.
+                let said = |s: Symbol| language::generate(&self.grammar, &self.world, &s).ok();
+                let undo = match g.symbols.first() {
+                    Some(Symbol::Command(Command::Avoid(r) | Command::AvoidAlways(r))) => {
+                        Some(said(Symbol::Command(Command::Allow(r.clone()))))
+                    }
+                    Some(Symbol::Command(Command::Allow(r))) if self.standing.contains(r) => {
+                        Some(said(Symbol::Command(Command::AvoidAlways(r.clone()))))
+                    }
+                    Some(Symbol::Command(Command::Allow(r))) if self.avoid.contains(r) => {
+                        Some(said(Symbol::Command(Command::Avoid(r.clone()))))
+                    }
+                    Some(Symbol::Command(Command::Allow(_))) => Some(None),
+                    _ => None,
+                };
+                let took = match (g.symbols.first(), undo) {
+                    (_, Some(undo)) => self.say(&Sentence::TookRestriction {
+                        order: &order,
+                        undo: undo.as_deref(),
+                    }),
+                    (Some(Symbol::Command(Command::Whenever { .. })), None) => {
                         self.say(&Sentence::TookCondition { order: &order })
                     }
                     _ => self.say(&Sentence::TookOrder { order: &order }),

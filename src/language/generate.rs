@@ -484,6 +484,15 @@ pub enum Sentence<'a> {
         /// go to the kibo capsule").
         order: &'a str,
     },
+    /// [`Sentence::TookOrder`] for an order that keeps a region out or lets it in again,
+    /// which "stop" does not take back.
+    TookRestriction {
+        /// The order, said as the robot would say it ("always avoid the cupola").
+        order: &'a str,
+        /// What the person would say to take it back ("you may go to the cupola again"); none
+        /// where it changed nothing (a region let in that was not kept out).
+        undo: Option<&'a str>,
+    },
     /// The person said no to [`Sentence::DidYouMean`].
     SayAgain,
     /// An answer said first, with words after it that were not understood (see
@@ -724,6 +733,14 @@ pub fn say(grammar: &Grammar, world: &World, sentence: &Sentence) -> String {
         Sentence::TookQuestion { questions } => r.took_question.replace("{question}", &list(&quoted(questions), r)),
         Sentence::TookOrder { order } => r.took_order.replace("{order}", &format!("\"{order}\"")),
         Sentence::TookCondition { order } => r.took_condition.replace("{order}", &format!("\"{order}\"")),
+        Sentence::TookRestriction {
+            order,
+            undo: Some(undo),
+        } => r
+            .took_restriction
+            .replace("{order}", &format!("\"{order}\""))
+            .replace("{undo}", &format!("\"{undo}\"")),
+        Sentence::TookRestriction { order, undo: None } => r.took_plain.replace("{order}", &format!("\"{order}\"")),
         Sentence::SayAgain => r.say_again.clone(),
         Sentence::KeptObservation(f) => r.kept_observation.replace(
             "{statement}",

@@ -220,6 +220,11 @@ pub(crate) struct Replies {
     pub took_order: String,
     /// See [`Sentence::TookCondition`](super::Sentence::TookCondition).
     pub took_condition: String,
+    /// See [`Sentence::TookRestriction`](super::Sentence::TookRestriction).
+    pub took_restriction: String,
+    /// [`Sentence::TookRestriction`](super::Sentence::TookRestriction) with nothing to take
+    /// back.
+    pub took_plain: String,
 }
 
 #[derive(Debug, Clone, Deserialize)]

@@ -497,9 +497,12 @@ pub struct Guess {
     /// words of an order's condition before its place: "if you're holed up in kibo, …") or a
     /// time (but "then", "first", "after that", and in a stay "for a while", "until further
     /// notice"), avoids, allows ("ye can gan back in …"), lifts, keeps something for good or
-    /// only once, carries ("move it"), asks, or a typo of a name. The dialogue acts on it at
+    /// only once, carries ("move it"), asks, or a typo of a name. Or one order that keeps a
+    /// region out (for once or for good) or lets it in again, where the line names that region
+    /// only and says nothing against it (see `takes_restriction`). The dialogue acts on it at
     /// once, saying which order it took the line as and how to take it back ("stop"; for an
-    /// order on a condition "forget the conditions"), instead of proposing it.
+    /// order on a condition "forget the conditions"; for an avoid "you may go to … again"),
+    /// instead of proposing it.
     pub order: bool,
 }
 
@@ -879,6 +882,116 @@ const PATROL_WORDS: &[&str] = &["until", "till", "til", "keep", "repeatedly", "f
 
 /// Whether a guess of `input` is taken as an order at once (see [`Guess::order`]).
 fn takes_order(vocab: &parse::Vocabulary, input: &str, guess: &Guess) -> bool {
+    takes_motion(vocab, input, guess) || takes_restriction(vocab, input, guess)
+}
+
+/// Classes of words a line never has for its guess of an avoid or a permission to be taken at
+/// once ([`takes_restriction`]): each could make it another order, or none.
+const RESTRICTION_TAKEN_NOT: &[&str] = &[
+    "stop",
+    "correction",
+    "cond",
+    "ifso",
+    "forget",
+    "unable",
+    "unableverb",
+    "unsure",
+    "wh",
+    "what",
+    "how",
+    "cueask",
+    "skneg",
+    "carry",
+];
+
+/// Words of time a line never has for its guess of an avoid or a permission to be taken at once
+/// ([`takes_restriction`]): "for the duration of the EVA, avoid unity" keeps it out for a time.
+const RESTRICTION_TIME_NOT: &[&str] = &[
+    "tomorrow",
+    "tonight",
+    "soon",
+    "hour",
+    "hours",
+    "minute",
+    "minutes",
+    "min",
+    "mins",
+    "seconds",
+    "secs",
+    "o'clock",
+    "am",
+    "pm",
+    "noon",
+    "midnight",
+    "when",
+    "whenever",
+    "while",
+    "during",
+    "duration",
+    "meanwhile",
+    "afternoon",
+    "evening",
+    "schedule",
+    "scheduled",
+    "or",
+    "rather",
+    "instead",
+    "before",
+];
+
+/// Whether a guess of `input` that keeps one region out or lets it in again is taken at once
+/// (see [`Guess::order`]): the line names that region and no other place or object, says no
+/// question, and nothing of [`RESTRICTION_TAKEN_NOT`] or [`RESTRICTION_TIME_NOT`], no digit
+/// outside a name and no typo of
+/// a name; a one-shot avoid says it is for once and nothing standing, a standing one says it
+/// is standing ("always", "never", "for good") and nothing of once, and neither a word that
+/// allows; a permission says no word that negates, avoids, or keeps for good or once.
+fn takes_restriction(vocab: &parse::Vocabulary, input: &str, guess: &Guess) -> bool {
+    let (region, kind) = match guess.symbols.as_slice() {
+        [Symbol::Command(c @ (Command::Avoid(r) | Command::AvoidAlways(r) | Command::Allow(r)))] => (r, c),
+        _ => return false,
+    };
+    let Ok(tokens) = tokenize(input) else { return false };
+    let words: Vec<&str> = tokens.iter().map(|t| t.text.as_str()).collect();
+    if input.contains('?') {
+        return false;
+    }
+    let mut in_name = vec![false; words.len()];
+    let mut i = 0;
+    while i < words.len() {
+        match vocab.name_at(&words[i..]) {
+            Some((n, id)) => {
+                if id != region || vocab.longest_phrase("object", &words[i..]) > 0 {
+                    return false;
+                }
+                in_name[i..i + n].iter_mut().for_each(|b| *b = true);
+                i += n;
+            }
+            None => i += 1,
+        }
+    }
+    let any = |classes: &[&str]| phrase_mask(vocab, &words, classes).contains(&true);
+    let negates = words
+        .iter()
+        .any(|w| NEGATIONS.contains(w) || w.ends_with("n't") || ["dont", "nae", "nah", "nuh", "dinnae"].contains(w));
+    let standing = any(&["always", "skstanding", "never"]);
+    let once = said_once(vocab, &words);
+    let allows = any(&["permit", "allowedadj", "unavoid", "restriction"]);
+    let fits = match kind {
+        Command::Avoid(_) => once && !standing && !allows,
+        Command::AvoidAlways(_) => standing && !once && !allows,
+        _ => !negates && !standing && !once && !any(&["avoid", "avoiding", "offlimits"]),
+    };
+    fits && !any(RESTRICTION_TAKEN_NOT)
+        && (0..words.len()).all(|i| {
+            (in_name[i] || !words[i].chars().any(|c| c.is_ascii_digit()))
+                && !RESTRICTION_TIME_NOT.contains(&words[i])
+                && misnamed(vocab, words[i]).is_none()
+        })
+}
+
+/// [`takes_order`] for an order that moves the robot.
+fn takes_motion(vocab: &parse::Vocabulary, input: &str, guess: &Guess) -> bool {
     let regions = |targets: &[Target]| -> Option<Vec<String>> {
         targets
             .iter()
