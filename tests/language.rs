@@ -1573,6 +1573,14 @@ fn lines_are_read_as_the_dialogue_reads_them() {
             false,
             "went go cupola;",
         ),
+        // A way said after the goal, in an order of its own, is the way there.
+        (
+            "Take yourself to Kibo, and do go via Harmony, there's a good machine.",
+            false,
+            "went visit harmony, kibo;",
+        ),
+        ("go to Kibo and go via Harmony", false, "visit harmony, kibo"),
+        ("Harmony through, Destiny go please.", false, "visit harmony, destiny"),
         // An order on a condition: its words before the place it is on; a stay's time that
         // lasts until the person says otherwise, a verb of moving negated after it.
         (

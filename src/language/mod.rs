@@ -282,7 +282,42 @@ fn understand_line(
     input: &str,
 ) -> Result<Vec<Symbol>, LanguageError> {
     let symbols = understand_sentences(grammar, vocab, world, input)?;
-    Ok(first_comes_first(vocab, input, symbols))
+    Ok(way_comes_first(vocab, input, first_comes_first(vocab, input, symbols)))
+}
+
+/// "go to Kibo and go via Harmony", "Take yourself to Kibo, and do go via Harmony": a visit of
+/// two regions, the second said right after a word of "via" (and "the"), goes that way to the
+/// first; not where the first is said after a word of "via" too.
+fn way_comes_first(vocab: &parse::Vocabulary, input: &str, symbols: Vec<Symbol>) -> Vec<Symbol> {
+    let words = words_of(input);
+    let words: Vec<&str> = words.iter().map(String::as_str).collect();
+    // (Not a word of "via" said after a name: "Harmony through, Destiny go please".)
+    let mut after_name = vec![false; words.len() + 1];
+    for i in 0..words.len() {
+        if let Some((n, _)) = vocab.name_at(&words[i..]) {
+            after_name[i + n] = true;
+        }
+    }
+    let via = phrase_mask(vocab, &words, &["via"]);
+    let via_at = |k: usize| via[k] && !after_name[(0..=k).rev().take_while(|&j| via[j]).last().unwrap_or(k)];
+    // Whether the name of `region` is said right after a word of "via".
+    let by_way = |region: &str| {
+        (0..words.len()).any(|i| {
+            vocab.name_at(&words[i..]).is_some_and(|(_, id)| id == region)
+                && (i >= 1 && via_at(i - 1) || i >= 2 && via_at(i - 2) && words[i - 1] == "the")
+        })
+    };
+    symbols
+        .into_iter()
+        .map(|s| match s {
+            Symbol::Command(Command::Visit(goals))
+                if matches!(goals.as_slice(), [Target::Region(a), Target::Region(b)] if by_way(b) && !by_way(a)) =>
+            {
+                Symbol::Command(Command::Visit(goals.into_iter().rev().collect()))
+            }
+            s => s,
+        })
+        .collect()
 }
 
 /// The regions a line says come first ("… but go to unity first": a name right before
@@ -730,10 +765,26 @@ fn guess_refused(
         })
         // ("always avoid kibo for the next trip only" is no standing order.)
         .filter(|g| !avoids_for_good(&g.symbols) || !said_once(vocab, &words_of(input)))
-        .map(|g| Guess {
-            question: only_asks(vocab, input, &g),
-            order: takes_order(vocab, input, &g),
-            ..g
+        .map(|g| {
+            // (A way said last goes first, said as the robot would say it.)
+            let symbols = way_comes_first(vocab, input, g.symbols.clone());
+            let g = match symbols != g.symbols {
+                true => Guess {
+                    reading: symbols
+                        .iter()
+                        .map(|s| generate(grammar, world, s).unwrap_or_default())
+                        .collect::<Vec<_>>()
+                        .join(". "),
+                    symbols,
+                    ..g
+                },
+                false => g,
+            };
+            Guess {
+                question: only_asks(vocab, input, &g),
+                order: takes_order(vocab, input, &g),
+                ..g
+            }
         })
 }
 
