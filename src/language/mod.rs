@@ -871,7 +871,7 @@ const ORDER_TAKEN_NOT: &[&str] = &[
 /// Verbs of moving that a stay taken at once may say are not to be done ("stay put there in
 /// Destiny now and dont stir", "HOLD YOUR POSITION IN HARMONY! YOU DO NOT MOVE!").
 const NOT_MOVING: &[&str] = &[
-    "move", "stir", "budge", "leave", "go", "wander", "drift", "fly", "float", "moving",
+    "move", "stir", "budge", "leave", "go", "wander", "drift", "fly", "float", "moving", "fidget",
 ];
 
 /// Words after a verb of carrying that make it carry ("move it to kibo"; "MOVE MOVE MOVE" goes).

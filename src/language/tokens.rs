@@ -51,6 +51,13 @@ fn word(i: &str) -> IResult<&str, &str> {
     Ok((rest, &i[..first.len() + more.len()]))
 }
 
+/// Words of "not" typed without their last "t" ("Jus' sit tight, don' move"): split as the
+/// words with it are. Only these: "goin'" or "sittin'" end the same way.
+const CLIPPED_NOT: &[&str] = &[
+    "don'", "won'", "can'", "didn'", "doesn'", "isn'", "aren'", "wasn'", "weren'", "couldn'", "wouldn'", "shouldn'",
+    "haven'", "hasn'", "ain'",
+];
+
 /// Whether a word is the number of a clock or of a timeline's step, an optional `z` (Zulu
 /// time) after it ("14", "30", "02z").
 pub(crate) fn is_time_number(word: &str) -> bool {
@@ -116,6 +123,9 @@ pub fn tokenize(input: &str) -> Result<Vec<Token>, LanguageError> {
                     Some((3, "n't"))
                 } else if chars > 2 && apostrophe(cs[chars - 2]) && matches!(cs[chars - 1], 's' | 'S') {
                     Some((2, "'s"))
+                } else if CLIPPED_NOT.contains(&w.to_lowercase().replace('\u{2019}', "'").as_str()) {
+                    // "don' move": "don't" with its "t" left off.
+                    Some((2, "n't"))
                 } else {
                     None
                 };
