@@ -222,6 +222,12 @@ mod tests {
             [("kibo".into(), 2), ("node".into(), 8), ("2".into(), 13)]
         );
         assert!(words("").is_empty());
+        // A "not" typed without its "t" splits as with it; a dropped "g" stays one word.
+        assert_eq!(
+            words("don' move"),
+            [("do".into(), 1), ("n't".into(), 3), ("move".into(), 6)]
+        );
+        assert_eq!(words("goin' on"), [("goin".into(), 1), ("on".into(), 7)]);
     }
 
     #[test]
