@@ -293,10 +293,8 @@ fn way_comes_first(vocab: &parse::Vocabulary, input: &str, symbols: Vec<Symbol>)
     let words: Vec<&str> = words.iter().map(String::as_str).collect();
     // (Not a word of "via" said after a name: "Harmony through, Destiny go please".)
     let mut after_name = vec![false; words.len() + 1];
-    for i in 0..words.len() {
-        if let Some((n, _)) = vocab.name_at(&words[i..]) {
-            after_name[i + n] = true;
-        }
+    for (i, n, _) in names_said(vocab, &words) {
+        after_name[i + n] = true;
     }
     let via = phrase_mask(vocab, &words, &["via"]);
     let via_at = |k: usize| via[k] && !after_name[(0..=k).rev().take_while(|&j| via[j]).last().unwrap_or(k)];
@@ -1007,19 +1005,16 @@ fn takes_restriction(vocab: &parse::Vocabulary, input: &str, guess: &Guess) -> b
     if input.contains('?') {
         return false;
     }
+    let named = names_said(vocab, &words);
+    if named
+        .iter()
+        .any(|&(i, _, id)| id != region || vocab.longest_phrase("object", &words[i..]) > 0)
+    {
+        return false;
+    }
     let mut in_name = vec![false; words.len()];
-    let mut i = 0;
-    while i < words.len() {
-        match vocab.name_at(&words[i..]) {
-            Some((n, id)) => {
-                if id != region || vocab.longest_phrase("object", &words[i..]) > 0 {
-                    return false;
-                }
-                in_name[i..i + n].iter_mut().for_each(|b| *b = true);
-                i += n;
-            }
-            None => i += 1,
-        }
+    for &(i, n, _) in &named {
+        in_name[i..i + n].iter_mut().for_each(|b| *b = true);
     }
     let any = |classes: &[&str]| phrase_mask(vocab, &words, classes).contains(&true);
     let negates = words
@@ -1080,24 +1075,20 @@ fn takes_motion(vocab: &parse::Vocabulary, input: &str, guess: &Guess) -> bool {
         return false;
     }
     // The places the line names, in the order typed, each once, and where the first starts.
+    let said = names_said(vocab, &words);
+    if said
+        .iter()
+        .any(|&(i, _, _)| vocab.longest_phrase("object", &words[i..]) > 0)
+    {
+        return false;
+    }
     let mut named: Vec<String> = Vec::new();
-    let mut first_name = words.len();
-    let mut i = 0;
-    while i < words.len() {
-        match vocab.name_at(&words[i..]) {
-            Some((n, id)) => {
-                if vocab.longest_phrase("object", &words[i..]) > 0 {
-                    return false;
-                }
-                if !named.iter().any(|r| r == id) {
-                    named.push(id.to_string());
-                }
-                first_name = first_name.min(i);
-                i += n;
-            }
-            None => i += 1,
+    for &(_, _, id) in &said {
+        if !named.iter().any(|r| r == id) {
+            named.push(id.to_string());
         }
     }
+    let first_name = said.first().map_or(words.len(), |&(i, _, _)| i);
     // In an order on a condition, the words of the condition before the place it is on ("if
     // you're holed up in kibo, get yourself over to destiny"); one after it is another.
     let cond_mask = phrase_mask(vocab, &words, &["cond", "ifso"]);
@@ -1155,15 +1146,8 @@ fn takes_motion(vocab: &parse::Vocabulary, input: &str, guess: &Guess) -> bool {
     let carries = |i: usize| vocab.in_class("carry", words[i]) && words.get(i + 1).is_some_and(|w| CARRIED.contains(w));
     // Digits outside a name ("go node 3 pls, crew needs you there at 1400") say a time.
     let mut in_name = vec![false; words.len()];
-    let mut k = 0;
-    while k < words.len() {
-        match vocab.name_len(&words[k..]) {
-            0 => k += 1,
-            n => {
-                in_name[k..k + n].iter_mut().for_each(|b| *b = true);
-                k += n;
-            }
-        }
+    for &(k, n, _) in &said {
+        in_name[k..k + n].iter_mut().for_each(|b| *b = true);
     }
     // "Whey, ye can gan back in Tranquility noo": "you can", "tha may" (not "can you") say a
     // place may be entered again, not that the robot go there.
@@ -1338,11 +1322,20 @@ fn regions_named<'v>(
     world: &World,
     words: &[&str],
 ) -> Option<Vec<(usize, usize, &'v str)>> {
+    let named = names_said(vocab, words);
+    named
+        .iter()
+        .all(|(_, _, id)| world.region(id).is_some())
+        .then_some(named)
+}
+
+/// The names `words` say, in order, a name's words read once: where each starts, its length
+/// in words and its id.
+fn names_said<'v>(vocab: &'v parse::Vocabulary, words: &[&str]) -> Vec<(usize, usize, &'v str)> {
     let mut named = Vec::new();
     let mut i = 0;
     while i < words.len() {
         match vocab.name_at(&words[i..]) {
-            Some((_, id)) if world.region(id).is_none() => return None,
             Some((n, id)) => {
                 named.push((i, n, id));
                 i += n;
@@ -1350,7 +1343,7 @@ fn regions_named<'v>(
             None => i += 1,
         }
     }
-    Some(named)
+    named
 }
 
 /// Words after a verb of moving negated that say it goes nowhere ("don't go anywhere").
@@ -2564,17 +2557,10 @@ fn referred_back(vocab: &parse::Vocabulary, input: &str) -> Option<String> {
         return None;
     };
     let n = vocab.longest_phrase("referback", &words[i..]);
-    let mut named: Vec<(std::ops::Range<usize>, &str)> = Vec::new();
-    let mut k = 0;
-    while k < words.len() {
-        match vocab.name_at(&words[k..]) {
-            Some((len, id)) => {
-                named.push((k..k + len, id));
-                k += len;
-            }
-            None => k += 1,
-        }
-    }
+    let named: Vec<(std::ops::Range<usize>, &str)> = names_said(vocab, &words)
+        .into_iter()
+        .map(|(k, len, id)| (k..k + len, id))
+        .collect();
     // Where the sentence with the word ends (a later sentence may name more).
     let end = (i + n..words.len())
         .find(|&j| {
