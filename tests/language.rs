@@ -1643,7 +1643,7 @@ fn lines_are_read_as_the_dialogue_reads_them() {
             "guess avoid unity;",
         ),
         (
-            "For this trip only kindly avoid JEM, next time it is ok",
+            "skip kibo this one trip, it is permitted next time",
             false,
             "guess avoid kibo;",
         ),
