@@ -1573,6 +1573,14 @@ fn lines_are_read_as_the_dialogue_reads_them() {
             false,
             "went go cupola;",
         ),
+        // A name with an "s" for "'s" before where it is; the columns stay.
+        ("kibos connected to harmony", false, "declare connected(kibo, harmony)"),
+        ("the laptops in kibo", false, "declare in(laptop, kibo)"),
+        (
+            "kibos connected to zvezda",
+            false,
+            "error \"zvezda\" at column 20 is not a region or object this world knows (it knows kibo, harmony, columbus, destiny, unity, tranquility, cupola, the laptop, the dock)",
+        ),
         // A way said after the goal, in an order of its own, is the way there.
         (
             "Take yourself to Kibo, and do go via Harmony, there's a good machine.",

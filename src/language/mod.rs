@@ -51,13 +51,58 @@ pub fn understand_all(grammar: &Grammar, world: &World, input: &str) -> Result<V
 /// sentence that asks the robot to keep what it says (class `record`) states its facts, and its
 /// question marks are a rising voice, not questions: the line with them read as full stops
 /// (the columns stay). Every entry point ([`understand_all`], [`read`], [`guess`],
-/// [`answer_first`]) reads the line so.
+/// [`answer_first`]) reads the line so, and with a name said with an "s" for "'s" before
+/// where it is ([`unclipped`]).
 fn stated<'a>(vocab: &parse::Vocabulary, input: &'a str) -> std::borrow::Cow<'a, str> {
-    let parts = raw_sentences(input);
+    let input = unclipped(vocab, input);
+    let parts = raw_sentences(&input);
     match input.contains('?') && parts.len() > 1 && parts.iter().any(|p| said_as(vocab, "record", p)) {
         true => input.replace('?', ".").into(),
-        false => input.into(),
+        false => input,
     }
+}
+
+/// Words after a name with an "s" for "'s" that say where it is or what it joins.
+const WHERE_AFTER: &[&str] = &[
+    "in",
+    "at",
+    "on",
+    "inside",
+    "over",
+    "connected",
+    "hooked",
+    "linked",
+    "joined",
+    "attached",
+];
+
+/// "laptops in Columbus boyo", "kibos connected to harmony": a word the lexicon lacks that is a
+/// one-word name and an "s", before a word of [`WHERE_AFTER`], is the name ("'s" is "is", which
+/// these readings do without); the "s" is blanked out, so that the line keeps its columns.
+fn unclipped<'a>(vocab: &parse::Vocabulary, input: &'a str) -> std::borrow::Cow<'a, str> {
+    let Ok(tokens) = tokenize(input) else {
+        return input.into();
+    };
+    let clipped: Vec<&Token> = tokens
+        .windows(2)
+        .filter(|w| {
+            let (t, next) = (&w[0], &w[1]);
+            WHERE_AFTER.contains(&next.text.as_str())
+                && !vocab.is_known(&t.text)
+                && t.text.strip_suffix('s').is_some_and(|stem| {
+                    vocab.name_at(&[stem]).is_some_and(|(n, _)| n == 1) && input[..t.span.end].ends_with(['s', 'S'])
+                })
+        })
+        .map(|w| &w[0])
+        .collect();
+    if clipped.is_empty() {
+        return input.into();
+    }
+    let mut out = input.to_string();
+    for t in clipped {
+        out.replace_range(t.span.end - 1..t.span.end, " ");
+    }
+    out.into()
 }
 
 /// What a line says, read as the dialogue reads it: understood ([`understand_all`]); else,
