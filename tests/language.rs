@@ -1656,6 +1656,17 @@ fn lines_are_read_as_the_dialogue_reads_them() {
             "guess avoid kibo;",
         ),
         ("never go in kibo again, you can go to columbus", false, "guess"),
+        // (A short tag that asks nothing may end it; a question may not.)
+        (
+            "Herh! from today never you enter the cupola again, you hear?",
+            false,
+            "went always avoid cupola;",
+        ),
+        (
+            "just for the next trip, could you maybe not go through destiny? only this once",
+            false,
+            "guess avoid destiny;",
+        ),
         ("keep going to kibo", false, "guess go kibo;"),
         // (A condition after the place it is on, or a second one, is another condition; a
         // time in a stay that is not how long it lasts.)

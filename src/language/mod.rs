@@ -1047,7 +1047,7 @@ fn takes_restriction(vocab: &parse::Vocabulary, input: &str, guess: &Guess) -> b
     };
     let Ok(tokens) = tokenize(input) else { return false };
     let words: Vec<&str> = tokens.iter().map(|t| t.text.as_str()).collect();
-    if input.contains('?') {
+    if !only_tags_asked(input) {
         return false;
     }
     let named = names_said(vocab, &words);
@@ -1079,6 +1079,30 @@ fn takes_restriction(vocab: &parse::Vocabulary, input: &str, guess: &Guess) -> b
                 && !RESTRICTION_TIME_NOT.contains(&words[i])
                 && misnamed(vocab, words[i]).is_none()
         })
+}
+
+/// Whether every sentence of `input` that ends asking ends with a short tag of one to three
+/// words after a comma (or is one) and asks nothing itself ("…, you hear?", "alright butt?",
+/// "Capisce?"), not a question ("could you maybe not go through destiny?", "is that clear?",
+/// "Isn't that considerate, class?").
+fn only_tags_asked(input: &str) -> bool {
+    let asks = |words: &[String]| {
+        words
+            .first()
+            .is_some_and(|w| QUESTION_WORDS.contains(&w.as_str()) || ASKING_VERBS.contains(&w.as_str()))
+    };
+    let mut start = 0;
+    for (i, c) in input.char_indices() {
+        if matches!(c, ';' | '.' | '!' | '?') {
+            let sentence = &input[start..i];
+            let tag = words_of(sentence.rsplit(',').next().unwrap_or_default());
+            if c == '?' && (tag.len() > 3 || asks(&tag) || asks(&words_of(sentence))) {
+                return false;
+            }
+            start = i + c.len_utf8();
+        }
+    }
+    true
 }
 
 /// [`takes_order`] for an order that moves the robot.
