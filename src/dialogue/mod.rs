@@ -588,29 +588,20 @@ impl Dialogue {
                     .first()
                     .and_then(|s| language::generate(&self.grammar, &self.world, s).ok())
                     .unwrap_or_else(|| g.reading.clone());
-                // How to take it back: "stop" but for a condition and what keeps a region out
+                // How to take it back: "stop", but for a condition and what keeps a region out
                 // or lets it in.
-                let said = |s: Symbol| language::generate(&self.grammar, &self.world, &s).ok();
-                let undo = match g.symbols.first() {
-                    Some(Symbol::Command(Command::Avoid(r) | Command::AvoidAlways(r))) => {
-                        Some(said(Symbol::Command(Command::Allow(r.clone()))))
-                    }
-                    Some(Symbol::Command(Command::Allow(r))) if self.standing.contains(r) => {
-                        Some(said(Symbol::Command(Command::AvoidAlways(r.clone()))))
-                    }
-                    Some(Symbol::Command(Command::Allow(r))) if self.avoid.contains(r) => {
-                        Some(said(Symbol::Command(Command::Avoid(r.clone()))))
-                    }
-                    Some(Symbol::Command(Command::Allow(_))) => Some(None),
-                    _ => None,
-                };
-                let took = match (g.symbols.first(), undo) {
-                    (_, Some(undo)) => self.say(&Sentence::TookRestriction {
-                        order: &order,
-                        undo: undo.as_deref(),
-                    }),
-                    (Some(Symbol::Command(Command::Whenever { .. })), None) => {
+                let took = match g.symbols.first() {
+                    Some(Symbol::Command(Command::Whenever { .. })) => {
                         self.say(&Sentence::TookCondition { order: &order })
+                    }
+                    Some(Symbol::Command(c @ (Command::Avoid(_) | Command::AvoidAlways(_) | Command::Allow(_)))) => {
+                        let undo = self
+                            .undoing(c)
+                            .and_then(|u| language::generate(&self.grammar, &self.world, &Symbol::Command(u)).ok());
+                        self.say(&Sentence::TookRestriction {
+                            order: &order,
+                            undo: undo.as_deref(),
+                        })
                     }
                     _ => self.say(&Sentence::TookOrder { order: &order }),
                 };
@@ -627,6 +618,18 @@ impl Dialogue {
                 emit(Reply::new(Kind::Question, q));
             }
             Reading::Refused(e) => emit(Reply::new(Kind::Error, e.to_string())),
+        }
+    }
+
+    /// The order that takes back `restriction`, an avoid or a permission, if it were done now:
+    /// an avoid is lifted; a permission keeps the region out again as it was (for good, or
+    /// for the next command), and none where it was not kept out.
+    fn undoing(&self, restriction: &Command) -> Option<Command> {
+        match restriction {
+            Command::Avoid(r) | Command::AvoidAlways(r) => Some(Command::Allow(r.clone())),
+            Command::Allow(r) if self.standing.contains(r) => Some(Command::AvoidAlways(r.clone())),
+            Command::Allow(r) if self.avoid.contains(r) => Some(Command::Avoid(r.clone())),
+            _ => None,
         }
     }
 

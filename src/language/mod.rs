@@ -334,20 +334,24 @@ fn understand_line(
 /// two regions, the second said right after a word of "via" (and "the"), goes that way to the
 /// first; not where the first is said after a word of "via" too.
 fn way_comes_first(vocab: &parse::Vocabulary, input: &str, symbols: Vec<Symbol>) -> Vec<Symbol> {
+    let two_visited = |s: &Symbol| matches!(s, Symbol::Command(Command::Visit(goals)) if matches!(goals.as_slice(), [Target::Region(_), Target::Region(_)]));
+    if !symbols.iter().any(two_visited) {
+        return symbols;
+    }
     let words = words_of(input);
     let words: Vec<&str> = words.iter().map(String::as_str).collect();
+    let named = names_said(vocab, &words);
     // (Not a word of "via" said after a name: "Harmony through, Destiny go please".)
     let mut after_name = vec![false; words.len() + 1];
-    for (i, n, _) in names_said(vocab, &words) {
+    for &(i, n, _) in &named {
         after_name[i + n] = true;
     }
     let via = phrase_mask(vocab, &words, &["via"]);
     let via_at = |k: usize| via[k] && !after_name[(0..=k).rev().take_while(|&j| via[j]).last().unwrap_or(k)];
     // Whether the name of `region` is said right after a word of "via".
     let by_way = |region: &str| {
-        (0..words.len()).any(|i| {
-            vocab.name_at(&words[i..]).is_some_and(|(_, id)| id == region)
-                && (i >= 1 && via_at(i - 1) || i >= 2 && via_at(i - 2) && words[i - 1] == "the")
+        named.iter().any(|&(i, _, id)| {
+            id == region && (i >= 1 && via_at(i - 1) || i >= 2 && via_at(i - 2) && words[i - 1] == "the")
         })
     };
     symbols
@@ -998,46 +1002,39 @@ const RESTRICTION_TAKEN_NOT: &[&str] = &[
     "carry",
 ];
 
-/// Words of time a line never has for its guess of an avoid or a permission to be taken at once
-/// ([`takes_restriction`]): "for the duration of the EVA, avoid unity" keeps it out for a time.
-const RESTRICTION_TIME_NOT: &[&str] = &[
-    "tomorrow",
-    "tonight",
-    "soon",
-    "hour",
-    "hours",
-    "minute",
-    "minutes",
-    "min",
-    "mins",
-    "seconds",
-    "secs",
-    "o'clock",
-    "am",
-    "pm",
-    "noon",
-    "midnight",
-    "when",
-    "whenever",
-    "while",
-    "during",
-    "duration",
-    "meanwhile",
-    "afternoon",
-    "evening",
-    "schedule",
-    "scheduled",
-    "or",
-    "rather",
-    "instead",
-    "before",
+/// Words of [`ORDER_TIME_NOT`] an avoid or a permission says of itself, not how long it
+/// lasts ("only this once", "you may go in again", "unless i say", "after that it's fine").
+const RESTRICTION_TIME_SAID: &[&str] = &[
+    "after",
+    "afterwards",
+    "unless",
+    "except",
+    "only",
+    "later",
+    "once",
+    "twice",
+    "times",
+    "again",
+    "wait",
+    "yet",
+    "otherwise",
+    "hold",
+    "leave",
+    "same",
+    "simultaneously",
 ];
+
+/// Whether `word` says a time an avoid or a permission lasts or waits for, so that its guess
+/// is not taken at once ([`takes_restriction`]): a word of [`ORDER_TIME_NOT`] but those of
+/// [`RESTRICTION_TIME_SAID`], and "duration" ("for the duration of the EVA, avoid unity").
+fn restriction_timed(word: &str) -> bool {
+    word == "duration" || (ORDER_TIME_NOT.contains(&word) && !RESTRICTION_TIME_SAID.contains(&word))
+}
 
 /// Whether a guess of `input` that keeps one region out or lets it in again is taken at once
 /// (see [`Guess::order`]): the line names that region and no other place or object, says no
-/// question, and nothing of [`RESTRICTION_TAKEN_NOT`] or [`RESTRICTION_TIME_NOT`], no digit
-/// outside a name and no typo of
-/// a name; a one-shot avoid says it is for once and nothing standing, a standing one says it
+/// question, nothing of [`RESTRICTION_TAKEN_NOT`], no time ([`restriction_timed`]), and no
+/// digit outside a name or typo of a name ([`timed_or_misnamed`]); a one-shot avoid says it is for once and nothing standing, a standing one says it
 /// is standing ("always", "never", "for good") and nothing of once, and neither a word that
 /// allows; a permission says no word that negates, avoids, or keeps for good or once.
 fn takes_restriction(vocab: &parse::Vocabulary, input: &str, guess: &Guess) -> bool {
@@ -1057,14 +1054,8 @@ fn takes_restriction(vocab: &parse::Vocabulary, input: &str, guess: &Guess) -> b
     {
         return false;
     }
-    let mut in_name = vec![false; words.len()];
-    for &(i, n, _) in &named {
-        in_name[i..i + n].iter_mut().for_each(|b| *b = true);
-    }
     let any = |classes: &[&str]| phrase_mask(vocab, &words, classes).contains(&true);
-    let negates = words
-        .iter()
-        .any(|w| NEGATIONS.contains(w) || w.ends_with("n't") || ["dont", "nae", "nah", "nuh", "dinnae"].contains(w));
+    let negates = words.iter().any(|w| negates(w) || *w == "dinnae");
     let standing = any(&["always", "skstanding", "never"]);
     let once = said_once(vocab, &words);
     let allows = any(&["permit", "allowedadj", "unavoid", "restriction"]);
@@ -1074,11 +1065,25 @@ fn takes_restriction(vocab: &parse::Vocabulary, input: &str, guess: &Guess) -> b
         _ => !negates && !standing && !once && !any(&["avoid", "avoiding", "offlimits"]),
     };
     fits && !any(RESTRICTION_TAKEN_NOT)
-        && (0..words.len()).all(|i| {
-            (in_name[i] || !words[i].chars().any(|c| c.is_ascii_digit()))
-                && !RESTRICTION_TIME_NOT.contains(&words[i])
-                && misnamed(vocab, words[i]).is_none()
-        })
+        && !words.iter().any(|w| restriction_timed(w))
+        && !timed_or_misnamed(vocab, &words, &named)
+}
+
+/// Whether a word that negates ("not", "n't", "never", "dont", "nae" …).
+fn negates(word: &str) -> bool {
+    NEGATIONS.contains(&word) || word.ends_with("n't") || ["dont", "nae", "nah", "nuh"].contains(&word)
+}
+
+/// Whether a word of `words` outside the names `named` (see [`names_said`]) has a digit ("go
+/// node 3 pls, crew needs you there at 1400" says a time) or is a typo of a name: an order
+/// read so is proposed, not taken at once.
+fn timed_or_misnamed(vocab: &parse::Vocabulary, words: &[&str], named: &[(usize, usize, &str)]) -> bool {
+    let mut in_name = vec![false; words.len()];
+    for &(i, n, _) in named {
+        in_name[i..i + n].iter_mut().for_each(|b| *b = true);
+    }
+    (0..words.len())
+        .any(|i| (!in_name[i] && words[i].chars().any(|c| c.is_ascii_digit())) || misnamed(vocab, words[i]).is_some())
 }
 
 /// Whether every sentence of `input` that ends asking ends with a short tag of one to three
@@ -1200,7 +1205,7 @@ fn takes_motion(vocab: &parse::Vocabulary, input: &str, guess: &Guess) -> bool {
             && !lasting(i)
             && (ORDER_TIME_NOT.contains(&words[i]) || (!patrol && PATROL_WORDS.contains(&words[i])))
     };
-    let negation = |w: &str| NEGATIONS.contains(&w) || w.ends_with("n't") || ["dont", "nae", "nah", "nuh"].contains(&w);
+    let negation = negates;
     // A negation that says nothing against the order: a question tagged on at the end ("…,
     // won't ya"), or, in a stay, a verb of moving negated ("dont stir").
     let idle_negation = |i: usize| {
@@ -1213,11 +1218,6 @@ fn takes_motion(vocab: &parse::Vocabulary, input: &str, guess: &Guess) -> bool {
         tag || (stay && (NOT_MOVING.contains(&next) || (words[i] == "not" && NOT_MOVING.contains(&before))))
     };
     let carries = |i: usize| vocab.in_class("carry", words[i]) && words.get(i + 1).is_some_and(|w| CARRIED.contains(w));
-    // Digits outside a name ("go node 3 pls, crew needs you there at 1400") say a time.
-    let mut in_name = vec![false; words.len()];
-    for &(k, n, _) in &said {
-        in_name[k..k + n].iter_mut().for_each(|b| *b = true);
-    }
     // "Whey, ye can gan back in Tranquility noo": "you can", "tha may" (not "can you") say a
     // place may be entered again, not that the robot go there.
     let permits = |i: usize| {
@@ -1226,22 +1226,26 @@ fn takes_motion(vocab: &parse::Vocabulary, input: &str, guess: &Guess) -> bool {
             && (ADDRESSED.contains(&words[i - 1])
                 || ["tha", "thou", "yuh", "yeh", "yer", "yous", "youse", "y'all"].contains(&words[i - 1]))
     };
-    (0..words.len()).all(|i| {
-        let negated = negation(words[i]);
-        // ("YOU DO NOT MOVE!": the "do" of a negation that says nothing against the order, and
-        // in a stay the verb it negates.)
-        let idle_said = (["do", "does", "did"].contains(&words[i])
-            && words.get(i + 1).is_some_and(|w| negation(w))
-            && idle_negation(i + 1))
-            || (stay && i > 0 && NOT_MOVING.contains(&words[i]) && negation(words[i - 1]) && idle_negation(i - 1));
-        (!mask[i] || patrol_until(i) || (negated && idle_negation(i)) || idle_said || sequenced(i) || conditioning(i))
-            && (!negated || idle_negation(i))
-            && !permits(i)
-            && !timed(i)
-            && !carries(i)
-            && (in_name[i] || !words[i].chars().any(|c| c.is_ascii_digit()))
-            && misnamed(vocab, words[i]).is_none()
-    })
+    !timed_or_misnamed(vocab, &words, &said)
+        && (0..words.len()).all(|i| {
+            let negated = negation(words[i]);
+            // ("YOU DO NOT MOVE!": the "do" of a negation that says nothing against the order, and
+            // in a stay the verb it negates.)
+            let idle_said = (["do", "does", "did"].contains(&words[i])
+                && words.get(i + 1).is_some_and(|w| negation(w))
+                && idle_negation(i + 1))
+                || (stay && i > 0 && NOT_MOVING.contains(&words[i]) && negation(words[i - 1]) && idle_negation(i - 1));
+            (!mask[i]
+                || patrol_until(i)
+                || (negated && idle_negation(i))
+                || idle_said
+                || sequenced(i)
+                || conditioning(i))
+                && (!negated || idle_negation(i))
+                && !permits(i)
+                && !timed(i)
+                && !carries(i)
+        })
 }
 
 /// Whether `symbols` keep a region out for good (a standing avoid).

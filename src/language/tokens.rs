@@ -123,7 +123,11 @@ pub fn tokenize(input: &str) -> Result<Vec<Token>, LanguageError> {
                     Some((3, "n't"))
                 } else if chars > 2 && apostrophe(cs[chars - 2]) && matches!(cs[chars - 1], 's' | 'S') {
                     Some((2, "'s"))
-                } else if CLIPPED_NOT.contains(&w.to_lowercase().replace('\u{2019}', "'").as_str()) {
+                } else if chars > 3
+                    && apostrophe(cs[chars - 1])
+                    && !apostrophe(cs[chars - 2])
+                    && CLIPPED_NOT.contains(&format!("{text}'").as_str())
+                {
                     // "don' move": "don't" with its "t" left off.
                     Some((2, "n't"))
                 } else {
